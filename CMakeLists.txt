@@ -1,0 +1,83 @@
+cmake_minimum_required(VERSION 3.22)
+project(shiftlaw VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(SHIFTLAW_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(SHIFTLAW_WERROR "Treat warnings as errors" OFF)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(verilator REQUIRED HINTS /usr/share/verilator $ENV{VERILATOR_ROOT})
+find_program(VERILATOR_EXECUTABLE verilator REQUIRED)
+find_program(YOSYS_EXECUTABLE yosys REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+if(SHIFTLAW_WERROR)
+  add_compile_options(-Werror)
+endif()
+add_compile_definitions(SHIFTLAW_VERSION="${PROJECT_VERSION}")
+
+# runtime: the bit-exact fixed-point tape and its interpreter; depends on nothing in compiler/.
+add_library(shiftlaw_runtime runtime/tape.cpp)
+target_include_directories(shiftlaw_runtime PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_runtime PUBLIC nlohmann_json::nlohmann_json)
+
+# compiler: frontend, law model, IR, passes, backend, driver.
+add_library(shiftlaw_compiler
+  compiler/frontend/diagnostics.cpp
+  compiler/frontend/lexer.cpp
+  compiler/frontend/parser.cpp
+  compiler/frontend/dialects.cpp
+  compiler/frontend/sema.cpp
+  compiler/law/polynomial.cpp
+  compiler/law/coefficients.cpp
+  compiler/law/implement.cpp
+  compiler/ir/ir.cpp
+  compiler/ir/verifier.cpp
+  compiler/passes/build_dataflow.cpp
+  compiler/passes/lower_const_mul.cpp
+  compiler/passes/balance_sums.cpp
+  compiler/passes/dce.cpp
+  compiler/passes/infer_widths.cpp
+  compiler/passes/error_analysis.cpp
+  compiler/passes/center_rounding.cpp
+  compiler/passes/pipeline.cpp
+  compiler/backend/names.cpp
+  compiler/backend/verilog.cpp
+  compiler/backend/c_model.cpp
+  compiler/driver/formats.cpp
+  compiler/driver/report.cpp
+  compiler/driver/compile.cpp)
+target_include_directories(shiftlaw_compiler PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+  nlohmann_json::nlohmann_json)
+
+# sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
+add_library(shiftlaw_sim sim/verify.cpp sim/exact_reference.cpp sim/subprocess.cpp)
+target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
+
+add_executable(shiftlaw tools/shiftlaw.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp)
+target_link_libraries(shiftlaw PRIVATE shiftlaw_compiler shiftlaw_sim CLI11::CLI11)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)
+if(SHIFTLAW_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,259 @@
+#include "compiler/driver/compile.h"
+
+#include "compiler/backend/backend.h"
+#include "compiler/driver/formats.h"
+#include "compiler/driver/report.h"
+#include "compiler/passes/passes.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <unistd.h>
+
+namespace shiftlaw {
+
+const std::vector<std::string>& passNames() {
+  static const std::vector<std::string> names = {
+      "build-dataflow", "lower-const-mul", "balance-sums", "dce",
+      "center-rounding", "infer-widths",   "pipeline"};
+  return names;
+}
+
+namespace {
+
+std::string defaultTop(const std::string& path) {
+  std::string stem = std::filesystem::path(path).stem().string();
+  std::string top;
+  for (char c : stem) top += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
+  if (top.empty() || std::isdigit(static_cast<unsigned char>(top[0]))) top = "law_" + top;
+  return top;
+}
+
+void checkTop(const std::string& top) {
+  bool ok = !top.empty() && (std::isalpha(static_cast<unsigned char>(top[0])) || top[0] == '_');
+  for (char c : top) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+  if (!ok || top.size() > 64)
+    userError(nullptr, {}, "E-usage", fmt::format("--top '{}' is not a valid module name", top));
+}
+
+/// Runs the pass list once with logging, verification and timing.
+class PassRunner {
+public:
+  PassRunner(const CompileOptions& o, std::vector<PassRecord>& records) : o_(o), records_(records) {}
+
+  template <typename F> ir::Module run(const std::string& name, F&& pass) {
+    auto start = std::chrono::steady_clock::now();
+    ir::Module m = pass();
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    ir::verify(m, name);
+    records_.push_back({name, m.size(), ms});
+    bool print = std::find(o_.printAfter.begin(), o_.printAfter.end(), name) != o_.printAfter.end() ||
+                 std::find(o_.printAfter.begin(), o_.printAfter.end(), "all") != o_.printAfter.end();
+    if (print && o_.log) {
+      std::string text = ir::print(m);
+      *o_.log << "// ----- IR after " << name << (text == last_ ? " (unchanged)" : "") << " -----\n"
+              << text;
+    }
+    last_ = ir::print(m);
+    if (o_.timePasses && o_.log) *o_.log << fmt::format("// {:<16} {:8.3f} ms  {} ops\n", name, ms, m.size());
+    return m;
+  }
+
+private:
+  const CompileOptions& o_;
+  std::vector<PassRecord>& records_;
+  std::string last_;
+};
+
+struct Plan {
+  std::vector<FixFormat> inputFormats, outputFormats;
+  double target = 0;
+};
+
+Plan choosePorts(const Law& law, const CompileOptions& o) {
+  Plan p;
+  for (const auto& in : law.inputs) {
+    if (in.format) p.inputFormats.push_back(*in.format);
+    else if (o.fracBits) p.inputFormats.push_back({widthForFrac(in.lo, in.hi, *o.fracBits), *o.fracBits});
+    else p.inputFormats.push_back({o.defaultWidth, fracForWidth(in.lo, in.hi, o.defaultWidth)});
+  }
+  double tightest = INFINITY;
+  for (const auto& out : law.outputs) {
+    FixFormat f;
+    if (out.signal.format) f = *out.signal.format;
+    else if (o.maxError) {
+      // The output rounding takes at most an eighth of the budget; the datapath gets the rest.
+      int frac = static_cast<int>(std::ceil(-std::log2(*o.maxError / 8) - 1));
+      f = {widthForFrac(out.signal.lo, out.signal.hi, frac), frac};
+    } else if (o.fracBits) f = {widthForFrac(out.signal.lo, out.signal.hi, *o.fracBits), *o.fracBits};
+    else f = {o.defaultWidth, fracForWidth(out.signal.lo, out.signal.hi, o.defaultWidth)};
+    tightest = std::min(tightest, std::ldexp(1.0, -f.frac));
+    p.outputFormats.push_back(f);
+  }
+  for (size_t i = 0; i < law.inputs.size(); ++i)
+    if (p.inputFormats[i].width > 32 || p.inputFormats[i].width < 2)
+      userError(law.inputs[i].file, law.inputs[i].loc, "E-format",
+                fmt::format("input '{}' would need a {}-bit port (limit 32)", law.inputs[i].name,
+                            p.inputFormats[i].width));
+  for (size_t i = 0; i < law.outputs.size(); ++i)
+    if (p.outputFormats[i].width > 32 || p.outputFormats[i].width < 2)
+      userError(law.outputs[i].signal.file, law.outputs[i].signal.loc, "E-format",
+                fmt::format("output '{}' would need a {}-bit port (limit 32)",
+                            law.outputs[i].signal.name, p.outputFormats[i].width));
+  p.target = o.maxError ? *o.maxError : tightest;
+  return p;
+}
+
+/// The front of the pass list, without logging: used to evaluate candidate precisions.
+ir::Module lowered(const Law& impl, const passes::BuildOptions& b) {
+  return passes::centerRounding(passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b)))));
+}
+
+double boundOf(const ir::Module& m) {
+  passes::ErrorInfo e = passes::errorAnalysis(m);
+  return *std::max_element(e.outputBound.begin(), e.outputBound.end());
+}
+
+bool fitsWidths(const ir::Module& m) {
+  try {
+    passes::rangeAnalysis(m);
+    return true;
+  } catch (const UserError&) {
+    return false;
+  }
+}
+
+/// The coarsest grid for `keep` coefficients whose rounding moves the outputs by <= budget.
+int chooseKeepFrac(const Law& law, const CoeffPolicy& policy, double budget) {
+  ImplementedLaw exactStages = implementCoefficients(law, policy, 4096); // effectively exact
+  for (int p = 4; p <= 60; ++p) {
+    ImplementedLaw candidate = implementCoefficients(law, policy, p);
+    std::vector<double> err = coeffError(exactStages.law, candidate.law);
+    if (*std::max_element(err.begin(), err.end()) <= budget) return p;
+  }
+  return 60;
+}
+
+} // namespace
+
+CompiledDesign compileLawText(const std::string& name, const std::string& text,
+                              const CompileOptions& o) {
+  ParsedLaw parsed = parseLawText(name, text, o.frontend);
+  Law law = analyzeLaw(parsed, o.inlineLets);
+  CompiledDesign d;
+  d.top = o.top.empty() ? defaultTop(name) : o.top;
+  checkTop(d.top);
+  for (const auto& p : o.printAfter)
+    if (p != "all" && std::find(passNames().begin(), passNames().end(), p) == passNames().end())
+      userError(nullptr, {}, "E-usage", fmt::format("--print-after: unknown pass '{}' (passes: {})", p,
+                                                    fmt::join(passNames(), ", ")));
+  Plan plan = choosePorts(law, o);
+  int keepFrac = chooseKeepFrac(law, o.coeffs, plan.target / 4);
+  ImplementedLaw impl = implementCoefficients(law, o.coeffs, keepFrac);
+  std::vector<double> coeffErr = coeffError(law, impl.law);
+  d.coeffError = *std::max_element(coeffErr.begin(), coeffErr.end());
+
+  passes::BuildOptions build{d.top, plan.inputFormats, plan.outputFormats, 0};
+  // Smallest G meeting the target. The bound shrinks as G grows while widths grow, so first
+  // find the largest G whose datapath fits 64 bits, then bisect below it.
+  auto candidate = [&](int g) {
+    build.internalFrac = g;
+    return lowered(impl.law, build);
+  };
+  int lo = -8, hi = 60;
+  while (lo < hi) {
+    int mid = lo + (hi - lo + 1) / 2;
+    if (fitsWidths(candidate(mid))) lo = mid;
+    else hi = mid - 1;
+  }
+  int widest = lo;
+  ir::Module best = candidate(widest);
+  if (!fitsWidths(best) || boundOf(best) > plan.target)
+    userError(nullptr, {}, "E-precision",
+              fmt::format("no internal precision meets the error target {:.3g} (best bound {:.3g} "
+                          "with {} internal fraction bits); the output format or --max-error is "
+                          "too tight",
+                          plan.target, fitsWidths(best) ? boundOf(best) : INFINITY, widest));
+  lo = -8;
+  hi = widest;
+  while (lo < hi) {
+    int mid = lo + (hi - lo) / 2;
+    if (boundOf(candidate(mid)) <= plan.target) hi = mid;
+    else lo = mid + 1;
+  }
+  build.internalFrac = hi;
+  d.internalFrac = hi;
+
+  PassRunner runner(o, d.passes);
+  ir::Module m = runner.run("build-dataflow", [&] { return passes::buildDataflow(impl.law, build); });
+  m = runner.run("lower-const-mul", [&] { return passes::lowerConstMul(m); });
+  m = runner.run("balance-sums", [&] { return passes::balanceSums(m); });
+  m = runner.run("dce", [&] { return passes::dce(m); });
+  m = runner.run("center-rounding", [&] { return passes::centerRounding(m); });
+  passes::ErrorInfo errors = passes::errorAnalysis(m);
+  d.errorBound = *std::max_element(errors.outputBound.begin(), errors.outputBound.end());
+  m = runner.run("infer-widths", [&] { return passes::inferWidths(m); });
+  passes::PipelineInfo pipe;
+  m = runner.run("pipeline", [&] { return passes::pipeline(m, pipe); });
+  d.latency = pipe.latency;
+
+  backend::HeaderInfo header{name, law.statements, d.errorBound, d.coeffError, d.latency,
+                             "shiftlaw " SHIFTLAW_VERSION};
+  std::vector<std::string> names = backend::prepareNames(m);
+  d.verilog = backend::emitVerilog(m, names, header);
+  d.cHeader = backend::emitCHeader(m, header);
+  d.cSource = backend::emitCSource(m, names, header);
+  d.tapeJson = runtime::tapeToJson(backend::emitTape(m));
+  d.irText = ir::print(m);
+  d.implJson = implementedLawJson(impl.law);
+  ReportInputs r{d.top, &m, &law, &impl, o.coeffs.describe(), o.target, d.errorBound,
+                 d.coeffError, coeffErr, errors.outputBound, d.latency, d.internalFrac, keepFrac,
+                 d.passes};
+  d.reportJson = reportJson(r);
+  d.module = std::move(m);
+  return d;
+}
+
+CompiledDesign compileLaw(const std::string& path, const CompileOptions& options) {
+  SourceFile f = SourceFile::load(path);
+  return compileLawText(path, f.text(), options);
+}
+
+void writeFileAtomic(const std::string& path, const std::string& text) {
+  std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::filesystem::remove(tmp);
+      userError(nullptr, {}, "E-io", fmt::format("cannot write '{}'", path));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    userError(nullptr, {}, "E-io", fmt::format("cannot write '{}': {}", path, ec.message()));
+  }
+}
+
+void writeDesign(const CompiledDesign& d, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) userError(nullptr, {}, "E-io", fmt::format("cannot create '{}': {}", dir, ec.message()));
+  auto path = [&](const std::string& file) { return (std::filesystem::path(dir) / file).string(); };
+  writeFileAtomic(path(d.top + ".v"), d.verilog);
+  writeFileAtomic(path(d.top + ".h"), d.cHeader);
+  writeFileAtomic(path(d.top + ".c"), d.cSource);
+  writeFileAtomic(path(d.top + ".ir"), d.irText);
+  writeFileAtomic(path("model.json"), d.tapeJson);
+  writeFileAtomic(path("law_impl.json"), d.implJson);
+  // report.json last: its presence marks a complete design directory.
+  writeFileAtomic(path("report.json"), d.reportJson);
+}
+
+} // namespace shiftlaw

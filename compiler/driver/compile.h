@@ -1,0 +1,65 @@
+// compile(): law file -> compiled design, as one straight list of passes.
+//
+//   parse + analyze -> implement coefficients -> choose formats and internal precision
+//   -> build-dataflow -> lower-const-mul -> balance-sums -> dce -> center-rounding
+//   -> infer-widths -> pipeline -> emit (Verilog, C, tape, report)
+// The IR verifier runs after every pass. Precision: the smallest internal frac G whose proven
+// error_bound meets the target (--max-error, or one output ulp by default).
+#pragma once
+
+#include "compiler/frontend/dialects.h"
+#include "compiler/ir/ir.h"
+#include "compiler/law/coefficients.h"
+
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace shiftlaw {
+
+struct CompileOptions {
+  FrontendOptions frontend;
+  CoeffPolicy coeffs;
+  std::string target = "generic";
+  std::optional<double> maxError;
+  std::optional<int> fracBits;
+  int defaultWidth = 16; ///< port width when neither a format nor --frac-bits is given
+  std::string top;       ///< module name; default: from the law file's name
+  bool inlineLets = false;
+  std::vector<std::string> printAfter; ///< pass names, or "all"
+  bool timePasses = false;
+  std::ostream* log = nullptr; ///< where --print-after and --time-passes write
+};
+
+struct PassRecord {
+  std::string name;
+  size_t opsAfter;
+  double millis;
+};
+
+struct CompiledDesign {
+  std::string top;
+  ir::Module module;
+  std::string verilog, cHeader, cSource, tapeJson, implJson, reportJson, irText;
+  double errorBound = 0, coeffError = 0;
+  int latency = 0, internalFrac = 0;
+  std::vector<PassRecord> passes;
+};
+
+/// The names of the passes, in order (for --print-after validation and docs).
+const std::vector<std::string>& passNames();
+
+CompiledDesign compileLaw(const std::string& path, const CompileOptions& options);
+CompiledDesign compileLawText(const std::string& name, const std::string& text,
+                              const CompileOptions& options);
+
+/// Writes <top>.v, <top>.c, <top>.h, <top>.ir, model.json, law_impl.json and report.json into
+/// `dir` (created if needed). Each file is written to a temporary name and renamed, so a reader
+/// never sees a partial file.
+void writeDesign(const CompiledDesign& design, const std::string& dir);
+
+/// Writes `text` to `path` atomically (temporary file in the same directory, then rename).
+void writeFileAtomic(const std::string& path, const std::string& text);
+
+} // namespace shiftlaw

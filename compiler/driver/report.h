@@ -1,0 +1,28 @@
+// report.json (DESIGN 1.3) and law_impl.json (the exact implemented law that verify checks
+// the hardware against).
+#pragma once
+
+#include "compiler/driver/compile.h"
+#include "compiler/law/implement.h"
+
+namespace shiftlaw {
+
+struct ReportInputs {
+  std::string top;
+  const ir::Module* module;
+  const Law* law;
+  const ImplementedLaw* impl;
+  std::string coeffPolicy, target;
+  double errorBound, coeffError;
+  std::vector<double> coeffErrorPerOutput, errorBoundPerOutput;
+  int latency, internalFrac, keepFrac;
+  const std::vector<PassRecord>& passes;
+};
+
+std::string reportJson(const ReportInputs& r);
+
+/// {"inputs": [{name, frac, width}], "outputs": [{name, lo, hi}], "polynomials": [[{"exponents":
+/// [...], "coefficient": "p/q"}]]}: every output of L_impl expanded over the raw inputs, exact.
+std::string implementedLawJson(const Law& implemented);
+
+} // namespace shiftlaw

@@ -1,0 +1,369 @@
+// Semantic analysis: LawAst -> Law.
+//
+// Phases: (1) collect declarations (duplicates, ranges, formats); (2) fold every let over the
+// inputs, in dependency order, reporting cycles; (3) decide which lets stay stages; (4) fold
+// each output's assignment over the variables; (5) check every output is defined once.
+#include "compiler/frontend/dialects.h"
+#include "compiler/law/law.h"
+
+#include <fmt/format.h>
+
+#include <map>
+#include <set>
+
+namespace shiftlaw {
+
+std::vector<std::string> Law::varNames() const {
+  std::vector<std::string> names;
+  for (const auto& in : inputs) names.push_back(in.name);
+  for (const auto& st : stages) names.push_back(st.name);
+  return names;
+}
+
+std::vector<Polynomial> Law::expandedOutputs() const {
+  size_t n = inputs.size();
+  std::vector<Polynomial> values;
+  for (size_t i = 0; i < n; ++i) values.push_back(Polynomial::variable(n, i));
+  for (const auto& st : stages) values.push_back(st.affine);
+  std::vector<Polynomial> out;
+  for (const auto& o : outputs) out.push_back(o.poly.substitute(values));
+  return out;
+}
+
+namespace {
+
+size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t prev = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      size_t cur = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, prev + (a[i - 1] != b[j - 1])});
+      prev = cur;
+    }
+  }
+  return row[b.size()];
+}
+
+class Analyzer {
+public:
+  Analyzer(const ParsedLaw& parsed, bool inlineLets, LawLimits limits)
+      : p_(parsed), ast_(parsed.ast), inlineLets_(inlineLets), limits_(limits) {}
+
+  Law run() {
+    collectDeclarations();
+    numInputs_ = law_.inputs.size();
+    for (size_t i = 0; i < lets_.size(); ++i) foldLet(i, {}); // declaration order: no deep chains
+    chooseStages();
+    foldOutputs();
+    law_.source = p_.file->path();
+    for (const auto& st : ast_.statements)
+      if (!st.origin) law_.statements.push_back(st.text);
+    return std::move(law_);
+  }
+
+private:
+  const SourceFile* fileOf(const Statement& st) const {
+    return st.origin ? st.origin : p_.file.get();
+  }
+  [[noreturn]] void fail(const Statement& st, SourceLoc loc, std::string_view code,
+                         std::string_view msg) const {
+    userError(fileOf(st), loc, code, msg);
+  }
+
+  void collectDeclarations() {
+    std::map<std::string, const Statement*> declared;
+    for (const auto& st : ast_.statements) {
+      if (st.kind == Statement::Kind::Assign) continue;
+      if (auto it = declared.find(st.name); it != declared.end()) {
+        const Statement& prev = *it->second;
+        fail(st, st.loc, "E-duplicate",
+             fmt::format("'{}' is declared twice (first at {}:{}:{})", st.name,
+                         fileOf(prev)->path(), prev.loc.line, prev.loc.col));
+      }
+      declared[st.name] = &st;
+      switch (st.kind) {
+      case Statement::Kind::Input:
+        if (law_.inputs.size() >= static_cast<size_t>(limits_.maxInputs))
+          fail(st, st.loc, "E-limit", fmt::format("more than {} inputs", limits_.maxInputs));
+        inputIndex_[st.name] = law_.inputs.size();
+        law_.inputs.push_back(signal(st));
+        break;
+      case Statement::Kind::Output:
+        outputIndex_[st.name] = law_.outputs.size();
+        law_.outputs.push_back({signal(st), Polynomial(), ""});
+        outputStatement_.push_back(&st);
+        break;
+      case Statement::Kind::Let:
+        letIndex_[st.name] = lets_.size();
+        lets_.push_back(Let{&st, Let::State::Pending, Polynomial(), -1});
+        break;
+      case Statement::Kind::Assign: break;
+      }
+    }
+  }
+
+  Signal signal(const Statement& st) {
+    Signal s;
+    s.name = st.name;
+    s.loc = st.loc;
+    s.file = fileOf(st);
+    const RangeAst& r = *st.range;
+    s.lo = constantValue(st, r.lo, "a range bound");
+    s.hi = constantValue(st, r.hi, "a range bound");
+    if (abs(s.lo) > 1e15 || abs(s.hi) > 1e15)
+      fail(st, r.loc, "E-range", fmt::format("range of '{}' is not finite enough (|bound| > 1e15)", st.name));
+    if (s.lo >= s.hi)
+      fail(st, r.loc, "E-range",
+           fmt::format("range of '{}' is empty: [{}, {}] needs lo < hi", st.name,
+                       exactText(s.lo), exactText(s.hi)));
+    if (st.format) {
+      const FormatAst& f = *st.format;
+      if (f.width < 2 || f.width > 32)
+        fail(st, f.loc, "E-format", fmt::format("fix({}, {}): width must be 2..32 bits", f.width, f.frac));
+      if (f.frac < -32 || f.frac > 48)
+        fail(st, f.loc, "E-format", fmt::format("fix({}, {}): fraction bits must be -32..48", f.width, f.frac));
+      mpq_class maxValue = (pow2(f.width - 1) - 1) * pow2(-f.frac);
+      mpq_class minValue = -pow2(f.width - 1) * pow2(-f.frac);
+      if (s.hi > maxValue || s.lo < minValue)
+        fail(st, f.loc, "E-format-narrow",
+             fmt::format("fix({}, {}) holds [{}, {}], too narrow for the range [{}, {}] of '{}'",
+                         f.width, f.frac, exactText(minValue), exactText(maxValue),
+                         exactText(s.lo), exactText(s.hi), st.name));
+      s.format = FixFormat{f.width, f.frac};
+    }
+    return s;
+  }
+
+  mpq_class constantValue(const Statement& st, ExprId e, const char* what) {
+    Polynomial p = fold(st, e, 0, Scope::Constants);
+    if (!p.isConstant())
+      fail(st, ast_.exprs[e].loc, "E-range", fmt::format("{} must be a constant", what));
+    return p.constantTerm();
+  }
+
+  enum class Scope { Constants, Inputs, Variables };
+
+  /// The polynomial an expression denotes. Inputs scope: over the inputs, lets inlined.
+  /// Variables scope: over inputs + stages. Recursion depth is bounded by the parser's nesting.
+  Polynomial fold(const Statement& st, ExprId id, size_t numVars, Scope scope) {
+    const Expr& e = ast_.exprs[id];
+    switch (e.kind) {
+    case Expr::Kind::Number: return Polynomial::constant(numVars, e.value);
+    case Expr::Kind::Name: return name(st, e, numVars, scope);
+    case Expr::Kind::Sum: {
+      Polynomial acc(numVars);
+      for (size_t i = 0; i < e.args.size(); ++i) {
+        Polynomial term = fold(st, e.args[i], numVars, scope);
+        for (const auto& [m, c] : term.terms()) acc.addTerm(m, e.inverted[i] ? mpq_class(-c) : c);
+        checkSize(st, e.loc, acc);
+      }
+      return acc;
+    }
+    case Expr::Kind::Product: {
+      Polynomial acc = Polynomial::constant(numVars, 1);
+      for (size_t i = 0; i < e.args.size(); ++i) {
+        Polynomial factor = fold(st, e.args[i], numVars, scope);
+        if (e.inverted[i]) {
+          const Expr& divisor = ast_.exprs[e.args[i]];
+          if (!factor.isConstant())
+            fail(st, divisor.loc, "E-div-nonconst", "division by a non-constant expression");
+          if (factor.constantTerm() == 0) fail(st, divisor.loc, "E-div-zero", "division by zero");
+          acc = acc.scaled(1 / factor.constantTerm());
+        } else {
+          checkProduct(st, e.args[i], acc, factor);
+          acc = acc * factor;
+        }
+        checkSize(st, e.loc, acc);
+      }
+      return acc;
+    }
+    case Expr::Kind::Power: {
+      Polynomial base = fold(st, e.args[0], numVars, scope);
+      if (base.isConstant()) {
+        mpq_class b = base.constantTerm();
+        if (std::abs(e.exponent) > limits_.maxConstantPower)
+          fail(st, e.exponentLoc, "E-degree",
+               fmt::format("constant power {} is absurd (limit {})", e.exponent, limits_.maxConstantPower));
+        if (b == 0 && e.exponent < 0) fail(st, e.exponentLoc, "E-div-zero", "0 to a negative power");
+        mpq_class r = 1;
+        for (int k = 0; k < std::abs(e.exponent); ++k) r *= b;
+        if (e.exponent < 0) r = 1 / r;
+        return Polynomial::constant(numVars, r);
+      }
+      if (e.exponent < 0)
+        fail(st, e.exponentLoc, "E-power",
+             fmt::format("negative power {} of a non-constant: laws are polynomials", e.exponent));
+      if (static_cast<long>(base.degree()) * e.exponent > limits_.maxDegree)
+        fail(st, e.exponentLoc, "E-degree",
+             fmt::format("degree {} exceeds the limit of {}", base.degree() * e.exponent, limits_.maxDegree));
+      Polynomial r = Polynomial::constant(numVars, 1);
+      for (int k = 0; k < e.exponent; ++k) {
+        r = r * base;
+        checkSize(st, e.loc, r);
+      }
+      return r;
+    }
+    }
+    SHIFTLAW_ASSERT(false, "unknown expression kind");
+  }
+
+  void checkProduct(const Statement& st, ExprId at, const Polynomial& a, const Polynomial& b) {
+    if (a.degree() + b.degree() > limits_.maxDegree)
+      fail(st, ast_.exprs[at].loc, "E-degree",
+           fmt::format("degree {} exceeds the limit of {}", a.degree() + b.degree(), limits_.maxDegree));
+    if (a.terms().size() * b.terms().size() > limits_.maxTerms * 4)
+      fail(st, ast_.exprs[at].loc, "E-limit",
+           fmt::format("expanding this product makes more than {} terms", limits_.maxTerms));
+  }
+
+  void checkSize(const Statement& st, SourceLoc loc, const Polynomial& p) {
+    if (p.terms().size() > limits_.maxTerms)
+      fail(st, loc, "E-limit", fmt::format("the law expands to more than {} terms", limits_.maxTerms));
+  }
+
+  Polynomial name(const Statement& st, const Expr& e, size_t numVars, Scope scope) {
+    if (scope == Scope::Constants) {
+      if (inputIndex_.count(e.name) || letIndex_.count(e.name))
+        fail(st, e.loc, "E-range", fmt::format("'{}' is not a constant", e.name));
+      unknownName(st, e);
+    }
+    if (auto it = inputIndex_.find(e.name); it != inputIndex_.end())
+      return Polynomial::variable(numVars, it->second);
+    if (auto it = letIndex_.find(e.name); it != letIndex_.end()) {
+      Let& let = lets_[it->second];
+      if (scope == Scope::Inputs) return foldLet(it->second, e.loc);
+      if (let.stage >= 0) return Polynomial::variable(numVars, numInputs_ + let.stage);
+      return lift(let.value, numVars);
+    }
+    if (outputIndex_.count(e.name))
+      fail(st, e.loc, "E-output-as-value",
+           fmt::format("'{}' is an output; outputs cannot be used in expressions (use a let)", e.name));
+    unknownName(st, e);
+  }
+
+  [[noreturn]] void unknownName(const Statement& st, const Expr& e) {
+    std::string best;
+    size_t bestDist = 3;
+    auto consider = [&](const std::string& n) {
+      size_t d = editDistance(n, e.name);
+      if (d < bestDist) bestDist = d, best = n;
+    };
+    for (auto& [n, i] : inputIndex_) consider(n);
+    for (auto& [n, i] : letIndex_) consider(n);
+    fail(st, e.loc, "E-unknown-name",
+         best.empty() ? fmt::format("unknown name '{}'", e.name)
+                      : fmt::format("unknown name '{}'; did you mean '{}'?", e.name, best));
+  }
+
+  /// Re-expresses a polynomial over the inputs as one over all variables (stages unused).
+  Polynomial lift(const Polynomial& overInputs, size_t numVars) {
+    Polynomial out(numVars);
+    for (const auto& [m, c] : overInputs.terms()) {
+      Monomial wide(numVars, 0);
+      std::copy(m.begin(), m.end(), wide.begin());
+      out.addTerm(wide, c);
+    }
+    return out;
+  }
+
+  static constexpr size_t kMaxLetDepth = 500;
+
+  struct Let {
+    const Statement* st;
+    enum class State { Pending, Active, Done } state = State::Pending;
+    Polynomial value; ///< over the inputs
+    int stage = -1;
+  };
+
+  Polynomial foldLet(size_t index, SourceLoc usedAt) {
+    Let& let = lets_[index];
+    if (let.state == Let::State::Done) return let.value;
+    if (let.state == Let::State::Active) {
+      std::string cycle = let.st->name;
+      for (auto it = active_.rbegin(); it != active_.rend(); ++it) {
+        cycle = lets_[*it].st->name + " -> " + cycle;
+        if (*it == index) break;
+      }
+      (void)usedAt;
+      fail(*let.st, let.st->loc, "E-let-cycle", fmt::format("let cycle: {}", cycle));
+    }
+    if (active_.size() >= kMaxLetDepth)
+      fail(*let.st, let.st->loc, "E-nesting",
+           fmt::format("lets refer to lets more than {} levels deep", kMaxLetDepth));
+    let.state = Let::State::Active;
+    active_.push_back(index);
+    Polynomial value = fold(*let.st, let.st->expr, numInputs_, Scope::Inputs);
+    active_.pop_back();
+    Let& done = lets_[index]; // reference stays valid: lets_ is not resized here
+    done.value = std::move(value);
+    done.state = Let::State::Done;
+    return done.value;
+  }
+
+  /// A let stays a stage when it is affine and not a plain dyadic scaling of one input (which
+  /// costs nothing to expand).
+  void chooseStages() {
+    if (inlineLets_) return;
+    for (auto& let : lets_) {
+      const Polynomial& v = let.value;
+      if (v.degree() != 1) continue;
+      bool simpleScaling = v.terms().size() == 1 && isDyadic(v.terms().begin()->second);
+      if (simpleScaling) continue;
+      let.stage = static_cast<int>(law_.stages.size());
+      law_.stages.push_back({let.st->name, v, let.st->loc});
+    }
+  }
+
+  void foldOutputs() {
+    size_t numVars = numInputs_ + law_.stages.size();
+    std::vector<bool> defined(law_.outputs.size(), false);
+    for (const auto& st : ast_.statements) {
+      if (st.kind != Statement::Kind::Assign) continue;
+      auto it = outputIndex_.find(st.name);
+      if (it == outputIndex_.end()) {
+        if (inputIndex_.count(st.name) || letIndex_.count(st.name))
+          fail(st, st.loc, "E-undeclared-output",
+               fmt::format("'{}' is not an output; only declared outputs can be assigned", st.name));
+        fail(st, st.loc, "E-undeclared-output",
+             fmt::format("assignment to undeclared output '{}' (declare it: output {} in [lo, hi])",
+                         st.name, st.name));
+      }
+      if (defined[it->second])
+        fail(st, st.loc, "E-duplicate", fmt::format("output '{}' is assigned twice", st.name));
+      defined[it->second] = true;
+      LawOutput& out = law_.outputs[it->second];
+      out.poly = fold(st, st.expr, numVars, Scope::Variables);
+      out.text = st.text;
+    }
+    for (size_t i = 0; i < law_.outputs.size(); ++i) {
+      if (defined[i]) continue;
+      const Statement& decl = *outputStatement_[i];
+      fail(decl, decl.loc, "E-undefined-output",
+           fmt::format("output '{}' is declared but never assigned", decl.name));
+    }
+    if (law_.outputs.empty())
+      userError(p_.file.get(), {}, "E-undefined-output", "the law declares no output");
+  }
+
+  const ParsedLaw& p_;
+  const LawAst& ast_;
+  bool inlineLets_;
+  LawLimits limits_;
+  Law law_;
+  size_t numInputs_ = 0;
+  std::map<std::string, size_t> inputIndex_, outputIndex_, letIndex_;
+  std::vector<const Statement*> outputStatement_;
+  std::vector<Let> lets_;
+  std::vector<size_t> active_;
+};
+
+} // namespace
+
+Law analyzeLaw(const ParsedLaw& parsed, bool inlineLets, LawLimits limits) {
+  return Analyzer(parsed, inlineLets, limits).run();
+}
+
+} // namespace shiftlaw

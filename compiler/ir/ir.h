@@ -1,0 +1,130 @@
+// The dataflow IR: a typed SSA graph of fixed-point ops in one vector (Cranelift style).
+//
+// Ops are stored in topological order and refer to their operands by dense ValueId (the index
+// of the defining op). Analyses live in side tables indexed by ValueId, never on the ops.
+// Passes rebuild a module through a Builder, which hash-conses ops, so common subexpressions
+// (a product shared by several terms or outputs) exist once.
+#pragma once
+
+#include "compiler/law/law.h"
+
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace shiftlaw::ir {
+
+enum class OpKind : uint8_t {
+#define SHIFTLAW_OP(e, m, n, s) e,
+#include "compiler/ir/ops.def"
+#undef SHIFTLAW_OP
+};
+
+struct OpInfo {
+  const char* mnemonic;
+  int numOperands;
+  const char* summary;
+};
+const OpInfo& opInfo(OpKind k);
+
+/// A dense value number; equal to the index of the op that defines it.
+struct ValueId {
+  uint32_t index = UINT32_MAX;
+  bool valid() const { return index != UINT32_MAX; }
+  bool operator==(const ValueId&) const = default;
+};
+
+/// fix<width, frac>; width 0 means "not inferred yet".
+struct FixType {
+  int width = 0;
+  int frac = 0;
+  bool operator==(const FixType&) const = default;
+};
+
+struct Op {
+  OpKind kind;
+  ValueId a, b;
+  int64_t imm0 = 0, imm1 = 0;
+  FixType type;
+  std::string name; ///< a readable name derived from the law ("x2_y", "u_acc"); may be empty
+};
+
+struct Port {
+  std::string name;
+  FixFormat format;
+  double lo = 0, hi = 0; ///< the declared range, for reports
+  mpq_class qlo, qhi;    ///< the declared range (exact)
+};
+
+/// Where a module is in the pipeline; the verifier checks the invariants of each stage.
+struct ModuleStage {
+  bool constMulsLowered = false;
+  bool widthsInferred = false;
+  bool pipelined = false;
+};
+
+struct Module {
+  std::string top;
+  std::vector<Op> ops;
+  std::vector<Port> inputs, outputs;
+  ModuleStage stage;
+
+  const Op& op(ValueId v) const { return ops[v.index]; }
+  size_t size() const { return ops.size(); }
+  /// The value driving each output port, in port order.
+  std::vector<ValueId> outputValues() const;
+};
+
+/// Appends ops to a module, reusing an identical existing op (same kind, operands and
+/// immediates) instead of creating a second one.
+class Builder {
+public:
+  explicit Builder(Module& m);
+  ValueId create(Op op);
+
+  ValueId input(int port, FixType t, std::string name);
+  ValueId constant(int64_t v, int frac, std::string name = {});
+  ValueId add(ValueId a, ValueId b, std::string name = {});
+  ValueId sub(ValueId a, ValueId b, std::string name = {});
+  ValueId neg(ValueId a, std::string name = {});
+  ValueId mul(ValueId a, ValueId b, std::string name = {});
+  ValueId cmul(ValueId a, int64_t mantissa, int exponent, std::string name = {});
+  ValueId shift(ValueId a, int k, std::string name = {});
+  ValueId trunc(ValueId a, int frac, int64_t offset = 0, std::string name = {});
+  ValueId sat(ValueId a, int64_t lo, int64_t hi, int width, std::string name = {});
+  ValueId reg(ValueId a, std::string name = {});
+  void output(int port, ValueId a);
+
+  Module& module() { return m_; }
+  const Op& op(ValueId v) const { return m_.ops[v.index]; }
+
+private:
+  struct Key {
+    OpKind kind;
+    uint32_t a, b;
+    int64_t imm0, imm1;
+    int frac, width;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    size_t operator()(const Key& k) const;
+  };
+  Module& m_;
+  std::unordered_map<Key, ValueId, KeyHash> existing_;
+};
+
+/// The result frac of an op from its operands' (the frac half of the width rules).
+int resultFrac(const Module& m, const Op& op);
+
+/// Text form, e.g. "%3 = mul %1, %2 : fix<20,16>  // x_y".
+std::string print(const Module& m);
+
+/// Checks every invariant listed in verifier.cpp; throws InternalError naming the first broken
+/// one and the pass that broke it.
+void verify(const Module& m, const std::string& afterPass);
+
+/// Number of uses of each value.
+std::vector<uint32_t> useCounts(const Module& m);
+
+} // namespace shiftlaw::ir

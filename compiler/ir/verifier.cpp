@@ -1,0 +1,83 @@
+// The IR verifier, run after every pass (always: it is linear and cheap).
+//
+// Checked invariants:
+//   1. Every operand refers to an earlier op (SSA, topological order) that defines a value.
+//   2. Each op has exactly the operands its row in ops.def declares; unused operand slots are empty.
+//   3. Each result frac follows the frac rule of resultFrac(); Input types equal the port formats.
+//   4. Inputs: one Input op per input port. Outputs: one Output op per output port.
+//   5. Trunc offsets are >= 0; Sat bounds are ordered; Shift amounts are within +-128.
+//   6. After lower-const-mul: no CMul. After infer-widths: every width is in [1, 64].
+//   7. Before pipeline: no Reg.
+// Unchecked (guaranteed by construction, proven by tests): that widths are large enough for
+// every input in range (infer-widths derives them from a sound interval analysis).
+#include "compiler/frontend/diagnostics.h"
+#include "compiler/ir/ir.h"
+
+#include <fmt/format.h>
+
+namespace shiftlaw::ir {
+
+void verify(const Module& m, const std::string& afterPass) {
+  auto broken = [&](uint32_t i, const std::string& what) {
+    throw InternalError(fmt::format("IR verifier failed after pass '{}' at %{}: {}\n{}", afterPass,
+                                    i, what, print(m)));
+  };
+  std::vector<int> inputSeen(m.inputs.size(), 0), outputSeen(m.outputs.size(), 0);
+  for (uint32_t i = 0; i < m.ops.size(); ++i) {
+    const Op& op = m.ops[i];
+    const OpInfo& info = opInfo(op.kind);
+    ValueId operands[2] = {op.a, op.b};
+    for (int k = 0; k < 2; ++k) {
+      bool wanted = k < info.numOperands;
+      if (wanted != operands[k].valid())
+        broken(i, fmt::format("'{}' takes {} operand(s)", info.mnemonic, info.numOperands));
+      if (!wanted) continue;
+      if (operands[k].index >= i) broken(i, "operand does not precede its use");
+      if (m.ops[operands[k].index].kind == OpKind::Output) broken(i, "operand is an output");
+    }
+    if (op.kind != OpKind::Output && op.type.frac != resultFrac(m, op))
+      broken(i, fmt::format("frac {} breaks the frac rule (expected {})", op.type.frac,
+                            resultFrac(m, op)));
+    switch (op.kind) {
+    case OpKind::Input: {
+      if (op.imm0 < 0 || static_cast<size_t>(op.imm0) >= m.inputs.size()) broken(i, "bad port");
+      ++inputSeen[static_cast<size_t>(op.imm0)];
+      const FixFormat& f = m.inputs[static_cast<size_t>(op.imm0)].format;
+      if (op.type.frac != f.frac || (op.type.width && op.type.width != f.width))
+        broken(i, "input type differs from its port format");
+      break;
+    }
+    case OpKind::Output:
+      if (op.imm0 < 0 || static_cast<size_t>(op.imm0) >= m.outputs.size()) broken(i, "bad port");
+      ++outputSeen[static_cast<size_t>(op.imm0)];
+      break;
+    case OpKind::CMul:
+      if (m.stage.constMulsLowered) broken(i, "cmul after lower-const-mul");
+      if (op.imm0 == 0) broken(i, "cmul by zero");
+      break;
+    case OpKind::Trunc:
+      if (op.imm1 < 0) broken(i, "negative rounding offset");
+      break;
+    case OpKind::Sat:
+      if (op.imm0 > op.imm1) broken(i, "saturation bounds out of order");
+      break;
+    case OpKind::Shift:
+      if (op.imm0 == 0 || op.imm0 < -128 || op.imm0 > 128) broken(i, "shift amount out of range");
+      break;
+    case OpKind::Reg:
+      if (!m.stage.pipelined) broken(i, "register before the pipeline pass");
+      break;
+    default: break;
+    }
+    if (m.stage.widthsInferred && op.kind != OpKind::Output &&
+        (op.type.width < 1 || op.type.width > 64))
+      broken(i, fmt::format("width {} outside [1, 64]", op.type.width));
+  }
+  for (size_t p = 0; p < inputSeen.size(); ++p)
+    if (inputSeen[p] > 1) broken(0, fmt::format("input port {} defined {} times", p, inputSeen[p]));
+  for (size_t p = 0; p < outputSeen.size(); ++p)
+    if (outputSeen[p] != 1)
+      broken(0, fmt::format("output port {} driven {} times", p, outputSeen[p]));
+}
+
+} // namespace shiftlaw::ir

@@ -1,0 +1,239 @@
+// build-dataflow: lowers the implemented law L_impl to the dataflow IR.
+//
+// Requires: every coefficient of `implemented` is dyadic (implementCoefficients guarantees it).
+// Guarantees: the IR computes L_impl up to the trunc ops it inserts (after stages, after
+// products, at the outputs); each monomial is built once, by the split into two already-built
+// factors of the least depth, so x^2 y and x^3 share x^2, and outputs share products.
+//
+// Transformations:
+//   input i        -> sat(input_i, ceil(lo 2^F), floor(hi 2^F))
+//   stage s        -> trunc(sum_j cmul(x_j, a_j) + const a_0, G)
+//   monomial m     -> trunc(mul(m1, m2), G) with m = m1 m2, memoised
+//   output o       -> sat(trunc(sum_t cmul(m_t, c_t), F_o), qlo, qhi)
+#include "compiler/passes/passes.h"
+
+#include <fmt/format.h>
+
+#include <map>
+
+namespace shiftlaw::passes {
+
+using namespace ir;
+
+namespace {
+
+struct Dyadic {
+  int64_t mantissa;
+  int exponent;
+};
+
+Dyadic toDyadic(const mpq_class& c) {
+  SHIFTLAW_ASSERT(isDyadic(c), "non-dyadic coefficient reached build-dataflow");
+  mpz_class num = c.get_num();
+  int exponent = -static_cast<int>(mpz_sizeinbase(c.get_den().get_mpz_t(), 2) - 1);
+  if (c.get_den() == 1 && num != 0) {
+    unsigned long tz = mpz_scan1(num.get_mpz_t(), 0);
+    num >>= tz;
+    exponent += static_cast<int>(tz);
+  }
+  if (!num.fits_slong_p())
+    userError(nullptr, {}, "E-limit",
+              fmt::format("coefficient {} needs more than 63 bits of mantissa", exactText(c)));
+  return {num.get_si(), exponent};
+}
+
+int64_t ceilScaled(const mpq_class& v, int frac) {
+  mpq_class s = v * pow2(frac);
+  mpz_class q;
+  mpz_cdiv_q(q.get_mpz_t(), s.get_num().get_mpz_t(), s.get_den().get_mpz_t());
+  return q.get_si();
+}
+
+int64_t floorScaled(const mpq_class& v, int frac) {
+  mpq_class s = v * pow2(frac);
+  mpz_class q;
+  mpz_fdiv_q(q.get_mpz_t(), s.get_num().get_mpz_t(), s.get_den().get_mpz_t());
+  return q.get_si();
+}
+
+class DataflowBuilder {
+public:
+  DataflowBuilder(const Law& law, const BuildOptions& options)
+      : law_(law), opt_(options), b_(m_), names_(law.varNames()) {}
+
+  Module run() {
+    m_.top = opt_.top;
+    for (size_t i = 0; i < law_.inputs.size(); ++i)
+      m_.inputs.push_back(port(law_.inputs[i], opt_.inputFormats[i]));
+    for (size_t o = 0; o < law_.outputs.size(); ++o)
+      m_.outputs.push_back(port(law_.outputs[o].signal, opt_.outputFormats[o]));
+    for (size_t i = 0; i < law_.inputs.size(); ++i) vars_.push_back(input(i));
+    for (const auto& stage : law_.stages) vars_.push_back(buildStage(stage));
+    for (size_t o = 0; o < law_.outputs.size(); ++o) buildOutput(o);
+    return std::move(m_);
+  }
+
+private:
+  static Port port(const Signal& s, FixFormat f) {
+    return {s.name, f, toDouble(s.lo), toDouble(s.hi), s.lo, s.hi};
+  }
+
+  ValueId input(size_t i) {
+    const FixFormat& f = opt_.inputFormats[i];
+    const Signal& s = law_.inputs[i];
+    ValueId in = b_.input(static_cast<int>(i), {f.width, f.frac}, s.name);
+    int64_t lo = ceilScaled(s.lo, f.frac), hi = floorScaled(s.hi, f.frac);
+    int64_t portLo = -(int64_t(1) << (f.width - 1)), portHi = (int64_t(1) << (f.width - 1)) - 1;
+    if (lo <= portLo && hi >= portHi) return in;
+    // An out-of-range sample (a sensor glitch) must never wrap inside the datapath.
+    return b_.sat(in, std::max(lo, portLo), std::min(hi, portHi), f.width, s.name + "_in");
+  }
+
+  ValueId scaled(ValueId v, const mpq_class& c, const std::string& name) {
+    if (c == 1) return v;
+    if (c == -1) return b_.neg(v, name);
+    Dyadic d = toDyadic(c);
+    return b_.cmul(v, d.mantissa, d.exponent, name);
+  }
+
+  ValueId constant(const mpq_class& c, const std::string& name) {
+    Dyadic d = toDyadic(c);
+    if (d.exponent >= 0) {
+      if (d.exponent > 62 || std::abs(d.mantissa) > (INT64_MAX >> d.exponent))
+        userError(nullptr, {}, "E-limit", fmt::format("constant {} is too large", exactText(c)));
+      return b_.constant(d.mantissa << d.exponent, 0, name);
+    }
+    return b_.constant(d.mantissa, -d.exponent, name);
+  }
+
+  ValueId sum(const std::vector<ValueId>& terms, const std::string& name) {
+    if (terms.empty()) return b_.constant(0, 0, name);
+    ValueId acc = terms[0];
+    for (size_t i = 1; i < terms.size(); ++i) acc = b_.add(acc, terms[i], name);
+    return acc;
+  }
+
+  ValueId buildStage(const Stage& stage) {
+    std::vector<ValueId> terms;
+    for (const auto& [m, c] : stage.affine.terms()) {
+      if (degree(m) == 0) {
+        terms.push_back(constant(c, stage.name + "_offset"));
+        continue;
+      }
+      size_t var = static_cast<size_t>(std::find(m.begin(), m.end(), 1) - m.begin());
+      terms.push_back(scaled(vars_[var], c, stage.name + "_" + law_.inputs[var].name));
+    }
+    ValueId s = sum(terms, stage.name + "_acc");
+    return roundInternal(s, stage.name);
+  }
+
+  ValueId roundInternal(ValueId v, const std::string& name) {
+    if (b_.op(v).type.frac <= opt_.internalFrac) return v;
+    return b_.trunc(v, opt_.internalFrac, 0, name);
+  }
+
+  std::string productName(const Monomial& m) const {
+    std::string n;
+    for (size_t i = 0; i < m.size(); ++i) {
+      if (m[i] == 0) continue;
+      if (!n.empty()) n += "_";
+      n += names_[i];
+      if (m[i] > 1) n += std::to_string(m[i]);
+    }
+    return n;
+  }
+
+  struct Built {
+    ValueId value;
+    int depth;
+  };
+
+  /// The value of monomial m (degree >= 1), memoised.
+  Built product(const Monomial& m) {
+    if (auto it = products_.find(m); it != products_.end()) return it->second;
+    if (degree(m) == 1) {
+      size_t var = static_cast<size_t>(std::find(m.begin(), m.end(), 1) - m.begin());
+      return products_[m] = {vars_[var], 0};
+    }
+    // Prefer a split into two factors that already exist (sharing), least depth first.
+    std::optional<std::pair<Monomial, Monomial>> best;
+    int bestDepth = INT32_MAX;
+    forEachDivisor(m, [&](const Monomial& d) {
+      Monomial rest = quotient(m, d);
+      auto i1 = products_.find(d), i2 = products_.find(rest);
+      if (i1 == products_.end() || i2 == products_.end()) return;
+      int depth = std::max(i1->second.depth, i2->second.depth) + 1;
+      if (depth < bestDepth) bestDepth = depth, best = {d, rest};
+    });
+    if (!best) {
+      // Nothing to share: split in half by degree, which keeps the depth logarithmic.
+      Monomial half(m.size(), 0);
+      int want = degree(m) / 2;
+      for (size_t i = 0; i < m.size() && want > 0; ++i) {
+        int take = std::min<int>(m[i], want);
+        half[i] = static_cast<uint16_t>(take);
+        want -= take;
+      }
+      best = {half, quotient(m, half)};
+    }
+    Built a = product(best->first), b = product(best->second);
+    std::string name = productName(m);
+    ValueId p = roundInternal(b_.mul(a.value, b.value, name + "_full"), name);
+    return products_[m] = {p, std::max(a.depth, b.depth) + 1};
+  }
+
+  static Monomial quotient(const Monomial& m, const Monomial& d) {
+    Monomial q(m.size());
+    for (size_t i = 0; i < m.size(); ++i) q[i] = static_cast<uint16_t>(m[i] - d[i]);
+    return q;
+  }
+
+  template <typename F> static void forEachDivisor(const Monomial& m, F&& f) {
+    Monomial d(m.size(), 0);
+    int total = degree(m);
+    while (true) {
+      size_t i = 0;
+      while (i < m.size() && d[i] == m[i]) d[i++] = 0;
+      if (i == m.size()) return;
+      ++d[i];
+      int dd = degree(d);
+      if (dd > 0 && dd < total) f(d);
+    }
+  }
+
+  void buildOutput(size_t o) {
+    const LawOutput& out = law_.outputs[o];
+    const std::string& name = out.signal.name;
+    std::vector<ValueId> terms;
+    for (const auto& [m, c] : out.poly.terms()) {
+      if (degree(m) == 0) {
+        terms.push_back(constant(c, name + "_bias"));
+        continue;
+      }
+      std::string pname = productName(m);
+      terms.push_back(scaled(product(m).value, c, name + "_" + pname));
+    }
+    ValueId acc = sum(terms, name + "_acc");
+    const FixFormat& f = opt_.outputFormats[o];
+    ValueId rounded = b_.trunc(acc, f.frac, 0, name + "_round");
+    int64_t lo = ceilScaled(out.signal.lo, f.frac), hi = floorScaled(out.signal.hi, f.frac);
+    ValueId clipped = b_.sat(rounded, lo, hi, f.width, name);
+    b_.output(static_cast<int>(o), clipped);
+  }
+
+  const Law& law_;
+  const BuildOptions& opt_;
+  Module m_;
+  Builder b_;
+  std::vector<std::string> names_;
+  std::vector<ValueId> vars_;
+  std::map<Monomial, Built> products_;
+};
+
+} // namespace
+
+Module buildDataflow(const Law& implemented, const BuildOptions& options) {
+  return DataflowBuilder(implemented, options).run();
+}
+
+} // namespace shiftlaw::passes

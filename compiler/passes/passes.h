@@ -1,0 +1,71 @@
+// Every compiler pass, one per file, each IR -> IR (or an analysis filling a side table).
+// See docs/passes.md for what each guarantees.
+#pragma once
+
+#include "compiler/ir/ir.h"
+#include "compiler/law/implement.h"
+
+#include <string>
+#include <vector>
+
+namespace shiftlaw::passes {
+
+/// build-dataflow: L_impl -> IR. Each input is saturated to its range; stages and products are
+/// rounded (trunc, floor) to `internalFrac` fraction bits; every monomial is computed once and
+/// shared; each term is cmul(product, coefficient); terms are summed; each output is rounded
+/// to its format and saturated to its range.
+struct BuildOptions {
+  std::string top;
+  std::vector<FixFormat> inputFormats, outputFormats;
+  int internalFrac = 16;
+};
+ir::Module buildDataflow(const Law& implemented, const BuildOptions& options);
+
+/// lower-const-mul: cmul(a, c) -> sum of +-shift(a, e) over the CSD digits of c.
+/// Guarantees: no CMul remains; bit-exact (every step is exact).
+ir::Module lowerConstMul(const ir::Module& m);
+
+/// balance-sums: every maximal tree of add/sub/neg becomes a balanced tree of 2-input add/sub
+/// over its signed leaves (depth ceil(log2 n)), negations folded into subtractions.
+/// Guarantees: bit-exact; at most one neg per tree (only when every leaf is negative).
+ir::Module balanceSums(const ir::Module& m);
+
+/// dce: removes ops no output depends on (inputs stay: they are ports).
+ir::Module dce(const ir::Module& m);
+
+/// Sound integer ranges of every value, for all inputs in range (__int128 endpoints).
+struct IntRange {
+  __int128 lo, hi;
+};
+std::vector<IntRange> rangeAnalysis(const ir::Module& m);
+
+/// infer-widths: sets each width to the fewest bits holding its range. Throws UserError when
+/// a value would need more than 64 bits.
+ir::Module inferWidths(const ir::Module& m);
+
+/// Real-valued error analysis (outward-rounded doubles): for each value, the interval of its
+/// exact L_impl value and of (fixed - exact).
+struct RealInterval {
+  double lo, hi;
+};
+struct ErrorInfo {
+  std::vector<RealInterval> exact, error;
+  std::vector<double> outputBound; ///< max |error| at each output
+};
+ErrorInfo errorAnalysis(const ir::Module& m);
+
+/// center-rounding: picks the offset of each output's final trunc so that the accumulated
+/// one-sided floor errors are centred on zero (halving the bound at the cost of one constant).
+ir::Module centerRounding(const ir::Module& m);
+
+/// pipeline: full pipelining at II = 1. Each mul, add, sub, neg, sat and offset trunc gets a
+/// register after it; operands arriving early are delayed by shared register chains.
+/// Whether an op's value is held in a register in a pipelined module (the Verilog backend and
+/// the pipeline pass agree through this one rule).
+bool producesRegister(const ir::Op& op);
+struct PipelineInfo {
+  int latency = 0;
+};
+ir::Module pipeline(const ir::Module& m, PipelineInfo& info);
+
+} // namespace shiftlaw::passes

@@ -1,0 +1,41 @@
+// The exact implemented law, clip(L_impl(xq)), for checking the hardware's error bound.
+//
+// law_impl.json holds each output of L_impl expanded over the raw inputs with dyadic
+// coefficients. At a representable input vector every term is an integer over a power of two,
+// so the whole sum is computed exactly in GMP integers at one common scale.
+#pragma once
+
+#include "runtime/tape.h"
+
+#include <gmpxx.h>
+
+#include <string>
+#include <vector>
+
+namespace shiftlaw::sim {
+
+class ExactReference {
+public:
+  /// Parses law_impl.json; `inputFracs` are the input ports' fraction bits. Throws
+  /// std::runtime_error on malformed input.
+  ExactReference(const std::string& json, const std::vector<int>& inputFracs);
+
+  size_t numOutputs() const { return outputs_.size(); }
+  /// |fixed output k (port integer with frac F) - clip(L_impl(xq))| as an upper-rounded double.
+  double error(size_t k, const int64_t* xq, int64_t fixedOut, int outFrac) const;
+
+private:
+  struct Term {
+    std::vector<int> exponents;
+    mpz_class mantissa;
+    long shift; ///< the term's value is mantissa * prod(xq^e) * 2^-shift at the common scale
+  };
+  struct Output {
+    std::vector<Term> terms;
+    long scale; ///< the sum is an integer over 2^scale
+    mpq_class lo, hi;
+  };
+  std::vector<Output> outputs_;
+};
+
+} // namespace shiftlaw::sim

@@ -1,0 +1,17 @@
+// Running external tools (verilator, cc, yosys) as subprocesses, without a shell.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace shiftlaw::sim {
+
+/// Runs argv[0] (searched on PATH) with its output appended to `logPath`; returns the exit
+/// status, or -1 when the program could not be started.
+int runCommand(const std::vector<std::string>& argv, const std::string& logPath,
+               const std::string& workDir = "");
+
+/// FNV-1a 64-bit: a stable content hash for build caches.
+uint64_t contentHash(const std::string& text);
+
+} // namespace shiftlaw::sim

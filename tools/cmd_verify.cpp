@@ -1,0 +1,37 @@
+#include "sim/verify.h"
+#include "tools/commands.h"
+
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+
+namespace shiftlaw::tools {
+
+Command registerVerify(CLI::App& app) {
+  struct Flags {
+    std::string dir;
+    uint64_t vectors = 100000, seed = 1;
+  };
+  auto f = std::make_shared<Flags>();
+  app.add_option("dir", f->dir, "a directory written by shiftlaw compile")->required();
+  app.add_option("--vectors", f->vectors, "random vectors beyond the box corners")->capture_default_str();
+  app.add_option("--seed", f->seed, "seed of the random vectors")->capture_default_str();
+  return [f] {
+    sim::VerifyOptions o;
+    o.vectors = f->vectors;
+    o.seed = f->seed;
+    o.log = &std::cerr;
+    sim::VerifyResult r = sim::verifyDesign(f->dir, o);
+    if (!r.passed) {
+      std::cout << "verify: FAILED\n" << r.failure << "\n";
+      return 1;
+    }
+    std::cout << fmt::format("verify: PASSED {} vectors ({} corners): RTL == interpreter == C; "
+                             "max |error| {:.6g} <= error_bound {:.6g}\n",
+                             r.vectorsChecked, r.corners, r.maxObservedError, r.errorBound);
+    return 0;
+  };
+}
+
+} // namespace shiftlaw::tools

@@ -1,0 +1,16 @@
+// The shiftlaw subcommands. Each registers its flags on a CLI11 app and returns a function
+// that runs it; all the work happens in the libraries.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace shiftlaw::tools {
+
+using Command = std::function<int()>;
+
+Command registerCompile(CLI::App& app);
+Command registerVerify(CLI::App& app);
+
+} // namespace shiftlaw::tools
