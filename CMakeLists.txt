@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 
-option(SHIFTLAW_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(SHIFTLAW_FUZZ "Build the libFuzzer targets (needs clang)" ON)
 option(SHIFTLAW_WERROR "Treat warnings as errors" OFF)
 
 find_package(PkgConfig REQUIRED)

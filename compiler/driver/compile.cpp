@@ -70,7 +70,7 @@ private:
 
 struct Plan {
   std::vector<FixFormat> inputFormats, outputFormats;
-  double target = 0;
+  std::vector<double> targets; ///< per output: --max-error, or one ulp of its own format
 };
 
 Plan choosePorts(const Law& law, const CompileOptions& o) {
@@ -80,7 +80,6 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
     else if (o.fracBits) p.inputFormats.push_back({widthForFrac(in.lo, in.hi, *o.fracBits), *o.fracBits});
     else p.inputFormats.push_back({o.defaultWidth, fracForWidth(in.lo, in.hi, o.defaultWidth)});
   }
-  double tightest = INFINITY;
   for (const auto& out : law.outputs) {
     FixFormat f;
     if (out.signal.format) f = *out.signal.format;
@@ -90,7 +89,7 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
       f = {widthForFrac(out.signal.lo, out.signal.hi, frac), frac};
     } else if (o.fracBits) f = {widthForFrac(out.signal.lo, out.signal.hi, *o.fracBits), *o.fracBits};
     else f = {o.defaultWidth, fracForWidth(out.signal.lo, out.signal.hi, o.defaultWidth)};
-    tightest = std::min(tightest, std::ldexp(1.0, -f.frac));
+    p.targets.push_back(o.maxError ? *o.maxError : std::ldexp(1.0, -f.frac));
     p.outputFormats.push_back(f);
   }
   for (size_t i = 0; i < law.inputs.size(); ++i)
@@ -103,7 +102,6 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
       userError(law.outputs[i].signal.file, law.outputs[i].signal.loc, "E-format",
                 fmt::format("output '{}' would need a {}-bit port (limit 32)",
                             law.outputs[i].signal.name, p.outputFormats[i].width));
-  p.target = o.maxError ? *o.maxError : tightest;
   return p;
 }
 
@@ -112,9 +110,12 @@ ir::Module lowered(const Law& impl, const passes::BuildOptions& b) {
   return passes::centerRounding(passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b)))));
 }
 
-double boundOf(const ir::Module& m) {
+/// How far the worst output is from its target (<= 1 meets every target).
+double boundRatio(const ir::Module& m, const std::vector<double>& targets) {
   passes::ErrorInfo e = passes::errorAnalysis(m);
-  return *std::max_element(e.outputBound.begin(), e.outputBound.end());
+  double worst = 0;
+  for (size_t k = 0; k < targets.size(); ++k) worst = std::max(worst, e.outputBound[k] / targets[k]);
+  return worst;
 }
 
 bool fitsWidths(const ir::Module& m) {
@@ -151,7 +152,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
       userError(nullptr, {}, "E-usage", fmt::format("--print-after: unknown pass '{}' (passes: {})", p,
                                                     fmt::join(passNames(), ", ")));
   Plan plan = choosePorts(law, o);
-  int keepFrac = chooseKeepFrac(law, o.coeffs, plan.target / 4);
+  int keepFrac = chooseKeepFrac(law, o.coeffs, *std::min_element(plan.targets.begin(), plan.targets.end()) / 4);
   ImplementedLaw impl = implementCoefficients(law, o.coeffs, keepFrac);
   std::vector<double> coeffErr = coeffError(law, impl.law);
   d.coeffError = *std::max_element(coeffErr.begin(), coeffErr.end());
@@ -171,17 +172,17 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   }
   int widest = lo;
   ir::Module best = candidate(widest);
-  if (!fitsWidths(best) || boundOf(best) > plan.target)
+  if (!fitsWidths(best) || boundRatio(best, plan.targets) > 1)
     userError(nullptr, {}, "E-precision",
-              fmt::format("no internal precision meets the error target {:.3g} (best bound {:.3g} "
-                          "with {} internal fraction bits); the output format or --max-error is "
-                          "too tight",
-                          plan.target, fitsWidths(best) ? boundOf(best) : INFINITY, widest));
+              fmt::format("no internal precision meets the error target (the best bound is {:.3g} "
+                          "times the target, with {} internal fraction bits); the output format "
+                          "or --max-error is too tight",
+                          fitsWidths(best) ? boundRatio(best, plan.targets) : INFINITY, widest));
   lo = -8;
   hi = widest;
   while (lo < hi) {
     int mid = lo + (hi - lo) / 2;
-    if (boundOf(candidate(mid)) <= plan.target) hi = mid;
+    if (boundRatio(candidate(mid), plan.targets) <= 1) hi = mid;
     else lo = mid + 1;
   }
   build.internalFrac = hi;

@@ -1,0 +1,35 @@
+# libFuzzer targets, one per dialect, over an ASan+UBSan-instrumented copy of the compiler.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(STATUS "fuzz targets need clang; skipped")
+  return()
+endif()
+set(sanitize -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+get_target_property(compiler_sources shiftlaw_compiler SOURCES)
+get_target_property(runtime_sources shiftlaw_runtime SOURCES)
+set(all_sources)
+foreach(src ${compiler_sources})
+  list(APPEND all_sources ${CMAKE_SOURCE_DIR}/${src})
+endforeach()
+foreach(src ${runtime_sources})
+  list(APPEND all_sources ${CMAKE_SOURCE_DIR}/${src})
+endforeach()
+add_library(shiftlaw_compiler_fuzz STATIC ${all_sources})
+target_include_directories(shiftlaw_compiler_fuzz PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_options(shiftlaw_compiler_fuzz PRIVATE ${sanitize})
+target_link_libraries(shiftlaw_compiler_fuzz PUBLIC PkgConfig::GMPXX fmt::fmt nlohmann_json::nlohmann_json)
+
+foreach(dialect Native PySindy Seed)
+  string(TOLOWER ${dialect} name)
+  add_executable(fuzz_${name} fuzz_law.cpp)
+  target_compile_definitions(fuzz_${name} PRIVATE SHIFTLAW_FUZZ_DIALECT=${dialect})
+  target_compile_options(fuzz_${name} PRIVATE ${sanitize})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_${name} PRIVATE shiftlaw_compiler_fuzz)
+  # A short run is part of the suite; the seed corpus is the examples directory.
+  # New inputs go to the build tree's corpus, never into the source tree.
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz-corpus/${name})
+  add_test(NAME fuzz_${name}_short
+    COMMAND fuzz_${name} -max_total_time=15 -timeout=10 -rss_limit_mb=4096 -max_len=2048
+            ${CMAKE_BINARY_DIR}/fuzz-corpus/${name} ${CMAKE_SOURCE_DIR}/fuzz/corpus/${name})
+  set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 120 LABELS fuzz)
+endforeach()
