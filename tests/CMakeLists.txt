@@ -1,1 +1,19 @@
+# GoogleTest suites; each executable is one ctest entry per test (gtest_discover_tests).
+include(GoogleTest)
 
+function(shiftlaw_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE shiftlaw_compiler shiftlaw_sim GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    SHIFTLAW_BINARY="$<TARGET_FILE:shiftlaw>")
+  add_dependencies(${name} shiftlaw)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+shiftlaw_test(test_law)
+shiftlaw_test(test_diagnostics)
+shiftlaw_test(test_passes)
+shiftlaw_test(test_compile)
+shiftlaw_test(test_cli)
+shiftlaw_test(test_hardware)

@@ -54,37 +54,41 @@ std::string emitCSource(const Module& m, const std::vector<std::string>& names,
   out += "#define SL_SHL(x, s) ((int64_t)((uint64_t)(x) << (s)))\n";
   out += "#define SL_ASR(x, s) ((x) < 0 ? ~(~(x) >> (s)) : (x) >> (s))\n\n";
   out += fmt::format("void {}_eval(const int64_t in[], int64_t out[]) {{\n", m.top);
-  auto aligned = [&](const Op& o, ValueId v) {
-    int s = o.type.frac - m.op(v).type.frac;
-    return s == 0 ? names[v.index] : fmt::format("SL_SHL({}, {})", names[v.index], s);
+  // A constant operand is written as a literal, aligned here once (infer-widths proved the
+  // aligned value fits 64 bits); constants get no variable of their own.
+  auto ref = [&](ValueId v, int shift = 0) {
+    if (m.op(v).kind == OpKind::Const)
+      return c64(static_cast<int64_t>(static_cast<uint64_t>(m.op(v).imm0) << shift));
+    return shift == 0 ? names[v.index] : fmt::format("SL_SHL({}, {})", names[v.index], shift);
   };
+  auto aligned = [&](const Op& o, ValueId v) { return ref(v, o.type.frac - m.op(v).type.frac); };
   for (uint32_t i = 0; i < m.size(); ++i) {
     const Op& o = m.ops[i];
     std::string expr;
     switch (o.kind) {
     case OpKind::Input: expr = fmt::format("in[{}]", o.imm0); break;
-    case OpKind::Const: expr = c64(o.imm0); break;
+    case OpKind::Const: continue;
     case OpKind::Add: expr = fmt::format("{} + {}", aligned(o, o.a), aligned(o, o.b)); break;
     case OpKind::Sub: expr = fmt::format("{} - {}", aligned(o, o.a), aligned(o, o.b)); break;
-    case OpKind::Neg: expr = fmt::format("-{}", names[o.a.index]); break;
-    case OpKind::Mul: expr = fmt::format("{} * {}", names[o.a.index], names[o.b.index]); break;
+    case OpKind::Neg: expr = fmt::format("-{}", ref(o.a)); break;
+    case OpKind::Mul: expr = fmt::format("{} * {}", ref(o.a), ref(o.b)); break;
     case OpKind::Shift:
-    case OpKind::Reg: expr = names[o.a.index]; break;
+    case OpKind::Reg: expr = ref(o.a); break;
     case OpKind::Trunc: {
       int d = m.op(o.a).type.frac - static_cast<int>(o.imm0);
-      std::string a = names[o.a.index];
+      std::string a = ref(o.a);
       if (o.imm1) a = fmt::format("({} + {})", a, c64(o.imm1));
       expr = d >= 0 ? fmt::format("SL_ASR({}, {})", a, d) : fmt::format("SL_SHL({}, {})", a, -d);
       break;
     }
     case OpKind::Sat: {
-      const std::string& a = names[o.a.index];
+      std::string a = ref(o.a);
       expr = fmt::format("{0} > {1} ? {1} : {0} < {2} ? {2} : {0}", a, c64(o.imm1), c64(o.imm0));
       break;
     }
     case OpKind::CMul: SHIFTLAW_ASSERT(false, "cmul reached the C backend");
     case OpKind::Output:
-      out += fmt::format("  out[{}] = {};\n", o.imm0, names[o.a.index]);
+      out += fmt::format("  out[{}] = {};\n", o.imm0, ref(o.a));
       continue;
     }
     out += fmt::format("  const int64_t {} = {}; /* fix<{},{}> */\n", names[i], expr, o.type.width,

@@ -1,8 +1,11 @@
 // Verilog-2005 emission (read-only). The top module follows DESIGN 1.3.
 //
-// Every arithmetic op is computed at its own result width W, with operands sign-extended (or,
-// where the range analysis allows, cut) to W explicitly: two's-complement add, sub, neg and the
-// low W bits of a product do not depend on signedness, so only saturation compares signed.
+// Every add, sub and neg is computed at its own result width W, with operands sign-extended
+// (or, where the range analysis allows, cut) to W explicitly: two's-complement arithmetic at one
+// width does not depend on signedness, so only saturation compares signed. A multiply is the
+// exception: it is written `a * b` on the signed operands themselves, declared at the natural
+// width wa + wb. Explicitly sign-extended multiplier operands make yosys 0.23's ice40_dsp
+// matcher assert when one DSP result feeds another multiplier (tests/test_hardware.cpp).
 // Registered ops (passes::producesRegister) share one always block; wiring ops are wires.
 // Bits no one reads are collected into `_unused_ok`, Verilator's idiom for intended waste, so
 // the output is clean under `verilator --lint-only -Wall`.
@@ -51,7 +54,12 @@ public:
 
 private:
   const Op& op(ValueId v) const { return m_.op(v); }
-  int width(ValueId v) const { return op(v).type.width; }
+  /// The declared width of a value's signal: its type's, except a product's (wa + wb).
+  int width(ValueId v) const {
+    const Op& o = op(v);
+    if (o.kind == OpKind::Mul) return op(o.a).type.width + op(o.b).type.width;
+    return o.type.width;
+  }
 
   /// Value v as exactly `w` bits: sign-extended, or its low bits when the analysis proved the
   /// dropped bits are sign copies (the op's own result range fits w bits).
@@ -141,12 +149,12 @@ private:
 
   void reg(uint32_t i, const std::string& expr) {
     const Op& o = m_.ops[i];
-    decls_ += fmt::format("  reg  signed {}{};{}\n", decl(o.type.width), names_[i], comment(o));
+    decls_ += fmt::format("  reg  signed {}{};{}\n", decl(width(ValueId{i})), names_[i], comment(o));
     regs_ += fmt::format("    {} <= {};\n", names_[i], expr);
   }
   void wire(uint32_t i, const std::string& expr) {
     const Op& o = m_.ops[i];
-    body_ += fmt::format("  wire signed {}{} = {};{}\n", decl(o.type.width), names_[i], expr, comment(o));
+    body_ += fmt::format("  wire signed {}{} = {};{}\n", decl(width(ValueId{i})), names_[i], expr, comment(o));
   }
   std::string comment(const Op& o) const {
     return fmt::format("  // fix<{},{}> {}", o.type.width, o.type.frac, opInfo(o.kind).mnemonic);
@@ -166,7 +174,7 @@ private:
     case OpKind::Add: put(fmt::format("{} + {}", alignedOperand(o.a), alignedOperand(o.b))); break;
     case OpKind::Sub: put(fmt::format("{} - {}", alignedOperand(o.a), alignedOperand(o.b))); break;
     case OpKind::Neg: put(fmt::format("-{}", ext(o.a, w))); break;
-    case OpKind::Mul: put(fmt::format("{} * {}", ext(o.a, w), ext(o.b, w))); break;
+    case OpKind::Mul: put(fmt::format("{} * {}", names_[o.a.index], names_[o.b.index])); break;
     case OpKind::Shift:
     case OpKind::Reg: put(ext(o.a, w)); break;
     case OpKind::Trunc: {

@@ -135,8 +135,8 @@ ExprId ExprParser::parseUnary() {
 ExprId ExprParser::parsePower() {
   ExprId base = parsePrimary();
   if (peek().kind != Tok::Caret) return base;
-  const Token& caret = next();
-  Expr power = Expr::make(Expr::Kind::Power, caret.loc);
+  next(); // '^' or '**'
+  Expr power = Expr::make(Expr::Kind::Power, ast_.exprs[base].loc);
   power.args.push_back(base);
   bool parenthesised = accept(Tok::LParen);
   power.exponentLoc = peek().loc;
@@ -168,9 +168,16 @@ ExprId ExprParser::parsePrimary() {
   case Tok::LParen: {
     enter(t);
     DepthGuard guard{depth_};
-    next();
+    Token open = next();
     ExprId inner = parseExpr();
-    expect(Tok::RParen, "to close the '(' here");
+    if (peek().kind != Tok::RParen)
+      fail(open, "E-paren",
+           fmt::format("unbalanced parentheses: this '(' is never closed (found {} at {}:{})",
+                       peek().kind == Tok::Ident || peek().kind == Tok::Number
+                           ? fmt::format("'{}'", peek().text)
+                           : std::string(tokName(peek().kind)),
+                       peek().loc.line, peek().loc.col));
+    next();
     return inner;
   }
   case Tok::RParen:

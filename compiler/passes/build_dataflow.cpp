@@ -69,6 +69,12 @@ public:
       m_.outputs.push_back(port(law_.outputs[o].signal, opt_.outputFormats[o]));
     for (size_t i = 0; i < law_.inputs.size(); ++i) vars_.push_back(input(i));
     for (const auto& stage : law_.stages) vars_.push_back(buildStage(stage));
+    // Every variable is a product of degree one that already exists.
+    for (size_t v = 0; v < vars_.size(); ++v) {
+      Monomial m(vars_.size(), 0);
+      m[v] = 1;
+      products_[m] = {vars_[v], 0};
+    }
     for (size_t o = 0; o < law_.outputs.size(); ++o) buildOutput(o);
     return std::move(m_);
   }

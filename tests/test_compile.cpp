@@ -1,0 +1,192 @@
+// compile() end to end: the examples, the dialects' quirks, precision control, determinism
+// and the report contract (DESIGN 1.3).
+#include "compiler/driver/compile.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace shiftlaw;
+
+namespace {
+
+std::string example(const std::string& name) {
+  std::ifstream in(std::string(SHIFTLAW_SOURCE_DIR) + "/examples/" + name);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+CompileOptions seed(const std::string& section = "quantized", const std::string& variant = "") {
+  CompileOptions o;
+  o.frontend.dialect = Dialect::Seed;
+  o.frontend.section = section;
+  o.frontend.variant = variant;
+  o.frontend.inputs = "x=[-3.1,0.5],y=[-2.7,2.9],z=[-3.8,3.8]";
+  o.frontend.outputs = "u0=[-2,2]";
+  return o;
+}
+
+std::map<std::string, double> implementedTerms(const CompiledDesign& d) {
+  std::map<std::string, double> out;
+  nlohmann::json report = nlohmann::json::parse(d.reportJson); // must outlive the loop
+  for (const auto& t : report.at("terms"))
+    out[t.at("monomial").get<std::string>()] = t.at("implemented").get<double>();
+  return out;
+}
+
+TEST(Compile, ThesisLawMeetsMaxErrorWith16BitInputs) {
+  CompileOptions o;
+  o.maxError = 0.02;
+  CompiledDesign d = compileLawText("thesis_xyz.law", example("thesis_xyz.law"), o);
+  EXPECT_LE(d.errorBound, 0.02);
+  EXPECT_EQ(d.coeffError, 0); // SBQ coefficients are implemented exactly
+  auto r = nlohmann::json::parse(d.reportJson);
+  for (const auto& in : r.at("inputs")) EXPECT_EQ(in.at("width").get<int>(), 16);
+  for (const auto& t : r.at("terms")) EXPECT_EQ(t.at("coefficient"), t.at("implemented"));
+  EXPECT_EQ(r.at("terms").size(), 13u);
+  // A tighter target needs at least as many internal bits and still meets its target.
+  o.maxError = 0.001;
+  CompiledDesign tight = compileLawText("thesis_xyz.law", example("thesis_xyz.law"), o);
+  EXPECT_LE(tight.errorBound, 0.001);
+  EXPECT_GE(tight.internalFrac, d.internalFrac);
+}
+
+TEST(Compile, ReportHasTheContractKeys) {
+  CompiledDesign d = compileLawText("pendulum.law", example("pendulum.law"), {});
+  auto r = nlohmann::json::parse(d.reportJson);
+  for (const char* key : {"top", "inputs", "outputs", "latency_cycles", "initiation_interval",
+                          "error_bound", "coeff_error", "ops", "terms"})
+    EXPECT_TRUE(r.contains(key)) << key;
+  for (const char* key : {"dsp_mults", "adders", "shifts", "registers"}) EXPECT_TRUE(r["ops"].contains(key));
+  for (const auto& p : r["inputs"])
+    for (const char* key : {"name", "width", "frac", "lo", "hi"}) EXPECT_TRUE(p.contains(key));
+  EXPECT_EQ(r["initiation_interval"], 1);
+  // Declared format honoured: w is fix(16, 11).
+  EXPECT_EQ(r["inputs"][2]["width"], 16);
+  EXPECT_EQ(r["inputs"][2]["frac"], 11);
+  // The unused let z costs nothing. Products, each built from factors that already exist:
+  // c s, c w, c^2 s = c (c s), s w, s^2 w = s (s w): five multiplies.
+  EXPECT_EQ(r["ops"]["dsp_mults"], 5);
+}
+
+TEST(Compile, SeedDialectReadsTheThesisLaw) {
+  CompiledDesign fromSeed = compileLawText("thesis.seed", example("thesis.seed"), seed());
+  CompiledDesign native = compileLawText("thesis_xyz.law", example("thesis_xyz.law"), {});
+  auto a = implementedTerms(fromSeed), b = implementedTerms(native);
+  ASSERT_EQ(a.size(), 13u);
+  for (const auto& [mono, c] : b) EXPECT_EQ(a.at(mono), c) << mono; // 0.14062 snapped to 9/64
+  EXPECT_EQ(a.at("y^2 z"), 0.140625);
+}
+
+TEST(Compile, SbqOfThePreQuantizedSectionIsTheThesisQuantization) {
+  CompileOptions o = seed("pre-quantized");
+  o.coeffs = CoeffPolicy::parse("sbq");
+  auto ours = implementedTerms(compileLawText("thesis.seed", example("thesis.seed"), o));
+  auto thesis = implementedTerms(compileLawText("thesis.seed", example("thesis.seed"), seed()));
+  EXPECT_EQ(ours, thesis);
+}
+
+TEST(Compile, SeedHardwareFeaturesAreParenthesised) {
+  // "(12.00000 * 2*x*z  +  y)" is 12*(2xz + y); "x**2" is x^2; 0.01562 snaps to 1/64.
+  auto t = implementedTerms(compileLawText("thesis.seed", example("thesis.seed"), seed("quantized", "hw_regular_STLSQ")));
+  EXPECT_EQ(t.at("x z"), -24);
+  EXPECT_EQ(t.at("y"), -12);
+  EXPECT_EQ(t.at("x"), 0.5);
+  EXPECT_EQ(t.at("x^2 y"), 0.015625);
+}
+
+TEST(Compile, PySindyPrintNamesOutputsFromTheLeftSide) {
+  CompileOptions o;
+  o.frontend.dialect = Dialect::PySindy;
+  o.frontend.inputs = "x0=[-3.1,0.5],x1=[-2.7,2.9],x2=[-3.8,3.8]";
+  o.frontend.outputs = "u0=[-2,2]";
+  CompiledDesign d = compileLawText("thesis.pysindy", example("thesis.pysindy"), o);
+  auto r = nlohmann::json::parse(d.reportJson);
+  EXPECT_EQ(r["outputs"][0]["name"], "u0");
+  auto t = implementedTerms(d);
+  EXPECT_EQ(t.size(), 13u);
+  EXPECT_NEAR(t.at("x0 x1"), -2.702, 1e-4);
+  // keep: non-dyadic values are rounded finely enough that coefficients move the output by at
+  // most a quarter of the target (one output ulp).
+  EXPECT_LE(d.coeffError, std::ldexp(1.0, -r["outputs"][0]["frac"].get<int>()) / 4);
+  EXPECT_GT(d.coeffError, 0);
+}
+
+TEST(Compile, NormalisationLetsBecomeStages) {
+  CompiledDesign d = compileLawText("thesis_raw.law", example("thesis_raw.law"), {});
+  auto r = nlohmann::json::parse(d.reportJson);
+  ASSERT_EQ(r["stages"].size(), 3u);
+  EXPECT_EQ(r["stages"][0]["name"], "x");
+  EXPECT_EQ(r["terms"].size(), 13u); // the polynomial keeps its 13 SBQ terms in x, y, z
+  CompileOptions inlined;
+  inlined.inlineLets = true;
+  CompiledDesign e = compileLawText("thesis_raw.law", example("thesis_raw.law"), inlined);
+  EXPECT_GT(nlohmann::json::parse(e.reportJson)["terms"].size(), 13u); // expanded over c, s, w
+}
+
+TEST(Compile, CoefficientPolicies) {
+  std::string law = "input x in [-1, 1]\noutput u in [-8, 8]\nu = 0.3*x + 2.7*x^2 - 5.1\n";
+  CompileOptions o;
+  o.coeffs = CoeffPolicy::parse("csd:1");
+  auto t = implementedTerms(compileLawText("c.law", law, o));
+  EXPECT_EQ(t.at("x"), 0.25);
+  EXPECT_EQ(t.at("x^2"), 2);
+  EXPECT_EQ(t.at("1"), -4);
+  o.coeffs = CoeffPolicy::parse("sbq");
+  t = implementedTerms(compileLawText("c.law", law, o));
+  EXPECT_EQ(t.at("x"), 0.3125); // 2^-2 + 2^-4
+  EXPECT_EQ(t.at("x^2"), 2.5);
+  EXPECT_THROW(CoeffPolicy::parse("csd:0"), UserError);
+  EXPECT_THROW(CoeffPolicy::parse("bogus"), UserError);
+}
+
+TEST(Compile, ByteIdenticalForIdenticalInput) {
+  for (const char* name : {"thesis_xyz.law", "thesis_raw.law", "two_output.law", "pendulum.law"}) {
+    CompiledDesign a = compileLawText(name, example(name), {});
+    CompiledDesign b = compileLawText(name, example(name), {});
+    EXPECT_EQ(a.verilog, b.verilog);
+    EXPECT_EQ(a.cSource, b.cSource);
+    EXPECT_EQ(a.tapeJson, b.tapeJson);
+    EXPECT_EQ(a.reportJson, b.reportJson);
+  }
+}
+
+TEST(Compile, VerilogIsReadable) {
+  CompiledDesign d = compileLawText("thesis_xyz.law", example("thesis_xyz.law"), {});
+  EXPECT_NE(d.verilog.find("module thesis_xyz ("), std::string::npos);
+  EXPECT_NE(d.verilog.find("error_bound ="), std::string::npos);
+  EXPECT_NE(d.verilog.find("x2_y"), std::string::npos); // names from monomials
+  EXPECT_EQ(d.verilog.find(" * 16'sd"), std::string::npos);
+  // No multiplication by a literal in any line of code (comments may say "v * 2^-F").
+  std::istringstream lines(d.verilog);
+  int multiplies = 0;
+  for (std::string line; std::getline(lines, line);) {
+    line = line.substr(0, line.find("//"));
+    for (size_t p = line.find(" * "); p != std::string::npos; p = line.find(" * ", p + 1)) {
+      ++multiplies;
+      char next = line[p + 3];
+      EXPECT_FALSE(std::isdigit(static_cast<unsigned char>(next)) || next == '-') << line;
+    }
+  }
+  EXPECT_EQ(multiplies, nlohmann::json::parse(d.reportJson)["ops"]["dsp_mults"].get<int>());
+}
+
+TEST(Compile, PrintAfterShowsTheIr) {
+  std::ostringstream log;
+  CompileOptions o;
+  o.printAfter = {"lower-const-mul", "pipeline"};
+  o.log = &log;
+  compileLawText("thesis_xyz.law", example("thesis_xyz.law"), o);
+  std::string text = log.str();
+  EXPECT_NE(text.find("IR after lower-const-mul"), std::string::npos);
+  EXPECT_NE(text.find("IR after pipeline"), std::string::npos);
+  EXPECT_EQ(text.find("cmul"), std::string::npos);
+  o.printAfter = {"no-such-pass"};
+  EXPECT_THROW(compileLawText("thesis_xyz.law", example("thesis_xyz.law"), o), UserError);
+}
+
+} // namespace

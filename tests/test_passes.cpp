@@ -1,0 +1,262 @@
+// Every pass, on its own: semantics preserved (the stand-in for yosys's equiv_opt), structure
+// as promised, idempotence, sound widths and a sound error bound.
+#include "compiler/driver/compile.h"
+#include "compiler/frontend/dialects.h"
+#include "compiler/passes/passes.h"
+#include "runtime/tape.h"
+#include "compiler/backend/backend.h"
+#include "support/ir_interp.h"
+#include "support/random_law.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace shiftlaw;
+using namespace shiftlaw::ir;
+using shiftlaw::testing::i128;
+
+namespace {
+
+struct Lowered {
+  Law law, impl;
+  passes::BuildOptions build;
+};
+
+Lowered prepare(const std::string& text, int internalFrac, int inputWidth = 10) {
+  ParsedLaw parsed = parseLawText("t.law", text, {});
+  Lowered l{analyzeLaw(parsed), Law{}, {}};
+  l.impl = implementCoefficients(l.law, CoeffPolicy{}, 24).law;
+  l.build.top = "t";
+  for (const auto& in : l.law.inputs) {
+    int frac = 0;
+    while (true) {
+      mpq_class lim = pow2(inputWidth - 1 - (frac + 1));
+      if (!(abs(in.lo) <= lim && abs(in.hi) < lim)) break;
+      ++frac;
+    }
+    l.build.inputFormats.push_back({inputWidth, frac});
+  }
+  for (size_t o = 0; o < l.law.outputs.size(); ++o) l.build.outputFormats.push_back({16, 12});
+  l.build.internalFrac = internalFrac;
+  return l;
+}
+
+/// Input vectors: every vector when the box is small, else corners plus seeded random ones.
+std::vector<std::vector<int64_t>> vectors(const Module& m, size_t random = 3000) {
+  std::vector<std::pair<int64_t, int64_t>> box;
+  for (const auto& p : m.inputs) {
+    int w = p.format.width;
+    box.push_back({-(int64_t(1) << (w - 1)), (int64_t(1) << (w - 1)) - 1});
+  }
+  std::vector<std::vector<int64_t>> out;
+  uint64_t total = 1;
+  for (auto [lo, hi] : box) total *= static_cast<uint64_t>(hi - lo + 1);
+  if (total <= 70000) {
+    std::vector<int64_t> v;
+    for (auto [lo, hi] : box) v.push_back(lo);
+    while (true) {
+      out.push_back(v);
+      size_t i = 0;
+      while (i < v.size() && v[i] == box[i].second) v[i] = box[i].first, ++i;
+      if (i == v.size()) break;
+      ++v[i];
+    }
+    return out;
+  }
+  std::mt19937_64 rng(7);
+  for (uint64_t c = 0; c < (uint64_t(1) << box.size()); ++c) {
+    std::vector<int64_t> v;
+    for (size_t i = 0; i < box.size(); ++i) v.push_back((c >> i) & 1 ? box[i].second : box[i].first);
+    out.push_back(v);
+  }
+  for (size_t k = 0; k < random; ++k) {
+    std::vector<int64_t> v;
+    for (auto [lo, hi] : box) v.push_back(std::uniform_int_distribution<int64_t>(lo, hi)(rng));
+    out.push_back(v);
+  }
+  return out;
+}
+
+void expectEquivalent(const Module& before, const Module& after, const std::string& what) {
+  for (const auto& v : vectors(before)) {
+    std::vector<i128> a = shiftlaw::testing::interpret(before, v), b = shiftlaw::testing::interpret(after, v);
+    for (size_t k = 0; k < a.size(); ++k)
+      ASSERT_TRUE(a[k] == b[k]) << what << " changed output " << k << " at vector " << v[0];
+  }
+}
+
+size_t count(const Module& m, OpKind k) {
+  return static_cast<size_t>(std::count_if(m.ops.begin(), m.ops.end(), [&](const Op& o) { return o.kind == k; }));
+}
+
+const char* kThesis = R"(input x in [-3.1, 0.5]
+input y in [-2.7, 2.9]
+input z in [-3.8, 3.8]
+output u in [-2, 2]
+u = (0.125 - y - 1.25*z - 2.5*x*y - 3*x*z + 0.625*x^2*y - 1.5*x^2*z + 0.140625*y^2*z
+     - 0.3125*z^3 + 0.46875*x^3*y - 0.21875*x^3*z + 0.25*x*y^3 - 0.09375*x*z^3)
+)";
+
+std::vector<std::string> corpus() {
+  std::vector<std::string> laws = {kThesis,
+                                   "input a in [-1, 1]\ninput b in [-2, 2]\noutput u in [-4, 4]\n"
+                                   "output v in [-1, 1]\nlet n = (a - 0.3) / 0.7\nu = n^2*b - 3*n + a*b\n"
+                                   "v = 0.1 - n*b + 0.75*a*b\n"};
+  for (uint64_t s = 1; s <= 6; ++s)
+    laws.push_back(shiftlaw::testing::randomLaw(s, {3, 2, 14, 4, s % 2 == 0}));
+  return laws;
+}
+
+TEST(Passes, EachPassPreservesTheNumbers) {
+  for (const auto& text : corpus()) {
+    for (int g : {4, 9}) {
+      Lowered l = prepare(text, g, 6);
+      Module m0 = passes::buildDataflow(l.impl, l.build);
+      verify(m0, "build-dataflow");
+      Module m1 = passes::lowerConstMul(m0);
+      verify(m1, "lower-const-mul");
+      expectEquivalent(m0, m1, "lower-const-mul");
+      Module m2 = passes::balanceSums(m1);
+      verify(m2, "balance-sums");
+      expectEquivalent(m1, m2, "balance-sums");
+      Module m3 = passes::dce(m2);
+      expectEquivalent(m2, m3, "dce");
+      Module m4 = passes::centerRounding(m3);
+      Module m5 = passes::inferWidths(m4);
+      verify(m5, "infer-widths");
+      expectEquivalent(m4, m5, "infer-widths");
+      passes::PipelineInfo info;
+      Module m6 = passes::pipeline(m5, info);
+      verify(m6, "pipeline");
+      expectEquivalent(m5, m6, "pipeline");
+    }
+  }
+}
+
+TEST(Passes, LowerConstMulLeavesNoConstantMultiply) {
+  Lowered l = prepare(kThesis, 10);
+  Module m0 = passes::buildDataflow(l.impl, l.build);
+  // 13 terms: y is a plain leaf (coefficient -1 -> neg), the constant term is a const; the
+  // other 11 terms multiply by a constant.
+  EXPECT_EQ(count(m0, OpKind::CMul), 11u);
+  Module m1 = passes::lowerConstMul(m0);
+  EXPECT_EQ(count(m1, OpKind::CMul), 0u);
+  EXPECT_EQ(count(m1, OpKind::Mul), count(m0, OpKind::Mul));
+}
+
+TEST(Passes, ProductsAreShared) {
+  // x^2 y, x^3 and x^2 share x^2: three multiplies in all (x^2, x^2*y, x^2*x).
+  Lowered l = prepare("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\n"
+                      "u = x^2*y + x^3 + 0.5*x^2\n", 10);
+  Module m = passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
+  EXPECT_EQ(count(m, OpKind::Mul), 3u);
+  // Two outputs using the same product compute it once.
+  Lowered two = prepare("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\noutput v in [-4, 4]\n"
+                        "u = x*y\nv = 0.5 - x*y\n", 10);
+  Module m2 = passes::buildDataflow(two.impl, two.build);
+  EXPECT_EQ(count(m2, OpKind::Mul), 1u);
+}
+
+TEST(Passes, BalanceSumsIsBalancedAndIdempotent) {
+  Lowered l = prepare("input x in [-1, 1]\noutput u in [-64, 64]\nu = 0.5 - x + 3*x^2 - 7*x^3 + 0.25*x^4\n", 10);
+  Module m1 = passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
+  Module m2 = passes::dce(passes::balanceSums(m1));
+  EXPECT_EQ(print(m1), print(m2));
+  EXPECT_LE(count(m1, OpKind::Neg), 1u);
+  // Adder count = leaves - 1: 0.5, -x, 3x^2 = 4x^2 - x^2 (2 leaves), -7x^3 = -8x^3 + x^3 (2),
+  // 0.25 x^4 (1): 7 leaves, 6 two-input add/sub.
+  EXPECT_EQ(count(m1, OpKind::Add) + count(m1, OpKind::Sub), 6u);
+}
+
+TEST(Passes, WidthsHoldEveryIntermediateValue) {
+  for (const auto& text : corpus()) {
+    Lowered l = prepare(text, 8, 6);
+    Module m = passes::inferWidths(passes::centerRounding(
+        passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))))));
+    std::vector<i128> all;
+    for (const auto& v : vectors(m, 2000)) {
+      shiftlaw::testing::interpret(m, v, &all);
+      for (uint32_t i = 0; i < m.size(); ++i) {
+        const Op& op = m.ops[i];
+        if (op.kind == OpKind::Output) continue;
+        i128 lim = i128(1) << (op.type.width - 1);
+        ASSERT_TRUE(all[i] >= -lim && all[i] < lim) << "value %" << i << " overflows fix<" << op.type.width << ">";
+      }
+    }
+  }
+}
+
+TEST(Passes, ErrorBoundIsSoundAndCenteringHelps) {
+  // Exhaustive over 6-bit inputs: |fixed - clip(L_impl(xq))| <= error_bound, with L_impl
+  // evaluated exactly here from the law, independently of the IR.
+  for (const auto& text : corpus()) {
+    Lowered l = prepare(text, 7, 6);
+    Module base = passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
+    Module centred = passes::centerRounding(base);
+    passes::ErrorInfo eBase = passes::errorAnalysis(base), eCentred = passes::errorAnalysis(centred);
+    std::vector<Polynomial> exact = l.impl.expandedOutputs();
+    for (size_t k = 0; k < exact.size(); ++k) EXPECT_LE(eCentred.outputBound[k], eBase.outputBound[k] + 1e-12);
+    double worst = 0;
+    for (const auto& v : vectors(centred)) {
+      std::vector<i128> out = shiftlaw::testing::interpret(centred, v);
+      std::vector<mpq_class> point;
+      for (size_t i = 0; i < v.size(); ++i) point.push_back(mpq_class(static_cast<long>(v[i])) * pow2(-centred.inputs[i].format.frac));
+      // Inputs saturate to the representable part of their range before the law sees them.
+      for (size_t i = 0; i < v.size(); ++i) {
+        mpq_class grid = pow2(-centred.inputs[i].format.frac);
+        mpq_class lo = l.law.inputs[i].lo / grid, hi = l.law.inputs[i].hi / grid;
+        mpz_class qlo, qhi;
+        mpz_cdiv_q(qlo.get_mpz_t(), lo.get_num().get_mpz_t(), lo.get_den().get_mpz_t());
+        mpz_fdiv_q(qhi.get_mpz_t(), hi.get_num().get_mpz_t(), hi.get_den().get_mpz_t());
+        if (point[i] < qlo * grid) point[i] = qlo * grid;
+        if (point[i] > qhi * grid) point[i] = qhi * grid;
+      }
+      for (size_t k = 0; k < exact.size(); ++k) {
+        mpq_class want = exact[k].evaluate(point);
+        const Signal& s = l.law.outputs[k].signal;
+        if (want < s.lo) want = s.lo;
+        if (want > s.hi) want = s.hi;
+        mpq_class got = mpq_class(static_cast<long>(out[k])) * pow2(-l.build.outputFormats[k].frac);
+        double err = toDoubleUp(abs(got - want));
+        worst = std::max(worst, err / eCentred.outputBound[k]);
+        ASSERT_LE(err, eCentred.outputBound[k]) << text;
+      }
+    }
+    EXPECT_GT(worst, 0.2) << "the bound is sound but suspiciously loose";
+  }
+}
+
+TEST(Passes, TapeMatchesTheReferenceInterpreter) {
+  for (const auto& text : corpus()) {
+    Lowered l = prepare(text, 9, 8);
+    passes::PipelineInfo info;
+    Module m = passes::pipeline(passes::inferWidths(passes::centerRounding(passes::dce(passes::balanceSums(
+                                    passes::lowerConstMul(passes::buildDataflow(l.impl, l.build)))))),
+                                info);
+    runtime::Tape tape = runtime::tapeFromJson(runtime::tapeToJson(backend::emitTape(m)));
+    std::vector<int64_t> scratch(tape.numSlots), out(m.outputs.size());
+    for (const auto& v : vectors(m)) {
+      tape.run(v.data(), out.data(), scratch.data());
+      std::vector<i128> want = shiftlaw::testing::interpret(m, v);
+      for (size_t k = 0; k < out.size(); ++k) ASSERT_TRUE(want[k] == out[k]);
+    }
+  }
+}
+
+TEST(Verifier, RejectsBrokenIr) {
+  Lowered l = prepare("input x in [-1, 1]\noutput u in [-4, 4]\nu = 3*x^2\n", 10);
+  Module m = passes::buildDataflow(l.impl, l.build);
+  Module bad = m;
+  bad.ops[3].a = ValueId{static_cast<uint32_t>(bad.ops.size())}; // forward reference
+  EXPECT_THROW(verify(bad, "test"), InternalError);
+  Module lowered = passes::lowerConstMul(m);
+  lowered.ops.push_back(Op{OpKind::CMul, ValueId{0}, {}, 3, 0, {16, 12}, ""});
+  EXPECT_THROW(verify(lowered, "test"), InternalError);
+  Module wrongFrac = m;
+  for (auto& op : wrongFrac.ops)
+    if (op.kind == OpKind::Mul) op.type.frac += 1;
+  EXPECT_THROW(verify(wrongFrac, "test"), InternalError);
+}
+
+} // namespace
