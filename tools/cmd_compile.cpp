@@ -40,6 +40,10 @@ Command registerCompile(CLI::App& app) {
   app.add_flag("--time-passes", f->timePasses, "print each pass's time");
   app.add_flag("--inline-lets", f->inlineLets, "expand every let (no normalisation stages)");
   return [f] {
+    static const std::vector<std::string> emits = {"", "ir", "verilog", "c", "report"};
+    if (std::find(emits.begin(), emits.end(), f->emit) == emits.end())
+      userError(nullptr, {}, "E-usage",
+                fmt::format("unknown --emit '{}' (expected ir, verilog, c or report)", f->emit));
     CompileOptions o;
     o.frontend.dialect = parseDialect(f->dialect);
     o.frontend.variant = f->variant;
@@ -80,8 +84,6 @@ Command registerCompile(CLI::App& app) {
     else if (f->emit == "verilog") std::cout << d.verilog;
     else if (f->emit == "c") std::cout << d.cSource;
     else if (f->emit == "report") std::cout << d.reportJson;
-    else if (!f->emit.empty())
-      userError(nullptr, {}, "E-usage", fmt::format("unknown --emit '{}'", f->emit));
     std::cerr << fmt::format("compiled {} -> {}/{}.v: latency {} cycles, error_bound {:.3g}, "
                              "coeff_error {:.3g}\n",
                              f->law, f->out, d.top, d.latency, d.errorBound, d.coeffError);

@@ -24,7 +24,7 @@ const std::set<std::string>& reserved() {
       "const", "continue", "do", "double", "enum", "extern", "float", "goto", "inline", "int",
       "long", "register", "restrict", "return", "short", "sizeof", "static", "struct", "switch",
       "typedef", "union", "void", "volatile", "bit", "logic", "byte", "clk", "rst", "in_valid",
-      "in_ready", "out_valid", "valid_sr", "in", "out", "s"};
+      "in_ready", "out_valid", "valid_sr", "in", "out"};
   return words;
 }
 

@@ -105,7 +105,26 @@ private:
     }
   }
 
+  /// Port names become Verilog and C identifiers: keywords and the fixed ports are taken.
+  void checkPortName(const Statement& st) {
+    static const std::set<std::string> taken = {
+        "clk", "rst", "in_valid", "in_ready", "out_valid", "valid_sr", "always", "assign",
+        "begin", "case", "default", "else", "end", "for", "function", "if", "initial", "inout",
+        "input", "integer", "module", "negedge", "output", "parameter", "posedge", "reg", "signed",
+        "wire", "auto", "break", "char", "const", "continue", "do", "double", "enum", "extern",
+        "float", "goto", "int", "long", "register", "return", "short", "sizeof", "static",
+        "struct", "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "bool",
+        "class", "delete", "new", "private", "public", "template", "this", "true", "false",
+        "logic", "bit", "byte", "_unused_ok"};
+    if (taken.count(st.name) || st.name.rfind("__", 0) == 0 || st.name.size() > 48)
+      fail(st, st.loc, "E-reserved-name",
+           fmt::format("'{}' cannot name a port: it is a Verilog or C keyword, a fixed port of the "
+                       "generated module, or too long",
+                       st.name));
+  }
+
   Signal signal(const Statement& st) {
+    checkPortName(st);
     Signal s;
     s.name = st.name;
     s.loc = st.loc;

@@ -1,0 +1,48 @@
+// Compile-time benchmarks (issue: compiler core): the thesis's 13-term law, and generated
+// laws with 6 inputs and 2 outputs. Run: build/bench/bench_compile
+#include "compiler/driver/compile.h"
+
+#include "../tests/support/random_law.h"
+
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+std::string thesisLaw() {
+  std::ifstream in(std::string(SHIFTLAW_SOURCE_DIR) + "/examples/thesis_xyz.law");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void compileThesis(benchmark::State& state) {
+  std::string text = thesisLaw();
+  shiftlaw::CompileOptions o;
+  o.maxError = 0.02;
+  for (auto _ : state) benchmark::DoNotOptimize(shiftlaw::compileLawText("thesis_xyz.law", text, o));
+}
+BENCHMARK(compileThesis)->Unit(benchmark::kMillisecond);
+
+/// `state.range(0)` terms per output, 6 inputs, 2 outputs, degree 4, SBQ coefficients.
+void compileGenerated(benchmark::State& state) {
+  std::string text = shiftlaw::testing::randomLaw(
+      42, {6, 2, static_cast<int>(state.range(0)), 4, state.range(1) != 0});
+  shiftlaw::CompileOptions o;
+  o.maxError = 0.01;
+  size_t terms = 0;
+  for (auto _ : state) {
+    shiftlaw::CompiledDesign d = shiftlaw::compileLawText("generated.law", text, o);
+    terms = d.module.size();
+    benchmark::DoNotOptimize(d);
+  }
+  state.counters["ir_ops"] = static_cast<double>(terms);
+}
+// 100 terms per output = 200 terms in all; then 200 per output; sbq (1) or 5-decimal (0) values.
+BENCHMARK(compileGenerated)->Args({100, 1})->Args({100, 0})->Args({200, 1})->Unit(benchmark::kMillisecond);
+
+} // namespace
+
+BENCHMARK_MAIN();
