@@ -36,6 +36,9 @@ std::vector<Case> cases() {
           {"random_3", "random:3", "--max-error 0.01"}};
 }
 
+// Test logs name the case, not its bytes.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
 class Hardware : public ::testing::TestWithParam<Case> {};
 
 bool constantBits(const nlohmann::json& bits) {

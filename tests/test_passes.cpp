@@ -260,3 +260,30 @@ TEST(Verifier, RejectsBrokenIr) {
 }
 
 } // namespace
+
+namespace {
+
+TEST(Passes, AdderTreesFollowArrivalTimes) {
+  // Seven linear leaves are ready after the input saturation (edge 2); x^4 = (x^2)^2 after
+  // edge 4. Pairing the earliest first: 2+2 -> 3 (three times), 2+3 -> 4, 3+3 -> 4, 4+4 -> 5,
+  // 4+5 -> 6; the output saturation makes 7. Pairing by position instead would give 8.
+  Lowered l = prepare("input a in [-1, 1]\ninput b in [-1, 1]\ninput c in [-1, 1]\ninput d in [-1, 1]\n"
+                      "input e in [-1, 1]\ninput f in [-1, 1]\ninput g in [-1, 1]\ninput x in [-1, 1]\n"
+                      "output u in [-8, 8]\nu = a + b + c + d + e + f + g + x^4\n",
+                      10);
+  passes::PipelineInfo info;
+  passes::pipeline(passes::inferWidths(passes::dce(passes::balanceSums(
+                       passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))))),
+                   info);
+  EXPECT_EQ(info.latency, 7);
+}
+
+TEST(Passes, BalanceSumsMergesConstants) {
+  Lowered l = prepare("input x in [-1, 1]\noutput u in [-8, 8]\nlet n = x - 0.5\nu = n*x + 0.75\n", 10);
+  Module m = passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
+  Module before = passes::lowerConstMul(passes::buildDataflow(l.impl, l.build));
+  expectEquivalent(before, m, "balance-sums");
+  EXPECT_LE(count(m, OpKind::Const), 2u); // the stage's -0.5 and the law's 0.75 live in different trees
+}
+
+} // namespace

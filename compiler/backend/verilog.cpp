@@ -176,6 +176,10 @@ private:
     case OpKind::Neg: put(fmt::format("-{}", ext(o.a, w))); break;
     case OpKind::Mul: put(fmt::format("{} * {}", names_[o.a.index], names_[o.b.index])); break;
     case OpKind::Shift:
+      // Same bits, another binary point: no signal of its own when the widths agree.
+      if (width(o.a) == w) names_[i] = names_[o.a.index];
+      else put(ext(o.a, w));
+      break;
     case OpKind::Reg: put(ext(o.a, w)); break;
     case OpKind::Trunc: {
       int d = op(o.a).type.frac - static_cast<int>(o.imm0);
@@ -220,7 +224,7 @@ private:
   }
 
   const Module& m_;
-  const std::vector<std::string>& names_;
+  std::vector<std::string> names_; ///< a copy: shifts alias their operand's name
   const HeaderInfo& h_;
   std::string head_, decls_, body_, regs_;
   std::vector<std::string> unused_;

@@ -206,9 +206,15 @@ std::string statementText(const SourceFile& file, SourceLoc from, SourceLoc to) 
     if (!out.empty()) out += ' ';
     out += line;
   }
-  while (!out.empty() && (out.back() == ' ' || out.back() == '\t')) out.pop_back();
-  size_t b = out.find_first_not_of(" \t");
-  return b == std::string::npos ? "" : out.substr(b);
+  // One line of text, single-spaced, for headers and reports.
+  std::string collapsed;
+  for (char c : out) {
+    bool space = c == ' ' || c == '\t' || c == '\r';
+    if (space && (collapsed.empty() || collapsed.back() == ' ')) continue;
+    collapsed += space ? ' ' : c;
+  }
+  while (!collapsed.empty() && collapsed.back() == ' ') collapsed.pop_back();
+  return collapsed;
 }
 
 class NativeParser {

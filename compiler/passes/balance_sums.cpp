@@ -1,17 +1,24 @@
-// balance-sums: rebuilds every adder tree as a balanced tree of 2-input adds and subs.
+// balance-sums: rebuilds every adder tree as a tree of 2-input adds and subs, shaped by when
+// its leaves become available.
 //
 // Requires: nothing. Guarantees: bit-exact (exact arithmetic is associative); each tree of n
-// signed leaves costs n - 1 add/sub and has depth ceil(log2 n); a neg survives only when every
-// leaf of its tree is negative. Two-input adds are what keeps yosys on carry chains instead of
-// its multi-operand compressor trees (reference/fpga.md).
+// signed leaves costs at most n - 1 add/sub; a neg survives only when every leaf of its tree is
+// negative; constant leaves are merged into one. Two-input adds are what keeps yosys on carry
+// chains instead of its multi-operand compressor trees (reference/fpga.md).
 //
 // Transformations:
 //   root := add/sub/neg whose value is used by a non-sum op, an output, or more than once
 //   leaves(root) := the signed non-sum operands reached through single-use add/sub/neg
-//   pair (+a, +b) -> +add(a, b);  (+a, -b) -> +sub(a, b);  (-a, +b) -> +sub(b, a);
-//   (-a, -b) -> -add(a, b);  repeated level by level, left to right.
+//   constants among the leaves -> one constant (their exact sum)
+//   repeat: take the two leaves that are ready earliest (by the pipeline's depth rule: +1 for
+//     every multiply, adder and saturation on the way), ties by value number, and pair them:
+//     (+a, +b) -> +add(a, b);  (+a, -b) -> +sub(a, b);  (-a, +b) -> +sub(b, a);  (-a, -b) -> -add(a, b)
+// Pairing by readiness (Huffman's rule on arrival times) gives the least depth for the given
+// arrivals, and so the fewest pipeline registers waiting for late products.
 #include "compiler/passes/passes.h"
 #include "compiler/passes/rewrite.h"
+
+#include <queue>
 
 namespace shiftlaw::passes {
 
@@ -71,33 +78,107 @@ Module balanceSums(const Module& m) {
   out.outputs = m.outputs;
   out.stage = m.stage;
   Builder b(out);
+  std::vector<int> depth; // of values in `out`, by the pipeline's rule
+  auto depthOf = [&](ValueId v) {
+    const Op& op = out.op(v);
+    if (op.kind == OpKind::Const) return -1;
+    if (op.kind == OpKind::Input) return 1;
+    int d = 0;
+    for (ValueId x : {op.a, op.b})
+      if (x.valid()) d = std::max(d, depth[x.index]);
+    return d + (producesRegister(op) ? 1 : 0);
+  };
+  auto made = [&](ValueId v) {
+    if (depth.size() <= v.index) depth.resize(v.index + 1, 0);
+    depth[v.index] = depthOf(v);
+    return v;
+  };
   for (uint32_t i = 0; i < m.size(); ++i) {
     Op op = m.ops[i];
     if (interior[i]) continue;
     if (!root[i]) {
       if (op.a.valid()) op.a = map[op.a.index];
       if (op.b.valid()) op.b = map[op.b.index];
-      map[i] = keep(b, op);
+      ValueId v = keep(b, op);
+      map[i] = v.valid() ? made(v) : v;
       continue;
     }
-    std::vector<Leaf> leaves = collect(i);
-    std::vector<std::pair<ValueId, bool>> level;
-    for (const Leaf& l : leaves) level.push_back({map[l.value.index], l.negative});
-    const std::string& name = op.name;
-    while (level.size() > 1) {
-      std::vector<std::pair<ValueId, bool>> nextLevel;
-      for (size_t k = 0; k + 1 < level.size(); k += 2) {
-        auto [x, nx] = level[k];
-        auto [y, ny] = level[k + 1];
-        if (nx == ny) nextLevel.push_back({b.add(x, y, name), nx});
-        else if (!nx) nextLevel.push_back({b.sub(x, y, name), false});
-        else nextLevel.push_back({b.sub(y, x, name), false});
+    struct Item {
+      int depth;
+      uint32_t seq;
+      ValueId value;
+      bool negative;
+    };
+    std::vector<Item> items;
+    uint32_t seq = 0;
+    // Constants: summed exactly at the finest frac among them.
+    __int128 constSum = 0;
+    int constFrac = INT32_MIN;
+    bool haveConst = false;
+    std::vector<std::pair<__int128, int>> consts;
+    for (const Leaf& l : collect(i)) {
+      const Op& leaf = m.op(l.value);
+      if (leaf.kind == OpKind::Const) {
+        consts.push_back({l.negative ? -__int128(leaf.imm0) : __int128(leaf.imm0), leaf.type.frac});
+        constFrac = std::max(constFrac, leaf.type.frac);
+        haveConst = true;
+        continue;
       }
-      if (level.size() % 2) nextLevel.push_back(level.back());
-      level = std::move(nextLevel);
+      ValueId v = map[l.value.index];
+      items.push_back({depth[v.index], seq++, v, l.negative});
     }
-    auto [v, negative] = level[0];
-    map[i] = negative ? b.neg(v, name) : v;
+    if (haveConst) {
+      bool fits = constFrac - std::min_element(consts.begin(), consts.end(), [](auto& x, auto& y) {
+                                return x.second < y.second;
+                              })->second < 60;
+      for (auto [v, f] : consts) {
+        if (!fits) break;
+        __int128 scaled = v * (__int128(1) << (constFrac - f));
+        constSum += scaled;
+        if (constSum > INT64_MAX || constSum < -INT64_MAX) fits = false;
+      }
+      if (fits) {
+        if (constSum != 0 || items.empty()) {
+          ValueId c = made(b.constant(static_cast<int64_t>(constSum < 0 ? -constSum : constSum), constFrac,
+                                      op.name + "_const"));
+          items.push_back({-1, seq++, c, constSum < 0});
+        }
+      } else {
+        for (auto [v, f] : consts) {
+          ValueId c = made(b.constant(static_cast<int64_t>(v < 0 ? -v : v), f, op.name + "_const"));
+          items.push_back({-1, seq++, c, v < 0});
+        }
+      }
+    }
+    // Ties go by value number, not by position in the old tree, so the result depends only on
+    // the multiset of leaves: the pass is idempotent.
+    auto later = [](const Item& x, const Item& y) {
+      if (x.depth != y.depth) return x.depth > y.depth;
+      if (x.value.index != y.value.index) return x.value.index > y.value.index;
+      return x.seq > y.seq;
+    };
+    std::priority_queue<Item, std::vector<Item>, decltype(later)> ready(later, items);
+    const std::string& name = op.name;
+    while (ready.size() > 1) {
+      Item x = ready.top();
+      ready.pop();
+      Item y = ready.top();
+      ready.pop();
+      ValueId v;
+      bool negative = false;
+      if (x.negative == y.negative) {
+        v = b.add(x.value, y.value, name);
+        negative = x.negative;
+      } else if (!x.negative) {
+        v = b.sub(x.value, y.value, name);
+      } else {
+        v = b.sub(y.value, x.value, name);
+      }
+      made(v);
+      ready.push({depth[v.index], seq++, v, negative});
+    }
+    Item last = ready.top();
+    map[i] = last.negative ? made(b.neg(last.value, name)) : last.value;
   }
   return out;
 }
