@@ -47,6 +47,7 @@ add_library(shiftlaw_compiler
   compiler/law/implement.cpp
   compiler/ir/ir.cpp
   compiler/ir/verifier.cpp
+  compiler/ir/parser.cpp
   compiler/passes/build_dataflow.cpp
   compiler/passes/lower_const_mul.cpp
   compiler/passes/balance_sums.cpp

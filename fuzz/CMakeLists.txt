@@ -33,3 +33,14 @@ foreach(dialect Native PySindy Seed)
             ${CMAKE_BINARY_DIR}/fuzz-corpus/${name} ${CMAKE_SOURCE_DIR}/fuzz/corpus/${name})
   set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 120 LABELS fuzz)
 endforeach()
+
+# The IR text parser and verifier (not a dialect, but user-reachable text all the same).
+add_executable(fuzz_ir fuzz_ir.cpp)
+target_compile_options(fuzz_ir PRIVATE ${sanitize})
+target_link_options(fuzz_ir PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_ir PRIVATE shiftlaw_compiler_fuzz)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz-corpus/ir)
+add_test(NAME fuzz_ir_short
+  COMMAND fuzz_ir -max_total_time=10 -timeout=10 -rss_limit_mb=4096 -max_len=4096
+          ${CMAKE_BINARY_DIR}/fuzz-corpus/ir ${CMAKE_SOURCE_DIR}/tests/ir)
+set_tests_properties(fuzz_ir_short PROPERTIES TIMEOUT 120 LABELS fuzz)

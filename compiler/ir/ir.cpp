@@ -137,6 +137,17 @@ std::vector<uint32_t> useCounts(const Module& m) {
 
 std::string print(const Module& m) {
   std::string out = fmt::format("module @{} {{\n", m.top);
+  auto port = [&](const char* dir, const Port& p) {
+    out += fmt::format("  {} \"{}\" : fix<{},{}> in [{}, {}]\n", dir, p.name, p.format.width,
+                       p.format.frac, p.qlo.get_str(), p.qhi.get_str());
+  };
+  for (const auto& p : m.inputs) port("port input", p);
+  for (const auto& p : m.outputs) port("port output", p);
+  std::vector<std::string> flags;
+  if (m.stage.constMulsLowered) flags.push_back("const-muls-lowered");
+  if (m.stage.widthsInferred) flags.push_back("widths-inferred");
+  if (m.stage.pipelined) flags.push_back("pipelined");
+  if (!flags.empty()) out += fmt::format("  stage {}\n", fmt::join(flags, " "));
   for (uint32_t i = 0; i < m.ops.size(); ++i) {
     const Op& op = m.ops[i];
     const OpInfo& info = opInfo(op.kind);

@@ -117,8 +117,13 @@ private:
 /// The result frac of an op from its operands' (the frac half of the width rules).
 int resultFrac(const Module& m, const Op& op);
 
-/// Text form, e.g. "%3 = mul %1, %2 : fix<20,16>  // x_y".
+/// Text form, e.g. "%3 = mul %1, %2 : fix<20,16>  // x_y", with the ports and stage flags
+/// first. parseModule(print(m)) rebuilds m exactly, so print(parseModule(t)) == t for printed t.
 std::string print(const Module& m);
+
+/// Parses the text form. Throws UserError (file:line:col) on malformed text; the result still
+/// has to pass verify() to be a valid module.
+Module parseModule(const std::string& text, const std::string& fileName = "<ir>");
 
 /// Checks every invariant listed in verifier.cpp; throws InternalError naming the first broken
 /// one and the pass that broke it.

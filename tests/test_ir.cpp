@@ -1,0 +1,187 @@
+// IR text: golden pass tests in the FileCheck style, and the print -> parse -> print round trip.
+//
+// Each tests/ir/*.ir file holds a module and, in its comments:
+//   // RUN: pass[,pass]        the passes to apply, in order
+//   // CHECK: text             must appear after the previous match
+//   // CHECK-NEXT: text        must be on the line after the previous match
+//   // CHECK-NOT: text         must not appear between the previous match and the next one
+// Every golden test also proves the passes kept the numbers (interpreter before == after).
+#include "compiler/driver/compile.h"
+#include "compiler/passes/passes.h"
+#include "support/ir_interp.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+using namespace shiftlaw;
+using namespace shiftlaw::ir;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Module runPass(const std::string& name, const Module& m) {
+  if (name == "lower-const-mul") return passes::lowerConstMul(m);
+  if (name == "balance-sums") return passes::balanceSums(m);
+  if (name == "dce") return passes::dce(m);
+  if (name == "center-rounding") return passes::centerRounding(m);
+  if (name == "infer-widths") return passes::inferWidths(m);
+  if (name == "pipeline") {
+    passes::PipelineInfo info;
+    return passes::pipeline(m, info);
+  }
+  throw std::runtime_error("unknown pass " + name);
+}
+
+struct Directive {
+  std::string kind, text;
+};
+
+std::vector<Directive> directives(const std::string& source, std::vector<std::string>& run) {
+  std::vector<Directive> out;
+  std::istringstream lines(source);
+  for (std::string line; std::getline(lines, line);) {
+    for (const char* kind : {"CHECK-NEXT:", "CHECK-NOT:", "CHECK:", "RUN:"}) {
+      size_t p = line.find(std::string("// ") + kind);
+      if (p != 0) continue;
+      std::string text = line.substr(3 + std::string(kind).size());
+      text.erase(0, text.find_first_not_of(' '));
+      if (std::string(kind) == "RUN:") {
+        std::stringstream list(text);
+        for (std::string pass; std::getline(list, pass, ',');) run.push_back(pass);
+      } else {
+        out.push_back({kind, text});
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+/// Matches CHECK lines against `output`; returns "" or a description of the first failure.
+std::string fileCheck(const std::string& output, const std::vector<Directive>& checks) {
+  std::vector<std::string> lines;
+  std::istringstream in(output);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  size_t at = 0; // the next line that may match
+  std::vector<std::string> pendingNot;
+  bool matchedAny = false;
+  for (const Directive& d : checks) {
+    if (d.kind == "CHECK-NOT:") {
+      pendingNot.push_back(d.text);
+      continue;
+    }
+    size_t found = lines.size();
+    if (d.kind == "CHECK-NEXT:") {
+      if (!matchedAny || at >= lines.size() || lines[at].find(d.text) == std::string::npos)
+        return "CHECK-NEXT: '" + d.text + "' is not on the next line";
+      found = at;
+    } else {
+      for (size_t i = at; i < lines.size(); ++i)
+        if (lines[i].find(d.text) != std::string::npos) {
+          found = i;
+          break;
+        }
+      if (found == lines.size()) return "CHECK: '" + d.text + "' not found";
+    }
+    for (const auto& n : pendingNot)
+      for (size_t i = at; i < found; ++i)
+        if (lines[i].find(n) != std::string::npos) return "CHECK-NOT: '" + n + "' found: " + lines[i];
+    pendingNot.clear();
+    at = found + 1;
+    matchedAny = true;
+  }
+  for (const auto& n : pendingNot)
+    for (size_t i = at; i < lines.size(); ++i)
+      if (lines[i].find(n) != std::string::npos) return "CHECK-NOT: '" + n + "' found: " + lines[i];
+  return "";
+}
+
+class GoldenIr : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GoldenIr, PassOutputMatchesAndKeepsTheNumbers) {
+  std::string source = read(fs::path(SHIFTLAW_SOURCE_DIR) / "tests" / "ir" / GetParam());
+  std::vector<std::string> run;
+  std::vector<Directive> checks = directives(source, run);
+  ASSERT_FALSE(run.empty()) << "no RUN line";
+  Module input = parseModule(source, GetParam());
+  verify(input, "parse");
+  Module m = input;
+  for (const auto& pass : run) {
+    m = runPass(pass, m);
+    verify(m, pass);
+  }
+  std::string output = print(m);
+  std::string failure = fileCheck(output, checks);
+  EXPECT_EQ(failure, "") << output;
+  std::mt19937_64 rng(3);
+  for (int k = 0; k < 2000; ++k) {
+    std::vector<int64_t> v;
+    for (const auto& p : input.inputs) {
+      int64_t lim = int64_t(1) << (p.format.width - 1);
+      v.push_back(std::uniform_int_distribution<int64_t>(-lim, lim - 1)(rng));
+    }
+    ASSERT_TRUE(shiftlaw::testing::interpret(input, v) == shiftlaw::testing::interpret(m, v));
+  }
+}
+
+std::vector<std::string> irFiles() {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(fs::path(SHIFTLAW_SOURCE_DIR) / "tests" / "ir"))
+    if (e.path().extension() == ".ir") files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, GoldenIr, ::testing::ValuesIn(irFiles()), [](const auto& info) {
+  return info.param.substr(0, info.param.find('.'));
+});
+
+TEST(IrText, RoundTripsAfterEveryPass) {
+  std::ostringstream log;
+  CompileOptions o;
+  o.printAfter = {"all"};
+  o.log = &log;
+  for (const char* name : {"thesis_xyz.law", "thesis_raw.law", "two_output.law", "pendulum.law"}) {
+    log.str("");
+    compileLawText(name, read(fs::path(SHIFTLAW_SOURCE_DIR) / "examples" / name), o);
+    // Split the log into its modules and round-trip each.
+    std::string text = log.str();
+    size_t count = 0;
+    for (size_t p = text.find("module @"); p != std::string::npos; p = text.find("module @", p + 1)) {
+      size_t end = text.find("\n}\n", p);
+      ASSERT_NE(end, std::string::npos);
+      std::string module = text.substr(p, end + 3 - p);
+      Module parsed = parseModule(module);
+      verify(parsed, "parse");
+      EXPECT_EQ(print(parsed), module) << name;
+      ++count;
+    }
+    EXPECT_EQ(count, passNames().size()) << name;
+  }
+}
+
+TEST(IrText, MalformedTextIsAUserError) {
+  for (const char* bad : {"module @m {\n  %0 = frob : fix<8,4>\n}\n", "module @m {\n  %1 = const 1 : fix<?,0>\n}\n",
+                          "module @m {\n  %0 = add %3, %4 : fix<?,0>\n}\n", "module @m {\n",
+                          "module @m {\n  port input \"x\" : fix<8,4> in [1/0, 2]\n}\n"}) {
+    try {
+      parseModule(bad, "bad.ir");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const UserError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("bad.ir:", 0), 0u) << e.what();
+    }
+  }
+}
+
+} // namespace
