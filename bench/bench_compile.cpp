@@ -22,7 +22,8 @@ void compileThesis(benchmark::State& state) {
   std::string text = thesisLaw();
   shiftlaw::CompileOptions o;
   o.maxError = 0.02;
-  for (auto _ : state) benchmark::DoNotOptimize(shiftlaw::compileLawText("thesis_xyz.law", text, o));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(shiftlaw::compileLawText("thesis_xyz.law", text, o));
 }
 BENCHMARK(compileThesis)->Unit(benchmark::kMillisecond);
 
@@ -41,7 +42,11 @@ void compileGenerated(benchmark::State& state) {
   state.counters["ir_ops"] = static_cast<double>(terms);
 }
 // 100 terms per output = 200 terms in all; then 200 per output; sbq (1) or 5-decimal (0) values.
-BENCHMARK(compileGenerated)->Args({100, 1})->Args({100, 0})->Args({200, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(compileGenerated)
+    ->Args({100, 1})
+    ->Args({100, 0})
+    ->Args({200, 1})
+    ->Unit(benchmark::kMillisecond);
 
 } // namespace
 

@@ -13,26 +13,43 @@ namespace {
 inline int64_t shl(int64_t x, unsigned s) {
   return static_cast<int64_t>(static_cast<uint64_t>(x) << s);
 }
-inline int64_t floorShift(int64_t x, unsigned s) { return x >> s; } // arithmetic in C++20
+inline int64_t floorShift(int64_t x, unsigned s) {
+  return x >> s;
+} // arithmetic in C++20
 } // namespace
 
 void Tape::run(const int64_t* in, int64_t* out, int64_t* s) const {
   for (const TapeInstr& i : code) {
     switch (i.op) {
-    case TapeOp::Input: s[i.dst] = in[i.imm0]; break;
-    case TapeOp::Const: s[i.dst] = i.imm0; break;
-    case TapeOp::Add: s[i.dst] = shl(s[i.a], i.sa) + shl(s[i.b], i.sb); break;
-    case TapeOp::Sub: s[i.dst] = shl(s[i.a], i.sa) - shl(s[i.b], i.sb); break;
-    case TapeOp::Neg: s[i.dst] = -s[i.a]; break;
-    case TapeOp::Mul: s[i.dst] = s[i.a] * s[i.b]; break;
+    case TapeOp::Input:
+      s[i.dst] = in[i.imm0];
+      break;
+    case TapeOp::Const:
+      s[i.dst] = i.imm0;
+      break;
+    case TapeOp::Add:
+      s[i.dst] = shl(s[i.a], i.sa) + shl(s[i.b], i.sb);
+      break;
+    case TapeOp::Sub:
+      s[i.dst] = shl(s[i.a], i.sa) - shl(s[i.b], i.sb);
+      break;
+    case TapeOp::Neg:
+      s[i.dst] = -s[i.a];
+      break;
+    case TapeOp::Mul:
+      s[i.dst] = s[i.a] * s[i.b];
+      break;
     case TapeOp::Trunc:
       s[i.dst] = i.imm0 >= 0 ? floorShift(s[i.a] + i.imm1, static_cast<unsigned>(i.imm0))
                              : shl(s[i.a], static_cast<unsigned>(-i.imm0));
       break;
-    case TapeOp::Sat: s[i.dst] = std::clamp(s[i.a], i.imm0, i.imm1); break;
+    case TapeOp::Sat:
+      s[i.dst] = std::clamp(s[i.a], i.imm0, i.imm1);
+      break;
     }
   }
-  for (size_t k = 0; k < outputSlots.size(); ++k) out[k] = s[outputSlots[k]];
+  for (size_t k = 0; k < outputSlots.size(); ++k)
+    out[k] = s[outputSlots[k]];
 }
 
 namespace {
@@ -60,8 +77,10 @@ std::string tapeToJson(const Tape& tape) {
   nlohmann::json j;
   j["format"] = "shiftlaw-tape";
   j["version"] = 1;
-  for (const auto& p : tape.inputs) j["inputs"].push_back(portJson(p));
-  for (const auto& p : tape.outputs) j["outputs"].push_back(portJson(p));
+  for (const auto& p : tape.inputs)
+    j["inputs"].push_back(portJson(p));
+  for (const auto& p : tape.outputs)
+    j["outputs"].push_back(portJson(p));
   j["slots"] = tape.numSlots;
   j["output_slots"] = tape.outputSlots;
   nlohmann::json code = nlohmann::json::array();
@@ -76,8 +95,10 @@ Tape tapeFromJson(const std::string& text) {
   if (j.value("format", "") != "shiftlaw-tape" || j.value("version", 0) != 1)
     throw std::runtime_error("not a shiftlaw-tape version 1 document");
   Tape t;
-  for (const auto& p : j.at("inputs")) t.inputs.push_back(portFrom(p));
-  for (const auto& p : j.at("outputs")) t.outputs.push_back(portFrom(p));
+  for (const auto& p : j.at("inputs"))
+    t.inputs.push_back(portFrom(p));
+  for (const auto& p : j.at("outputs"))
+    t.outputs.push_back(portFrom(p));
   t.numSlots = j.at("slots").get<uint32_t>();
   t.outputSlots = j.at("output_slots").get<std::vector<uint32_t>>();
   for (const auto& row : j.at("code")) {

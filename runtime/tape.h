@@ -33,7 +33,7 @@ struct TapeInstr {
 struct PortFormat {
   std::string name;
   int width = 0, frac = 0;
-  double lo = 0, hi = 0;   ///< declared range
+  double lo = 0, hi = 0;    ///< declared range
   int64_t qlo = 0, qhi = 0; ///< representable range, as integers
 };
 

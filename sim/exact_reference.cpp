@@ -35,7 +35,8 @@ ExactReference::ExactReference(const std::string& json, const std::vector<int>& 
         throw std::runtime_error("law_impl.json: non-dyadic coefficient");
       term.mantissa = c.get_num();
       long s = d;
-      for (size_t i = 0; i < inputFracs.size(); ++i) s += static_cast<long>(term.exponents[i]) * inputFracs[i];
+      for (size_t i = 0; i < inputFracs.size(); ++i)
+        s += static_cast<long>(term.exponents[i]) * inputFracs[i];
       scale = std::max(scale, s);
       raw.push_back({term, s});
     }

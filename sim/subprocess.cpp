@@ -21,7 +21,8 @@ int runCommand(const std::vector<std::string>& argv, const std::string& logPath,
     if (devnull >= 0) dup2(devnull, 0);
     if (!workDir.empty() && chdir(workDir.c_str()) != 0) _exit(127);
     std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    for (const auto& a : argv)
+      args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
     execvp(args[0], args.data());
     _exit(127);

@@ -20,8 +20,8 @@ TEST(Cli, CompileWritesTheDesign) {
   fs::path out = scratchDir("compile") / "d";
   RunResult r = run(compileCmd(examplePath("thesis_xyz.law"), out, "--max-error 0.02"));
   ASSERT_EQ(r.status, 0) << r.out;
-  for (const char* f : {"thesis_xyz.v", "thesis_xyz.c", "thesis_xyz.h", "thesis_xyz.ir", "model.json",
-                        "law_impl.json", "report.json"})
+  for (const char* f : {"thesis_xyz.v", "thesis_xyz.c", "thesis_xyz.h", "thesis_xyz.ir",
+                        "model.json", "law_impl.json", "report.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   for (const auto& e : fs::directory_iterator(out))
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << "left a temporary file";
@@ -31,7 +31,8 @@ TEST(Cli, OutputIsByteIdenticalAcrossRuns) {
   fs::path base = scratchDir("determinism");
   ASSERT_EQ(run(compileCmd(examplePath("two_output.law"), base / "a")).status, 0);
   ASSERT_EQ(run(compileCmd(examplePath("two_output.law"), base / "b")).status, 0);
-  for (const char* f : {"two_output.v", "two_output.c", "two_output.h", "model.json", "report.json"})
+  for (const char* f :
+       {"two_output.v", "two_output.c", "two_output.h", "model.json", "report.json"})
     EXPECT_EQ(readFile(base / "a" / f), readFile(base / "b" / f)) << f;
 }
 
@@ -51,7 +52,8 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run(binary() + " frobnicate").status, 2);
   EXPECT_EQ(run(compileCmd("/nonexistent.law", dir / "o")).status, 2);
   EXPECT_EQ(run(compileCmd(examplePath("pendulum.law"), dir / "o", "--coeffs nope")).status, 2);
-  EXPECT_EQ(run(compileCmd(examplePath("pendulum.law"), dir / "o", "--print-after bogus")).status, 2);
+  EXPECT_EQ(run(compileCmd(examplePath("pendulum.law"), dir / "o", "--print-after bogus")).status,
+            2);
   EXPECT_EQ(run(compileCmd(examplePath("pendulum.law"), dir / "o", "--max-error -1")).status, 2);
   EXPECT_EQ(run(compileCmd(examplePath("pendulum.law"), dir / "o", "--dialect cobol")).status, 2);
   RunResult dsp = run(compileCmd(examplePath("pendulum.law"), dir / "o", "--dsp 2"));

@@ -45,8 +45,10 @@ TEST(Compile, ThesisLawMeetsMaxErrorWith16BitInputs) {
   EXPECT_LE(d.errorBound, 0.02);
   EXPECT_EQ(d.coeffError, 0); // SBQ coefficients are implemented exactly
   auto r = nlohmann::json::parse(d.reportJson);
-  for (const auto& in : r.at("inputs")) EXPECT_EQ(in.at("width").get<int>(), 16);
-  for (const auto& t : r.at("terms")) EXPECT_EQ(t.at("coefficient"), t.at("implemented"));
+  for (const auto& in : r.at("inputs"))
+    EXPECT_EQ(in.at("width").get<int>(), 16);
+  for (const auto& t : r.at("terms"))
+    EXPECT_EQ(t.at("coefficient"), t.at("implemented"));
   EXPECT_EQ(r.at("terms").size(), 13u);
   // A tighter target needs at least as many internal bits and still meets its target.
   o.maxError = 0.001;
@@ -61,9 +63,11 @@ TEST(Compile, ReportHasTheContractKeys) {
   for (const char* key : {"top", "inputs", "outputs", "latency_cycles", "initiation_interval",
                           "error_bound", "coeff_error", "ops", "terms"})
     EXPECT_TRUE(r.contains(key)) << key;
-  for (const char* key : {"dsp_mults", "adders", "shifts", "registers"}) EXPECT_TRUE(r["ops"].contains(key));
+  for (const char* key : {"dsp_mults", "adders", "shifts", "registers"})
+    EXPECT_TRUE(r["ops"].contains(key));
   for (const auto& p : r["inputs"])
-    for (const char* key : {"name", "width", "frac", "lo", "hi"}) EXPECT_TRUE(p.contains(key));
+    for (const char* key : {"name", "width", "frac", "lo", "hi"})
+      EXPECT_TRUE(p.contains(key));
   EXPECT_EQ(r["initiation_interval"], 1);
   // Declared format honoured: w is fix(16, 11).
   EXPECT_EQ(r["inputs"][2]["width"], 16);
@@ -78,7 +82,8 @@ TEST(Compile, SeedDialectReadsTheThesisLaw) {
   CompiledDesign native = compileLawText("thesis_xyz.law", example("thesis_xyz.law"), {});
   auto a = implementedTerms(fromSeed), b = implementedTerms(native);
   ASSERT_EQ(a.size(), 13u);
-  for (const auto& [mono, c] : b) EXPECT_EQ(a.at(mono), c) << mono; // 0.14062 snapped to 9/64
+  for (const auto& [mono, c] : b)
+    EXPECT_EQ(a.at(mono), c) << mono; // 0.14062 snapped to 9/64
   EXPECT_EQ(a.at("y^2 z"), 0.140625);
 }
 
@@ -92,7 +97,8 @@ TEST(Compile, SbqOfThePreQuantizedSectionIsTheThesisQuantization) {
 
 TEST(Compile, SeedHardwareFeaturesAreParenthesised) {
   // "(12.00000 * 2*x*z  +  y)" is 12*(2xz + y); "x**2" is x^2; 0.01562 snaps to 1/64.
-  auto t = implementedTerms(compileLawText("thesis.seed", example("thesis.seed"), seed("quantized", "hw_regular_STLSQ")));
+  auto t = implementedTerms(
+      compileLawText("thesis.seed", example("thesis.seed"), seed("quantized", "hw_regular_STLSQ")));
   EXPECT_EQ(t.at("x z"), -24);
   EXPECT_EQ(t.at("y"), -12);
   EXPECT_EQ(t.at("x"), 0.5);

@@ -52,7 +52,8 @@ TEST_P(Diagnostics, RejectedWithLocationCodeAndCaret) {
     FAIL() << "accepted a malformed law";
   } catch (const UserError& e) {
     std::string msg = e.what();
-    std::string prefix = GetParam() + ":" + std::to_string(want.line) + ":" + std::to_string(want.col) + ": error: ";
+    std::string prefix =
+        GetParam() + ":" + std::to_string(want.line) + ":" + std::to_string(want.col) + ": error: ";
     EXPECT_EQ(msg.rfind(prefix, 0), 0u) << msg;
     EXPECT_EQ(e.code(), want.code) << msg;
     EXPECT_NE(msg.find(want.message), std::string::npos) << msg;
@@ -70,7 +71,8 @@ TEST_P(Diagnostics, RejectedWithLocationCodeAndCaret) {
 
 std::vector<std::string> diagnosticFiles() {
   std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(fs::path(SHIFTLAW_SOURCE_DIR) / "tests" / "diagnostics"))
+  for (const auto& e :
+       fs::directory_iterator(fs::path(SHIFTLAW_SOURCE_DIR) / "tests" / "diagnostics"))
     files.push_back(e.path().filename().string());
   std::sort(files.begin(), files.end());
   return files;
@@ -98,19 +100,22 @@ TEST(DialectErrors, SeedUnknownVariantListsTheAvailableOnes) {
     FAIL();
   } catch (const UserError& e) {
     EXPECT_EQ(e.code(), "E-seed");
-    EXPECT_NE(std::string(e.what()).find("no variant 'b' (the file has: a)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no variant 'b' (the file has: a)"), std::string::npos)
+        << e.what();
   }
 }
 
 TEST(DialectErrors, SpecErrorsPointIntoTheOption) {
   CompileOptions o = seedOptions();
   o.frontend.inputs = "x=[-3.1,0.5],y=[2.9,-2.7],z=[-3.8,3.8]";
-  std::string text = "Variant: a\n  -- Quantized Equations --\n    Eq 0: (1.00000 * x) + (1.00000 * y) + (1.00000 * z)\n";
+  std::string text = "Variant: a\n  -- Quantized Equations --\n    Eq 0: (1.00000 * x) + (1.00000 "
+                     "* y) + (1.00000 * z)\n";
   try {
     compileLawText("t.seed", text, o);
     FAIL();
   } catch (const UserError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("--inputs:1:16: error: range of 'y' is empty", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("--inputs:1:16: error: range of 'y' is empty", 0), 0u)
+        << e.what();
   }
 }
 
@@ -121,29 +126,32 @@ TEST(DialectErrors, PySindyNeedsRanges) {
 }
 
 TEST(Robustness, DeepNestingIsRejectedNotOverflowed) {
-  std::string text = "input x in [-1, 1]\noutput u in [-1, 1]\nu = " + std::string(100000, '(') + "x" +
-                     std::string(100000, ')') + "\n";
+  std::string text = "input x in [-1, 1]\noutput u in [-1, 1]\nu = " + std::string(100000, '(') +
+                     "x" + std::string(100000, ')') + "\n";
   try {
     compileLawText("deep.law", text, CompileOptions{});
     FAIL();
   } catch (const UserError& e) {
     EXPECT_EQ(e.code(), "E-nesting");
   }
-  std::string minus = "input x in [-1, 1]\noutput u in [-1, 1]\nu = " + std::string(100000, '-') + "x\n";
+  std::string minus =
+      "input x in [-1, 1]\noutput u in [-1, 1]\nu = " + std::string(100000, '-') + "x\n";
   EXPECT_THROW(compileLawText("minus.law", minus, CompileOptions{}), UserError);
 }
 
 TEST(Robustness, HugeFlatSumCompiles) {
   // 100,000 terms in one expression: a wide tree, folded without deep recursion.
   std::string text = "input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-1, 1]\nu = 0";
-  for (int i = 0; i < 100000; ++i) text += i % 2 ? " + 0.00001*x" : " - 0.00001*y";
+  for (int i = 0; i < 100000; ++i)
+    text += i % 2 ? " + 0.00001*x" : " - 0.00001*y";
   CompiledDesign d = compileLawText("huge.law", text + "\n", CompileOptions{});
   EXPECT_EQ(d.module.outputs.size(), 1u);
 }
 
 TEST(Robustness, LongLetChainCompiles) {
   std::string text = "input x in [-1, 1]\noutput u in [-1, 1]\nlet a0 = x\n";
-  for (int i = 1; i < 3000; ++i) text += "let a" + std::to_string(i) + " = a" + std::to_string(i - 1) + "\n";
+  for (int i = 1; i < 3000; ++i)
+    text += "let a" + std::to_string(i) + " = a" + std::to_string(i - 1) + "\n";
   text += "u = a2999\n";
   EXPECT_NO_THROW(compileLawText("chain.law", text, CompileOptions{}));
 }

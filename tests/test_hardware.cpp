@@ -28,16 +28,20 @@ std::vector<Case> cases() {
           {"pendulum", "pendulum.law", ""},
           {"two_output", "two_output.law", ""},
           {"seed", "thesis.seed", "--dialect seed " + seedRanges},
-          {"seed_pre_sbq", "thesis.seed", "--dialect seed --section pre-quantized --coeffs sbq " + seedRanges},
+          {"seed_pre_sbq", "thesis.seed",
+           "--dialect seed --section pre-quantized --coeffs sbq " + seedRanges},
           {"pysindy", "thesis.pysindy",
-           "--dialect pysindy --inputs \"x0=[-3.1,0.5],x1=[-2.7,2.9],x2=[-3.8,3.8]\" --outputs \"u0=[-2,2]\""},
+           "--dialect pysindy --inputs \"x0=[-3.1,0.5],x1=[-2.7,2.9],x2=[-3.8,3.8]\" --outputs "
+           "\"u0=[-2,2]\""},
           {"random_1", "random:1", ""},
           {"random_2", "random:2", "--coeffs csd:2"},
           {"random_3", "random:3", "--max-error 0.01"}};
 }
 
 // Test logs name the case, not its bytes.
-void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name;
+}
 
 class Hardware : public ::testing::TestWithParam<Case> {};
 
@@ -53,7 +57,8 @@ TEST_P(Hardware, LintVerifyAndSynthesize) {
   std::string law = examplePath(c.file);
   if (c.file.rfind("random:", 0) == 0) {
     law = (dir / "random.law").string();
-    std::ofstream(law) << randomLaw(std::stoull(c.file.substr(7)), {4, 2, 20, 4, c.name != "random_3"});
+    std::ofstream(law) << randomLaw(std::stoull(c.file.substr(7)),
+                                    {4, 2, 20, 4, c.name != "random_3"});
   }
   fs::path out = dir / "design";
   RunResult compile = run(binary() + " compile " + law + " --out " + out.string() + " " + c.flags);
@@ -73,7 +78,7 @@ TEST_P(Hardware, LintVerifyAndSynthesize) {
   // Coarse-grain netlist: every $mul has two variable operands; their number is predicted.
   fs::path coarse = dir / "coarse.json";
   RunResult y1 = run("yosys -q -p \"read_verilog " + v.string() + "; hierarchy -top " + top +
-               "; proc; opt; wreduce; opt_clean; write_json " + coarse.string() + "\"");
+                     "; proc; opt; wreduce; opt_clean; write_json " + coarse.string() + "\"");
   ASSERT_EQ(y1.status, 0) << y1.out;
   auto netlist = nlohmann::json::parse(readFile(coarse));
   int muls = 0;
@@ -85,9 +90,11 @@ TEST_P(Hardware, LintVerifyAndSynthesize) {
   }
   EXPECT_EQ(muls, report["ops"]["dsp_mults"].get<int>());
 
-  RunResult ice = run("yosys -q -p \"read_verilog " + v.string() + "; synth_ice40 -dsp -top " + top + "\"");
+  RunResult ice =
+      run("yosys -q -p \"read_verilog " + v.string() + "; synth_ice40 -dsp -top " + top + "\"");
   EXPECT_EQ(ice.status, 0) << ice.out;
-  RunResult xil = run("yosys -q -p \"read_verilog " + v.string() + "; synth_xilinx -family xc7 -top " + top + "\"");
+  RunResult xil = run("yosys -q -p \"read_verilog " + v.string() +
+                      "; synth_xilinx -family xc7 -top " + top + "\"");
   EXPECT_EQ(xil.status, 0) << xil.out;
 }
 

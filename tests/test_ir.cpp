@@ -58,7 +58,8 @@ std::vector<Directive> directives(const std::string& source, std::vector<std::st
       text.erase(0, text.find_first_not_of(' '));
       if (std::string(kind) == "RUN:") {
         std::stringstream list(text);
-        for (std::string pass; std::getline(list, pass, ',');) run.push_back(pass);
+        for (std::string pass; std::getline(list, pass, ',');)
+          run.push_back(pass);
       } else {
         out.push_back({kind, text});
       }
@@ -72,7 +73,8 @@ std::vector<Directive> directives(const std::string& source, std::vector<std::st
 std::string fileCheck(const std::string& output, const std::vector<Directive>& checks) {
   std::vector<std::string> lines;
   std::istringstream in(output);
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  for (std::string l; std::getline(in, l);)
+    lines.push_back(l);
   size_t at = 0; // the next line that may match
   std::vector<std::string> pendingNot;
   bool matchedAny = false;
@@ -96,7 +98,8 @@ std::string fileCheck(const std::string& output, const std::vector<Directive>& c
     }
     for (const auto& n : pendingNot)
       for (size_t i = at; i < found; ++i)
-        if (lines[i].find(n) != std::string::npos) return "CHECK-NOT: '" + n + "' found: " + lines[i];
+        if (lines[i].find(n) != std::string::npos)
+          return "CHECK-NOT: '" + n + "' found: " + lines[i];
     pendingNot.clear();
     at = found + 1;
     matchedAny = true;
@@ -158,7 +161,8 @@ TEST(IrText, RoundTripsAfterEveryPass) {
     // Split the log into its modules and round-trip each.
     std::string text = log.str();
     size_t count = 0;
-    for (size_t p = text.find("module @"); p != std::string::npos; p = text.find("module @", p + 1)) {
+    for (size_t p = text.find("module @"); p != std::string::npos;
+         p = text.find("module @", p + 1)) {
       size_t end = text.find("\n}\n", p);
       ASSERT_NE(end, std::string::npos);
       std::string module = text.substr(p, end + 3 - p);
@@ -172,9 +176,10 @@ TEST(IrText, RoundTripsAfterEveryPass) {
 }
 
 TEST(IrText, MalformedTextIsAUserError) {
-  for (const char* bad : {"module @m {\n  %0 = frob : fix<8,4>\n}\n", "module @m {\n  %1 = const 1 : fix<?,0>\n}\n",
-                          "module @m {\n  %0 = add %3, %4 : fix<?,0>\n}\n", "module @m {\n",
-                          "module @m {\n  port input \"x\" : fix<8,4> in [1/0, 2]\n}\n"}) {
+  for (const char* bad :
+       {"module @m {\n  %0 = frob : fix<8,4>\n}\n", "module @m {\n  %1 = const 1 : fix<?,0>\n}\n",
+        "module @m {\n  %0 = add %3, %4 : fix<?,0>\n}\n", "module @m {\n",
+        "module @m {\n  port input \"x\" : fix<8,4> in [1/0, 2]\n}\n"}) {
     try {
       parseModule(bad, "bad.ir");
       ADD_FAILURE() << "accepted: " << bad;

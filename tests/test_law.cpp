@@ -47,17 +47,20 @@ TEST(Polynomial, ExpandsExactly) {
 
 TEST(Polynomial, GradedOrderMatchesPySindy) {
   // reference/sindy.md: degree 3 over 3 inputs, in combinations_with_replacement order.
-  const char* expected[] = {"1", "x0", "x1", "x2", "x0^2", "x0 x1", "x0 x2", "x1^2", "x1 x2",
-                            "x2^2", "x0^3", "x0^2 x1", "x0^2 x2", "x0 x1^2", "x0 x1 x2",
-                            "x0 x2^2", "x1^3", "x1^2 x2", "x1 x2^2", "x2^3"};
+  const char* expected[] = {"1",       "x0",      "x1",      "x2",      "x0^2",
+                            "x0 x1",   "x0 x2",   "x1^2",    "x1 x2",   "x2^2",
+                            "x0^3",    "x0^2 x1", "x0^2 x2", "x0 x1^2", "x0 x1 x2",
+                            "x0 x2^2", "x1^3",    "x1^2 x2", "x1 x2^2", "x2^3"};
   Polynomial sum = Polynomial::constant(3, 1);
   Polynomial v = Polynomial::constant(3, 1) + Polynomial::variable(3, 0) +
                  Polynomial::variable(3, 1) + Polynomial::variable(3, 2);
   Polynomial cube = v * v * v; // every monomial of degree <= 3 appears with a positive coefficient
   std::vector<std::string> names;
-  for (const auto& [m, c] : cube.terms()) names.push_back(monomialName(m, {"x0", "x1", "x2"}));
+  for (const auto& [m, c] : cube.terms())
+    names.push_back(monomialName(m, {"x0", "x1", "x2"}));
   ASSERT_EQ(names.size(), 20u);
-  for (size_t i = 0; i < 20; ++i) EXPECT_EQ(names[i], expected[i]);
+  for (size_t i = 0; i < 20; ++i)
+    EXPECT_EQ(names[i], expected[i]);
 }
 
 TEST(Sbq, ThesisSetHas167Values) {
@@ -66,10 +69,11 @@ TEST(Sbq, ThesisSetHas167Values) {
   EXPECT_EQ(values.size(), 167u);
   EXPECT_EQ(values.front(), -12);
   EXPECT_EQ(values.back(), 12);
-  for (const auto& v : values) EXPECT_EQ(mpq_class(v * 64).get_den(), 1);
+  for (const auto& v : values)
+    EXPECT_EQ(mpq_class(v * 64).get_den(), 1);
   std::set<mpq_class> set(values.begin(), values.end());
-  EXPECT_TRUE(set.count(q(15, 4)));   // 3.75 = 2^2 - 2^-2
-  EXPECT_FALSE(set.count(11));                // needs three digits
+  EXPECT_TRUE(set.count(q(15, 4))); // 3.75 = 2^2 - 2^-2
+  EXPECT_FALSE(set.count(11));      // needs three digits
   EXPECT_FALSE(set.count(13));
 }
 
@@ -94,7 +98,8 @@ TEST(Csd, DigitsReconstructAndAreMinimal) {
   // 3.75 = 4 - 0.25; 7 = 8 - 1; 0.140625 = 1/8 + 1/64.
   auto value = [](const std::vector<SignedDigit>& ds) {
     mpq_class v = 0;
-    for (auto d : ds) v += d.sign * pow2(d.exponent);
+    for (auto d : ds)
+      v += d.sign * pow2(d.exponent);
     return v;
   };
   EXPECT_EQ(csdDigits(q(15, 4)).size(), 2u);
@@ -104,7 +109,8 @@ TEST(Csd, DigitsReconstructAndAreMinimal) {
     mpq_class c = q(k, 256);
     std::vector<SignedDigit> ds = csdDigits(c);
     EXPECT_EQ(value(ds), c);
-    for (size_t i = 1; i < ds.size(); ++i) EXPECT_LT(ds[i].exponent + 1, ds[i - 1].exponent); // non-adjacent
+    for (size_t i = 1; i < ds.size(); ++i)
+      EXPECT_LT(ds[i].exponent + 1, ds[i - 1].exponent); // non-adjacent
   }
 }
 

@@ -1,10 +1,10 @@
 // Every pass, on its own: semantics preserved (the stand-in for yosys's equiv_opt), structure
 // as promised, idempotence, sound widths and a sound error bound.
+#include "compiler/backend/backend.h"
 #include "compiler/driver/compile.h"
 #include "compiler/frontend/dialects.h"
 #include "compiler/passes/passes.h"
 #include "runtime/tape.h"
-#include "compiler/backend/backend.h"
 #include "support/ir_interp.h"
 #include "support/random_law.h"
 
@@ -37,7 +37,8 @@ Lowered prepare(const std::string& text, int internalFrac, int inputWidth = 10) 
     }
     l.build.inputFormats.push_back({inputWidth, frac});
   }
-  for (size_t o = 0; o < l.law.outputs.size(); ++o) l.build.outputFormats.push_back({16, 12});
+  for (size_t o = 0; o < l.law.outputs.size(); ++o)
+    l.build.outputFormats.push_back({16, 12});
   l.build.internalFrac = internalFrac;
   return l;
 }
@@ -51,14 +52,17 @@ std::vector<std::vector<int64_t>> vectors(const Module& m, size_t random = 3000)
   }
   std::vector<std::vector<int64_t>> out;
   uint64_t total = 1;
-  for (auto [lo, hi] : box) total *= static_cast<uint64_t>(hi - lo + 1);
+  for (auto [lo, hi] : box)
+    total *= static_cast<uint64_t>(hi - lo + 1);
   if (total <= 70000) {
     std::vector<int64_t> v;
-    for (auto [lo, hi] : box) v.push_back(lo);
+    for (auto [lo, hi] : box)
+      v.push_back(lo);
     while (true) {
       out.push_back(v);
       size_t i = 0;
-      while (i < v.size() && v[i] == box[i].second) v[i] = box[i].first, ++i;
+      while (i < v.size() && v[i] == box[i].second)
+        v[i] = box[i].first, ++i;
       if (i == v.size()) break;
       ++v[i];
     }
@@ -67,12 +71,14 @@ std::vector<std::vector<int64_t>> vectors(const Module& m, size_t random = 3000)
   std::mt19937_64 rng(7);
   for (uint64_t c = 0; c < (uint64_t(1) << box.size()); ++c) {
     std::vector<int64_t> v;
-    for (size_t i = 0; i < box.size(); ++i) v.push_back((c >> i) & 1 ? box[i].second : box[i].first);
+    for (size_t i = 0; i < box.size(); ++i)
+      v.push_back((c >> i) & 1 ? box[i].second : box[i].first);
     out.push_back(v);
   }
   for (size_t k = 0; k < random; ++k) {
     std::vector<int64_t> v;
-    for (auto [lo, hi] : box) v.push_back(std::uniform_int_distribution<int64_t>(lo, hi)(rng));
+    for (auto [lo, hi] : box)
+      v.push_back(std::uniform_int_distribution<int64_t>(lo, hi)(rng));
     out.push_back(v);
   }
   return out;
@@ -80,14 +86,16 @@ std::vector<std::vector<int64_t>> vectors(const Module& m, size_t random = 3000)
 
 void expectEquivalent(const Module& before, const Module& after, const std::string& what) {
   for (const auto& v : vectors(before)) {
-    std::vector<i128> a = shiftlaw::testing::interpret(before, v), b = shiftlaw::testing::interpret(after, v);
+    std::vector<i128> a = shiftlaw::testing::interpret(before, v),
+                      b = shiftlaw::testing::interpret(after, v);
     for (size_t k = 0; k < a.size(); ++k)
       ASSERT_TRUE(a[k] == b[k]) << what << " changed output " << k << " at vector " << v[0];
   }
 }
 
 size_t count(const Module& m, OpKind k) {
-  return static_cast<size_t>(std::count_if(m.ops.begin(), m.ops.end(), [&](const Op& o) { return o.kind == k; }));
+  return static_cast<size_t>(
+      std::count_if(m.ops.begin(), m.ops.end(), [&](const Op& o) { return o.kind == k; }));
 }
 
 const char* kThesis = R"(input x in [-3.1, 0.5]
@@ -99,10 +107,10 @@ u = (0.125 - y - 1.25*z - 2.5*x*y - 3*x*z + 0.625*x^2*y - 1.5*x^2*z + 0.140625*y
 )";
 
 std::vector<std::string> corpus() {
-  std::vector<std::string> laws = {kThesis,
-                                   "input a in [-1, 1]\ninput b in [-2, 2]\noutput u in [-4, 4]\n"
-                                   "output v in [-1, 1]\nlet n = (a - 0.3) / 0.7\nu = n^2*b - 3*n + a*b\n"
-                                   "v = 0.1 - n*b + 0.75*a*b\n"};
+  std::vector<std::string> laws = {
+      kThesis, "input a in [-1, 1]\ninput b in [-2, 2]\noutput u in [-4, 4]\n"
+               "output v in [-1, 1]\nlet n = (a - 0.3) / 0.7\nu = n^2*b - 3*n + a*b\n"
+               "v = 0.1 - n*b + 0.75*a*b\n"};
   for (uint64_t s = 1; s <= 6; ++s)
     laws.push_back(shiftlaw::testing::randomLaw(s, {3, 2, 14, 4, s % 2 == 0}));
   return laws;
@@ -148,19 +156,25 @@ TEST(Passes, LowerConstMulLeavesNoConstantMultiply) {
 TEST(Passes, ProductsAreShared) {
   // x^2 y, x^3 and x^2 share x^2: three multiplies in all (x^2, x^2*y, x^2*x).
   Lowered l = prepare("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\n"
-                      "u = x^2*y + x^3 + 0.5*x^2\n", 10);
-  Module m = passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
+                      "u = x^2*y + x^3 + 0.5*x^2\n",
+                      10);
+  Module m = passes::dce(
+      passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
   EXPECT_EQ(count(m, OpKind::Mul), 3u);
   // Two outputs using the same product compute it once.
-  Lowered two = prepare("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\noutput v in [-4, 4]\n"
-                        "u = x*y\nv = 0.5 - x*y\n", 10);
+  Lowered two =
+      prepare("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\noutput v in [-4, 4]\n"
+              "u = x*y\nv = 0.5 - x*y\n",
+              10);
   Module m2 = passes::buildDataflow(two.impl, two.build);
   EXPECT_EQ(count(m2, OpKind::Mul), 1u);
 }
 
 TEST(Passes, BalanceSumsIsBalancedAndIdempotent) {
-  Lowered l = prepare("input x in [-1, 1]\noutput u in [-64, 64]\nu = 0.5 - x + 3*x^2 - 7*x^3 + 0.25*x^4\n", 10);
-  Module m1 = passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
+  Lowered l = prepare(
+      "input x in [-1, 1]\noutput u in [-64, 64]\nu = 0.5 - x + 3*x^2 - 7*x^3 + 0.25*x^4\n", 10);
+  Module m1 = passes::dce(
+      passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
   Module m2 = passes::dce(passes::balanceSums(m1));
   EXPECT_EQ(print(m1), print(m2));
   EXPECT_LE(count(m1, OpKind::Neg), 1u);
@@ -172,8 +186,8 @@ TEST(Passes, BalanceSumsIsBalancedAndIdempotent) {
 TEST(Passes, WidthsHoldEveryIntermediateValue) {
   for (const auto& text : corpus()) {
     Lowered l = prepare(text, 8, 6);
-    Module m = passes::inferWidths(passes::centerRounding(
-        passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))))));
+    Module m = passes::inferWidths(passes::centerRounding(passes::dce(
+        passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))))));
     std::vector<i128> all;
     for (const auto& v : vectors(m, 2000)) {
       shiftlaw::testing::interpret(m, v, &all);
@@ -181,7 +195,8 @@ TEST(Passes, WidthsHoldEveryIntermediateValue) {
         const Op& op = m.ops[i];
         if (op.kind == OpKind::Output) continue;
         i128 lim = i128(1) << (op.type.width - 1);
-        ASSERT_TRUE(all[i] >= -lim && all[i] < lim) << "value %" << i << " overflows fix<" << op.type.width << ">";
+        ASSERT_TRUE(all[i] >= -lim && all[i] < lim)
+            << "value %" << i << " overflows fix<" << op.type.width << ">";
       }
     }
   }
@@ -192,16 +207,20 @@ TEST(Passes, ErrorBoundIsSoundAndCenteringHelps) {
   // evaluated exactly here from the law, independently of the IR.
   for (const auto& text : corpus()) {
     Lowered l = prepare(text, 7, 6);
-    Module base = passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
+    Module base = passes::dce(
+        passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
     Module centred = passes::centerRounding(base);
-    passes::ErrorInfo eBase = passes::errorAnalysis(base), eCentred = passes::errorAnalysis(centred);
+    passes::ErrorInfo eBase = passes::errorAnalysis(base),
+                      eCentred = passes::errorAnalysis(centred);
     std::vector<Polynomial> exact = l.impl.expandedOutputs();
-    for (size_t k = 0; k < exact.size(); ++k) EXPECT_LE(eCentred.outputBound[k], eBase.outputBound[k] + 1e-12);
+    for (size_t k = 0; k < exact.size(); ++k)
+      EXPECT_LE(eCentred.outputBound[k], eBase.outputBound[k] + 1e-12);
     double worst = 0;
     for (const auto& v : vectors(centred)) {
       std::vector<i128> out = shiftlaw::testing::interpret(centred, v);
       std::vector<mpq_class> point;
-      for (size_t i = 0; i < v.size(); ++i) point.push_back(mpq_class(static_cast<long>(v[i])) * pow2(-centred.inputs[i].format.frac));
+      for (size_t i = 0; i < v.size(); ++i)
+        point.push_back(mpq_class(static_cast<long>(v[i])) * pow2(-centred.inputs[i].format.frac));
       // Inputs saturate to the representable part of their range before the law sees them.
       for (size_t i = 0; i < v.size(); ++i) {
         mpq_class grid = pow2(-centred.inputs[i].format.frac);
@@ -231,15 +250,17 @@ TEST(Passes, TapeMatchesTheReferenceInterpreter) {
   for (const auto& text : corpus()) {
     Lowered l = prepare(text, 9, 8);
     passes::PipelineInfo info;
-    Module m = passes::pipeline(passes::inferWidths(passes::centerRounding(passes::dce(passes::balanceSums(
-                                    passes::lowerConstMul(passes::buildDataflow(l.impl, l.build)))))),
-                                info);
+    Module m =
+        passes::pipeline(passes::inferWidths(passes::centerRounding(passes::dce(passes::balanceSums(
+                             passes::lowerConstMul(passes::buildDataflow(l.impl, l.build)))))),
+                         info);
     runtime::Tape tape = runtime::tapeFromJson(runtime::tapeToJson(backend::emitTape(m)));
     std::vector<int64_t> scratch(tape.numSlots), out(m.outputs.size());
     for (const auto& v : vectors(m)) {
       tape.run(v.data(), out.data(), scratch.data());
       std::vector<i128> want = shiftlaw::testing::interpret(m, v);
-      for (size_t k = 0; k < out.size(); ++k) ASSERT_TRUE(want[k] == out[k]);
+      for (size_t k = 0; k < out.size(); ++k)
+        ASSERT_TRUE(want[k] == out[k]);
     }
   }
 }
@@ -267,10 +288,11 @@ TEST(Passes, AdderTreesFollowArrivalTimes) {
   // Seven linear leaves are ready after the input saturation (edge 2); x^4 = (x^2)^2 after
   // edge 4. Pairing the earliest first: 2+2 -> 3 (three times), 2+3 -> 4, 3+3 -> 4, 4+4 -> 5,
   // 4+5 -> 6; the output saturation makes 7. Pairing by position instead would give 8.
-  Lowered l = prepare("input a in [-1, 1]\ninput b in [-1, 1]\ninput c in [-1, 1]\ninput d in [-1, 1]\n"
-                      "input e in [-1, 1]\ninput f in [-1, 1]\ninput g in [-1, 1]\ninput x in [-1, 1]\n"
-                      "output u in [-8, 8]\nu = a + b + c + d + e + f + g + x^4\n",
-                      10);
+  Lowered l =
+      prepare("input a in [-1, 1]\ninput b in [-1, 1]\ninput c in [-1, 1]\ninput d in [-1, 1]\n"
+              "input e in [-1, 1]\ninput f in [-1, 1]\ninput g in [-1, 1]\ninput x in [-1, 1]\n"
+              "output u in [-8, 8]\nu = a + b + c + d + e + f + g + x^4\n",
+              10);
   passes::PipelineInfo info;
   passes::pipeline(passes::inferWidths(passes::dce(passes::balanceSums(
                        passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))))),
@@ -279,11 +301,14 @@ TEST(Passes, AdderTreesFollowArrivalTimes) {
 }
 
 TEST(Passes, BalanceSumsMergesConstants) {
-  Lowered l = prepare("input x in [-1, 1]\noutput u in [-8, 8]\nlet n = x - 0.5\nu = n*x + 0.75\n", 10);
-  Module m = passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
+  Lowered l =
+      prepare("input x in [-1, 1]\noutput u in [-8, 8]\nlet n = x - 0.5\nu = n*x + 0.75\n", 10);
+  Module m = passes::dce(
+      passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
   Module before = passes::lowerConstMul(passes::buildDataflow(l.impl, l.build));
   expectEquivalent(before, m, "balance-sums");
-  EXPECT_LE(count(m, OpKind::Const), 2u); // the stage's -0.5 and the law's 0.75 live in different trees
+  EXPECT_LE(count(m, OpKind::Const),
+            2u); // the stage's -0.5 and the law's 0.75 live in different trees
 }
 
 } // namespace

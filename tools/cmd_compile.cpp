@@ -54,12 +54,14 @@ Command registerCompile(CLI::App& app) {
     if (!f->sbqRange.empty()) {
       int lo = 0, hi = 0;
       char sep = 0;
-      if (std::sscanf(f->sbqRange.c_str(), "%d%c%d", &lo, &sep, &hi) != 3 || sep != ':' || lo > hi ||
-          lo < -48 || hi > 48)
-        userError(nullptr, {}, "E-usage", fmt::format("--sbq-range '{}': expected MIN:MAX, e.g. -6:3", f->sbqRange));
+      if (std::sscanf(f->sbqRange.c_str(), "%d%c%d", &lo, &sep, &hi) != 3 || sep != ':' ||
+          lo > hi || lo < -48 || hi > 48)
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("--sbq-range '{}': expected MIN:MAX, e.g. -6:3", f->sbqRange));
       o.coeffs.range = {lo, hi};
     }
-    static const std::vector<std::string> targets = {"generic", "ice40up5k", "ice40hx8k", "xc7", "ecp5"};
+    static const std::vector<std::string> targets = {"generic", "ice40up5k", "ice40hx8k", "xc7",
+                                                     "ecp5"};
     if (std::find(targets.begin(), targets.end(), f->target) == targets.end())
       userError(nullptr, {}, "E-usage", fmt::format("unknown --target '{}'", f->target));
     o.target = f->target;
@@ -80,10 +82,14 @@ Command registerCompile(CLI::App& app) {
     o.log = &std::cerr;
     CompiledDesign d = compileLaw(f->law, o);
     writeDesign(d, f->out);
-    if (f->emit == "ir") std::cout << d.irText;
-    else if (f->emit == "verilog") std::cout << d.verilog;
-    else if (f->emit == "c") std::cout << d.cSource;
-    else if (f->emit == "report") std::cout << d.reportJson;
+    if (f->emit == "ir")
+      std::cout << d.irText;
+    else if (f->emit == "verilog")
+      std::cout << d.verilog;
+    else if (f->emit == "c")
+      std::cout << d.cSource;
+    else if (f->emit == "report")
+      std::cout << d.reportJson;
     std::cerr << fmt::format("compiled {} -> {}/{}.v: latency {} cycles, error_bound {:.3g}, "
                              "coeff_error {:.3g}\n",
                              f->law, f->out, d.top, d.latency, d.errorBound, d.coeffError);

@@ -15,7 +15,8 @@ Command registerVerify(CLI::App& app) {
   };
   auto f = std::make_shared<Flags>();
   app.add_option("dir", f->dir, "a directory written by shiftlaw compile")->required();
-  app.add_option("--vectors", f->vectors, "random vectors beyond the box corners")->capture_default_str();
+  app.add_option("--vectors", f->vectors, "random vectors beyond the box corners")
+      ->capture_default_str();
   app.add_option("--seed", f->seed, "seed of the random vectors")->capture_default_str();
   return [f] {
     sim::VerifyOptions o;

@@ -17,11 +17,11 @@ namespace shiftlaw::backend {
 std::vector<std::string> prepareNames(const ir::Module& m);
 
 struct HeaderInfo {
-  std::string source;                 ///< law file
+  std::string source;                  ///< law file
   std::vector<std::string> statements; ///< the law as written
   double errorBound = 0, coeffError = 0;
   int latency = 0;
-  std::string generator;              ///< "shiftlaw 0.1.0"
+  std::string generator; ///< "shiftlaw 0.1.0"
 };
 
 std::string emitVerilog(const ir::Module& m, const std::vector<std::string>& names,

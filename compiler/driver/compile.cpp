@@ -17,8 +17,8 @@ namespace shiftlaw {
 
 const std::vector<std::string>& passNames() {
   static const std::vector<std::string> names = {
-      "build-dataflow", "lower-const-mul", "balance-sums", "dce",
-      "center-rounding", "infer-widths",   "pipeline"};
+      "build-dataflow",  "lower-const-mul", "balance-sums", "dce",
+      "center-rounding", "infer-widths",    "pipeline"};
   return names;
 }
 
@@ -27,14 +27,16 @@ namespace {
 std::string defaultTop(const std::string& path) {
   std::string stem = std::filesystem::path(path).stem().string();
   std::string top;
-  for (char c : stem) top += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
+  for (char c : stem)
+    top += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
   if (top.empty() || std::isdigit(static_cast<unsigned char>(top[0]))) top = "law_" + top;
   return top;
 }
 
 void checkTop(const std::string& top) {
   bool ok = !top.empty() && (std::isalpha(static_cast<unsigned char>(top[0])) || top[0] == '_');
-  for (char c : top) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+  for (char c : top)
+    ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
   if (!ok || top.size() > 64)
     userError(nullptr, {}, "E-usage", fmt::format("--top '{}' is not a valid module name", top));
 }
@@ -42,23 +44,27 @@ void checkTop(const std::string& top) {
 /// Runs the pass list once with logging, verification and timing.
 class PassRunner {
 public:
-  PassRunner(const CompileOptions& o, std::vector<PassRecord>& records) : o_(o), records_(records) {}
+  PassRunner(const CompileOptions& o, std::vector<PassRecord>& records)
+      : o_(o), records_(records) {}
 
   template <typename F> ir::Module run(const std::string& name, F&& pass) {
     auto start = std::chrono::steady_clock::now();
     ir::Module m = pass();
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     ir::verify(m, name);
     records_.push_back({name, m.size(), ms});
-    bool print = std::find(o_.printAfter.begin(), o_.printAfter.end(), name) != o_.printAfter.end() ||
-                 std::find(o_.printAfter.begin(), o_.printAfter.end(), "all") != o_.printAfter.end();
+    bool print =
+        std::find(o_.printAfter.begin(), o_.printAfter.end(), name) != o_.printAfter.end() ||
+        std::find(o_.printAfter.begin(), o_.printAfter.end(), "all") != o_.printAfter.end();
     if (print && o_.log) {
       std::string text = ir::print(m);
       *o_.log << "// ----- IR after " << name << (text == last_ ? " (unchanged)" : "") << " -----\n"
               << text;
     }
     last_ = ir::print(m);
-    if (o_.timePasses && o_.log) *o_.log << fmt::format("// {:<16} {:8.3f} ms  {} ops\n", name, ms, m.size());
+    if (o_.timePasses && o_.log)
+      *o_.log << fmt::format("// {:<16} {:8.3f} ms  {} ops\n", name, ms, m.size());
     return m;
   }
 
@@ -76,19 +82,25 @@ struct Plan {
 Plan choosePorts(const Law& law, const CompileOptions& o) {
   Plan p;
   for (const auto& in : law.inputs) {
-    if (in.format) p.inputFormats.push_back(*in.format);
-    else if (o.fracBits) p.inputFormats.push_back({widthForFrac(in.lo, in.hi, *o.fracBits), *o.fracBits});
-    else p.inputFormats.push_back({o.defaultWidth, fracForWidth(in.lo, in.hi, o.defaultWidth)});
+    if (in.format)
+      p.inputFormats.push_back(*in.format);
+    else if (o.fracBits)
+      p.inputFormats.push_back({widthForFrac(in.lo, in.hi, *o.fracBits), *o.fracBits});
+    else
+      p.inputFormats.push_back({o.defaultWidth, fracForWidth(in.lo, in.hi, o.defaultWidth)});
   }
   for (const auto& out : law.outputs) {
     FixFormat f;
-    if (out.signal.format) f = *out.signal.format;
+    if (out.signal.format)
+      f = *out.signal.format;
     else if (o.maxError) {
       // The output rounding takes at most an eighth of the budget; the datapath gets the rest.
       int frac = static_cast<int>(std::ceil(-std::log2(*o.maxError / 8) - 1));
       f = {widthForFrac(out.signal.lo, out.signal.hi, frac), frac};
-    } else if (o.fracBits) f = {widthForFrac(out.signal.lo, out.signal.hi, *o.fracBits), *o.fracBits};
-    else f = {o.defaultWidth, fracForWidth(out.signal.lo, out.signal.hi, o.defaultWidth)};
+    } else if (o.fracBits)
+      f = {widthForFrac(out.signal.lo, out.signal.hi, *o.fracBits), *o.fracBits};
+    else
+      f = {o.defaultWidth, fracForWidth(out.signal.lo, out.signal.hi, o.defaultWidth)};
     p.targets.push_back(o.maxError ? *o.maxError : std::ldexp(1.0, -f.frac));
     p.outputFormats.push_back(f);
   }
@@ -107,14 +119,16 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
 
 /// The front of the pass list, without logging: used to evaluate candidate precisions.
 ir::Module lowered(const Law& impl, const passes::BuildOptions& b) {
-  return passes::centerRounding(passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b)))));
+  return passes::centerRounding(
+      passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b)))));
 }
 
 /// How far the worst output is from its target (<= 1 meets every target).
 double boundRatio(const ir::Module& m, const std::vector<double>& targets) {
   passes::ErrorInfo e = passes::errorAnalysis(m);
   double worst = 0;
-  for (size_t k = 0; k < targets.size(); ++k) worst = std::max(worst, e.outputBound[k] / targets[k]);
+  for (size_t k = 0; k < targets.size(); ++k)
+    worst = std::max(worst, e.outputBound[k] / targets[k]);
   return worst;
 }
 
@@ -149,10 +163,12 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   checkTop(d.top);
   for (const auto& p : o.printAfter)
     if (p != "all" && std::find(passNames().begin(), passNames().end(), p) == passNames().end())
-      userError(nullptr, {}, "E-usage", fmt::format("--print-after: unknown pass '{}' (passes: {})", p,
-                                                    fmt::join(passNames(), ", ")));
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--print-after: unknown pass '{}' (passes: {})", p,
+                            fmt::join(passNames(), ", ")));
   Plan plan = choosePorts(law, o);
-  int keepFrac = chooseKeepFrac(law, o.coeffs, *std::min_element(plan.targets.begin(), plan.targets.end()) / 4);
+  int keepFrac = chooseKeepFrac(law, o.coeffs,
+                                *std::min_element(plan.targets.begin(), plan.targets.end()) / 4);
   ImplementedLaw impl = implementCoefficients(law, o.coeffs, keepFrac);
   std::vector<double> coeffErr = coeffError(law, impl.law);
   d.coeffError = *std::max_element(coeffErr.begin(), coeffErr.end());
@@ -167,8 +183,10 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   int lo = -8, hi = 60;
   while (lo < hi) {
     int mid = lo + (hi - lo + 1) / 2;
-    if (fitsWidths(candidate(mid))) lo = mid;
-    else hi = mid - 1;
+    if (fitsWidths(candidate(mid)))
+      lo = mid;
+    else
+      hi = mid - 1;
   }
   int widest = lo;
   ir::Module best = candidate(widest);
@@ -182,14 +200,17 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   hi = widest;
   while (lo < hi) {
     int mid = lo + (hi - lo) / 2;
-    if (boundRatio(candidate(mid), plan.targets) <= 1) hi = mid;
-    else lo = mid + 1;
+    if (boundRatio(candidate(mid), plan.targets) <= 1)
+      hi = mid;
+    else
+      lo = mid + 1;
   }
   build.internalFrac = hi;
   d.internalFrac = hi;
 
   PassRunner runner(o, d.passes);
-  ir::Module m = runner.run("build-dataflow", [&] { return passes::buildDataflow(impl.law, build); });
+  ir::Module m =
+      runner.run("build-dataflow", [&] { return passes::buildDataflow(impl.law, build); });
   m = runner.run("lower-const-mul", [&] { return passes::lowerConstMul(m); });
   m = runner.run("balance-sums", [&] { return passes::balanceSums(m); });
   m = runner.run("dce", [&] { return passes::dce(m); });
@@ -201,8 +222,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   m = runner.run("pipeline", [&] { return passes::pipeline(m, pipe); });
   d.latency = pipe.latency;
 
-  backend::HeaderInfo header{name, law.statements, d.errorBound, d.coeffError, d.latency,
-                             "shiftlaw " SHIFTLAW_VERSION};
+  backend::HeaderInfo header{name,         law.statements, d.errorBound,
+                             d.coeffError, d.latency,      "shiftlaw " SHIFTLAW_VERSION};
   std::vector<std::string> names = backend::prepareNames(m);
   d.verilog = backend::emitVerilog(m, names, header);
   d.cHeader = backend::emitCHeader(m, header);
@@ -210,8 +231,19 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   d.tapeJson = runtime::tapeToJson(backend::emitTape(m));
   d.irText = ir::print(m);
   d.implJson = implementedLawJson(impl.law);
-  ReportInputs r{d.top, &m, &law, &impl, o.coeffs.describe(), o.target, d.errorBound,
-                 d.coeffError, coeffErr, errors.outputBound, d.latency, d.internalFrac, keepFrac,
+  ReportInputs r{d.top,
+                 &m,
+                 &law,
+                 &impl,
+                 o.coeffs.describe(),
+                 o.target,
+                 d.errorBound,
+                 d.coeffError,
+                 coeffErr,
+                 errors.outputBound,
+                 d.latency,
+                 d.internalFrac,
+                 keepFrac,
                  d.passes};
   d.reportJson = reportJson(r);
   d.module = std::move(m);

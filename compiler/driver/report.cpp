@@ -17,8 +17,11 @@ std::string reportJson(const ReportInputs& r) {
   auto ports = [](const std::vector<ir::Port>& ps) {
     ordered_json a = ordered_json::array();
     for (const auto& p : ps)
-      a.push_back({{"name", p.name}, {"width", p.format.width}, {"frac", p.format.frac},
-                   {"lo", p.lo}, {"hi", p.hi}});
+      a.push_back({{"name", p.name},
+                   {"width", p.format.width},
+                   {"frac", p.format.frac},
+                   {"lo", p.lo},
+                   {"hi", p.hi}});
     return a;
   };
   j["inputs"] = ports(m.inputs);
@@ -32,22 +35,37 @@ std::string reportJson(const ReportInputs& r) {
   int mults = 0, adders = 0, shifts = 0, registers = 0, registerBits = 0, consts = 0;
   for (const auto& op : m.ops) {
     switch (op.kind) {
-    case ir::OpKind::Mul: ++mults; break;
+    case ir::OpKind::Mul:
+      ++mults;
+      break;
     case ir::OpKind::Add:
     case ir::OpKind::Sub:
-    case ir::OpKind::Neg: ++adders; break;
-    case ir::OpKind::Trunc: adders += op.imm1 != 0; break;
-    case ir::OpKind::Shift: ++shifts; break;
-    case ir::OpKind::Const: ++consts; break;
-    default: break;
+    case ir::OpKind::Neg:
+      ++adders;
+      break;
+    case ir::OpKind::Trunc:
+      adders += op.imm1 != 0;
+      break;
+    case ir::OpKind::Shift:
+      ++shifts;
+      break;
+    case ir::OpKind::Const:
+      ++consts;
+      break;
+    default:
+      break;
     }
     if (m.stage.pipelined && passes::producesRegister(op)) {
       ++registers;
       registerBits += op.type.width;
     }
   }
-  j["ops"] = {{"dsp_mults", mults}, {"adders", adders}, {"shifts", shifts},
-              {"registers", registers}, {"register_bits", registerBits}, {"constants", consts}};
+  j["ops"] = {{"dsp_mults", mults},
+              {"adders", adders},
+              {"shifts", shifts},
+              {"registers", registers},
+              {"register_bits", registerBits},
+              {"constants", consts}};
   ordered_json terms = ordered_json::array();
   for (const auto& t : r.impl->terms) {
     ordered_json e = {{"output", r.law->outputs[t.output].signal.name},
@@ -62,7 +80,8 @@ std::string reportJson(const ReportInputs& r) {
   ordered_json stages = ordered_json::array();
   for (size_t s = 0; s < r.impl->law.stages.size(); ++s) {
     std::vector<std::string> names;
-    for (const auto& in : r.law->inputs) names.push_back(in.name);
+    for (const auto& in : r.law->inputs)
+      names.push_back(in.name);
     ordered_json coeffs = ordered_json::array();
     for (const auto& [mono, c] : r.impl->law.stages[s].affine.terms())
       coeffs.push_back({{"monomial", monomialName(mono, names)},
@@ -75,9 +94,11 @@ std::string reportJson(const ReportInputs& r) {
   j["target"] = r.target;
   j["internal_frac"] = r.internalFrac;
   j["keep_frac"] = r.keepFrac;
-  j["rounding"] = "floor at every internal trunc; outputs round with a centring offset, then saturate";
+  j["rounding"] =
+      "floor at every internal trunc; outputs round with a centring offset, then saturate";
   ordered_json passes = ordered_json::array();
-  for (const auto& p : r.passes) passes.push_back({{"name", p.name}, {"ops", p.opsAfter}});
+  for (const auto& p : r.passes)
+    passes.push_back({{"name", p.name}, {"ops", p.opsAfter}});
   j["passes"] = passes;
   return j.dump(2) + "\n";
 }
@@ -86,13 +107,16 @@ std::string implementedLawJson(const Law& implemented) {
   ordered_json j;
   j["format"] = "shiftlaw-law-impl";
   j["version"] = 1;
-  for (const auto& in : implemented.inputs) j["inputs"].push_back({{"name", in.name}});
+  for (const auto& in : implemented.inputs)
+    j["inputs"].push_back({{"name", in.name}});
   for (const auto& out : implemented.outputs)
-    j["outputs"].push_back({{"name", out.signal.name}, {"lo", exactText(out.signal.lo)},
+    j["outputs"].push_back({{"name", out.signal.name},
+                            {"lo", exactText(out.signal.lo)},
                             {"hi", exactText(out.signal.hi)}});
   for (const auto& p : implemented.expandedOutputs()) {
     ordered_json terms = ordered_json::array();
-    for (const auto& [m, c] : p.terms()) terms.push_back({{"exponents", m}, {"coefficient", c.get_str()}});
+    for (const auto& [m, c] : p.terms())
+      terms.push_back({{"exponents", m}, {"coefficient", c.get_str()}});
     j["polynomials"].push_back(terms);
   }
   return j.dump(1) + "\n";

@@ -54,8 +54,8 @@ struct Statement {
   SourceLoc loc; ///< of the name
   std::optional<RangeAst> range;
   std::optional<FormatAst> format;
-  ExprId expr = 0; ///< Let and Assign
-  std::string text; ///< the statement's source text, for reports and headers
+  ExprId expr = 0;                    ///< Let and Assign
+  std::string text;                   ///< the statement's source text, for reports and headers
   const SourceFile* origin = nullptr; ///< where it was written; null: the law file itself
 };
 

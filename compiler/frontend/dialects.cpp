@@ -70,7 +70,8 @@ std::string trim(std::string_view s) {
 
 void parsePySindy(const SourceFile& file, LawAst& ast) {
   uint32_t numLines = 1;
-  for (char c : file.text()) numLines += c == '\n';
+  for (char c : file.text())
+    numLines += c == '\n';
   for (uint32_t line = 1; line <= numLines; ++line) {
     std::string_view text = file.line(line);
     size_t hash = text.find('#');
@@ -125,7 +126,8 @@ ExprId parseSeedTerm(ExprParser& p, bool snap) {
 
 void parseSeed(const SourceFile& file, const FrontendOptions& options, LawAst& ast) {
   uint32_t numLines = 1;
-  for (char c : file.text()) numLines += c == '\n';
+  for (char c : file.text())
+    numLines += c == '\n';
   bool wantQuantized = options.section == "quantized";
   if (!wantQuantized && options.section != "pre-quantized")
     userError(nullptr, {}, "E-usage",
@@ -165,7 +167,8 @@ void parseSeed(const SourceFile& file, const FrontendOptions& options, LawAst& a
     st.loc = index.loc;
     Expr sum = Expr::make(Expr::Kind::Sum, p.peek().loc);
     bool minus = false;
-    if (p.peek().kind == Tok::Minus || p.peek().kind == Tok::Plus) minus = p.next().kind == Tok::Minus;
+    if (p.peek().kind == Tok::Minus || p.peek().kind == Tok::Plus)
+      minus = p.next().kind == Tok::Minus;
     sum.args.push_back(parseSeedTerm(p, wantQuantized));
     sum.inverted.push_back(minus);
     while (p.peek().kind == Tok::Minus || p.peek().kind == Tok::Plus) {
@@ -192,7 +195,8 @@ void parseSeed(const SourceFile& file, const FrontendOptions& options, LawAst& a
                             fmt::join(variants, ", ")));
     userError(&file, {}, "E-seed",
               fmt::format("{} has no {} equations (it has: {})", wanted, options.section,
-                          sectionsSeen.empty() ? "none" : fmt::format("{}", fmt::join(sectionsSeen, ", "))));
+                          sectionsSeen.empty() ? "none"
+                                               : fmt::format("{}", fmt::join(sectionsSeen, ", "))));
   }
 }
 
@@ -202,9 +206,15 @@ ParsedLaw parseLawText(const std::string& name, std::string text, const Frontend
   ParsedLaw out;
   out.file = std::make_unique<SourceFile>(name, std::move(text));
   switch (options.dialect) {
-  case Dialect::Native: out.ast = parseNativeLaw(*out.file); break;
-  case Dialect::PySindy: parsePySindy(*out.file, out.ast); break;
-  case Dialect::Seed: parseSeed(*out.file, options, out.ast); break;
+  case Dialect::Native:
+    out.ast = parseNativeLaw(*out.file);
+    break;
+  case Dialect::PySindy:
+    parsePySindy(*out.file, out.ast);
+    break;
+  case Dialect::Seed:
+    parseSeed(*out.file, options, out.ast);
+    break;
   }
   if (options.dialect != Dialect::Native) {
     if (options.inputs.empty())
@@ -226,7 +236,8 @@ ParsedLaw parseLawText(const std::string& name, std::string text, const Frontend
     out.outputSpec = std::make_unique<SourceFile>("--outputs", options.outputs);
     parseSpec(*out.outputSpec, Statement::Kind::Output, out.ast);
   }
-  for (auto& st : body) out.ast.statements.push_back(std::move(st));
+  for (auto& st : body)
+    out.ast.statements.push_back(std::move(st));
   return out;
 }
 

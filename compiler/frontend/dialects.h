@@ -26,10 +26,10 @@ Dialect parseDialect(const std::string& name);
 
 struct FrontendOptions {
   Dialect dialect = Dialect::Native;
-  std::string variant;              ///< seed: which variant (default: the first)
+  std::string variant;               ///< seed: which variant (default: the first)
   std::string section = "quantized"; ///< seed: "quantized" or "pre-quantized"
-  std::string inputs;               ///< --inputs spec
-  std::string outputs;              ///< --outputs spec
+  std::string inputs;                ///< --inputs spec
+  std::string outputs;               ///< --outputs spec
 };
 
 /// Everything the frontend read: the AST plus the source files its locations point into.

@@ -12,8 +12,23 @@
 namespace shiftlaw {
 
 enum class Tok {
-  End, Newline, Ident, Number, Plus, Minus, Star, Slash, Caret, LParen, RParen, LBracket,
-  RBracket, Comma, Equals, Colon, Quote
+  End,
+  Newline,
+  Ident,
+  Number,
+  Plus,
+  Minus,
+  Star,
+  Slash,
+  Caret,
+  LParen,
+  RParen,
+  LBracket,
+  RBracket,
+  Comma,
+  Equals,
+  Colon,
+  Quote
 };
 
 const char* tokName(Tok t);

@@ -41,8 +41,8 @@ const Token& ExprParser::expect(Tok kind, const char* what) {
                             ? fmt::format("'{}'", t.text)
                             : std::string(tokName(t.kind));
     if (kind == Tok::RParen)
-      fail(t, "E-paren", fmt::format("unbalanced parentheses: expected ')' {}, found {}", what,
-                                     found));
+      fail(t, "E-paren",
+           fmt::format("unbalanced parentheses: expected ')' {}, found {}", what, found));
     fail(t, "E-syntax", fmt::format("expected {} {}, found {}", tokName(kind), what, found));
   }
   return next();
@@ -59,8 +59,7 @@ long ExprParser::parseSignedInt(const char* what) {
   bool negative = false;
   if (peek().kind == Tok::Minus || peek().kind == Tok::Plus) negative = next().kind == Tok::Minus;
   const Token& t = peek();
-  if (t.kind != Tok::Number)
-    fail(t, "E-power", fmt::format("expected an integer {}", what));
+  if (t.kind != Tok::Number) fail(t, "E-power", fmt::format("expected an integer {}", what));
   next();
   mpq_class v = numberValue(t);
   if (v.get_den() != 1)
@@ -186,8 +185,9 @@ ExprId ExprParser::parsePrimary() {
   case Tok::End:
     fail(t, "E-syntax", "expression ends too early");
   default:
-    fail(t, "E-syntax", fmt::format("expected a number, a name or '(', found {}",
-                                    t.kind == Tok::Ident ? t.text : tokName(t.kind)));
+    fail(t, "E-syntax",
+         fmt::format("expected a number, a name or '(', found {}",
+                     t.kind == Tok::Ident ? t.text : tokName(t.kind)));
   }
 }
 
@@ -213,7 +213,8 @@ std::string statementText(const SourceFile& file, SourceLoc from, SourceLoc to) 
     if (space && (collapsed.empty() || collapsed.back() == ' ')) continue;
     collapsed += space ? ' ' : c;
   }
-  while (!collapsed.empty() && collapsed.back() == ' ') collapsed.pop_back();
+  while (!collapsed.empty() && collapsed.back() == ' ')
+    collapsed.pop_back();
   return collapsed;
 }
 
@@ -237,9 +238,9 @@ public:
                                 ? fmt::format("'{}'", t.text)
                                 : tokName(t.kind)));
       }
-      st.text = statementText(p_.file(), start, stop.line > start.line && stop.col == 1
-                                                    ? SourceLoc{stop.line - 1, 1}
-                                                    : stop);
+      st.text = statementText(p_.file(), start,
+                              stop.line > start.line && stop.col == 1 ? SourceLoc{stop.line - 1, 1}
+                                                                      : stop);
       p_.ast().statements.push_back(std::move(st));
     }
   }

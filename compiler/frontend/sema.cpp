@@ -15,18 +15,23 @@ namespace shiftlaw {
 
 std::vector<std::string> Law::varNames() const {
   std::vector<std::string> names;
-  for (const auto& in : inputs) names.push_back(in.name);
-  for (const auto& st : stages) names.push_back(st.name);
+  for (const auto& in : inputs)
+    names.push_back(in.name);
+  for (const auto& st : stages)
+    names.push_back(st.name);
   return names;
 }
 
 std::vector<Polynomial> Law::expandedOutputs() const {
   size_t n = inputs.size();
   std::vector<Polynomial> values;
-  for (size_t i = 0; i < n; ++i) values.push_back(Polynomial::variable(n, i));
-  for (const auto& st : stages) values.push_back(st.affine);
+  for (size_t i = 0; i < n; ++i)
+    values.push_back(Polynomial::variable(n, i));
+  for (const auto& st : stages)
+    values.push_back(st.affine);
   std::vector<Polynomial> out;
-  for (const auto& o : outputs) out.push_back(o.poly.substitute(values));
+  for (const auto& o : outputs)
+    out.push_back(o.poly.substitute(values));
   return out;
 }
 
@@ -34,7 +39,8 @@ namespace {
 
 size_t editDistance(const std::string& a, const std::string& b) {
   std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t j = 0; j <= b.size(); ++j)
+    row[j] = j;
   for (size_t i = 1; i <= a.size(); ++i) {
     size_t prev = row[0];
     row[0] = i;
@@ -55,7 +61,8 @@ public:
   Law run() {
     collectDeclarations();
     numInputs_ = law_.inputs.size();
-    for (size_t i = 0; i < lets_.size(); ++i) foldLet(i, {}); // declaration order: no deep chains
+    for (size_t i = 0; i < lets_.size(); ++i)
+      foldLet(i, {}); // declaration order: no deep chains
     chooseStages();
     foldOutputs();
     law_.source = p_.file->path();
@@ -100,7 +107,8 @@ private:
         letIndex_[st.name] = lets_.size();
         lets_.push_back(Let{&st, Let::State::Pending, Polynomial(), -1});
         break;
-      case Statement::Kind::Assign: break;
+      case Statement::Kind::Assign:
+        break;
       }
     }
   }
@@ -108,14 +116,16 @@ private:
   /// Port names become Verilog and C identifiers: keywords and the fixed ports are taken.
   void checkPortName(const Statement& st) {
     static const std::set<std::string> taken = {
-        "clk", "rst", "in_valid", "in_ready", "out_valid", "valid_sr", "always", "assign",
-        "begin", "case", "default", "else", "end", "for", "function", "if", "initial", "inout",
-        "input", "integer", "module", "negedge", "output", "parameter", "posedge", "reg", "signed",
-        "wire", "auto", "break", "char", "const", "continue", "do", "double", "enum", "extern",
-        "float", "goto", "int", "long", "register", "return", "short", "sizeof", "static",
-        "struct", "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "bool",
-        "class", "delete", "new", "private", "public", "template", "this", "true", "false",
-        "logic", "bit", "byte", "_unused_ok"};
+        "clk",      "rst",      "in_valid",  "in_ready", "out_valid", "valid_sr", "always",
+        "assign",   "begin",    "case",      "default",  "else",      "end",      "for",
+        "function", "if",       "initial",   "inout",    "input",     "integer",  "module",
+        "negedge",  "output",   "parameter", "posedge",  "reg",       "signed",   "wire",
+        "auto",     "break",    "char",      "const",    "continue",  "do",       "double",
+        "enum",     "extern",   "float",     "goto",     "int",       "long",     "register",
+        "return",   "short",    "sizeof",    "static",   "struct",    "switch",   "typedef",
+        "union",    "unsigned", "void",      "volatile", "while",     "bool",     "class",
+        "delete",   "new",      "private",   "public",   "template",  "this",     "true",
+        "false",    "logic",    "bit",       "byte",     "_unused_ok"};
     if (taken.count(st.name) || st.name.rfind("__", 0) == 0 || st.name.size() > 48)
       fail(st, st.loc, "E-reserved-name",
            fmt::format("'{}' cannot name a port: it is a Verilog or C keyword, a fixed port of the "
@@ -133,24 +143,27 @@ private:
     s.lo = constantValue(st, r.lo, "a range bound");
     s.hi = constantValue(st, r.hi, "a range bound");
     if (abs(s.lo) > 1e15 || abs(s.hi) > 1e15)
-      fail(st, r.loc, "E-range", fmt::format("range of '{}' is not finite enough (|bound| > 1e15)", st.name));
+      fail(st, r.loc, "E-range",
+           fmt::format("range of '{}' is not finite enough (|bound| > 1e15)", st.name));
     if (s.lo >= s.hi)
       fail(st, r.loc, "E-range",
-           fmt::format("range of '{}' is empty: [{}, {}] needs lo < hi", st.name,
-                       exactText(s.lo), exactText(s.hi)));
+           fmt::format("range of '{}' is empty: [{}, {}] needs lo < hi", st.name, exactText(s.lo),
+                       exactText(s.hi)));
     if (st.format) {
       const FormatAst& f = *st.format;
       if (f.width < 2 || f.width > 32)
-        fail(st, f.loc, "E-format", fmt::format("fix({}, {}): width must be 2..32 bits", f.width, f.frac));
+        fail(st, f.loc, "E-format",
+             fmt::format("fix({}, {}): width must be 2..32 bits", f.width, f.frac));
       if (f.frac < -32 || f.frac > 48)
-        fail(st, f.loc, "E-format", fmt::format("fix({}, {}): fraction bits must be -32..48", f.width, f.frac));
+        fail(st, f.loc, "E-format",
+             fmt::format("fix({}, {}): fraction bits must be -32..48", f.width, f.frac));
       mpq_class maxValue = (pow2(f.width - 1) - 1) * pow2(-f.frac);
       mpq_class minValue = -pow2(f.width - 1) * pow2(-f.frac);
       if (s.hi > maxValue || s.lo < minValue)
         fail(st, f.loc, "E-format-narrow",
              fmt::format("fix({}, {}) holds [{}, {}], too narrow for the range [{}, {}] of '{}'",
-                         f.width, f.frac, exactText(minValue), exactText(maxValue),
-                         exactText(s.lo), exactText(s.hi), st.name));
+                         f.width, f.frac, exactText(minValue), exactText(maxValue), exactText(s.lo),
+                         exactText(s.hi), st.name));
       s.format = FixFormat{f.width, f.frac};
     }
     return s;
@@ -170,13 +183,16 @@ private:
   Polynomial fold(const Statement& st, ExprId id, size_t numVars, Scope scope) {
     const Expr& e = ast_.exprs[id];
     switch (e.kind) {
-    case Expr::Kind::Number: return Polynomial::constant(numVars, e.value);
-    case Expr::Kind::Name: return name(st, e, numVars, scope);
+    case Expr::Kind::Number:
+      return Polynomial::constant(numVars, e.value);
+    case Expr::Kind::Name:
+      return name(st, e, numVars, scope);
     case Expr::Kind::Sum: {
       Polynomial acc(numVars);
       for (size_t i = 0; i < e.args.size(); ++i) {
         Polynomial term = fold(st, e.args[i], numVars, scope);
-        for (const auto& [m, c] : term.terms()) acc.addTerm(m, e.inverted[i] ? mpq_class(-c) : c);
+        for (const auto& [m, c] : term.terms())
+          acc.addTerm(m, e.inverted[i] ? mpq_class(-c) : c);
         checkSize(st, e.loc, acc);
       }
       return acc;
@@ -205,10 +221,13 @@ private:
         mpq_class b = base.constantTerm();
         if (std::abs(e.exponent) > limits_.maxConstantPower)
           fail(st, e.exponentLoc, "E-degree",
-               fmt::format("constant power {} is absurd (limit {})", e.exponent, limits_.maxConstantPower));
-        if (b == 0 && e.exponent < 0) fail(st, e.exponentLoc, "E-div-zero", "0 to a negative power");
+               fmt::format("constant power {} is absurd (limit {})", e.exponent,
+                           limits_.maxConstantPower));
+        if (b == 0 && e.exponent < 0)
+          fail(st, e.exponentLoc, "E-div-zero", "0 to a negative power");
         mpq_class r = 1;
-        for (int k = 0; k < std::abs(e.exponent); ++k) r *= b;
+        for (int k = 0; k < std::abs(e.exponent); ++k)
+          r *= b;
         if (e.exponent < 0) r = 1 / r;
         return Polynomial::constant(numVars, r);
       }
@@ -217,7 +236,8 @@ private:
              fmt::format("negative power {} of a non-constant: laws are polynomials", e.exponent));
       if (static_cast<long>(base.degree()) * e.exponent > limits_.maxDegree)
         fail(st, e.exponentLoc, "E-degree",
-             fmt::format("degree {} exceeds the limit of {}", base.degree() * e.exponent, limits_.maxDegree));
+             fmt::format("degree {} exceeds the limit of {}", base.degree() * e.exponent,
+                         limits_.maxDegree));
       Polynomial r = Polynomial::constant(numVars, 1);
       for (int k = 0; k < e.exponent; ++k) {
         r = r * base;
@@ -232,7 +252,8 @@ private:
   void checkProduct(const Statement& st, ExprId at, const Polynomial& a, const Polynomial& b) {
     if (a.degree() + b.degree() > limits_.maxDegree)
       fail(st, ast_.exprs[at].loc, "E-degree",
-           fmt::format("degree {} exceeds the limit of {}", a.degree() + b.degree(), limits_.maxDegree));
+           fmt::format("degree {} exceeds the limit of {}", a.degree() + b.degree(),
+                       limits_.maxDegree));
     if (a.terms().size() * b.terms().size() > limits_.maxTerms * 4)
       fail(st, ast_.exprs[at].loc, "E-limit",
            fmt::format("expanding this product makes more than {} terms", limits_.maxTerms));
@@ -240,7 +261,8 @@ private:
 
   void checkSize(const Statement& st, SourceLoc loc, const Polynomial& p) {
     if (p.terms().size() > limits_.maxTerms)
-      fail(st, loc, "E-limit", fmt::format("the law expands to more than {} terms", limits_.maxTerms));
+      fail(st, loc, "E-limit",
+           fmt::format("the law expands to more than {} terms", limits_.maxTerms));
   }
 
   Polynomial name(const Statement& st, const Expr& e, size_t numVars, Scope scope) {
@@ -259,7 +281,8 @@ private:
     }
     if (outputIndex_.count(e.name))
       fail(st, e.loc, "E-output-as-value",
-           fmt::format("'{}' is an output; outputs cannot be used in expressions (use a let)", e.name));
+           fmt::format("'{}' is an output; outputs cannot be used in expressions (use a let)",
+                       e.name));
     unknownName(st, e);
   }
 
@@ -270,8 +293,10 @@ private:
       size_t d = editDistance(n, e.name);
       if (d < bestDist) bestDist = d, best = n;
     };
-    for (auto& [n, i] : inputIndex_) consider(n);
-    for (auto& [n, i] : letIndex_) consider(n);
+    for (auto& [n, i] : inputIndex_)
+      consider(n);
+    for (auto& [n, i] : letIndex_)
+      consider(n);
     fail(st, e.loc, "E-unknown-name",
          best.empty() ? fmt::format("unknown name '{}'", e.name)
                       : fmt::format("unknown name '{}'; did you mean '{}'?", e.name, best));
@@ -344,8 +369,9 @@ private:
       auto it = outputIndex_.find(st.name);
       if (it == outputIndex_.end()) {
         if (inputIndex_.count(st.name) || letIndex_.count(st.name))
-          fail(st, st.loc, "E-undeclared-output",
-               fmt::format("'{}' is not an output; only declared outputs can be assigned", st.name));
+          fail(
+              st, st.loc, "E-undeclared-output",
+              fmt::format("'{}' is not an output; only declared outputs can be assigned", st.name));
         fail(st, st.loc, "E-undeclared-output",
              fmt::format("assignment to undeclared output '{}' (declare it: output {} in [lo, hi])",
                          st.name, st.name));

@@ -25,9 +25,9 @@ std::vector<ValueId> Module::outputValues() const {
 Builder::Builder(Module& m) : m_(m) {
   for (uint32_t i = 0; i < m_.ops.size(); ++i) {
     const Op& op = m_.ops[i];
-    existing_.emplace(Key{op.kind, op.a.index, op.b.index, op.imm0, op.imm1, op.type.frac,
-                          op.type.width},
-                      ValueId{i});
+    existing_.emplace(
+        Key{op.kind, op.a.index, op.b.index, op.imm0, op.imm1, op.type.frac, op.type.width},
+        ValueId{i});
   }
 }
 
@@ -111,17 +111,25 @@ int resultFrac(const Module& m, const Op& op) {
   auto fa = [&] { return m.op(op.a).type.frac; };
   switch (op.kind) {
   case OpKind::Input:
-  case OpKind::Const: return op.type.frac;
+  case OpKind::Const:
+    return op.type.frac;
   case OpKind::Add:
-  case OpKind::Sub: return std::max(fa(), m.op(op.b).type.frac);
+  case OpKind::Sub:
+    return std::max(fa(), m.op(op.b).type.frac);
   case OpKind::Neg:
   case OpKind::Sat:
-  case OpKind::Reg: return fa();
-  case OpKind::Mul: return fa() + m.op(op.b).type.frac;
-  case OpKind::CMul: return fa() + static_cast<int>(std::max<int64_t>(0, -op.imm1));
-  case OpKind::Shift: return fa() - static_cast<int>(op.imm0);
-  case OpKind::Trunc: return static_cast<int>(op.imm0);
-  case OpKind::Output: return 0;
+  case OpKind::Reg:
+    return fa();
+  case OpKind::Mul:
+    return fa() + m.op(op.b).type.frac;
+  case OpKind::CMul:
+    return fa() + static_cast<int>(std::max<int64_t>(0, -op.imm1));
+  case OpKind::Shift:
+    return fa() - static_cast<int>(op.imm0);
+  case OpKind::Trunc:
+    return static_cast<int>(op.imm0);
+  case OpKind::Output:
+    return 0;
   }
   return 0;
 }
@@ -141,8 +149,10 @@ std::string print(const Module& m) {
     out += fmt::format("  {} \"{}\" : fix<{},{}> in [{}, {}]\n", dir, p.name, p.format.width,
                        p.format.frac, p.qlo.get_str(), p.qhi.get_str());
   };
-  for (const auto& p : m.inputs) port("port input", p);
-  for (const auto& p : m.outputs) port("port output", p);
+  for (const auto& p : m.inputs)
+    port("port input", p);
+  for (const auto& p : m.outputs)
+    port("port output", p);
   std::vector<std::string> flags;
   if (m.stage.constMulsLowered) flags.push_back("const-muls-lowered");
   if (m.stage.widthsInferred) flags.push_back("widths-inferred");
@@ -161,14 +171,22 @@ std::string print(const Module& m) {
     case OpKind::Input:
       args = fmt::format(" \"{}\"", m.inputs[static_cast<size_t>(op.imm0)].name);
       break;
-    case OpKind::Const: args = fmt::format(" {}", op.imm0); break;
-    case OpKind::CMul: args = fmt::format(" %{}, {}*2^{}", op.a.index, op.imm0, op.imm1); break;
-    case OpKind::Shift: args = fmt::format(" %{}, {}", op.a.index, op.imm0); break;
+    case OpKind::Const:
+      args = fmt::format(" {}", op.imm0);
+      break;
+    case OpKind::CMul:
+      args = fmt::format(" %{}, {}*2^{}", op.a.index, op.imm0, op.imm1);
+      break;
+    case OpKind::Shift:
+      args = fmt::format(" %{}, {}", op.a.index, op.imm0);
+      break;
     case OpKind::Trunc:
       args = op.imm1 ? fmt::format(" %{} offset {}", op.a.index, op.imm1)
                      : fmt::format(" %{}", op.a.index);
       break;
-    case OpKind::Sat: args = fmt::format(" %{}, {}, {}", op.a.index, op.imm0, op.imm1); break;
+    case OpKind::Sat:
+      args = fmt::format(" %{}, {}, {}", op.a.index, op.imm0, op.imm1);
+      break;
     default:
       args = info.numOperands == 2 ? fmt::format(" %{}, %{}", op.a.index, op.b.index)
                                    : fmt::format(" %{}", op.a.index);

@@ -26,7 +26,8 @@ public:
 
   Module run() {
     uint32_t lines = 1;
-    for (char c : file_.text()) lines += c == '\n';
+    for (char c : file_.text())
+      lines += c == '\n';
     bool open = false, closed = false;
     for (line_ = 1; line_ <= lines; ++line_) {
       text_ = std::string(file_.line(line_));
@@ -47,10 +48,14 @@ public:
         op();
       } else {
         std::string word = ident();
-        if (word == "port") portLine();
-        else if (word == "stage") stageLine();
-        else if (word == "output") outputLine();
-        else fail(fmt::format("unexpected '{}'", word));
+        if (word == "port")
+          portLine();
+        else if (word == "stage")
+          stageLine();
+        else if (word == "output")
+          outputLine();
+        else
+          fail(fmt::format("unexpected '{}'", word));
       }
       skipSpace();
       if (!atEnd()) fail("unexpected text at the end of the line");
@@ -66,7 +71,8 @@ private:
   bool atEnd() const { return pos_ >= text_.size() || text_.compare(pos_, 2, "//") == 0; }
   char peekChar() const { return pos_ < text_.size() ? text_[pos_] : '\0'; }
   void skipSpace() {
-    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
+    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t'))
+      ++pos_;
   }
   void expectChar(char c) {
     skipSpace();
@@ -95,7 +101,8 @@ private:
     skipSpace();
     size_t b = pos_;
     if (peekChar() == '-') ++pos_;
-    while (pos_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+    while (pos_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[pos_])))
+      ++pos_;
     if (pos_ == b || (pos_ == b + 1 && text_[b] == '-')) fail("expected an integer");
     try {
       return std::stoll(text_.substr(b, pos_ - b));
@@ -126,7 +133,8 @@ private:
   ValueId value() {
     expectChar('%');
     int64_t v = integer();
-    if (v < 0 || static_cast<size_t>(v) >= m_.ops.size()) fail(fmt::format("%{} is not defined above", v));
+    if (v < 0 || static_cast<size_t>(v) >= m_.ops.size())
+      fail(fmt::format("%{} is not defined above", v));
     if (m_.ops[static_cast<size_t>(v)].kind == OpKind::Output) fail("an output is not a value");
     return ValueId{static_cast<uint32_t>(v)};
   }
@@ -135,8 +143,10 @@ private:
     keyword("fix");
     expectChar('<');
     FixType t;
-    if (acceptChar('?')) t.width = 0;
-    else t.width = static_cast<int>(integer());
+    if (acceptChar('?'))
+      t.width = 0;
+    else
+      t.width = static_cast<int>(integer());
     expectChar(',');
     t.frac = static_cast<int>(integer());
     expectChar('>');
@@ -157,18 +167,25 @@ private:
     expectChar(']');
     p.lo = toDouble(p.qlo);
     p.hi = toDouble(p.qhi);
-    if (dir == "input") m_.inputs.push_back(p);
-    else if (dir == "output") m_.outputs.push_back(p);
-    else fail("expected 'input' or 'output'");
+    if (dir == "input")
+      m_.inputs.push_back(p);
+    else if (dir == "output")
+      m_.outputs.push_back(p);
+    else
+      fail("expected 'input' or 'output'");
   }
 
   void stageLine() {
     while (!atEnd()) {
       std::string flag = ident();
-      if (flag == "const-muls-lowered") m_.stage.constMulsLowered = true;
-      else if (flag == "widths-inferred") m_.stage.widthsInferred = true;
-      else if (flag == "pipelined") m_.stage.pipelined = true;
-      else fail(fmt::format("unknown stage flag '{}'", flag));
+      if (flag == "const-muls-lowered")
+        m_.stage.constMulsLowered = true;
+      else if (flag == "widths-inferred")
+        m_.stage.widthsInferred = true;
+      else if (flag == "pipelined")
+        m_.stage.pipelined = true;
+      else
+        fail(fmt::format("unknown stage flag '{}'", flag));
       skipSpace();
     }
   }
@@ -201,11 +218,16 @@ private:
       return k;
     }();
     auto it = kinds.find(mnemonic);
-    if (it == kinds.end() || it->second == OpKind::Output) fail(fmt::format("unknown op '{}'", mnemonic));
+    if (it == kinds.end() || it->second == OpKind::Output)
+      fail(fmt::format("unknown op '{}'", mnemonic));
     Op op{it->second, {}, {}, 0, 0, {}, ""};
     switch (op.kind) {
-    case OpKind::Input: op.imm0 = static_cast<int64_t>(portIndex(m_.inputs, quoted())); break;
-    case OpKind::Const: op.imm0 = integer(); break;
+    case OpKind::Input:
+      op.imm0 = static_cast<int64_t>(portIndex(m_.inputs, quoted()));
+      break;
+    case OpKind::Const:
+      op.imm0 = integer();
+      break;
     case OpKind::CMul:
       op.a = value();
       expectChar(',');

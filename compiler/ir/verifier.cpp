@@ -2,7 +2,8 @@
 //
 // Checked invariants:
 //   1. Every operand refers to an earlier op (SSA, topological order) that defines a value.
-//   2. Each op has exactly the operands its row in ops.def declares; unused operand slots are empty.
+//   2. Each op has exactly the operands its row in ops.def declares; unused operand slots are
+//   empty.
 //   3. Each result frac follows the frac rule of resultFrac(); Input types equal the port formats.
 //   4. Inputs: one Input op per input port. Outputs: one Output op per output port.
 //   5. Trunc offsets are >= 0; Sat bounds are ordered; Shift amounts are within +-128.
@@ -67,7 +68,8 @@ void verify(const Module& m, const std::string& afterPass) {
     case OpKind::Reg:
       if (!m.stage.pipelined) broken(i, "register before the pipeline pass");
       break;
-    default: break;
+    default:
+      break;
     }
     if (m.stage.widthsInferred && op.kind != OpKind::Output &&
         (op.type.width < 1 || op.type.width > 64))

@@ -42,7 +42,8 @@ std::vector<mpq_class> sbqValues(ExponentRange range) {
     }
   }
   size_t positive = values.size();
-  for (size_t i = 1; i < positive; ++i) values.push_back(-values[i]);
+  for (size_t i = 1; i < positive; ++i)
+    values.push_back(-values[i]);
   std::sort(values.begin(), values.end());
   values.erase(std::unique(values.begin(), values.end()), values.end());
   return values;
@@ -50,7 +51,9 @@ std::vector<mpq_class> sbqValues(ExponentRange range) {
 
 namespace {
 
-size_t digitCount(const mpq_class& v) { return csdDigits(v).size(); }
+size_t digitCount(const mpq_class& v) {
+  return csdDigits(v).size();
+}
 
 /// The nearest of a sorted candidate set, ties toward fewer digits, then smaller magnitude.
 mpq_class nearestOf(const std::vector<mpq_class>& sorted, const mpq_class& c) {
@@ -81,7 +84,8 @@ mpq_class quantizeCsd(const mpq_class& c, int digits, ExponentRange range) {
       if (digits == 2)
         for (int b = range.minExp; b <= a; ++b)
           for (int sb : {1, -1})
-            for (int sa : {1, -1}) values.push_back(sa * pow2(a) + sb * pow2(b));
+            for (int sa : {1, -1})
+              values.push_back(sa * pow2(a) + sb * pow2(b));
     }
     std::sort(values.begin(), values.end());
     values.erase(std::unique(values.begin(), values.end()), values.end());
@@ -121,7 +125,8 @@ mpq_class snapPrintedSbq(const mpq_class& printed, const std::string& text) {
   int decimals = static_cast<int>(text.size() - point - 1);
   static const std::vector<mpq_class> grid = sbqValues({-6, 3});
   mpq_class halfDigit(1, 2);
-  for (int i = 0; i < decimals; ++i) halfDigit /= 10;
+  for (int i = 0; i < decimals; ++i)
+    halfDigit /= 10;
   mpq_class nearest = nearestOf(grid, printed);
   return abs(nearest - printed) <= halfDigit ? nearest : printed;
 }
@@ -148,9 +153,12 @@ CoeffPolicy CoeffPolicy::parse(const std::string& text) {
 
 std::string CoeffPolicy::describe() const {
   switch (mode) {
-  case Mode::Keep: return "keep";
-  case Mode::Sbq: return fmt::format("sbq[2^{}..2^{}]", range.minExp, range.maxExp);
-  case Mode::Csd: return fmt::format("csd:{}[2^{}..2^{}]", csdDigits, range.minExp, range.maxExp);
+  case Mode::Keep:
+    return "keep";
+  case Mode::Sbq:
+    return fmt::format("sbq[2^{}..2^{}]", range.minExp, range.maxExp);
+  case Mode::Csd:
+    return fmt::format("csd:{}[2^{}..2^{}]", csdDigits, range.minExp, range.maxExp);
   }
   return "?";
 }

@@ -5,9 +5,12 @@ namespace shiftlaw {
 namespace {
 mpq_class implementOne(const mpq_class& c, const CoeffPolicy& policy, int keepFracBits) {
   switch (policy.mode) {
-  case CoeffPolicy::Mode::Keep: return isDyadic(c) ? c : roundToGrid(c, keepFracBits);
-  case CoeffPolicy::Mode::Sbq: return quantizeSbq(c, policy.range);
-  case CoeffPolicy::Mode::Csd: return quantizeCsd(c, policy.csdDigits, policy.range);
+  case CoeffPolicy::Mode::Keep:
+    return isDyadic(c) ? c : roundToGrid(c, keepFracBits);
+  case CoeffPolicy::Mode::Sbq:
+    return quantizeSbq(c, policy.range);
+  case CoeffPolicy::Mode::Csd:
+    return quantizeCsd(c, policy.csdDigits, policy.range);
   }
   return c;
 }
@@ -18,7 +21,8 @@ ImplementedLaw implementCoefficients(const Law& law, const CoeffPolicy& policy, 
   CoeffPolicy keep; // stages are normalisation constants: implemented as written
   for (auto& stage : out.law.stages) {
     Polynomial p(stage.affine.numVars());
-    for (const auto& [m, c] : stage.affine.terms()) p.addTerm(m, implementOne(c, keep, keepFracBits));
+    for (const auto& [m, c] : stage.affine.terms())
+      p.addTerm(m, implementOne(c, keep, keepFracBits));
     stage.affine = p;
   }
   std::vector<std::string> names = law.varNames();
@@ -38,7 +42,8 @@ mpq_class monomialBound(const Monomial& m, const std::vector<Signal>& inputs) {
   mpq_class bound = 1;
   for (size_t i = 0; i < m.size(); ++i) {
     mpq_class mag = std::max(abs(inputs[i].lo), abs(inputs[i].hi));
-    for (int k = 0; k < m[i]; ++k) bound *= mag;
+    for (int k = 0; k < m[i]; ++k)
+      bound *= mag;
   }
   return bound;
 }
@@ -49,7 +54,8 @@ std::vector<double> coeffError(const Law& requested, const Law& implemented) {
   for (size_t o = 0; o < a.size(); ++o) {
     Polynomial diff = b[o] - a[o];
     mpq_class bound = 0;
-    for (const auto& [m, d] : diff.terms()) bound += abs(d) * monomialBound(m, requested.inputs);
+    for (const auto& [m, d] : diff.terms())
+      bound += abs(d) * monomialBound(m, requested.inputs);
     out.push_back(toDoubleUp(bound));
   }
   return out;

@@ -39,7 +39,7 @@ struct Stage {
 
 struct LawOutput {
   Signal signal;
-  Polynomial poly; ///< over the variables (inputs, then stages)
+  Polynomial poly;  ///< over the variables (inputs, then stages)
   std::string text; ///< the assignment as written
 };
 

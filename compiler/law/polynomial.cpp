@@ -5,7 +5,9 @@
 
 namespace shiftlaw {
 
-int degree(const Monomial& m) { return std::accumulate(m.begin(), m.end(), 0); }
+int degree(const Monomial& m) {
+  return std::accumulate(m.begin(), m.end(), 0);
+}
 
 bool MonomialOrder::operator()(const Monomial& a, const Monomial& b) const {
   int da = degree(a), db = degree(b);
@@ -41,7 +43,8 @@ Polynomial Polynomial::variable(size_t numVars, size_t index) {
 
 int Polynomial::degree() const {
   int d = 0;
-  for (const auto& [m, c] : terms_) d = std::max(d, shiftlaw::degree(m));
+  for (const auto& [m, c] : terms_)
+    d = std::max(d, shiftlaw::degree(m));
   return d;
 }
 
@@ -49,7 +52,9 @@ bool Polynomial::isConstant() const {
   return terms_.empty() || (terms_.size() == 1 && shiftlaw::degree(terms_.begin()->first) == 0);
 }
 
-mpq_class Polynomial::constantTerm() const { return coefficient(Monomial(numVars_, 0)); }
+mpq_class Polynomial::constantTerm() const {
+  return coefficient(Monomial(numVars_, 0));
+}
 
 mpq_class Polynomial::coefficient(const Monomial& m) const {
   auto it = terms_.find(m);
@@ -67,24 +72,29 @@ void Polynomial::addTerm(const Monomial& m, const mpq_class& c) {
 
 Polynomial Polynomial::operator+(const Polynomial& o) const {
   Polynomial r = *this;
-  for (const auto& [m, c] : o.terms_) r.addTerm(m, c);
+  for (const auto& [m, c] : o.terms_)
+    r.addTerm(m, c);
   return r;
 }
 
 Polynomial Polynomial::operator-(const Polynomial& o) const {
   Polynomial r = *this;
-  for (const auto& [m, c] : o.terms_) r.addTerm(m, -c);
+  for (const auto& [m, c] : o.terms_)
+    r.addTerm(m, -c);
   return r;
 }
 
-Polynomial Polynomial::operator-() const { return scaled(-1); }
+Polynomial Polynomial::operator-() const {
+  return scaled(-1);
+}
 
 Polynomial Polynomial::operator*(const Polynomial& o) const {
   Polynomial r(numVars_);
   Monomial m(numVars_);
   for (const auto& [ma, ca] : terms_)
     for (const auto& [mb, cb] : o.terms_) {
-      for (size_t i = 0; i < numVars_; ++i) m[i] = static_cast<uint16_t>(ma[i] + mb[i]);
+      for (size_t i = 0; i < numVars_; ++i)
+        m[i] = static_cast<uint16_t>(ma[i] + mb[i]);
       r.addTerm(m, ca * cb);
     }
   return r;
@@ -93,7 +103,8 @@ Polynomial Polynomial::operator*(const Polynomial& o) const {
 Polynomial Polynomial::scaled(const mpq_class& c) const {
   Polynomial r(numVars_);
   if (c == 0) return r;
-  for (const auto& [m, v] : terms_) r.terms_.emplace(m, v * c);
+  for (const auto& [m, v] : terms_)
+    r.terms_.emplace(m, v * c);
   return r;
 }
 
@@ -103,7 +114,8 @@ Polynomial Polynomial::substitute(const std::vector<Polynomial>& values) const {
   for (const auto& [m, c] : terms_) {
     Polynomial term = Polynomial::constant(outVars, c);
     for (size_t i = 0; i < m.size(); ++i)
-      for (int k = 0; k < m[i]; ++k) term = term * values[i];
+      for (int k = 0; k < m[i]; ++k)
+        term = term * values[i];
     result = result + term;
   }
   return result;
@@ -114,7 +126,8 @@ mpq_class Polynomial::evaluate(const std::vector<mpq_class>& point) const {
   for (const auto& [m, c] : terms_) {
     mpq_class term = c;
     for (size_t i = 0; i < m.size(); ++i)
-      for (int k = 0; k < m[i]; ++k) term *= point[i];
+      for (int k = 0; k < m[i]; ++k)
+        term *= point[i];
     sum += term;
   }
   return sum;

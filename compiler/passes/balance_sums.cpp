@@ -12,7 +12,8 @@
 //   constants among the leaves -> one constant (their exact sum)
 //   repeat: take the two leaves that are ready earliest (by the pipeline's depth rule: +1 for
 //     every multiply, adder and saturation on the way), ties by value number, and pair them:
-//     (+a, +b) -> +add(a, b);  (+a, -b) -> +sub(a, b);  (-a, +b) -> +sub(b, a);  (-a, -b) -> -add(a, b)
+//     (+a, +b) -> +add(a, b);  (+a, -b) -> +sub(a, b);  (-a, +b) -> +sub(b, a);  (-a, -b) ->
+//     -add(a, b)
 // Pairing by readiness (Huffman's rule on arrival times) gives the least depth for the given
 // arrivals, and so the fewest pipeline registers waiting for late products.
 #include "compiler/passes/passes.h"
@@ -26,7 +27,9 @@ using namespace ir;
 
 namespace {
 
-bool isSum(OpKind k) { return k == OpKind::Add || k == OpKind::Sub || k == OpKind::Neg; }
+bool isSum(OpKind k) {
+  return k == OpKind::Add || k == OpKind::Sub || k == OpKind::Neg;
+}
 
 struct Leaf {
   ValueId value; // in the old module
@@ -62,7 +65,8 @@ Module balanceSums(const Module& m) {
         continue;
       }
       // Push right before left so leaves come out in source order.
-      if (op.kind == OpKind::Neg) stack.push_back({op.a, !l.negative});
+      if (op.kind == OpKind::Neg)
+        stack.push_back({op.a, !l.negative});
       else {
         stack.push_back({op.b, op.kind == OpKind::Sub ? !l.negative : l.negative});
         stack.push_back({op.a, l.negative});
@@ -128,9 +132,10 @@ Module balanceSums(const Module& m) {
       items.push_back({depth[v.index], seq++, v, l.negative});
     }
     if (haveConst) {
-      bool fits = constFrac - std::min_element(consts.begin(), consts.end(), [](auto& x, auto& y) {
-                                return x.second < y.second;
-                              })->second < 60;
+      bool fits = constFrac - std::min_element(consts.begin(), consts.end(),
+                                               [](auto& x, auto& y) { return x.second < y.second; })
+                                  ->second <
+                  60;
       for (auto [v, f] : consts) {
         if (!fits) break;
         __int128 scaled = v * (__int128(1) << (constFrac - f));
@@ -139,8 +144,8 @@ Module balanceSums(const Module& m) {
       }
       if (fits) {
         if (constSum != 0 || items.empty()) {
-          ValueId c = made(b.constant(static_cast<int64_t>(constSum < 0 ? -constSum : constSum), constFrac,
-                                      op.name + "_const"));
+          ValueId c = made(b.constant(static_cast<int64_t>(constSum < 0 ? -constSum : constSum),
+                                      constFrac, op.name + "_const"));
           items.push_back({-1, seq++, c, constSum < 0});
         }
       } else {

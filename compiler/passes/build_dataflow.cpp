@@ -67,15 +67,18 @@ public:
       m_.inputs.push_back(port(law_.inputs[i], opt_.inputFormats[i]));
     for (size_t o = 0; o < law_.outputs.size(); ++o)
       m_.outputs.push_back(port(law_.outputs[o].signal, opt_.outputFormats[o]));
-    for (size_t i = 0; i < law_.inputs.size(); ++i) vars_.push_back(input(i));
-    for (const auto& stage : law_.stages) vars_.push_back(buildStage(stage));
+    for (size_t i = 0; i < law_.inputs.size(); ++i)
+      vars_.push_back(input(i));
+    for (const auto& stage : law_.stages)
+      vars_.push_back(buildStage(stage));
     // Every variable is a product of degree one that already exists.
     for (size_t v = 0; v < vars_.size(); ++v) {
       Monomial m(vars_.size(), 0);
       m[v] = 1;
       products_[m] = {vars_[v], 0};
     }
-    for (size_t o = 0; o < law_.outputs.size(); ++o) buildOutput(o);
+    for (size_t o = 0; o < law_.outputs.size(); ++o)
+      buildOutput(o);
     return std::move(m_);
   }
 
@@ -115,7 +118,8 @@ private:
   ValueId sum(const std::vector<ValueId>& terms, const std::string& name) {
     if (terms.empty()) return b_.constant(0, 0, name);
     ValueId acc = terms[0];
-    for (size_t i = 1; i < terms.size(); ++i) acc = b_.add(acc, terms[i], name);
+    for (size_t i = 1; i < terms.size(); ++i)
+      acc = b_.add(acc, terms[i], name);
     return acc;
   }
 
@@ -190,7 +194,8 @@ private:
 
   static Monomial quotient(const Monomial& m, const Monomial& d) {
     Monomial q(m.size());
-    for (size_t i = 0; i < m.size(); ++i) q[i] = static_cast<uint16_t>(m[i] - d[i]);
+    for (size_t i = 0; i < m.size(); ++i)
+      q[i] = static_cast<uint16_t>(m[i] - d[i]);
     return q;
   }
 
@@ -199,7 +204,8 @@ private:
     int total = degree(m);
     while (true) {
       size_t i = 0;
-      while (i < m.size() && d[i] == m[i]) d[i++] = 0;
+      while (i < m.size() && d[i] == m[i])
+        d[i++] = 0;
       if (i == m.size()) return;
       ++d[i];
       int dd = degree(d);

@@ -19,11 +19,19 @@ using namespace ir;
 
 namespace {
 
-double down(double x) { return std::nextafter(x, -INFINITY); }
-double up(double x) { return std::nextafter(x, INFINITY); }
+double down(double x) {
+  return std::nextafter(x, -INFINITY);
+}
+double up(double x) {
+  return std::nextafter(x, INFINITY);
+}
 
-RealInterval add(RealInterval a, RealInterval b) { return {down(a.lo + b.lo), up(a.hi + b.hi)}; }
-RealInterval neg(RealInterval a) { return {-a.hi, -a.lo}; }
+RealInterval add(RealInterval a, RealInterval b) {
+  return {down(a.lo + b.lo), up(a.hi + b.hi)};
+}
+RealInterval neg(RealInterval a) {
+  return {-a.hi, -a.lo};
+}
 RealInterval mul(RealInterval a, RealInterval b) {
   double c[4] = {a.lo * b.lo, a.lo * b.hi, a.hi * b.lo, a.hi * b.hi};
   return {down(*std::min_element(c, c + 4)), up(*std::max_element(c, c + 4))};
@@ -33,8 +41,12 @@ RealInterval square(RealInterval a) {
   double lo = (a.lo <= 0 && a.hi >= 0) ? 0 : std::min(lo2, hi2);
   return {lo == 0 ? 0 : down(lo), up(std::max(lo2, hi2))};
 }
-RealInterval scale(RealInterval a, double c) { return mul(a, {c, c}); }
-RealInterval hullZero(RealInterval a) { return {std::min(a.lo, 0.0), std::max(a.hi, 0.0)}; }
+RealInterval scale(RealInterval a, double c) {
+  return mul(a, {c, c});
+}
+RealInterval hullZero(RealInterval a) {
+  return {std::min(a.lo, 0.0), std::max(a.hi, 0.0)};
+}
 
 } // namespace
 
@@ -112,7 +124,8 @@ ErrorInfo errorAnalysis(const Module& m) {
     }
     case OpKind::Sat: {
       double scaleF = std::ldexp(1.0, -op.type.frac);
-      double qlo = static_cast<double>(op.imm0) * scaleF, qhi = static_cast<double>(op.imm1) * scaleF;
+      double qlo = static_cast<double>(op.imm0) * scaleF,
+             qhi = static_cast<double>(op.imm1) * scaleF;
       RealInterval xa = X[op.a.index];
       X[i] = {std::clamp(xa.lo, qlo, qhi), std::clamp(xa.hi, qlo, qhi)};
       if (feedsOutput[i] < 0) {

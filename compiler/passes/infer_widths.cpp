@@ -21,11 +21,14 @@ namespace {
 
 using i128 = __int128;
 
-i128 floorDiv2(i128 x, int d) { return x >= 0 ? x >> d : -((-x + ((i128(1) << d) - 1)) >> d); }
+i128 floorDiv2(i128 x, int d) {
+  return x >= 0 ? x >> d : -((-x + ((i128(1) << d) - 1)) >> d);
+}
 
 int bitsFor(i128 lo, i128 hi) {
   int w = 1;
-  while (w < 127 && (lo < -(i128(1) << (w - 1)) || hi > (i128(1) << (w - 1)) - 1)) ++w;
+  while (w < 127 && (lo < -(i128(1) << (w - 1)) || hi > (i128(1) << (w - 1)) - 1))
+    ++w;
   return w;
 }
 
@@ -67,7 +70,9 @@ std::vector<IntRange> rangeAnalysis(const Module& m) {
       r[i] = {-(i128(1) << (w - 1)), (i128(1) << (w - 1)) - 1};
       break;
     }
-    case OpKind::Const: r[i] = {op.imm0, op.imm0}; break;
+    case OpKind::Const:
+      r[i] = {op.imm0, op.imm0};
+      break;
     case OpKind::Add: {
       IntRange a = aligned(op.a, op.type.frac), b = aligned(op.b, op.type.frac);
       r[i] = checked({a.lo + b.lo, a.hi + b.hi});
@@ -78,7 +83,9 @@ std::vector<IntRange> rangeAnalysis(const Module& m) {
       r[i] = checked({a.lo - b.hi, a.hi - b.lo});
       break;
     }
-    case OpKind::Neg: r[i] = checked({-r[op.a.index].hi, -r[op.a.index].lo}); break;
+    case OpKind::Neg:
+      r[i] = checked({-r[op.a.index].hi, -r[op.a.index].lo});
+      break;
     case OpKind::Mul: {
       IntRange a = r[op.a.index], b = r[op.b.index];
       if (op.a == op.b) {
@@ -99,12 +106,16 @@ std::vector<IntRange> rangeAnalysis(const Module& m) {
       break;
     }
     case OpKind::Shift:
-    case OpKind::Reg: r[i] = r[op.a.index]; break;
+    case OpKind::Reg:
+      r[i] = r[op.a.index];
+      break;
     case OpKind::Trunc: {
       IntRange a = r[op.a.index];
       int d = m.op(op.a).type.frac - static_cast<int>(op.imm0);
-      if (d > 0) r[i] = checked({floorDiv2(a.lo + op.imm1, d), floorDiv2(a.hi + op.imm1, d)});
-      else r[i] = checked({shiftUp(a.lo, -d, op, i), shiftUp(a.hi, -d, op, i)});
+      if (d > 0)
+        r[i] = checked({floorDiv2(a.lo + op.imm1, d), floorDiv2(a.hi + op.imm1, d)});
+      else
+        r[i] = checked({shiftUp(a.lo, -d, op, i), shiftUp(a.hi, -d, op, i)});
       break;
     }
     case OpKind::Sat: {
@@ -113,7 +124,8 @@ std::vector<IntRange> rangeAnalysis(const Module& m) {
       r[i] = {clamp(a.lo), clamp(a.hi)};
       break;
     }
-    case OpKind::Output: break;
+    case OpKind::Output:
+      break;
     }
   }
   return r;
@@ -124,9 +136,12 @@ Module inferWidths(const Module& m) {
   uint32_t index = 0;
   Module out = rebuild(m, [&](Builder& b, Op op) -> ValueId {
     const IntRange& r = ranges[index++];
-    if (op.kind == OpKind::Input) op.type.width = m.inputs[static_cast<size_t>(op.imm0)].format.width;
-    else if (op.kind == OpKind::Sat) op.type.width = std::max(op.type.width, bitsFor(r.lo, r.hi));
-    else if (op.kind != OpKind::Output) op.type.width = std::max(2, bitsFor(r.lo, r.hi));
+    if (op.kind == OpKind::Input)
+      op.type.width = m.inputs[static_cast<size_t>(op.imm0)].format.width;
+    else if (op.kind == OpKind::Sat)
+      op.type.width = std::max(op.type.width, bitsFor(r.lo, r.hi));
+    else if (op.kind != OpKind::Output)
+      op.type.width = std::max(2, bitsFor(r.lo, r.hi));
     return keep(b, op);
   });
   out.stage.widthsInferred = true;

@@ -25,9 +25,12 @@ bool producesRegister(const Op& op) {
   case OpKind::Neg:
   case OpKind::Mul:
   case OpKind::Sat:
-  case OpKind::Reg: return true;
-  case OpKind::Trunc: return op.imm1 != 0;
-  default: return false;
+  case OpKind::Reg:
+    return true;
+  case OpKind::Trunc:
+    return op.imm1 != 0;
+  default:
+    return false;
   }
 }
 
@@ -81,10 +84,14 @@ Module pipeline(const Module& m, PipelineInfo& info) {
     for (ValueId v : {op.a, op.b})
       if (v.valid()) operandLevel = std::max(operandLevel, levelOf(v));
     int l;
-    if (op.kind == OpKind::Const) l = -1;
-    else if (op.kind == OpKind::Input) l = 1;
-    else if (producesRegister(op)) l = operandLevel + 1;
-    else l = operandLevel;
+    if (op.kind == OpKind::Const)
+      l = -1;
+    else if (op.kind == OpKind::Input)
+      l = 1;
+    else if (producesRegister(op))
+      l = operandLevel + 1;
+    else
+      l = operandLevel;
     int operandsAt = producesRegister(op) ? l - 1 : l;
     if (op.a.valid()) op.a = delay(op.a, operandsAt);
     if (op.b.valid()) op.b = delay(op.b, operandsAt);
@@ -93,8 +100,10 @@ Module pipeline(const Module& m, PipelineInfo& info) {
     map[i] = v;
   }
   info.latency = 1;
-  for (auto& [port, v] : outputs) info.latency = std::max(info.latency, levelOf(v));
-  for (auto& [port, v] : outputs) b.output(port, delay(v, info.latency));
+  for (auto& [port, v] : outputs)
+    info.latency = std::max(info.latency, levelOf(v));
+  for (auto& [port, v] : outputs)
+    b.output(port, delay(v, info.latency));
   return out;
 }
 

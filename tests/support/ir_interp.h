@@ -29,19 +29,33 @@ inline std::vector<i128> interpret(const ir::Module& m, const std::vector<int64_
   for (uint32_t i = 0; i < m.size(); ++i) {
     const ir::Op& op = m.ops[i];
     switch (op.kind) {
-    case OpKind::Input: v[i] = in[static_cast<size_t>(op.imm0)]; break;
-    case OpKind::Const: v[i] = op.imm0; break;
-    case OpKind::Add: v[i] = align(op.a, op.type.frac) + align(op.b, op.type.frac); break;
-    case OpKind::Sub: v[i] = align(op.a, op.type.frac) - align(op.b, op.type.frac); break;
-    case OpKind::Neg: v[i] = -v[op.a.index]; break;
-    case OpKind::Mul: v[i] = v[op.a.index] * v[op.b.index]; break;
+    case OpKind::Input:
+      v[i] = in[static_cast<size_t>(op.imm0)];
+      break;
+    case OpKind::Const:
+      v[i] = op.imm0;
+      break;
+    case OpKind::Add:
+      v[i] = align(op.a, op.type.frac) + align(op.b, op.type.frac);
+      break;
+    case OpKind::Sub:
+      v[i] = align(op.a, op.type.frac) - align(op.b, op.type.frac);
+      break;
+    case OpKind::Neg:
+      v[i] = -v[op.a.index];
+      break;
+    case OpKind::Mul:
+      v[i] = v[op.a.index] * v[op.b.index];
+      break;
     case OpKind::CMul: {
       i128 p = v[op.a.index] * op.imm0;
       v[i] = op.imm1 > 0 ? p * (i128(1) << op.imm1) : p;
       break;
     }
     case OpKind::Shift:
-    case OpKind::Reg: v[i] = v[op.a.index]; break;
+    case OpKind::Reg:
+      v[i] = v[op.a.index];
+      break;
     case OpKind::Trunc: {
       int d = frac(op.a) - static_cast<int>(op.imm0);
       v[i] = d > 0 ? floorShift(v[op.a.index] + op.imm1, d) : v[op.a.index] * (i128(1) << -d);
@@ -52,7 +66,9 @@ inline std::vector<i128> interpret(const ir::Module& m, const std::vector<int64_
       v[i] = x < op.imm0 ? op.imm0 : x > op.imm1 ? op.imm1 : x;
       break;
     }
-    case OpKind::Output: out[static_cast<size_t>(op.imm0)] = v[op.a.index]; break;
+    case OpKind::Output:
+      out[static_cast<size_t>(op.imm0)] = v[op.a.index];
+      break;
     }
   }
   if (all) *all = v;

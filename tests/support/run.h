@@ -23,7 +23,8 @@ inline RunResult run(const std::string& command) {
   FILE* p = popen(full.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf;
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  while (p && fgets(buf.data(), buf.size(), p))
+    out += buf.data();
   int rc = p ? pclose(p) : -1;
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
 }
@@ -36,7 +37,8 @@ inline std::string readFile(const std::filesystem::path& p) {
 }
 
 inline std::filesystem::path scratchDir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("shiftlaw-test-" + std::to_string(::getpid())) / name;
+  auto d = std::filesystem::temp_directory_path() /
+           ("shiftlaw-test-" + std::to_string(::getpid())) / name;
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
