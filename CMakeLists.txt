@@ -19,6 +19,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(verilator REQUIRED HINTS /usr/share/verilator $ENV{VERILATOR_ROOT})
 find_program(VERILATOR_EXECUTABLE verilator REQUIRED)
@@ -30,6 +31,11 @@ if(SHIFTLAW_WERROR)
 endif()
 add_compile_definitions(SHIFTLAW_VERSION="${PROJECT_VERSION}")
 
+# diagnostics: source locations and user errors, shared by every layer.
+add_library(shiftlaw_diagnostics compiler/frontend/diagnostics.cpp)
+target_include_directories(shiftlaw_diagnostics PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_diagnostics PUBLIC fmt::fmt)
+
 # runtime: the bit-exact fixed-point tape and its interpreter; depends on nothing in compiler/.
 add_library(shiftlaw_runtime runtime/tape.cpp)
 target_include_directories(shiftlaw_runtime PUBLIC ${CMAKE_SOURCE_DIR})
@@ -37,7 +43,6 @@ target_link_libraries(shiftlaw_runtime PUBLIC nlohmann_json::nlohmann_json)
 
 # compiler: frontend, law model, IR, passes, backend, driver.
 add_library(shiftlaw_compiler
-  compiler/frontend/diagnostics.cpp
   compiler/frontend/lexer.cpp
   compiler/frontend/parser.cpp
   compiler/frontend/dialects.cpp
@@ -63,14 +68,15 @@ add_library(shiftlaw_compiler
   compiler/driver/report.cpp
   compiler/driver/compile.cpp)
 target_include_directories(shiftlaw_compiler PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_diagnostics shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json)
 
 # sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
-add_library(shiftlaw_sim sim/verify.cpp sim/exact_reference.cpp sim/subprocess.cpp)
+add_library(shiftlaw_sim sim/verify.cpp sim/exact_reference.cpp sim/subprocess.cpp sim/rng.cpp
+  sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
-  nlohmann_json::nlohmann_json)
+target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_diagnostics shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+  nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
 
 add_executable(shiftlaw tools/shiftlaw.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp)

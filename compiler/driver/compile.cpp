@@ -230,7 +230,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   d.cSource = backend::emitCSource(m, names, header);
   d.tapeJson = runtime::tapeToJson(backend::emitTape(m));
   d.irText = ir::print(m);
-  d.implJson = implementedLawJson(impl.law);
+  d.implJson = implementedLawJson(law, impl.law);
   ReportInputs r{d.top,
                  &m,
                  &law,

@@ -103,22 +103,26 @@ std::string reportJson(const ReportInputs& r) {
   return j.dump(2) + "\n";
 }
 
-std::string implementedLawJson(const Law& implemented) {
+std::string implementedLawJson(const Law& requested, const Law& implemented) {
   ordered_json j;
   j["format"] = "shiftlaw-law-impl";
   j["version"] = 1;
   for (const auto& in : implemented.inputs)
-    j["inputs"].push_back({{"name", in.name}});
+    j["inputs"].push_back({{"name", in.name}, {"lo", in.lo.get_str()}, {"hi", in.hi.get_str()}});
   for (const auto& out : implemented.outputs)
-    j["outputs"].push_back({{"name", out.signal.name},
-                            {"lo", exactText(out.signal.lo)},
-                            {"hi", exactText(out.signal.hi)}});
-  for (const auto& p : implemented.expandedOutputs()) {
-    ordered_json terms = ordered_json::array();
-    for (const auto& [m, c] : p.terms())
-      terms.push_back({{"exponents", m}, {"coefficient", c.get_str()}});
-    j["polynomials"].push_back(terms);
-  }
+    j["outputs"].push_back({{"name", out.signal.name}, {"lo", out.signal.lo.get_str()},
+                            {"hi", out.signal.hi.get_str()}});
+  auto polynomials = [](const Law& law) {
+    ordered_json all = ordered_json::array();
+    for (const auto& p : law.expandedOutputs()) {
+      ordered_json terms = ordered_json::array();
+      for (const auto& [m, c] : p.terms()) terms.push_back({{"exponents", m}, {"coefficient", c.get_str()}});
+      all.push_back(terms);
+    }
+    return all;
+  };
+  j["polynomials"] = polynomials(implemented); // L_impl: what the hardware approximates
+  j["requested"] = polynomials(requested);     // L: the law as written
   return j.dump(1) + "\n";
 }
 

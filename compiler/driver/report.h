@@ -21,8 +21,9 @@ struct ReportInputs {
 
 std::string reportJson(const ReportInputs& r);
 
-/// {"inputs": [{name, frac, width}], "outputs": [{name, lo, hi}], "polynomials": [[{"exponents":
-/// [...], "coefficient": "p/q"}]]}: every output of L_impl expanded over the raw inputs, exact.
-std::string implementedLawJson(const Law& implemented);
+/// {"inputs": [{name, lo, hi}], "outputs": [{name, lo, hi}], "polynomials": [[{"exponents":
+/// [...], "coefficient": "p/q"}]], "requested": ...}: every output of L_impl ("polynomials") and
+/// of L as written ("requested") expanded over the raw inputs, exact.
+std::string implementedLawJson(const Law& requested, const Law& implemented);
 
 } // namespace shiftlaw

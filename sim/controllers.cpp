@@ -1,0 +1,88 @@
+#include "sim/controllers.h"
+
+#include <gmpxx.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace shiftlaw::sim {
+
+FloatLaw::FloatLaw(std::vector<FloatPolynomial> outputs,
+                   std::vector<std::pair<double, double>> inputRanges)
+    : outputs_(std::move(outputs)), ranges_(std::move(inputRanges)) {
+  for (const auto& o : outputs_)
+    for (const auto& t : o.terms)
+      for (int e : t.exponents) maxDegree_ = std::max(maxDegree_, e);
+  powers_.assign(ranges_.size() * static_cast<size_t>(maxDegree_ + 1), 1.0);
+}
+
+FloatLaw FloatLaw::fromLawImpl(const std::string& text, bool implemented) {
+  nlohmann::json j = nlohmann::json::parse(text);
+  const auto& polys = j.at(implemented ? "polynomials" : "requested");
+  std::vector<std::pair<double, double>> ranges;
+  for (const auto& in : j.at("inputs")) {
+    mpq_class lo(in.at("lo").get<std::string>()), hi(in.at("hi").get<std::string>());
+    lo.canonicalize();
+    hi.canonicalize();
+    ranges.push_back({lo.get_d(), hi.get_d()});
+  }
+  std::vector<FloatPolynomial> outs;
+  for (size_t k = 0; k < polys.size(); ++k) {
+    FloatPolynomial p;
+    mpq_class lo(j["outputs"][k].at("lo").get<std::string>()), hi(j["outputs"][k].at("hi").get<std::string>());
+    lo.canonicalize();
+    hi.canonicalize();
+    p.lo = lo.get_d();
+    p.hi = hi.get_d();
+    for (const auto& t : polys[k]) {
+      mpq_class c(t.at("coefficient").get<std::string>());
+      c.canonicalize();
+      p.terms.push_back({c.get_d(), t.at("exponents").get<std::vector<int>>()});
+    }
+    outs.push_back(std::move(p));
+  }
+  return FloatLaw(std::move(outs), std::move(ranges));
+}
+
+void FloatLaw::act(const float* obs, double* action) {
+  size_t stride = static_cast<size_t>(maxDegree_ + 1);
+  for (size_t i = 0; i < ranges_.size(); ++i) {
+    double x = std::clamp(static_cast<double>(obs[i]), ranges_[i].first, ranges_[i].second);
+    double* p = &powers_[i * stride];
+    for (int d = 1; d <= maxDegree_; ++d) p[d] = p[d - 1] * x;
+  }
+  for (size_t k = 0; k < outputs_.size(); ++k) {
+    double sum = 0;
+    for (const auto& t : outputs_[k].terms) {
+      double term = t.coefficient;
+      for (size_t i = 0; i < t.exponents.size(); ++i) term *= powers_[i * stride + static_cast<size_t>(t.exponents[i])];
+      sum += term;
+    }
+    action[k] = std::clamp(sum, outputs_[k].lo, outputs_[k].hi);
+  }
+}
+
+int64_t quantizeInput(double v, const runtime::PortFormat& p) {
+  double lim = std::ldexp(1.0, p.width - 1);
+  double scaled = std::nearbyint(std::ldexp(v, p.frac)); // ties to even (default rounding mode)
+  if (!(scaled >= -lim)) return static_cast<int64_t>(-lim); // also NaN -> the lower bound
+  if (scaled > lim - 1) return static_cast<int64_t>(lim - 1);
+  return static_cast<int64_t>(scaled);
+}
+
+double dequantizeOutput(int64_t v, const runtime::PortFormat& p) {
+  return std::ldexp(static_cast<double>(v), -p.frac);
+}
+
+FixedLaw::FixedLaw(runtime::Tape tape)
+    : tape_(std::move(tape)), in_(tape_.inputs.size()), out_(tape_.outputs.size()), scratch_(tape_.numSlots) {}
+
+void FixedLaw::act(const float* obs, double* action) {
+  for (size_t i = 0; i < in_.size(); ++i) in_[i] = quantizeInput(obs[i], tape_.inputs[i]);
+  tape_.run(in_.data(), out_.data(), scratch_.data());
+  for (size_t k = 0; k < out_.size(); ++k) action[k] = dequantizeOutput(out_[k], tape_.outputs[k]);
+}
+
+} // namespace shiftlaw::sim

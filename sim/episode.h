@@ -1,0 +1,143 @@
+// Closed-loop episodes: a plant, a policy, a seed. Templates, so the step loop is direct calls.
+//
+// A policy is any type with `void act(const float* obs, double* action)`. The action vector is
+// zeroed before each call, so a law with fewer outputs than the plant has actions leaves the
+// rest at zero. Episodes run until the plant terminates or truncates.
+#pragma once
+
+#include "sim/plants/registry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace shiftlaw::sim {
+
+struct EpisodeRecord {
+  uint64_t seed = 0;
+  double ret = 0;
+  int steps = 0;
+  bool terminated = false;
+  std::map<std::string, double> metrics; ///< task metrics (DelFly, MountainCar)
+};
+
+/// One row per control step, for --csv and plots.
+struct TrajectoryLog {
+  int obsSize = 0, actSize = 0;
+  std::vector<float> obs;
+  std::vector<double> act, reward;
+};
+
+/// Task metrics, per plant type; the default has none.
+template <typename Plant> struct Metrics {
+  void begin(const Plant&) {}
+  void step(const Plant&, const double*) {}
+  void end(const Plant&, EpisodeRecord&) {}
+};
+
+template <> struct Metrics<MountainCar> {
+  void begin(const MountainCar&) {}
+  void step(const MountainCar&, const double*) {}
+  void end(const MountainCar&, EpisodeRecord& r) { r.metrics["success"] = r.terminated ? 1 : 0; }
+};
+
+/// DelFly: success (no failure, |pitch error| < 2 deg over the last 0.5 s), the 5 % settling time
+/// of pitch, RMS pitch and altitude errors, mean |Gamma_cmd| (deg) and mean |delta_f| (Hz).
+template <> struct Metrics<DelFly> {
+  double e0 = 0, sumTh2 = 0, sumZ2 = 0, sumGamma = 0, sumDf = 0, lastOutside = 0, maxTailErr = 0;
+  int n = 0;
+  void begin(const DelFly& p) { e0 = std::fabs(p.s[DelFly::Theta] - p.thetaRef); }
+  void step(const DelFly& p, const double* action) {
+    double e = p.s[DelFly::Theta] - p.thetaRef, ez = p.s[DelFly::Z] - p.zRef;
+    ++n;
+    double t = n * p.controlDt();
+    sumTh2 += e * e;
+    sumZ2 += ez * ez;
+    sumGamma += std::fabs(std::clamp(action[0], -p.params.maxDihedral, p.params.maxDihedral));
+    sumDf += p.task == DelFly::Task::A ? 0 : std::fabs(action[1]);
+    double band = std::max(0.05 * e0, 0.5 * 3.14159265358979323846 / 180);
+    if (std::fabs(e) > band) lastOutside = t;
+    if (t > p.maxSteps * p.controlDt() - 0.5) maxTailErr = std::max(maxTailErr, std::fabs(e));
+  }
+  void end(const DelFly& p, EpisodeRecord& r) {
+    constexpr double kDeg = 3.14159265358979323846 / 180;
+    int steps = std::max(n, 1);
+    r.metrics["success"] = (!r.terminated && maxTailErr < 2 * kDeg) ? 1 : 0;
+    r.metrics["settling_time"] = lastOutside;
+    r.metrics["rms_pitch_error_deg"] = std::sqrt(sumTh2 / steps) / kDeg;
+    r.metrics["rms_altitude_error"] = std::sqrt(sumZ2 / steps);
+    r.metrics["effort_gamma_deg"] = sumGamma / steps / kDeg;
+    r.metrics["effort_delta_f"] = sumDf / steps;
+    (void)p;
+  }
+};
+
+template <typename Plant, typename Policy>
+EpisodeRecord runEpisode(Plant plant, Policy& policy, uint64_t seed, TrajectoryLog* log = nullptr) {
+  plant.reset(seed);
+  float obs[Plant::kObs];
+  double action[Plant::kAct];
+  EpisodeRecord r;
+  r.seed = seed;
+  Metrics<Plant> metrics;
+  metrics.begin(plant);
+  if (log) {
+    log->obsSize = Plant::kObs;
+    log->actSize = Plant::kAct;
+  }
+  while (true) {
+    plant.observe(obs);
+    std::fill(action, action + Plant::kAct, 0.0);
+    policy.act(obs, action);
+    StepResult s = plant.step(action);
+    if (log) {
+      log->obs.insert(log->obs.end(), obs, obs + Plant::kObs);
+      log->act.insert(log->act.end(), action, action + Plant::kAct);
+      log->reward.push_back(s.reward);
+    }
+    metrics.step(plant, action);
+    r.ret += s.reward;
+    ++r.steps;
+    if (s.terminated || s.truncated) {
+      r.terminated = s.terminated;
+      break;
+    }
+  }
+  metrics.end(plant, r);
+  return r;
+}
+
+/// Runs `seeds` over `threads` workers; `makePolicy()` builds one policy per worker. Results
+/// come back in seed order, whatever the thread count.
+template <typename Plant, typename MakePolicy>
+std::vector<EpisodeRecord> evaluate(const Plant& prototype, MakePolicy&& makePolicy,
+                                    const std::vector<uint64_t>& seeds, unsigned threads) {
+  std::vector<EpisodeRecord> out(seeds.size());
+  threads = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(seeds.size())));
+  auto work = [&](unsigned t) {
+    auto policy = makePolicy();
+    for (size_t i = t; i < seeds.size(); i += threads) out[i] = runEpisode(prototype, *policy, seeds[i]);
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (auto& th : pool) th.join();
+  return out;
+}
+
+/// mean, std (population, as numpy), median, min, max of the returns, plus each metric's mean
+/// (and the DelFly's success_rate and settling_time_median), as JSON with the episodes.
+std::string summaryJson(const std::string& env, const std::string& mode,
+                        const std::vector<EpisodeRecord>& episodes);
+struct Summary {
+  double mean = 0, std = 0, median = 0, min = 0, max = 0;
+};
+Summary summarize(const std::vector<EpisodeRecord>& episodes);
+
+/// Parses "A..B" (inclusive) or a single seed.
+std::vector<uint64_t> parseSeeds(const std::string& text);
+
+} // namespace shiftlaw::sim

@@ -1,0 +1,30 @@
+// Plants by name: the one place that maps "pendulum" to a type. Dispatch happens once per
+// evaluation (a template instantiation per plant), never per step.
+#pragma once
+
+#include "sim/plants/delfly.h"
+#include "sim/plants/gym.h"
+
+#include <string>
+#include <utility>
+
+namespace shiftlaw::sim {
+
+enum class EnvId { Pendulum, MountainCar, CartPole, DelFly };
+
+/// Parses pendulum | mountaincar | cartpole | delfly; throws UserError otherwise.
+EnvId parseEnv(const std::string& name);
+const char* envName(EnvId id);
+
+/// Calls f(P{}) with a default-constructed plant of the named type.
+template <typename F> decltype(auto) withPlant(EnvId id, F&& f) {
+  switch (id) {
+  case EnvId::Pendulum: return f(Pendulum{});
+  case EnvId::MountainCar: return f(MountainCar{});
+  case EnvId::CartPole: return f(CartPole{});
+  case EnvId::DelFly: return f(DelFly{});
+  }
+  return f(Pendulum{});
+}
+
+} // namespace shiftlaw::sim
