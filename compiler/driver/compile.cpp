@@ -190,12 +190,16 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   }
   int widest = lo;
   ir::Module best = candidate(widest);
-  if (!fitsWidths(best) || boundRatio(best, plan.targets) > 1)
+  if (!fitsWidths(best))
+    userError(nullptr, {}, "E-width",
+              "some intermediate value needs more than 64 bits at every internal precision: the "
+              "input ranges are too wide for the law's degree (narrow the ranges or the formats)");
+  if (boundRatio(best, plan.targets) > 1)
     userError(nullptr, {}, "E-precision",
               fmt::format("no internal precision meets the error target (the best bound is {:.3g} "
                           "times the target, with {} internal fraction bits); the output format "
                           "or --max-error is too tight",
-                          fitsWidths(best) ? boundRatio(best, plan.targets) : INFINITY, widest));
+                          boundRatio(best, plan.targets), widest));
   lo = -8;
   hi = widest;
   while (lo < hi) {

@@ -1,7 +1,7 @@
 // center-rounding: centres each output's accumulated rounding error on zero.
 //
 // Requires: each output is sat(trunc(acc)) or sat(acc). Guarantees: only the offset of the
-// output trunc changes; the new offset minimises the proven output error bound.
+// output trunc changes; the new offset, in [0, 2^d - 1], minimises the proven output error bound.
 //
 // Every internal trunc floors, so the error E(acc) = [elo, ehi] is one-sided. The output trunc
 // floors (acc + k ulp) to d fewer bits, adding [k - (2^d - 1), k] ulp. The k that balances
@@ -10,6 +10,7 @@
 #include "compiler/passes/passes.h"
 #include "compiler/passes/rewrite.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace shiftlaw::passes {
@@ -33,8 +34,10 @@ Module centerRounding(const Module& m) {
     auto cost = [&](double k) {
       return std::max(std::fabs(e.lo + (k - span) * ulp), std::fabs(e.hi + k * ulp));
     };
-    double k = std::max(0.0, std::floor(best));
-    if (cost(k + 1) < cost(k)) k += 1;
+    // Centring by more than one output ulp never helps, and error intervals of hopeless
+    // candidate precisions can be astronomically wide (or not finite): stay within [0, span].
+    double k = std::isfinite(best) ? std::clamp(std::floor(best), 0.0, span) : std::floor(span / 2);
+    if (k + 1 <= span && cost(k + 1) < cost(k)) k += 1;
     newOffset[sat.a.index] = static_cast<int64_t>(k);
   }
   uint32_t index = 0;
