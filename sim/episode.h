@@ -1,6 +1,7 @@
 // Closed-loop episodes: a plant, a policy, a seed. Templates, so the step loop is direct calls.
 //
-// A policy is any type with `void act(const float* obs, double* action)`. The action vector is
+// A policy is any type with `void act(const float* obs, double* action)` (and optionally
+// `void beginEpisode(uint64_t seed)`, told which episode starts). The action vector is
 // zeroed before each call, so a law with fewer outputs than the plant has actions leaves the
 // rest at zero. Episodes run until the plant terminates or truncates.
 #pragma once
@@ -78,6 +79,7 @@ template <> struct Metrics<DelFly> {
 template <typename Plant, typename Policy>
 EpisodeRecord runEpisode(Plant plant, Policy& policy, uint64_t seed, TrajectoryLog* log = nullptr) {
   plant.reset(seed);
+  if constexpr (requires { policy.beginEpisode(seed); }) policy.beginEpisode(seed);
   float obs[Plant::kObs];
   double action[Plant::kAct];
   EpisodeRecord r;

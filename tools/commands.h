@@ -12,5 +12,7 @@ using Command = std::function<int()>;
 
 Command registerCompile(CLI::App& app);
 Command registerVerify(CLI::App& app);
+Command registerEval(CLI::App& app);
+Command registerCosim(CLI::App& app);
 
 } // namespace shiftlaw::tools

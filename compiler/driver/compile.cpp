@@ -101,7 +101,15 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
       f = {widthForFrac(out.signal.lo, out.signal.hi, *o.fracBits), *o.fracBits};
     else
       f = {o.defaultWidth, fracForWidth(out.signal.lo, out.signal.hi, o.defaultWidth)};
-    p.targets.push_back(o.maxError ? *o.maxError : std::ldexp(1.0, -f.frac));
+    // Default target: one ulp, plus the gap a declared bound leaves when the format cannot
+    // represent it exactly (saturation clamps to the representable value inside the range).
+    mpq_class ulp = pow2(-f.frac), hiScaled = out.signal.hi / ulp, loScaled = out.signal.lo / ulp;
+    mpz_class qhiInt, qloInt;
+    mpz_fdiv_q(qhiInt.get_mpz_t(), hiScaled.get_num().get_mpz_t(), hiScaled.get_den().get_mpz_t());
+    mpz_cdiv_q(qloInt.get_mpz_t(), loScaled.get_num().get_mpz_t(), loScaled.get_den().get_mpz_t());
+    mpq_class qhi = mpq_class(qhiInt) * ulp, qlo = mpq_class(qloInt) * ulp;
+    double gap = toDoubleUp(std::max(mpq_class(out.signal.hi - qhi), mpq_class(qlo - out.signal.lo)));
+    p.targets.push_back(o.maxError ? *o.maxError : std::ldexp(1.0, -f.frac) + gap);
     p.outputFormats.push_back(f);
   }
   for (size_t i = 0; i < law.inputs.size(); ++i)

@@ -1,0 +1,171 @@
+// shiftlaw cosim DIR: the compiled Verilog, verilated, in closed loop with a plant. Every
+// control step is checked bit for bit against the interpreter; the RTL returns must equal the
+// fixed-point returns exactly; the float law (as written) runs on the same seeds for comparison.
+#include "sim/controllers.h"
+#include "sim/episode.h"
+#include "sim/rtl_model.h"
+#include "sim/subprocess.h"
+#include "tools/commands.h"
+#include "tools/plant_options.h"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+namespace shiftlaw::tools {
+
+namespace {
+
+/// One episode's trajectory as CSV rows: mode, step, observation..., action..., reward.
+void appendCsv(std::string& csv, const std::string& mode, const sim::TrajectoryLog& log) {
+  size_t steps = log.reward.size();
+  for (size_t t = 0; t < steps; ++t) {
+    csv += fmt::format("{},{}", mode, t);
+    for (int i = 0; i < log.obsSize; ++i) csv += fmt::format(",{:.9g}", log.obs[t * log.obsSize + i]);
+    for (int i = 0; i < log.actSize; ++i) csv += fmt::format(",{:.9g}", log.act[t * log.actSize + i]);
+    csv += fmt::format(",{:.9g}\n", log.reward[t]);
+  }
+}
+
+/// A PNG of every observation and action of one episode, RTL (solid) against float (dashed).
+void plot(const std::string& png, const std::string& csvPath, int obs, int act, const std::string& env, uint64_t seed,
+          const runtime::Tape& tape) {
+  std::string script = fmt::format(
+      "set terminal pngcairo size 1200,{} font 'sans,10'\nset output '{}'\nset datafile separator ','\n"
+      "set multiplot layout {},1 title 'shiftlaw cosim: {} seed {} (RTL solid, float law dashed)'\n"
+      "set key right top\nset grid\n",
+      220 * (obs + act), png, obs + act, env, seed);
+  for (int c = 0; c < obs + act; ++c) {
+    auto portName = [&](const std::vector<runtime::PortFormat>& ports, size_t i, const char* kind) {
+      return i < ports.size() ? ports[i].name : fmt::format("{} {}", kind, i);
+    };
+    std::string label = c < obs ? portName(tape.inputs, static_cast<size_t>(c), "observation")
+                                : portName(tape.outputs, static_cast<size_t>(c - obs), "action");
+    script += fmt::format("set ylabel '{}'\n{}plot '{}' every ::1 using (strcol(1) eq 'rtl' ? $2 : 1/0):{} with "
+                          "lines lw 2 title 'rtl', '' every ::1 using (strcol(1) eq 'float' ? $2 : 1/0):{} with "
+                          "lines dt 2 lw 2 title 'float'\n",
+                          label, c == obs + act - 1 ? "set xlabel 'control step'\n" : "", csvPath, c + 3, c + 3);
+  }
+  script += "unset multiplot\n";
+  std::string scriptPath = png + ".gp";
+  std::ofstream(scriptPath) << script;
+  int rc = sim::runCommand({"gnuplot", scriptPath}, png + ".log");
+  std::filesystem::remove(scriptPath);
+  if (rc != 0) userError(nullptr, {}, "E-io", fmt::format("gnuplot failed (see {}.log)", png));
+  std::filesystem::remove(png + ".log");
+}
+
+} // namespace
+
+Command registerCosim(CLI::App& app) {
+  struct Flags {
+    std::string dir, env, seeds = "0..999", json, csv, vcd, plot;
+    PlantFlags plant;
+    double clockMhz = 12;
+    unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  };
+  auto f = std::make_shared<Flags>();
+  app.add_option("dir", f->dir, "a compiled design directory")->required();
+  app.add_option("--env", f->env, "pendulum | mountaincar | cartpole | delfly")->required();
+  app.add_option("--seeds", f->seeds, "episodes: reset seeds A..B, inclusive")->capture_default_str();
+  app.add_option("--json", f->json, "per-episode results and the summary");
+  app.add_option("--csv", f->csv, "trajectories of the first seed (RTL and float law)");
+  app.add_option("--vcd", f->vcd, "a waveform of the first episode");
+  app.add_option("--plot", f->plot, "a PNG of the first seed's trajectories (gnuplot)");
+  app.add_option("--clock-mhz", f->clockMhz, "FPGA clock, for the latency report")->capture_default_str();
+  app.add_option("--threads", f->threads, "worker threads")->capture_default_str();
+  addPlantFlags(app, f->plant);
+  return [f]() -> int {
+    sim::EnvId env = sim::parseEnv(f->env);
+    std::vector<uint64_t> seeds = sim::parseSeeds(f->seeds);
+    LoadedDesign design = loadDesign("", f->dir, "law", "", "", true);
+    auto lib = sim::RtlLibrary::load(design.dir, !f->vcd.empty());
+    nlohmann::ordered_json out;
+    std::string csv;
+    int status = sim::withPlant(env, [&](auto prototype) -> int {
+      using Plant = decltype(prototype);
+      configurePlant(prototype, f->plant);
+      checkShape<Plant>(design.tape);
+      std::vector<sim::EpisodeRecord> rtl;
+      try {
+        if (!f->vcd.empty()) {
+          sim::RtlLaw traced(lib, design.tape);
+          traced.openVcd(f->vcd);
+          sim::runEpisode(prototype, traced, seeds.front());
+        }
+        rtl = sim::evaluate(prototype, [&] { return std::make_unique<sim::RtlLaw>(lib, design.tape); }, seeds, f->threads);
+      } catch (const sim::RtlMismatch& e) {
+        std::cout << "cosim: FAILED\n" << e.what() << "\n";
+        return 1;
+      }
+      auto fixed = sim::evaluate(prototype, [&] { return std::make_unique<sim::FixedLaw>(design.tape); }, seeds, f->threads);
+      auto flt = sim::evaluate(prototype, [&] { return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(design.implJson, false)); },
+                               seeds, f->threads);
+      for (size_t i = 0; i < seeds.size(); ++i)
+        if (rtl[i].ret != fixed[i].ret || rtl[i].steps != fixed[i].steps) {
+          std::cout << fmt::format("cosim: FAILED\nseed {}: RTL return {} ({} steps) differs from fixed-point {} ({} steps)\n",
+                                   seeds[i], rtl[i].ret, rtl[i].steps, fixed[i].ret, fixed[i].steps);
+          return 1;
+        }
+      if (!f->csv.empty() || !f->plot.empty()) {
+        sim::TrajectoryLog rtlLog, floatLog;
+        sim::RtlLaw r(lib, design.tape);
+        sim::runEpisode(prototype, r, seeds.front(), &rtlLog);
+        sim::FloatLaw fl = sim::FloatLaw::fromLawImpl(design.implJson, false);
+        sim::runEpisode(prototype, fl, seeds.front(), &floatLog);
+        csv = "mode,step";
+        for (int i = 0; i < Plant::kObs; ++i) csv += fmt::format(",obs{}", i);
+        for (int i = 0; i < Plant::kAct; ++i) csv += fmt::format(",act{}", i);
+        csv += ",reward\n";
+        appendCsv(csv, "rtl", rtlLog);
+        appendCsv(csv, "float", floatLog);
+      }
+      sim::Summary sr = sim::summarize(rtl), sf = sim::summarize(flt);
+      out = nlohmann::ordered_json::parse(sim::summaryJson(sim::envName(env), "rtl", rtl));
+      out["fixed_mean"] = sim::summarize(fixed).mean;
+      out["float_mean"] = sf.mean;
+      out["float_std"] = sf.std;
+      out["rtl_equals_fixed"] = true;
+      int latency = lib->api().latency();
+      double controlPeriod = 0;
+      if constexpr (std::is_same_v<Plant, sim::DelFly>) controlPeriod = prototype.controlDt();
+      else if constexpr (std::is_same_v<Plant, sim::Pendulum>) controlPeriod = 0.05;
+      else if constexpr (std::is_same_v<Plant, sim::CartPole>) controlPeriod = 0.02;
+      out["latency_cycles"] = latency;
+      out["latency_us"] = latency / f->clockMhz;
+      if (controlPeriod > 0) out["latency_fraction_of_control_period"] = latency / (f->clockMhz * 1e6) / controlPeriod;
+      std::cout << fmt::format("cosim {} over {} episodes: RTL == interpreter on every step; RTL mean {:.3f} "
+                               "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); latency {} cycles "
+                               "= {:.2f} us at {} MHz\n",
+                               sim::envName(env), seeds.size(), sr.mean, sr.std, sf.mean, sf.std, latency,
+                               latency / f->clockMhz, f->clockMhz);
+      return 0;
+    });
+    if (status != 0) return status;
+    // Reorder so the summary reads first and the episodes last.
+    nlohmann::ordered_json episodes = out["episodes"];
+    out.erase("episodes");
+    out["episodes"] = episodes;
+    if (!f->json.empty()) writeFileAtomic(f->json, out.dump(1) + "\n");
+    if (!f->csv.empty()) writeFileAtomic(f->csv, csv);
+    if (!f->plot.empty()) {
+      std::string csvPath = f->csv.empty() ? f->plot + ".csv" : f->csv;
+      if (f->csv.empty()) writeFileAtomic(csvPath, csv);
+      sim::withPlant(env, [&](auto p) {
+        using Plant = decltype(p);
+        plot(f->plot, csvPath, Plant::kObs, Plant::kAct, sim::envName(env), seeds.front(), design.tape);
+        return 0;
+      });
+      if (f->csv.empty()) std::filesystem::remove(csvPath);
+    }
+    return 0;
+  };
+}
+
+} // namespace shiftlaw::tools

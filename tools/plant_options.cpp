@@ -1,0 +1,50 @@
+#include "tools/plant_options.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace shiftlaw::tools {
+
+namespace {
+std::string readFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) userError(nullptr, {}, "E-io", fmt::format("cannot read '{}'", p.string()));
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+} // namespace
+
+LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir, const std::string& dialect,
+                        const std::string& inputs, const std::string& outputs, bool needRtl) {
+  LoadedDesign d;
+  std::filesystem::path dir = rtlDir;
+  if (rtlDir.empty()) {
+    CompileOptions o;
+    o.frontend.dialect = parseDialect(dialect);
+    o.frontend.inputs = inputs;
+    o.frontend.outputs = outputs;
+    CompiledDesign c = compileLaw(law, o);
+    if (!needRtl) {
+      d.tape = runtime::tapeFromJson(c.tapeJson);
+      d.implJson = c.implJson;
+      return d;
+    }
+    // A per-law directory, so the verilated model is cached between runs.
+    dir = std::filesystem::temp_directory_path() / "shiftlaw-eval" / std::filesystem::path(law).filename();
+    writeDesign(c, dir.string());
+  }
+  try {
+    d.dir = dir.string();
+    d.tape = runtime::tapeFromJson(readFile(dir / "model.json"));
+    d.implJson = readFile(dir / "law_impl.json");
+  } catch (const UserError&) {
+    throw;
+  } catch (const std::exception& e) {
+    userError(nullptr, {}, "E-io", fmt::format("'{}' holds a malformed design: {}", dir.string(), e.what()));
+  }
+  return d;
+}
+
+} // namespace shiftlaw::tools

@@ -1,0 +1,56 @@
+// Flags and loading shared by eval and cosim: plant options, and a law or design directory
+// turned into the models the controllers need.
+#pragma once
+
+#include "compiler/driver/compile.h"
+#include "runtime/tape.h"
+#include "sim/plants/registry.h"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <string>
+
+namespace shiftlaw::tools {
+
+struct PlantFlags {
+  std::string task = "B"; ///< DelFly task A or B
+  double controlHz = 200; ///< DelFly control rate
+};
+
+inline void addPlantFlags(CLI::App& app, PlantFlags& f) {
+  app.add_option("--task", f.task, "delfly: A (pitch tracking) or B (recovery)")->capture_default_str();
+  app.add_option("--control-hz", f.controlHz, "delfly: control rate, a divisor of 1000")->capture_default_str();
+}
+
+template <typename Plant> void configurePlant(Plant&, const PlantFlags&) {}
+template <> inline void configurePlant(sim::DelFly& d, const PlantFlags& f) {
+  if (f.task != "A" && f.task != "B") userError(nullptr, {}, "E-usage", "--task must be A or B");
+  int divisor = static_cast<int>(1000 / f.controlHz + 0.5);
+  if (f.controlHz <= 0 || divisor < 1 || std::abs(1000.0 / divisor - f.controlHz) > 1e-9)
+    userError(nullptr, {}, "E-usage", "--control-hz must divide 1000 (e.g. 100, 200, 500, 1000)");
+  d.task = f.task == "A" ? sim::DelFly::Task::A : sim::DelFly::Task::B;
+  d.setControlRate(f.controlHz);
+}
+
+/// A law's inputs take the observation by position, its outputs are the action vector.
+template <typename Plant> void checkShape(const runtime::Tape& t) {
+  if (t.inputs.size() != static_cast<size_t>(Plant::kObs) || t.outputs.size() > static_cast<size_t>(Plant::kAct) ||
+      t.outputs.empty())
+    userError(nullptr, {}, "E-usage",
+              fmt::format("the law has {} inputs and {} outputs; {} observes {} values and takes {} action(s)",
+                          t.inputs.size(), t.outputs.size(), Plant::kName, Plant::kObs, Plant::kAct));
+}
+
+struct LoadedDesign {
+  std::string dir;      ///< a design directory (for rtl), possibly a temporary one
+  runtime::Tape tape;   ///< the bit-exact model
+  std::string implJson; ///< law_impl.json: L and L_impl, exact
+};
+
+/// From a design directory (--rtl DIR) or by compiling a law (into a cache directory next to
+/// it when the RTL is needed).
+LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir, const std::string& dialect,
+                        const std::string& inputs, const std::string& outputs, bool needRtl);
+
+} // namespace shiftlaw::tools
