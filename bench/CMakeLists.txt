@@ -2,3 +2,7 @@
 add_executable(bench_compile bench_compile.cpp)
 target_link_libraries(bench_compile PRIVATE shiftlaw_compiler benchmark::benchmark)
 target_compile_definitions(bench_compile PRIVATE SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(bench_closed_loop bench_closed_loop.cpp)
+target_link_libraries(bench_closed_loop PRIVATE shiftlaw_compiler shiftlaw_sim benchmark::benchmark)
+target_compile_definitions(bench_closed_loop PRIVATE SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -65,15 +65,18 @@ void FloatLaw::act(const float* obs, double* action) {
 }
 
 int64_t quantizeInput(double v, const runtime::PortFormat& p) {
-  double lim = std::ldexp(1.0, p.width - 1);
-  double scaled = std::nearbyint(std::ldexp(v, p.frac)); // ties to even (default rounding mode)
+  // Scaling by 2^F is exact; the range test runs first, so the cast below is always defined.
+  double lim = static_cast<double>(int64_t(1) << (p.width - 1));
+  double scale = p.frac >= 0 ? static_cast<double>(int64_t(1) << p.frac) : 1.0 / static_cast<double>(int64_t(1) << -p.frac);
+  double scaled = std::nearbyint(v * scale); // ties to even (the default rounding mode)
   if (!(scaled >= -lim)) return static_cast<int64_t>(-lim); // also NaN -> the lower bound
   if (scaled > lim - 1) return static_cast<int64_t>(lim - 1);
   return static_cast<int64_t>(scaled);
 }
 
 double dequantizeOutput(int64_t v, const runtime::PortFormat& p) {
-  return std::ldexp(static_cast<double>(v), -p.frac);
+  double scale = p.frac >= 0 ? 1.0 / static_cast<double>(int64_t(1) << p.frac) : static_cast<double>(int64_t(1) << -p.frac);
+  return static_cast<double>(v) * scale;
 }
 
 FixedLaw::FixedLaw(runtime::Tape tape)

@@ -2,6 +2,7 @@
 #include "compiler/driver/compile.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
+#include "sim/native_model.h"
 #include "sim/rtl_model.h"
 #include "tools/commands.h"
 #include "tools/plant_options.h"
@@ -20,7 +21,7 @@ namespace shiftlaw::tools {
 
 Command registerEval(CLI::App& app) {
   struct Flags {
-    std::string env, law, mode = "fixed", rtl, policy, seeds = "0..999", json, dialect = "law", inputs, outputs;
+    std::string env, law, mode = "fixed", engine = "tape", rtl, policy, seeds = "0..999", json, dialect = "law", inputs, outputs;
     PlantFlags plant;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   };
@@ -28,6 +29,8 @@ Command registerEval(CLI::App& app) {
   app.add_option("--env", f->env, "pendulum | mountaincar | cartpole | delfly")->required();
   app.add_option("--law", f->law, "a law file (its inputs take the observation, in order)");
   app.add_option("--mode", f->mode, "float (the law as written, double) | fixed (bit-exact) | rtl (Verilator)")
+      ->capture_default_str();
+  app.add_option("--engine", f->engine, "fixed mode: tape (the interpreter) | native (the C model, compiled; same bits, faster)")
       ->capture_default_str();
   app.add_option("--rtl", f->rtl, "a compiled design directory (fixed and rtl modes use it instead of compiling)");
   app.add_option("--policy", f->policy, "a trained policy directory (not available yet)");
@@ -45,8 +48,11 @@ Command registerEval(CLI::App& app) {
     if (f->law.empty() && f->rtl.empty()) userError(nullptr, {}, "E-usage", "give --law LAW or --rtl DIR");
     if (f->mode != "float" && f->mode != "fixed" && f->mode != "rtl")
       userError(nullptr, {}, "E-usage", fmt::format("unknown --mode '{}'", f->mode));
+    if (f->engine != "tape" && f->engine != "native")
+      userError(nullptr, {}, "E-usage", fmt::format("unknown --engine '{}' (tape or native)", f->engine));
+    bool native = f->mode == "fixed" && f->engine == "native";
     std::vector<uint64_t> seeds = sim::parseSeeds(f->seeds);
-    LoadedDesign design = loadDesign(f->law, f->rtl, f->dialect, f->inputs, f->outputs, f->mode == "rtl");
+    LoadedDesign design = loadDesign(f->law, f->rtl, f->dialect, f->inputs, f->outputs, f->mode == "rtl" || native);
     std::vector<sim::EpisodeRecord> episodes = sim::withPlant(env, [&](auto prototype) {
       using Plant = decltype(prototype);
       configurePlant(prototype, f->plant);
@@ -54,6 +60,10 @@ Command registerEval(CLI::App& app) {
       if (f->mode == "float")
         return sim::evaluate(prototype, [&] { return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(design.implJson, false)); },
                              seeds, f->threads);
+      if (native) {
+        auto lib = sim::NativeLibrary::load(design.dir);
+        return sim::evaluate(prototype, [&] { return std::make_unique<sim::NativeLaw>(lib, design.tape); }, seeds, f->threads);
+      }
       if (f->mode == "fixed")
         return sim::evaluate(prototype, [&] { return std::make_unique<sim::FixedLaw>(design.tape); }, seeds, f->threads);
       return sim::evaluate(prototype, [&] { return std::make_unique<sim::RtlLaw>(design.dir, design.tape); }, seeds,

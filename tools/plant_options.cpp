@@ -17,7 +17,7 @@ std::string readFile(const std::filesystem::path& p) {
 } // namespace
 
 LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir, const std::string& dialect,
-                        const std::string& inputs, const std::string& outputs, bool needRtl) {
+                        const std::string& inputs, const std::string& outputs, bool needDirectory) {
   LoadedDesign d;
   std::filesystem::path dir = rtlDir;
   if (rtlDir.empty()) {
@@ -26,7 +26,7 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir, const
     o.frontend.inputs = inputs;
     o.frontend.outputs = outputs;
     CompiledDesign c = compileLaw(law, o);
-    if (!needRtl) {
+    if (!needDirectory) {
       d.tape = runtime::tapeFromJson(c.tapeJson);
       d.implJson = c.implJson;
       return d;

@@ -48,9 +48,9 @@ struct LoadedDesign {
   std::string implJson; ///< law_impl.json: L and L_impl, exact
 };
 
-/// From a design directory (--rtl DIR) or by compiling a law (into a cache directory next to
-/// it when the RTL is needed).
+/// From a design directory (--rtl DIR) or by compiling a law (into a cache directory under the
+/// system's temporary directory when a directory is needed: the RTL or the native C model).
 LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir, const std::string& dialect,
-                        const std::string& inputs, const std::string& outputs, bool needRtl);
+                        const std::string& inputs, const std::string& outputs, bool needDirectory);
 
 } // namespace shiftlaw::tools
