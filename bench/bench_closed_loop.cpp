@@ -31,25 +31,34 @@ const Design& design(const std::string& example) {
   return cache.emplace(example, std::move(d)).first->second;
 }
 
-template <typename Plant, typename MakePolicy> void episodes(benchmark::State& state, MakePolicy make) {
+template <typename Plant, typename MakePolicy>
+void episodes(benchmark::State& state, MakePolicy make) {
   auto policy = make();
   uint64_t seed = 0, steps = 0;
-  for (auto _ : state) steps += static_cast<uint64_t>(sim::runEpisode(Plant{}, *policy, seed++).steps);
-  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  for (auto _ : state)
+    steps += static_cast<uint64_t>(sim::runEpisode(Plant{}, *policy, seed++).steps);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 
 void pendulumFloat(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
-  episodes<sim::Pendulum>(s, [&] { return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(d.compiled.implJson, false)); });
+  episodes<sim::Pendulum>(s, [&] {
+    return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(d.compiled.implJson, false));
+  });
 }
 void pendulumFixed(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
-  episodes<sim::Pendulum>(s, [&] { return std::make_unique<sim::FixedLaw>(runtime::tapeFromJson(d.compiled.tapeJson)); });
+  episodes<sim::Pendulum>(s, [&] {
+    return std::make_unique<sim::FixedLaw>(runtime::tapeFromJson(d.compiled.tapeJson));
+  });
 }
 void pendulumFixedNative(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
   auto lib = sim::NativeLibrary::load(d.dir);
-  episodes<sim::Pendulum>(s, [&] { return std::make_unique<sim::NativeLaw>(lib, runtime::tapeFromJson(d.compiled.tapeJson)); });
+  episodes<sim::Pendulum>(s, [&] {
+    return std::make_unique<sim::NativeLaw>(lib, runtime::tapeFromJson(d.compiled.tapeJson));
+  });
 }
 void pendulumConstant(benchmark::State& s) {
   struct Zero {
@@ -60,7 +69,9 @@ void pendulumConstant(benchmark::State& s) {
 void pendulumRtl(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
   auto lib = sim::RtlLibrary::load(d.dir);
-  episodes<sim::Pendulum>(s, [&] { return std::make_unique<sim::RtlLaw>(lib, runtime::tapeFromJson(d.compiled.tapeJson)); });
+  episodes<sim::Pendulum>(s, [&] {
+    return std::make_unique<sim::RtlLaw>(lib, runtime::tapeFromJson(d.compiled.tapeJson));
+  });
 }
 void pendulumRtlBatched(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
@@ -71,14 +82,19 @@ void pendulumRtlBatched(benchmark::State& s) {
   uint64_t next = 0, steps = 0;
   for (auto _ : s) {
     std::vector<uint64_t> seeds;
-    for (size_t k = 0; k < batch; ++k) seeds.push_back(next++);
-    for (const auto& r : sim::evaluateRtlBatched(sim::Pendulum{}, rtl, tape, seeds, batch)) steps += static_cast<uint64_t>(r.steps);
+    for (size_t k = 0; k < batch; ++k)
+      seeds.push_back(next++);
+    for (const auto& r : sim::evaluateRtlBatched(sim::Pendulum{}, rtl, tape, seeds, batch))
+      steps += static_cast<uint64_t>(r.steps);
   }
-  s.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  s.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 void delflyFixed(benchmark::State& s) {
   const Design& d = design("delfly_pd.law");
-  episodes<sim::DelFly>(s, [&] { return std::make_unique<sim::FixedLaw>(runtime::tapeFromJson(d.compiled.tapeJson)); });
+  episodes<sim::DelFly>(s, [&] {
+    return std::make_unique<sim::FixedLaw>(runtime::tapeFromJson(d.compiled.tapeJson));
+  });
 }
 
 BENCHMARK(pendulumConstant);

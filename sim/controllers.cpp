@@ -14,7 +14,8 @@ FloatLaw::FloatLaw(std::vector<FloatPolynomial> outputs,
     : outputs_(std::move(outputs)), ranges_(std::move(inputRanges)) {
   for (const auto& o : outputs_)
     for (const auto& t : o.terms)
-      for (int e : t.exponents) maxDegree_ = std::max(maxDegree_, e);
+      for (int e : t.exponents)
+        maxDegree_ = std::max(maxDegree_, e);
   powers_.assign(ranges_.size() * static_cast<size_t>(maxDegree_ + 1), 1.0);
 }
 
@@ -31,7 +32,8 @@ FloatLaw FloatLaw::fromLawImpl(const std::string& text, bool implemented) {
   std::vector<FloatPolynomial> outs;
   for (size_t k = 0; k < polys.size(); ++k) {
     FloatPolynomial p;
-    mpq_class lo(j["outputs"][k].at("lo").get<std::string>()), hi(j["outputs"][k].at("hi").get<std::string>());
+    mpq_class lo(j["outputs"][k].at("lo").get<std::string>()),
+        hi(j["outputs"][k].at("hi").get<std::string>());
     lo.canonicalize();
     hi.canonicalize();
     p.lo = lo.get_d();
@@ -51,13 +53,15 @@ void FloatLaw::act(const float* obs, double* action) {
   for (size_t i = 0; i < ranges_.size(); ++i) {
     double x = std::clamp(static_cast<double>(obs[i]), ranges_[i].first, ranges_[i].second);
     double* p = &powers_[i * stride];
-    for (int d = 1; d <= maxDegree_; ++d) p[d] = p[d - 1] * x;
+    for (int d = 1; d <= maxDegree_; ++d)
+      p[d] = p[d - 1] * x;
   }
   for (size_t k = 0; k < outputs_.size(); ++k) {
     double sum = 0;
     for (const auto& t : outputs_[k].terms) {
       double term = t.coefficient;
-      for (size_t i = 0; i < t.exponents.size(); ++i) term *= powers_[i * stride + static_cast<size_t>(t.exponents[i])];
+      for (size_t i = 0; i < t.exponents.size(); ++i)
+        term *= powers_[i * stride + static_cast<size_t>(t.exponents[i])];
       sum += term;
     }
     action[k] = std::clamp(sum, outputs_[k].lo, outputs_[k].hi);
@@ -67,7 +71,8 @@ void FloatLaw::act(const float* obs, double* action) {
 int64_t quantizeInput(double v, const runtime::PortFormat& p) {
   // Scaling by 2^F is exact; the range test runs first, so the cast below is always defined.
   double lim = static_cast<double>(int64_t(1) << (p.width - 1));
-  double scale = p.frac >= 0 ? static_cast<double>(int64_t(1) << p.frac) : 1.0 / static_cast<double>(int64_t(1) << -p.frac);
+  double scale = p.frac >= 0 ? static_cast<double>(int64_t(1) << p.frac)
+                             : 1.0 / static_cast<double>(int64_t(1) << -p.frac);
   double scaled = std::nearbyint(v * scale); // ties to even (the default rounding mode)
   if (!(scaled >= -lim)) return static_cast<int64_t>(-lim); // also NaN -> the lower bound
   if (scaled > lim - 1) return static_cast<int64_t>(lim - 1);
@@ -75,17 +80,21 @@ int64_t quantizeInput(double v, const runtime::PortFormat& p) {
 }
 
 double dequantizeOutput(int64_t v, const runtime::PortFormat& p) {
-  double scale = p.frac >= 0 ? 1.0 / static_cast<double>(int64_t(1) << p.frac) : static_cast<double>(int64_t(1) << -p.frac);
+  double scale = p.frac >= 0 ? 1.0 / static_cast<double>(int64_t(1) << p.frac)
+                             : static_cast<double>(int64_t(1) << -p.frac);
   return static_cast<double>(v) * scale;
 }
 
 FixedLaw::FixedLaw(runtime::Tape tape)
-    : tape_(std::move(tape)), in_(tape_.inputs.size()), out_(tape_.outputs.size()), scratch_(tape_.numSlots) {}
+    : tape_(std::move(tape)), in_(tape_.inputs.size()), out_(tape_.outputs.size()),
+      scratch_(tape_.numSlots) {}
 
 void FixedLaw::act(const float* obs, double* action) {
-  for (size_t i = 0; i < in_.size(); ++i) in_[i] = quantizeInput(obs[i], tape_.inputs[i]);
+  for (size_t i = 0; i < in_.size(); ++i)
+    in_[i] = quantizeInput(obs[i], tape_.inputs[i]);
   tape_.run(in_.data(), out_.data(), scratch_.data());
-  for (size_t k = 0; k < out_.size(); ++k) action[k] = dequantizeOutput(out_[k], tape_.outputs[k]);
+  for (size_t k = 0; k < out_.size(); ++k)
+    action[k] = dequantizeOutput(out_[k], tape_.outputs[k]);
 }
 
 } // namespace shiftlaw::sim

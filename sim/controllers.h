@@ -30,7 +30,8 @@ struct FloatPolynomial {
 /// their declared ranges like the hardware's.
 class FloatLaw {
 public:
-  FloatLaw(std::vector<FloatPolynomial> outputs, std::vector<std::pair<double, double>> inputRanges);
+  FloatLaw(std::vector<FloatPolynomial> outputs,
+           std::vector<std::pair<double, double>> inputRanges);
   /// Reads law_impl.json's "requested" (L as written) or "polynomials" (L_impl).
   static FloatLaw fromLawImpl(const std::string& json, bool implemented);
   void act(const float* obs, double* action);

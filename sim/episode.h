@@ -121,12 +121,15 @@ std::vector<EpisodeRecord> evaluate(const Plant& prototype, MakePolicy&& makePol
   threads = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(seeds.size())));
   auto work = [&](unsigned t) {
     auto policy = makePolicy();
-    for (size_t i = t; i < seeds.size(); i += threads) out[i] = runEpisode(prototype, *policy, seeds[i]);
+    for (size_t i = t; i < seeds.size(); i += threads)
+      out[i] = runEpisode(prototype, *policy, seeds[i]);
   };
   std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  for (unsigned t = 1; t < threads; ++t)
+    pool.emplace_back(work, t);
   work(0);
-  for (auto& th : pool) th.join();
+  for (auto& th : pool)
+    th.join();
   return out;
 }
 

@@ -33,24 +33,28 @@ std::shared_ptr<NativeLibrary> NativeLibrary::load(const std::string& dirName) {
   fs::path dir(dirName);
   std::string top = nlohmann::json::parse(readFile(dir / "report.json")).at("top");
   std::string source = readFile(dir / (top + ".c")), header = readFile(dir / (top + ".h"));
-  fs::path build = fs::absolute(dir / ".native" / fmt::format("{:016x}", contentHash(source + "\x01" + header)));
+  fs::path build =
+      fs::absolute(dir / ".native" / fmt::format("{:016x}", contentHash(source + "\x01" + header)));
   fs::path so = build / "model.so";
   if (!fs::exists(so)) {
     fs::create_directories(build);
     std::ofstream(build / (top + ".c")) << source;
     std::ofstream(build / (top + ".h")) << header;
     std::string log = (build / "build.log").string();
-    if (runCommand({"cc", "-std=c99", "-O2", "-shared", "-fPIC", "-o", (build / "model.so.tmp").string(),
-                    (build / (top + ".c")).string()},
+    if (runCommand({"cc", "-std=c99", "-O2", "-shared", "-fPIC", "-o",
+                    (build / "model.so.tmp").string(), (build / (top + ".c")).string()},
                    log) != 0)
-      userError(nullptr, {}, "E-build", fmt::format("cannot compile the C model of '{}' (see {})", dirName, log));
+      userError(nullptr, {}, "E-build",
+                fmt::format("cannot compile the C model of '{}' (see {})", dirName, log));
     fs::rename(build / "model.so.tmp", so);
   }
   auto lib = std::shared_ptr<NativeLibrary>(new NativeLibrary);
   lib->handle_ = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!lib->handle_) userError(nullptr, {}, "E-build", fmt::format("cannot load {}: {}", so.string(), dlerror()));
+  if (!lib->handle_)
+    userError(nullptr, {}, "E-build", fmt::format("cannot load {}: {}", so.string(), dlerror()));
   lib->eval_ = reinterpret_cast<EvalFn>(dlsym(lib->handle_, (top + "_eval").c_str()));
-  if (!lib->eval_) userError(nullptr, {}, "E-build", fmt::format("{} lacks {}_eval", so.string(), top));
+  if (!lib->eval_)
+    userError(nullptr, {}, "E-build", fmt::format("{} lacks {}_eval", so.string(), top));
   return lib;
 }
 
@@ -59,12 +63,15 @@ NativeLibrary::~NativeLibrary() {
 }
 
 NativeLaw::NativeLaw(std::shared_ptr<NativeLibrary> lib, runtime::Tape tape)
-    : lib_(std::move(lib)), tape_(std::move(tape)), in_(tape_.inputs.size()), out_(tape_.outputs.size()) {}
+    : lib_(std::move(lib)), tape_(std::move(tape)), in_(tape_.inputs.size()),
+      out_(tape_.outputs.size()) {}
 
 void NativeLaw::act(const float* obs, double* action) {
-  for (size_t i = 0; i < in_.size(); ++i) in_[i] = quantizeInput(obs[i], tape_.inputs[i]);
+  for (size_t i = 0; i < in_.size(); ++i)
+    in_[i] = quantizeInput(obs[i], tape_.inputs[i]);
   lib_->eval()(in_.data(), out_.data());
-  for (size_t k = 0; k < out_.size(); ++k) action[k] = dequantizeOutput(out_[k], tape_.outputs[k]);
+  for (size_t k = 0; k < out_.size(); ++k)
+    action[k] = dequantizeOutput(out_[k], tape_.outputs[k]);
 }
 
 } // namespace shiftlaw::sim

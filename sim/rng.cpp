@@ -24,7 +24,8 @@ SeedSequence::SeedSequence(uint64_t seed) {
     v *= hashConst;
     return v ^ (v >> kXShift);
   };
-  for (int i = 0; i < 4; ++i) pool_[i] = hashmix(i < numWords ? words[i] : 0);
+  for (int i = 0; i < 4; ++i)
+    pool_[i] = hashmix(i < numWords ? words[i] : 0);
   for (int src = 0; src < 4; ++src)
     for (int dst = 0; dst < 4; ++dst)
       if (src != dst) pool_[dst] = mix(pool_[dst], hashmix(pool_[src]));
@@ -41,7 +42,8 @@ std::array<uint64_t, 4> SeedSequence::generateState64() const {
     w[i] = v ^ (v >> kXShift);
   }
   std::array<uint64_t, 4> out;
-  for (int k = 0; k < 4; ++k) out[k] = uint64_t(w[2 * k]) | (uint64_t(w[2 * k + 1]) << 32);
+  for (int k = 0; k < 4; ++k)
+    out[k] = uint64_t(w[2 * k]) | (uint64_t(w[2 * k + 1]) << 32);
   return out;
 }
 
@@ -61,7 +63,9 @@ Pcg64::Pcg64(const SeedSequence& seq) {
   step();
 }
 
-void Pcg64::step() { state_ = state_ * kMultiplier + inc_; }
+void Pcg64::step() {
+  state_ = state_ * kMultiplier + inc_;
+}
 
 uint64_t Pcg64::next64() {
   step();

@@ -13,7 +13,8 @@
 namespace shiftlaw::sim {
 
 template <typename Plant>
-std::vector<EpisodeRecord> evaluateRtlBatched(const Plant& prototype, RtlLaw& rtl, const runtime::Tape& tape,
+std::vector<EpisodeRecord> evaluateRtlBatched(const Plant& prototype, RtlLaw& rtl,
+                                              const runtime::Tape& tape,
                                               const std::vector<uint64_t>& seeds, size_t batch) {
   std::vector<EpisodeRecord> out(seeds.size());
   const size_t ni = tape.inputs.size(), no = tape.outputs.size();
@@ -38,7 +39,8 @@ std::vector<EpisodeRecord> evaluateRtlBatched(const Plant& prototype, RtlLaw& rt
       for (size_t b = 0; b < n; ++b) {
         if (!active[b]) continue;
         plants[b].observe(obs);
-        for (size_t i = 0; i < ni; ++i) in[k * ni + i] = quantizeInput(obs[i], tape.inputs[i]);
+        for (size_t i = 0; i < ni; ++i)
+          in[k * ni + i] = quantizeInput(obs[i], tape.inputs[i]);
         who[k++] = b;
       }
       rtl.runBatch(in.data(), res.data(), static_cast<int>(k));
@@ -47,11 +49,13 @@ std::vector<EpisodeRecord> evaluateRtlBatched(const Plant& prototype, RtlLaw& rt
         tape.run(&in[j * ni], ref.data(), scratch.data());
         for (size_t o = 0; o < no; ++o)
           if (ref[o] != res[j * no + o])
-            throw RtlMismatch(fmt::format("RTL/interpreter mismatch in episode {} (seed) at control step {}: output {} "
-                                          "RTL {} vs interpreter {}",
-                                          seeds[first + b], step[b], tape.outputs[o].name, res[j * no + o], ref[o]));
+            throw RtlMismatch(fmt::format(
+                "RTL/interpreter mismatch in episode {} (seed) at control step {}: output {} "
+                "RTL {} vs interpreter {}",
+                seeds[first + b], step[b], tape.outputs[o].name, res[j * no + o], ref[o]));
         double action[Plant::kAct] = {};
-        for (size_t o = 0; o < no; ++o) action[o] = dequantizeOutput(res[j * no + o], tape.outputs[o]);
+        for (size_t o = 0; o < no; ++o)
+          action[o] = dequantizeOutput(res[j * no + o], tape.outputs[o]);
         StepResult s = plants[b].step(action);
         metrics[b].step(plants[b], action);
         EpisodeRecord& r = out[first + b];

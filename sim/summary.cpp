@@ -13,16 +13,21 @@ EnvId parseEnv(const std::string& name) {
   if (name == "mountaincar") return EnvId::MountainCar;
   if (name == "cartpole") return EnvId::CartPole;
   if (name == "delfly") return EnvId::DelFly;
-  userError(nullptr, {}, "E-usage",
-            fmt::format("unknown --env '{}' (expected pendulum, mountaincar, cartpole or delfly)", name));
+  userError(
+      nullptr, {}, "E-usage",
+      fmt::format("unknown --env '{}' (expected pendulum, mountaincar, cartpole or delfly)", name));
 }
 
 const char* envName(EnvId id) {
   switch (id) {
-  case EnvId::Pendulum: return "pendulum";
-  case EnvId::MountainCar: return "mountaincar";
-  case EnvId::CartPole: return "cartpole";
-  case EnvId::DelFly: return "delfly";
+  case EnvId::Pendulum:
+    return "pendulum";
+  case EnvId::MountainCar:
+    return "mountaincar";
+  case EnvId::CartPole:
+    return "cartpole";
+  case EnvId::DelFly:
+    return "delfly";
   }
   return "?";
 }
@@ -40,12 +45,15 @@ Summary summarize(const std::vector<EpisodeRecord>& episodes) {
   Summary s;
   if (episodes.empty()) return s;
   std::vector<double> r;
-  for (const auto& e : episodes) r.push_back(e.ret);
+  for (const auto& e : episodes)
+    r.push_back(e.ret);
   double sum = 0;
-  for (double x : r) sum += x;
+  for (double x : r)
+    sum += x;
   s.mean = sum / static_cast<double>(r.size());
   double var = 0;
-  for (double x : r) var += (x - s.mean) * (x - s.mean);
+  for (double x : r)
+    var += (x - s.mean) * (x - s.mean);
   s.std = std::sqrt(var / static_cast<double>(r.size()));
   s.median = median(r);
   s.min = *std::min_element(r.begin(), r.end());
@@ -61,8 +69,8 @@ std::string summaryJson(const std::string& env, const std::string& mode,
   nlohmann::ordered_json eps = nlohmann::ordered_json::array();
   std::map<std::string, std::vector<double>> metrics;
   for (const auto& e : episodes) {
-    nlohmann::ordered_json row = {{"seed", e.seed}, {"return", e.ret}, {"steps", e.steps},
-                                  {"terminated", e.terminated}};
+    nlohmann::ordered_json row = {
+        {"seed", e.seed}, {"return", e.ret}, {"steps", e.steps}, {"terminated", e.terminated}};
     for (const auto& [k, v] : e.metrics) {
       row[k] = v;
       metrics[k].push_back(v);
@@ -78,7 +86,8 @@ std::string summaryJson(const std::string& env, const std::string& mode,
   j["max"] = s.max;
   for (const auto& [k, v] : metrics) {
     double sum = 0;
-    for (double x : v) sum += x;
+    for (double x : v)
+      sum += x;
     std::string key = k == "success" ? "success_rate" : k + "_mean";
     j[key] = sum / static_cast<double>(v.size());
     if (k == "settling_time") j["settling_time_median"] = median(v);
@@ -90,16 +99,19 @@ std::string summaryJson(const std::string& env, const std::string& mode,
 std::vector<uint64_t> parseSeeds(const std::string& text) {
   auto number = [&](const std::string& s) {
     if (s.empty() || s.size() > 12 || s.find_first_not_of("0123456789") != std::string::npos)
-      userError(nullptr, {}, "E-usage", fmt::format("--seeds '{}': expected A..B or a number", text));
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--seeds '{}': expected A..B or a number", text));
     return std::stoull(s);
   };
   size_t dots = text.find("..");
   uint64_t a = number(dots == std::string::npos ? text : text.substr(0, dots));
   uint64_t b = dots == std::string::npos ? a : number(text.substr(dots + 2));
   if (b < a || b - a > 10000000)
-    userError(nullptr, {}, "E-usage", fmt::format("--seeds '{}': need A <= B and at most 10^7 seeds", text));
+    userError(nullptr, {}, "E-usage",
+              fmt::format("--seeds '{}': need A <= B and at most 10^7 seeds", text));
   std::vector<uint64_t> seeds;
-  for (uint64_t s = a; s <= b; ++s) seeds.push_back(s);
+  for (uint64_t s = a; s <= b; ++s)
+    seeds.push_back(s);
   return seeds;
 }
 

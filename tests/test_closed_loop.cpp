@@ -26,30 +26,37 @@ fs::path writeLaw(const fs::path& dir, const std::string& name, const std::strin
   return p;
 }
 
-const char* kPendulumPorts = "input c in [-1, 1]\ninput s in [-1, 1]\ninput w in [-8, 8]\noutput u in [-2, 2]\n";
+const char* kPendulumPorts =
+    "input c in [-1, 1]\ninput s in [-1, 1]\ninput w in [-8, 8]\noutput u in [-2, 2]\n";
 
 TEST(Eval, FloatLawsReproduceGymnasiumReturns) {
   fs::path dir = scratchDir("eval-float");
   fs::path zero = writeLaw(dir, "zero.law", std::string(kPendulumPorts) + "u = 0\n");
   fs::path two = writeLaw(dir, "two.law", std::string(kPendulumPorts) + "u = 2\n");
-  auto z = evalJson("--env pendulum --mode float --law " + zero.string() + " --seeds 0..999", dir / "z.json");
+  auto z = evalJson("--env pendulum --mode float --law " + zero.string() + " --seeds 0..999",
+                    dir / "z.json");
   EXPECT_NEAR(z["episodes"][0]["return"].get<double>(), -978.8000472468749, 1e-9);
   EXPECT_NEAR(z["mean"].get<double>(), -1210.1, 0.05);
   EXPECT_EQ(z["count"], 1000);
-  auto t = evalJson("--env pendulum --mode float --law " + two.string() + " --seeds 0..999", dir / "t.json");
+  auto t = evalJson("--env pendulum --mode float --law " + two.string() + " --seeds 0..999",
+                    dir / "t.json");
   EXPECT_NEAR(t["mean"].get<double>(), -1442.3, 0.05);
   // Zero and +2 are exactly representable: the fixed-point law gives the very same returns.
-  auto zf = evalJson("--env pendulum --mode fixed --law " + zero.string() + " --seeds 0..999", dir / "zf.json");
+  auto zf = evalJson("--env pendulum --mode fixed --law " + zero.string() + " --seeds 0..999",
+                     dir / "zf.json");
   EXPECT_EQ(zf["mean"], z["mean"]);
-  for (const char* key : {"mean", "std", "median", "min", "max", "episodes"}) EXPECT_TRUE(z.contains(key)) << key;
+  for (const char* key : {"mean", "std", "median", "min", "max", "episodes"})
+    EXPECT_TRUE(z.contains(key)) << key;
 }
 
 TEST(Eval, EnergyPumpingLawSolvesMountainCar) {
   // A smooth version of "push along the velocity": saturates at +-1 for |v| > 0.001.
   fs::path dir = scratchDir("eval-mc");
-  fs::path law = writeLaw(dir, "pump.law",
-                          "input x in [-1.2, 0.6]\ninput v in [-0.07, 0.07]\noutput a in [-1, 1]\na = 1000*v\n");
-  auto r = evalJson("--env mountaincar --mode fixed --law " + law.string() + " --seeds 0..99", dir / "r.json");
+  fs::path law = writeLaw(
+      dir, "pump.law",
+      "input x in [-1.2, 0.6]\ninput v in [-0.07, 0.07]\noutput a in [-1, 1]\na = 1000*v\n");
+  auto r = evalJson("--env mountaincar --mode fixed --law " + law.string() + " --seeds 0..99",
+                    dir / "r.json");
   EXPECT_EQ(r["success_rate"], 1.0);
   EXPECT_GT(r["mean"].get<double>(), 80);
 }
@@ -57,47 +64,63 @@ TEST(Eval, EnergyPumpingLawSolvesMountainCar) {
 TEST(Eval, LinearLawBalancesCartPole) {
   // A hand-derived stabilising state feedback: push right when the pole leans or falls right.
   fs::path dir = scratchDir("eval-cp");
-  fs::path law = writeLaw(dir, "lqr.law",
-                          "input x in [-4.8, 4.8]\ninput xd in [-10, 10]\ninput th in [-0.5, 0.5]\n"
-                          "input thd in [-10, 10]\noutput a in [-100, 100]\na = 0.1*x + 0.5*xd + 10*th + 2*thd\n");
-  auto r = evalJson("--env cartpole --mode fixed --law " + law.string() + " --seeds 0..99", dir / "r.json");
+  fs::path law = writeLaw(
+      dir, "lqr.law",
+      "input x in [-4.8, 4.8]\ninput xd in [-10, 10]\ninput th in [-0.5, 0.5]\n"
+      "input thd in [-10, 10]\noutput a in [-100, 100]\na = 0.1*x + 0.5*xd + 10*th + 2*thd\n");
+  auto r = evalJson("--env cartpole --mode fixed --law " + law.string() + " --seeds 0..99",
+                    dir / "r.json");
   EXPECT_EQ(r["min"], 500.0);
 }
 
 TEST(Eval, DelFlyPdRecoversEveryTaskBStart) {
   fs::path dir = scratchDir("eval-delfly");
   std::string law = examplePath("delfly_pd.law");
-  auto r = evalJson("--env delfly --task B --mode fixed --law " + law + " --seeds 0..999", dir / "b.json");
+  auto r = evalJson("--env delfly --task B --mode fixed --law " + law + " --seeds 0..999",
+                    dir / "b.json");
   EXPECT_EQ(r["success_rate"], 1.0);
   EXPECT_LT(r["settling_time_median"].get<double>(), 1.0);
   EXPECT_LT(r["rms_altitude_error_mean"].get<double>(), 0.1);
-  for (const auto& e : r["episodes"]) ASSERT_FALSE(e["terminated"].get<bool>()) << e["seed"];
-  auto a = evalJson("--env delfly --task A --mode float --law " + law + " --seeds 0..99", dir / "a.json");
+  for (const auto& e : r["episodes"])
+    ASSERT_FALSE(e["terminated"].get<bool>()) << e["seed"];
+  auto a = evalJson("--env delfly --task A --mode float --law " + law + " --seeds 0..99",
+                    dir / "a.json");
   EXPECT_EQ(a["success_rate"], 1.0);
 }
 
 TEST(Eval, NativeEngineMatchesTheTapeExactly) {
   fs::path dir = scratchDir("eval-native");
   std::string law = examplePath("thesis_raw.law");
-  auto tape = evalJson("--env pendulum --mode fixed --engine tape --law " + law + " --seeds 0..199", dir / "t.json");
-  auto native = evalJson("--env pendulum --mode fixed --engine native --law " + law + " --seeds 0..199", dir / "n.json");
+  auto tape = evalJson("--env pendulum --mode fixed --engine tape --law " + law + " --seeds 0..199",
+                       dir / "t.json");
+  auto native =
+      evalJson("--env pendulum --mode fixed --engine native --law " + law + " --seeds 0..199",
+               dir / "n.json");
   EXPECT_EQ(tape["episodes"], native["episodes"]);
 }
 
 TEST(Eval, ShapeMismatchIsAUsageError) {
-  RunResult r = run(binary() + " eval --env cartpole --mode float --law " + examplePath("thesis_raw.law") + " --seeds 0..1");
+  RunResult r = run(binary() + " eval --env cartpole --mode float --law " +
+                    examplePath("thesis_raw.law") + " --seeds 0..1");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("cartpole observes 4 values"), std::string::npos) << r.out;
   EXPECT_EQ(run(binary() + " eval --env moon --law x --seeds 0..1").status, 2);
-  EXPECT_EQ(run(binary() + " eval --env pendulum --law " + examplePath("thesis_raw.law") + " --seeds 5..1").status, 2);
+  EXPECT_EQ(run(binary() + " eval --env pendulum --law " + examplePath("thesis_raw.law") +
+                " --seeds 5..1")
+                .status,
+            2);
 }
 
 TEST(Cosim, ThesisLawOverRawObservationsMatchesBitForBit) {
   fs::path dir = scratchDir("cosim");
-  ASSERT_EQ(run(binary() + " compile " + examplePath("thesis_raw.law") + " --out " + (dir / "d").string()).status, 0);
+  ASSERT_EQ(
+      run(binary() + " compile " + examplePath("thesis_raw.law") + " --out " + (dir / "d").string())
+          .status,
+      0);
   fs::path json = dir / "c.json", csv = dir / "c.csv", png = dir / "c.png", vcd = dir / "c.vcd";
-  RunResult r = run(binary() + " cosim " + (dir / "d").string() + " --env pendulum --seeds 0..999 --json " +
-                    json.string() + " --csv " + csv.string() + " --plot " + png.string() + " --vcd " + vcd.string());
+  RunResult r = run(binary() + " cosim " + (dir / "d").string() +
+                    " --env pendulum --seeds 0..999 --json " + json.string() + " --csv " +
+                    csv.string() + " --plot " + png.string() + " --vcd " + vcd.string());
   ASSERT_EQ(r.status, 0) << r.out;
   auto j = nlohmann::json::parse(readFile(json));
   EXPECT_EQ(j["count"], 1000);
@@ -111,9 +134,12 @@ TEST(Cosim, ThesisLawOverRawObservationsMatchesBitForBit) {
 
 TEST(Cosim, DelFlyPdInTheLoop) {
   fs::path dir = scratchDir("cosim-delfly");
-  ASSERT_EQ(run(binary() + " compile " + examplePath("delfly_pd.law") + " --out " + (dir / "d").string()).status, 0);
-  RunResult r = run(binary() + " cosim " + (dir / "d").string() + " --env delfly --seeds 0..49 --json " +
-                    (dir / "c.json").string());
+  ASSERT_EQ(
+      run(binary() + " compile " + examplePath("delfly_pd.law") + " --out " + (dir / "d").string())
+          .status,
+      0);
+  RunResult r = run(binary() + " cosim " + (dir / "d").string() +
+                    " --env delfly --seeds 0..49 --json " + (dir / "c.json").string());
   ASSERT_EQ(r.status, 0) << r.out;
   auto j = nlohmann::json::parse(readFile(dir / "c.json"));
   EXPECT_EQ(j["success_rate"], 1.0);

@@ -71,9 +71,11 @@ TEST(Pendulum, ZeroTorqueReturnFromSeedZero) {
 
 TEST(Pendulum, AnchorsOverAThousandSeeds) {
   std::vector<uint64_t> seeds;
-  for (uint64_t s = 0; s < 1000; ++s) seeds.push_back(s);
+  for (uint64_t s = 0; s < 1000; ++s)
+    seeds.push_back(s);
   auto mean = [&](double u) {
-    auto rs = evaluate(Pendulum{}, [&] { return std::make_unique<Constant>(Constant{u}); }, seeds, 2);
+    auto rs = evaluate(
+        Pendulum{}, [&] { return std::make_unique<Constant>(Constant{u}); }, seeds, 2);
     return summarize(rs).mean;
   };
   EXPECT_NEAR(mean(0), -1210.1, 0.05);
@@ -149,7 +151,8 @@ TEST(DelFly, HoverIsAnEquilibrium) {
   EXPECT_NEAR(d.params.hoverFrequency(), 16.584, 0.001);
   d.resetHover(0, 0);
   DelFly::State dx = d.derivative(d.s);
-  for (double v : dx) EXPECT_NEAR(v, 0, 1e-12);
+  for (double v : dx)
+    EXPECT_NEAR(v, 0, 1e-12);
 }
 
 /// Jacobian of the (u, theta, q) subsystem at hover by central differences.
@@ -162,7 +165,8 @@ Eigen::Matrix3d pitchJacobian(DelFly d) {
     a[idx[c]] += h;
     b[idx[c]] -= h;
     DelFly::State da = d.derivative(a), db = d.derivative(b);
-    for (int r = 0; r < 3; ++r) J(r, c) = (da[idx[r]] - db[idx[r]]) / (2 * h);
+    for (int r = 0; r < 3; ++r)
+      J(r, c) = (da[idx[r]] - db[idx[r]]) / (2 * h);
   }
   return J;
 }
@@ -175,7 +179,9 @@ TEST(DelFly, LinearisedPitchDynamics) {
   d.resetHover(0, 0);
   Eigen::EigenSolver<Eigen::Matrix3d> es(pitchJacobian(d));
   std::vector<std::complex<double>> ev(es.eigenvalues().begin(), es.eigenvalues().end());
-  std::sort(ev.begin(), ev.end(), [](auto a, auto b) { return a.real() < b.real() || (a.real() == b.real() && a.imag() < b.imag()); });
+  std::sort(ev.begin(), ev.end(), [](auto a, auto b) {
+    return a.real() < b.real() || (a.real() == b.real() && a.imag() < b.imag());
+  });
   EXPECT_NEAR(ev[0].real(), -9.286, 0.01);
   EXPECT_NEAR(ev[1].real(), 1.766, 0.01);
   EXPECT_NEAR(std::fabs(ev[1].imag()), 5.448, 0.01);

@@ -27,17 +27,20 @@ void appendCsv(std::string& csv, const std::string& mode, const sim::TrajectoryL
   size_t steps = log.reward.size();
   for (size_t t = 0; t < steps; ++t) {
     csv += fmt::format("{},{}", mode, t);
-    for (int i = 0; i < log.obsSize; ++i) csv += fmt::format(",{:.9g}", log.obs[t * log.obsSize + i]);
-    for (int i = 0; i < log.actSize; ++i) csv += fmt::format(",{:.9g}", log.act[t * log.actSize + i]);
+    for (int i = 0; i < log.obsSize; ++i)
+      csv += fmt::format(",{:.9g}", log.obs[t * log.obsSize + i]);
+    for (int i = 0; i < log.actSize; ++i)
+      csv += fmt::format(",{:.9g}", log.act[t * log.actSize + i]);
     csv += fmt::format(",{:.9g}\n", log.reward[t]);
   }
 }
 
 /// A PNG of every observation and action of one episode, RTL (solid) against float (dashed).
-void plot(const std::string& png, const std::string& csvPath, int obs, int act, const std::string& env, uint64_t seed,
-          const runtime::Tape& tape) {
+void plot(const std::string& png, const std::string& csvPath, int obs, int act,
+          const std::string& env, uint64_t seed, const runtime::Tape& tape) {
   std::string script = fmt::format(
-      "set terminal pngcairo size 1200,{} font 'sans,10'\nset output '{}'\nset datafile separator ','\n"
+      "set terminal pngcairo size 1200,{} font 'sans,10'\nset output '{}'\nset datafile separator "
+      "','\n"
       "set multiplot layout {},1 title 'shiftlaw cosim: {} seed {} (RTL solid, float law dashed)'\n"
       "set key right top\nset grid\n",
       220 * (obs + act), png, obs + act, env, seed);
@@ -47,10 +50,11 @@ void plot(const std::string& png, const std::string& csvPath, int obs, int act, 
     };
     std::string label = c < obs ? portName(tape.inputs, static_cast<size_t>(c), "observation")
                                 : portName(tape.outputs, static_cast<size_t>(c - obs), "action");
-    script += fmt::format("set ylabel '{}'\n{}plot '{}' every ::1 using (strcol(1) eq 'rtl' ? $2 : 1/0):{} with "
-                          "lines lw 2 title 'rtl', '' every ::1 using (strcol(1) eq 'float' ? $2 : 1/0):{} with "
-                          "lines dt 2 lw 2 title 'float'\n",
-                          label, c == obs + act - 1 ? "set xlabel 'control step'\n" : "", csvPath, c + 3, c + 3);
+    script += fmt::format(
+        "set ylabel '{}'\n{}plot '{}' every ::1 using (strcol(1) eq 'rtl' ? $2 : 1/0):{} with "
+        "lines lw 2 title 'rtl', '' every ::1 using (strcol(1) eq 'float' ? $2 : 1/0):{} with "
+        "lines dt 2 lw 2 title 'float'\n",
+        label, c == obs + act - 1 ? "set xlabel 'control step'\n" : "", csvPath, c + 3, c + 3);
   }
   script += "unset multiplot\n";
   std::string scriptPath = png + ".gp";
@@ -73,12 +77,14 @@ Command registerCosim(CLI::App& app) {
   auto f = std::make_shared<Flags>();
   app.add_option("dir", f->dir, "a compiled design directory")->required();
   app.add_option("--env", f->env, "pendulum | mountaincar | cartpole | delfly")->required();
-  app.add_option("--seeds", f->seeds, "episodes: reset seeds A..B, inclusive")->capture_default_str();
+  app.add_option("--seeds", f->seeds, "episodes: reset seeds A..B, inclusive")
+      ->capture_default_str();
   app.add_option("--json", f->json, "per-episode results and the summary");
   app.add_option("--csv", f->csv, "trajectories of the first seed (RTL and float law)");
   app.add_option("--vcd", f->vcd, "a waveform of the first episode");
   app.add_option("--plot", f->plot, "a PNG of the first seed's trajectories (gnuplot)");
-  app.add_option("--clock-mhz", f->clockMhz, "FPGA clock, for the latency report")->capture_default_str();
+  app.add_option("--clock-mhz", f->clockMhz, "FPGA clock, for the latency report")
+      ->capture_default_str();
   app.add_option("--threads", f->threads, "worker threads")->capture_default_str();
   addPlantFlags(app, f->plant);
   return [f]() -> int {
@@ -99,18 +105,29 @@ Command registerCosim(CLI::App& app) {
           traced.openVcd(f->vcd);
           sim::runEpisode(prototype, traced, seeds.front());
         }
-        rtl = sim::evaluate(prototype, [&] { return std::make_unique<sim::RtlLaw>(lib, design.tape); }, seeds, f->threads);
+        rtl = sim::evaluate(
+            prototype, [&] { return std::make_unique<sim::RtlLaw>(lib, design.tape); }, seeds,
+            f->threads);
       } catch (const sim::RtlMismatch& e) {
         std::cout << "cosim: FAILED\n" << e.what() << "\n";
         return 1;
       }
-      auto fixed = sim::evaluate(prototype, [&] { return std::make_unique<sim::FixedLaw>(design.tape); }, seeds, f->threads);
-      auto flt = sim::evaluate(prototype, [&] { return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(design.implJson, false)); },
-                               seeds, f->threads);
+      auto fixed = sim::evaluate(
+          prototype, [&] { return std::make_unique<sim::FixedLaw>(design.tape); }, seeds,
+          f->threads);
+      auto flt = sim::evaluate(
+          prototype,
+          [&] {
+            return std::make_unique<sim::FloatLaw>(
+                sim::FloatLaw::fromLawImpl(design.implJson, false));
+          },
+          seeds, f->threads);
       for (size_t i = 0; i < seeds.size(); ++i)
         if (rtl[i].ret != fixed[i].ret || rtl[i].steps != fixed[i].steps) {
-          std::cout << fmt::format("cosim: FAILED\nseed {}: RTL return {} ({} steps) differs from fixed-point {} ({} steps)\n",
-                                   seeds[i], rtl[i].ret, rtl[i].steps, fixed[i].ret, fixed[i].steps);
+          std::cout << fmt::format("cosim: FAILED\nseed {}: RTL return {} ({} steps) differs from "
+                                   "fixed-point {} ({} steps)\n",
+                                   seeds[i], rtl[i].ret, rtl[i].steps, fixed[i].ret,
+                                   fixed[i].steps);
           return 1;
         }
       if (!f->csv.empty() || !f->plot.empty()) {
@@ -120,8 +137,10 @@ Command registerCosim(CLI::App& app) {
         sim::FloatLaw fl = sim::FloatLaw::fromLawImpl(design.implJson, false);
         sim::runEpisode(prototype, fl, seeds.front(), &floatLog);
         csv = "mode,step";
-        for (int i = 0; i < Plant::kObs; ++i) csv += fmt::format(",obs{}", i);
-        for (int i = 0; i < Plant::kAct; ++i) csv += fmt::format(",act{}", i);
+        for (int i = 0; i < Plant::kObs; ++i)
+          csv += fmt::format(",obs{}", i);
+        for (int i = 0; i < Plant::kAct; ++i)
+          csv += fmt::format(",act{}", i);
         csv += ",reward\n";
         appendCsv(csv, "rtl", rtlLog);
         appendCsv(csv, "float", floatLog);
@@ -134,17 +153,22 @@ Command registerCosim(CLI::App& app) {
       out["rtl_equals_fixed"] = true;
       int latency = lib->api().latency();
       double controlPeriod = 0;
-      if constexpr (std::is_same_v<Plant, sim::DelFly>) controlPeriod = prototype.controlDt();
-      else if constexpr (std::is_same_v<Plant, sim::Pendulum>) controlPeriod = 0.05;
-      else if constexpr (std::is_same_v<Plant, sim::CartPole>) controlPeriod = 0.02;
+      if constexpr (std::is_same_v<Plant, sim::DelFly>)
+        controlPeriod = prototype.controlDt();
+      else if constexpr (std::is_same_v<Plant, sim::Pendulum>)
+        controlPeriod = 0.05;
+      else if constexpr (std::is_same_v<Plant, sim::CartPole>)
+        controlPeriod = 0.02;
       out["latency_cycles"] = latency;
       out["latency_us"] = latency / f->clockMhz;
-      if (controlPeriod > 0) out["latency_fraction_of_control_period"] = latency / (f->clockMhz * 1e6) / controlPeriod;
-      std::cout << fmt::format("cosim {} over {} episodes: RTL == interpreter on every step; RTL mean {:.3f} "
-                               "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); latency {} cycles "
-                               "= {:.2f} us at {} MHz\n",
-                               sim::envName(env), seeds.size(), sr.mean, sr.std, sf.mean, sf.std, latency,
-                               latency / f->clockMhz, f->clockMhz);
+      if (controlPeriod > 0)
+        out["latency_fraction_of_control_period"] = latency / (f->clockMhz * 1e6) / controlPeriod;
+      std::cout << fmt::format(
+          "cosim {} over {} episodes: RTL == interpreter on every step; RTL mean {:.3f} "
+          "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); latency {} cycles "
+          "= {:.2f} us at {} MHz\n",
+          sim::envName(env), seeds.size(), sr.mean, sr.std, sf.mean, sf.std, latency,
+          latency / f->clockMhz, f->clockMhz);
       return 0;
     });
     if (status != 0) return status;
@@ -159,7 +183,8 @@ Command registerCosim(CLI::App& app) {
       if (f->csv.empty()) writeFileAtomic(csvPath, csv);
       sim::withPlant(env, [&](auto p) {
         using Plant = decltype(p);
-        plot(f->plot, csvPath, Plant::kObs, Plant::kAct, sim::envName(env), seeds.front(), design.tape);
+        plot(f->plot, csvPath, Plant::kObs, Plant::kAct, sim::envName(env), seeds.front(),
+             design.tape);
         return 0;
       });
       if (f->csv.empty()) std::filesystem::remove(csvPath);

@@ -18,23 +18,28 @@
 
 namespace shiftlaw::tools {
 
-
 Command registerEval(CLI::App& app) {
   struct Flags {
-    std::string env, law, mode = "fixed", engine = "tape", rtl, policy, seeds = "0..999", json, dialect = "law", inputs, outputs;
+    std::string env, law, mode = "fixed", engine = "tape", rtl, policy, seeds = "0..999", json,
+                          dialect = "law", inputs, outputs;
     PlantFlags plant;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   };
   auto f = std::make_shared<Flags>();
   app.add_option("--env", f->env, "pendulum | mountaincar | cartpole | delfly")->required();
   app.add_option("--law", f->law, "a law file (its inputs take the observation, in order)");
-  app.add_option("--mode", f->mode, "float (the law as written, double) | fixed (bit-exact) | rtl (Verilator)")
+  app.add_option("--mode", f->mode,
+                 "float (the law as written, double) | fixed (bit-exact) | rtl (Verilator)")
       ->capture_default_str();
-  app.add_option("--engine", f->engine, "fixed mode: tape (the interpreter) | native (the C model, compiled; same bits, faster)")
+  app.add_option(
+         "--engine", f->engine,
+         "fixed mode: tape (the interpreter) | native (the C model, compiled; same bits, faster)")
       ->capture_default_str();
-  app.add_option("--rtl", f->rtl, "a compiled design directory (fixed and rtl modes use it instead of compiling)");
+  app.add_option("--rtl", f->rtl,
+                 "a compiled design directory (fixed and rtl modes use it instead of compiling)");
   app.add_option("--policy", f->policy, "a trained policy directory (not available yet)");
-  app.add_option("--seeds", f->seeds, "episodes: reset seeds A..B, inclusive")->capture_default_str();
+  app.add_option("--seeds", f->seeds, "episodes: reset seeds A..B, inclusive")
+      ->capture_default_str();
   app.add_option("--json", f->json, "write per-episode results and the summary here");
   app.add_option("--dialect", f->dialect, "law | pysindy | seed")->capture_default_str();
   app.add_option("--inputs", f->inputs, "pysindy/seed: input ranges");
@@ -44,36 +49,52 @@ Command registerEval(CLI::App& app) {
   return [f] {
     sim::EnvId env = sim::parseEnv(f->env);
     if (!f->policy.empty())
-      userError(nullptr, {}, "E-unsupported", "--policy needs the trainer, which is not implemented yet");
-    if (f->law.empty() && f->rtl.empty()) userError(nullptr, {}, "E-usage", "give --law LAW or --rtl DIR");
+      userError(nullptr, {}, "E-unsupported",
+                "--policy needs the trainer, which is not implemented yet");
+    if (f->law.empty() && f->rtl.empty())
+      userError(nullptr, {}, "E-usage", "give --law LAW or --rtl DIR");
     if (f->mode != "float" && f->mode != "fixed" && f->mode != "rtl")
       userError(nullptr, {}, "E-usage", fmt::format("unknown --mode '{}'", f->mode));
     if (f->engine != "tape" && f->engine != "native")
-      userError(nullptr, {}, "E-usage", fmt::format("unknown --engine '{}' (tape or native)", f->engine));
+      userError(nullptr, {}, "E-usage",
+                fmt::format("unknown --engine '{}' (tape or native)", f->engine));
     bool native = f->mode == "fixed" && f->engine == "native";
     std::vector<uint64_t> seeds = sim::parseSeeds(f->seeds);
-    LoadedDesign design = loadDesign(f->law, f->rtl, f->dialect, f->inputs, f->outputs, f->mode == "rtl" || native);
+    LoadedDesign design =
+        loadDesign(f->law, f->rtl, f->dialect, f->inputs, f->outputs, f->mode == "rtl" || native);
     std::vector<sim::EpisodeRecord> episodes = sim::withPlant(env, [&](auto prototype) {
       using Plant = decltype(prototype);
       configurePlant(prototype, f->plant);
       checkShape<Plant>(design.tape);
       if (f->mode == "float")
-        return sim::evaluate(prototype, [&] { return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(design.implJson, false)); },
-                             seeds, f->threads);
+        return sim::evaluate(
+            prototype,
+            [&] {
+              return std::make_unique<sim::FloatLaw>(
+                  sim::FloatLaw::fromLawImpl(design.implJson, false));
+            },
+            seeds, f->threads);
       if (native) {
         auto lib = sim::NativeLibrary::load(design.dir);
-        return sim::evaluate(prototype, [&] { return std::make_unique<sim::NativeLaw>(lib, design.tape); }, seeds, f->threads);
+        return sim::evaluate(
+            prototype, [&] { return std::make_unique<sim::NativeLaw>(lib, design.tape); }, seeds,
+            f->threads);
       }
       if (f->mode == "fixed")
-        return sim::evaluate(prototype, [&] { return std::make_unique<sim::FixedLaw>(design.tape); }, seeds, f->threads);
-      return sim::evaluate(prototype, [&] { return std::make_unique<sim::RtlLaw>(design.dir, design.tape); }, seeds,
-                           f->threads);
+        return sim::evaluate(
+            prototype, [&] { return std::make_unique<sim::FixedLaw>(design.tape); }, seeds,
+            f->threads);
+      return sim::evaluate(
+          prototype, [&] { return std::make_unique<sim::RtlLaw>(design.dir, design.tape); }, seeds,
+          f->threads);
     });
     std::string json = sim::summaryJson(sim::envName(env), f->mode, episodes);
     if (!f->json.empty()) writeFileAtomic(f->json, json);
     sim::Summary s = sim::summarize(episodes);
-    std::cout << fmt::format("eval {} {} over {} episodes: mean {:.3f}, std {:.3f}, median {:.3f}, min {:.3f}, max {:.3f}\n",
-                             sim::envName(env), f->mode, episodes.size(), s.mean, s.std, s.median, s.min, s.max);
+    std::cout << fmt::format("eval {} {} over {} episodes: mean {:.3f}, std {:.3f}, median {:.3f}, "
+                             "min {:.3f}, max {:.3f}\n",
+                             sim::envName(env), f->mode, episodes.size(), s.mean, s.std, s.median,
+                             s.min, s.max);
     return 0;
   };
 }

@@ -16,8 +16,9 @@ std::string readFile(const std::filesystem::path& p) {
 }
 } // namespace
 
-LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir, const std::string& dialect,
-                        const std::string& inputs, const std::string& outputs, bool needDirectory) {
+LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
+                        const std::string& dialect, const std::string& inputs,
+                        const std::string& outputs, bool needDirectory) {
   LoadedDesign d;
   std::filesystem::path dir = rtlDir;
   if (rtlDir.empty()) {
@@ -32,7 +33,8 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir, const
       return d;
     }
     // A per-law directory, so the verilated model is cached between runs.
-    dir = std::filesystem::temp_directory_path() / "shiftlaw-eval" / std::filesystem::path(law).filename();
+    dir = std::filesystem::temp_directory_path() / "shiftlaw-eval" /
+          std::filesystem::path(law).filename();
     writeDesign(c, dir.string());
   }
   try {
@@ -42,7 +44,8 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir, const
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {
-    userError(nullptr, {}, "E-io", fmt::format("'{}' holds a malformed design: {}", dir.string(), e.what()));
+    userError(nullptr, {}, "E-io",
+              fmt::format("'{}' holds a malformed design: {}", dir.string(), e.what()));
   }
   return d;
 }

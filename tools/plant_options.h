@@ -19,8 +19,10 @@ struct PlantFlags {
 };
 
 inline void addPlantFlags(CLI::App& app, PlantFlags& f) {
-  app.add_option("--task", f.task, "delfly: A (pitch tracking) or B (recovery)")->capture_default_str();
-  app.add_option("--control-hz", f.controlHz, "delfly: control rate, a divisor of 1000")->capture_default_str();
+  app.add_option("--task", f.task, "delfly: A (pitch tracking) or B (recovery)")
+      ->capture_default_str();
+  app.add_option("--control-hz", f.controlHz, "delfly: control rate, a divisor of 1000")
+      ->capture_default_str();
 }
 
 template <typename Plant> void configurePlant(Plant&, const PlantFlags&) {}
@@ -35,11 +37,13 @@ template <> inline void configurePlant(sim::DelFly& d, const PlantFlags& f) {
 
 /// A law's inputs take the observation by position, its outputs are the action vector.
 template <typename Plant> void checkShape(const runtime::Tape& t) {
-  if (t.inputs.size() != static_cast<size_t>(Plant::kObs) || t.outputs.size() > static_cast<size_t>(Plant::kAct) ||
-      t.outputs.empty())
-    userError(nullptr, {}, "E-usage",
-              fmt::format("the law has {} inputs and {} outputs; {} observes {} values and takes {} action(s)",
-                          t.inputs.size(), t.outputs.size(), Plant::kName, Plant::kObs, Plant::kAct));
+  if (t.inputs.size() != static_cast<size_t>(Plant::kObs) ||
+      t.outputs.size() > static_cast<size_t>(Plant::kAct) || t.outputs.empty())
+    userError(
+        nullptr, {}, "E-usage",
+        fmt::format(
+            "the law has {} inputs and {} outputs; {} observes {} values and takes {} action(s)",
+            t.inputs.size(), t.outputs.size(), Plant::kName, Plant::kObs, Plant::kAct));
 }
 
 struct LoadedDesign {
@@ -50,7 +54,8 @@ struct LoadedDesign {
 
 /// From a design directory (--rtl DIR) or by compiling a law (into a cache directory under the
 /// system's temporary directory when a directory is needed: the RTL or the native C model).
-LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir, const std::string& dialect,
-                        const std::string& inputs, const std::string& outputs, bool needDirectory);
+LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
+                        const std::string& dialect, const std::string& inputs,
+                        const std::string& outputs, bool needDirectory);
 
 } // namespace shiftlaw::tools

@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
       shiftlaw::tools::registerCompile);
   add("verify", "check a compiled design bit for bit against its models and error bound",
       shiftlaw::tools::registerVerify);
-  add("eval", "closed-loop episodes of a law (float, fixed or rtl) on a plant", shiftlaw::tools::registerEval);
+  add("eval", "closed-loop episodes of a law (float, fixed or rtl) on a plant",
+      shiftlaw::tools::registerEval);
   add("cosim", "the compiled Verilog in closed loop with a plant, checked bit for bit",
       shiftlaw::tools::registerCosim);
   try {

@@ -108,7 +108,8 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
     mpz_fdiv_q(qhiInt.get_mpz_t(), hiScaled.get_num().get_mpz_t(), hiScaled.get_den().get_mpz_t());
     mpz_cdiv_q(qloInt.get_mpz_t(), loScaled.get_num().get_mpz_t(), loScaled.get_den().get_mpz_t());
     mpq_class qhi = mpq_class(qhiInt) * ulp, qlo = mpq_class(qloInt) * ulp;
-    double gap = toDoubleUp(std::max(mpq_class(out.signal.hi - qhi), mpq_class(qlo - out.signal.lo)));
+    double gap =
+        toDoubleUp(std::max(mpq_class(out.signal.hi - qhi), mpq_class(qlo - out.signal.lo)));
     p.targets.push_back(o.maxError ? *o.maxError : std::ldexp(1.0, -f.frac) + gap);
     p.outputFormats.push_back(f);
   }

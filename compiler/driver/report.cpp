@@ -110,13 +110,15 @@ std::string implementedLawJson(const Law& requested, const Law& implemented) {
   for (const auto& in : implemented.inputs)
     j["inputs"].push_back({{"name", in.name}, {"lo", in.lo.get_str()}, {"hi", in.hi.get_str()}});
   for (const auto& out : implemented.outputs)
-    j["outputs"].push_back({{"name", out.signal.name}, {"lo", out.signal.lo.get_str()},
+    j["outputs"].push_back({{"name", out.signal.name},
+                            {"lo", out.signal.lo.get_str()},
                             {"hi", out.signal.hi.get_str()}});
   auto polynomials = [](const Law& law) {
     ordered_json all = ordered_json::array();
     for (const auto& p : law.expandedOutputs()) {
       ordered_json terms = ordered_json::array();
-      for (const auto& [m, c] : p.terms()) terms.push_back({{"exponents", m}, {"coefficient", c.get_str()}});
+      for (const auto& [m, c] : p.terms())
+        terms.push_back({{"exponents", m}, {"coefficient", c.get_str()}});
       all.push_back(terms);
     }
     return all;

@@ -73,7 +73,8 @@ DelFly::State DelFly::derivative(const State& x) const {
   d[X] = u * std::cos(th) + w * std::sin(th);
   d[Z] = -u * std::sin(th) + w * std::cos(th);
   d[Servo] = x[ServoRate];
-  d[ServoRate] = p.servoOmega * p.servoOmega * (gammaCmd - x[Servo]) - 2 * p.servoZeta * p.servoOmega * x[ServoRate];
+  d[ServoRate] = p.servoOmega * p.servoOmega * (gammaCmd - x[Servo]) -
+                 2 * p.servoZeta * p.servoOmega * x[ServoRate];
   d[Freq] = p.motorRate * (fCmd - x[Freq]);
   return d;
 }
@@ -81,14 +82,16 @@ DelFly::State DelFly::derivative(const State& x) const {
 void DelFly::integrate() {
   auto axpy = [](const State& a, double h, const State& b) {
     State r;
-    for (int i = 0; i < kStates; ++i) r[i] = a[i] + h * b[i];
+    for (int i = 0; i < kStates; ++i)
+      r[i] = a[i] + h * b[i];
     return r;
   };
   State k1 = derivative(s);
   State k2 = derivative(axpy(s, kDt / 2, k1));
   State k3 = derivative(axpy(s, kDt / 2, k2));
   State k4 = derivative(axpy(s, kDt, k3));
-  for (int i = 0; i < kStates; ++i) s[i] += kDt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  for (int i = 0; i < kStates; ++i)
+    s[i] += kDt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
 StepResult DelFly::step(const double* action) {
@@ -96,12 +99,13 @@ StepResult DelFly::step(const double* action) {
   gammaCmd = std::clamp(action[0], -p.maxDihedral, p.maxDihedral);
   double df = task == Task::A ? 0.0 : action[1];
   fCmd = std::clamp(p.hoverFrequency() + df, 0.0, p.maxFrequency);
-  for (int k = 0; k < substeps; ++k) integrate();
+  for (int k = 0; k < substeps; ++k)
+    integrate();
   ++steps;
   double eTheta = s[Theta] - thetaRef, eZ = s[Z] - zRef;
   double dt = controlDt();
-  double cost = eTheta * eTheta + 0.05 * s[Q] * s[Q] + 2 * eZ * eZ + 0.1 * (s[U] * s[U] + s[W] * s[W]) +
-                0.1 * gammaCmd * gammaCmd + 0.001 * df * df;
+  double cost = eTheta * eTheta + 0.05 * s[Q] * s[Q] + 2 * eZ * eZ +
+                0.1 * (s[U] * s[U] + s[W] * s[W]) + 0.1 * gammaCmd * gammaCmd + 0.001 * df * df;
   bool failed = std::fabs(s[Theta]) > 90 * kDeg || (task == Task::B && std::fabs(eZ) > 1.0) ||
                 !std::isfinite(s[Theta]);
   double reward = -cost * dt - (failed ? 100.0 : 0.0);

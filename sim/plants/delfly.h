@@ -30,8 +30,8 @@
 namespace shiftlaw::sim {
 
 struct DelFlyParams {
-  double m = 0.0294, I = 1.26e-4, c1 = 0.0114, c2 = -0.0449, bxNominal = 0.0722,
-         bzNominal = 0.0157, lz = 0.0271, lw = 0.081, g = 9.80665;
+  double m = 0.0294, I = 1.26e-4, c1 = 0.0114, c2 = -0.0449, bxNominal = 0.0722, bzNominal = 0.0157,
+         lz = 0.0271, lw = 0.081, g = 9.80665;
   double servoOmega = 40, servoZeta = 0.634, motorRate = 12.56;
   double maxDihedral = 18 * 3.14159265358979323846 / 180, maxFrequency = 22;
   double speedCorrection = 10 * 3.14159265358979323846 / 180; ///< k_c, rad per m/s; 0 = off

@@ -14,7 +14,9 @@ double angleNormalize(double x) {
 
 // ---- Pendulum-v1 ----
 
-void Pendulum::reset(uint64_t seed) { reset(seed, 3.14159265358979323846, 1.0); }
+void Pendulum::reset(uint64_t seed) {
+  reset(seed, 3.14159265358979323846, 1.0);
+}
 
 void Pendulum::reset(uint64_t seed, double xInit, double yInit) {
   Pcg64 rng(seed);
@@ -98,7 +100,9 @@ void CartPole::observe(float* obs) const {
   obs[3] = static_cast<float>(thetaDot);
 }
 
-StepResult CartPole::step(const double* action) { return stepDiscrete(action[0] > 0 ? 1 : 0); }
+StepResult CartPole::step(const double* action) {
+  return stepDiscrete(action[0] > 0 ? 1 : 0);
+}
 
 StepResult CartPole::stepDiscrete(int action) {
   constexpr double gravity = 9.8, massCart = 1.0, massPole = 0.1, totalMass = massPole + massCart,
@@ -115,7 +119,8 @@ StepResult CartPole::stepDiscrete(int action) {
   xDot = xDot + tau * xAcc;
   theta = theta + tau * thetaDot;
   thetaDot = thetaDot + tau * thetaAcc;
-  bool terminated = x < -xThreshold || x > xThreshold || theta < -thetaThreshold || theta > thetaThreshold;
+  bool terminated =
+      x < -xThreshold || x > xThreshold || theta < -thetaThreshold || theta > thetaThreshold;
   ++steps;
   return {1.0, terminated, !terminated && steps >= kMaxSteps};
 }

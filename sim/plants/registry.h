@@ -19,10 +19,14 @@ const char* envName(EnvId id);
 /// Calls f(P{}) with a default-constructed plant of the named type.
 template <typename F> decltype(auto) withPlant(EnvId id, F&& f) {
   switch (id) {
-  case EnvId::Pendulum: return f(Pendulum{});
-  case EnvId::MountainCar: return f(MountainCar{});
-  case EnvId::CartPole: return f(CartPole{});
-  case EnvId::DelFly: return f(DelFly{});
+  case EnvId::Pendulum:
+    return f(Pendulum{});
+  case EnvId::MountainCar:
+    return f(MountainCar{});
+  case EnvId::CartPole:
+    return f(CartPole{});
+  case EnvId::DelFly:
+    return f(DelFly{});
   }
   return f(Pendulum{});
 }
