@@ -46,6 +46,18 @@ void Tape::run(const int64_t* in, int64_t* out, int64_t* s) const {
     case TapeOp::Sat:
       s[i.dst] = std::clamp(s[i.a], i.imm0, i.imm1);
       break;
+    case TapeOp::MulShr:
+      s[i.dst] = floorShift(s[i.a] * s[i.b], static_cast<unsigned>(i.imm0));
+      break;
+    case TapeOp::AddImm:
+      s[i.dst] = shl(s[i.a], i.sa) + i.imm0;
+      break;
+    case TapeOp::RSubImm:
+      s[i.dst] = i.imm0 - shl(s[i.a], i.sa);
+      break;
+    case TapeOp::InputSat:
+      s[i.dst] = std::clamp(in[i.b], i.imm0, i.imm1);
+      break;
     }
   }
   for (size_t k = 0; k < outputSlots.size(); ++k)
@@ -53,7 +65,8 @@ void Tape::run(const int64_t* in, int64_t* out, int64_t* s) const {
 }
 
 namespace {
-const char* kOpNames[] = {"input", "const", "add", "sub", "neg", "mul", "trunc", "sat"};
+const char* kOpNames[] = {"input", "const", "add",    "sub",    "neg",     "mul",
+                          "trunc", "sat",   "mulshr", "addimm", "rsubimm", "inputsat"};
 
 nlohmann::json portJson(const PortFormat& p) {
   return {{"name", p.name}, {"width", p.width}, {"frac", p.frac}, {"lo", p.lo},
@@ -114,11 +127,15 @@ Tape tapeFromJson(const std::string& text) {
     i.sb = row.at(5);
     i.imm0 = row.at(6);
     i.imm1 = row.at(7);
-    if (i.dst >= t.numSlots || i.a >= t.numSlots || i.b >= t.numSlots || i.sa > 63 || i.sb > 63)
+    if (i.dst >= t.numSlots || i.a >= t.numSlots ||
+        (i.op != TapeOp::InputSat && i.b >= t.numSlots) || i.sa > 63 || i.sb > 63)
       throw std::runtime_error("tape instruction out of range");
     if (i.op == TapeOp::Input && (i.imm0 < 0 || static_cast<size_t>(i.imm0) >= t.inputs.size()))
       throw std::runtime_error("tape input index out of range");
-    if (i.op == TapeOp::Trunc && (i.imm0 > 63 || i.imm0 < -63))
+    if (i.op == TapeOp::InputSat && i.b >= t.inputs.size())
+      throw std::runtime_error("tape input index out of range");
+    if ((i.op == TapeOp::Trunc && (i.imm0 > 63 || i.imm0 < -63)) ||
+        (i.op == TapeOp::MulShr && (i.imm0 < 0 || i.imm0 > 63)))
       throw std::runtime_error("tape shift out of range");
     t.code.push_back(i);
   }

@@ -21,6 +21,11 @@ enum class TapeOp : uint8_t {
   Mul,   ///< slot = a * b
   Trunc, ///< imm0 > 0: slot = floor((a + imm1) / 2^imm0); imm0 < 0: slot = a << -imm0
   Sat,   ///< slot = clamp(a, imm0, imm1)
+  // Fused forms, emitted by the compiler to save dispatches:
+  MulShr,  ///< slot = floor(a * b / 2^imm0)
+  AddImm,  ///< slot = (a << sa) + imm0
+  RSubImm, ///< slot = imm0 - (a << sa)
+  InputSat ///< slot = clamp(in[b], imm0, imm1)
 };
 
 struct TapeInstr {

@@ -3,6 +3,7 @@
 // fixed-point returns exactly; the float law (as written) runs on the same seeds for comparison.
 #include "sim/controllers.h"
 #include "sim/episode.h"
+#include "sim/rtl_batch.h"
 #include "sim/rtl_model.h"
 #include "sim/subprocess.h"
 #include "tools/commands.h"
@@ -72,6 +73,7 @@ Command registerCosim(CLI::App& app) {
     std::string dir, env, seeds = "0..999", json, csv, vcd, plot;
     PlantFlags plant;
     double clockMhz = 12;
+    size_t batch = 64;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   };
   auto f = std::make_shared<Flags>();
@@ -83,6 +85,9 @@ Command registerCosim(CLI::App& app) {
   app.add_option("--csv", f->csv, "trajectories of the first seed (RTL and float law)");
   app.add_option("--vcd", f->vcd, "a waveform of the first episode");
   app.add_option("--plot", f->plot, "a PNG of the first seed's trajectories (gnuplot)");
+  app.add_option("--batch", f->batch, "episodes streamed through one RTL instance in lockstep")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
   app.add_option("--clock-mhz", f->clockMhz, "FPGA clock, for the latency report")
       ->capture_default_str();
   app.add_option("--threads", f->threads, "worker threads")->capture_default_str();

@@ -149,24 +149,51 @@ runtime::Tape emitTape(const Module& m) {
     t.inputs.push_back(port(m.inputs[i], inLo[i], inHi[i]));
   for (size_t i = 0; i < m.outputs.size(); ++i)
     t.outputs.push_back(port(m.outputs[i], outLo[i], outHi[i]));
-  // Wiring ops (shift, reg) alias their operand's slot; everything else gets its own.
+  // Wiring ops (shift, reg) alias their operand's slot; everything else gets its own. Fused:
+  // sat(input) -> inputsat, trunc(mul) of a single-use product -> mulshr, add/sub with a
+  // constant operand -> addimm/rsubimm; a constant gets a slot only if something still reads it.
+  std::vector<uint32_t> uses = ir::useCounts(m);
+  auto isConst = [&](ValueId v) { return m.op(v).kind == OpKind::Const; };
+  auto fusedMul = [&](const Op& o) {
+    return o.kind == OpKind::Trunc && o.imm1 == 0 && m.op(o.a).kind == OpKind::Mul &&
+           uses[o.a.index] == 1 && m.op(o.a).type.frac > o.imm0;
+  };
+  std::vector<bool> skip(m.size(), false), needSlot(m.size(), false);
+  for (uint32_t i = 0; i < m.size(); ++i) {
+    const Op& o = m.ops[i];
+    if (fusedMul(o)) skip[o.a.index] = true;
+    if (o.kind == OpKind::Sat && m.op(o.a).kind == OpKind::Input && uses[o.a.index] == 1)
+      skip[o.a.index] = true;
+    bool immediate =
+        (o.kind == OpKind::Add || o.kind == OpKind::Sub) && (isConst(o.a) != isConst(o.b));
+    for (ValueId v : {o.a, o.b})
+      if (v.valid() && isConst(v) && !immediate) needSlot[v.index] = true;
+  }
   std::vector<uint32_t> slot(m.size(), 0);
   uint32_t next = 0;
   t.outputSlots.resize(m.outputs.size());
   for (uint32_t i = 0; i < m.size(); ++i) {
     const Op& o = m.ops[i];
+    if (skip[i]) continue;
     if (o.kind == OpKind::Shift || o.kind == OpKind::Reg) {
       slot[i] = slot[o.a.index];
       continue;
     }
     if (o.kind == OpKind::Output) {
+      if (isConst(o.a) && !needSlot[o.a.index])
+        SHIFTLAW_ASSERT(false, "an output reads an unslotted constant");
       t.outputSlots[static_cast<size_t>(o.imm0)] = slot[o.a.index];
       continue;
     }
+    if (o.kind == OpKind::Const && !needSlot[i]) continue;
     runtime::TapeInstr in;
     in.dst = slot[i] = next++;
     if (o.a.valid()) in.a = slot[o.a.index];
     if (o.b.valid()) in.b = slot[o.b.index];
+    auto alignedConst = [&](ValueId c) {
+      return static_cast<int64_t>(static_cast<uint64_t>(m.op(c).imm0)
+                                  << (o.type.frac - m.op(c).type.frac));
+    };
     switch (o.kind) {
     case OpKind::Input:
       in.op = runtime::TapeOp::Input;
@@ -177,11 +204,30 @@ runtime::Tape emitTape(const Module& m) {
       in.imm0 = o.imm0;
       break;
     case OpKind::Add:
-    case OpKind::Sub:
+    case OpKind::Sub: {
+      bool ca = isConst(o.a), cb = isConst(o.b);
+      if (ca != cb) {
+        ValueId var = ca ? o.b : o.a, c = ca ? o.a : o.b;
+        in.a = slot[var.index];
+        in.b = 0;
+        in.sa = static_cast<uint8_t>(o.type.frac - m.op(var).type.frac);
+        if (o.kind == OpKind::Add) {
+          in.op = runtime::TapeOp::AddImm; // a + c
+          in.imm0 = alignedConst(c);
+        } else if (cb) {
+          in.op = runtime::TapeOp::AddImm; // a - c = a + (-c); |c| < 2^63 by infer-widths
+          in.imm0 = -alignedConst(c);
+        } else {
+          in.op = runtime::TapeOp::RSubImm; // c - b
+          in.imm0 = alignedConst(c);
+        }
+        break;
+      }
       in.op = o.kind == OpKind::Add ? runtime::TapeOp::Add : runtime::TapeOp::Sub;
       in.sa = static_cast<uint8_t>(o.type.frac - m.op(o.a).type.frac);
       in.sb = static_cast<uint8_t>(o.type.frac - m.op(o.b).type.frac);
       break;
+    }
     case OpKind::Neg:
       in.op = runtime::TapeOp::Neg;
       break;
@@ -189,12 +235,26 @@ runtime::Tape emitTape(const Module& m) {
       in.op = runtime::TapeOp::Mul;
       break;
     case OpKind::Trunc:
+      if (fusedMul(o)) {
+        const Op& mul = m.op(o.a);
+        in.op = runtime::TapeOp::MulShr;
+        in.a = slot[mul.a.index];
+        in.b = slot[mul.b.index];
+        in.imm0 = mul.type.frac - o.imm0;
+        break;
+      }
       in.op = runtime::TapeOp::Trunc;
       in.imm0 = m.op(o.a).type.frac - o.imm0;
       in.imm1 = o.imm1;
       break;
     case OpKind::Sat:
-      in.op = runtime::TapeOp::Sat;
+      if (skip[o.a.index]) {
+        in.op = runtime::TapeOp::InputSat;
+        in.a = 0;
+        in.b = static_cast<uint32_t>(m.op(o.a).imm0);
+      } else {
+        in.op = runtime::TapeOp::Sat;
+      }
       in.imm0 = o.imm0;
       in.imm1 = o.imm1;
       break;
