@@ -54,6 +54,7 @@ add_library(shiftlaw_compiler
   compiler/ir/verifier.cpp
   compiler/ir/parser.cpp
   compiler/passes/build_dataflow.cpp
+  compiler/passes/factor.cpp
   compiler/passes/lower_const_mul.cpp
   compiler/passes/balance_sums.cpp
   compiler/passes/dce.cpp

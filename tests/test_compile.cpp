@@ -72,9 +72,9 @@ TEST(Compile, ReportHasTheContractKeys) {
   // Declared format honoured: w is fix(16, 11).
   EXPECT_EQ(r["inputs"][2]["width"], 16);
   EXPECT_EQ(r["inputs"][2]["frac"], 11);
-  // The unused let z costs nothing. Products, each built from factors that already exist:
-  // c s, c w, c^2 s = c (c s), s w, s^2 w = s (s w): five multiplies.
-  EXPECT_EQ(r["ops"]["dsp_mults"], 5);
+  // The unused let z costs nothing. Horner in c: c (-2.5 s - 3 w + 0.625 c s) is one multiply
+  // plus c s; s^2 w = s (s w) is two: four multiplies (flat products would need five).
+  EXPECT_EQ(r["ops"]["dsp_mults"], 4);
 }
 
 TEST(Compile, SeedDialectReadsTheThesisLaw) {
@@ -165,7 +165,8 @@ TEST(Compile, VerilogIsReadable) {
   CompiledDesign d = compileLawText("thesis_xyz.law", example("thesis_xyz.law"), {});
   EXPECT_NE(d.verilog.find("module thesis_xyz ("), std::string::npos);
   EXPECT_NE(d.verilog.find("error_bound ="), std::string::npos);
-  EXPECT_NE(d.verilog.find("x2_y"), std::string::npos); // names from monomials
+  EXPECT_NE(d.verilog.find("y2_full"), std::string::npos); // names from monomials
+  EXPECT_NE(d.verilog.find("u_hx"), std::string::npos);    // and from Horner steps (u = ... + x * u_hx)
   EXPECT_EQ(d.verilog.find(" * 16'sd"), std::string::npos);
   // No multiplication by a literal in any line of code (comments may say "v * 2^-F").
   std::istringstream lines(d.verilog);

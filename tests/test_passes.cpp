@@ -23,7 +23,8 @@ struct Lowered {
   passes::BuildOptions build;
 };
 
-Lowered prepare(const std::string& text, int internalFrac, int inputWidth = 10) {
+Lowered prepare(const std::string& text, int internalFrac, int inputWidth = 10,
+                passes::BuildOptions::Factoring factoring = passes::BuildOptions::Factoring::Auto) {
   ParsedLaw parsed = parseLawText("t.law", text, {});
   Lowered l{analyzeLaw(parsed), Law{}, {}};
   l.impl = implementCoefficients(l.law, CoeffPolicy{}, 24).law;
@@ -40,6 +41,7 @@ Lowered prepare(const std::string& text, int internalFrac, int inputWidth = 10) 
   for (size_t o = 0; o < l.law.outputs.size(); ++o)
     l.build.outputFormats.push_back({16, 12});
   l.build.internalFrac = internalFrac;
+  l.build.factoring = factoring;
   return l;
 }
 
@@ -154,10 +156,10 @@ TEST(Passes, LowerConstMulLeavesNoConstantMultiply) {
 }
 
 TEST(Passes, ProductsAreShared) {
-  // x^2 y, x^3 and x^2 share x^2: three multiplies in all (x^2, x^2*y, x^2*x).
+  // Flat products: x^2 y, x^3 and x^2 share x^2: three multiplies (x^2, x^2*y, x^2*x).
   Lowered l = prepare("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\n"
                       "u = x^2*y + x^3 + 0.5*x^2\n",
-                      10);
+                      10, 10, passes::BuildOptions::Factoring::Products);
   Module m = passes::dce(
       passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))));
   EXPECT_EQ(count(m, OpKind::Mul), 3u);
@@ -168,6 +170,25 @@ TEST(Passes, ProductsAreShared) {
               10);
   Module m2 = passes::buildDataflow(two.impl, two.build);
   EXPECT_EQ(count(m2, OpKind::Mul), 1u);
+}
+
+TEST(Passes, HornerFactoringSavesMultiplies) {
+  // x^2 y + x^3 + 0.5 x^2 = x (x (y + x + 0.5)): two multiplies instead of three.
+  Lowered small = prepare("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\n"
+                          "u = x^2*y + x^3 + 0.5*x^2\n", 10);
+  EXPECT_EQ(count(passes::buildDataflow(small.impl, small.build), OpKind::Mul), 2u);
+  // The thesis law: x (P1 + x (P2 + x P3)) + P0 with the y^2, y^3, y^2 z, z^2, z^3 products needs
+  // 8 (the count); the greedy factoring with look-ahead finds 7.
+  Lowered thesis = prepare(kThesis, 10);
+  Module m = passes::buildDataflow(thesis.impl, thesis.build);
+  EXPECT_LE(count(m, OpKind::Mul), 8u);
+  EXPECT_EQ(count(m, OpKind::Mul), 7u);
+  // Every factoring computes the same law (up to the rounding the error bound covers): exact
+  // at high precision.
+  Lowered flat = prepare(kThesis, 40, 8, passes::BuildOptions::Factoring::Products);
+  Lowered horner = prepare(kThesis, 40, 8, passes::BuildOptions::Factoring::Horner);
+  Module a = passes::buildDataflow(flat.impl, flat.build), b = passes::buildDataflow(horner.impl, horner.build);
+  expectEquivalent(a, b, "factoring");
 }
 
 TEST(Passes, BalanceSumsIsBalancedAndIdempotent) {

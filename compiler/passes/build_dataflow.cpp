@@ -9,7 +9,11 @@
 //   input i        -> sat(input_i, ceil(lo 2^F), floor(hi 2^F))
 //   stage s        -> trunc(sum_j cmul(x_j, a_j) + const a_0, G)
 //   monomial m     -> trunc(mul(m1, m2), G) with m = m1 m2, memoised
-//   output o       -> sat(trunc(sum_t cmul(m_t, c_t), F_o), qlo, qhi)
+//   Horner step    -> trunc(mul(v, trunc(Q, G)), G) for v * Q with Q not constant; cmul(v, c) else
+//   output o       -> sat(trunc(sum_t cmul(m_t, c_t) + sum_j steps_j, F_o), qlo, qhi)
+// The factoring (flat products or multivariate Horner, factor.h) is chosen for the whole law by
+// its multiply count, then its multiply depth.
+#include "compiler/passes/factor.h"
 #include "compiler/passes/passes.h"
 
 #include <fmt/format.h>
@@ -77,6 +81,7 @@ public:
       m[v] = 1;
       products_[m] = {vars_[v], 0};
     }
+    chooseFactoring();
     for (size_t o = 0; o < law_.outputs.size(); ++o)
       buildOutput(o);
     return std::move(m_);
@@ -213,19 +218,61 @@ private:
     }
   }
 
-  void buildOutput(size_t o) {
-    const LawOutput& out = law_.outputs[o];
-    const std::string& name = out.signal.name;
+  void chooseFactoring() {
+    std::vector<std::unique_ptr<Factored>> flat, horner;
+    std::vector<const Factored*> flatPtrs, hornerPtrs;
+    for (const auto& out : law_.outputs) {
+      flat.push_back(factorFlat(out.poly));
+      horner.push_back(factorHorner(out.poly));
+      flatPtrs.push_back(flat.back().get());
+      hornerPtrs.push_back(horner.back().get());
+    }
+    size_t n = law_.numVars();
+    bool useHorner = opt_.factoring == BuildOptions::Factoring::Horner;
+    if (opt_.factoring == BuildOptions::Factoring::Auto) {
+      int fm = countMultiplies(flatPtrs, n), hm = countMultiplies(hornerPtrs, n);
+      int fd = 0, hd = 0;
+      for (size_t o = 0; o < flat.size(); ++o) {
+        fd = std::max(fd, multiplyDepth(*flat[o]));
+        hd = std::max(hd, multiplyDepth(*horner[o]));
+      }
+      useHorner = hm < fm || (hm == fm && hd < fd);
+    }
+    factored_ = useHorner ? std::move(horner) : std::move(flat);
+  }
+
+  bool constantOnly(const Factored& f) const {
+    return f.steps.empty() && std::all_of(f.terms.begin(), f.terms.end(), [](const auto& t) { return degree(t.first) == 0; });
+  }
+
+  ValueId buildFactored(const Factored& f, const std::string& name) {
     std::vector<ValueId> terms;
-    for (const auto& [m, c] : out.poly.terms()) {
+    for (const auto& [m, c] : f.terms) {
       if (degree(m) == 0) {
         terms.push_back(constant(c, name + "_bias"));
         continue;
       }
-      std::string pname = productName(m);
-      terms.push_back(scaled(product(m).value, c, name + "_" + pname));
+      terms.push_back(scaled(product(m).value, c, name + "_" + productName(m)));
     }
-    ValueId acc = sum(terms, name + "_acc");
+    for (const auto& step : f.steps) {
+      const std::string& var = names_[step.var];
+      if (constantOnly(*step.inner)) {
+        mpq_class c = 0;
+        for (const auto& t : step.inner->terms) c += t.second;
+        terms.push_back(scaled(vars_[step.var], c, name + "_" + var));
+        continue;
+      }
+      std::string inner = name + "_h" + var; // the polynomial multiplied by `var`
+      ValueId q = roundInternal(buildFactored(*step.inner, inner), inner);
+      terms.push_back(roundInternal(b_.mul(vars_[step.var], q, inner + "_full"), inner + "_" + var));
+    }
+    return sum(terms, name + "_acc");
+  }
+
+  void buildOutput(size_t o) {
+    const LawOutput& out = law_.outputs[o];
+    const std::string& name = out.signal.name;
+    ValueId acc = buildFactored(*factored_[o], name);
     const FixFormat& f = opt_.outputFormats[o];
     ValueId rounded = b_.trunc(acc, f.frac, 0, name + "_round");
     int64_t lo = ceilScaled(out.signal.lo, f.frac), hi = floorScaled(out.signal.hi, f.frac);
@@ -240,6 +287,7 @@ private:
   std::vector<std::string> names_;
   std::vector<ValueId> vars_;
   std::map<Monomial, Built> products_;
+  std::vector<std::unique_ptr<Factored>> factored_;
 };
 
 } // namespace

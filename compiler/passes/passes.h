@@ -18,6 +18,9 @@ struct BuildOptions {
   std::string top;
   std::vector<FixFormat> inputFormats, outputFormats;
   int internalFrac = 16;
+  /// products: every term from shared products; horner: multivariate Horner factoring (each
+  /// step a DSP-shaped (A+B)*C+D); auto: whichever needs fewer multiplies (then less depth).
+  enum class Factoring { Auto, Products, Horner } factoring = Factoring::Auto;
 };
 ir::Module buildDataflow(const Law& implemented, const BuildOptions& options);
 

@@ -1,0 +1,40 @@
+// Multivariate Horner factoring: a polynomial as  sum_k c_k m_k  +  sum_j v_j * Q_j,  where the
+// m_k are monomials built from shared products and each Q_j is factored again. Each v_j * Q_j
+// with a non-constant Q_j is one variable-by-variable multiply of shape (A + B) * C + D, the DSP
+// block's; `factor` chooses the form with the fewest such multiplies for a whole law.
+#pragma once
+
+#include "compiler/law/polynomial.h"
+
+#include <memory>
+#include <set>
+#include <vector>
+
+namespace shiftlaw::passes {
+
+struct Factored {
+  std::vector<std::pair<Monomial, mpq_class>> terms; ///< built from shared products
+  struct Step {
+    size_t var;
+    std::unique_ptr<Factored> inner; ///< v * inner
+  };
+  std::vector<Step> steps;
+};
+
+/// Greedy Horner: repeatedly pull out the variable dividing the most terms of degree >= 2, with
+/// one level of look-ahead on the first choice. Never worse than no factoring.
+std::unique_ptr<Factored> factorHorner(const Polynomial& p);
+/// No factoring: every term from shared products.
+std::unique_ptr<Factored> factorFlat(const Polynomial& p);
+
+/// The multiplies a set of factored outputs needs: one per Horner step with a non-constant
+/// inner polynomial, plus the shared-product DAG for every monomial of degree >= 2 left in terms.
+int countMultiplies(const std::vector<const Factored*>& outputs, size_t numVars);
+/// The longest chain of multiplies (for the latency tie-break).
+int multiplyDepth(const Factored& f);
+
+/// The shared-product DAG's size for a set of monomials (the same construction
+/// build-dataflow uses: each from two existing factors where possible, else halved).
+int productDagSize(const std::set<Monomial>& monomials, size_t numVars);
+
+} // namespace shiftlaw::passes
