@@ -55,6 +55,8 @@ add_library(shiftlaw_compiler
   compiler/ir/parser.cpp
   compiler/passes/build_dataflow.cpp
   compiler/passes/factor.cpp
+  compiler/passes/narrow_mul_operands.cpp
+  compiler/targets/targets.cpp
   compiler/passes/lower_const_mul.cpp
   compiler/passes/balance_sums.cpp
   compiler/passes/dce.cpp
@@ -74,14 +76,15 @@ target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_diagnostics shiftlaw_run
 
 # sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
 add_library(shiftlaw_sim sim/verify.cpp sim/exact_reference.cpp sim/subprocess.cpp sim/rng.cpp
-  sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp sim/rtl_model.cpp sim/native_model.cpp)
+  sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp sim/rtl_model.cpp sim/native_model.cpp
+  synth/synthesize.cpp synth/serial_wrapper.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_diagnostics shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
 
 add_executable(shiftlaw tools/shiftlaw.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp tools/cmd_eval.cpp
-  tools/cmd_cosim.cpp tools/plant_options.cpp)
+  tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/plant_options.cpp)
 target_link_libraries(shiftlaw PRIVATE shiftlaw_compiler shiftlaw_sim CLI11::CLI11)
 
 enable_testing()

@@ -14,5 +14,6 @@ Command registerCompile(CLI::App& app);
 Command registerVerify(CLI::App& app);
 Command registerEval(CLI::App& app);
 Command registerCosim(CLI::App& app);
+Command registerSynth(CLI::App& app);
 
 } // namespace shiftlaw::tools

@@ -4,12 +4,14 @@
 #include "compiler/driver/formats.h"
 #include "compiler/driver/report.h"
 #include "compiler/passes/passes.h"
+#include "compiler/targets/targets.h"
 
 #include <fmt/format.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <ostream>
 #include <unistd.h>
 
@@ -127,9 +129,10 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
 }
 
 /// The front of the pass list, without logging: used to evaluate candidate precisions.
-ir::Module lowered(const Law& impl, const passes::BuildOptions& b) {
-  return passes::centerRounding(
-      passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b)))));
+ir::Module lowered(const Law& impl, const passes::BuildOptions& b, const TargetCaps& target) {
+  ir::Module m =
+      passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b))));
+  return passes::centerRounding(passes::narrowMulOperands(m, target.mulWidthA, target.mulWidthB));
 }
 
 /// How far the worst output is from its target (<= 1 meets every target).
@@ -139,15 +142,6 @@ double boundRatio(const ir::Module& m, const std::vector<double>& targets) {
   for (size_t k = 0; k < targets.size(); ++k)
     worst = std::max(worst, e.outputBound[k] / targets[k]);
   return worst;
-}
-
-bool fitsWidths(const ir::Module& m) {
-  try {
-    passes::rangeAnalysis(m);
-    return true;
-  } catch (const UserError&) {
-    return false;
-  }
 }
 
 /// The coarsest grid for `keep` coefficients whose rounding moves the outputs by <= budget.
@@ -175,6 +169,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
       userError(nullptr, {}, "E-usage",
                 fmt::format("--print-after: unknown pass '{}' (passes: {})", p,
                             fmt::join(passNames(), ", ")));
+  const TargetCaps& target = targetCaps(o.target);
   Plan plan = choosePorts(law, o);
   int keepFrac = chooseKeepFrac(law, o.coeffs,
                                 *std::min_element(plan.targets.begin(), plan.targets.end()) / 4);
@@ -185,35 +180,44 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   passes::BuildOptions build{d.top, plan.inputFormats, plan.outputFormats, 0};
   // Smallest G meeting the target. The bound shrinks as G grows while widths grow, so first
   // find the largest G whose datapath fits 64 bits, then bisect below it.
-  auto candidate = [&](int g) {
+  // A candidate precision, or nothing when some value would not fit 64 bits.
+  auto candidate = [&](int g) -> std::optional<ir::Module> {
     build.internalFrac = g;
-    return lowered(impl.law, build);
+    try {
+      ir::Module m = lowered(impl.law, build, target);
+      passes::rangeAnalysis(m);
+      return m;
+    } catch (const UserError& e) {
+      if (e.code() != "E-width") throw;
+      return std::nullopt;
+    }
   };
   int lo = -8, hi = 60;
   while (lo < hi) {
     int mid = lo + (hi - lo + 1) / 2;
-    if (fitsWidths(candidate(mid)))
+    if (candidate(mid))
       lo = mid;
     else
       hi = mid - 1;
   }
   int widest = lo;
-  ir::Module best = candidate(widest);
-  if (!fitsWidths(best))
+  std::optional<ir::Module> best = candidate(widest);
+  if (!best)
     userError(nullptr, {}, "E-width",
               "some intermediate value needs more than 64 bits at every internal precision: the "
               "input ranges are too wide for the law's degree (narrow the ranges or the formats)");
-  if (boundRatio(best, plan.targets) > 1)
+  if (boundRatio(*best, plan.targets) > 1)
     userError(nullptr, {}, "E-precision",
               fmt::format("no internal precision meets the error target (the best bound is {:.3g} "
-                          "times the target, with {} internal fraction bits); the output format "
-                          "or --max-error is too tight",
-                          boundRatio(best, plan.targets), widest));
+                          "times the target, with {} internal fraction bits); the output format, "
+                          "the target's DSP port widths or --max-error is too tight",
+                          boundRatio(*best, plan.targets), widest));
   lo = -8;
   hi = widest;
   while (lo < hi) {
     int mid = lo + (hi - lo) / 2;
-    if (boundRatio(candidate(mid), plan.targets) <= 1)
+    std::optional<ir::Module> m = candidate(mid);
+    if (m && boundRatio(*m, plan.targets) <= 1)
       hi = mid;
     else
       lo = mid + 1;
@@ -227,6 +231,10 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   m = runner.run("lower-const-mul", [&] { return passes::lowerConstMul(m); });
   m = runner.run("balance-sums", [&] { return passes::balanceSums(m); });
   m = runner.run("dce", [&] { return passes::dce(m); });
+  int narrowed = 0;
+  m = runner.run("narrow-mul-operands", [&] {
+    return passes::narrowMulOperands(m, target.mulWidthA, target.mulWidthB, &narrowed);
+  });
   m = runner.run("center-rounding", [&] { return passes::centerRounding(m); });
   passes::ErrorInfo errors = passes::errorAnalysis(m);
   d.errorBound = *std::max_element(errors.outputBound.begin(), errors.outputBound.end());

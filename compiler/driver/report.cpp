@@ -1,6 +1,7 @@
 #include "compiler/driver/report.h"
 
 #include "compiler/passes/passes.h"
+#include "compiler/targets/targets.h"
 
 #include <nlohmann/json.hpp>
 
@@ -92,6 +93,9 @@ std::string reportJson(const ReportInputs& r) {
   j["stages"] = stages;
   j["coeff_policy"] = r.coeffPolicy;
   j["target"] = r.target;
+  const TargetCaps& caps = targetCaps(r.target);
+  j["dsp_port_widths"] = {caps.mulWidthA, caps.mulWidthB};
+  j["narrowed_operands"] = r.narrowedOperands;
   j["internal_frac"] = r.internalFrac;
   j["keep_frac"] = r.keepFrac;
   j["rounding"] =

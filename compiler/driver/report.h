@@ -17,6 +17,7 @@ struct ReportInputs {
   std::vector<double> coeffErrorPerOutput, errorBoundPerOutput;
   int latency, internalFrac, keepFrac;
   const std::vector<PassRecord>& passes;
+  int narrowedOperands = 0;
 };
 
 std::string reportJson(const ReportInputs& r);

@@ -13,14 +13,16 @@ namespace {
 void collectMonomials(const Factored& f, std::set<Monomial>& out) {
   for (const auto& [m, c] : f.terms)
     if (degree(m) >= 2) out.insert(m);
-  for (const auto& s : f.steps) collectMonomials(*s.inner, out);
+  for (const auto& s : f.steps)
+    collectMonomials(*s.inner, out);
 }
 
 int hornerSteps(const Factored& f) {
   int n = 0;
   for (const auto& s : f.steps) {
-    bool constant = s.inner->steps.empty() &&
-                    std::all_of(s.inner->terms.begin(), s.inner->terms.end(), [](const auto& t) { return degree(t.first) == 0; });
+    bool constant =
+        s.inner->steps.empty() && std::all_of(s.inner->terms.begin(), s.inner->terms.end(),
+                                              [](const auto& t) { return degree(t.first) == 0; });
     n += (constant ? 0 : 1) + hornerSteps(*s.inner);
   }
   return n;
@@ -66,7 +68,8 @@ std::unique_ptr<Factored> greedy(Polynomial p, size_t first) {
     f->steps.push_back({v, greedy(quotient, static_cast<size_t>(-1))});
     p = rest;
   }
-  for (const auto& [m, c] : p.terms()) f->terms.push_back({m, c});
+  for (const auto& [m, c] : p.terms())
+    f->terms.push_back({m, c});
   return f;
 }
 
@@ -89,12 +92,14 @@ int productDagSize(const std::set<Monomial>& monomials, size_t numVars) {
     Monomial d(m.size(), 0);
     while (true) {
       size_t i = 0;
-      while (i < m.size() && d[i] == m[i]) d[i++] = 0;
+      while (i < m.size() && d[i] == m[i])
+        d[i++] = 0;
       if (i == m.size()) break;
       ++d[i];
       if (degree(d) == 0 || degree(d) == degree(m)) continue;
       Monomial rest(m.size());
-      for (size_t k = 0; k < m.size(); ++k) rest[k] = static_cast<uint16_t>(m[k] - d[k]);
+      for (size_t k = 0; k < m.size(); ++k)
+        rest[k] = static_cast<uint16_t>(m[k] - d[k]);
       auto a = built.find(d), b = built.find(rest);
       if (a == built.end() || b == built.end()) continue;
       int depth = std::max(a->second, b->second) + 1;
@@ -109,7 +114,8 @@ int productDagSize(const std::set<Monomial>& monomials, size_t numVars) {
         want -= take;
       }
       Monomial rest(m.size());
-      for (size_t k = 0; k < m.size(); ++k) rest[k] = static_cast<uint16_t>(m[k] - half[k]);
+      for (size_t k = 0; k < m.size(); ++k)
+        rest[k] = static_cast<uint16_t>(m[k] - half[k]);
       build(half);
       build(rest);
       best = {half, rest};
@@ -121,7 +127,8 @@ int productDagSize(const std::set<Monomial>& monomials, size_t numVars) {
   // In graded order, as build-dataflow meets them.
   std::vector<Monomial> sorted(monomials.begin(), monomials.end());
   std::sort(sorted.begin(), sorted.end(), MonomialOrder{});
-  for (const auto& m : sorted) build(m);
+  for (const auto& m : sorted)
+    build(m);
   return muls;
 }
 
@@ -137,14 +144,17 @@ int countMultiplies(const std::vector<const Factored*>& outputs, size_t numVars)
 
 int multiplyDepth(const Factored& f) {
   int depth = 0;
-  for (const auto& [m, c] : f.terms) depth = std::max(depth, degree(m) >= 2 ? 1 : 0);
-  for (const auto& s : f.steps) depth = std::max(depth, 1 + multiplyDepth(*s.inner));
+  for (const auto& [m, c] : f.terms)
+    depth = std::max(depth, degree(m) >= 2 ? 1 : 0);
+  for (const auto& s : f.steps)
+    depth = std::max(depth, 1 + multiplyDepth(*s.inner));
   return depth;
 }
 
 std::unique_ptr<Factored> factorFlat(const Polynomial& p) {
   auto f = std::make_unique<Factored>();
-  for (const auto& [m, c] : p.terms()) f->terms.push_back({m, c});
+  for (const auto& [m, c] : p.terms())
+    f->terms.push_back({m, c});
   return f;
 }
 

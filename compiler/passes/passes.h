@@ -33,6 +33,10 @@ ir::Module lowerConstMul(const ir::Module& m);
 /// Guarantees: bit-exact; at most one neg per tree (only when every leaf is negative).
 ir::Module balanceSums(const ir::Module& m);
 
+/// narrow-mul-operands: floors multiplier operands so they fit widthA x widthB signed DSP ports
+/// (the orientation dropping fewer bits); counts the narrowed operands in *narrowed.
+ir::Module narrowMulOperands(const ir::Module& m, int widthA, int widthB, int* narrowed = nullptr);
+
 /// dce: removes ops no output depends on (inputs stay: they are ports).
 ir::Module dce(const ir::Module& m);
 

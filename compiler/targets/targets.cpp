@@ -1,0 +1,34 @@
+#include "compiler/targets/targets.h"
+
+#include "compiler/frontend/diagnostics.h"
+
+#include <fmt/format.h>
+
+namespace shiftlaw {
+
+const std::vector<TargetCaps>& allTargets() {
+  static const std::vector<TargetCaps> targets = {
+      {"generic", -1, 64, 64, false, false, "", "behavioural Verilog, no DSP limits"},
+      {"ice40up5k", 8, 16, 16, false, true, "synth_ice40 -dsp",
+       "Lattice iCE40 UltraPlus UP5K: 8 SB_MAC16 (16x16 signed, post-adder, no pre-adder), 5280 "
+       "LCs"},
+      {"ice40hx8k", 0, 64, 64, false, false, "synth_ice40",
+       "Lattice iCE40 HX8K: no DSPs, multipliers in fabric, 7680 LCs"},
+      {"xc7", -1, 25, 18, true, true, "synth_xilinx -family xc7",
+       "Xilinx 7-series DSP48E1: 25x18 signed with pre-adder and post-adder"},
+      {"ecp5", -1, 18, 18, false, false, "synth_ecp5",
+       "Lattice ECP5 MULT18X18D: 18x18 signed, multiply only in yosys 0.23"},
+  };
+  return targets;
+}
+
+const TargetCaps& targetCaps(const std::string& name) {
+  for (const auto& t : allTargets())
+    if (t.name == name) return t;
+  userError(
+      nullptr, {}, "E-usage",
+      fmt::format("unknown --target '{}' (expected generic, ice40up5k, ice40hx8k, xc7 or ecp5)",
+                  name));
+}
+
+} // namespace shiftlaw

@@ -1,0 +1,35 @@
+// shiftlaw synth: yosys synthesis and, for iCE40, nextpnr place and route, as subprocesses.
+//
+// The UP5K's SG48 package has about 39 user IOs, too few for a core's parallel ports (three
+// 16-bit inputs and an output are 65), so iCE40 designs are placed inside a generated serial
+// wrapper (shift registers on clk, 7 pins), which is also how a flight computer would talk to
+// the controller. Fmax is nextpnr's, the median over --seeds placements.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+namespace shiftlaw::synth {
+
+struct SynthOptions {
+  std::string target; ///< empty: the target the design was compiled for
+  int seeds = 3;
+  std::ostream* log = nullptr;
+};
+
+struct SynthResult {
+  std::string json; ///< synth.json
+  int dsps = 0, luts = 0, ffs = 0, carries = 0;
+  double fmaxMhz = 0;
+};
+
+/// Writes DIR/synth.json. Throws UserError when a tool fails (with its log's path).
+SynthResult synthesize(const std::string& dir, const SynthOptions& options);
+
+/// The serial wrapper around `top` (ports from the tape's formats).
+std::string serialWrapper(const std::string& top, const std::string& reportJson);
+/// A pin constraint file for the wrapper on the UP5K SG48.
+std::string up5kPins();
+
+} // namespace shiftlaw::synth
