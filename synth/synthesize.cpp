@@ -45,6 +45,79 @@ int countCells(const nlohmann::json& cells, const std::vector<std::string>& pref
 
 } // namespace
 
+namespace {
+
+struct Netlist {
+  nlohmann::json cells;
+  int dsps = 0, luts = 0, ffs = 0, carries = 0;
+  std::vector<double> fmax;
+  nlohmann::json utilisation;
+};
+
+/// yosys on `sources` with top `top`; for ice40up5k also nextpnr over `seeds` placements when
+/// the design fits the part's DSPs.
+Netlist build(const fs::path& work, const std::string& tag, const std::string& sources,
+              const std::string& top, const std::string& target, int seeds, std::ostream* log) {
+  Netlist n;
+  std::string ylog = (work / (tag + "-yosys.log")).string();
+  fs::remove(ylog);
+  bool place = target == "ice40up5k";
+  std::string script =
+      fmt::format("read_verilog {}; {} -top {}; tee -q -o {} stat -json", sources,
+                  synthCommand(target), top, (work / (tag + "-stat.json")).string());
+  if (place) script += fmt::format("; write_json {}", (work / (tag + "-netlist.json")).string());
+  if (log) *log << fmt::format("synth: yosys ({}) on {}\n", synthCommand(target), top);
+  if (sim::runCommand({"yosys", "-q", "-p", script}, ylog) != 0)
+    userError(nullptr, {}, "E-tool", fmt::format("yosys failed (see {})", ylog));
+  nlohmann::json stat = nlohmann::json::parse(readFile(work / (tag + "-stat.json")));
+  n.cells = stat["design"]["num_cells_by_type"];
+  n.dsps = countCells(n.cells, {"SB_MAC16", "DSP48", "MULT18X18", "$mul"});
+  n.luts = countCells(n.cells, {"SB_LUT4", "LUT", "$lut", "TRELLIS_SLICE", "LUT4"});
+  n.ffs = countCells(n.cells, {"SB_DFF", "FD", "TRELLIS_FF", "$dff", "$_DFF"});
+  n.carries = countCells(n.cells, {"SB_CARRY", "CARRY", "CCU2C"});
+  if (!place || n.dsps > 8) return n;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    std::string pnrLog = (work / fmt::format("{}-nextpnr-{}.log", tag, seed)).string();
+    fs::remove(pnrLog);
+    fs::path rep = work / fmt::format("{}-nextpnr-{}.json", tag, seed);
+    if (log)
+      *log << fmt::format("synth: nextpnr-ice40 --up5k --package sg48 ({}), seed {}\n", tag, seed);
+    int rc = sim::runCommand({"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
+                              (work / (tag + "-netlist.json")).string(), "--pcf",
+                              (work / "pins.pcf").string(), "--freq", "12", "--seed",
+                              std::to_string(seed), "--report", rep.string(), "--asc",
+                              (work / (tag + ".asc")).string()},
+                             pnrLog);
+    if (rc != 0)
+      userError(nullptr, {}, "E-tool", fmt::format("nextpnr-ice40 failed (see {})", pnrLog));
+    nlohmann::json pnr = nlohmann::json::parse(readFile(rep));
+    double achieved = 1e9;
+    for (auto& [clock, v] : pnr["fmax"].items())
+      achieved = std::min(achieved, v["achieved"].get<double>());
+    n.fmax.push_back(achieved);
+    n.utilisation = pnr["utilization"];
+  }
+  std::sort(n.fmax.begin(), n.fmax.end());
+  return n;
+}
+
+nlohmann::ordered_json describe(const Netlist& n) {
+  nlohmann::ordered_json j;
+  j["cells"] = n.cells;
+  j["dsps"] = n.dsps;
+  j["luts"] = n.luts;
+  j["ffs"] = n.ffs;
+  j["carries"] = n.carries;
+  if (!n.fmax.empty()) {
+    j["fmax_mhz"] = n.fmax[n.fmax.size() / 2];
+    j["fmax_mhz_per_seed"] = n.fmax;
+    j["utilization"] = n.utilisation;
+  }
+  return j;
+}
+
+} // namespace
+
 SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   fs::path dir = fs::absolute(dirName);
   if (!fs::exists(dir / "report.json"))
@@ -54,76 +127,61 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   nlohmann::json report = nlohmann::json::parse(reportText);
   std::string top = report.at("top");
   std::string target = o.target.empty() ? report.value("target", "generic") : o.target;
+  synthCommand(target); // validates
   bool ice40 = target.rfind("ice40", 0) == 0;
   fs::path work = dir / ".synth" / target;
   fs::create_directories(work);
-  std::string log = (work / "yosys.log").string();
-  fs::remove(log);
-  std::string sources = (dir / (top + ".v")).string();
-  std::string synthTop = top;
+  std::string core = (dir / (top + ".v")).string();
+  std::ofstream(work / "naive.v") << naiveBaseline(top, reportText,
+                                                   readFile(dir / "law_impl.json"));
+  std::string designSources = core, designTop = top, naiveSources = (work / "naive.v").string(),
+              naiveTop = top + "_naive";
   if (ice40) {
+    // Both designs inside the same serial wrapper, so they place on the SG48 package.
     std::ofstream(work / "wrapper.v") << serialWrapper(top, reportText);
+    std::string naiveWrapper = serialWrapper(top, reportText);
+    auto swap = [&](const std::string& from, const std::string& to) {
+      naiveWrapper.replace(naiveWrapper.find(from), from.size(), to);
+    };
+    swap(fmt::format("  {} core (", top), fmt::format("  {}_naive core (", top));
+    swap(fmt::format("module {}_serial", top), fmt::format("module {}_naive_serial", top));
+    std::ofstream(work / "naive_wrapper.v") << naiveWrapper;
     std::ofstream(work / "pins.pcf") << up5kPins();
-    sources += " " + (work / "wrapper.v").string();
-    synthTop = top + "_serial";
+    designSources += " " + (work / "wrapper.v").string();
+    designTop = top + "_serial";
+    naiveSources += " " + (work / "naive_wrapper.v").string();
+    naiveTop = top + "_naive_serial";
   }
-  std::string script = fmt::format("read_verilog {}; {} -top {}; tee -q -o {} stat -json", sources,
-                                   synthCommand(target), synthTop, (work / "stat.json").string());
-  if (ice40) script += fmt::format("; write_json {}", (work / "netlist.json").string());
-  if (o.log) *o.log << fmt::format("synth: yosys ({}) on {}\n", synthCommand(target), top);
-  if (sim::runCommand({"yosys", "-q", "-p", script}, log) != 0)
-    userError(nullptr, {}, "E-tool", fmt::format("yosys failed (see {})", log));
-  nlohmann::json stat = nlohmann::json::parse(readFile(work / "stat.json"));
-  nlohmann::json cells = stat["design"]["num_cells_by_type"];
+  Netlist ours = build(work, "design", designSources, designTop, target, o.seeds, o.log);
+  Netlist naive = build(work, "naive", naiveSources, naiveTop, target, o.seeds, o.log);
   SynthResult r;
-  r.dsps = countCells(cells, {"SB_MAC16", "DSP48", "MULT18X18", "$mul"});
-  r.luts = countCells(cells, {"SB_LUT4", "LUT", "$lut", "TRELLIS_SLICE", "LUT4"});
-  r.ffs = countCells(cells, {"SB_DFF", "FD", "TRELLIS_FF", "$dff", "$_DFF"});
-  r.carries = countCells(cells, {"SB_CARRY", "CARRY", "CCU2C"});
+  r.dsps = ours.dsps;
+  r.luts = ours.luts;
+  r.ffs = ours.ffs;
+  r.carries = ours.carries;
+  r.fmaxMhz = ours.fmax.empty() ? 0 : ours.fmax[ours.fmax.size() / 2];
   nlohmann::ordered_json out;
   out["top"] = top;
   out["target"] = target;
-  out["cells"] = cells;
-  out["dsps"] = r.dsps;
-  out["luts"] = r.luts;
-  out["ffs"] = r.ffs;
-  out["carries"] = r.carries;
+  nlohmann::ordered_json mine = describe(ours);
+  for (auto& [k, v] : mine.items())
+    out[k] = v;
   out["predicted_dsps"] = report["ops"]["dsp_mults"];
-  if (target == "ice40up5k") {
-    std::vector<double> fmax;
-    nlohmann::json utilisation;
-    for (int seed = 1; seed <= o.seeds; ++seed) {
-      std::string pnrLog = (work / fmt::format("nextpnr-{}.log", seed)).string();
-      fs::remove(pnrLog);
-      fs::path rep = work / fmt::format("nextpnr-{}.json", seed);
-      if (o.log)
-        *o.log << fmt::format("synth: nextpnr-ice40 --up5k --package sg48, seed {}\n", seed);
-      int rc =
-          sim::runCommand({"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
-                           (work / "netlist.json").string(), "--pcf", (work / "pins.pcf").string(),
-                           "--freq", "12", "--seed", std::to_string(seed), "--report", rep.string(),
-                           "--asc", (work / "design.asc").string()},
-                          pnrLog);
-      if (rc != 0)
-        userError(nullptr, {}, "E-tool", fmt::format("nextpnr-ice40 failed (see {})", pnrLog));
-      nlohmann::json pnr = nlohmann::json::parse(readFile(rep));
-      double achieved = 1e9;
-      for (auto& [clock, v] : pnr["fmax"].items())
-        achieved = std::min(achieved, v["achieved"].get<double>());
-      fmax.push_back(achieved);
-      utilisation = pnr["utilization"];
-    }
-    std::sort(fmax.begin(), fmax.end());
-    r.fmaxMhz = fmax[fmax.size() / 2];
-    out["fmax_mhz"] = r.fmaxMhz;
-    out["fmax_mhz_per_seed"] = fmax;
-    out["utilization"] = utilisation;
-    out["wrapper"] = "serial (shift registers, 7 pins on UP5K SG48)";
-  }
+  if (ice40) out["wrapper"] = "serial (shift registers, 7 pins on UP5K SG48)";
+  nlohmann::ordered_json base = describe(naive);
+  base["style"] = "a * for every product and every constant, one flat sum";
+  if (target == "ice40up5k" && naive.dsps > 8) base["fits"] = false;
+  out["baseline"] = base;
+  auto ratio = [](int a, int b) { return b > 0 ? static_cast<double>(a) / b : 0.0; };
+  out["baseline_over_design"] = {{"dsps", ratio(naive.dsps, ours.dsps)},
+                                 {"luts", ratio(naive.luts, ours.luts)},
+                                 {"ffs", ratio(naive.ffs, ours.ffs)}};
   r.json = out.dump(2) + "\n";
   std::string tmp = (dir / "synth.json.tmp").string();
   std::ofstream(tmp) << r.json;
   fs::rename(tmp, dir / "synth.json");
+  r.baselineDsps = naive.dsps;
+  r.baselineLuts = naive.luts;
   return r;
 }
 

@@ -22,6 +22,7 @@ struct SynthResult {
   std::string json; ///< synth.json
   int dsps = 0, luts = 0, ffs = 0, carries = 0;
   double fmaxMhz = 0;
+  int baselineDsps = 0, baselineLuts = 0;
 };
 
 /// Writes DIR/synth.json. Throws UserError when a tool fails (with its log's path).
@@ -29,6 +30,8 @@ SynthResult synthesize(const std::string& dir, const SynthOptions& options);
 
 /// The serial wrapper around `top` (ports from the tape's formats).
 std::string serialWrapper(const std::string& top, const std::string& reportJson);
+/// The naive baseline (synth/naive_baseline.cpp): module <top>_naive with the same ports.
+std::string naiveBaseline(const std::string& top, const std::string& reportJson, const std::string& lawImplJson);
 /// A pin constraint file for the wrapper on the UP5K SG48.
 std::string up5kPins();
 

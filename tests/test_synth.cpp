@@ -1,0 +1,39 @@
+// shiftlaw synth with the real tools: yosys's DSP count equals the compiler's prediction, and
+// iCE40 UP5K designs place and route inside the serial wrapper.
+#include "support/run.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+using namespace shiftlaw::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json synth(const std::string& law, const std::string& name,
+                     const std::string& compileFlags, const std::string& synthFlags) {
+  fs::path dir = scratchDir("synth-" + name) / "d";
+  RunResult c = run(binary() + " compile " + law + " --out " + dir.string() + " " + compileFlags);
+  EXPECT_EQ(c.status, 0) << c.out;
+  RunResult s = run(binary() + " synth " + dir.string() + " " + synthFlags);
+  EXPECT_EQ(s.status, 0) << s.out;
+  return nlohmann::json::parse(readFile(dir / "synth.json"));
+}
+
+TEST(Synth, ThesisLawOnUp5k) {
+  auto j = synth(examplePath("thesis_xyz.law"), "up5k", "--max-error 0.02 --target ice40up5k",
+                 "--seeds 1");
+  EXPECT_EQ(j["target"], "ice40up5k");
+  EXPECT_EQ(j["dsps"], j["predicted_dsps"]);
+  EXPECT_LE(j["dsps"].get<int>(), 8); // the part has 8 SB_MAC16
+  EXPECT_EQ(j["cells"]["SB_MAC16"], j["dsps"]);
+  EXPECT_GT(j["fmax_mhz"].get<double>(), 12.0); // met the 12 MHz constraint at least
+  EXPECT_LE(j["utilization"]["ICESTORM_LC"]["used"].get<int>(), 5280);
+}
+
+TEST(Synth, XilinxCountsMatchThePrediction) {
+  auto j = synth(examplePath("two_output.law"), "xc7", "--target xc7", "");
+  EXPECT_EQ(j["dsps"], j["predicted_dsps"]);
+}
+
+} // namespace
