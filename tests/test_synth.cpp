@@ -29,6 +29,10 @@ TEST(Synth, ThesisLawOnUp5k) {
   EXPECT_EQ(j["cells"]["SB_MAC16"], j["dsps"]);
   EXPECT_GT(j["fmax_mhz"].get<double>(), 12.0); // met the 12 MHz constraint at least
   EXPECT_LE(j["utilization"]["ICESTORM_LC"]["used"].get<int>(), 5280);
+  // The naive baseline (a * for every product and constant, one flat sum) on the same target.
+  EXPECT_GE(j["baseline"]["dsps"].get<int>(), 2 * j["dsps"].get<int>());
+  EXPECT_GT(j["baseline"]["luts"].get<int>(), j["luts"].get<int>());
+  EXPECT_FALSE(j["baseline"]["fits"].get<bool>()); // far more SB_MAC16 than the UP5K's 8
 }
 
 TEST(Synth, XilinxCountsMatchThePrediction) {

@@ -27,9 +27,11 @@ Command registerSynth(CLI::App& app) {
     o.log = &std::cerr;
     synth::SynthResult r = synth::synthesize(f->dir, o);
     std::cout << fmt::format(
-        "synth: {} DSPs, {} LUTs, {} FFs, {} carries{}; wrote {}/synth.json\n", r.dsps, r.luts,
-        r.ffs, r.carries, r.fmaxMhz > 0 ? fmt::format(", median Fmax {:.1f} MHz", r.fmaxMhz) : "",
-        f->dir);
+        "synth: {} DSPs, {} LUTs, {} FFs, {} carries{} (naive baseline: {} DSPs, {} LUTs); "
+        "wrote {}/synth.json\n",
+        r.dsps, r.luts, r.ffs, r.carries,
+        r.fmaxMhz > 0 ? fmt::format(", median Fmax {:.1f} MHz", r.fmaxMhz) : "", r.baselineDsps,
+        r.baselineLuts, f->dir);
     return 0;
   };
 }
