@@ -31,7 +31,8 @@ std::string cType(int width) {
   return width <= 8 ? "CData" : width <= 16 ? "SData" : width <= 32 ? "IData" : "QData";
 }
 
-std::string wrapperSource(const std::string& top, const runtime::Tape& t, int latency, bool trace) {
+std::string wrapperSource(const std::string& top, const runtime::Tape& t, int latency, int interval,
+                          bool trace) {
   std::string set, get;
   for (size_t i = 0; i < t.inputs.size(); ++i) {
     uint64_t mask = (1ULL << t.inputs[i].width) - 1;
@@ -113,7 +114,7 @@ int sl_run(void* p, const int64_t* in, int64_t* out, int n, uint64_t* cycles) {{
     }}
     h->dut->clk = 0; h->dut->eval(); h->dump();
     ++h->time;
-    if (edge > (uint64_t)n + LAT + 16) return 1;
+    if (edge > (uint64_t)n * {11} + LAT + 16) return 1;
   }}
   h->dut->in_valid = 0;
   if (cycles) *cycles += edge;
@@ -130,7 +131,7 @@ int sl_run(void* p, const int64_t* in, int64_t* out, int n, uint64_t* cycles) {{
                              "h->vcd = new VerilatedVcdC; "
                              "h->dut->trace(h->vcd, 99); h->vcd->open(path); return 0;"
                            : "return -1;",
-                     set, get);
+                     set, get, interval);
 }
 
 std::mutex buildMutex;
@@ -146,9 +147,10 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
   nlohmann::json report = nlohmann::json::parse(readFile(dir / "report.json"));
   std::string top = report.at("top");
   int latency = report.at("latency_cycles");
+  int interval = report.value("initiation_interval", 1);
   runtime::Tape tape = runtime::tapeFromJson(readFile(dir / "model.json"));
   std::string verilog = readFile(dir / (top + ".v"));
-  std::string wrapper = wrapperSource(top, tape, latency, trace);
+  std::string wrapper = wrapperSource(top, tape, latency, interval, trace);
   fs::path build = fs::absolute(dir / ".cosim" /
                                 fmt::format("{:016x}", contentHash(verilog + "\x01" + wrapper)));
   fs::path so = build / "model.so";

@@ -35,7 +35,8 @@ std::string cType(int width) {
 
 /// The streaming harness: reads vectors, pushes one per cycle (with a bubble every 7th cycle),
 /// checks out_valid timing, and writes RTL and C outputs side by side.
-std::string harnessSource(const std::string& top, const runtime::Tape& t, int latency) {
+std::string harnessSource(const std::string& top, const runtime::Tape& t, int latency,
+                          int interval) {
   std::string setInputs, readOutputs, ports;
   for (size_t i = 0; i < t.inputs.size(); ++i) {
     uint64_t mask = t.inputs[i].width == 64 ? ~0ULL : ((1ULL << t.inputs[i].width) - 1);
@@ -100,7 +101,7 @@ int main(int argc, char** argv) {{
       ++received;
     }}
     dut->clk = 0; dut->eval();
-    if (edge > 4 * n + 1000) {{ std::printf("FAIL pipeline stalled\n"); return 1; }}
+    if (edge > (uint64_t){6} * (n + 8) + 1000) {{ std::printf("FAIL pipeline stalled\n"); return 1; }}
   }}
   for (uint64_t i = 0; i < n; ++i) {{
     int64_t c[NO > 0 ? NO : 1];
@@ -116,7 +117,8 @@ int main(int argc, char** argv) {{
   return 0;
 }}
 )",
-                     top, t.inputs.size(), t.outputs.size(), latency, setInputs, readOutputs);
+                     top, t.inputs.size(), t.outputs.size(), latency, setInputs, readOutputs,
+                     interval + 7);
 }
 
 /// Corners of the box (all of them up to 2^12, else the first 4096 in Gray order), then
@@ -160,11 +162,12 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
   runtime::Tape tape;
   std::unique_ptr<ExactReference> exact;
   std::string top;
-  int latency = 0;
+  int latency = 0, interval = 1;
   try {
     report = nlohmann::json::parse(readFile(dir / "report.json"));
     top = report.at("top").get<std::string>();
     latency = report.at("latency_cycles").get<int>();
+    interval = report.value("initiation_interval", 1);
     tape = runtime::tapeFromJson(readFile(dir / "model.json"));
     std::vector<int> fracs;
     for (const auto& p : tape.inputs)
@@ -182,7 +185,7 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
   // Build (or reuse) the verilated harness.
   std::string verilog = readFile(dir / (top + ".v"));
   std::string cSource = readFile(dir / (top + ".c"));
-  std::string harness = harnessSource(top, tape, latency);
+  std::string harness = harnessSource(top, tape, latency, interval);
   uint64_t hash =
       contentHash(verilog + "\x01" + cSource + "\x01" + readFile(dir / (top + ".h")) + harness);
   fs::path build = fs::absolute(dir / ".verify" / fmt::format("{:016x}", hash));

@@ -35,7 +35,14 @@ std::vector<Case> cases() {
            "\"u0=[-2,2]\""},
           {"random_1", "random:1", ""},
           {"random_2", "random:2", "--coeffs csd:2"},
-          {"random_3", "random:3", "--max-error 0.01"}};
+          {"random_3", "random:3", "--max-error 0.01"},
+          // DSP-shared schedules (II > 1): the same numbers, fewer multipliers.
+          {"thesis_xyz_dsp1", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k --dsp 1"},
+          {"thesis_xyz_dsp2", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k --dsp 2"},
+          {"thesis_raw_dsp4", "thesis_raw.law", "--dsp 4"},
+          {"two_output_dsp2", "two_output.law", "--dsp 2"},
+          {"random_4_dsp1", "random:4", "--dsp 1"},
+          {"random_5_dsp2", "random:5", "--dsp 2"}};
 }
 
 // Test logs name the case, not its bytes.

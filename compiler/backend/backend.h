@@ -5,6 +5,7 @@
 #pragma once
 
 #include "compiler/ir/ir.h"
+#include "compiler/passes/passes.h"
 #include "runtime/tape.h"
 
 #include <string>
@@ -22,6 +23,9 @@ struct HeaderInfo {
   double errorBound = 0, coeffError = 0;
   int latency = 0;
   std::string generator; ///< "shiftlaw 0.1.0"
+  /// When set, the module is not pipelined: its multiplies share schedule->units DSPs, one
+  /// input at a time (in_ready low while busy), latency = II = steps + 2.
+  const passes::DspSchedule* schedule = nullptr;
 };
 
 std::string emitVerilog(const ir::Module& m, const std::vector<std::string>& names,

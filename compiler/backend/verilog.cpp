@@ -46,6 +46,7 @@ public:
     ports();
     for (uint32_t i = 0; i < m_.size(); ++i)
       emitOp(i);
+    if (h_.schedule) sharedUnits();
     body_ += "\n  always @(posedge clk) begin\n" + regs_ + "  end\n";
     std::string out = head_ + decls_ + body_;
     if (!unused_.empty())
@@ -125,7 +126,13 @@ private:
                     h_.errorBound);
     head_ += fmt::format("// coeff_error = {:.6g} (proven: |clip(L_impl(x)) - clip(L(x))|)\n",
                          h_.coeffError);
-    head_ += fmt::format("// latency = {} cycles, initiation interval = 1\n\n", h_.latency);
+    if (h_.schedule)
+      head_ += fmt::format(
+          "// latency = {0} cycles, initiation interval = {0}: {1} multiplies share {2} DSP "
+          "multiplier(s) over {3} steps\n\n",
+          h_.latency, countMuls(), h_.schedule->units, h_.schedule->steps);
+    else
+      head_ += fmt::format("// latency = {} cycles, initiation interval = 1\n\n", h_.latency);
     head_ += "`default_nettype none\n\n";
   }
 
@@ -140,23 +147,93 @@ private:
       lines.push_back(fmt::format("  output wire signed {}{}", decl(p.format.width), p.name));
     head_ += fmt::format("{}\n);\n\n", fmt::join(lines, ",\n"));
     int l = h_.latency;
-    head_ += "  assign in_ready = 1'b1;\n\n";
-    head_ += fmt::format("  // One valid bit per pipeline stage; rst clears them.\n"
-                         "  reg {}valid_sr;\n",
-                         decl(l));
-    head_ += "  always @(posedge clk) begin\n";
-    head_ += fmt::format("    if (rst) valid_sr <= {}'d0;\n", l);
-    head_ += l == 1 ? "    else valid_sr <= in_valid;\n"
-                    : fmt::format("    else valid_sr <= {{valid_sr[{}:0], in_valid}};\n", l - 2);
-    head_ += "  end\n";
-    head_ += fmt::format("  assign out_valid = valid_sr{};\n\n",
-                         l == 1 ? "" : fmt::format("[{}]", l - 1));
+    if (h_.schedule) {
+      sharedControl();
+    } else {
+      head_ += "  assign in_ready = 1'b1;\n\n";
+      head_ += fmt::format("  // One valid bit per pipeline stage; rst clears them.\n"
+                           "  reg {}valid_sr;\n",
+                           decl(l));
+      head_ += "  always @(posedge clk) begin\n";
+      head_ += fmt::format("    if (rst) valid_sr <= {}'d0;\n", l);
+      head_ += l == 1 ? "    else valid_sr <= in_valid;\n"
+                      : fmt::format("    else valid_sr <= {{valid_sr[{}:0], in_valid}};\n", l - 2);
+      head_ += "  end\n";
+      head_ += fmt::format("  assign out_valid = valid_sr{};\n\n",
+                           l == 1 ? "" : fmt::format("[{}]", l - 1));
+    }
     // Ports no op reads still exist (DESIGN 1.3 fixes them); mark them as unused on purpose.
     std::vector<bool> used(m_.inputs.size(), false);
     for (const auto& o : m_.ops)
       if (o.kind == OpKind::Input) used[static_cast<size_t>(o.imm0)] = true;
     for (size_t i = 0; i < used.size(); ++i)
       if (!used[i]) unused_.push_back(m_.inputs[i].name);
+  }
+
+  int countMuls() const {
+    return static_cast<int>(std::count_if(m_.ops.begin(), m_.ops.end(),
+                                          [](const Op& o) { return o.kind == OpKind::Mul; }));
+  }
+
+  int stateWidth() const {
+    int w = 1;
+    while ((1 << w) <= h_.schedule->steps + 1)
+      ++w;
+    return w;
+  }
+  std::string state(int v) const { return fmt::format("{}'d{}", stateWidth(), v); }
+
+  /// state 0: idle (in_ready); 1..steps: the multiply steps; steps + 1: the outputs register.
+  void sharedControl() {
+    int last = h_.schedule->steps + 1;
+    head_ += fmt::format(
+        "  // Step counter: 0 idle, 1..{0} multiply steps, {1} outputs.\n"
+        "  reg [{2}:0] state;\n  reg out_valid_r;\n"
+        "  assign in_ready = (state == {3});\n  assign out_valid = out_valid_r;\n"
+        "  always @(posedge clk) begin\n"
+        "    if (rst) begin\n      state <= {3};\n      out_valid_r <= 1'b0;\n    end else begin\n"
+        "      out_valid_r <= (state == {4});\n"
+        "      if (state == {3}) begin\n        if (in_valid) state <= {5};\n      end\n"
+        "      else if (state == {4}) state <= {3};\n      else state <= state + {5};\n"
+        "    end\n  end\n\n",
+        h_.schedule->steps, last, stateWidth() - 1, state(0), state(last), state(1));
+  }
+
+  /// The shared multipliers: operand muxes by step, one product each.
+  void sharedUnits() {
+    const passes::DspSchedule& s = *h_.schedule;
+    for (int k = 0; k < s.units; ++k) {
+      std::vector<uint32_t> mine;
+      for (uint32_t i = 0; i < m_.size(); ++i)
+        if (m_.ops[i].kind == OpKind::Mul && s.unitOf[i] == k) mine.push_back(i);
+      int wa = 2, wb = 2;
+      for (uint32_t i : mine) {
+        wa = std::max(wa, width(m_.ops[i].a));
+        wb = std::max(wb, width(m_.ops[i].b));
+      }
+      auto mux = [&](bool first, int w) {
+        std::string e;
+        for (size_t j = 0; j + 1 < mine.size(); ++j) {
+          const Op& o = m_.ops[mine[j]];
+          e += fmt::format("(state == {}) ? {} : ", state(s.stepOf[mine[j]]),
+                           ext(first ? o.a : o.b, w));
+        }
+        const Op& lastOp = m_.ops[mine.back()];
+        return e + ext(first ? lastOp.a : lastOp.b, w);
+      };
+      body_ += fmt::format("  // DSP {}: {} multiply(s)\n", k, mine.size());
+      body_ += fmt::format("  wire signed [{}:0] dsp{}_a = {};\n", wa - 1, k, mux(true, wa));
+      body_ += fmt::format("  wire signed [{}:0] dsp{}_b = {};\n", wb - 1, k, mux(false, wb));
+      body_ +=
+          fmt::format("  wire signed [{}:0] dsp{}_p = dsp{}_a * dsp{}_b;\n", wa + wb - 1, k, k, k);
+      for (uint32_t i : mine) {
+        int w = width(ValueId{i});
+        std::string src = fmt::format("dsp{}_p", k);
+        std::string value = w == wa + wb ? src : slice(src, wa + wb, 0, w);
+        regs_ +=
+            fmt::format("    if (state == {}) {} <= {};\n", state(s.stepOf[i]), names_[i], value);
+      }
+    }
   }
 
   void reg(uint32_t i, const std::string& expr) {
@@ -182,6 +259,11 @@ private:
     auto alignedOperand = [&](ValueId v) {
       return extShifted(v, o.type.frac - op(v).type.frac, w);
     };
+    if (h_.schedule &&
+        (o.kind == OpKind::Input || o.kind == OpKind::Mul || o.kind == OpKind::Output)) {
+      sharedOp(i);
+      return;
+    }
     switch (o.kind) {
     case OpKind::Input:
       put(m_.inputs[static_cast<size_t>(o.imm0)].name);
@@ -253,6 +335,26 @@ private:
       body_ += fmt::format("  assign {} = {};\n", m_.outputs[static_cast<size_t>(o.imm0)].name,
                            ext(o.a, m_.outputs[static_cast<size_t>(o.imm0)].format.width));
       break;
+    }
+  }
+
+  /// Inputs register on acceptance, products when their step runs, outputs at the last state.
+  void sharedOp(uint32_t i) {
+    const Op& o = m_.ops[i];
+    if (o.kind == OpKind::Input) {
+      decls_ += fmt::format("  reg  signed {}{};{}\n", decl(o.type.width), names_[i], comment(o));
+      regs_ += fmt::format("    if (in_valid && in_ready) {} <= {};\n", names_[i],
+                           m_.inputs[static_cast<size_t>(o.imm0)].name);
+    } else if (o.kind == OpKind::Mul) {
+      decls_ +=
+          fmt::format("  reg  signed {}{};{}\n", decl(width(ValueId{i})), names_[i], comment(o));
+    } else {
+      const Port& p = m_.outputs[static_cast<size_t>(o.imm0)];
+      std::string r = p.name + "_r";
+      decls_ += fmt::format("  reg  signed {}{};  // output register\n", decl(p.format.width), r);
+      regs_ += fmt::format("    if (state == {}) {} <= {};\n", state(h_.schedule->steps + 1), r,
+                           ext(o.a, p.format.width));
+      body_ += fmt::format("  assign {} = {};\n", p.name, r);
     }
   }
 

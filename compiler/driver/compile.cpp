@@ -19,8 +19,8 @@ namespace shiftlaw {
 
 const std::vector<std::string>& passNames() {
   static const std::vector<std::string> names = {
-      "build-dataflow",  "lower-const-mul", "balance-sums", "dce",
-      "center-rounding", "infer-widths",    "pipeline"};
+      "build-dataflow",      "lower-const-mul", "balance-sums", "dce",
+      "narrow-mul-operands", "center-rounding", "infer-widths", "pipeline"};
   return names;
 }
 
@@ -239,12 +239,26 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   passes::ErrorInfo errors = passes::errorAnalysis(m);
   d.errorBound = *std::max_element(errors.outputBound.begin(), errors.outputBound.end());
   m = runner.run("infer-widths", [&] { return passes::inferWidths(m); });
-  passes::PipelineInfo pipe;
-  m = runner.run("pipeline", [&] { return passes::pipeline(m, pipe); });
-  d.latency = pipe.latency;
+  passes::DspSchedule schedule;
+  if (o.dsp) {
+    // Time-multiplexed: one input at a time, the multiplies list-scheduled onto the DSPs.
+    schedule = passes::scheduleDsp(m, *o.dsp);
+    d.latency = schedule.steps + 2;
+    d.initiationInterval = d.latency;
+  } else {
+    passes::PipelineInfo pipe;
+    m = runner.run("pipeline", [&] { return passes::pipeline(m, pipe); });
+    d.latency = pipe.latency;
+    d.initiationInterval = 1;
+  }
 
-  backend::HeaderInfo header{name,         law.statements, d.errorBound,
-                             d.coeffError, d.latency,      "shiftlaw " SHIFTLAW_VERSION};
+  backend::HeaderInfo header{name,
+                             law.statements,
+                             d.errorBound,
+                             d.coeffError,
+                             d.latency,
+                             "shiftlaw " SHIFTLAW_VERSION,
+                             o.dsp ? &schedule : nullptr};
   std::vector<std::string> names = backend::prepareNames(m);
   d.verilog = backend::emitVerilog(m, names, header);
   d.cHeader = backend::emitCHeader(m, header);
@@ -265,7 +279,10 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  d.latency,
                  d.internalFrac,
                  keepFrac,
-                 d.passes};
+                 d.passes,
+                 narrowed,
+                 d.initiationInterval,
+                 o.dsp ? schedule.units : -1};
   d.reportJson = reportJson(r);
   d.module = std::move(m);
   return d;

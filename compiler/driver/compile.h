@@ -22,6 +22,7 @@ struct CompileOptions {
   FrontendOptions frontend;
   CoeffPolicy coeffs;
   std::string target = "generic";
+  std::optional<int> dsp; ///< share the multiplies among this many DSPs (II > 1); else pipeline
   std::optional<double> maxError;
   std::optional<int> fracBits;
   int defaultWidth = 16; ///< port width when neither a format nor --frac-bits is given
@@ -43,7 +44,7 @@ struct CompiledDesign {
   ir::Module module;
   std::string verilog, cHeader, cSource, tapeJson, implJson, reportJson, irText;
   double errorBound = 0, coeffError = 0;
-  int latency = 0, internalFrac = 0;
+  int latency = 0, internalFrac = 0, initiationInterval = 1;
   std::vector<PassRecord> passes;
 };
 

@@ -28,7 +28,7 @@ std::string reportJson(const ReportInputs& r) {
   j["inputs"] = ports(m.inputs);
   j["outputs"] = ports(m.outputs);
   j["latency_cycles"] = r.latency;
-  j["initiation_interval"] = 1;
+  j["initiation_interval"] = r.initiationInterval;
   j["error_bound"] = r.errorBound;
   j["coeff_error"] = r.coeffError;
   j["error_bound_per_output"] = r.errorBoundPerOutput;
@@ -56,12 +56,14 @@ std::string reportJson(const ReportInputs& r) {
     default:
       break;
     }
-    if (m.stage.pipelined && passes::producesRegister(op)) {
+    bool shared = r.sharedDsps >= 0 && (op.kind == ir::OpKind::Mul || op.kind == ir::OpKind::Input);
+    if ((m.stage.pipelined && passes::producesRegister(op)) || shared) {
       ++registers;
       registerBits += op.type.width;
     }
   }
-  j["ops"] = {{"dsp_mults", mults},
+  int dspMults = r.sharedDsps >= 0 ? r.sharedDsps : mults;
+  j["ops"] = {{"dsp_mults", dspMults}, {"mul_ops", mults},
               {"adders", adders},
               {"shifts", shifts},
               {"registers", registers},
@@ -92,6 +94,7 @@ std::string reportJson(const ReportInputs& r) {
   }
   j["stages"] = stages;
   j["coeff_policy"] = r.coeffPolicy;
+  j["schedule"] = r.sharedDsps >= 0 ? "dsp-shared" : "pipelined";
   j["target"] = r.target;
   const TargetCaps& caps = targetCaps(r.target);
   j["dsp_port_widths"] = {caps.mulWidthA, caps.mulWidthB};

@@ -18,6 +18,8 @@ struct ReportInputs {
   int latency, internalFrac, keepFrac;
   const std::vector<PassRecord>& passes;
   int narrowedOperands = 0;
+  int initiationInterval = 1;
+  int sharedDsps = -1; ///< with --dsp: the shared multipliers; -1: fully pipelined
 };
 
 std::string reportJson(const ReportInputs& r);

@@ -67,6 +67,14 @@ ir::Module centerRounding(const ir::Module& m);
 
 /// pipeline: full pipelining at II = 1. Each mul, add, sub, neg, sat and offset trunc gets a
 /// register after it; operands arriving early are delayed by shared register chains.
+/// schedule-dsp: the multiplies on `budget` shared DSPs (time-multiplexed; see schedule_dsp.cpp).
+struct DspSchedule {
+  int steps = 0;                   ///< multiply steps; latency = initiation interval = steps + 2
+  int units = 0;                   ///< shared multipliers actually used (<= budget)
+  std::vector<int> stepOf, unitOf; ///< per op (muls only: step >= 1, unit >= 0)
+};
+DspSchedule scheduleDsp(const ir::Module& m, int budget);
+
 /// Whether an op's value is held in a register in a pipelined module (the Verilog backend and
 /// the pipeline pass agree through this one rule).
 bool producesRegister(const ir::Op& op);
