@@ -41,6 +41,18 @@ void compileGenerated(benchmark::State& state) {
   }
   state.counters["ir_ops"] = static_cast<double>(terms);
 }
+/// The same with the UP5K's 16-bit DSP ports and a 2-DSP shared schedule (tiling + scheduling).
+void compileGeneratedShared(benchmark::State& state) {
+  std::string text =
+      shiftlaw::testing::randomLaw(42, {6, 2, static_cast<int>(state.range(0)), 4, true});
+  shiftlaw::CompileOptions o;
+  o.maxError = 0.01;
+  o.dsp = 2;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(shiftlaw::compileLawText("generated.law", text, o));
+}
+BENCHMARK(compileGeneratedShared)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+
 // 100 terms per output = 200 terms in all; then 200 per output; sbq (1) or 5-decimal (0) values.
 BENCHMARK(compileGenerated)
     ->Args({100, 1})
