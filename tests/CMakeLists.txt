@@ -21,3 +21,7 @@ shiftlaw_test(test_synth)
 shiftlaw_test(test_compile)
 shiftlaw_test(test_cli)
 shiftlaw_test(test_hardware)
+
+# The generator behind scripts/random-laws-check.sh (not a test itself).
+add_executable(random_law_tool random_law_tool.cpp)
+target_link_libraries(random_law_tool PRIVATE fmt::fmt)
