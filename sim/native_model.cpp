@@ -18,13 +18,6 @@ namespace shiftlaw::sim {
 namespace fs = std::filesystem;
 
 namespace {
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) userError(nullptr, {}, "E-io", fmt::format("cannot read '{}'", p.string()));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 std::mutex nativeMutex;
 } // namespace
 

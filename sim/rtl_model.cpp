@@ -19,14 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) userError(nullptr, {}, "E-io", fmt::format("cannot read '{}'", p.string()));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string cType(int width) {
   return width <= 8 ? "CData" : width <= 16 ? "SData" : width <= 32 ? "IData" : "QData";
 }

@@ -18,14 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) userError(nullptr, {}, "E-io", fmt::format("cannot read '{}'", p.string()));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string synthCommand(const std::string& target) {
   if (target == "ice40up5k") return "synth_ice40 -dsp";
   if (target == "ice40hx8k") return "synth_ice40";
@@ -123,7 +115,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   if (!fs::exists(dir / "report.json"))
     userError(nullptr, {}, "E-io",
               fmt::format("'{}' is not a compiled design (no report.json)", dirName));
-  std::string reportText = readFile(dir / "report.json");
+  std::string reportText = readFile((dir / "report.json").string());
   nlohmann::json report = nlohmann::json::parse(reportText);
   std::string top = report.at("top");
   std::string target = o.target.empty() ? report.value("target", "generic") : o.target;

@@ -65,7 +65,8 @@ Command registerCompile(CLI::App& app) {
     if (std::find(targets.begin(), targets.end(), f->target) == targets.end())
       userError(nullptr, {}, "E-usage", fmt::format("unknown --target '{}'", f->target));
     o.target = f->target;
-    if (f->dsp && (*f->dsp < 1 || *f->dsp > 1024)) userError(nullptr, {}, "E-usage", "--dsp must be 1..1024");
+    if (f->dsp && (*f->dsp < 1 || *f->dsp > 1024))
+      userError(nullptr, {}, "E-usage", "--dsp must be 1..1024");
     o.dsp = f->dsp;
     if (f->maxError && !(*f->maxError > 0 && *f->maxError < 1e6))
       userError(nullptr, {}, "E-usage", "--max-error must be a positive number");

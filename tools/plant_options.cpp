@@ -6,15 +6,7 @@
 
 namespace shiftlaw::tools {
 
-namespace {
-std::string readFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) userError(nullptr, {}, "E-io", fmt::format("cannot read '{}'", p.string()));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-} // namespace
+namespace {} // namespace
 
 LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
                         const std::string& dialect, const std::string& inputs,
@@ -40,7 +32,7 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
   try {
     d.dir = dir.string();
     d.tape = runtime::tapeFromJson(readFile(dir / "model.json"));
-    d.implJson = readFile(dir / "law_impl.json");
+    d.implJson = readFile((dir / "law_impl.json").string());
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {

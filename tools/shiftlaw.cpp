@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
       shiftlaw::tools::registerEval);
   add("cosim", "the compiled Verilog in closed loop with a plant, checked bit for bit",
       shiftlaw::tools::registerCosim);
-  add("synth", "yosys synthesis and (iCE40) nextpnr place and route: synth.json", shiftlaw::tools::registerSynth);
+  add("synth", "yosys synthesis and (iCE40) nextpnr place and route: synth.json",
+      shiftlaw::tools::registerSynth);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -15,12 +15,16 @@ SourceFile::SourceFile(std::string path, std::string text)
     if (text_[i] == '\n') lineStarts_.push_back(i + 1);
 }
 
-SourceFile SourceFile::load(const std::string& path) {
+std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) userError(nullptr, {}, "E-io", fmt::format("cannot read '{}'", path));
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  return SourceFile(path, buffer.str());
+  return buffer.str();
+}
+
+SourceFile SourceFile::load(const std::string& path) {
+  return SourceFile(path, readFile(path));
 }
 
 std::string_view SourceFile::line(uint32_t line) const {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -39,6 +40,12 @@ private:
   std::string text_;
   std::vector<size_t> lineStarts_;
 };
+
+/// The whole content of a file; throws UserError (E-io) naming it when it cannot be read.
+std::string readFile(const std::string& path);
+inline std::string readFile(const std::filesystem::path& path) {
+  return readFile(path.string());
+}
 
 /// A problem with the user's input or command line. what() is the fully formatted message.
 class UserError : public std::runtime_error {

@@ -30,25 +30,8 @@ void parseSpec(const SourceFile& spec, Statement::Kind kind, LawAst& ast) {
     st.loc = name.loc;
     st.origin = &spec;
     p.expect(Tok::Equals, "after the signal name");
-    RangeAst r;
-    r.loc = p.expect(Tok::LBracket, "to start the range").loc;
-    r.lo = p.parseExpr();
-    p.expect(Tok::Comma, "between the range's bounds");
-    r.hi = p.parseExpr();
-    p.expect(Tok::RBracket, "to close the range");
-    st.range = r;
-    if (p.accept(Tok::Colon)) {
-      const Token& fix = p.expect(Tok::Ident, "(fix)");
-      if (fix.text != "fix") p.fail(fix, "E-syntax", "expected 'fix(W, F)'");
-      FormatAst f;
-      f.loc = fix.loc;
-      p.expect(Tok::LParen, "after 'fix'");
-      f.width = static_cast<int>(p.parseSignedInt("format width"));
-      p.expect(Tok::Comma, "between the width and the fraction bits");
-      f.frac = static_cast<int>(p.parseSignedInt("format fraction bits"));
-      p.expect(Tok::RParen, "to close 'fix('");
-      st.format = f;
-    }
+    st.range = p.parseRange();
+    if (p.accept(Tok::Colon)) st.format = p.parseFormat();
     st.text = fmt::format("{} {}", kind == Statement::Kind::Input ? "input" : "output", st.name);
     ast.statements.push_back(std::move(st));
     if (!p.accept(Tok::Comma) && p.peek().kind != Tok::End)

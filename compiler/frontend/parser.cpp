@@ -69,6 +69,29 @@ long ExprParser::parseSignedInt(const char* what) {
   return negative ? -value : value;
 }
 
+RangeAst ExprParser::parseRange() {
+  RangeAst r;
+  r.loc = expect(Tok::LBracket, "to start the range").loc;
+  r.lo = parseExpr();
+  expect(Tok::Comma, "between the range's bounds");
+  r.hi = parseExpr();
+  expect(Tok::RBracket, "to close the range");
+  return r;
+}
+
+FormatAst ExprParser::parseFormat() {
+  const Token& fix = expect(Tok::Ident, "(fix)");
+  if (fix.text != "fix") fail(fix, "E-syntax", "expected 'fix(W, F)'");
+  FormatAst f;
+  f.loc = fix.loc;
+  expect(Tok::LParen, "after 'fix'");
+  f.width = static_cast<int>(parseSignedInt("format width"));
+  expect(Tok::Comma, "between the width and the fraction bits");
+  f.frac = static_cast<int>(parseSignedInt("format fraction bits"));
+  expect(Tok::RParen, "to close 'fix('");
+  return f;
+}
+
 void ExprParser::enter(const Token& at) {
   if (++depth_ > kMaxNesting)
     fail(at, "E-nesting", fmt::format("expression nested more than {} levels deep", kMaxNesting));
@@ -294,26 +317,8 @@ private:
     p_.fail(first, "E-syntax", "expected 'input', 'output', 'let' or an output assignment");
   }
 
-  RangeAst range() {
-    RangeAst r;
-    r.loc = p_.expect(Tok::LBracket, "to start the range").loc;
-    r.lo = p_.parseExpr();
-    p_.expect(Tok::Comma, "between the range's bounds");
-    r.hi = p_.parseExpr();
-    p_.expect(Tok::RBracket, "to close the range");
-    return r;
-  }
-
-  FormatAst format() {
-    FormatAst f;
-    f.loc = p_.next().loc;
-    p_.expect(Tok::LParen, "after 'fix'");
-    f.width = static_cast<int>(p_.parseSignedInt("format width"));
-    p_.expect(Tok::Comma, "between the width and the fraction bits");
-    f.frac = static_cast<int>(p_.parseSignedInt("format fraction bits"));
-    p_.expect(Tok::RParen, "to close 'fix('");
-    return f;
-  }
+  RangeAst range() { return p_.parseRange(); }
+  FormatAst format() { return p_.parseFormat(); }
 
   ExprParser p_;
 };

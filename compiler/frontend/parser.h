@@ -36,6 +36,10 @@ public:
   LawAst& ast() { return ast_; }
   /// Parses a number token exactly (E-number on failure).
   mpq_class numberValue(const Token& t) const;
+  /// '[' expr ',' expr ']'
+  RangeAst parseRange();
+  /// 'fix' '(' INT ',' INT ')'
+  FormatAst parseFormat();
   /// Parses an optionally signed integer literal.
   long parseSignedInt(const char* what);
 
