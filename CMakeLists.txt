@@ -57,6 +57,7 @@ add_library(shiftlaw_compiler
   compiler/passes/factor.cpp
   compiler/passes/narrow_mul_operands.cpp
   compiler/passes/schedule_dsp.cpp
+  compiler/passes/pre_adders.cpp
   compiler/targets/targets.cpp
   compiler/passes/lower_const_mul.cpp
   compiler/passes/balance_sums.cpp

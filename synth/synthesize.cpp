@@ -42,9 +42,35 @@ namespace {
 struct Netlist {
   nlohmann::json cells;
   int dsps = 0, luts = 0, ffs = 0, carries = 0;
-  std::vector<double> fmax;
+  std::vector<double> fmax;    ///< nextpnr's, sorted
+  std::vector<double> icetime; ///< icetime's estimate of the same placements, sorted
+  int preAdders = -1;          ///< DSP48E1 cells using the pre-adder (xc7 only)
   nlohmann::json utilisation;
 };
+
+/// icetime's "Timing estimate: T ns (F MHz)" for a placed and routed .asc.
+double icetimeMhz(const fs::path& asc, const fs::path& work, const std::string& tag) {
+  std::string out = (work / (tag + "-icetime.log")).string();
+  fs::path rpt = work / (tag + "-icetime.rpt");
+  if (sim::runCommand({"icetime", "-d", "up5k", "-m", "-r", rpt.string(), asc.string()}, out) != 0)
+    userError(nullptr, {}, "E-tool", fmt::format("icetime failed (see {})", out));
+  std::string text = readFile(out);
+  auto at = text.find("Timing estimate:");
+  auto open = text.find('(', at), mhz = text.find("MHz", at);
+  if (at == std::string::npos || open == std::string::npos || mhz == std::string::npos)
+    userError(nullptr, {}, "E-tool", fmt::format("no timing estimate in {}", out));
+  return std::stod(text.substr(open + 1, mhz - open - 1));
+}
+
+/// DSP48E1 cells whose pre-adder is in use (USE_DPORT = "TRUE") in a yosys JSON netlist.
+int countPreAdderCells(const fs::path& netlist) {
+  nlohmann::json j = nlohmann::json::parse(readFile(netlist));
+  int n = 0;
+  for (auto& [name, module] : j["modules"].items())
+    for (auto& [cell, c] : module["cells"].items())
+      if (c["type"] == "DSP48E1" && c["parameters"].value("USE_DPORT", "") == "TRUE") ++n;
+  return n;
+}
 
 /// yosys on `sources` with top `top`; for ice40up5k also nextpnr over `seeds` placements when
 /// the design fits the part's DSPs.
@@ -57,7 +83,8 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
   std::string script =
       fmt::format("read_verilog {}; {} -top {}; tee -q -o {} stat -json", sources,
                   synthCommand(target), top, (work / (tag + "-stat.json")).string());
-  if (place) script += fmt::format("; write_json {}", (work / (tag + "-netlist.json")).string());
+  fs::path netlist = work / (tag + "-netlist.json");
+  if (place || target == "xc7") script += fmt::format("; write_json {}", netlist.string());
   if (log) *log << fmt::format("synth: yosys ({}) on {}\n", synthCommand(target), top);
   if (sim::runCommand({"yosys", "-q", "-p", script}, ylog) != 0)
     userError(nullptr, {}, "E-tool", fmt::format("yosys failed (see {})", ylog));
@@ -67,19 +94,20 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
   n.luts = countCells(n.cells, {"SB_LUT4", "LUT", "$lut", "TRELLIS_SLICE", "LUT4"});
   n.ffs = countCells(n.cells, {"SB_DFF", "FD", "TRELLIS_FF", "$dff", "$_DFF"});
   n.carries = countCells(n.cells, {"SB_CARRY", "CARRY", "CCU2C"});
+  if (target == "xc7") n.preAdders = countPreAdderCells(netlist);
   if (!place || n.dsps > 8) return n;
   for (int seed = 1; seed <= seeds; ++seed) {
     std::string pnrLog = (work / fmt::format("{}-nextpnr-{}.log", tag, seed)).string();
     fs::remove(pnrLog);
     fs::path rep = work / fmt::format("{}-nextpnr-{}.json", tag, seed);
+    fs::path asc = work / fmt::format("{}-{}.asc", tag, seed);
     if (log)
       *log << fmt::format("synth: nextpnr-ice40 --up5k --package sg48 ({}), seed {}\n", tag, seed);
-    int rc = sim::runCommand({"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
-                              (work / (tag + "-netlist.json")).string(), "--pcf",
-                              (work / "pins.pcf").string(), "--freq", "12", "--seed",
-                              std::to_string(seed), "--report", rep.string(), "--asc",
-                              (work / (tag + ".asc")).string()},
-                             pnrLog);
+    int rc = sim::runCommand(
+        {"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
+         (work / (tag + "-netlist.json")).string(), "--pcf", (work / "pins.pcf").string(), "--freq",
+         "12", "--seed", std::to_string(seed), "--report", rep.string(), "--asc", asc.string()},
+        pnrLog);
     if (rc != 0)
       userError(nullptr, {}, "E-tool", fmt::format("nextpnr-ice40 failed (see {})", pnrLog));
     nlohmann::json pnr = nlohmann::json::parse(readFile(rep));
@@ -88,8 +116,10 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
       achieved = std::min(achieved, v["achieved"].get<double>());
     n.fmax.push_back(achieved);
     n.utilisation = pnr["utilization"];
+    n.icetime.push_back(icetimeMhz(asc, work, fmt::format("{}-{}", tag, seed)));
   }
   std::sort(n.fmax.begin(), n.fmax.end());
+  std::sort(n.icetime.begin(), n.icetime.end());
   return n;
 }
 
@@ -104,7 +134,11 @@ nlohmann::ordered_json describe(const Netlist& n) {
     j["fmax_mhz"] = n.fmax[n.fmax.size() / 2];
     j["fmax_mhz_per_seed"] = n.fmax;
     j["utilization"] = n.utilisation;
+    // Cross-check; icetime is pessimistic through SB_MAC16 paths (reference/fpga.md).
+    j["icetime_mhz"] = n.icetime[n.icetime.size() / 2];
+    j["icetime_mhz_per_seed"] = n.icetime;
   }
+  if (n.preAdders >= 0) j["pre_adders"] = n.preAdders;
   return j;
 }
 
@@ -159,6 +193,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   for (auto& [k, v] : mine.items())
     out[k] = v;
   out["predicted_dsps"] = report["ops"]["dsp_mults"];
+  if (target == "xc7") out["predicted_pre_adders"] = report["ops"].value("pre_adders", 0);
   if (ice40) out["wrapper"] = "serial (shift registers, 7 pins on UP5K SG48)";
   nlohmann::ordered_json base = describe(naive);
   base["style"] = "a * for every product and every constant, one flat sum";

@@ -33,11 +33,27 @@ TEST(Synth, ThesisLawOnUp5k) {
   EXPECT_GE(j["baseline"]["dsps"].get<int>(), 2 * j["dsps"].get<int>());
   EXPECT_GT(j["baseline"]["luts"].get<int>(), j["luts"].get<int>());
   EXPECT_FALSE(j["baseline"]["fits"].get<bool>()); // far more SB_MAC16 than the UP5K's 8
+  // icetime's independent estimate of the same placement; it is pessimistic through SB_MAC16
+  // paths (reference/fpga.md), so only its order of magnitude is checked.
+  double icetime = j["icetime_mhz"].get<double>();
+  EXPECT_GT(icetime, 0.3 * j["fmax_mhz"].get<double>());
+  EXPECT_LT(icetime, 1.5 * j["fmax_mhz"].get<double>());
 }
 
 TEST(Synth, XilinxCountsMatchThePrediction) {
   auto j = synth(examplePath("two_output.law"), "xc7", "--target xc7", "");
   EXPECT_EQ(j["dsps"], j["predicted_dsps"]);
+  EXPECT_EQ(j["pre_adders"], j["predicted_pre_adders"]);
+}
+
+// The Horner steps' A + B become DSP48E1 pre-adders (USE_DPORT), as many as the compiler
+// predicts: three of the thesis law's four steps are sums; the fourth, 8 * (y * ...) - 5 * y,
+// is a subtraction, which yosys 0.23 does not pack.
+TEST(Synth, XilinxPreAddersTakeTheHornerSums) {
+  auto j = synth(examplePath("thesis_xyz.law"), "xc7-thesis", "--max-error 0.02 --target xc7", "");
+  EXPECT_EQ(j["dsps"], j["predicted_dsps"]);
+  EXPECT_EQ(j["pre_adders"], j["predicted_pre_adders"]);
+  EXPECT_EQ(j["pre_adders"].get<int>(), 3);
 }
 
 } // namespace

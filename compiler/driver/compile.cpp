@@ -130,8 +130,8 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
 
 /// The front of the pass list, without logging: used to evaluate candidate precisions.
 ir::Module lowered(const Law& impl, const passes::BuildOptions& b, const TargetCaps& target) {
-  ir::Module m =
-      passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b))));
+  ir::Module m = passes::dce(
+      passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b)), target.preAdder));
   return passes::centerRounding(passes::narrowMulOperands(m, target.mulWidthA, target.mulWidthB));
 }
 
@@ -178,6 +178,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   d.coeffError = *std::max_element(coeffErr.begin(), coeffErr.end());
 
   passes::BuildOptions build{d.top, plan.inputFormats, plan.outputFormats, 0};
+  build.roundMulOperands = !target.preAdder;
   // Smallest G meeting the target. The bound shrinks as G grows while widths grow, so first
   // find the largest G whose datapath fits 64 bits, then bisect below it.
   // A candidate precision, or nothing when some value would not fit 64 bits.
@@ -229,7 +230,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   ir::Module m =
       runner.run("build-dataflow", [&] { return passes::buildDataflow(impl.law, build); });
   m = runner.run("lower-const-mul", [&] { return passes::lowerConstMul(m); });
-  m = runner.run("balance-sums", [&] { return passes::balanceSums(m); });
+  m = runner.run("balance-sums", [&] { return passes::balanceSums(m, target.preAdder); });
   m = runner.run("dce", [&] { return passes::dce(m); });
   int narrowed = 0;
   m = runner.run("narrow-mul-operands", [&] {

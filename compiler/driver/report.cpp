@@ -63,7 +63,11 @@ std::string reportJson(const ReportInputs& r) {
     }
   }
   int dspMults = r.sharedDsps >= 0 ? r.sharedDsps : mults;
-  j["ops"] = {{"dsp_mults", dspMults}, {"mul_ops", mults},
+  const TargetCaps& caps = targetCaps(r.target);
+  int preAdders = caps.preAdder ? passes::countPreAdders(m, caps.mulWidthA) : 0;
+  j["ops"] = {{"dsp_mults", dspMults},
+              {"mul_ops", mults},
+              {"pre_adders", preAdders},
               {"adders", adders},
               {"shifts", shifts},
               {"registers", registers},
@@ -96,7 +100,6 @@ std::string reportJson(const ReportInputs& r) {
   j["coeff_policy"] = r.coeffPolicy;
   j["schedule"] = r.sharedDsps >= 0 ? "dsp-shared" : "pipelined";
   j["target"] = r.target;
-  const TargetCaps& caps = targetCaps(r.target);
   j["dsp_port_widths"] = {caps.mulWidthA, caps.mulWidthB};
   j["narrowed_operands"] = r.narrowedOperands;
   j["internal_frac"] = r.internalFrac;

@@ -16,9 +16,16 @@
 //     -add(a, b)
 // Pairing by readiness (Huffman's rule on arrival times) gives the least depth for the given
 // arrivals, and so the fewest pipeline registers waiting for late products.
+//
+// With preAddIntoMul (targets whose DSP has a pre-adder that yosys packs only for "+", such as
+// the DSP48E1), a tree with mixed signs that feeds a multiply and has two or more positive
+// leaves ends in an add instead: the latest positive leaf is held back, the rest is paired as
+// above (it still holds a positive leaf, so it comes out positive), and the two are added.
 #include "compiler/passes/passes.h"
 #include "compiler/passes/rewrite.h"
 
+#include <algorithm>
+#include <optional>
 #include <queue>
 
 namespace shiftlaw::passes {
@@ -38,9 +45,13 @@ struct Leaf {
 
 } // namespace
 
-Module balanceSums(const Module& m) {
+Module balanceSums(const Module& m, bool preAddIntoMul) {
   std::vector<uint32_t> uses = useCounts(m);
-  std::vector<bool> root(m.size(), false);
+  std::vector<bool> root(m.size(), false), feedsMul(m.size(), false);
+  for (const Op& op : m.ops)
+    if (op.kind == OpKind::Mul)
+      for (ValueId v : {op.a, op.b})
+        feedsMul[v.index] = true;
   for (uint32_t i = 0; i < m.size(); ++i) {
     const Op& op = m.ops[i];
     if (isSum(op.kind) && uses[i] != 1) root[i] = true;
@@ -162,6 +173,21 @@ Module balanceSums(const Module& m) {
       if (x.value.index != y.value.index) return x.value.index > y.value.index;
       return x.seq > y.seq;
     };
+    // The pre-adder form: hold back the latest positive leaf for a final add.
+    std::optional<Item> heldBack;
+    if (preAddIntoMul && feedsMul[i]) {
+      auto positives =
+          std::count_if(items.begin(), items.end(), [](auto& x) { return !x.negative; });
+      bool mixed = positives > 0 && positives < static_cast<long>(items.size());
+      if (mixed && positives >= 2) {
+        auto latest = std::min_element(items.begin(), items.end(), [&](auto& x, auto& y) {
+          if (x.negative != y.negative) return !x.negative; // positives first
+          return later(x, y);
+        });
+        heldBack = *latest;
+        items.erase(latest);
+      }
+    }
     std::priority_queue<Item, std::vector<Item>, decltype(later)> ready(later, items);
     const std::string& name = op.name;
     while (ready.size() > 1) {
@@ -183,6 +209,10 @@ Module balanceSums(const Module& m) {
       ready.push({depth[v.index], seq++, v, negative});
     }
     Item last = ready.top();
+    if (heldBack) {
+      map[i] = made(b.add(last.value, heldBack->value, name));
+      continue;
+    }
     map[i] = last.negative ? made(b.neg(last.value, name)) : last.value;
   }
   return out;

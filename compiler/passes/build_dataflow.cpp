@@ -242,7 +242,8 @@ private:
   }
 
   bool constantOnly(const Factored& f) const {
-    return f.steps.empty() && std::all_of(f.terms.begin(), f.terms.end(), [](const auto& t) { return degree(t.first) == 0; });
+    return f.steps.empty() && std::all_of(f.terms.begin(), f.terms.end(),
+                                          [](const auto& t) { return degree(t.first) == 0; });
   }
 
   ValueId buildFactored(const Factored& f, const std::string& name) {
@@ -258,13 +259,16 @@ private:
       const std::string& var = names_[step.var];
       if (constantOnly(*step.inner)) {
         mpq_class c = 0;
-        for (const auto& t : step.inner->terms) c += t.second;
+        for (const auto& t : step.inner->terms)
+          c += t.second;
         terms.push_back(scaled(vars_[step.var], c, name + "_" + var));
         continue;
       }
       std::string inner = name + "_h" + var; // the polynomial multiplied by `var`
-      ValueId q = roundInternal(buildFactored(*step.inner, inner), inner);
-      terms.push_back(roundInternal(b_.mul(vars_[step.var], q, inner + "_full"), inner + "_" + var));
+      ValueId q = buildFactored(*step.inner, inner);
+      if (opt_.roundMulOperands) q = roundInternal(q, inner);
+      terms.push_back(
+          roundInternal(b_.mul(vars_[step.var], q, inner + "_full"), inner + "_" + var));
     }
     return sum(terms, name + "_acc");
   }

@@ -21,6 +21,10 @@ struct BuildOptions {
   /// products: every term from shared products; horner: multivariate Horner factoring (each
   /// step a DSP-shaped (A+B)*C+D); auto: whichever needs fewer multiplies (then less depth).
   enum class Factoring { Auto, Products, Horner } factoring = Factoring::Auto;
+  /// Round each Horner step's inner polynomial Q to internalFrac before v * Q. Off for targets
+  /// with a pre-adder: a floor between the last add and the multiply would keep the add out of
+  /// the DSP, and the wider operand costs nothing there.
+  bool roundMulOperands = true;
 };
 ir::Module buildDataflow(const Law& implemented, const BuildOptions& options);
 
@@ -31,11 +35,17 @@ ir::Module lowerConstMul(const ir::Module& m);
 /// balance-sums: every maximal tree of add/sub/neg becomes a balanced tree of 2-input add/sub
 /// over its signed leaves (depth ceil(log2 n)), negations folded into subtractions.
 /// Guarantees: bit-exact; at most one neg per tree (only when every leaf is negative).
-ir::Module balanceSums(const ir::Module& m);
+/// preAddIntoMul: a mixed-sign tree feeding a multiply ends in an add when it has two positive
+/// leaves, so a "+"-only pre-adder (DSP48E1 in yosys 0.23) can take it.
+ir::Module balanceSums(const ir::Module& m, bool preAddIntoMul = false);
 
 /// narrow-mul-operands: floors multiplier operands so they fit widthA x widthB signed DSP ports
 /// (the orientation dropping fewer bits); counts the narrowed operands in *narrowed.
 ir::Module narrowMulOperands(const ir::Module& m, int widthA, int widthB, int* narrowed = nullptr);
+
+/// The multiplies whose operand a "+"-only pre-adder of `preAdderWidth` bits takes (yosys
+/// 0.23's DSP48E1 packing): a single-use 2-input add, directly or through one register.
+int countPreAdders(const ir::Module& m, int preAdderWidth);
 
 /// dce: removes ops no output depends on (inputs stay: they are ports).
 ir::Module dce(const ir::Module& m);
