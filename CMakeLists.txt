@@ -55,6 +55,8 @@ add_library(shiftlaw_compiler
   compiler/ir/parser.cpp
   compiler/passes/build_dataflow.cpp
   compiler/passes/factor.cpp
+  compiler/passes/factor_exact.cpp
+  compiler/passes/factor_plan.cpp
   compiler/passes/narrow_mul_operands.cpp
   compiler/passes/schedule_dsp.cpp
   compiler/passes/pre_adders.cpp

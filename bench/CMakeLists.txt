@@ -6,3 +6,7 @@ target_compile_definitions(bench_compile PRIVATE SHIFTLAW_SOURCE_DIR="${CMAKE_SO
 add_executable(bench_closed_loop bench_closed_loop.cpp)
 target_link_libraries(bench_closed_loop PRIVATE shiftlaw_compiler shiftlaw_sim benchmark::benchmark)
 target_compile_definitions(bench_closed_loop PRIVATE SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Not a timing benchmark: the greedy tiling's distance from the exhaustive optimum, by law size.
+add_executable(factor_gap factor_gap.cpp)
+target_link_libraries(factor_gap PRIVATE shiftlaw_compiler fmt::fmt)

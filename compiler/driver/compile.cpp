@@ -177,8 +177,15 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   std::vector<double> coeffErr = coeffError(law, impl.law);
   d.coeffError = *std::max_element(coeffErr.begin(), coeffErr.end());
 
-  passes::BuildOptions build{d.top, plan.inputFormats, plan.outputFormats, 0};
+  passes::BuildOptions build;
+  build.top = d.top;
+  build.inputFormats = plan.inputFormats;
+  build.outputFormats = plan.outputFormats;
   build.roundMulOperands = !target.preAdder;
+  // The tiling does not depend on the precision: plan it once for every candidate.
+  auto tiling = std::make_shared<const passes::FactoringPlan>(
+      passes::planFactoring(impl.law, build.factoring, build.exactBudget));
+  build.plan = tiling;
   // Smallest G meeting the target. The bound shrinks as G grows while widths grow, so first
   // find the largest G whose datapath fits 64 bits, then bisect below it.
   // A candidate precision, or nothing when some value would not fit 64 bits.
@@ -283,7 +290,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  d.passes,
                  narrowed,
                  d.initiationInterval,
-                 o.dsp ? schedule.units : -1};
+                 o.dsp ? schedule.units : -1,
+                 tiling.get()};
   d.reportJson = reportJson(r);
   d.module = std::move(m);
   return d;

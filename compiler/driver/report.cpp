@@ -99,6 +99,11 @@ std::string reportJson(const ReportInputs& r) {
   j["stages"] = stages;
   j["coeff_policy"] = r.coeffPolicy;
   j["schedule"] = r.sharedDsps >= 0 ? "dsp-shared" : "pipelined";
+  if (r.tiling)
+    j["tiling"] = {{"method", r.tiling->method},
+                   {"multiplies", r.tiling->multiplies},
+                   {"proven_optimal", r.tiling->provenOptimal},
+                   {"search_configurations", r.tiling->configurations}};
   j["target"] = r.target;
   j["dsp_port_widths"] = {caps.mulWidthA, caps.mulWidthB};
   j["narrowed_operands"] = r.narrowedOperands;

@@ -4,6 +4,7 @@
 
 #include "compiler/driver/compile.h"
 #include "compiler/law/implement.h"
+#include "compiler/passes/factor.h"
 
 namespace shiftlaw {
 
@@ -20,6 +21,7 @@ struct ReportInputs {
   int narrowedOperands = 0;
   int initiationInterval = 1;
   int sharedDsps = -1; ///< with --dsp: the shared multipliers; -1: fully pipelined
+  const passes::FactoringPlan* tiling = nullptr;
 };
 
 std::string reportJson(const ReportInputs& r);

@@ -11,14 +11,16 @@
 //   monomial m     -> trunc(mul(m1, m2), G) with m = m1 m2, memoised
 //   Horner step    -> trunc(mul(v, trunc(Q, G)), G) for v * Q with Q not constant; cmul(v, c) else
 //   output o       -> sat(trunc(sum_t cmul(m_t, c_t) + sum_j steps_j, F_o), qlo, qhi)
-// The factoring (flat products or multivariate Horner, factor.h) is chosen for the whole law by
-// its multiply count, then its multiply depth.
+// The factoring (planFactoring: the exhaustive optimum for small laws, else flat products or
+// greedy multivariate Horner) is chosen for the whole law by its multiply count, then depth.
 #include "compiler/passes/factor.h"
 #include "compiler/passes/passes.h"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <map>
+#include <memory>
 
 namespace shiftlaw::passes {
 
@@ -81,7 +83,14 @@ public:
       m[v] = 1;
       products_[m] = {vars_[v], 0};
     }
-    chooseFactoring();
+    plan_ = opt_.plan ? opt_.plan
+                      : std::make_shared<const FactoringPlan>(
+                            planFactoring(law_, opt_.factoring, opt_.exactBudget));
+    // The planned product DAG first, smaller degrees first, so each member finds its factors.
+    std::vector<Monomial> dag(plan_->productDag.begin(), plan_->productDag.end());
+    std::sort(dag.begin(), dag.end(), MonomialOrder{});
+    for (const Monomial& m : dag)
+      product(m);
     for (size_t o = 0; o < law_.outputs.size(); ++o)
       buildOutput(o);
     return std::move(m_);
@@ -218,29 +227,6 @@ private:
     }
   }
 
-  void chooseFactoring() {
-    std::vector<std::unique_ptr<Factored>> flat, horner;
-    std::vector<const Factored*> flatPtrs, hornerPtrs;
-    for (const auto& out : law_.outputs) {
-      flat.push_back(factorFlat(out.poly));
-      horner.push_back(factorHorner(out.poly));
-      flatPtrs.push_back(flat.back().get());
-      hornerPtrs.push_back(horner.back().get());
-    }
-    size_t n = law_.numVars();
-    bool useHorner = opt_.factoring == BuildOptions::Factoring::Horner;
-    if (opt_.factoring == BuildOptions::Factoring::Auto) {
-      int fm = countMultiplies(flatPtrs, n), hm = countMultiplies(hornerPtrs, n);
-      int fd = 0, hd = 0;
-      for (size_t o = 0; o < flat.size(); ++o) {
-        fd = std::max(fd, multiplyDepth(*flat[o]));
-        hd = std::max(hd, multiplyDepth(*horner[o]));
-      }
-      useHorner = hm < fm || (hm == fm && hd < fd);
-    }
-    factored_ = useHorner ? std::move(horner) : std::move(flat);
-  }
-
   bool constantOnly(const Factored& f) const {
     return f.steps.empty() && std::all_of(f.terms.begin(), f.terms.end(),
                                           [](const auto& t) { return degree(t.first) == 0; });
@@ -276,7 +262,7 @@ private:
   void buildOutput(size_t o) {
     const LawOutput& out = law_.outputs[o];
     const std::string& name = out.signal.name;
-    ValueId acc = buildFactored(*factored_[o], name);
+    ValueId acc = buildFactored(*plan_->outputs[o], name);
     const FixFormat& f = opt_.outputFormats[o];
     ValueId rounded = b_.trunc(acc, f.frac, 0, name + "_round");
     int64_t lo = ceilScaled(out.signal.lo, f.frac), hi = floorScaled(out.signal.hi, f.frac);
@@ -291,7 +277,7 @@ private:
   std::vector<std::string> names_;
   std::vector<ValueId> vars_;
   std::map<Monomial, Built> products_;
-  std::vector<std::unique_ptr<Factored>> factored_;
+  std::shared_ptr<const FactoringPlan> plan_;
 };
 
 } // namespace

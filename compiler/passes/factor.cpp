@@ -142,6 +142,13 @@ int countMultiplies(const std::vector<const Factored*>& outputs, size_t numVars)
   return steps + productDagSize(monomials, numVars);
 }
 
+std::set<Monomial> flatMonomials(const std::vector<const Factored*>& outputs) {
+  std::set<Monomial> monomials;
+  for (const Factored* f : outputs)
+    collectMonomials(*f, monomials);
+  return monomials;
+}
+
 int multiplyDepth(const Factored& f) {
   int depth = 0;
   for (const auto& [m, c] : f.terms)

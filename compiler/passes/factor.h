@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <set>
+#include <string>
 #include <vector>
 
 namespace shiftlaw::passes {
@@ -21,6 +22,16 @@ struct Factored {
   std::vector<Step> steps;
 };
 
+/// The tiling of a whole law: one factored form per output and the product DAG built first.
+struct FactoringPlan {
+  std::vector<std::unique_ptr<Factored>> outputs;
+  std::set<Monomial> productDag; ///< monomials to build before the outputs (may be empty)
+  std::string method;            ///< "exact", "horner" or "products"
+  int multiplies = 0;
+  bool provenOptimal = false; ///< the exhaustive search completed (factor_exact.h)
+  long configurations = 0;    ///< factor trees the exhaustive search costed
+};
+
 /// Greedy Horner: repeatedly pull out the variable dividing the most terms of degree >= 2, with
 /// one level of look-ahead on the first choice. Never worse than no factoring.
 std::unique_ptr<Factored> factorHorner(const Polynomial& p);
@@ -30,6 +41,8 @@ std::unique_ptr<Factored> factorFlat(const Polynomial& p);
 /// The multiplies a set of factored outputs needs: one per Horner step with a non-constant
 /// inner polynomial, plus the shared-product DAG for every monomial of degree >= 2 left in terms.
 int countMultiplies(const std::vector<const Factored*>& outputs, size_t numVars);
+/// Every monomial of degree >= 2 left in terms, at any level.
+std::set<Monomial> flatMonomials(const std::vector<const Factored*>& outputs);
 /// The longest chain of multiplies (for the latency tie-break).
 int multiplyDepth(const Factored& f);
 

@@ -2,6 +2,8 @@
 // See docs/passes.md for what each guarantees.
 #pragma once
 
+#include "compiler/passes/factor.h"
+
 #include "compiler/ir/ir.h"
 #include "compiler/law/implement.h"
 
@@ -25,8 +27,18 @@ struct BuildOptions {
   /// with a pre-adder: a floor between the last add and the multiply would keep the add out of
   /// the DSP, and the wider operand costs nothing there.
   bool roundMulOperands = true;
+  /// Factor trees the exhaustive tiling search may cost before the greedy one is used instead.
+  long exactBudget = 3000;
+  /// The tiling, when already planned (the precision search builds the same law many times).
+  std::shared_ptr<const FactoringPlan> plan;
 };
 ir::Module buildDataflow(const Law& implemented, const BuildOptions& options);
+
+/// The tiling build-dataflow uses: the exhaustive optimum (factor_exact.h) when the search
+/// finishes within the budget and beats the greedy forms, else the greedy Horner or flat
+/// products, whichever needs fewer multiplies (then less multiply depth).
+FactoringPlan planFactoring(const Law& implemented, BuildOptions::Factoring factoring,
+                            long exactBudget);
 
 /// lower-const-mul: cmul(a, c) -> sum of +-shift(a, e) over the CSD digits of c.
 /// Guarantees: no CMul remains; bit-exact (every step is exact).
