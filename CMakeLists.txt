@@ -61,6 +61,7 @@ add_library(shiftlaw_compiler
   compiler/passes/schedule_dsp.cpp
   compiler/passes/pre_adders.cpp
   compiler/targets/targets.cpp
+  compiler/targets/mul_split.cpp
   compiler/passes/lower_const_mul.cpp
   compiler/passes/balance_sums.cpp
   compiler/passes/dce.cpp

@@ -57,6 +57,33 @@ TEST(Compile, ThesisLawMeetsMaxErrorWith16BitInputs) {
   EXPECT_GE(tight.internalFrac, d.internalFrac);
 }
 
+// Operands wider than the DSP ports: floored when that meets --max-error, else split into
+// port-sized partial products. 24 x 24 bits on 16 x 16 ports: each operand is a 15-bit
+// unsigned low piece and a 9-bit signed top piece, so 2 x 2 = 4 DSPs.
+TEST(Compile, WideProductsAreNarrowedOrSplit) {
+  CompileOptions o;
+  o.target = "ice40up5k";
+  o.maxError = 1.0; // coarse: flooring the operands to 16 bits is enough
+  auto loose = nlohmann::json::parse(
+      compileLawText("wide_ports.law", example("wide_ports.law"), o).reportJson);
+  EXPECT_EQ(loose["wide_products"], "narrowed");
+  EXPECT_GE(loose["narrowed_operands"].get<int>(), 1);
+  EXPECT_EQ(loose["ops"]["dsp_mults"], 1);
+  o.maxError = 0.01; // flooring 8 bits of x and y cannot reach this
+  CompiledDesign d = compileLawText("wide_ports.law", example("wide_ports.law"), o);
+  auto tight = nlohmann::json::parse(d.reportJson);
+  EXPECT_LE(d.errorBound, 0.01);
+  EXPECT_EQ(tight["wide_products"], "split");
+  EXPECT_EQ(tight["narrowed_operands"], 0);
+  EXPECT_EQ(tight["split_products"], 1);
+  EXPECT_EQ(tight["ops"]["mul_ops"], 1);
+  EXPECT_EQ(tight["ops"]["dsp_mults"], 4);
+  EXPECT_NE(d.verilog.find("4 partial products"), std::string::npos);
+  // A DSP-shared schedule multiplies at port width only: it must narrow, and cannot meet 0.01.
+  o.dsp = 1;
+  EXPECT_THROW(compileLawText("wide_ports.law", example("wide_ports.law"), o), UserError);
+}
+
 TEST(Compile, ReportHasTheContractKeys) {
   CompiledDesign d = compileLawText("pendulum.law", example("pendulum.law"), {});
   auto r = nlohmann::json::parse(d.reportJson);
@@ -166,7 +193,8 @@ TEST(Compile, VerilogIsReadable) {
   EXPECT_NE(d.verilog.find("module thesis_xyz ("), std::string::npos);
   EXPECT_NE(d.verilog.find("error_bound ="), std::string::npos);
   EXPECT_NE(d.verilog.find("y2_full"), std::string::npos); // names from monomials
-  EXPECT_NE(d.verilog.find("u_hx"), std::string::npos);    // and from Horner steps (u = ... + x * u_hx)
+  EXPECT_NE(d.verilog.find("u_hx"),
+            std::string::npos); // and from Horner steps (u = ... + x * u_hx)
   EXPECT_EQ(d.verilog.find(" * 16'sd"), std::string::npos);
   // No multiplication by a literal in any line of code (comments may say "v * 2^-F").
   std::istringstream lines(d.verilog);

@@ -36,6 +36,8 @@ std::vector<Case> cases() {
           {"random_1", "random:1", ""},
           {"random_2", "random:2", "--coeffs csd:2"},
           {"random_3", "random:3", "--max-error 0.01"},
+          // Products wider than the UP5K's 16 x 16 ports, split into partial products.
+          {"wide_ports", "wide_ports.law", "--target ice40up5k --max-error 0.01"},
           // DSP-shared schedules (II > 1): the same numbers, fewer multipliers.
           {"thesis_xyz_dsp1", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k --dsp 1"},
           {"thesis_xyz_dsp2", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k --dsp 2"},

@@ -26,7 +26,14 @@ struct HeaderInfo {
   /// When set, the module is not pipelined: its multiplies share schedule->units DSPs, one
   /// input at a time (in_ready low while busy), latency = II = steps + 2.
   const passes::DspSchedule* schedule = nullptr;
+  /// When > 0: DSP port widths; every multiply wider than them becomes port-sized partial
+  /// products (compiler/targets/mul_split.h) summed with shifts.
+  int splitPortA = 0, splitPortB = 0;
 };
+
+/// The DSP multiplies op `mulIndex` (a mul) takes in the Verilog: 1, or its partial products
+/// when split onto portA x portB ports (portA <= 0: never split).
+int dspMultipliesOf(const ir::Module& m, uint32_t mulIndex, int portA, int portB);
 
 std::string emitVerilog(const ir::Module& m, const std::vector<std::string>& names,
                         const HeaderInfo& header);

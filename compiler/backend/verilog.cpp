@@ -11,6 +11,7 @@
 // the output is clean under `verilator --lint-only -Wall`.
 #include "compiler/backend/backend.h"
 #include "compiler/passes/passes.h"
+#include "compiler/targets/mul_split.h"
 
 #include <fmt/format.h>
 
@@ -281,6 +282,13 @@ private:
       put(fmt::format("-{}", ext(o.a, w)));
       break;
     case OpKind::Mul:
+      if (h_.splitPortA > 0) {
+        MulSplit split = planMulSplit(width(o.a), width(o.b), h_.splitPortA, h_.splitPortB);
+        if (split.products() > 1) {
+          splitMul(i, split, registered);
+          break;
+        }
+      }
       put(fmt::format("{} * {}", names_[o.a.index], names_[o.b.index]));
       break;
     case OpKind::Shift:
@@ -338,6 +346,43 @@ private:
     }
   }
 
+  /// A product wider than the DSP ports: one port-sized product per pair of operand pieces
+  /// (registered where the product would be), then their shifted sum, exact at wa + wb bits.
+  void splitMul(uint32_t i, const MulSplit& split, bool registered) {
+    const Op& o = m_.ops[i];
+    auto piece = [&](ValueId v, const MulPiece& p) {
+      const std::string& n = names_[v.index];
+      int top = p.lo + p.width - 1;
+      std::string bits =
+          p.width == 1 ? fmt::format("{}[{}]", n, p.lo) : fmt::format("{}[{}:{}]", n, top, p.lo);
+      if (!p.isTop) return fmt::format("$signed({{1'b0, {}}})", bits);
+      return p.lo == 0 ? n : fmt::format("$signed({})", bits);
+    };
+    int w = width(ValueId{i});
+    std::vector<std::string> terms;
+    for (size_t ia = 0; ia < split.a.size(); ++ia)
+      for (size_t ib = 0; ib < split.b.size(); ++ib) {
+        const MulPiece &pa = split.a[ia], &pb = split.b[ib];
+        int wp = pa.width + !pa.isTop + pb.width + !pb.isTop;
+        std::string pp = fmt::format("{}_pp{}{}", names_[i], ia, ib);
+        std::string expr = fmt::format("{} * {}", piece(o.a, pa), piece(o.b, pb));
+        if (registered) {
+          decls_ += fmt::format("  reg  signed {}{};  // partial product\n", decl(wp), pp);
+          regs_ += fmt::format("    {} <= {};\n", pp, expr);
+        } else {
+          body_ +=
+              fmt::format("  wire signed {}{} = {};  // partial product\n", decl(wp), pp, expr);
+        }
+        // Sign-extend to w - shift bits, then the shift's zeros: exactly w bits.
+        int shift = pa.lo + pb.lo, keep = w - shift;
+        std::string ext =
+            keep == wp ? pp : fmt::format("{{{{{}{{{}[{}]}}}}, {}}}", keep - wp, pp, wp - 1, pp);
+        terms.push_back(shift == 0 ? ext : fmt::format("{{{}, {}'d0}}", ext, shift));
+      }
+    body_ += fmt::format("  wire signed {}{} = {};{}  ({} partial products)\n", decl(w), names_[i],
+                         fmt::join(terms, " + "), comment(o), split.products());
+  }
+
   /// Inputs register on acceptance, products when their step runs, outputs at the last state.
   void sharedOp(uint32_t i) {
     const Op& o = m_.ops[i];
@@ -366,6 +411,17 @@ private:
 };
 
 } // namespace
+
+int dspMultipliesOf(const Module& m, uint32_t mulIndex, int portA, int portB) {
+  if (portA <= 0) return 1;
+  // The declared widths the emitter multiplies at (a product's own is wa + wb).
+  auto width = [&](ValueId v) {
+    const Op& o = m.op(v);
+    return o.kind == OpKind::Mul ? m.op(o.a).type.width + m.op(o.b).type.width : o.type.width;
+  };
+  const Op& o = m.ops[mulIndex];
+  return planMulSplit(width(o.a), width(o.b), portA, portB).products();
+}
 
 std::string emitVerilog(const Module& m, const std::vector<std::string>& names,
                         const HeaderInfo& header) {

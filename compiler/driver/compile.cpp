@@ -129,10 +129,11 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
 }
 
 /// The front of the pass list, without logging: used to evaluate candidate precisions.
-ir::Module lowered(const Law& impl, const passes::BuildOptions& b, const TargetCaps& target) {
+ir::Module lowered(const Law& impl, const passes::BuildOptions& b, const TargetCaps& target,
+                   int portA, int portB) {
   ir::Module m = passes::dce(
       passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b)), target.preAdder));
-  return passes::centerRounding(passes::narrowMulOperands(m, target.mulWidthA, target.mulWidthB));
+  return passes::centerRounding(passes::narrowMulOperands(m, portA, portB));
 }
 
 /// How far the worst output is from its target (<= 1 meets every target).
@@ -189,10 +190,13 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   // Smallest G meeting the target. The bound shrinks as G grows while widths grow, so first
   // find the largest G whose datapath fits 64 bits, then bisect below it.
   // A candidate precision, or nothing when some value would not fit 64 bits.
+  // Operands wider than the DSP ports are narrowed (floored) when that meets the target, else
+  // the products are split into port-sized partial products (exact, more DSPs).
+  int portA = target.mulWidthA, portB = target.mulWidthB;
   auto candidate = [&](int g) -> std::optional<ir::Module> {
     build.internalFrac = g;
     try {
-      ir::Module m = lowered(impl.law, build, target);
+      ir::Module m = lowered(impl.law, build, target, portA, portB);
       passes::rangeAnalysis(m);
       return m;
     } catch (const UserError& e) {
@@ -200,16 +204,26 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
       return std::nullopt;
     }
   };
-  int lo = -8, hi = 60;
-  while (lo < hi) {
-    int mid = lo + (hi - lo + 1) / 2;
-    if (candidate(mid))
-      lo = mid;
-    else
-      hi = mid - 1;
-  }
-  int widest = lo;
+  auto widestCandidate = [&] {
+    int lo = -8, hi = 60;
+    while (lo < hi) {
+      int mid = lo + (hi - lo + 1) / 2;
+      if (candidate(mid))
+        lo = mid;
+      else
+        hi = mid - 1;
+    }
+    return lo;
+  };
+  int widest = widestCandidate();
   std::optional<ir::Module> best = candidate(widest);
+  bool splitWide = false;
+  if (best && boundRatio(*best, plan.targets) > 1 && !o.dsp && portA < 64) {
+    splitWide = true;
+    portA = portB = 64;
+    widest = widestCandidate();
+    best = candidate(widest);
+  }
   if (!best)
     userError(nullptr, {}, "E-width",
               "some intermediate value needs more than 64 bits at every internal precision: the "
@@ -220,8 +234,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                           "times the target, with {} internal fraction bits); the output format, "
                           "the target's DSP port widths or --max-error is too tight",
                           boundRatio(*best, plan.targets), widest));
-  lo = -8;
-  hi = widest;
+  int lo = -8, hi = widest;
   while (lo < hi) {
     int mid = lo + (hi - lo) / 2;
     std::optional<ir::Module> m = candidate(mid);
@@ -240,9 +253,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   m = runner.run("balance-sums", [&] { return passes::balanceSums(m, target.preAdder); });
   m = runner.run("dce", [&] { return passes::dce(m); });
   int narrowed = 0;
-  m = runner.run("narrow-mul-operands", [&] {
-    return passes::narrowMulOperands(m, target.mulWidthA, target.mulWidthB, &narrowed);
-  });
+  m = runner.run("narrow-mul-operands",
+                 [&] { return passes::narrowMulOperands(m, portA, portB, &narrowed); });
   m = runner.run("center-rounding", [&] { return passes::centerRounding(m); });
   passes::ErrorInfo errors = passes::errorAnalysis(m);
   d.errorBound = *std::max_element(errors.outputBound.begin(), errors.outputBound.end());
@@ -267,6 +279,10 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                              d.latency,
                              "shiftlaw " SHIFTLAW_VERSION,
                              o.dsp ? &schedule : nullptr};
+  if (splitWide) {
+    header.splitPortA = target.mulWidthA;
+    header.splitPortB = target.mulWidthB;
+  }
   std::vector<std::string> names = backend::prepareNames(m);
   d.verilog = backend::emitVerilog(m, names, header);
   d.cHeader = backend::emitCHeader(m, header);
@@ -291,7 +307,9 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  narrowed,
                  d.initiationInterval,
                  o.dsp ? schedule.units : -1,
-                 tiling.get()};
+                 tiling.get(),
+                 splitWide ? target.mulWidthA : 0,
+                 splitWide ? target.mulWidthB : 0};
   d.reportJson = reportJson(r);
   d.module = std::move(m);
   return d;

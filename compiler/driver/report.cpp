@@ -1,5 +1,6 @@
 #include "compiler/driver/report.h"
 
+#include "compiler/backend/backend.h"
 #include "compiler/passes/passes.h"
 #include "compiler/targets/targets.h"
 
@@ -63,6 +64,16 @@ std::string reportJson(const ReportInputs& r) {
     }
   }
   int dspMults = r.sharedDsps >= 0 ? r.sharedDsps : mults;
+  int splitProducts = 0;
+  if (r.splitPortA > 0) {
+    dspMults = 0;
+    for (uint32_t i = 0; i < m.size(); ++i) {
+      if (m.ops[i].kind != ir::OpKind::Mul) continue;
+      int n = backend::dspMultipliesOf(m, i, r.splitPortA, r.splitPortB);
+      dspMults += n;
+      splitProducts += n > 1;
+    }
+  }
   const TargetCaps& caps = targetCaps(r.target);
   int preAdders = caps.preAdder ? passes::countPreAdders(m, caps.mulWidthA) : 0;
   j["ops"] = {{"dsp_mults", dspMults},
@@ -107,6 +118,10 @@ std::string reportJson(const ReportInputs& r) {
   j["target"] = r.target;
   j["dsp_port_widths"] = {caps.mulWidthA, caps.mulWidthB};
   j["narrowed_operands"] = r.narrowedOperands;
+  // How products wider than the DSP ports were fitted: narrowed (floored operands, inside the
+  // error bound) or split into port-sized partial products (exact, more DSPs).
+  j["wide_products"] = r.splitPortA > 0 ? "split" : "narrowed";
+  j["split_products"] = splitProducts;
   j["internal_frac"] = r.internalFrac;
   j["keep_frac"] = r.keepFrac;
   j["rounding"] =

@@ -22,6 +22,7 @@ struct ReportInputs {
   int initiationInterval = 1;
   int sharedDsps = -1; ///< with --dsp: the shared multipliers; -1: fully pipelined
   const passes::FactoringPlan* tiling = nullptr;
+  int splitPortA = 0, splitPortB = 0; ///< > 0: wide products split onto these DSP ports
 };
 
 std::string reportJson(const ReportInputs& r);
