@@ -88,9 +88,27 @@ target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_diagnostics shiftlaw_runtime 
   nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
 
+# trainer: RL teachers (PPO, SAC, TD3) on Eigen.
+add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp
+  trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/ppo.cpp trainer/rl/sac.cpp trainer/rl/td3.cpp
+  trainer/rl/train.cpp trainer/rl/presets.cpp trainer/rl/evaluate.cpp trainer/rl/experiment.cpp)
+target_include_directories(shiftlaw_trainer PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim Eigen3::Eigen fmt::fmt
+  nlohmann_json::nlohmann_json Threads::Threads)
+# The networks are small dense matrices: let Eigen use the machine's vector units. Results are
+# deterministic on one machine (the reproducibility promise), not across CPU generations.
+# PUBLIC: Eigen's object layout depends on the vector width, so every translation unit that
+# sees the trainer's types must agree (else: heap corruption). No FP contraction, so code
+# that mirrors numpy (plants, metrics) keeps its exact rounding even where FMA exists.
+option(SHIFTLAW_NATIVE_ARCH "Compile the trainer for this machine's CPU (-march=native)" ON)
+if(SHIFTLAW_NATIVE_ARCH)
+  target_compile_options(shiftlaw_trainer PUBLIC -march=native -ffp-contract=off)
+endif()
+
 add_executable(shiftlaw tools/shiftlaw.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp tools/cmd_eval.cpp
-  tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/plant_options.cpp)
-target_link_libraries(shiftlaw PRIVATE shiftlaw_compiler shiftlaw_sim CLI11::CLI11)
+  tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/cmd_train.cpp tools/cmd_rollout.cpp
+  tools/plant_options.cpp)
+target_link_libraries(shiftlaw PRIVATE shiftlaw_compiler shiftlaw_sim shiftlaw_trainer CLI11::CLI11)
 
 enable_testing()
 add_subdirectory(tests)

@@ -6,6 +6,7 @@
 #include "sim/rtl_model.h"
 #include "tools/commands.h"
 #include "tools/plant_options.h"
+#include "trainer/rl/evaluate.h"
 
 #include <fmt/format.h>
 
@@ -17,6 +18,21 @@
 #include <thread>
 
 namespace shiftlaw::tools {
+
+namespace {
+
+int report(const char* env, const std::string& mode,
+           const std::vector<sim::EpisodeRecord>& episodes, const std::string& jsonPath) {
+  std::string json = sim::summaryJson(env, mode, episodes);
+  if (!jsonPath.empty()) writeFileAtomic(jsonPath, json);
+  sim::Summary s = sim::summarize(episodes);
+  std::cout << fmt::format("eval {} {} over {} episodes: mean {:.3f}, std {:.3f}, median {:.3f}, "
+                           "min {:.3f}, max {:.3f}\n",
+                           env, mode, episodes.size(), s.mean, s.std, s.median, s.min, s.max);
+  return 0;
+}
+
+} // namespace
 
 Command registerEval(CLI::App& app) {
   struct Flags {
@@ -37,7 +53,7 @@ Command registerEval(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--rtl", f->rtl,
                  "a compiled design directory (fixed and rtl modes use it instead of compiling)");
-  app.add_option("--policy", f->policy, "a trained policy directory (not available yet)");
+  app.add_option("--policy", f->policy, "a trained policy directory (train's DIR/best)");
   app.add_option("--seeds", f->seeds, "episodes: reset seeds A..B, inclusive")
       ->capture_default_str();
   app.add_option("--json", f->json, "write per-episode results and the summary here");
@@ -48,9 +64,21 @@ Command registerEval(CLI::App& app) {
   addPlantFlags(app, f->plant);
   return [f] {
     sim::EnvId env = sim::parseEnv(f->env);
-    if (!f->policy.empty())
-      userError(nullptr, {}, "E-unsupported",
-                "--policy needs the trainer, which is not implemented yet");
+    if (!f->policy.empty()) {
+      if (!f->law.empty() || !f->rtl.empty())
+        userError(nullptr, {}, "E-usage", "give --policy DIR or --law/--rtl, not both");
+      rl::Policy policy = rl::Policy::load(f->policy);
+      if (policy.env != env)
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("the policy was trained on {}, not {}", sim::envName(policy.env),
+                              sim::envName(env)));
+      rl::EnvOptions eo;
+      eo.delflyTask = f->plant.task;
+      eo.delflyControlHz = f->plant.controlHz;
+      std::vector<sim::EpisodeRecord> episodes =
+          rl::evaluatePolicy(policy, sim::parseSeeds(f->seeds), eo, f->threads);
+      return report(sim::envName(env), "policy", episodes, f->json);
+    }
     if (f->law.empty() && f->rtl.empty())
       userError(nullptr, {}, "E-usage", "give --law LAW or --rtl DIR");
     if (f->mode != "float" && f->mode != "fixed" && f->mode != "rtl")
@@ -88,14 +116,7 @@ Command registerEval(CLI::App& app) {
           prototype, [&] { return std::make_unique<sim::RtlLaw>(design.dir, design.tape); }, seeds,
           f->threads);
     });
-    std::string json = sim::summaryJson(sim::envName(env), f->mode, episodes);
-    if (!f->json.empty()) writeFileAtomic(f->json, json);
-    sim::Summary s = sim::summarize(episodes);
-    std::cout << fmt::format("eval {} {} over {} episodes: mean {:.3f}, std {:.3f}, median {:.3f}, "
-                             "min {:.3f}, max {:.3f}\n",
-                             sim::envName(env), f->mode, episodes.size(), s.mean, s.std, s.median,
-                             s.min, s.max);
-    return 0;
+    return report(sim::envName(env), f->mode, episodes, f->json);
   };
 }
 

@@ -15,5 +15,7 @@ Command registerVerify(CLI::App& app);
 Command registerEval(CLI::App& app);
 Command registerCosim(CLI::App& app);
 Command registerSynth(CLI::App& app);
+Command registerTrain(CLI::App& app);
+Command registerRollout(CLI::App& app);
 
 } // namespace shiftlaw::tools

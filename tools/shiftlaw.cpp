@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
       shiftlaw::tools::registerCosim);
   add("synth", "yosys synthesis and (iCE40) nextpnr place and route: synth.json",
       shiftlaw::tools::registerSynth);
+  add("train", "train RL teachers (PPO, SAC, TD3): a preset's grid x seeds, then selection",
+      shiftlaw::tools::registerTrain);
+  add("rollout", "a trained policy's deterministic episodes as CSV (for distill)",
+      shiftlaw::tools::registerRollout);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

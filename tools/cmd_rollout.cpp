@@ -1,0 +1,120 @@
+// shiftlaw rollout: a policy's deterministic episodes as CSV, the distiller's data.
+#include "compiler/driver/compile.h"
+#include "sim/episode.h"
+#include "tools/commands.h"
+#include "tools/plant_options.h"
+#include "trainer/rl/evaluate.h"
+
+#include <fmt/format.h>
+
+#include <iostream>
+#include <sstream>
+
+namespace shiftlaw::tools {
+
+namespace {
+
+std::vector<std::string> observationNames(sim::EnvId env) {
+  switch (env) {
+  case sim::EnvId::Pendulum:
+    return {"cos_th", "sin_th", "thdot"};
+  case sim::EnvId::MountainCar:
+    return {"position", "velocity"};
+  case sim::EnvId::CartPole:
+    return {"x", "x_dot", "theta", "theta_dot"};
+  case sim::EnvId::DelFly:
+    return {"e_theta", "q", "u", "w", "e_z"};
+  }
+  return {};
+}
+
+std::vector<std::string> actionNames(sim::EnvId env) {
+  switch (env) {
+  case sim::EnvId::Pendulum:
+    return {"torque"};
+  case sim::EnvId::MountainCar:
+    return {"force"};
+  case sim::EnvId::CartPole:
+    return {"push"};
+  case sim::EnvId::DelFly:
+    return {"gamma_cmd", "delta_f"};
+  }
+  return {};
+}
+
+/// Records each step's raw and normalised observation and the plant action.
+struct Recorder {
+  const rl::Policy* policy;
+  std::ostringstream* csv;
+  uint64_t episode = 0;
+  int step = 0, actions = 1;
+  void beginEpisode(uint64_t seed) { episode = seed, step = 0; }
+  void act(const float* obs, double* action) {
+    policy->plantAction(obs, action);
+    std::vector<float> n(static_cast<size_t>(policy->obsSize));
+    policy->normalizedObservation(obs, n.data());
+    *csv << episode << "," << step++;
+    for (int i = 0; i < policy->obsSize; ++i)
+      *csv << "," << fmt::format("{}", obs[i]);
+    for (float v : n)
+      *csv << "," << fmt::format("{}", v);
+    for (int i = 0; i < actions; ++i)
+      *csv << "," << fmt::format("{}", action[i]);
+    *csv << "\n";
+  }
+};
+
+} // namespace
+
+Command registerRollout(CLI::App& app) {
+  struct Flags {
+    std::string policy, env, out;
+    long episodes = 100;
+    uint64_t firstSeed = 100000;
+    PlantFlags plant;
+  };
+  auto f = std::make_shared<Flags>();
+  app.add_option("--policy", f->policy, "a policy directory (train's DIR/best)")->required();
+  app.add_option("--env", f->env, "the plant (must be the policy's)")->required();
+  app.add_option("--episodes", f->episodes, "episodes")
+      ->capture_default_str()
+      ->check(CLI::Range(1L, 10'000'000L));
+  app.add_option("--first-seed", f->firstSeed,
+                 "reset seed of the first episode (default away from the evaluation seeds 0..999)")
+      ->capture_default_str();
+  app.add_option("--out", f->out, "the CSV to write")->required();
+  addPlantFlags(app, f->plant);
+  return [f] {
+    rl::Policy policy = rl::Policy::load(f->policy);
+    sim::EnvId env = sim::parseEnv(f->env);
+    if (env != policy.env)
+      userError(nullptr, {}, "E-usage",
+                fmt::format("the policy was trained on {}, not {}", sim::envName(policy.env),
+                            sim::envName(env)));
+    std::vector<std::string> obs = observationNames(env), act = actionNames(env);
+    std::ostringstream csv;
+    csv << "episode,step";
+    for (const auto& n : obs)
+      csv << "," << n;
+    for (const auto& n : obs)
+      csv << ",norm_" << n;
+    for (const auto& n : act)
+      csv << "," << n;
+    csv << "\n";
+    Recorder rec{&policy, &csv, 0, 0, static_cast<int>(act.size())};
+    double total = 0;
+    sim::withPlant(env, [&](auto plant) {
+      configurePlant(plant, f->plant);
+      for (long e = 0; e < f->episodes; ++e)
+        total += sim::runEpisode(plant, rec, f->firstSeed + static_cast<uint64_t>(e)).ret;
+      return 0;
+    });
+    writeFileAtomic(f->out, csv.str());
+    std::cout << fmt::format("rollout: {} episodes (seeds {}..{}), mean return {:.3f} -> {}\n",
+                             f->episodes, f->firstSeed, f->firstSeed + f->episodes - 1,
+                             total / static_cast<double>(f->episodes), f->out);
+    return 0;
+  };
+}
+
+} // namespace shiftlaw::tools

@@ -1,0 +1,136 @@
+// shiftlaw train: RL teachers (trainer/rl/experiment.h does the work).
+#include "compiler/frontend/diagnostics.h"
+#include "sim/episode.h"
+#include "tools/commands.h"
+#include "tools/plant_options.h"
+#include "trainer/rl/experiment.h"
+#include "trainer/rl/presets.h"
+
+#include <fmt/format.h>
+
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+namespace shiftlaw::tools {
+
+namespace {
+
+/// "0,1,2", "0..4" or a mix ("0..2,7").
+std::vector<uint64_t> parseSeedList(const std::string& text) {
+  std::vector<uint64_t> out;
+  std::stringstream s(text);
+  std::string part;
+  while (std::getline(s, part, ','))
+    for (uint64_t v : sim::parseSeeds(part))
+      out.push_back(v);
+  if (out.empty()) userError(nullptr, {}, "E-usage", "--seeds: no seeds given");
+  return out;
+}
+
+std::vector<int> parseNet(const std::string& text) {
+  std::vector<int> widths;
+  std::stringstream s(text);
+  std::string part;
+  while (std::getline(s, part, ',')) {
+    try {
+      size_t used = 0;
+      int w = std::stoi(part, &used);
+      if (used != part.size() || w < 1 || w > 4096) throw std::invalid_argument(part);
+      widths.push_back(w);
+    } catch (const std::exception&) {
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--net '{}': expected hidden widths such as 64,64", text));
+    }
+  }
+  if (widths.empty()) userError(nullptr, {}, "E-usage", "--net: no widths given");
+  return widths;
+}
+
+} // namespace
+
+Command registerTrain(CLI::App& app) {
+  struct Flags {
+    std::string env, algo = "all", preset = "zoo", seeds = "0", out, net, shard,
+                     selectSeeds = "1000..1199", reportSeeds = "0..999";
+    long steps = 0;
+    bool normalize = false, noNormalize = false, noShaping = false, noPlot = false;
+    std::vector<std::string> merge;
+    PlantFlags plant;
+    unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  };
+  auto f = std::make_shared<Flags>();
+  app.add_option("--env", f->env, "pendulum | mountaincar | cartpole | delfly")->required();
+  app.add_option("--algo", f->algo, "ppo | sac | td3 | all")->capture_default_str();
+  app.add_option("--preset", f->preset, "zoo | thesis | fast")->capture_default_str();
+  app.add_option("--seeds", f->seeds, "training seeds: 0,1,2 or 0..2")->capture_default_str();
+  app.add_option("--steps", f->steps, "environment steps per run (default: the preset's)");
+  app.add_option("--net", f->net, "hidden layer widths for every network, e.g. 64,64");
+  app.add_flag("--normalize", f->normalize, "normalise observations (VecNormalize)");
+  app.add_flag("--no-normalize", f->noNormalize, "do not normalise observations");
+  app.add_flag("--no-shaping", f->noShaping,
+               "mountaincar: learn from the plain reward (shaping is on by default)");
+  app.add_option("--select-seeds", f->selectSeeds, "episodes that rank the runs")
+      ->capture_default_str();
+  app.add_option("--report-seeds", f->reportSeeds, "episodes that evaluate the winners")
+      ->capture_default_str();
+  app.add_option("--shard", f->shard,
+                 "i/N: run only grid jobs k with k mod N == i (Slurm: "
+                 "$SLURM_ARRAY_TASK_ID/N; Kubernetes: $JOB_COMPLETION_INDEX/N)");
+  app.add_option("--merge", f->merge, "combine these shard directories into --out and select")
+      ->expected(1, -1);
+  app.add_option("--threads", f->threads, "runs trained at once")->capture_default_str();
+  app.add_flag("--no-plot", f->noPlot, "skip curves.png");
+  app.add_option("--out", f->out, "output directory")->required();
+  addPlantFlags(app, f->plant);
+  return [f] {
+    rl::ExperimentOptions o;
+    o.env = sim::parseEnv(f->env);
+    if (o.env == sim::EnvId::DelFly) {
+      sim::DelFly probe;
+      configurePlant(probe, f->plant); // validates --task and --control-hz
+    }
+    o.envOptions.shapeReward = o.env == sim::EnvId::MountainCar && !f->noShaping;
+    o.envOptions.delflyTask = f->plant.task;
+    o.envOptions.delflyControlHz = f->plant.controlHz;
+    o.algos = f->algo == "all" ? rl::allAlgorithms(o.env) : std::vector<std::string>{f->algo};
+    o.preset = f->preset;
+    o.seeds = parseSeedList(f->seeds);
+    if (f->steps < 0) userError(nullptr, {}, "E-usage", "--steps must be positive");
+    if (f->steps > 0) o.steps = f->steps;
+    if (!f->net.empty()) o.net = parseNet(f->net);
+    if (f->normalize && f->noNormalize)
+      userError(nullptr, {}, "E-usage", "--normalize and --no-normalize contradict each other");
+    if (f->normalize) o.normalizeObservations = true;
+    if (f->noNormalize) o.normalizeObservations = false;
+    o.selectSeeds = sim::parseSeeds(f->selectSeeds);
+    o.reportSeeds = sim::parseSeeds(f->reportSeeds);
+    if (!f->shard.empty()) std::tie(o.shardIndex, o.shardCount) = rl::parseShard(f->shard);
+    o.threads = f->threads;
+    o.out = f->out;
+    o.plot = !f->noPlot;
+    o.log = &std::cerr;
+    for (const auto& a : o.algos)
+      rl::presetGrid(o.preset, o.env, a); // validates early
+    rl::ExperimentResult r =
+        f->merge.empty() ? rl::runExperiment(o) : rl::mergeExperiments(f->merge, o);
+    int diverged = 0;
+    for (const auto& run : r.runs)
+      diverged += run.diverged;
+    if (o.shardCount > 1) {
+      std::cout << fmt::format("train: shard {}/{}: {} runs in {}; combine with --merge\n",
+                               o.shardIndex, o.shardCount, r.runs.size(), o.out);
+    } else if (r.teacher.empty()) {
+      std::cout << fmt::format("train: no run finished without diverging; see {}/results.json\n",
+                               o.out);
+      return 1;
+    } else {
+      std::cout << fmt::format("train: teacher {} -> {}/best/ ({} runs, {} diverged); wrote "
+                               "{}/results.json\n",
+                               r.teacher, o.out, r.runs.size(), diverged, o.out);
+    }
+    return 0;
+  };
+}
+
+} // namespace shiftlaw::tools

@@ -1,0 +1,54 @@
+// The trainer's view of a plant: observations as floats, actions in the policy's [-1, 1]
+// (continuous; scaled to the plant's bounds here) or an index (discrete), Gymnasium's
+// terminated/truncated, and optional reward shaping (MountainCar, thesis appendix B.3) with
+// the true return kept alongside.
+//
+// Plants stay plain structs (sim/plants); one virtual call per step is noise next to the
+// networks.
+#pragma once
+
+#include "sim/plants/plant.h"
+#include "sim/plants/registry.h"
+
+#include <memory>
+#include <string>
+
+namespace shiftlaw::rl {
+
+struct EnvStep {
+  double reward = 0;     ///< what the learner sees (shaped when shaping is on)
+  double trueReward = 0; ///< the plant's own
+  bool terminated = false, truncated = false;
+};
+
+class Env {
+public:
+  virtual ~Env() = default;
+  virtual int obsSize() const = 0;
+  /// Continuous: the action vector's size; discrete: the number of actions.
+  virtual int actSize() const = 0;
+  virtual bool discrete() const = 0;
+  virtual void reset(uint64_t seed, float* obs) = 0;
+  /// Continuous: action in [-1, 1]^actSize (clipped); discrete: action[0] is the index.
+  virtual EnvStep step(const float* action, float* obs) = 0;
+  virtual std::unique_ptr<Env> clone() const = 0;
+};
+
+struct EnvOptions {
+  bool shapeReward = false; ///< MountainCar: + 5 |v| - 1, + 10 at the goal
+  double delflyControlHz = 200;
+  std::string delflyTask = "B";
+};
+
+std::unique_ptr<Env> makeEnv(sim::EnvId id, const EnvOptions& options = {});
+
+} // namespace shiftlaw::rl
+
+namespace shiftlaw::rl {
+
+/// A policy-space action (in [-1, 1]; for discrete plants the index) as the plant's action.
+void toPlantAction(sim::EnvId id, const float* u, double* action);
+/// Half the width of each action bound (the scale between a plant action and [-1, 1]).
+double actionHalfRange(sim::EnvId id, int i);
+
+} // namespace shiftlaw::rl

@@ -1,0 +1,17 @@
+#include "compiler/frontend/diagnostics.h"
+#include "trainer/rl/config.h"
+
+#include <fmt/format.h>
+
+namespace shiftlaw::rl {
+
+TrainResult train(sim::EnvId env, const EnvOptions& envOptions, const RunConfig& run,
+                  const ProgressFn& progress) {
+  if (run.algo == "ppo") return trainPpo(env, envOptions, run, progress);
+  if (run.algo == "sac") return trainSac(env, envOptions, run, progress);
+  if (run.algo == "td3") return trainTd3(env, envOptions, run, progress);
+  userError(nullptr, {}, "E-usage",
+            fmt::format("unknown algorithm '{}' (ppo, sac or td3)", run.algo));
+}
+
+} // namespace shiftlaw::rl
