@@ -22,6 +22,9 @@ shiftlaw_test(test_synth)
 shiftlaw_test(test_compile)
 shiftlaw_test(test_cli)
 shiftlaw_test(test_hardware)
+shiftlaw_test(test_rl)
+target_link_libraries(test_rl PRIVATE shiftlaw_trainer)
+shiftlaw_test(test_train)
 
 # The generator behind scripts/random-laws-check.sh (not a test itself).
 add_executable(random_law_tool random_law_tool.cpp)
