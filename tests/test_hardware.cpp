@@ -27,6 +27,7 @@ std::vector<Case> cases() {
           {"thesis_raw", "thesis_raw.law", ""},
           {"pendulum", "pendulum.law", ""},
           {"two_output", "two_output.law", ""},
+          {"delfly_pd", "delfly_pd.law", ""}, // reads 3 of its 5 inputs
           {"seed", "thesis.seed", "--dialect seed " + seedRanges},
           {"seed_pre_sbq", "thesis.seed",
            "--dialect seed --section pre-quantized --coeffs sbq " + seedRanges},

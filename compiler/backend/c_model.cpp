@@ -65,11 +65,21 @@ std::string emitCSource(const Module& m, const std::vector<std::string>& names,
     return shift == 0 ? names[v.index] : fmt::format("SL_SHL({}, {})", names[v.index], shift);
   };
   auto aligned = [&](const Op& o, ValueId v) { return ref(v, o.type.frac - m.op(v).type.frac); };
+  std::vector<bool> used(m.size(), false);
+  for (const Op& o : m.ops)
+    for (ValueId v : {o.a, o.b})
+      if (v.valid()) used[v.index] = true;
   for (uint32_t i = 0; i < m.size(); ++i) {
     const Op& o = m.ops[i];
     std::string expr;
     switch (o.kind) {
     case OpKind::Input:
+      // A law need not read every observation (strict C99 rejects an unused variable).
+      if (!used[i]) {
+        out += fmt::format("  /* in[{}] ({}) is not used by the law */\n", o.imm0,
+                           m.inputs[static_cast<size_t>(o.imm0)].name);
+        continue;
+      }
       expr = fmt::format("in[{}]", o.imm0);
       break;
     case OpKind::Const:
