@@ -60,6 +60,10 @@ public:
 
 private:
   const Op& op(ValueId v) const { return m_.op(v); }
+  bool used(uint32_t i) const {
+    return std::any_of(m_.ops.begin(), m_.ops.end(),
+                       [&](const Op& o) { return o.a.index == i || o.b.index == i; });
+  }
   /// The declared width of a value's signal: its type's, except a product's (wa + wb).
   int width(ValueId v) const {
     const Op& o = op(v);
@@ -267,6 +271,10 @@ private:
     }
     switch (o.kind) {
     case OpKind::Input:
+      if (!used(i)) { // the law does not read this port: no register, no lint warning
+        unused_.push_back(m_.inputs[static_cast<size_t>(o.imm0)].name);
+        break;
+      }
       put(m_.inputs[static_cast<size_t>(o.imm0)].name);
       break;
     case OpKind::Const:
@@ -386,6 +394,10 @@ private:
   /// Inputs register on acceptance, products when their step runs, outputs at the last state.
   void sharedOp(uint32_t i) {
     const Op& o = m_.ops[i];
+    if (o.kind == OpKind::Input && !used(i)) {
+      unused_.push_back(m_.inputs[static_cast<size_t>(o.imm0)].name);
+      return;
+    }
     if (o.kind == OpKind::Input) {
       decls_ += fmt::format("  reg  signed {}{};{}\n", decl(o.type.width), names_[i], comment(o));
       regs_ += fmt::format("    if (in_valid && in_ready) {} <= {};\n", names_[i],
