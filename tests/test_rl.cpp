@@ -151,6 +151,55 @@ INSTANTIATE_TEST_SUITE_P(Heads, PpoHeadGradient,
                                            HeadCase{"categorical", true, false}),
                          [](const auto& info) { return std::string(info.param.name); });
 
+RunConfig smallRun(const std::string& algo, uint64_t seed);
+
+// TD3's actor loss, -mean Q(s, tanh(actor(s))), through the critic's input gradient; and the
+// critic's MSE against its targets.
+TEST(Td3Losses, ActorThroughCriticAndCriticMseMatchFiniteDifferences) {
+  Rng rng(13);
+  const int nObs = 3, nAct = 1;
+  const long n = 4;
+  Mlp actor({nObs, {6}, nAct, Activation::ReLU}), critic({nObs + nAct, {7}, 1, Activation::ReLU});
+  actor.initPyTorch(rng);
+  critic.initPyTorch(rng);
+  Matrix obs = randomMatrix(nObs, n, rng);
+  auto actorLoss = [&] {
+    Matrix x(nObs + nAct, n);
+    x << obs, Matrix(actor.predict(obs).array().tanh());
+    return -static_cast<double>(critic.predict(x).mean());
+  };
+  actor.zeroGrad();
+  Matrix a = actor.forward(obs).array().tanh();
+  Matrix x(nObs + nAct, n);
+  x << obs, a;
+  critic.zeroGrad();
+  critic.forward(x);
+  Matrix dX = critic.backward(Matrix::Constant(1, n, -1.0f / n));
+  actor.backward(dX.bottomRows(nAct).array() * (1.0f - a.array().square()));
+  Vector analytic = actor.grads;
+  expectGradient(actorLoss, actor.params.data(), actor.params.size(), analytic.data(), 1e-3, 2e-2,
+                 "dactor");
+
+  Matrix y = randomMatrix(1, n, rng);
+  auto mse = [&] { return static_cast<double>((critic.predict(x) - y).squaredNorm() / n); };
+  critic.zeroGrad();
+  critic.backward(2.0f * (critic.forward(x) - y) / static_cast<float>(n));
+  Vector dCritic = critic.grads;
+  expectGradient(mse, critic.params.data(), critic.params.size(), dCritic.data(), 1e-3, 2e-2,
+                 "dcritic");
+}
+
+// An absurd learning rate makes the critics explode: the run stops and says why.
+TEST(Divergence, IsDetectedAndReported) {
+  RunConfig r = smallRun("td3", 0);
+  r.td3.learningRate = 1e4;
+  r.steps = 3000;
+  TrainResult t = train(sim::EnvId::Pendulum, {}, r);
+  EXPECT_TRUE(t.diverged);
+  EXPECT_NE(t.divergence.find("critic loss"), std::string::npos) << t.divergence;
+  EXPECT_LT(t.steps, r.steps);
+}
+
 // Adam's first two steps against the formula, computed here in double.
 TEST(Adam, MatchesTheFormula) {
   Vector p(2), g(2);
