@@ -88,10 +88,11 @@ target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_diagnostics shiftlaw_runtime 
   nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
 
-# trainer: RL teachers (PPO, SAC, TD3) on Eigen.
+# trainer: RL teachers (PPO, SAC, TD3) and SINDy students, on Eigen.
 add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp
   trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/ppo.cpp trainer/rl/sac.cpp trainer/rl/td3.cpp
-  trainer/rl/train.cpp trainer/rl/presets.cpp trainer/rl/evaluate.cpp trainer/rl/experiment.cpp)
+  trainer/rl/train.cpp trainer/rl/presets.cpp trainer/rl/evaluate.cpp trainer/rl/experiment.cpp
+  trainer/sindy/library.cpp trainer/sindy/optimizers.cpp)
 target_include_directories(shiftlaw_trainer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim Eigen3::Eigen fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads)

@@ -25,6 +25,8 @@ shiftlaw_test(test_hardware)
 shiftlaw_test(test_rl)
 target_link_libraries(test_rl PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_train)
+shiftlaw_test(test_sindy)
+target_link_libraries(test_sindy PRIVATE shiftlaw_trainer)
 
 # The generator behind scripts/random-laws-check.sh (not a test itself).
 add_executable(random_law_tool random_law_tool.cpp)

@@ -126,7 +126,7 @@ TrainResult trainPpo(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
       normObs = rawObs;
       norm.observeTraining(normObs);
       step += c.nEnvs;
-      if (step % curveEvery < c.nEnvs || step >= run.steps)
+      if (step % curveEvery < c.nEnvs || (step >= run.steps && t == c.nSteps - 1))
         stats.record(step - step % c.nEnvs, run.steps, 1, result.curve, progress);
     }
 

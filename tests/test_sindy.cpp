@@ -1,0 +1,185 @@
+// SINDy against PySINDy 1.7.5: the golden case of reference/sindy.md to 1e-10, the
+// PolynomialLibrary's order and names, and cases with answers derived here by hand.
+#include "compiler/frontend/diagnostics.h"
+#include "trainer/sindy/library.h"
+#include "trainer/sindy/optimizers.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace shiftlaw;
+using namespace shiftlaw::sindy;
+
+namespace {
+
+/// t = linspace(0, 5, 100); X = [e^t, sin t, cos t]; Y = [x0 + x1, x1 + x2].
+void golden(MatrixXd& x, MatrixXd& y) {
+  x.resize(100, 3);
+  y.resize(100, 2);
+  for (int i = 0; i < 100; ++i) {
+    double t = 5.0 * i / 99;
+    x(i, 0) = std::exp(t), x(i, 1) = std::sin(t), x(i, 2) = std::cos(t);
+    y(i, 0) = x(i, 0) + x(i, 1);
+    y(i, 1) = x(i, 1) + x(i, 2);
+  }
+}
+
+void expectCoef(const MatrixXd& got, std::initializer_list<std::initializer_list<double>> want,
+                double tol) {
+  long t = 0;
+  for (const auto& row : want) {
+    long f = 0;
+    for (double v : row) {
+      EXPECT_NEAR(got(t, f), v, tol * std::max(1.0, std::abs(v)))
+          << "coef[" << t << "][" << f << "]";
+      if (v == 0) EXPECT_EQ(got(t, f), 0.0) << "coef[" << t << "][" << f << "] must be exactly 0";
+      ++f;
+    }
+    ++t;
+  }
+}
+
+TEST(SindyGolden, StlsqBare) {
+  MatrixXd x, y;
+  golden(x, y);
+  FitOptions o;
+  o.unbias = false;
+  FitResult r = fit(x, y, o);
+  expectCoef(
+      r.coef,
+      {{0.9999886135143097, 0.998643446136418, 0}, {0, 0.9992050312197888, 0.9990954072141812}},
+      1e-10);
+  EXPECT_EQ(r.iterations, 2);
+}
+
+TEST(SindyGolden, StlsqUnbiased) {
+  MatrixXd x, y;
+  golden(x, y);
+  FitResult r = fit(x, y, FitOptions{});
+  expectCoef(r.coef, {{1, 1, 0}, {0, 1, 1}}, 1e-15);
+}
+
+TEST(SindyGolden, Sr3L0) {
+  MatrixXd x, y;
+  golden(x, y);
+  FitOptions o;
+  o.optimizer = "sr3";
+  o.unbias = false;
+  FitResult r = fit(x, y, o);
+  expectCoef(r.coef, {{1.0, 1.000000000000012, 0}, {0, 0.9999999999999997, 0.9999999999999998}},
+             1e-10);
+  EXPECT_EQ(r.iterations, 1);
+}
+
+TEST(SindyGolden, Sr3L1) {
+  MatrixXd x, y;
+  golden(x, y);
+  FitOptions o;
+  o.optimizer = "sr3";
+  o.thresholder = "l1";
+  o.unbias = false;
+  FitResult r = fit(x, y, o);
+  expectCoef(
+      r.coef,
+      {{0.8999773820099384, 0.8972821947059721, 0}, {0, 0.8973599429603956, 0.8977378639253605}},
+      1e-10);
+  EXPECT_EQ(r.iterations, 4);
+}
+
+TEST(SindyGolden, ConstrainedSr3Equality) {
+  MatrixXd x, y;
+  golden(x, y);
+  FitOptions o;
+  o.optimizer = "csr3";
+  o.constraintLhs = MatrixXd::Zero(2, 6);
+  o.constraintLhs(0, 1) = 1;
+  o.constraintLhs(1, 4) = 1;
+  o.constraintRhs = VectorXd::Constant(2, -1);
+  FitResult r = fit(x, y, o);
+  expectCoef(r.coef, {{0.98370712469096, -1, 0}, {0, -1, 1.0414073873122336}}, 1e-10);
+}
+
+TEST(SindyLibrary, PolynomialOrderAndNames) {
+  Library l2 = Library::polynomial({"x0", "x1", "x2"}, 2);
+  EXPECT_EQ(l2.names(), (std::vector<std::string>{"1", "x0", "x1", "x2", "x0^2", "x0 x1", "x0 x2",
+                                                  "x1^2", "x1 x2", "x2^2"}));
+  Library l3 = Library::polynomial({"x0", "x1", "x2"}, 3);
+  std::vector<std::string> all = l3.names();
+  std::vector<std::string> cubic(all.begin() + 10, all.end());
+  EXPECT_EQ(cubic, (std::vector<std::string>{"x0^3", "x0^2 x1", "x0^2 x2", "x0 x1^2", "x0 x1 x2",
+                                             "x0 x2^2", "x1^3", "x1^2 x2", "x1 x2^2", "x2^3"}));
+  Library nx = Library::polynomial({"x0", "x1", "x2"}, 3, false);
+  EXPECT_EQ(nx.names(), (std::vector<std::string>{"1", "x0", "x1", "x2", "x0^2", "x1^2", "x2^2",
+                                                  "x0^3", "x1^3", "x2^3"}));
+  // The number of monomials of degree <= d in n variables is C(n + d, d).
+  EXPECT_EQ(Library::polynomial({"a", "b", "c", "d"}, 4).size(), 70u);
+}
+
+TEST(SindyLibrary, ExplicitTermsAndEvaluation) {
+  Library l = Library::terms({"c", "s", "w"}, "1,c,s*w,s^2*w, c * c");
+  EXPECT_EQ(l.names(), (std::vector<std::string>{"1", "c", "s w", "s^2 w", "c^2"}));
+  MatrixXd x(1, 3);
+  x << 2, 3, 5;
+  MatrixXd theta = l.evaluate(x);
+  EXPECT_EQ(theta(0, 0), 1);
+  EXPECT_EQ(theta(0, 1), 2);
+  EXPECT_EQ(theta(0, 2), 15);
+  EXPECT_EQ(theta(0, 3), 45);
+  EXPECT_EQ(theta(0, 4), 4);
+  EXPECT_THROW(Library::terms({"c"}, "c,q"), UserError);
+  EXPECT_THROW(Library::terms({"c"}, "c,c"), UserError);
+  EXPECT_THROW(Library::parse({"c"}, "poly:x"), UserError);
+}
+
+// Exact data y = 2 - 3 x + 0.5 x^3 on a grid: every optimizer with unbias recovers it, and
+// STLSQ drops the absent x^2 term (its ridge value is far below the threshold).
+TEST(SindyOwn, RecoversAnExactCubic) {
+  MatrixXd x(41, 1), y(41, 1);
+  for (int i = 0; i < 41; ++i) {
+    x(i, 0) = -2 + 0.1 * i;
+    y(i, 0) = 2 - 3 * x(i, 0) + 0.5 * std::pow(x(i, 0), 3);
+  }
+  MatrixXd theta = Library::polynomial({"x"}, 3).evaluate(x);
+  for (std::string opt : {"stlsq", "sr3"}) {
+    FitOptions o;
+    o.optimizer = opt;
+    FitResult r = fit(theta, y, o);
+    EXPECT_NEAR(r.coef(0, 0), 2, 1e-12) << opt;
+    EXPECT_NEAR(r.coef(0, 1), -3, 1e-12) << opt;
+    EXPECT_EQ(r.coef(0, 2), 0) << opt;
+    EXPECT_NEAR(r.coef(0, 3), 0.5, 1e-12) << opt;
+  }
+}
+
+// Lasso on orthonormal columns has the closed form w = soft(X^T y / n, alpha) (scaled by n):
+// with X^T X = n I, the objective separates per coordinate.
+TEST(SindyOwn, LassoOnOrthogonalColumnsIsSoftThresholding) {
+  const int n = 4;
+  MatrixXd x(n, 2), y(n, 1);
+  x << 1, 1, 1, -1, -1, 1, -1, -1; // columns orthogonal, each of squared norm 4
+  y << 3, 1, -1, 0.5;
+  FitOptions o;
+  o.optimizer = "lasso";
+  o.alpha = 0.2;
+  o.tol = 1e-10;
+  o.unbias = false;
+  FitResult r = fit(x, y, o);
+  for (int j = 0; j < 2; ++j) {
+    double z = x.col(j).dot(y.col(0)) / n;
+    double expected = (z > 0 ? 1 : -1) * std::max(std::abs(z) - 0.2, 0.0);
+    EXPECT_NEAR(r.coef(0, j), expected, 1e-9) << j;
+  }
+}
+
+// Duplicate columns (rank deficient): lstsq gives numpy's minimum-norm split, 1/2 each.
+TEST(SindyOwn, MinimumNormLeastSquares) {
+  MatrixXd a(3, 2), b(3, 1);
+  a << 1, 1, 2, 2, 3, 3;
+  b << 2, 4, 6;
+  MatrixXd w = lstsq(a, b);
+  EXPECT_NEAR(w(0, 0), 1, 1e-12);
+  EXPECT_NEAR(w(1, 0), 1, 1e-12);
+}
+
+} // namespace

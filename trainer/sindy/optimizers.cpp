@@ -1,0 +1,261 @@
+#include "trainer/sindy/optimizers.h"
+
+#include "compiler/frontend/diagnostics.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+namespace shiftlaw::sindy {
+
+MatrixXd lstsq(const MatrixXd& a, const MatrixXd& b) {
+  Eigen::BDCSVD<MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  double rcond =
+      std::numeric_limits<double>::epsilon() * static_cast<double>(std::max(a.rows(), a.cols()));
+  svd.setThreshold(rcond);
+  return svd.solve(b);
+}
+
+VectorXd ridge(const MatrixXd& a, const VectorXd& b, double alpha) {
+  MatrixXd h = a.transpose() * a;
+  h.diagonal().array() += alpha;
+  Eigen::LLT<MatrixXd> llt(h);
+  if (llt.info() == Eigen::Success) return llt.solve(a.transpose() * b);
+  return lstsq(a, b);
+}
+
+namespace {
+
+using Mask = Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic>;
+
+MatrixXd columns(const MatrixXd& x, const std::vector<long>& cols) {
+  MatrixXd out(x.rows(), static_cast<long>(cols.size()));
+  for (size_t k = 0; k < cols.size(); ++k)
+    out.col(static_cast<long>(k)) = x.col(cols[k]);
+  return out;
+}
+
+std::vector<long> support(const Mask& ind, long target) {
+  std::vector<long> s;
+  for (long f = 0; f < ind.cols(); ++f)
+    if (ind(target, f)) s.push_back(f);
+  return s;
+}
+
+FitResult stlsq(const MatrixXd& x, const MatrixXd& y, const FitOptions& o, const MatrixXd& guess) {
+  const long nTargets = y.cols(), nFeatures = x.cols();
+  int maxIter = o.maxIter < 0 ? 20 : o.maxIter;
+  Mask ind = Mask::Constant(nTargets, nFeatures, true);
+  const long selected = ind.count();
+  MatrixXd previous = guess, coef = guess;
+  FitResult r;
+  r.converged = false;
+  for (int k = 0; k < maxIter; ++k) {
+    if (ind.count() == 0) break;
+    coef = MatrixXd::Zero(nTargets, nFeatures);
+    for (long t = 0; t < nTargets; ++t) {
+      std::vector<long> s = support(ind, t);
+      if (s.empty()) continue;
+      VectorXd c = ridge(columns(x, s), y.col(t), o.alpha);
+      for (size_t j = 0; j < s.size(); ++j)
+        if (std::abs(c(static_cast<long>(j))) >= o.threshold)
+          coef(t, s[j]) = c(static_cast<long>(j));
+      for (long f = 0; f < nFeatures; ++f)
+        ind(t, f) = coef(t, f) != 0;
+    }
+    r.iterations = k + 1;
+    bool same = true;
+    for (long t = 0; t < nTargets && same; ++t)
+      for (long f = 0; f < nFeatures && same; ++f)
+        same = (coef(t, f) != 0) == (previous(t, f) != 0);
+    previous = coef;
+    if (ind.count() == selected || same) {
+      r.converged = true;
+      break;
+    }
+  }
+  r.coef = coef;
+  return r;
+}
+
+MatrixXd prox(const MatrixXd& w, double threshold, const std::string& kind) {
+  if (kind == "l0") return (w.array().abs() > threshold).select(w, 0.0);
+  return w.array().sign() * (w.array().abs() - threshold).max(0.0);
+}
+
+FitResult sr3(const MatrixXd& x, const MatrixXd& y, const FitOptions& o, const MatrixXd& guess) {
+  const long nTargets = y.cols(), nFeatures = x.cols();
+  int maxIter = o.maxIter < 0 ? 30 : o.maxIter;
+  MatrixXd h = x.transpose() * x;
+  h.diagonal().array() += 1.0 / o.nu;
+  MatrixXd xty = x.transpose() * y; // features x targets
+  MatrixXd u = guess.transpose(), w = u;
+  bool constrained = o.optimizer == "csr3" && o.constraintLhs.rows() > 0;
+  MatrixXd cFeatureOrder;
+  MatrixXd hInv;
+  if (constrained) {
+    if (o.constraintLhs.cols() != nTargets * nFeatures)
+      userError(nullptr, {}, "E-usage",
+                fmt::format("constraints have {} columns; targets x features is {}",
+                            o.constraintLhs.cols(), nTargets * nFeatures));
+    // "target" order (target-major) to the feature-major order of vec(w) used below.
+    cFeatureOrder.resize(o.constraintLhs.rows(), nTargets * nFeatures);
+    for (long c = 0; c < o.constraintLhs.rows(); ++c)
+      for (long t = 0; t < nTargets; ++t)
+        for (long f = 0; f < nFeatures; ++f)
+          cFeatureOrder(c, f * nTargets + t) = o.constraintLhs(c, t * nFeatures + f);
+    hInv = h.inverse();
+  }
+  Eigen::LLT<MatrixXd> llt(h);
+  FitResult r;
+  r.converged = false;
+  for (int k = 0; k < maxIter; ++k) {
+    MatrixXd g = xty + u / o.nu;
+    if (!constrained) {
+      w = llt.solve(g);
+    } else {
+      // KKT: w = (H^-1 kron I)(g + C^T lambda) with C vec(w) = d; vec is feature-major
+      // (index f * nTargets + t), as PySINDy flattens.
+      auto vec = [&](const MatrixXd& m) {
+        VectorXd v(nFeatures * nTargets);
+        for (long f = 0; f < nFeatures; ++f)
+          for (long t = 0; t < nTargets; ++t)
+            v(f * nTargets + t) = m(f, t);
+        return v;
+      };
+      auto applyHInv = [&](const VectorXd& v) { // (H^-1 kron I) v
+        VectorXd out(v.size());
+        for (long t = 0; t < nTargets; ++t) {
+          VectorXd col(nFeatures);
+          for (long f = 0; f < nFeatures; ++f)
+            col(f) = v(f * nTargets + t);
+          VectorXd res = hInv * col;
+          for (long f = 0; f < nFeatures; ++f)
+            out(f * nTargets + t) = res(f);
+        }
+        return out;
+      };
+      const MatrixXd& c = cFeatureOrder;
+      VectorXd gv = vec(g);
+      MatrixXd cHc(c.rows(), c.rows());
+      MatrixXd hct(c.cols(), c.rows());
+      for (long i = 0; i < c.rows(); ++i)
+        hct.col(i) = applyHInv(c.row(i).transpose());
+      cHc = c * hct;
+      VectorXd lambda = cHc.inverse() * (o.constraintRhs - c * applyHInv(gv));
+      VectorXd wv = applyHInv(gv + c.transpose() * lambda);
+      for (long f = 0; f < nFeatures; ++f)
+        for (long t = 0; t < nTargets; ++t)
+          w(f, t) = wv(f * nTargets + t);
+    }
+    MatrixXd next = prox(w, o.threshold, o.thresholder);
+    double change = (next - u).norm() / o.nu;
+    u = next;
+    r.iterations = k + 1;
+    if (change < o.tol) {
+      r.converged = true;
+      break;
+    }
+  }
+  r.coef = u.transpose();
+  return r;
+}
+
+/// scikit-learn's Lasso: (1 / (2 n)) ||y - Xw||^2 + alpha ||w||_1, cyclic coordinate descent,
+/// stopped by the duality gap (tol scaled by ||y||^2 / n as sklearn does).
+FitResult lasso(const MatrixXd& x, const MatrixXd& y, const FitOptions& o) {
+  const long n = x.rows(), nFeatures = x.cols();
+  int maxIter = o.maxIter < 0 ? 1000 : o.maxIter;
+  FitResult r;
+  r.coef = MatrixXd::Zero(y.cols(), nFeatures);
+  VectorXd colNorm2 = x.colwise().squaredNorm();
+  for (long t = 0; t < y.cols(); ++t) {
+    VectorXd w = VectorXd::Zero(nFeatures), resid = y.col(t);
+    double alphaN = o.alpha * static_cast<double>(n);
+    double tol = o.tol * y.col(t).squaredNorm();
+    bool converged = false;
+    int it = 0;
+    for (; it < maxIter && !converged; ++it) {
+      double maxDelta = 0, maxW = 0;
+      for (long j = 0; j < nFeatures; ++j) {
+        if (colNorm2(j) == 0) continue;
+        double old = w(j);
+        if (old != 0) resid += old * x.col(j);
+        double rho = x.col(j).dot(resid);
+        double nw = (rho > 0 ? 1 : -1) * std::max(std::abs(rho) - alphaN, 0.0) / colNorm2(j);
+        w(j) = nw;
+        if (nw != 0) resid -= nw * x.col(j);
+        maxDelta = std::max(maxDelta, std::abs(nw - old));
+        maxW = std::max(maxW, std::abs(nw));
+      }
+      if (maxW == 0 || maxDelta / maxW < 1e-4 || it == maxIter - 1) {
+        // Duality gap, as sklearn computes it.
+        VectorXd xtr = x.transpose() * resid;
+        double dualNormXtr = xtr.cwiseAbs().maxCoeff();
+        double rNorm2 = resid.squaredNorm(), wNorm1 = w.cwiseAbs().sum();
+        double constant;
+        double gap;
+        if (dualNormXtr > alphaN) {
+          constant = alphaN / dualNormXtr;
+          gap = 0.5 * (rNorm2 + rNorm2 * constant * constant);
+        } else {
+          constant = 1;
+          gap = rNorm2;
+        }
+        gap += alphaN * wNorm1 - constant * resid.dot(y.col(t));
+        if (gap < tol) converged = true;
+      }
+    }
+    r.coef.row(t) = w.transpose();
+    r.iterations = std::max(r.iterations, it);
+    r.converged = r.converged && converged;
+  }
+  return r;
+}
+
+} // namespace
+
+FitResult fit(const MatrixXd& theta, const MatrixXd& y, const FitOptions& o) {
+  if (theta.rows() != y.rows())
+    userError(nullptr, {}, "E-usage",
+              fmt::format("{} library rows but {} target rows", theta.rows(), y.rows()));
+  MatrixXd x = theta;
+  VectorXd reg = VectorXd::Ones(theta.cols());
+  if (o.normalizeColumns) {
+    reg = theta.colwise().norm().cwiseInverse().transpose();
+    x = theta * reg.asDiagonal();
+  }
+  FitResult r;
+  if (o.optimizer == "lasso") {
+    r = lasso(x, y, o);
+  } else {
+    MatrixXd guess = lstsq(x, y).transpose(); // targets x features
+    if (o.optimizer == "stlsq")
+      r = stlsq(x, y, o, guess);
+    else if (o.optimizer == "sr3" || o.optimizer == "csr3")
+      r = sr3(x, y, o, guess);
+    else
+      userError(nullptr, {}, "E-usage",
+                fmt::format("unknown --optimizer '{}' (stlsq, sr3, csr3 or lasso)", o.optimizer));
+  }
+  if (o.normalizeColumns) r.coef = r.coef * reg.asDiagonal();
+  bool unbias = o.unbias && !(o.optimizer == "csr3" && o.constraintLhs.rows() > 0);
+  if (unbias) {
+    for (long t = 0; t < r.coef.rows(); ++t) {
+      std::vector<long> s;
+      for (long f = 0; f < r.coef.cols(); ++f)
+        if (std::abs(r.coef(t, f)) > 1e-14) s.push_back(f);
+      r.coef.row(t).setZero();
+      if (s.empty()) continue;
+      VectorXd c = lstsq(columns(theta, s), y.col(t));
+      for (size_t j = 0; j < s.size(); ++j)
+        r.coef(t, s[j]) = c(static_cast<long>(j));
+    }
+  } else {
+    r.coef = (r.coef.array().abs() > 1e-14).select(r.coef, 0.0);
+  }
+  return r;
+}
+
+} // namespace shiftlaw::sindy

@@ -1,0 +1,54 @@
+// Sparse regression with PySINDy 1.7.5's semantics (reference/sindy.md): STLSQ, SR3 (l0, l1),
+// ConstrainedSR3 with equality constraints in closed form, and Lasso (scikit-learn's
+// coordinate descent); unbiasing and column normalisation. Least squares by SVD (numpy's
+// minimum-norm lstsq) or Cholesky where PySINDy uses it, never plain normal equations for the
+// unregularised fits, so ill-conditioned libraries give PySINDy's answers.
+//
+// Shapes follow PySINDy: Theta is samples x features, Y samples x targets, and coefficients
+// targets x features.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <string>
+#include <vector>
+
+namespace shiftlaw::sindy {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+struct FitOptions {
+  std::string optimizer = "stlsq"; ///< stlsq | sr3 | csr3 | lasso
+  double threshold = 0.1;          ///< STLSQ, SR3: lambda
+  double alpha = 0.05;             ///< STLSQ ridge; Lasso's alpha (default 1.0 there)
+  double nu = 1.0;                 ///< SR3 relaxation
+  double tol = 1e-5;               ///< SR3; Lasso's is 1e-4
+  std::string thresholder = "l0";  ///< SR3: l0 | l1
+  int maxIter = -1;                ///< -1: the optimizer's default (STLSQ 20, SR3 30, Lasso 1000)
+  bool normalizeColumns = false;
+  bool unbias = true;
+  /// ConstrainedSR3 equality constraints: lhs (constraints x targets*features, "target"
+  /// order: target 0's features first) and rhs.
+  MatrixXd constraintLhs;
+  VectorXd constraintRhs;
+  /// Quantisation-aware fitting (see qat.h): called on the support's coefficients after each
+  /// STLSQ iteration; may pin coefficients (frozen) so the next ridge solve refits the rest.
+};
+
+struct FitResult {
+  MatrixXd coef; ///< targets x features
+  int iterations = 0;
+  bool converged = true;
+};
+
+/// numpy.linalg.lstsq(a, b, rcond=None)[0]: the minimum-norm least-squares solution by SVD,
+/// singular values below eps * max(rows, cols) * s_max treated as zero.
+MatrixXd lstsq(const MatrixXd& a, const MatrixXd& b);
+/// sklearn ridge_regression (solver cholesky): (A^T A + alpha I) w = A^T b, falling back to
+/// lstsq when the factorisation fails.
+VectorXd ridge(const MatrixXd& a, const VectorXd& b, double alpha);
+
+FitResult fit(const MatrixXd& theta, const MatrixXd& y, const FitOptions& options);
+
+} // namespace shiftlaw::sindy
