@@ -92,7 +92,8 @@ target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}
 add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp
   trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/ppo.cpp trainer/rl/sac.cpp trainer/rl/td3.cpp
   trainer/rl/train.cpp trainer/rl/presets.cpp trainer/rl/evaluate.cpp trainer/rl/experiment.cpp
-  trainer/sindy/library.cpp trainer/sindy/optimizers.cpp)
+  trainer/sindy/library.cpp trainer/sindy/optimizers.cpp trainer/sindy/quantize.cpp
+  trainer/sindy/distill.cpp)
 target_include_directories(shiftlaw_trainer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim Eigen3::Eigen fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads)
@@ -107,7 +108,7 @@ if(SHIFTLAW_NATIVE_ARCH)
 endif()
 
 add_executable(shiftlaw tools/shiftlaw.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp tools/cmd_eval.cpp
-  tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/cmd_train.cpp tools/cmd_rollout.cpp
+  tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/cmd_train.cpp tools/cmd_rollout.cpp tools/cmd_distill.cpp
   tools/plant_options.cpp)
 target_link_libraries(shiftlaw PRIVATE shiftlaw_compiler shiftlaw_sim shiftlaw_trainer CLI11::CLI11)
 

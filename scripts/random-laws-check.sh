@@ -10,7 +10,10 @@ cd "$(dirname "$0")/.."
 n=${1:-50}
 vectors=${2:-5000}
 work=$(mktemp -d)
-gen=build/tests/random_law_tool
+# Private copies: a rebuild during the run must not swap the binaries under it.
+cp build/shiftlaw build/tests/random_law_tool "$work/"
+shiftlaw="$work/shiftlaw"
+gen="$work/random_law_tool"
 seedRanges='--inputs x=[-3.1,0.5],y=[-2.7,2.9],z=[-3.8,3.8] --outputs u0=[-2,2]'
 
 # One line per design: name|law file|compile flags.
@@ -30,14 +33,14 @@ check() { # name law flags schedule
   local name=$1 law=$2 flags=$3 dsp=$4 out="$work/d-$1-$4"
   [ "$dsp" != pipelined ] && flags="$flags --dsp $dsp"
   # shellcheck disable=SC2086
-  if ! build/shiftlaw compile "$law" --out "$out" $flags > "$out.log" 2>&1; then
+  if ! "$shiftlaw" compile "$law" --out "$out" $flags > "$out.log" 2>&1; then
     echo "FAIL $name $dsp: compile: $(tail -1 "$out.log")"; return
   fi
   local top predicted found
   top=$(sed -n 's/.*"top": "\(.*\)".*/\1/p' "$out/report.json" | head -1)
   predicted=$(sed -n 's/.*"dsp_mults": \([0-9]*\).*/\1/p' "$out/report.json" | head -1)
   found=$(yosys -p "read_verilog $out/$top.v; hierarchy -top $top; proc; opt; wreduce; opt_clean; select -count t:\$mul" 2>&1 | sed -n 's/^\([0-9][0-9]*\) objects\.$/\1/p' | tail -1)
-  if build/shiftlaw verify "$out" --vectors "$vectors" > "$out.verify" 2>&1 && [ "$found" = "$predicted" ]; then
+  if "$shiftlaw" verify "$out" --vectors "$vectors" > "$out.verify" 2>&1 && [ "$found" = "$predicted" ]; then
     echo "PASS $name $dsp: $predicted multipliers"
   else
     echo "FAIL $name $dsp: verify $(tail -1 "$out.verify"); predicted $predicted, yosys $found"
@@ -45,7 +48,7 @@ check() { # name law flags schedule
   rm -rf "$out"
 }
 export -f check
-export work vectors
+export work vectors shiftlaw
 while IFS='|' read -r name law flags; do
   for dsp in pipelined 1 2 4; do printf '%s\0%s\0%s\0%s\0' "$name" "$law" "$flags" "$dsp"; done
 done < "$jobs" | xargs -0 -n 4 -P 2 bash -c 'check "$@"' _ | tee "$work/results"

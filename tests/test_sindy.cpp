@@ -183,3 +183,126 @@ TEST(SindyOwn, MinimumNormLeastSquares) {
 }
 
 } // namespace
+
+#include "support/run.h"
+#include "trainer/sindy/distill.h"
+#include "trainer/sindy/quantize.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+// On the unit circle c^2 = 1 - s^2: the filter drops every feature with c^2, and a duplicated
+// direction (here w and 2w through a linear input) is found numerically.
+TEST(SindyRedundancy, DropsIdentitiesAndCollinearColumns) {
+  const int n = 200;
+  MatrixXd x(n, 3);
+  for (int i = 0; i < n; ++i) {
+    double th = 0.05 * i;
+    x(i, 0) = std::cos(th), x(i, 1) = std::sin(th), x(i, 2) = std::sin(3 * th) + 0.1 * i;
+  }
+  Library full = Library::polynomial({"cos_th", "sin_th", "w"}, 3);
+  Library kept = full.withoutRedundant(x);
+  for (const auto& f : kept.features())
+    EXPECT_LT(f.exponents[0], 2) << f.name;
+  EXPECT_EQ(kept.size(), 16u); // 20 monomials minus c^2, c^2 s, c^2 w, c^3
+  // Theta of the kept features has full column rank; the full one does not.
+  Eigen::ColPivHouseholderQR<MatrixXd> qrKept(kept.evaluate(x)), qrFull(full.evaluate(x));
+  EXPECT_EQ(qrKept.rank(), static_cast<long>(kept.size()));
+  EXPECT_LT(qrFull.rank(), static_cast<long>(full.size()));
+
+  MatrixXd y(n, 2); // a copy of an input under another name: exactly collinear
+  y.col(0) = x.col(2);
+  y.col(1) = x.col(2);
+  Library twins = Library::terms({"a", "b"}, "1,a,b").withoutRedundant(y);
+  EXPECT_EQ(twins.names(), (std::vector<std::string>{"1", "a"}));
+}
+
+// y = 0.7 a + 0.7 b with b close to a: rounding both to SBQ (0.75) leaves 0.1 (a + b) of error;
+// QAT quantises one, refits the other against the rest (about 0.65, so 0.625): far closer.
+TEST(SindyQuantization, QatBeatsPtqOnCorrelatedFeatures) {
+  const int n = 400;
+  MatrixXd theta(n, 2), y(n, 1);
+  for (int i = 0; i < n; ++i) {
+    double a = std::sin(0.1 * i), b = a + 0.05 * std::cos(0.37 * i);
+    theta(i, 0) = a, theta(i, 1) = b;
+    y(i, 0) = 0.7 * a + 0.7 * b;
+  }
+  MatrixXd coef(1, 2);
+  coef << 0.7, 0.7;
+  Quantizer sbq = Quantizer::parse("sbq");
+  MatrixXd ptq = quantizeAll(coef, sbq), qat = qatRefit(theta, y, coef, sbq);
+  EXPECT_EQ(ptq(0, 0), 0.75);
+  EXPECT_EQ(ptq(0, 1), 0.75);
+  auto mse = [&](const MatrixXd& c) { return (theta * c.transpose() - y).squaredNorm() / n; };
+  EXPECT_LT(mse(qat), 0.25 * mse(ptq));
+  for (long f = 0; f < 2; ++f)
+    EXPECT_EQ(sbq(qat(0, f)), qat(0, f)); // on the grid
+}
+
+TEST(SindyQuantization, ParsesTheQuantizers) {
+  EXPECT_EQ(Quantizer::parse("sbq")(0.140), 0.140625);  // 2^-3 + 2^-6
+  EXPECT_EQ(Quantizer::parse("sbq:-2:1")(0.140), 0.25); // the smallest is 2^-2
+  EXPECT_EQ(Quantizer::parse("csd:1")(0.3), 0.25);
+  EXPECT_EQ(Quantizer::parse("fixed:2")(0.3), 0.25);
+  EXPECT_THROW(Quantizer::parse("sbq:3:1"), UserError);
+  EXPECT_THROW(Quantizer::parse("float"), UserError);
+}
+
+namespace fs = std::filesystem;
+using shiftlaw::testing::binary;
+using shiftlaw::testing::run;
+using shiftlaw::testing::RunResult;
+using shiftlaw::testing::scratchDir;
+
+// distill end to end: exact data from a known SBQ law, recovered exactly, written as a law
+// that compiles; the JSON holds the contract keys.
+TEST(SindyDistill, RecoversAKnownLawAndWritesIt) {
+  fs::path dir = scratchDir("distill");
+  fs::create_directories(dir);
+  {
+    std::ofstream csv(dir / "data.csv");
+    csv << "episode,step,x,y,u\n";
+    for (int e = 0; e < 10; ++e)
+      for (int k = 0; k < 30; ++k) {
+        double x = std::sin(0.3 * k + e), y = std::cos(0.17 * k * (e + 1));
+        csv << e << "," << k << "," << fmt::format("{}", x) << "," << fmt::format("{}", y) << ","
+            << fmt::format("{}", 0.5 - 1.25 * x + 0.375 * x * y - 0.0625 * y * y * y) << "\n";
+      }
+  }
+  RunResult r =
+      run(binary() + " distill --data " + (dir / "data.csv").string() +
+          " --inputs x,y --targets u --library poly:3 --threshold 0.05 --quant sbq --out " +
+          (dir / "s.law").string() + " --json " + (dir / "s.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::string law = shiftlaw::testing::readFile(dir / "s.law");
+  EXPECT_NE(law.find("u = 0.5 - 1.25*x + 0.375*x*y - 0.0625*y^3"), std::string::npos) << law;
+  auto j = nlohmann::json::parse(shiftlaw::testing::readFile(dir / "s.json"));
+  EXPECT_EQ(j["targets"], nlohmann::json({"u"}));
+  EXPECT_EQ(j["features"][0], "1");
+  EXPECT_EQ(j["nonzeros"], 4);
+  EXPECT_EQ(j["samples"]["test"], 60); // 2 of 10 episodes held out
+  EXPECT_LT(j["test_mse"].get<double>(), 1e-20);
+  RunResult c = run(binary() + " compile " + (dir / "s.law").string() + " --out " +
+                    (dir / "design").string());
+  EXPECT_EQ(c.status, 0) << c.out;
+}
+
+TEST(SindyDistill, BadDataNamesTheCell) {
+  fs::path dir = scratchDir("distill-bad");
+  fs::create_directories(dir);
+  std::ofstream(dir / "bad.csv") << "x,u\n1,2\n3,oops\n";
+  RunResult r =
+      run(binary() + " distill --data " + (dir / "bad.csv").string() + " --inputs x --targets u");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("bad.csv:3:3"), std::string::npos) << r.out;
+  RunResult missing =
+      run(binary() + " distill --data " + (dir / "bad.csv").string() + " --inputs q --targets u");
+  EXPECT_EQ(missing.status, 2) << missing.out;
+}
+
+} // namespace

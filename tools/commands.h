@@ -17,5 +17,6 @@ Command registerCosim(CLI::App& app);
 Command registerSynth(CLI::App& app);
 Command registerTrain(CLI::App& app);
 Command registerRollout(CLI::App& app);
+Command registerDistill(CLI::App& app);
 
 } // namespace shiftlaw::tools

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
       shiftlaw::tools::registerTrain);
   add("rollout", "a trained policy's deterministic episodes as CSV (for distill)",
       shiftlaw::tools::registerRollout);
+  add("distill", "a sparse polynomial student (SINDy) from teacher data, as a .law",
+      shiftlaw::tools::registerDistill);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

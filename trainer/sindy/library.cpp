@@ -134,6 +134,42 @@ std::vector<std::string> Library::names() const {
   return out;
 }
 
+std::vector<std::pair<size_t, size_t>> Library::trigPairs() const {
+  std::vector<std::pair<size_t, size_t>> pairs;
+  for (size_t c = 0; c < inputs_.size(); ++c) {
+    if (inputs_[c].rfind("cos", 0) != 0) continue;
+    std::string partner = "sin" + inputs_[c].substr(3);
+    for (size_t s = 0; s < inputs_.size(); ++s)
+      if (inputs_[s] == partner) pairs.push_back({c, s});
+  }
+  return pairs;
+}
+
+Library Library::withoutRedundant(const Eigen::MatrixXd& x, double tol) const {
+  Library kept;
+  kept.inputs_ = inputs_;
+  auto pairs = trigPairs();
+  Eigen::MatrixXd theta = evaluate(x);
+  Eigen::MatrixXd basis(theta.rows(), 0); // orthonormal columns of the kept features
+  for (size_t f = 0; f < features_.size(); ++f) {
+    bool identity = false;
+    for (auto [c, s] : pairs)
+      identity |= features_[f].exponents[c] >= 2;
+    if (identity) continue;
+    Eigen::VectorXd col = theta.col(static_cast<long>(f));
+    double norm = col.norm();
+    if (norm == 0) continue;
+    Eigen::VectorXd r = col;
+    for (int pass = 0; pass < 2; ++pass) // twice: classical Gram-Schmidt loses orthogonality
+      r -= basis * (basis.transpose() * r);
+    if (r.norm() <= tol * norm) continue;
+    basis.conservativeResize(Eigen::NoChange, basis.cols() + 1);
+    basis.col(basis.cols() - 1) = r / r.norm();
+    kept.features_.push_back(features_[f]);
+  }
+  return kept;
+}
+
 Eigen::MatrixXd Library::evaluate(const Eigen::MatrixXd& x) const {
   Eigen::MatrixXd theta(x.rows(), static_cast<long>(features_.size()));
   for (size_t f = 0; f < features_.size(); ++f) {

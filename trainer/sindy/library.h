@@ -34,6 +34,16 @@ public:
   /// Theta: samples x features, from samples x inputs.
   Eigen::MatrixXd evaluate(const Eigen::MatrixXd& x) const;
 
+  /// The redundancy filter students fit with (PySINDy has none; off for parity runs):
+  /// 1. exact identities: for each (cos, sin) input pair (cos_X with sin_X), c^2 = 1 - s^2, so
+  ///    features with c^2 or higher add nothing on the circle and are dropped;
+  /// 2. numerical collinearity: features in library order, each kept only when its column
+  ///    keeps more than `tol` (relative) after projecting out the kept ones (a rank-revealing
+  ///    QR that prefers the earlier, simpler features).
+  Library withoutRedundant(const Eigen::MatrixXd& x, double tol = 1e-9) const;
+  /// (cos, sin) input index pairs found by name: cos_th with sin_th, cos with sin.
+  std::vector<std::pair<size_t, size_t>> trigPairs() const;
+
 private:
   std::vector<std::string> inputs_;
   std::vector<Feature> features_;

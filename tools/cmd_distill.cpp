@@ -1,0 +1,113 @@
+// shiftlaw distill: a SINDy student from teacher data (trainer/sindy/distill.h does the work).
+#include "compiler/driver/compile.h"
+#include "compiler/frontend/diagnostics.h"
+#include "tools/commands.h"
+#include "trainer/sindy/distill.h"
+
+#include <fmt/format.h>
+
+#include <iostream>
+#include <sstream>
+
+namespace shiftlaw::tools {
+
+namespace {
+
+std::vector<std::string> splitNames(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  std::string part;
+  while (std::getline(s, part, ','))
+    if (!part.empty()) out.push_back(part);
+  return out;
+}
+
+} // namespace
+
+Command registerDistill(CLI::App& app) {
+  struct Flags {
+    std::string data, inputs, targets, library = "poly:3", optimizer = "stlsq", thresholder = "l0",
+                                       quant = "none", out, json, env;
+    double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2;
+    int maxIter = -1;
+    bool normalizeColumns = false, unbias = false, noUnbias = false, qat = false,
+         keepRedundant = false;
+    std::vector<std::string> fix;
+  };
+  auto f = std::make_shared<Flags>();
+  app.add_option("--data", f->data, "teacher data: a CSV with a header (shiftlaw rollout)")
+      ->required();
+  app.add_option("--inputs", f->inputs, "input columns, comma-separated")->required();
+  app.add_option("--targets", f->targets, "target columns, comma-separated")->required();
+  app.add_option("--library", f->library, "poly:D, poly:D:nointeraction or terms:\"1,c,s*w\"")
+      ->capture_default_str();
+  app.add_option("--optimizer", f->optimizer, "stlsq | sr3 | csr3 | lasso")->capture_default_str();
+  app.add_option("--threshold", f->threshold, "STLSQ / SR3 threshold")->capture_default_str();
+  app.add_option("--alpha", f->alpha, "STLSQ ridge (default 0.05), Lasso alpha (default 1)");
+  app.add_option("--nu", f->nu, "SR3 relaxation")->capture_default_str();
+  app.add_option("--thresholder", f->thresholder, "SR3: l0 | l1")->capture_default_str();
+  app.add_option("--max-iter", f->maxIter, "iterations (default: the optimizer's)");
+  app.add_flag("--normalize-columns", f->normalizeColumns, "fit on unit-norm library columns");
+  app.add_flag("--unbias", f->unbias, "refit the support by least squares (the default)");
+  app.add_flag("--no-unbias", f->noUnbias, "keep the optimizer's coefficients");
+  app.add_option("--fix", f->fix, "TERM=VALUE: pin a coefficient (ConstrainedSR3 equality)");
+  app.add_option("--quant", f->quant, "none | sbq[:MIN:MAX] | csd:K[:MIN:MAX] | fixed:F")
+      ->capture_default_str();
+  app.add_flag("--qat", f->qat, "quantisation-aware: quantise, freeze and refit the rest");
+  app.add_flag("--keep-redundant", f->keepRedundant,
+               "fit the whole library (PySINDy parity): no identity or collinearity filter");
+  app.add_option("--env", f->env, "the plant, for the law's input and output ranges");
+  app.add_option("--test-fraction", f->testFraction, "episodes held out for the test MSE")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.9));
+  app.add_option("--out", f->out, "write the student law here");
+  app.add_option("--json", f->json, "write features, coefficients and fit statistics here");
+  return [f] {
+    sindy::DistillOptions o;
+    o.data = f->data;
+    o.inputs = splitNames(f->inputs);
+    o.targets = splitNames(f->targets);
+    o.library = f->library;
+    o.fit.optimizer = f->optimizer;
+    o.fit.threshold = f->threshold;
+    o.fit.alpha = f->alpha >= 0 ? f->alpha : (f->optimizer == "lasso" ? 1.0 : 0.05);
+    if (f->optimizer == "lasso") o.fit.tol = 1e-4;
+    o.fit.nu = f->nu;
+    if (f->thresholder != "l0" && f->thresholder != "l1")
+      userError(nullptr, {}, "E-usage", "--thresholder must be l0 or l1");
+    o.fit.thresholder = f->thresholder;
+    o.fit.maxIter = f->maxIter;
+    o.fit.normalizeColumns = f->normalizeColumns;
+    if (f->unbias && f->noUnbias)
+      userError(nullptr, {}, "E-usage", "--unbias and --no-unbias contradict each other");
+    o.fit.unbias = !f->noUnbias;
+    for (const auto& pin : f->fix) {
+      auto eq = pin.find('=');
+      char* end = nullptr;
+      double v = eq == std::string::npos ? 0 : std::strtod(pin.c_str() + eq + 1, &end);
+      if (eq == std::string::npos || end == pin.c_str() + eq + 1 || *end != '\0')
+        userError(nullptr, {}, "E-usage", fmt::format("--fix '{}': expected TERM=VALUE", pin));
+      o.fix.push_back({pin.substr(0, eq), v});
+    }
+    o.quant = sindy::Quantizer::parse(f->quant);
+    if (f->qat && !o.quant.enabled())
+      userError(nullptr, {}, "E-usage", "--qat needs a quantiser (--quant sbq, csd:K or fixed:F)");
+    o.qat = f->qat;
+    if (!f->env.empty()) o.env = sim::parseEnv(f->env);
+    o.testFraction = f->testFraction;
+    o.dropRedundant = !f->keepRedundant;
+    sindy::DistillResult r = sindy::distill(o);
+    if (!f->out.empty()) writeFileAtomic(f->out, r.lawText);
+    if (!f->json.empty()) writeFileAtomic(f->json, r.json);
+    if (f->out.empty()) std::cout << r.lawText;
+    std::cerr << fmt::format("distill: {} terms, fit MSE {:.6g}, held-out MSE {:.6g}{}{}\n",
+                             r.nonzeros, r.mse, r.testMse,
+                             o.quant.enabled() ? fmt::format(", {} PTQ MSE {:.6g}, QAT MSE {:.6g}",
+                                                             o.quant.describe(), r.ptqMse, r.qatMse)
+                                               : "",
+                             f->out.empty() ? "" : " -> " + f->out);
+    return 0;
+  };
+}
+
+} // namespace shiftlaw::tools

@@ -1,0 +1,287 @@
+#include "trainer/sindy/distill.h"
+
+#include "compiler/frontend/diagnostics.h"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace shiftlaw::sindy {
+
+long Dataset::column(const std::string& name) const {
+  auto it = std::find(columns.begin(), columns.end(), name);
+  return it == columns.end() ? -1 : static_cast<long>(it - columns.begin());
+}
+
+Dataset readCsv(const std::string& path) {
+  SourceFile file = SourceFile::load(path);
+  std::istringstream in(file.text());
+  Dataset d;
+  std::string line;
+  if (!std::getline(in, line)) userError(&file, {1, 1}, "E-data", "empty CSV (expected a header)");
+  {
+    std::stringstream s(line);
+    std::string name;
+    while (std::getline(s, name, ','))
+      d.columns.push_back(name);
+  }
+  std::vector<double> cells;
+  unsigned lineNo = 1;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (line.empty()) continue;
+    size_t start = 0, count = 0;
+    while (true) {
+      size_t end = line.find(',', start);
+      std::string cell =
+          line.substr(start, end == std::string::npos ? std::string::npos : end - start);
+      char* stop = nullptr;
+      double v = std::strtod(cell.c_str(), &stop);
+      if (cell.empty() || *stop != '\0' || !std::isfinite(v))
+        userError(&file, {lineNo, static_cast<unsigned>(start + 1)}, "E-data",
+                  fmt::format("'{}' is not a finite number", cell));
+      cells.push_back(v);
+      ++count;
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+    if (count != d.columns.size())
+      userError(&file, {lineNo, 1}, "E-data",
+                fmt::format("{} cells, the header has {}", count, d.columns.size()));
+  }
+  long rows = static_cast<long>(cells.size() / std::max<size_t>(1, d.columns.size()));
+  if (rows == 0) userError(&file, {1, 1}, "E-data", "no data rows");
+  d.values = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      cells.data(), rows, static_cast<long>(d.columns.size()));
+  return d;
+}
+
+namespace {
+
+/// The plants' documented observation and action ranges (sim/plants), by rollout column name.
+std::optional<std::pair<double, double>> knownRange(sim::EnvId env, const std::string& name) {
+  static const std::map<std::string, std::pair<double, double>> pendulum{
+      {"cos_th", {-1, 1}}, {"sin_th", {-1, 1}}, {"thdot", {-8, 8}}, {"torque", {-2, 2}}};
+  static const std::map<std::string, std::pair<double, double>> mountaincar{
+      {"position", {-1.2, 0.6}}, {"velocity", {-0.07, 0.07}}, {"force", {-1, 1}}};
+  static const std::map<std::string, std::pair<double, double>> cartpole{
+      {"x", {-4.8, 4.8}}, {"theta", {-0.42, 0.42}}, {"push", {-1, 1}}};
+  const auto& m = env == sim::EnvId::Pendulum      ? pendulum
+                  : env == sim::EnvId::MountainCar ? mountaincar
+                  : env == sim::EnvId::CartPole    ? cartpole
+                                                   : pendulum;
+  if (env == sim::EnvId::DelFly) return std::nullopt;
+  auto it = m.find(name);
+  if (it == m.end()) return std::nullopt;
+  return it->second;
+}
+
+/// The data's range, widened by 10 % and rounded outward to two significant digits.
+std::pair<double, double> dataRange(const VectorXd& v) {
+  double lo = v.minCoeff(), hi = v.maxCoeff(), pad = 0.1 * std::max(hi - lo, 1e-9);
+  auto round = [](double x, bool up) {
+    if (x == 0) return 0.0;
+    // Two significant digits; dividing by a power of ten prints as short as it reads.
+    double per = std::pow(10, 1 - std::floor(std::log10(std::abs(x))));
+    return (up ? std::ceil(x * per) : std::floor(x * per)) / per;
+  };
+  return {round(lo - pad, false), round(hi + pad, true)};
+}
+
+/// A short dyadic value (a quantised coefficient, p / 2^k with k <= 24) as its exact decimal
+/// expansion (k digits after the point), so it reaches the compiler exactly.
+std::string number(double v) {
+  mpq_class q(v);
+  mpz_class num = q.get_num(), den = q.get_den();
+  size_t k = mpz_sizeinbase(den.get_mpz_t(), 2) - 1; // den = 2^k
+  if (k == 0) return num.get_str();
+  // A fitted (unquantised) value: round-trip digits; the compiler's --coeffs decides the rest.
+  if (k > 24) return fmt::format("{:.17g}", v);
+  mpz_class five;
+  mpz_ui_pow_ui(five.get_mpz_t(), 5, k);
+  std::string digits = mpz_class(abs(num) * five).get_str();
+  if (digits.size() <= k) digits = std::string(k - digits.size() + 1, '0') + digits;
+  std::string out = digits.substr(0, digits.size() - k) + "." + digits.substr(digits.size() - k);
+  return (num < 0 ? "-" : "") + out;
+}
+
+} // namespace
+
+std::string lawText(const Library& library, const MatrixXd& coef,
+                    const std::vector<std::string>& targets,
+                    const std::vector<std::pair<double, double>>& inputRanges,
+                    const std::vector<std::pair<double, double>>& targetRanges,
+                    const std::string& comment) {
+  std::string out = comment;
+  for (size_t i = 0; i < library.inputs().size(); ++i)
+    out += fmt::format("input  {} in [{}, {}]\n", library.inputs()[i], inputRanges[i].first,
+                       inputRanges[i].second);
+  for (size_t t = 0; t < targets.size(); ++t)
+    out += fmt::format("output {} in [{}, {}]\n", targets[t], targetRanges[t].first,
+                       targetRanges[t].second);
+  for (size_t t = 0; t < targets.size(); ++t) {
+    std::string rhs;
+    for (size_t f = 0; f < library.size(); ++f) {
+      double c = coef(static_cast<long>(t), static_cast<long>(f));
+      if (c == 0) continue;
+      std::string mono;
+      const Feature& feat = library.features()[f];
+      for (size_t i = 0; i < feat.exponents.size(); ++i) {
+        if (feat.exponents[i] == 0) continue;
+        mono += "*" + library.inputs()[i];
+        if (feat.exponents[i] > 1) mono += fmt::format("^{}", feat.exponents[i]);
+      }
+      std::string mag = number(std::abs(c));
+      std::string term = mono.empty() ? mag : (std::abs(c) == 1 ? mono.substr(1) : mag + mono);
+      rhs += rhs.empty() ? (c < 0 ? "-" + term : term) : (c < 0 ? " - " : " + ") + term;
+    }
+    out += fmt::format("{} = {}\n", targets[t], rhs.empty() ? "0" : rhs);
+  }
+  return out;
+}
+
+DistillResult distill(const DistillOptions& o) {
+  Dataset data = readCsv(o.data);
+  auto pick = [&](const std::vector<std::string>& names, const char* what) {
+    if (names.empty()) userError(nullptr, {}, "E-usage", fmt::format("distill: no {} given", what));
+    MatrixXd m(data.values.rows(), static_cast<long>(names.size()));
+    for (size_t i = 0; i < names.size(); ++i) {
+      long c = data.column(names[i]);
+      if (c < 0)
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("distill: {} has no column '{}' (columns: {})", o.data, names[i],
+                              fmt::join(data.columns, ", ")));
+      m.col(static_cast<long>(i)) = data.values.col(c);
+    }
+    return m;
+  };
+  MatrixXd x = pick(o.inputs, "--inputs"), y = pick(o.targets, "--targets");
+  // Split by episode: the last testFraction of the episodes are held out.
+  long episodeCol = data.column("episode");
+  std::vector<long> train, test;
+  if (episodeCol >= 0 && o.testFraction > 0) {
+    std::vector<double> episodes;
+    for (long r = 0; r < x.rows(); ++r)
+      if (episodes.empty() || episodes.back() != data.values(r, episodeCol))
+        episodes.push_back(data.values(r, episodeCol));
+    std::set<double> held(episodes.end() - static_cast<long>(o.testFraction * episodes.size()),
+                          episodes.end());
+    for (long r = 0; r < x.rows(); ++r)
+      (held.count(data.values(r, episodeCol)) ? test : train).push_back(r);
+  } else {
+    for (long r = 0; r < x.rows(); ++r)
+      train.push_back(r);
+  }
+  auto rows = [](const MatrixXd& m, const std::vector<long>& idx) {
+    MatrixXd out(static_cast<long>(idx.size()), m.cols());
+    for (size_t k = 0; k < idx.size(); ++k)
+      out.row(static_cast<long>(k)) = m.row(idx[k]);
+    return out;
+  };
+
+  DistillResult r;
+  r.library = Library::parse(o.inputs, o.library);
+  if (o.dropRedundant) r.library = r.library.withoutRedundant(rows(x, train));
+  MatrixXd theta = r.library.evaluate(rows(x, train)), yTrain = rows(y, train);
+  FitOptions fo = o.fit;
+  if (!o.fix.empty()) {
+    if (fo.optimizer != "csr3")
+      userError(nullptr, {}, "E-usage",
+                "--fix pins coefficients through ConstrainedSR3: add --optimizer csr3");
+    long nf = static_cast<long>(r.library.size()), nt = static_cast<long>(o.targets.size());
+    fo.constraintLhs = MatrixXd::Zero(static_cast<long>(o.fix.size()), nt * nf);
+    fo.constraintRhs.resize(static_cast<long>(o.fix.size()));
+    std::vector<std::string> names = r.library.names();
+    for (size_t k = 0; k < o.fix.size(); ++k) {
+      auto it = std::find(names.begin(), names.end(), o.fix[k].first);
+      if (it == names.end())
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("--fix: '{}' is not a feature (features: {})", o.fix[k].first,
+                              fmt::join(names, ", ")));
+      for (long t = 0; t < nt; ++t) // the same pin on every target
+        fo.constraintLhs(static_cast<long>(k), t * nf + (it - names.begin())) = nt == 1 ? 1 : 0;
+      fo.constraintLhs(static_cast<long>(k), it - names.begin()) = 1;
+      fo.constraintRhs(static_cast<long>(k)) = o.fix[k].second;
+    }
+  }
+  for (size_t t = 0; t < o.targets.size(); ++t) {
+    auto known = o.env ? knownRange(*o.env, o.targets[t]) : std::nullopt;
+    r.targetRanges.push_back(known ? *known : dataRange(y.col(static_cast<long>(t))));
+  }
+  r.fit = fit(theta, yTrain, fo);
+  r.coef = r.fit.coef;
+  auto mse = [](const MatrixXd& th, const MatrixXd& yy, const MatrixXd& c) {
+    return (th * c.transpose() - yy).squaredNorm() / static_cast<double>(yy.size());
+  };
+  r.mse = mse(theta, yTrain, r.coef);
+  r.quantized = r.coef;
+  if (o.quant.enabled()) {
+    MatrixXd ptq = quantizeAll(r.coef, o.quant);
+    r.ptqMse = mse(theta, yTrain, ptq);
+    MatrixXd qat = qatRefit(theta, yTrain, r.coef, o.quant);
+    r.qatMse = mse(theta, yTrain, qat);
+    r.quantized = o.qat ? qat : ptq;
+  }
+  for (long t = 0; t < r.quantized.rows(); ++t)
+    for (long f = 0; f < r.quantized.cols(); ++f)
+      r.nonzeros += r.quantized(t, f) != 0;
+  if (!test.empty()) {
+    MatrixXd thTest = r.library.evaluate(rows(x, test)), yTest = rows(y, test);
+    r.testMse = mse(thTest, yTest, r.coef);
+    r.quantizedTestMse = mse(thTest, yTest, r.quantized);
+  }
+
+  for (size_t i = 0; i < o.inputs.size(); ++i) {
+    auto known = o.env ? knownRange(*o.env, o.inputs[i]) : std::nullopt;
+    r.inputRanges.push_back(known ? *known : dataRange(x.col(static_cast<long>(i))));
+  }
+  std::string comment = fmt::format(
+      "# Distilled by shiftlaw distill from {}: library {}, {} (threshold {}, alpha {}), quant "
+      "{}{}; {} terms, fit MSE {:.6g}, held-out MSE {:.6g}.\n",
+      o.data, o.library, fo.optimizer, fo.threshold, fo.alpha, o.quant.describe(),
+      o.qat ? " (QAT)" : "", r.nonzeros, r.mse, o.quant.enabled() ? r.quantizedTestMse : r.testMse);
+  r.lawText = lawText(r.library, r.quantized, o.targets, r.inputRanges, r.targetRanges, comment);
+
+  nlohmann::ordered_json j;
+  j["features"] = r.library.names();
+  j["targets"] = o.targets;
+  auto matrix = [](const MatrixXd& m) {
+    std::vector<std::vector<double>> out(static_cast<size_t>(m.rows()));
+    for (long t = 0; t < m.rows(); ++t)
+      for (long f = 0; f < m.cols(); ++f)
+        out[static_cast<size_t>(t)].push_back(m(t, f));
+    return out;
+  };
+  j["coefficients"] = matrix(r.quantized);
+  j["float_coefficients"] = matrix(r.coef);
+  j["iterations"] = r.fit.iterations;
+  j["converged"] = r.fit.converged;
+  j["mse"] = r.mse;
+  j["test_mse"] = r.testMse;
+  if (o.quant.enabled()) {
+    j["ptq_mse"] = r.ptqMse;
+    j["qat_mse"] = r.qatMse;
+    j["quantized_test_mse"] = r.quantizedTestMse;
+  }
+  j["nonzeros"] = r.nonzeros;
+  j["samples"] = {{"fit", train.size()}, {"test", test.size()}};
+  j["parameters"] = {{"library", o.library},
+                     {"optimizer", fo.optimizer},
+                     {"threshold", fo.threshold},
+                     {"alpha", fo.alpha},
+                     {"nu", fo.nu},
+                     {"thresholder", fo.thresholder},
+                     {"normalize_columns", fo.normalizeColumns},
+                     {"unbias", fo.unbias},
+                     {"quant", o.quant.describe()},
+                     {"drop_redundant", o.dropRedundant},
+                     {"qat", o.qat}};
+  r.json = j.dump(2) + "\n";
+  return r;
+}
+
+} // namespace shiftlaw::sindy

@@ -1,0 +1,60 @@
+// shiftlaw distill as a library: teacher data (rollout CSV) -> a sparse polynomial student,
+// quantised (post-training, or quantisation-aware), written as a .law the compiler takes and
+// a JSON record (DESIGN 1.1). Episodes, not time steps, are split between fit and test.
+#pragma once
+
+#include "sim/plants/registry.h"
+#include "trainer/sindy/library.h"
+#include "trainer/sindy/optimizers.h"
+#include "trainer/sindy/quantize.h"
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace shiftlaw::sindy {
+
+struct Dataset {
+  std::vector<std::string> columns;
+  Eigen::MatrixXd values;                     ///< rows x columns
+  long column(const std::string& name) const; ///< -1 when absent
+};
+
+/// A CSV with a header row of names and numeric cells; errors name file:line:col.
+Dataset readCsv(const std::string& path);
+
+struct DistillOptions {
+  std::string data;
+  std::vector<std::string> inputs, targets;
+  std::string library = "poly:3";
+  FitOptions fit;
+  std::vector<std::pair<std::string, double>> fix; ///< TERM=VALUE (ConstrainedSR3 equality)
+  Quantizer quant;
+  bool qat = false;
+  std::optional<sim::EnvId> env; ///< for the law's input and output ranges
+  double testFraction = 0.2;     ///< the last episodes, held out
+  bool dropRedundant = true;     ///< Library::withoutRedundant before fitting (off: PySINDy parity)
+};
+
+struct DistillResult {
+  Library library;
+  MatrixXd coef;      ///< the fit (targets x features)
+  MatrixXd quantized; ///< what the law holds (== coef without --quant)
+  FitResult fit;
+  double mse = 0, testMse = 0, ptqMse = 0, qatMse = 0, quantizedTestMse = 0;
+  int nonzeros = 0;
+  std::vector<std::pair<double, double>> inputRanges, targetRanges;
+  std::string lawText, json;
+};
+
+DistillResult distill(const DistillOptions& options);
+
+/// The student as a law: the polynomial with its (exact, for quantised values) coefficients.
+std::string lawText(const Library& library, const MatrixXd& coef,
+                    const std::vector<std::string>& targets,
+                    const std::vector<std::pair<double, double>>& inputRanges,
+                    const std::vector<std::pair<double, double>>& targetRanges,
+                    const std::string& comment);
+
+} // namespace shiftlaw::sindy

@@ -1,0 +1,36 @@
+// Coefficient quantisers for students (the compiler's own rules, compiler/law/coefficients.h):
+// SBQ with a configurable exponent range, CSD with K digits, linear fixed point. Post-training
+// quantisation rounds a fitted model; quantisation-aware fitting (qatRefit) quantises one
+// coefficient at a time, largest first, freezes it, and refits the others by least squares
+// against what the frozen ones leave unexplained, so later coefficients absorb earlier
+// rounding errors.
+#pragma once
+
+#include "compiler/law/coefficients.h"
+#include "trainer/sindy/optimizers.h"
+
+#include <string>
+
+namespace shiftlaw::sindy {
+
+struct Quantizer {
+  enum class Kind { None, Sbq, Csd, Fixed } kind = Kind::None;
+  ExponentRange range; ///< sbq, csd
+  int digits = 2;      ///< csd
+  int fracBits = 8;    ///< fixed
+  /// "none", "sbq", "sbq:MIN:MAX", "csd:K", "csd:K:MIN:MAX", "fixed:F"; throws UserError.
+  static Quantizer parse(const std::string& text);
+  std::string describe() const;
+  double operator()(double c) const;
+  bool enabled() const { return kind != Kind::None; }
+};
+
+/// Every coefficient quantised (post-training).
+MatrixXd quantizeAll(const MatrixXd& coef, const Quantizer& q);
+
+/// Quantisation-aware refit on each target's support (see the file comment). Coefficients that
+/// quantise to zero leave the support.
+MatrixXd qatRefit(const MatrixXd& theta, const MatrixXd& y, const MatrixXd& coef,
+                  const Quantizer& q);
+
+} // namespace shiftlaw::sindy
