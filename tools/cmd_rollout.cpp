@@ -3,11 +3,13 @@
 #include "sim/episode.h"
 #include "tools/commands.h"
 #include "tools/plant_options.h"
+#include "sim/controllers.h"
 #include "trainer/rl/evaluate.h"
 
 #include <fmt/format.h>
 
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 namespace shiftlaw::tools {
@@ -42,15 +44,18 @@ std::vector<std::string> actionNames(sim::EnvId env) {
   return {};
 }
 
-/// Records each step's raw and normalised observation and the plant action.
+/// Records each step's raw and normalised observation and the teacher's action. With a
+/// driver (DAgger), the driver's action moves the plant while the teacher's is recorded.
 struct Recorder {
   const rl::Policy* policy;
   std::ostringstream* csv;
   uint64_t episode = 0;
   int step = 0, actions = 1;
+  sim::FloatLaw* driver = nullptr;
   void beginEpisode(uint64_t seed) { episode = seed, step = 0; }
   void act(const float* obs, double* action) {
     policy->plantAction(obs, action);
+    std::vector<double> teacher(action, action + actions);
     std::vector<float> n(static_cast<size_t>(policy->obsSize));
     policy->normalizedObservation(obs, n.data());
     *csv << episode << "," << step++;
@@ -59,8 +64,12 @@ struct Recorder {
     for (float v : n)
       *csv << "," << fmt::format("{}", v);
     for (int i = 0; i < actions; ++i)
-      *csv << "," << fmt::format("{}", action[i]);
+      *csv << "," << fmt::format("{}", teacher[static_cast<size_t>(i)]);
     *csv << "\n";
+    if (driver) {
+      std::fill(action, action + actions, 0.0);
+      driver->act(obs, action);
+    }
   }
 };
 
@@ -68,7 +77,7 @@ struct Recorder {
 
 Command registerRollout(CLI::App& app) {
   struct Flags {
-    std::string policy, env, out;
+    std::string policy, env, out, drive;
     long episodes = 100;
     uint64_t firstSeed = 100000;
     PlantFlags plant;
@@ -83,6 +92,9 @@ Command registerRollout(CLI::App& app) {
                  "reset seed of the first episode (default away from the evaluation seeds 0..999)")
       ->capture_default_str();
   app.add_option("--out", f->out, "the CSV to write")->required();
+  app.add_option("--drive", f->drive,
+                 "DAgger: a law (a student) moves the plant; the teacher's actions are recorded "
+                 "for the states it visits");
   addPlantFlags(app, f->plant);
   return [f] {
     rl::Policy policy = rl::Policy::load(f->policy);
@@ -102,6 +114,16 @@ Command registerRollout(CLI::App& app) {
       csv << "," << n;
     csv << "\n";
     Recorder rec{&policy, &csv, 0, 0, static_cast<int>(act.size())};
+    std::optional<sim::FloatLaw> driver;
+    if (!f->drive.empty()) {
+      LoadedDesign d = loadDesign(f->drive, "", "law", "", "", false);
+      driver = sim::FloatLaw::fromLawImpl(d.implJson, false);
+      if (driver->numInputs() != obs.size())
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("--drive: the law has {} inputs; {} observes {}", driver->numInputs(),
+                              sim::envName(env), obs.size()));
+      rec.driver = &*driver;
+    }
     double total = 0;
     sim::withPlant(env, [&](auto plant) {
       configurePlant(plant, f->plant);
@@ -110,9 +132,10 @@ Command registerRollout(CLI::App& app) {
       return 0;
     });
     writeFileAtomic(f->out, csv.str());
-    std::cout << fmt::format("rollout: {} episodes (seeds {}..{}), mean return {:.3f} -> {}\n",
+    std::cout << fmt::format("rollout: {} episodes (seeds {}..{}), mean return {:.3f}{} -> {}\n",
                              f->episodes, f->firstSeed, f->firstSeed + f->episodes - 1,
-                             total / static_cast<double>(f->episodes), f->out);
+                             total / static_cast<double>(f->episodes),
+                             driver ? " (driven by " + f->drive + ")" : "", f->out);
     return 0;
   };
 }
