@@ -5,6 +5,13 @@
 
 namespace shiftlaw {
 
+Monomial quotient(const Monomial& m, const Monomial& d) {
+  Monomial q(m.size());
+  for (size_t i = 0; i < m.size(); ++i)
+    q[i] = static_cast<uint16_t>(m[i] - d[i]);
+  return q;
+}
+
 int degree(const Monomial& m) {
   return std::accumulate(m.begin(), m.end(), 0);
 }

@@ -20,6 +20,23 @@ using Monomial = std::vector<uint16_t>;
 
 int degree(const Monomial& m);
 
+/// m / d, for d dividing m.
+Monomial quotient(const Monomial& m, const Monomial& d);
+
+/// Calls f(d) for every divisor d of m except 1 (m itself included), in odometer order (the
+/// first variable's exponent counts fastest).
+template <typename F> void forEachDivisor(const Monomial& m, F&& f) {
+  Monomial d(m.size(), 0);
+  while (true) {
+    size_t i = 0;
+    while (i < m.size() && d[i] == m[i])
+      d[i++] = 0;
+    if (i == m.size()) return;
+    ++d[i];
+    f(static_cast<const Monomial&>(d));
+  }
+}
+
 /// Graded order: lower total degree first; within a degree, higher powers of earlier variables
 /// first (x0^2 < x0 x1 < x1^2).
 struct MonomialOrder {

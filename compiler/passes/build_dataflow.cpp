@@ -183,6 +183,7 @@ private:
     std::optional<std::pair<Monomial, Monomial>> best;
     int bestDepth = INT32_MAX;
     forEachDivisor(m, [&](const Monomial& d) {
+      if (degree(d) == degree(m)) return; // proper divisors only
       Monomial rest = quotient(m, d);
       auto i1 = products_.find(d), i2 = products_.find(rest);
       if (i1 == products_.end() || i2 == products_.end()) return;
@@ -191,40 +192,13 @@ private:
     });
     if (!best) {
       // Nothing to share: split in half by degree, which keeps the depth logarithmic.
-      Monomial half(m.size(), 0);
-      int want = degree(m) / 2;
-      for (size_t i = 0; i < m.size() && want > 0; ++i) {
-        int take = std::min<int>(m[i], want);
-        half[i] = static_cast<uint16_t>(take);
-        want -= take;
-      }
+      Monomial half = lowerHalf(m);
       best = {half, quotient(m, half)};
     }
     Built a = product(best->first), b = product(best->second);
     std::string name = productName(m);
     ValueId p = roundInternal(b_.mul(a.value, b.value, name + "_full"), name);
     return products_[m] = {p, std::max(a.depth, b.depth) + 1};
-  }
-
-  static Monomial quotient(const Monomial& m, const Monomial& d) {
-    Monomial q(m.size());
-    for (size_t i = 0; i < m.size(); ++i)
-      q[i] = static_cast<uint16_t>(m[i] - d[i]);
-    return q;
-  }
-
-  template <typename F> static void forEachDivisor(const Monomial& m, F&& f) {
-    Monomial d(m.size(), 0);
-    int total = degree(m);
-    while (true) {
-      size_t i = 0;
-      while (i < m.size() && d[i] == m[i])
-        d[i++] = 0;
-      if (i == m.size()) return;
-      ++d[i];
-      int dd = degree(d);
-      if (dd > 0 && dd < total) f(d);
-    }
   }
 
   bool constantOnly(const Factored& f) const {

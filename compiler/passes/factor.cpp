@@ -75,6 +75,17 @@ std::unique_ptr<Factored> greedy(Polynomial p, size_t first) {
 
 } // namespace
 
+Monomial lowerHalf(const Monomial& m) {
+  Monomial half(m.size(), 0);
+  int want = degree(m) / 2;
+  for (size_t k = 0; k < m.size() && want > 0; ++k) {
+    int take = std::min<int>(m[k], want);
+    half[k] = static_cast<uint16_t>(take);
+    want -= take;
+  }
+  return half;
+}
+
 int productDagSize(const std::set<Monomial>& monomials, size_t numVars) {
   // Mirrors build-dataflow: degree-1 products exist; each monomial from the cheapest split into
   // two existing factors, else the half split, recursively; memoised.
@@ -89,33 +100,16 @@ int productDagSize(const std::set<Monomial>& monomials, size_t numVars) {
     if (built.count(m) || degree(m) == 0) return;
     std::optional<std::pair<Monomial, Monomial>> best;
     int bestDepth = INT32_MAX;
-    Monomial d(m.size(), 0);
-    while (true) {
-      size_t i = 0;
-      while (i < m.size() && d[i] == m[i])
-        d[i++] = 0;
-      if (i == m.size()) break;
-      ++d[i];
-      if (degree(d) == 0 || degree(d) == degree(m)) continue;
-      Monomial rest(m.size());
-      for (size_t k = 0; k < m.size(); ++k)
-        rest[k] = static_cast<uint16_t>(m[k] - d[k]);
+    forEachDivisor(m, [&](const Monomial& d) {
+      if (degree(d) == degree(m)) return; // proper divisors only
+      Monomial rest = quotient(m, d);
       auto a = built.find(d), b = built.find(rest);
-      if (a == built.end() || b == built.end()) continue;
+      if (a == built.end() || b == built.end()) return;
       int depth = std::max(a->second, b->second) + 1;
       if (depth < bestDepth) bestDepth = depth, best = {d, rest};
-    }
+    });
     if (!best) {
-      Monomial half(m.size(), 0);
-      int want = degree(m) / 2;
-      for (size_t k = 0; k < m.size() && want > 0; ++k) {
-        int take = std::min<int>(m[k], want);
-        half[k] = static_cast<uint16_t>(take);
-        want -= take;
-      }
-      Monomial rest(m.size());
-      for (size_t k = 0; k < m.size(); ++k)
-        rest[k] = static_cast<uint16_t>(m[k] - half[k]);
+      Monomial half = lowerHalf(m), rest = quotient(m, half);
       build(half);
       build(rest);
       best = {half, rest};

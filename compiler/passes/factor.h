@@ -46,6 +46,10 @@ std::set<Monomial> flatMonomials(const std::vector<const Factored*>& outputs);
 /// The longest chain of multiplies (for the latency tie-break).
 int multiplyDepth(const Factored& f);
 
+/// The split of a monomial with no existing factors: its first degree/2 factors, in variable
+/// order (depth stays logarithmic).
+Monomial lowerHalf(const Monomial& m);
+
 /// The shared-product DAG's size for a set of monomials (the same construction
 /// build-dataflow uses: each from two existing factors where possible, else halved).
 int productDagSize(const std::set<Monomial>& monomials, size_t numVars);

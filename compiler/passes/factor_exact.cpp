@@ -29,25 +29,6 @@ bool divides(const Monomial& d, const Monomial& m) {
   return true;
 }
 
-Monomial divide(const Monomial& m, const Monomial& d) {
-  Monomial q(m.size());
-  for (size_t i = 0; i < m.size(); ++i)
-    q[i] = static_cast<uint16_t>(m[i] - d[i]);
-  return q;
-}
-
-template <typename F> void forEachDivisor(const Monomial& m, F&& f) {
-  Monomial d(m.size(), 0);
-  while (true) {
-    size_t i = 0;
-    while (i < m.size() && d[i] == m[i])
-      d[i++] = 0;
-    if (i == m.size()) return;
-    ++d[i];
-    f(d);
-  }
-}
-
 /// The monomials of degree >= 2 the search can meet, each with its ways to be one product.
 class Universe {
 public:
@@ -67,7 +48,7 @@ public:
     for (size_t i = 0; i < monomials_.size(); ++i) {
       const Monomial& m = monomials_[i];
       forEachDivisor(m, [&](const Monomial& a) {
-        Monomial b = divide(m, a);
+        Monomial b = quotient(m, a);
         if (degree(a) == 0 || degree(b) == 0 || a > b) return;
         splits_[i].push_back({indexOrInput(a), indexOrInput(b)});
       });
