@@ -9,8 +9,7 @@
 #include "compiler/frontend/diagnostics.h"
 #include "trainer/rl/adam.h"
 #include "trainer/rl/config.h"
-#include "trainer/rl/episode_stats.h"
-#include "trainer/rl/replay_buffer.h"
+#include "trainer/rl/off_policy.h"
 #include "trainer/rl/squashed_gaussian.h"
 
 #include <fmt/format.h>
@@ -22,12 +21,8 @@ namespace shiftlaw::rl {
 TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfig& run,
                      const ProgressFn& progress) {
   const SacConfig& c = run.sac;
-  std::unique_ptr<Env> env = makeEnv(id, envOptions);
-  if (env->discrete())
-    userError(
-        nullptr, {}, "E-usage",
-        fmt::format("sac needs continuous actions; {} is discrete (use ppo)", sim::envName(id)));
-  const int nObs = env->obsSize(), nAct = env->actSize();
+  OffPolicyCollector collector(id, envOptions, run, c.gamma, c.bufferSize);
+  const int nObs = collector.nObs, nAct = collector.nAct;
   Rng rng(run.seed);
   Mlp actor({nObs, c.net, 2 * nAct, Activation::ReLU});
   Mlp q1({nObs + nAct, c.net, 1, Activation::ReLU}), q2 = q1;
@@ -42,29 +37,8 @@ TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
   Adam alphaOpt(1, c.learningRate);
   const float targetEntropy = -static_cast<float>(nAct);
 
-  NormalizerSettings ns = run.normalize;
-  ns.gamma = c.gamma;
-  Normalizer norm(nObs, 1, ns);
-  ReplayBuffer buffer(std::min(c.bufferSize, run.steps), nObs, nAct);
-  EpisodeStats stats(1);
   TrainResult result;
-
-  std::vector<float> obs(static_cast<size_t>(nObs)), next(obs.size()), u(static_cast<size_t>(nAct));
-  int episode = 0;
-  env->reset(trainingResetSeed(run.seed, 0, episode), obs.data());
-  auto track = [&](const float* o) {
-    if (!ns.observations) return;
-    Eigen::MatrixXd m = Eigen::Map<const Eigen::VectorXf>(o, nObs).cast<double>();
-    norm.obs.update(m);
-  };
-  track(obs.data());
-  auto normalized = [&](Matrix& m) {
-    if (!ns.observations) return;
-    Eigen::MatrixXd d = m.cast<double>();
-    norm.normalize(d);
-    m = d.cast<float>();
-  };
-
+  std::vector<float> u(static_cast<size_t>(nAct));
   Batch b;
   long curveEvery = std::max<long>(1, run.steps / 100);
   for (long step = 1; step <= run.steps; ++step) {
@@ -72,28 +46,16 @@ TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
       for (int i = 0; i < nAct; ++i)
         u[static_cast<size_t>(i)] = static_cast<float>(rng.uniform(-1, 1));
     } else {
-      Matrix x = Eigen::Map<const Matrix>(obs.data(), nObs, 1);
-      normalized(x);
+      Matrix x = collector.policyInput();
       SquashedSample s = sampleSquashed(actor.predict(x), nAct, rng);
       for (int i = 0; i < nAct; ++i)
         u[static_cast<size_t>(i)] = s.a(i, 0);
     }
-    EnvStep r = env->step(u.data(), next.data());
-    stats.step(0, r);
-    track(next.data());
-    buffer.add(obs.data(), next.data(), u.data(), static_cast<float>(r.reward), r.terminated);
-    if (r.terminated || r.truncated) {
-      env->reset(trainingResetSeed(run.seed, 0, ++episode), obs.data());
-      track(obs.data());
-    } else {
-      obs = next;
-    }
+    collector.step(u.data());
 
     if (step > c.learningStarts && step % c.trainFreq == 0) {
       for (int g = 0; g < c.gradientSteps; ++g) {
-        buffer.sample(c.batchSize, rng, b);
-        normalized(b.obs);
-        normalized(b.next);
+        collector.sample(c.batchSize, rng, b);
         const long batch = c.batchSize;
         const float invB = 1.0f / static_cast<float>(batch);
 
@@ -148,20 +110,12 @@ TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
       }
       if (result.diverged) break;
     }
-    stats.record(step, run.steps, curveEvery, result.curve, progress);
+    collector.stats.record(step, run.steps, curveEvery, result.curve, progress);
     result.steps = step;
   }
 
-  result.seconds = stats.seconds();
-  result.policy.algo = "sac";
-  result.policy.env = id;
-  result.policy.head = Head::Squashed;
-  result.policy.obsSize = nObs;
-  result.policy.actSize = nAct;
-  result.policy.actionScale.assign(static_cast<size_t>(nAct), 1.0);
-  // The deterministic policy is tanh(mean): keep only the mean rows of the last layer.
-  result.policy.actor = actor; // the log_std rows are ignored by act (first nAct outputs)
-  result.policy.normalizer = norm;
+  result.seconds = collector.stats.seconds();
+  result.policy = collector.policy("sac", actor);
   return result;
 }
 

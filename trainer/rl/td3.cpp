@@ -5,8 +5,7 @@
 #include "compiler/frontend/diagnostics.h"
 #include "trainer/rl/adam.h"
 #include "trainer/rl/config.h"
-#include "trainer/rl/episode_stats.h"
-#include "trainer/rl/replay_buffer.h"
+#include "trainer/rl/off_policy.h"
 
 #include <fmt/format.h>
 
@@ -17,12 +16,8 @@ namespace shiftlaw::rl {
 TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfig& run,
                      const ProgressFn& progress) {
   const Td3Config& c = run.td3;
-  std::unique_ptr<Env> env = makeEnv(id, envOptions);
-  if (env->discrete())
-    userError(
-        nullptr, {}, "E-usage",
-        fmt::format("td3 needs continuous actions; {} is discrete (use ppo)", sim::envName(id)));
-  const int nObs = env->obsSize(), nAct = env->actSize();
+  OffPolicyCollector collector(id, envOptions, run, c.gamma, c.bufferSize);
+  const int nObs = collector.nObs, nAct = collector.nAct;
   Rng rng(run.seed);
   Mlp actor({nObs, c.net, nAct, Activation::ReLU});
   Mlp q1({nObs + nAct, c.net, 1, Activation::ReLU}), q2 = q1;
@@ -33,28 +28,8 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
   Adam actorOpt(actor.params.size(), c.learningRate), q1Opt(q1.params.size(), c.learningRate),
       q2Opt(q2.params.size(), c.learningRate);
 
-  NormalizerSettings ns = run.normalize;
-  ns.gamma = c.gamma;
-  Normalizer norm(nObs, 1, ns);
-  ReplayBuffer buffer(std::min(c.bufferSize, run.steps), nObs, nAct);
-  EpisodeStats stats(1);
   TrainResult result;
-
-  std::vector<float> obs(static_cast<size_t>(nObs)), next(obs.size()), u(static_cast<size_t>(nAct));
-  int episode = 0;
-  env->reset(trainingResetSeed(run.seed, 0, episode), obs.data());
-  auto track = [&](const float* o) {
-    if (!ns.observations) return;
-    Eigen::MatrixXd m = Eigen::Map<const Eigen::VectorXf>(o, nObs).cast<double>();
-    norm.obs.update(m);
-  };
-  track(obs.data());
-  auto normalized = [&](Matrix& m) {
-    if (!ns.observations) return;
-    Eigen::MatrixXd d = m.cast<double>();
-    norm.normalize(d);
-    m = d.cast<float>();
-  };
+  std::vector<float> u(static_cast<size_t>(nAct));
   auto squash = [](Matrix m) -> Matrix { return m.array().tanh(); };
 
   Batch b;
@@ -65,30 +40,18 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
       for (int i = 0; i < nAct; ++i)
         u[static_cast<size_t>(i)] = static_cast<float>(rng.uniform(-1, 1));
     } else {
-      Matrix x = Eigen::Map<const Matrix>(obs.data(), nObs, 1);
-      normalized(x);
+      Matrix x = collector.policyInput();
       Matrix a = squash(actor.predict(x));
       for (int i = 0; i < nAct; ++i)
         u[static_cast<size_t>(i)] =
             std::clamp(a(i, 0) + static_cast<float>(c.actionNoise * rng.normal()), -1.0f, 1.0f);
     }
-    EnvStep r = env->step(u.data(), next.data());
-    stats.step(0, r);
-    track(next.data());
-    buffer.add(obs.data(), next.data(), u.data(), static_cast<float>(r.reward), r.terminated);
-    if (r.terminated || r.truncated) {
-      env->reset(trainingResetSeed(run.seed, 0, ++episode), obs.data());
-      track(obs.data());
-    } else {
-      obs = next;
-    }
+    collector.step(u.data());
 
     if (step > c.learningStarts && step % c.trainFreq == 0) {
       for (int g = 0; g < c.gradientSteps; ++g) {
         ++updates;
-        buffer.sample(c.batchSize, rng, b);
-        normalized(b.obs);
-        normalized(b.next);
+        collector.sample(c.batchSize, rng, b);
         const long batch = c.batchSize;
         const float invB = 1.0f / static_cast<float>(batch);
 
@@ -145,19 +108,12 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
       }
       if (result.diverged) break;
     }
-    stats.record(step, run.steps, curveEvery, result.curve, progress);
+    collector.stats.record(step, run.steps, curveEvery, result.curve, progress);
     result.steps = step;
   }
 
-  result.seconds = stats.seconds();
-  result.policy.algo = "td3";
-  result.policy.env = id;
-  result.policy.head = Head::Squashed;
-  result.policy.obsSize = nObs;
-  result.policy.actSize = nAct;
-  result.policy.actionScale.assign(static_cast<size_t>(nAct), 1.0);
-  result.policy.actor = actor;
-  result.policy.normalizer = norm;
+  result.seconds = collector.stats.seconds();
+  result.policy = collector.policy("td3", actor);
   return result;
 }
 
