@@ -10,3 +10,6 @@ target_compile_definitions(bench_closed_loop PRIVATE SHIFTLAW_SOURCE_DIR="${CMAK
 # Not a timing benchmark: the greedy tiling's distance from the exhaustive optimum, by law size.
 add_executable(factor_gap factor_gap.cpp)
 target_link_libraries(factor_gap PRIVATE shiftlaw_compiler fmt::fmt)
+
+add_executable(bench_sindy bench_sindy.cpp)
+target_link_libraries(bench_sindy PRIVATE shiftlaw_trainer benchmark::benchmark)

@@ -10,19 +10,27 @@
 namespace shiftlaw::sindy {
 
 MatrixXd lstsq(const MatrixXd& a, const MatrixXd& b) {
+  return lstsq(a, b, a.rows());
+}
+
+MatrixXd lstsq(const MatrixXd& a, const MatrixXd& b, long rows) {
   Eigen::BDCSVD<MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
   double rcond =
-      std::numeric_limits<double>::epsilon() * static_cast<double>(std::max(a.rows(), a.cols()));
+      std::numeric_limits<double>::epsilon() * static_cast<double>(std::max(rows, a.cols()));
   svd.setThreshold(rcond);
   return svd.solve(b);
 }
 
 VectorXd ridge(const MatrixXd& a, const VectorXd& b, double alpha) {
+  return ridge(a, b, alpha, a.rows());
+}
+
+VectorXd ridge(const MatrixXd& a, const VectorXd& b, double alpha, long rows) {
   MatrixXd h = a.transpose() * a;
   h.diagonal().array() += alpha;
   Eigen::LLT<MatrixXd> llt(h);
   if (llt.info() == Eigen::Success) return llt.solve(a.transpose() * b);
-  return lstsq(a, b);
+  return lstsq(a, b, rows);
 }
 
 namespace {
@@ -43,7 +51,17 @@ std::vector<long> support(const Mask& ind, long target) {
   return s;
 }
 
-FitResult stlsq(const MatrixXd& x, const MatrixXd& y, const FitOptions& o, const MatrixXd& guess) {
+/// The problem after compressing Theta = Q R: every optimizer below runs on (R, Q^T y), which
+/// has the same least-squares geometry as (Theta, y) with `rows` samples; `lost` is
+/// ||y||^2 - ||Q^T y||^2 per target (the part of y no coefficient can reach).
+struct Problem {
+  MatrixXd x, y;
+  long rows;
+  VectorXd lost, yNorm2;
+};
+
+FitResult stlsq(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
+  const MatrixXd &x = p.x, &y = p.y;
   const long nTargets = y.cols(), nFeatures = x.cols();
   int maxIter = o.maxIter < 0 ? 20 : o.maxIter;
   Mask ind = Mask::Constant(nTargets, nFeatures, true);
@@ -57,7 +75,7 @@ FitResult stlsq(const MatrixXd& x, const MatrixXd& y, const FitOptions& o, const
     for (long t = 0; t < nTargets; ++t) {
       std::vector<long> s = support(ind, t);
       if (s.empty()) continue;
-      VectorXd c = ridge(columns(x, s), y.col(t), o.alpha);
+      VectorXd c = ridge(columns(x, s), y.col(t), o.alpha, p.rows);
       for (size_t j = 0; j < s.size(); ++j)
         if (std::abs(c(static_cast<long>(j))) >= o.threshold)
           coef(t, s[j]) = c(static_cast<long>(j));
@@ -84,7 +102,8 @@ MatrixXd prox(const MatrixXd& w, double threshold, const std::string& kind) {
   return w.array().sign() * (w.array().abs() - threshold).max(0.0);
 }
 
-FitResult sr3(const MatrixXd& x, const MatrixXd& y, const FitOptions& o, const MatrixXd& guess) {
+FitResult sr3(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
+  const MatrixXd &x = p.x, &y = p.y;
   const long nTargets = y.cols(), nFeatures = x.cols();
   int maxIter = o.maxIter < 0 ? 30 : o.maxIter;
   MatrixXd h = x.transpose() * x;
@@ -164,8 +183,9 @@ FitResult sr3(const MatrixXd& x, const MatrixXd& y, const FitOptions& o, const M
 
 /// scikit-learn's Lasso: (1 / (2 n)) ||y - Xw||^2 + alpha ||w||_1, cyclic coordinate descent,
 /// stopped by the duality gap (tol scaled by ||y||^2 / n as sklearn does).
-FitResult lasso(const MatrixXd& x, const MatrixXd& y, const FitOptions& o) {
-  const long n = x.rows(), nFeatures = x.cols();
+FitResult lasso(const Problem& p, const FitOptions& o) {
+  const MatrixXd &x = p.x, &y = p.y;
+  const long n = p.rows, nFeatures = x.cols();
   int maxIter = o.maxIter < 0 ? 1000 : o.maxIter;
   FitResult r;
   r.coef = MatrixXd::Zero(y.cols(), nFeatures);
@@ -173,7 +193,7 @@ FitResult lasso(const MatrixXd& x, const MatrixXd& y, const FitOptions& o) {
   for (long t = 0; t < y.cols(); ++t) {
     VectorXd w = VectorXd::Zero(nFeatures), resid = y.col(t);
     double alphaN = o.alpha * static_cast<double>(n);
-    double tol = o.tol * y.col(t).squaredNorm();
+    double tol = o.tol * p.yNorm2(t);
     bool converged = false;
     int it = 0;
     for (; it < maxIter && !converged; ++it) {
@@ -193,7 +213,7 @@ FitResult lasso(const MatrixXd& x, const MatrixXd& y, const FitOptions& o) {
         // Duality gap, as sklearn computes it.
         VectorXd xtr = x.transpose() * resid;
         double dualNormXtr = xtr.cwiseAbs().maxCoeff();
-        double rNorm2 = resid.squaredNorm(), wNorm1 = w.cwiseAbs().sum();
+        double rNorm2 = resid.squaredNorm() + p.lost(t), wNorm1 = w.cwiseAbs().sum();
         double constant;
         double gap;
         if (dualNormXtr > alphaN) {
@@ -203,7 +223,7 @@ FitResult lasso(const MatrixXd& x, const MatrixXd& y, const FitOptions& o) {
           constant = 1;
           gap = rNorm2;
         }
-        gap += alphaN * wNorm1 - constant * resid.dot(y.col(t));
+        gap += alphaN * wNorm1 - constant * (resid.dot(y.col(t)) + p.lost(t));
         if (gap < tol) converged = true;
       }
     }
@@ -216,25 +236,36 @@ FitResult lasso(const MatrixXd& x, const MatrixXd& y, const FitOptions& o) {
 
 } // namespace
 
-FitResult fit(const MatrixXd& theta, const MatrixXd& y, const FitOptions& o) {
+Regression::Regression(const MatrixXd& theta, const MatrixXd& y) : rows_(theta.rows()) {
   if (theta.rows() != y.rows())
     userError(nullptr, {}, "E-usage",
               fmt::format("{} library rows but {} target rows", theta.rows(), y.rows()));
-  MatrixXd x = theta;
-  VectorXd reg = VectorXd::Ones(theta.cols());
+  // Theta = Q R once; every solve below is on R (features x features), not on the samples.
+  Eigen::HouseholderQR<MatrixXd> qr(theta);
+  long k = std::min(theta.rows(), theta.cols());
+  r_ = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+  MatrixXd qty = qr.householderQ().transpose() * y;
+  qty_ = qty.topRows(k);
+  yNorm2_ = y.colwise().squaredNorm().transpose();
+  lost_ = yNorm2_ - qty_.colwise().squaredNorm().transpose();
+}
+
+FitResult Regression::fit(const FitOptions& o) const {
+  Problem p{r_, qty_, rows_, lost_, yNorm2_};
+  VectorXd reg = VectorXd::Ones(r_.cols());
   if (o.normalizeColumns) {
-    reg = theta.colwise().norm().cwiseInverse().transpose();
-    x = theta * reg.asDiagonal();
+    reg = r_.colwise().norm().cwiseInverse().transpose(); // ||Theta_j|| = ||R_j||
+    p.x = r_ * reg.asDiagonal();
   }
   FitResult r;
   if (o.optimizer == "lasso") {
-    r = lasso(x, y, o);
+    r = lasso(p, o);
   } else {
-    MatrixXd guess = lstsq(x, y).transpose(); // targets x features
+    MatrixXd guess = lstsq(p.x, p.y, rows_).transpose(); // targets x features
     if (o.optimizer == "stlsq")
-      r = stlsq(x, y, o, guess);
+      r = stlsq(p, o, guess);
     else if (o.optimizer == "sr3" || o.optimizer == "csr3")
-      r = sr3(x, y, o, guess);
+      r = sr3(p, o, guess);
     else
       userError(nullptr, {}, "E-usage",
                 fmt::format("unknown --optimizer '{}' (stlsq, sr3, csr3 or lasso)", o.optimizer));
@@ -248,7 +279,7 @@ FitResult fit(const MatrixXd& theta, const MatrixXd& y, const FitOptions& o) {
         if (std::abs(r.coef(t, f)) > 1e-14) s.push_back(f);
       r.coef.row(t).setZero();
       if (s.empty()) continue;
-      VectorXd c = lstsq(columns(theta, s), y.col(t));
+      VectorXd c = lstsq(columns(r_, s), qty_.col(t), rows_);
       for (size_t j = 0; j < s.size(); ++j)
         r.coef(t, s[j]) = c(static_cast<long>(j));
     }
@@ -256,6 +287,10 @@ FitResult fit(const MatrixXd& theta, const MatrixXd& y, const FitOptions& o) {
     r.coef = (r.coef.array().abs() > 1e-14).select(r.coef, 0.0);
   }
   return r;
+}
+
+FitResult fit(const MatrixXd& theta, const MatrixXd& y, const FitOptions& o) {
+  return Regression(theta, y).fit(o);
 }
 
 } // namespace shiftlaw::sindy

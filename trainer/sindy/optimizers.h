@@ -45,10 +45,27 @@ struct FitResult {
 /// numpy.linalg.lstsq(a, b, rcond=None)[0]: the minimum-norm least-squares solution by SVD,
 /// singular values below eps * max(rows, cols) * s_max treated as zero.
 MatrixXd lstsq(const MatrixXd& a, const MatrixXd& b);
+/// The same with numpy's rcond taken for a matrix of `rows` rows (for a compressed problem).
+MatrixXd lstsq(const MatrixXd& a, const MatrixXd& b, long rows);
 /// sklearn ridge_regression (solver cholesky): (A^T A + alpha I) w = A^T b, falling back to
 /// lstsq when the factorisation fails.
 VectorXd ridge(const MatrixXd& a, const VectorXd& b, double alpha);
+VectorXd ridge(const MatrixXd& a, const VectorXd& b, double alpha, long rows);
 
 FitResult fit(const MatrixXd& theta, const MatrixXd& y, const FitOptions& options);
+
+/// One library and data set, many fits (a grid): Theta = Q R is factored once and every
+/// optimizer runs on (R, Q^T y), which has the same least-squares solutions as (Theta, y)
+/// (||Theta w - y||^2 = ||R w - Q^T y||^2 + const) at features x features size.
+class Regression {
+public:
+  Regression(const MatrixXd& theta, const MatrixXd& y);
+  FitResult fit(const FitOptions& options) const;
+
+private:
+  MatrixXd r_, qty_;
+  VectorXd yNorm2_, lost_;
+  long rows_;
+};
 
 } // namespace shiftlaw::sindy
