@@ -193,6 +193,7 @@ TEST(SindyOwn, MinimumNormLeastSquares) {
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 namespace {
 
@@ -303,6 +304,61 @@ TEST(SindyDistill, BadDataNamesTheCell) {
   RunResult missing =
       run(binary() + " distill --data " + (dir / "bad.csv").string() + " --inputs q --targets u");
   EXPECT_EQ(missing.status, 2) << missing.out;
+}
+
+} // namespace
+
+namespace {
+
+// --grid ranks candidates by their closed-loop return in fixed point: on data from a known
+// polynomial controller (a PD law on pendulum states), the winner does as well as that law.
+TEST(SindySearch, RanksByClosedLoopReturn) {
+  fs::path dir = scratchDir("distill-search");
+  fs::create_directories(dir);
+  {
+    std::ofstream csv(dir / "data.csv");
+    csv << "episode,step,cos_th,sin_th,thdot,torque\n";
+    for (int e = 0; e < 20; ++e)
+      for (int k = 0; k < 50; ++k) {
+        double th = std::sin(0.7 * k + e) * 3, w = 6 * std::cos(0.31 * k * (e + 1));
+        double u = -1.5 * std::sin(th) - 0.375 * w;
+        csv << e << "," << k << "," << fmt::format("{},{},{},{}", std::cos(th), std::sin(th), w, u)
+            << "\n";
+      }
+  }
+  std::ofstream(dir / "pd.law") << "input c in [-1, 1]\ninput s in [-1, 1]\ninput w in [-8, 8]\n"
+                                   "output u in [-2, 2]\nu = -1.5*s - 0.375*w\n";
+  RunResult ref = run(binary() + " eval --env pendulum --law " + (dir / "pd.law").string() +
+                      " --mode fixed --seeds 0..19 --json " + (dir / "pd.json").string());
+  ASSERT_EQ(ref.status, 0) << ref.out;
+  double pd = nlohmann::json::parse(shiftlaw::testing::readFile(dir / "pd.json"))["mean"];
+  RunResult r = run(binary() + " distill --data " + (dir / "data.csv").string() +
+                    " --inputs cos_th,sin_th,thdot --targets torque --env pendulum --quant sbq "
+                    "--grid students --eval-seeds 0..19 --max-terms 16 --out " +
+                    (dir / "best.law").string() + " --table " + (dir / "table.md").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::string table = shiftlaw::testing::readFile(dir / "table.md");
+  // Rows come best first: the returns in the last column never increase.
+  std::istringstream rows(table);
+  std::string line;
+  double previous = 1e300;
+  int ranked = 0;
+  while (std::getline(rows, line)) {
+    if (line.rfind("| ", 0) != 0 || line.find("rank") != std::string::npos) continue;
+    std::string last = line.substr(line.rfind('|', line.size() - 2) + 1);
+    char* end = nullptr;
+    double ret = std::strtod(last.c_str(), &end);
+    if (end == last.c_str()) continue; // a failed candidate (reason instead of a number)
+    EXPECT_LE(ret, previous + 1e-9) << line;
+    previous = ret;
+    ++ranked;
+  }
+  EXPECT_GE(ranked, 10);
+  RunResult best = run(binary() + " eval --env pendulum --law " + (dir / "best.law").string() +
+                       " --mode fixed --seeds 0..19 --json " + (dir / "best.json").string());
+  ASSERT_EQ(best.status, 0) << best.out;
+  double mean = nlohmann::json::parse(shiftlaw::testing::readFile(dir / "best.json"))["mean"];
+  EXPECT_GE(mean, pd - 1.0) << shiftlaw::testing::readFile(dir / "best.law");
 }
 
 } // namespace

@@ -1,13 +1,16 @@
 // shiftlaw distill: a SINDy student from teacher data (trainer/sindy/distill.h does the work).
 #include "compiler/driver/compile.h"
 #include "compiler/frontend/diagnostics.h"
+#include "sim/episode.h"
 #include "tools/commands.h"
 #include "trainer/sindy/distill.h"
+#include "trainer/sindy/search.h"
 
 #include <fmt/format.h>
 
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 namespace shiftlaw::tools {
 
@@ -27,7 +30,9 @@ std::vector<std::string> splitNames(const std::string& text) {
 Command registerDistill(CLI::App& app) {
   struct Flags {
     std::string data, inputs, targets, library = "poly:3", optimizer = "stlsq", thresholder = "l0",
-                                       quant = "none", out, json, env;
+                                       quant = "none", out, json, env, grid, evalSeeds = "0..199",
+                                       table;
+    int maxTerms = 0;
     double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2;
     int maxIter = -1;
     bool normalizeColumns = false, unbias = false, noUnbias = false, qat = false,
@@ -60,6 +65,13 @@ Command registerDistill(CLI::App& app) {
   app.add_option("--test-fraction", f->testFraction, "episodes held out for the test MSE")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.9));
+  app.add_option("--grid", f->grid,
+                 "search: thesis (Table 4 STLSQ grid) or students; candidates ranked by the "
+                 "closed-loop return of the quantised law in bit-exact fixed point (needs --env)");
+  app.add_option("--eval-seeds", f->evalSeeds, "--grid: closed-loop episodes")
+      ->capture_default_str();
+  app.add_option("--max-terms", f->maxTerms, "--grid: skip laws with more terms");
+  app.add_option("--table", f->table, "--grid: write the ranked candidates (Markdown) here");
   app.add_option("--out", f->out, "write the student law here");
   app.add_option("--json", f->json, "write features, coefficients and fit statistics here");
   return [f] {
@@ -96,6 +108,28 @@ Command registerDistill(CLI::App& app) {
     if (!f->env.empty()) o.env = sim::parseEnv(f->env);
     o.testFraction = f->testFraction;
     o.dropRedundant = !f->keepRedundant;
+    if (!f->grid.empty()) {
+      sindy::SearchOptions so;
+      so.base = o;
+      so.grid = f->grid;
+      so.evalSeeds = sim::parseSeeds(f->evalSeeds);
+      so.maxTerms = f->maxTerms;
+      so.threads = std::max(1u, std::thread::hardware_concurrency());
+      std::vector<sindy::Candidate> cs = sindy::searchStudents(so);
+      std::string table = sindy::candidateTable(cs, 20);
+      if (!f->table.empty()) writeFileAtomic(f->table, sindy::candidateTable(cs, cs.size()));
+      std::cerr << table;
+      if (cs.empty() || !cs.front().ok)
+        userError(nullptr, {}, "E-search", "no candidate compiled and ran");
+      if (!f->out.empty())
+        writeFileAtomic(f->out, cs.front().law);
+      else
+        std::cout << cs.front().law;
+      std::cerr << fmt::format("distill: best of {} candidates: {} terms, return {:.1f}{}\n",
+                               cs.size(), cs.front().terms, cs.front().ret,
+                               f->out.empty() ? "" : " -> " + f->out);
+      return 0;
+    }
     sindy::DistillResult r = sindy::distill(o);
     if (!f->out.empty()) writeFileAtomic(f->out, r.lawText);
     if (!f->json.empty()) writeFileAtomic(f->json, r.json);

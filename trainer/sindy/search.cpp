@@ -1,0 +1,123 @@
+#include "trainer/sindy/search.h"
+
+#include "compiler/driver/compile.h"
+#include "compiler/frontend/diagnostics.h"
+#include "runtime/tape.h"
+#include "sim/controllers.h"
+#include "sim/episode.h"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace shiftlaw::sindy {
+
+namespace {
+
+std::vector<double> logspace(double lo, double hi, int n) {
+  std::vector<double> v;
+  for (int i = 0; i < n; ++i)
+    v.push_back(std::pow(10, std::log10(lo) + (std::log10(hi) - std::log10(lo)) * i / (n - 1)));
+  return v;
+}
+
+Candidate point(std::string library, double threshold, double alpha, bool normalize, bool qat) {
+  Candidate c;
+  c.library = std::move(library);
+  c.threshold = threshold;
+  c.alpha = alpha;
+  c.normalizeColumns = normalize;
+  c.qat = qat;
+  return c;
+}
+
+std::vector<Candidate> gridPoints(const std::string& grid, const DistillOptions& base) {
+  std::vector<Candidate> out;
+  if (grid == "thesis") {
+    // The seed thesis's Table 4 (its STLSQ part): threshold 1e-5..1e2 x alpha 1e-5..1e5.
+    for (double t : logspace(1e-5, 1e2, 10))
+      for (double a : logspace(1e-5, 1e5, 10))
+        out.push_back(point(base.library, t, a, base.fit.normalizeColumns, base.qat));
+    return out;
+  }
+  if (grid == "students") {
+    // This project's: cubic to quintic libraries on normalised columns, PTQ and QAT.
+    for (const char* lib : {"poly:3", "poly:4", "poly:5"})
+      for (double t : logspace(0.05, 20, 12))
+        for (bool qat : {false, true})
+          out.push_back(point(lib, t, 0.05, true, qat));
+    return out;
+  }
+  userError(nullptr, {}, "E-usage", fmt::format("unknown --grid '{}' (thesis or students)", grid));
+}
+
+double closedLoop(sim::EnvId env, const runtime::Tape& tape, const std::vector<uint64_t>& seeds,
+                  unsigned threads) {
+  std::vector<sim::EpisodeRecord> e = sim::withPlant(env, [&](auto prototype) {
+    return sim::evaluate(
+        prototype, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
+  });
+  double s = 0;
+  for (const auto& r : e)
+    s += r.ret;
+  return s / static_cast<double>(e.size());
+}
+
+} // namespace
+
+std::vector<Candidate> searchStudents(const SearchOptions& o) {
+  if (!o.base.env)
+    userError(nullptr, {}, "E-usage", "--grid ranks students in closed loop: give --env");
+  std::vector<Candidate> candidates = gridPoints(o.grid, o.base);
+  for (Candidate& c : candidates) {
+    DistillOptions d = o.base;
+    d.library = c.library;
+    d.fit.threshold = c.threshold;
+    d.fit.alpha = c.alpha;
+    d.fit.normalizeColumns = c.normalizeColumns;
+    d.qat = c.qat && d.quant.enabled();
+    try {
+      DistillResult r = distill(d);
+      c.terms = r.nonzeros;
+      c.mse = d.quant.enabled() ? (d.qat ? r.qatMse : r.ptqMse) : r.mse;
+      c.law = r.lawText;
+      if (o.maxTerms > 0 && c.terms > o.maxTerms) {
+        c.error = fmt::format("{} terms > --max-terms {}", c.terms, o.maxTerms);
+        continue;
+      }
+      CompiledDesign design = compileLawText("student.law", r.lawText, CompileOptions{});
+      c.multiplies = nlohmann::json::parse(design.reportJson)["ops"]["dsp_mults"].get<int>();
+      c.ret =
+          closedLoop(*o.base.env, runtime::tapeFromJson(design.tapeJson), o.evalSeeds, o.threads);
+      c.ok = std::isfinite(c.ret);
+    } catch (const UserError& e) {
+      c.error = e.what();
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& a, const Candidate& b) {
+                     if (a.ok != b.ok) return a.ok;
+                     if (a.ret != b.ret) return a.ret > b.ret;
+                     if (a.terms != b.terms) return a.terms < b.terms;
+                     return a.multiplies < b.multiplies;
+                   });
+  return candidates;
+}
+
+std::string candidateTable(const std::vector<Candidate>& cs, size_t rows) {
+  std::string t = "| rank | library | threshold | alpha | normalised | QAT | terms | multiplies | "
+                  "quantised MSE | closed-loop return (fixed point) "
+                  "|\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (size_t i = 0; i < cs.size() && i < rows; ++i) {
+    const Candidate& c = cs[i];
+    t += fmt::format("| {} | {} | {:.3g} | {:.3g} | {} | {} | {} | {} | {:.4g} | {} |\n", i + 1,
+                     c.library, c.threshold, c.alpha, c.normalizeColumns ? "yes" : "no",
+                     c.qat ? "yes" : "no", c.terms, c.ok ? std::to_string(c.multiplies) : "-",
+                     c.mse, c.ok ? fmt::format("{:.1f}", c.ret) : c.error.substr(0, 60));
+  }
+  return t;
+}
+
+} // namespace shiftlaw::sindy

@@ -1,0 +1,39 @@
+// Student search (issue 6, item 4): a grid of libraries, thresholds and quantisation modes,
+// ranked not by action MSE but by the closed-loop return of each quantised law compiled to
+// bit-exact fixed point (the numbers the hardware produces), over fixed evaluation seeds.
+// Ties go to fewer terms, then to fewer DSP multiplies.
+#pragma once
+
+#include "trainer/sindy/distill.h"
+
+#include <string>
+#include <vector>
+
+namespace shiftlaw::sindy {
+
+struct Candidate {
+  std::string library;
+  double threshold = 0, alpha = 0;
+  bool normalizeColumns = false, qat = false;
+  int terms = 0, multiplies = 0;
+  double mse = 0, ret = 0; ///< fit MSE of the quantised law; mean closed-loop return
+  bool ok = false;
+  std::string error; ///< why it could not be compiled or evaluated
+  std::string law;
+};
+
+struct SearchOptions {
+  DistillOptions base;             ///< data, inputs, targets, quantiser, env (required)
+  std::string grid = "thesis";     ///< thesis | students
+  std::vector<uint64_t> evalSeeds; ///< closed-loop episodes (default 0..199)
+  int maxTerms = 0;                ///< > 0: skip larger laws
+  unsigned threads = 1;
+};
+
+/// Every candidate, best first (failed ones last).
+std::vector<Candidate> searchStudents(const SearchOptions& options);
+
+/// Markdown table of the candidates.
+std::string candidateTable(const std::vector<Candidate>& candidates, size_t rows);
+
+} // namespace shiftlaw::sindy
