@@ -18,7 +18,7 @@ using namespace shiftlaw;
 
 int main(int argc, char** argv) {
   int laws = argc > 1 ? std::atoi(argv[1]) : 30;
-  long budget = argc > 2 ? std::atol(argv[2]) : 2'000'000;
+  long budget = argc > 2 ? std::atol(argv[2]) : 20'000'000;
   fmt::print("| terms | laws | search finished | greedy optimal | mean gap | worst gap | mean "
              "greedy muls | mean search ms |\n|---|---|---|---|---|---|---|---|\n");
   for (int terms : {6, 8, 10, 12, 14, 16, 20, 30}) {

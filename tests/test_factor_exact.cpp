@@ -135,4 +135,22 @@ TEST(ExactFactoring, PassAgainstOptimumOnRandomLaws) {
   EXPECT_GE(greedyOptimal, total * 6 / 10); // measured 105 of 150
 }
 
+// The work is bounded on laws built to explode it: many outputs whose options multiply.
+TEST(ExactFactoring, BudgetBoundsTheWork) {
+  std::string law = "input x in [-1,1]\ninput y in [-1,1]\ninput z in [-1,1]\n";
+  for (int o = 0; o < 8; ++o)
+    law += "output u" + std::to_string(o) + " in [-8,8]\n";
+  for (int o = 0; o < 8; ++o)
+    law += "u" + std::to_string(o) + " = x*y*z + x^2*y + y^2*z + x*z^2 + x^" +
+           std::to_string(2 + o % 3) + "*y*z\n";
+  Law l = analyze(law);
+  std::vector<Polynomial> polys;
+  for (const auto& out : l.outputs)
+    polys.push_back(out.poly);
+  passes::ExactFactoring r = passes::exactFactoring(polys, 30'000);
+  EXPECT_FALSE(r.complete);
+  EXPECT_LE(r.configurations, 30'001);
+  EXPECT_GT(emitted(law), 0); // build-dataflow falls back to the greedy forms
+}
+
 } // namespace

@@ -13,9 +13,11 @@
 
 #include <algorithm>
 #include <bit>
+#include <climits>
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 
 namespace shiftlaw::passes {
 
@@ -100,26 +102,29 @@ private:
   std::vector<std::vector<std::pair<int, int>>> splits_;
 };
 
-/// The smallest closed superset of `targets` (exact; see the file comment).
-Mask smallestDag(const Universe& u, Mask targets) {
-  if (targets == 0) return 0;
+/// The smallest closed superset of `targets` (exact; see the file comment), or nothing when
+/// `work` (closure checks, shared with the caller's budget) passes `limit`.
+std::optional<Mask> smallestDag(const Universe& u, Mask targets, long& work, long limit) {
+  if (targets == 0) return Mask{0};
   Mask poolMask = u.divisors(targets);
   std::vector<int> pool;
   for (Mask rest = poolMask; rest; rest &= rest - 1)
     pool.push_back(std::countr_zero(rest));
   std::function<bool(Mask&, size_t, int)> extend = [&](Mask& s, size_t from, int extra) {
-    if (extra == 0) return u.closed(s);
-    for (size_t i = from; i < pool.size(); ++i) {
+    if (extra == 0) return ++work <= limit && u.closed(s);
+    for (size_t i = from; i < pool.size() && work <= limit; ++i) {
       s |= Mask{1} << pool[i];
       if (extend(s, i + 1, extra - 1)) return true;
       s &= ~(Mask{1} << pool[i]);
     }
     return false;
   };
-  for (int extra = 0;; ++extra) {
+  for (int extra = 0; extra <= static_cast<int>(pool.size()); ++extra) {
     Mask s = targets;
     if (extend(s, 0, extra)) return s;
+    if (work > limit) return std::nullopt;
   }
+  return std::nullopt; // unreachable: the whole pool is always closed
 }
 
 struct Option {
@@ -208,6 +213,7 @@ private:
     // Every combination of the quotients' options.
     std::vector<int> pick(inner.size(), 0);
     while (true) {
+      if (++configurations_ > budget_) return; // combinations count against the budget too
       Mask f = flat;
       int s = steps;
       for (size_t k = 0; k < inner.size(); ++k) {
@@ -288,7 +294,8 @@ std::set<Monomial> minProductDag(const std::set<Monomial>& targets) {
     if (degree(t) >= 2) high.insert(t);
   Universe u;
   if (!u.build(high)) return {}; // callers keep to small sets
-  return unmask(u, smallestDag(u, u.mask(high)));
+  long work = 0;
+  return unmask(u, *smallestDag(u, u.mask(high), work, LONG_MAX));
 }
 
 ExactFactoring exactFactoring(const std::vector<Polynomial>& outputs, long budget) {
@@ -328,8 +335,13 @@ ExactFactoring exactFactoring(const std::vector<Polynomial>& outputs, long budge
   std::vector<int> bestPick;
   Mask bestDag = 0;
   std::map<Mask, Mask> dagMemo;
+  long work = search.configurations();
   std::vector<int> pick(perOutput.size(), 0);
   while (true) {
+    if (++work > budget) {
+      r.configurations = work;
+      return r; // incomplete: too many combinations across outputs
+    }
     Mask flat = 0;
     int steps = 0;
     for (size_t k = 0; k < perOutput.size(); ++k) {
@@ -340,7 +352,17 @@ ExactFactoring exactFactoring(const std::vector<Polynomial>& outputs, long budge
     // Each flat monomial costs at least its own product: skip what cannot win.
     if (steps + std::popcount(flat) < best) {
       auto it = dagMemo.find(flat);
-      Mask dag = it != dagMemo.end() ? it->second : (dagMemo[flat] = smallestDag(u, flat));
+      Mask dag;
+      if (it != dagMemo.end()) {
+        dag = it->second;
+      } else {
+        std::optional<Mask> found = smallestDag(u, flat, work, budget);
+        if (!found) {
+          r.configurations = work;
+          return r;
+        }
+        dag = dagMemo[flat] = *found;
+      }
       if (steps + std::popcount(dag) < best) {
         best = steps + std::popcount(dag);
         bestPick = pick;
@@ -352,6 +374,7 @@ ExactFactoring exactFactoring(const std::vector<Polynomial>& outputs, long budge
       pick[k++] = 0;
     if (k == perOutput.size()) break;
   }
+  r.configurations = work;
   r.multiplies = best;
   r.complete = true;
   r.productDag = unmask(u, bestDag);

@@ -25,7 +25,7 @@ namespace shiftlaw::passes {
 struct ExactFactoring {
   int multiplies = 0;      ///< the optimum when complete, else the best found
   bool complete = false;   ///< false: the budget ran out (or the law is too large to try)
-  long configurations = 0; ///< factor trees costed
+  long configurations = 0; ///< work done: factor trees, their combinations, DAG checks
   /// One tree per output and the product DAG (monomials of degree >= 2, every one the
   /// product of two others or of inputs) that together reach `multiplies`.
   std::vector<std::unique_ptr<Factored>> outputs;
@@ -33,9 +33,10 @@ struct ExactFactoring {
 };
 
 /// The fewest multiplies for all `outputs` together in the space above. Stops after `budget`
-/// factor trees (then complete = false and multiplies is only an upper bound); gives up at once
+/// units of work (factor trees, combinations of options, DAG closure checks; then complete =
+/// false and the result is unusable), so no input can make it run long; gives up at once
 /// when the law has more than 64 distinct monomials of degree >= 2 among its terms' divisors.
-ExactFactoring exactFactoring(const std::vector<Polynomial>& outputs, long budget = 2'000'000);
+ExactFactoring exactFactoring(const std::vector<Polynomial>& outputs, long budget = 200'000'000);
 
 /// The smallest product DAG containing every monomial of `targets` of degree >= 2: the
 /// intermediates it needs besides the targets are added to the returned set.

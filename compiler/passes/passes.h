@@ -27,8 +27,9 @@ struct BuildOptions {
   /// with a pre-adder: a floor between the last add and the multiply would keep the add out of
   /// the DSP, and the wider operand costs nothing there.
   bool roundMulOperands = true;
-  /// Factor trees the exhaustive tiling search may cost before the greedy one is used instead.
-  long exactBudget = 3000;
+  /// Work (factor trees, option combinations, DAG checks) the exhaustive tiling search may do
+  /// before the greedy forms are used instead: a few milliseconds at most.
+  long exactBudget = 30'000;
   /// The tiling, when already planned (the precision search builds the same law many times).
   std::shared_ptr<const FactoringPlan> plan;
 };
