@@ -362,3 +362,41 @@ TEST(SindySearch, RanksByClosedLoopReturn) {
 }
 
 } // namespace
+
+namespace {
+
+// The compiler's cost of each feature: x^2 z needs 2 multiplies, x y 1, linear terms none.
+TEST(SindyCost, FeatureMultipliesComeFromTheCompiler) {
+  Library l = Library::terms({"x", "y", "z"}, "1,x,x*y,x^2*z,x^4");
+  EXPECT_EQ(featureMultiplies(l), (std::vector<int>{0, 0, 1, 2, 2}));
+}
+
+// y = 0.5 x + 0.15 x^2 z: at threshold 0.1 both terms survive; with the hardware-cost
+// regulariser (weight 1), x^2 z's threshold is 0.3 and it must go, while x stays.
+TEST(SindyCost, CostlyTermsMustEarnMore) {
+  fs::path dir = scratchDir("distill-cost");
+  fs::create_directories(dir);
+  {
+    std::ofstream csv(dir / "data.csv");
+    csv << "episode,x,z,u\n";
+    for (int i = 0; i < 400; ++i) {
+      double x = std::sin(0.05 * i), z = std::cos(0.031 * i);
+      csv << i / 40 << "," << fmt::format("{},{},{}", x, z, 0.5 * x + 0.15 * x * x * z) << "\n";
+    }
+  }
+  auto fitWith = [&](const std::string& extra) {
+    RunResult r = run(binary() + " distill --data " + (dir / "data.csv").string() +
+                      " --inputs x,z --targets u --library terms:\"x,x^2*z\" --no-unbias --json " +
+                      (dir / "fit.json").string() + " " + extra);
+    EXPECT_EQ(r.status, 0) << r.out;
+    return nlohmann::json::parse(shiftlaw::testing::readFile(dir / "fit.json"))["coefficients"][0];
+  };
+  auto plain = fitWith("--threshold 0.1");
+  EXPECT_NEAR(plain[0].get<double>(), 0.5, 1e-2);
+  EXPECT_NE(plain[1].get<double>(), 0.0);
+  auto weighted = fitWith("--threshold 0.1 --cost-weight 1");
+  EXPECT_NE(weighted[0].get<double>(), 0.0);
+  EXPECT_EQ(weighted[1].get<double>(), 0.0);
+}
+
+} // namespace

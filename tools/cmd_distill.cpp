@@ -33,7 +33,7 @@ Command registerDistill(CLI::App& app) {
                                        quant = "none", out, json, env, grid, evalSeeds = "0..199",
                                        table;
     int maxTerms = 0;
-    double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2;
+    double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2, costWeight = 0;
     int maxIter = -1;
     bool normalizeColumns = false, unbias = false, noUnbias = false, qat = false,
          keepRedundant = false;
@@ -59,6 +59,11 @@ Command registerDistill(CLI::App& app) {
   app.add_option("--quant", f->quant, "none | sbq[:MIN:MAX] | csd:K[:MIN:MAX] | fixed:F")
       ->capture_default_str();
   app.add_flag("--qat", f->qat, "quantisation-aware: quantise, freeze and refit the rest");
+  app.add_option("--cost-weight", f->costWeight,
+                 "hardware-cost regulariser: scale each term's threshold by 1 + W x its DSP "
+                 "multiplies (the compiler's cost model)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
   app.add_flag("--keep-redundant", f->keepRedundant,
                "fit the whole library (PySINDy parity): no identity or collinearity filter");
   app.add_option("--env", f->env, "the plant, for the law's input and output ranges");
@@ -108,6 +113,7 @@ Command registerDistill(CLI::App& app) {
     if (!f->env.empty()) o.env = sim::parseEnv(f->env);
     o.testFraction = f->testFraction;
     o.dropRedundant = !f->keepRedundant;
+    o.costWeight = f->costWeight;
     if (!f->grid.empty()) {
       sindy::SearchOptions so;
       so.base = o;

@@ -1,6 +1,7 @@
 #include "trainer/sindy/distill.h"
 
 #include "compiler/frontend/diagnostics.h"
+#include "compiler/passes/factor.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -144,6 +145,15 @@ std::string lawText(const Library& library, const MatrixXd& coef,
   return out;
 }
 
+std::vector<int> featureMultiplies(const Library& library) {
+  std::vector<int> out;
+  for (const Feature& f : library.features()) {
+    Monomial m(f.exponents.begin(), f.exponents.end());
+    out.push_back(degree(m) <= 1 ? 0 : passes::productDagSize({m}, m.size()));
+  }
+  return out;
+}
+
 DistillResult distill(const DistillOptions& o) {
   Dataset data = readCsv(o.data);
   auto pick = [&](const std::vector<std::string>& names, const char* what) {
@@ -212,6 +222,12 @@ DistillResult distill(const DistillOptions& o) {
     auto known = o.env ? knownRange(*o.env, o.targets[t]) : std::nullopt;
     r.targetRanges.push_back(known ? *known : dataRange(y.col(static_cast<long>(t))));
   }
+  if (o.costWeight > 0) {
+    std::vector<int> cost = featureMultiplies(r.library);
+    fo.featureWeights.resize(static_cast<long>(cost.size()));
+    for (size_t f = 0; f < cost.size(); ++f)
+      fo.featureWeights(static_cast<long>(f)) = 1 + o.costWeight * cost[f];
+  }
   r.fit = fit(theta, yTrain, fo);
   r.coef = r.fit.coef;
   auto mse = [](const MatrixXd& th, const MatrixXd& yy, const MatrixXd& c) {
@@ -279,6 +295,7 @@ DistillResult distill(const DistillOptions& o) {
                      {"unbias", fo.unbias},
                      {"quant", o.quant.describe()},
                      {"drop_redundant", o.dropRedundant},
+                     {"cost_weight", o.costWeight},
                      {"qat", o.qat}};
   r.json = j.dump(2) + "\n";
   return r;

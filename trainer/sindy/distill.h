@@ -35,6 +35,9 @@ struct DistillOptions {
   std::optional<sim::EnvId> env; ///< for the law's input and output ranges
   double testFraction = 0.2;     ///< the last episodes, held out
   bool dropRedundant = true;     ///< Library::withoutRedundant before fitting (off: PySINDy parity)
+  /// Hardware-cost regulariser: each feature's threshold is scaled by 1 + costWeight x (the
+  /// multiplies the compiler needs for that monomial alone), so costly terms must earn more.
+  double costWeight = 0;
 };
 
 struct DistillResult {
@@ -49,6 +52,10 @@ struct DistillResult {
 };
 
 DistillResult distill(const DistillOptions& options);
+
+/// The compiler's cost of each feature: DSP multiplies to build the monomial on its own
+/// (compiler/passes/factor.h's product DAG; 0 for degree <= 1).
+std::vector<int> featureMultiplies(const Library& library);
 
 /// The student as a law: the polynomial with its (exact, for quantised values) coefficients.
 std::string lawText(const Library& library, const MatrixXd& coef,

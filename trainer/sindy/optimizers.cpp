@@ -37,6 +37,10 @@ namespace {
 
 using Mask = Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic>;
 
+double weight(const FitOptions& o, long feature) {
+  return o.featureWeights.size() ? o.featureWeights(feature) : 1.0;
+}
+
 MatrixXd columns(const MatrixXd& x, const std::vector<long>& cols) {
   MatrixXd out(x.rows(), static_cast<long>(cols.size()));
   for (size_t k = 0; k < cols.size(); ++k)
@@ -77,7 +81,7 @@ FitResult stlsq(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
       if (s.empty()) continue;
       VectorXd c = ridge(columns(x, s), y.col(t), o.alpha, p.rows);
       for (size_t j = 0; j < s.size(); ++j)
-        if (std::abs(c(static_cast<long>(j))) >= o.threshold)
+        if (std::abs(c(static_cast<long>(j))) >= o.threshold * weight(o, s[j]))
           coef(t, s[j]) = c(static_cast<long>(j));
       for (long f = 0; f < nFeatures; ++f)
         ind(t, f) = coef(t, f) != 0;
@@ -97,9 +101,13 @@ FitResult stlsq(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
   return r;
 }
 
-MatrixXd prox(const MatrixXd& w, double threshold, const std::string& kind) {
-  if (kind == "l0") return (w.array().abs() > threshold).select(w, 0.0);
-  return w.array().sign() * (w.array().abs() - threshold).max(0.0);
+/// w is features x targets; feature f's threshold is threshold * weight f.
+MatrixXd prox(const MatrixXd& w, double threshold, const FitOptions& o) {
+  MatrixXd t(w.rows(), w.cols());
+  for (long f = 0; f < w.rows(); ++f)
+    t.row(f).setConstant(threshold * weight(o, f));
+  if (o.thresholder == "l0") return (w.array().abs() > t.array()).select(w, 0.0);
+  return w.array().sign() * (w.array().abs() - t.array()).max(0.0);
 }
 
 FitResult sr3(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
@@ -168,7 +176,7 @@ FitResult sr3(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
         for (long t = 0; t < nTargets; ++t)
           w(f, t) = wv(f * nTargets + t);
     }
-    MatrixXd next = prox(w, o.threshold, o.thresholder);
+    MatrixXd next = prox(w, o.threshold, o);
     double change = (next - u).norm() / o.nu;
     u = next;
     r.iterations = k + 1;

@@ -28,6 +28,9 @@ struct FitOptions {
   int maxIter = -1;                ///< -1: the optimizer's default (STLSQ 20, SR3 30, Lasso 1000)
   bool normalizeColumns = false;
   bool unbias = true;
+  /// Per-feature multipliers of the threshold (STLSQ's cut, SR3's prox); empty: all 1. The
+  /// hardware-cost regulariser puts the compiler's cost of each term here.
+  VectorXd featureWeights;
   /// ConstrainedSR3 equality constraints: lhs (constraints x targets*features, "target"
   /// order: target 0's features first) and rhs.
   MatrixXd constraintLhs;
