@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Where quantisation breaks a student (issue 6, item 6): closed-loop return in bit-exact fixed
+# point, on reset seeds 0..999, against
+#   1. the SBQ exponent range, PTQ and QAT side by side (the QAT-vs-PTQ table), and
+#   2. the port precision (fraction bits of the input and output ports, --frac-bits).
+# Writes Markdown tables and a gnuplot PNG to OUT.
+#   scripts/quant-sweep.sh DATA.csv OUT [DISTILL FLAGS...]
+# The default student: --library poly:4 --normalize-columns --threshold 6.73 on a pendulum
+# rollout (cos_th, sin_th, thdot -> torque), the best SBQ candidate of `distill --grid students`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+data=$1
+out=$2
+shift 2
+flags=${*:-"--library poly:4 --normalize-columns --threshold 6.73"}
+bin=build/shiftlaw
+mkdir -p "$out"
+common="--data $data --inputs cos_th,sin_th,thdot --targets torque --env pendulum $flags"
+fixed_mean() { # law [compile flags] -> mean return over 0..999 in fixed point
+  local law=$1; shift
+  local dir="$out/design"
+  rm -rf "$dir"
+  "$bin" compile "$law" --out "$dir" "$@" > /dev/null 2>&1 || { echo "n/a"; return; }
+  "$bin" eval --env pendulum --rtl "$dir" --mode fixed --seeds 0..999 --json "$out/e.json" > /dev/null
+  python3 -c "import json; print(round(json.load(open('$out/e.json'))['mean'], 1))"
+}
+
+# shellcheck disable=SC2086
+"$bin" distill $common --out "$out/float.law" > /dev/null 2>&1
+float=$("$bin" eval --env pendulum --law "$out/float.law" --mode float --seeds 0..999 | sed 's/.*mean \([-0-9.]*\),.*/\1/')
+
+{
+  echo "| SBQ exponents | values | PTQ terms | PTQ return | QAT terms | QAT return |"
+  echo "|---|---|---|---|---|---|"
+  for range in "-8:3" "-6:3" "-4:3" "-3:2" "-2:2"; do
+    row="| [${range/:/, }] |"
+    values=$(python3 -c "
+lo,hi=map(int,'$range'.split(':'))
+v={0.0}
+for a in range(lo,hi+1):
+  v|={2.0**a,-2.0**a}
+  for b in range(lo,hi+1):
+    if a!=b:
+      for s in (1,-1):
+        v|={2.0**a+s*2.0**b,-(2.0**a+s*2.0**b)}
+print(len(v))")
+    row="$row $values |"
+    for qat in "" "--qat"; do
+      # shellcheck disable=SC2086
+      "$bin" distill $common --quant "sbq:$range" $qat --out "$out/q.law" > /dev/null 2>&1
+      terms=$(grep -o '; [0-9]* terms' "$out/q.law" | grep -o '[0-9]*')
+      row="$row $terms | $(fixed_mean "$out/q.law") |"
+    done
+    echo "$row"
+  done
+} > "$out/sbq.md"
+
+{
+  echo "| port fraction bits | return (SBQ [-6, 3], QAT) |"
+  echo "|---|---|"
+  # shellcheck disable=SC2086
+  "$bin" distill $common --quant sbq --qat --out "$out/q.law" > /dev/null 2>&1
+  : > "$out/bits.dat"
+  for bits in 2 3 4 5 6 8 10 12; do
+    ret=$(fixed_mean "$out/q.law" --frac-bits "$bits")
+    echo "| $bits | $ret |"
+    [ "$ret" != n/a ] && echo "$bits $ret" >> "$out/bits.dat"
+  done
+} > "$out/bits.md"
+
+cat > "$out/sweep.gp" <<GP
+set terminal pngcairo size 900,500 font 'sans,10'
+set output '$out/bits.png'
+set title 'Student return vs port precision (fixed point, seeds 0..999; float student: $float)'
+set xlabel 'fraction bits of the input and output ports'
+set ylabel 'mean return'
+set grid
+plot '$out/bits.dat' using 1:2 with linespoints lw 2 title 'SBQ [-6, 3], QAT', $float with lines dt 2 title 'float'
+GP
+gnuplot "$out/sweep.gp"
+echo "float student: $float"
+cat "$out/sbq.md" "$out/bits.md"
