@@ -41,19 +41,25 @@ std::vector<double> logspace(double lo, double hi, int n) {
   return v;
 }
 
+/// The Table 4 grid, each fit by `fitOne`.
+template <typename Fit> double table4Grid(Fit&& fitOne) {
+  double sum = 0;
+  for (double threshold : logspace(1e-5, 1e2, 10))
+    for (double alpha : logspace(1e-5, 1e5, 10)) {
+      sindy::FitOptions o;
+      o.threshold = threshold;
+      o.alpha = alpha;
+      sum += fitOne(o).coef.sum();
+    }
+  return sum;
+}
+
+// Each fit from the raw data, as PySINDy does.
 void stlsqGrid(benchmark::State& state) {
   const Data& d = data(static_cast<int>(state.range(0)));
-  for (auto _ : state) {
-    double sum = 0;
-    for (double threshold : logspace(1e-5, 1e2, 10))
-      for (double alpha : logspace(1e-5, 1e5, 10)) {
-        sindy::FitOptions o;
-        o.threshold = threshold;
-        o.alpha = alpha;
-        sum += sindy::fit(d.theta, d.y, o).coef.sum();
-      }
-    benchmark::DoNotOptimize(sum);
-  }
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        table4Grid([&](const sindy::FitOptions& o) { return sindy::fit(d.theta, d.y, o); }));
   state.counters["fits"] = 100;
 }
 BENCHMARK(stlsqGrid)->Arg(3)->Arg(5)->Unit(benchmark::kMillisecond);
@@ -63,15 +69,7 @@ void stlsqGridShared(benchmark::State& state) {
   const Data& d = data(static_cast<int>(state.range(0)));
   for (auto _ : state) {
     sindy::Regression reg(d.theta, d.y);
-    double sum = 0;
-    for (double threshold : logspace(1e-5, 1e2, 10))
-      for (double alpha : logspace(1e-5, 1e5, 10)) {
-        sindy::FitOptions o;
-        o.threshold = threshold;
-        o.alpha = alpha;
-        sum += reg.fit(o).coef.sum();
-      }
-    benchmark::DoNotOptimize(sum);
+    benchmark::DoNotOptimize(table4Grid([&](const sindy::FitOptions& o) { return reg.fit(o); }));
   }
   state.counters["fits"] = 100;
 }

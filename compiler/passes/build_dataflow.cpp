@@ -180,16 +180,11 @@ private:
       return products_[m] = {vars_[var], 0};
     }
     // Prefer a split into two factors that already exist (sharing), least depth first.
-    std::optional<std::pair<Monomial, Monomial>> best;
-    int bestDepth = INT32_MAX;
-    forEachDivisor(m, [&](const Monomial& d) {
-      if (degree(d) == degree(m)) return; // proper divisors only
-      Monomial rest = quotient(m, d);
-      auto i1 = products_.find(d), i2 = products_.find(rest);
-      if (i1 == products_.end() || i2 == products_.end()) return;
-      int depth = std::max(i1->second.depth, i2->second.depth) + 1;
-      if (depth < bestDepth) bestDepth = depth, best = {d, rest};
-    });
+    std::optional<std::pair<Monomial, Monomial>> best =
+        bestExistingSplit(m, [&](const Monomial& f) {
+          auto it = products_.find(f);
+          return it == products_.end() ? -1 : it->second.depth;
+        });
     if (!best) {
       // Nothing to share: split in half by degree, which keeps the depth logarithmic.
       Monomial half = lowerHalf(m);

@@ -98,24 +98,18 @@ int productDagSize(const std::set<Monomial>& monomials, size_t numVars) {
   int muls = 0;
   std::function<void(const Monomial&)> build = [&](const Monomial& m) {
     if (built.count(m) || degree(m) == 0) return;
-    std::optional<std::pair<Monomial, Monomial>> best;
-    int bestDepth = INT32_MAX;
-    forEachDivisor(m, [&](const Monomial& d) {
-      if (degree(d) == degree(m)) return; // proper divisors only
-      Monomial rest = quotient(m, d);
-      auto a = built.find(d), b = built.find(rest);
-      if (a == built.end() || b == built.end()) return;
-      int depth = std::max(a->second, b->second) + 1;
-      if (depth < bestDepth) bestDepth = depth, best = {d, rest};
-    });
+    auto depthOf = [&](const Monomial& f) {
+      auto it = built.find(f);
+      return it == built.end() ? -1 : it->second;
+    };
+    std::optional<std::pair<Monomial, Monomial>> best = bestExistingSplit(m, depthOf);
     if (!best) {
       Monomial half = lowerHalf(m), rest = quotient(m, half);
       build(half);
       build(rest);
       best = {half, rest};
-      bestDepth = std::max(built[half], built[rest]) + 1;
     }
-    built[m] = bestDepth;
+    built[m] = std::max(built[best->first], built[best->second]) + 1;
     ++muls;
   };
   // In graded order, as build-dataflow meets them.

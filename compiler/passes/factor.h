@@ -6,7 +6,10 @@
 
 #include "compiler/law/polynomial.h"
 
+#include <algorithm>
+#include <climits>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -45,6 +48,25 @@ int countMultiplies(const std::vector<const Factored*>& outputs, size_t numVars)
 std::set<Monomial> flatMonomials(const std::vector<const Factored*>& outputs);
 /// The longest chain of multiplies (for the latency tie-break).
 int multiplyDepth(const Factored& f);
+
+/// m as the product of two factors that are both built already, of the least depth (depthOf(f)
+/// is f's depth, or -1 when f is not built); ties go to the first in forEachDivisor order.
+/// build-dataflow and the multiply count share this rule, so they cannot drift apart.
+template <typename DepthOf>
+std::optional<std::pair<Monomial, Monomial>> bestExistingSplit(const Monomial& m,
+                                                               DepthOf&& depthOf) {
+  std::optional<std::pair<Monomial, Monomial>> best;
+  int bestDepth = INT32_MAX;
+  forEachDivisor(m, [&](const Monomial& d) {
+    if (degree(d) == degree(m)) return; // proper divisors only
+    Monomial rest = quotient(m, d);
+    int da = depthOf(d), db = depthOf(rest);
+    if (da < 0 || db < 0) return;
+    int depth = std::max(da, db) + 1;
+    if (depth < bestDepth) bestDepth = depth, best = {d, rest};
+  });
+  return best;
+}
 
 /// The split of a monomial with no existing factors: its first degree/2 factors, in variable
 /// order (depth stays logarithmic).

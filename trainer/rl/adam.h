@@ -16,13 +16,6 @@ public:
         v_(Vector::Zero(size)) {}
 
   void step(Vector& params, const Vector& grads);
-  void setLearningRate(double lr) { lr_ = lr; }
-  long steps() const { return t_; }
-
-  // State, for checkpoints.
-  const Vector& firstMoment() const { return m_; }
-  const Vector& secondMoment() const { return v_; }
-  void restore(const Vector& m, const Vector& v, long t) { m_ = m, v_ = v, t_ = t; }
 
 private:
   double lr_ = 1e-3, eps_ = 1e-8, beta1_ = 0.9, beta2_ = 0.999;

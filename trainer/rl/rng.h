@@ -30,7 +30,6 @@ public:
   }
   /// Uniform integer in [0, n).
   uint64_t below(uint64_t n) { return engine_() % n; }
-  uint64_t next() { return engine_(); }
 
 private:
   std::mt19937_64 engine_;

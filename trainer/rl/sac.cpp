@@ -25,13 +25,9 @@ TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
   const int nObs = collector.nObs, nAct = collector.nAct;
   Rng rng(run.seed);
   Mlp actor({nObs, c.net, 2 * nAct, Activation::ReLU});
-  Mlp q1({nObs + nAct, c.net, 1, Activation::ReLU}), q2 = q1;
   actor.initPyTorch(rng);
-  q1.initPyTorch(rng);
-  q2.initPyTorch(rng);
-  Mlp q1Target = q1, q2Target = q2;
-  Adam actorOpt(actor.params.size(), c.learningRate), q1Opt(q1.params.size(), c.learningRate),
-      q2Opt(q2.params.size(), c.learningRate);
+  TwinCritics critics(nObs, nAct, c.net, c.learningRate, rng);
+  Adam actorOpt(actor.params.size(), c.learningRate);
   Vector logAlpha = Vector::Constant(1, static_cast<float>(std::log(c.initEntCoef)));
   Vector logAlphaGrad(1);
   Adam alphaOpt(1, c.learningRate);
@@ -67,32 +63,15 @@ TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
 
         // Soft targets from the next states.
         SquashedSample nextPi = sampleSquashed(actor.predict(b.next), nAct, rng);
-        Matrix nextX(nObs + nAct, batch);
-        nextX << b.next, nextPi.a;
-        Vector qNext =
-            q1Target.predict(nextX).row(0).cwiseMin(q2Target.predict(nextX).row(0)).transpose();
+        Vector qNext = critics.targetMin(b.next, nextPi.a);
         Vector y = b.rewards.array() + (1.0f - b.dones.array()) * static_cast<float>(c.gamma) *
                                            (qNext.array() - alpha * nextPi.logp.array());
-
-        Matrix x(nObs + nAct, batch);
-        x << b.obs, b.actions;
-        double criticLoss = 0;
-        for (auto [q, opt] : {std::pair{&q1, &q1Opt}, std::pair{&q2, &q2Opt}}) {
-          q->zeroGrad();
-          Matrix err = q->forward(x) - y.transpose();
-          criticLoss += 0.5 * err.squaredNorm() * invB;
-          q->backward(err * invB);
-          opt->step(q->params, q->grads);
-        }
-        if (!std::isfinite(criticLoss) || criticLoss > 1e12) {
-          result.diverged = true;
-          result.divergence = fmt::format("critic loss {} at step {}", criticLoss, step);
-          break;
-        }
+        // SB3: 0.5 * the sum of the two critics' MSEs.
+        if (criticDiverged(critics.step(b.obs, b.actions, y, 0.5f), step, result)) break;
 
         // Actor: alpha log p - min(Q1, Q2) at the sampled actions, with the updated critics.
-        Matrix xa(nObs + nAct, batch);
-        xa << b.obs, pi.a;
+        Matrix xa = criticInput(b.obs, pi.a);
+        Mlp &q1 = critics.q1, &q2 = critics.q2;
         q1.zeroGrad();
         q2.zeroGrad();
         Matrix qa1 = q1.forward(xa), qa2 = q2.forward(xa);
@@ -102,11 +81,7 @@ TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
         Vector dLogp = Vector::Constant(batch, alpha * invB);
         actor.backward(squashedBackward(pi, dX.bottomRows(nAct), dLogp));
         actorOpt.step(actor.params, actor.grads);
-        q1.zeroGrad();
-        q2.zeroGrad();
-
-        polyak(q1Target.params, q1.params, c.tau);
-        polyak(q2Target.params, q2.params, c.tau);
+        critics.updateTargets(c.tau);
       }
       if (result.diverged) break;
     }

@@ -20,13 +20,10 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
   const int nObs = collector.nObs, nAct = collector.nAct;
   Rng rng(run.seed);
   Mlp actor({nObs, c.net, nAct, Activation::ReLU});
-  Mlp q1({nObs + nAct, c.net, 1, Activation::ReLU}), q2 = q1;
   actor.initPyTorch(rng);
-  q1.initPyTorch(rng);
-  q2.initPyTorch(rng);
-  Mlp actorTarget = actor, q1Target = q1, q2Target = q2;
-  Adam actorOpt(actor.params.size(), c.learningRate), q1Opt(q1.params.size(), c.learningRate),
-      q2Opt(q2.params.size(), c.learningRate);
+  TwinCritics critics(nObs, nAct, c.net, c.learningRate, rng);
+  Mlp actorTarget = actor;
+  Adam actorOpt(actor.params.size(), c.learningRate);
 
   TrainResult result;
   std::vector<float> u(static_cast<size_t>(nAct));
@@ -64,45 +61,26 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
                                      static_cast<float>(c.targetNoiseClip));
             nextA(i, j) = std::clamp(nextA(i, j) + noise, -1.0f, 1.0f);
           }
-        Matrix nextX(nObs + nAct, batch);
-        nextX << b.next, nextA;
-        Vector qNext =
-            q1Target.predict(nextX).row(0).cwiseMin(q2Target.predict(nextX).row(0)).transpose();
+        Vector qNext = critics.targetMin(b.next, nextA);
         Vector y = b.rewards.array() +
                    (1.0f - b.dones.array()) * static_cast<float>(c.gamma) * qNext.array();
-
-        Matrix x(nObs + nAct, batch);
-        x << b.obs, b.actions;
-        double criticLoss = 0;
-        for (auto [q, opt] : {std::pair{&q1, &q1Opt}, std::pair{&q2, &q2Opt}}) {
-          q->zeroGrad();
-          Matrix err = q->forward(x) - y.transpose();
-          criticLoss += err.squaredNorm() * invB;
-          q->backward(2.0f * err * invB);
-          opt->step(q->params, q->grads);
-        }
-        if (!std::isfinite(criticLoss) || criticLoss > 1e12) {
-          result.diverged = true;
-          result.divergence = fmt::format("critic loss {} at step {}", criticLoss, step);
-          break;
-        }
+        // SB3: the sum of the two critics' MSEs.
+        if (criticDiverged(critics.step(b.obs, b.actions, y, 1.0f), step, result)) break;
 
         if (updates % c.policyDelay == 0) {
           // Actor: -Q1(s, actor(s)).
           actor.zeroGrad();
           Matrix pre = actor.forward(b.obs);
           Matrix a = squash(pre);
-          Matrix xa(nObs + nAct, batch);
-          xa << b.obs, a;
+          Matrix xa = criticInput(b.obs, a);
+          Mlp& q1 = critics.q1;
           q1.zeroGrad();
           q1.forward(xa);
           Matrix dX = q1.backward(Matrix::Constant(1, batch, -invB));
           Matrix dPre = dX.bottomRows(nAct).array() * (1.0f - a.array().square());
           actor.backward(dPre);
           actorOpt.step(actor.params, actor.grads);
-          q1.zeroGrad();
-          polyak(q1Target.params, q1.params, c.tau);
-          polyak(q2Target.params, q2.params, c.tau);
+          critics.updateTargets(c.tau);
           polyak(actorTarget.params, actor.params, c.tau);
         }
       }

@@ -155,7 +155,9 @@ std::vector<int> featureMultiplies(const Library& library) {
 }
 
 DistillResult distill(const DistillOptions& o) {
-  Dataset data = readCsv(o.data);
+  std::optional<Dataset> read;
+  if (!o.dataset) read = readCsv(o.data);
+  const Dataset& data = o.dataset ? *o.dataset : *read;
   auto pick = [&](const std::vector<std::string>& names, const char* what) {
     if (names.empty()) userError(nullptr, {}, "E-usage", fmt::format("distill: no {} given", what));
     MatrixXd m(data.values.rows(), static_cast<long>(names.size()));

@@ -26,6 +26,7 @@ Dataset readCsv(const std::string& path);
 
 struct DistillOptions {
   std::string data;
+  const Dataset* dataset = nullptr; ///< already read (a search reads the CSV once); else `data`
   std::vector<std::string> inputs, targets;
   std::string library = "poly:3";
   FitOptions fit;

@@ -71,8 +71,10 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
   if (!o.base.env)
     userError(nullptr, {}, "E-usage", "--grid ranks students in closed loop: give --env");
   std::vector<Candidate> candidates = gridPoints(o.grid, o.base);
+  Dataset data = readCsv(o.base.data); // once for every candidate
   for (Candidate& c : candidates) {
     DistillOptions d = o.base;
+    d.dataset = &data;
     d.library = c.library;
     d.fit.threshold = c.threshold;
     d.fit.alpha = c.alpha;
