@@ -18,6 +18,7 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 find_package(benchmark REQUIRED)
@@ -93,10 +94,11 @@ add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/n
   trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/ppo.cpp trainer/rl/sac.cpp trainer/rl/td3.cpp
   trainer/rl/train.cpp trainer/rl/presets.cpp trainer/rl/evaluate.cpp trainer/rl/experiment.cpp
   trainer/sindy/library.cpp trainer/sindy/optimizers.cpp trainer/sindy/quantize.cpp
-  trainer/sindy/distill.cpp trainer/sindy/search.cpp)
+  trainer/sindy/distill.cpp trainer/sindy/saturation.cpp trainer/sindy/search.cpp
+  trainer/sindy/qp_step.cpp)
 target_include_directories(shiftlaw_trainer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim Eigen3::Eigen fmt::fmt
-  nlohmann_json::nlohmann_json Threads::Threads)
+  nlohmann_json::nlohmann_json Threads::Threads NLopt::nlopt)
 # The networks are small dense matrices: let Eigen use the machine's vector units. Results are
 # deterministic on one machine (the reproducibility promise), not across CPU generations.
 # PUBLIC: Eigen's object layout depends on the vector width, so every translation unit that

@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev
-  verilator yosys nextpnr-ice40 fpga-icestorm gnuplot-nox
+  verilator yosys nextpnr-ice40 fpga-icestorm fpga-icestorm-chipdb gnuplot-nox
   libeigen3-dev libnlopt-cxx-dev libfmt-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libgmp-dev)
 missing=()

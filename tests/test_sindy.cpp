@@ -187,6 +187,7 @@ TEST(SindyOwn, MinimumNormLeastSquares) {
 #include "support/run.h"
 #include "trainer/sindy/distill.h"
 #include "trainer/sindy/quantize.h"
+#include "trainer/sindy/saturation.h"
 
 #include <fmt/format.h>
 
@@ -397,6 +398,151 @@ TEST(SindyCost, CostlyTermsMustEarnMore) {
   auto weighted = fitWith("--threshold 0.1 --cost-weight 1");
   EXPECT_NE(weighted[0].get<double>(), 0.0);
   EXPECT_EQ(weighted[1].get<double>(), 0.0);
+}
+
+} // namespace
+
+namespace {
+
+// One constant feature, y = {0.2, 1, 1} with the upper bound 1: the censored loss is
+// (c - 0.2)^2 + 2 max(0, 1 - c)^2, minimised (derivative 2(c - 0.2) - 4(1 - c) = 0) at
+// c = 11/15 < 1, so both censored rows stay in the fit and pull like targets at the bound.
+TEST(SindySaturation, CensoredRowsPullOnlyWhileUnsatisfied) {
+  SaturationOptions o;
+  o.lo = -1, o.hi = 1, o.margin = 0;
+  RowFit ls = [](const MatrixXd& a, const VectorXd& b) -> VectorXd { return lstsq(a, b); };
+  MatrixXd ones = MatrixXd::Ones(3, 1);
+  SaturatedFit f = fitSaturated(ones, VectorXd{{0.2, 1.0, 1.0}}, o, ls);
+  EXPECT_NEAR(f.coef(0), 11.0 / 15.0, 1e-12);
+  EXPECT_TRUE(f.converged);
+  // y = 0.2 + 0.5 x at x = 0, 1 (inside the range), and a saturated row at x = 2, where that
+  // line predicts 1.2 >= 1: the row is satisfied and leaves, and the fit is the exact line.
+  MatrixXd theta{{1, 0}, {1, 1}, {1, 2}};
+  SaturatedFit h = fitSaturated(theta, VectorXd{{0.2, 0.7, 1.0}}, o, ls);
+  EXPECT_NEAR(h.coef(0), 0.2, 1e-12);
+  EXPECT_NEAR(h.coef(1), 0.5, 1e-12);
+  EXPECT_EQ(h.activeRows, 2);
+  EXPECT_NEAR(h.loss, 0.0, 1e-24);
+  // Plain least squares on the same rows bends the line toward the censored row.
+  VectorXd plain = lstsq(theta, VectorXd{{0.2, 0.7, 1.0}});
+  EXPECT_GT(std::abs(plain(1) - 0.5), 0.05);
+}
+
+// A saturating teacher, u = clamp(-10 s - 2 w, -2, 2) (a high-gain PD, saturated on most
+// rows): the saturation-aware fit recovers the gains exactly, and SBQ holds them exactly
+// (-10 = -8 - 2); a plain fit of the same library cannot (it flattens the slope).
+TEST(SindySaturation, RecoversASaturatingTeacher) {
+  fs::path dir = scratchDir("distill-saturation");
+  fs::create_directories(dir);
+  {
+    std::ofstream csv(dir / "data.csv");
+    csv << "episode,cos_th,sin_th,thdot,torque\n";
+    for (int e = 0; e < 10; ++e)
+      for (int k = 0; k < 60; ++k) {
+        double th = 2.5 * std::sin(0.21 * k + e), w = 3 * std::cos(0.13 * k * (e + 1));
+        double u = std::clamp(-10 * std::sin(th) - 2 * w, -2.0, 2.0);
+        csv << e << "," << fmt::format("{},{},{},{}", std::cos(th), std::sin(th), w, u) << "\n";
+      }
+  }
+  auto fitWith = [&](const std::string& extra) {
+    RunResult r =
+        run(binary() + " distill --data " + (dir / "data.csv").string() +
+            " --inputs cos_th,sin_th,thdot --targets torque --env pendulum "
+            "--library terms:\"sin_th,thdot\" --threshold 0.01 --quant sbq --json " +
+            (dir / "fit.json").string() + " --out " + (dir / "s.law").string() + " " + extra);
+    EXPECT_EQ(r.status, 0) << r.out;
+    return nlohmann::json::parse(shiftlaw::testing::readFile(dir / "fit.json"));
+  };
+  nlohmann::json aware = fitWith("--saturation-aware --saturation-margin 0");
+  EXPECT_NEAR(aware["float_coefficients"][0][0].get<double>(), -10, 1e-9);
+  EXPECT_NEAR(aware["float_coefficients"][0][1].get<double>(), -2, 1e-9);
+  EXPECT_EQ(aware["coefficients"][0][0].get<double>(), -10);
+  EXPECT_EQ(aware["coefficients"][0][1].get<double>(), -2);
+  EXPECT_LT(aware["mse"].get<double>(), 1e-18);
+  EXPECT_TRUE(aware["saturation"][0]["converged"].get<bool>());
+  EXPECT_NE(shiftlaw::testing::readFile(dir / "s.law").find("torque = -10*sin_th - 2*thdot"),
+            std::string::npos);
+  nlohmann::json plain = fitWith("");
+  EXPECT_GT(std::abs(plain["float_coefficients"][0][0].get<double>() + 10), 1.0);
+  RunResult noEnv = run(binary() + " distill --data " + (dir / "data.csv").string() +
+                        " --inputs sin_th,thdot --targets torque --saturation-aware");
+  EXPECT_EQ(noEnv.status, 2) << noEnv.out;
+  EXPECT_NE(noEnv.out.find("--env"), std::string::npos) << noEnv.out;
+}
+
+} // namespace
+
+namespace {
+
+// ConstrainedSR3 with bounds and inequalities (NLopt SLSQP in the w-step). At SR3's fixed
+// point u = w the proximal term has zero gradient, so the answer is the constrained least-
+// squares optimum: y = 3x under c <= 2 gives c = 2; y = a + b on orthogonal, equally long
+// columns under c_a + c_b <= 1 gives (1/2, 1/2), and under c_a <= 1/4 as well, (1/4, 3/4).
+TEST(SindyConstrained, BoundsAndInequalitiesThroughSlsqp) {
+  const int n = 64;
+  MatrixXd x(n, 2);
+  for (int i = 0; i < n; ++i) {
+    x(i, 0) = std::cos(2 * M_PI * i / n); // orthogonal columns of equal norm
+    x(i, 1) = std::sin(2 * M_PI * i / n);
+  }
+  FitOptions o;
+  o.optimizer = "csr3";
+  o.threshold = 1e-6;
+  o.maxIter = 500;
+  o.tol = 1e-12;
+  o.lowerBounds = MatrixXd::Constant(1, 1, -2);
+  o.upperBounds = MatrixXd::Constant(1, 1, 2);
+  FitResult one = fit(x.col(0), 3 * x.col(0), o);
+  EXPECT_NEAR(one.coef(0, 0), 2.0, 1e-7);
+  o.lowerBounds.resize(0, 0);
+  o.upperBounds.resize(0, 0);
+  o.inequalityLhs = MatrixXd{{1, 1}};
+  o.inequalityRhs = VectorXd{{1}};
+  VectorXd y = x.col(0) + x.col(1);
+  FitResult sum = fit(x, y, o);
+  EXPECT_NEAR(sum.coef(0, 0), 0.5, 1e-6);
+  EXPECT_NEAR(sum.coef(0, 1), 0.5, 1e-6);
+  o.lowerBounds = MatrixXd::Constant(1, 2, -10);
+  o.upperBounds = MatrixXd{{0.25, 10}};
+  FitResult both = fit(x, y, o);
+  EXPECT_NEAR(both.coef(0, 0), 0.25, 1e-6);
+  EXPECT_NEAR(both.coef(0, 1), 0.75, 1e-6);
+  // Under normalize_columns the bound still holds for the law's coefficient.
+  o.normalizeColumns = true;
+  FitResult normalized = fit(x, y, o);
+  EXPECT_NEAR(normalized.coef(0, 0), 0.25, 1e-6);
+  // Contradictory constraints are an error, not a silently violated answer.
+  o.inequalityLhs = MatrixXd{{-1, 0}};
+  o.inequalityRhs = VectorXd{{-1}}; // c_a >= 1, but c_a <= 1/4
+  EXPECT_THROW(fit(x, y, o), UserError);
+}
+
+// --bound from the command line keeps every coefficient inside the SBQ magnitude 12.
+TEST(SindyConstrained, BoundFlagKeepsCoefficientsInRange) {
+  fs::path dir = scratchDir("distill-bound");
+  fs::create_directories(dir);
+  {
+    std::ofstream csv(dir / "data.csv");
+    csv << "episode,x,u\n";
+    for (int i = 0; i < 200; ++i) {
+      double x = std::sin(0.07 * i);
+      csv << i / 20 << "," << fmt::format("{},{}", x, 20 * x) << "\n";
+    }
+  }
+  auto fitWith = [&](const std::string& extra) {
+    RunResult r = run(binary() + " distill --data " + (dir / "data.csv").string() +
+                      " --inputs x --targets u --library terms:x --optimizer csr3 --threshold "
+                      "1e-6 --max-iter 500 --json " +
+                      (dir / "fit.json").string() + " " + extra);
+    EXPECT_EQ(r.status, 0) << r.out;
+    return nlohmann::json::parse(shiftlaw::testing::readFile(dir / "fit.json"));
+  };
+  EXPECT_NEAR(fitWith("")["coefficients"][0][0].get<double>(), 20, 1e-3);
+  EXPECT_NEAR(fitWith("--bound '*=-12:12'")["coefficients"][0][0].get<double>(), 12, 1e-6);
+  RunResult bad = run(binary() + " distill --data " + (dir / "data.csv").string() +
+                      " --inputs x --targets u --library terms:x --bound x=3");
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("TERM=LO:HI"), std::string::npos) << bad.out;
 }
 
 } // namespace

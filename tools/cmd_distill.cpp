@@ -33,11 +33,12 @@ Command registerDistill(CLI::App& app) {
                                        quant = "none", out, json, env, grid, evalSeeds = "0..199",
                                        table;
     int maxTerms = 0;
-    double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2, costWeight = 0;
+    double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2, costWeight = 0,
+           saturationMargin = 0.005;
     int maxIter = -1;
     bool normalizeColumns = false, unbias = false, noUnbias = false, qat = false,
-         keepRedundant = false;
-    std::vector<std::string> fix;
+         keepRedundant = false, saturationAware = false;
+    std::vector<std::string> fix, bounds;
   };
   auto f = std::make_shared<Flags>();
   app.add_option("--data", f->data, "teacher data: a CSV with a header (shiftlaw rollout)")
@@ -56,6 +57,9 @@ Command registerDistill(CLI::App& app) {
   app.add_flag("--unbias", f->unbias, "refit the support by least squares (the default)");
   app.add_flag("--no-unbias", f->noUnbias, "keep the optimizer's coefficients");
   app.add_option("--fix", f->fix, "TERM=VALUE: pin a coefficient (ConstrainedSR3 equality)");
+  app.add_option("--bound", f->bounds,
+                 "TERM=LO:HI (TERM * for all): keep a coefficient in a range, e.g. the SBQ "
+                 "range (ConstrainedSR3, NLopt SLSQP)");
   app.add_option("--quant", f->quant, "none | sbq[:MIN:MAX] | csd:K[:MIN:MAX] | fixed:F")
       ->capture_default_str();
   app.add_flag("--qat", f->qat, "quantisation-aware: quantise, freeze and refit the rest");
@@ -64,6 +68,13 @@ Command registerDistill(CLI::App& app) {
                  "multiplies (the compiler's cost model)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
+  app.add_flag("--saturation-aware", f->saturationAware,
+               "the output saturates to the action range: teacher actions at a bound are "
+               "censored (any prediction beyond is right), not targets (needs --env)");
+  app.add_option("--saturation-margin", f->saturationMargin,
+                 "a teacher action within this fraction of the range of a bound is saturated")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
   app.add_flag("--keep-redundant", f->keepRedundant,
                "fit the whole library (PySINDy parity): no identity or collinearity filter");
   app.add_option("--env", f->env, "the plant, for the law's input and output ranges");
@@ -106,6 +117,20 @@ Command registerDistill(CLI::App& app) {
         userError(nullptr, {}, "E-usage", fmt::format("--fix '{}': expected TERM=VALUE", pin));
       o.fix.push_back({pin.substr(0, eq), v});
     }
+    for (const auto& spec : f->bounds) {
+      auto eq = spec.find('='), colon = spec.find(':', eq == std::string::npos ? 0 : eq);
+      char *endLo = nullptr, *endHi = nullptr;
+      double lo = 0, hi = 0;
+      if (eq != std::string::npos && colon != std::string::npos) {
+        lo = std::strtod(spec.c_str() + eq + 1, &endLo);
+        hi = std::strtod(spec.c_str() + colon + 1, &endHi);
+      }
+      if (eq == std::string::npos || colon == std::string::npos || endLo != spec.c_str() + colon ||
+          endLo == spec.c_str() + eq + 1 || *endHi != '\0' || endHi == spec.c_str() + colon + 1)
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("--bound '{}': expected TERM=LO:HI, e.g. x0=-12:12", spec));
+      o.bounds.push_back({spec.substr(0, eq), lo, hi});
+    }
     o.quant = sindy::Quantizer::parse(f->quant);
     if (f->qat && !o.quant.enabled())
       userError(nullptr, {}, "E-usage", "--qat needs a quantiser (--quant sbq, csd:K or fixed:F)");
@@ -114,6 +139,8 @@ Command registerDistill(CLI::App& app) {
     o.testFraction = f->testFraction;
     o.dropRedundant = !f->keepRedundant;
     o.costWeight = f->costWeight;
+    o.saturationAware = f->saturationAware;
+    o.saturationMargin = f->saturationMargin;
     if (!f->grid.empty()) {
       sindy::SearchOptions so;
       so.base = o;

@@ -8,8 +8,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 namespace shiftlaw::sindy {
 
@@ -108,6 +110,72 @@ std::string number(double v) {
   if (digits.size() <= k) digits = std::string(k - digits.size() + 1, '0') + digits;
   std::string out = digits.substr(0, digits.size() - k) + "." + digits.substr(digits.size() - k);
   return (num < 0 ? "-" : "") + out;
+}
+
+nlohmann::ordered_json boundsJson(const std::vector<DistillOptions::Bound>& bounds) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const auto& b : bounds)
+    out.push_back({{"term", b.term}, {"lo", b.lo}, {"hi", b.hi}});
+  return out;
+}
+
+/// The saturation-aware fit, target by target (saturation.h): the float coefficients, PTQ of
+/// them, and QAT run inside the active-set loop so that the quantised law is the one whose
+/// censored loss is minimised.
+void fitSaturationAware(const DistillOptions& o, const FitOptions& fo, const MatrixXd& theta,
+                        const MatrixXd& y, DistillResult& r) {
+  const long nf = theta.cols(), nt = y.cols();
+  r.coef = MatrixXd::Zero(nt, nf);
+  r.quantized = r.coef;
+  MatrixXd qat = r.coef;
+  r.fit = {};
+  for (long t = 0; t < nt; ++t) {
+    FitOptions one = fo; // this target's constraints only
+    if (fo.constraintLhs.rows() > 0) {
+      MatrixXd lhs = fo.constraintLhs.middleCols(t * nf, nf);
+      std::vector<long> keep;
+      for (long k = 0; k < lhs.rows(); ++k)
+        if (lhs.row(k).cwiseAbs().sum() > 0) keep.push_back(k);
+      one.constraintLhs.resize(static_cast<long>(keep.size()), nf);
+      one.constraintRhs.resize(static_cast<long>(keep.size()));
+      for (size_t k = 0; k < keep.size(); ++k) {
+        one.constraintLhs.row(static_cast<long>(k)) = lhs.row(keep[k]);
+        one.constraintRhs(static_cast<long>(k)) = fo.constraintRhs(keep[k]);
+      }
+    }
+    SaturationOptions so;
+    std::tie(so.lo, so.hi) = r.targetRanges[static_cast<size_t>(t)];
+    so.margin = o.saturationMargin;
+    auto floatFit = [&](const MatrixXd& a, const VectorXd& b) -> VectorXd {
+      FitResult f = fit(a, b, one);
+      r.fit.iterations = f.iterations;
+      r.fit.converged = r.fit.converged && f.converged;
+      return f.coef.row(0).transpose();
+    };
+    SaturatedFit floats = fitSaturated(theta, y.col(t), so, floatFit);
+    r.coef.row(t) = floats.coef.transpose();
+    r.saturation.push_back(floats);
+    if (o.quant.enabled()) {
+      auto quantFit = [&](const MatrixXd& a, const VectorXd& b) -> VectorXd {
+        MatrixXd c = floatFit(a, b).transpose();
+        return qatRefit(a, b, c, o.quant).row(0).transpose();
+      };
+      qat.row(t) = fitSaturated(theta, y.col(t), so, quantFit).coef.transpose();
+    }
+  }
+  if (!o.quant.enabled()) {
+    r.quantized = r.coef;
+    return;
+  }
+  MatrixXd ptq = quantizeAll(r.coef, o.quant);
+  r.quantized = o.qat ? qat : ptq;
+  MatrixXd p = theta * ptq.transpose(), q = theta * qat.transpose();
+  r.ptqMse = r.qatMse = 0;
+  for (long t = 0; t < nt; ++t) {
+    auto [lo, hi] = r.targetRanges[static_cast<size_t>(t)];
+    r.ptqMse += saturatedMse(p.col(t), y.col(t), lo, hi) / static_cast<double>(nt);
+    r.qatMse += saturatedMse(q.col(t), y.col(t), lo, hi) / static_cast<double>(nt);
+  }
 }
 
 } // namespace
@@ -220,6 +288,28 @@ DistillResult distill(const DistillOptions& o) {
       fo.constraintRhs(static_cast<long>(k)) = o.fix[k].second;
     }
   }
+  if (!o.bounds.empty()) {
+    if (fo.optimizer != "csr3")
+      userError(nullptr, {}, "E-usage",
+                "--bound constrains coefficients through ConstrainedSR3: add --optimizer csr3");
+    long nf = static_cast<long>(r.library.size()), nt = static_cast<long>(o.targets.size());
+    fo.lowerBounds = MatrixXd::Constant(nt, nf, -std::numeric_limits<double>::infinity());
+    fo.upperBounds = MatrixXd::Constant(nt, nf, std::numeric_limits<double>::infinity());
+    std::vector<std::string> names = r.library.names();
+    for (const DistillOptions::Bound& b : o.bounds) {
+      if (!(b.lo <= b.hi))
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("--bound {}={}:{}: the range is empty", b.term, b.lo, b.hi));
+      auto it = std::find(names.begin(), names.end(), b.term);
+      if (b.term != "*" && it == names.end())
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("--bound: '{}' is not a feature (features: {})", b.term,
+                              fmt::join(names, ", ")));
+      long from = b.term == "*" ? 0 : it - names.begin(), to = b.term == "*" ? nf : from + 1;
+      fo.lowerBounds.middleCols(from, to - from).setConstant(b.lo);
+      fo.upperBounds.middleCols(from, to - from).setConstant(b.hi);
+    }
+  }
   for (size_t t = 0; t < o.targets.size(); ++t) {
     auto known = o.env ? knownRange(*o.env, o.targets[t]) : std::nullopt;
     r.targetRanges.push_back(known ? *known : dataRange(y.col(static_cast<long>(t))));
@@ -230,20 +320,33 @@ DistillResult distill(const DistillOptions& o) {
     for (size_t f = 0; f < cost.size(); ++f)
       fo.featureWeights(static_cast<long>(f)) = 1 + o.costWeight * cost[f];
   }
-  r.fit = fit(theta, yTrain, fo);
-  r.coef = r.fit.coef;
-  auto mse = [](const MatrixXd& th, const MatrixXd& yy, const MatrixXd& c) {
-    return (th * c.transpose() - yy).squaredNorm() / static_cast<double>(yy.size());
+  // The law's error: with a saturating output, of the saturated prediction.
+  auto mse = [&](const MatrixXd& th, const MatrixXd& yy, const MatrixXd& c) {
+    MatrixXd p = th * c.transpose();
+    if (!o.saturationAware) return (p - yy).squaredNorm() / static_cast<double>(yy.size());
+    double sum = 0;
+    for (long t = 0; t < yy.cols(); ++t)
+      sum += saturatedMse(p.col(t), yy.col(t), r.targetRanges[static_cast<size_t>(t)].first,
+                          r.targetRanges[static_cast<size_t>(t)].second);
+    return sum / static_cast<double>(yy.cols());
   };
-  r.mse = mse(theta, yTrain, r.coef);
-  r.quantized = r.coef;
-  if (o.quant.enabled()) {
-    MatrixXd ptq = quantizeAll(r.coef, o.quant);
-    r.ptqMse = mse(theta, yTrain, ptq);
-    MatrixXd qat = qatRefit(theta, yTrain, r.coef, o.quant);
-    r.qatMse = mse(theta, yTrain, qat);
-    r.quantized = o.qat ? qat : ptq;
+  if (o.saturationAware) {
+    if (!o.env)
+      userError(nullptr, {}, "E-usage", "--saturation-aware needs the action range: give --env");
+    fitSaturationAware(o, fo, theta, yTrain, r);
+  } else {
+    r.fit = fit(theta, yTrain, fo);
+    r.coef = r.fit.coef;
+    r.quantized = r.coef;
+    if (o.quant.enabled()) {
+      MatrixXd ptq = quantizeAll(r.coef, o.quant);
+      MatrixXd qat = qatRefit(theta, yTrain, r.coef, o.quant);
+      r.quantized = o.qat ? qat : ptq;
+      r.ptqMse = mse(theta, yTrain, ptq);
+      r.qatMse = mse(theta, yTrain, qat);
+    }
   }
+  r.mse = mse(theta, yTrain, r.coef);
   for (long t = 0; t < r.quantized.rows(); ++t)
     for (long f = 0; f < r.quantized.cols(); ++f)
       r.nonzeros += r.quantized(t, f) != 0;
@@ -259,9 +362,10 @@ DistillResult distill(const DistillOptions& o) {
   }
   std::string comment = fmt::format(
       "# Distilled by shiftlaw distill from {}: library {}, {} (threshold {}, alpha {}), quant "
-      "{}{}; {} terms, fit MSE {:.6g}, held-out MSE {:.6g}.\n",
+      "{}{}{}; {} terms, fit MSE {:.6g}, held-out MSE {:.6g}.\n",
       o.data, o.library, fo.optimizer, fo.threshold, fo.alpha, o.quant.describe(),
-      o.qat ? " (QAT)" : "", r.nonzeros, r.mse, o.quant.enabled() ? r.quantizedTestMse : r.testMse);
+      o.qat ? " (QAT)" : "", o.saturationAware ? ", saturation-aware" : "", r.nonzeros, r.mse,
+      o.quant.enabled() ? r.quantizedTestMse : r.testMse);
   r.lawText = lawText(r.library, r.quantized, o.targets, r.inputRanges, r.targetRanges, comment);
 
   nlohmann::ordered_json j;
@@ -286,6 +390,15 @@ DistillResult distill(const DistillOptions& o) {
     j["quantized_test_mse"] = r.quantizedTestMse;
   }
   j["nonzeros"] = r.nonzeros;
+  if (o.saturationAware) {
+    nlohmann::ordered_json sat = nlohmann::ordered_json::array();
+    for (const SaturatedFit& f : r.saturation)
+      sat.push_back({{"rounds", f.rounds},
+                     {"converged", f.converged},
+                     {"active_rows", f.activeRows},
+                     {"censored_loss", f.loss}});
+    j["saturation"] = sat;
+  }
   j["samples"] = {{"fit", train.size()}, {"test", test.size()}};
   j["parameters"] = {{"library", o.library},
                      {"optimizer", fo.optimizer},
@@ -297,7 +410,10 @@ DistillResult distill(const DistillOptions& o) {
                      {"unbias", fo.unbias},
                      {"quant", o.quant.describe()},
                      {"drop_redundant", o.dropRedundant},
+                     {"bounds", boundsJson(o.bounds)},
                      {"cost_weight", o.costWeight},
+                     {"saturation_aware", o.saturationAware},
+                     {"saturation_margin", o.saturationMargin},
                      {"qat", o.qat}};
   r.json = j.dump(2) + "\n";
   return r;

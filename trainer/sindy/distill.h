@@ -7,6 +7,7 @@
 #include "trainer/sindy/library.h"
 #include "trainer/sindy/optimizers.h"
 #include "trainer/sindy/quantize.h"
+#include "trainer/sindy/saturation.h"
 
 #include <optional>
 #include <string>
@@ -31,6 +32,11 @@ struct DistillOptions {
   std::string library = "poly:3";
   FitOptions fit;
   std::vector<std::pair<std::string, double>> fix; ///< TERM=VALUE (ConstrainedSR3 equality)
+  struct Bound {
+    std::string term; ///< a feature name, or "*" for every feature
+    double lo, hi;
+  };
+  std::vector<Bound> bounds; ///< TERM=LO:HI (ConstrainedSR3 bounds, NLopt SLSQP)
   Quantizer quant;
   bool qat = false;
   std::optional<sim::EnvId> env; ///< for the law's input and output ranges
@@ -39,6 +45,11 @@ struct DistillOptions {
   /// Hardware-cost regulariser: each feature's threshold is scaled by 1 + costWeight x (the
   /// multiplies the compiler needs for that monomial alone), so costly terms must earn more.
   double costWeight = 0;
+  /// Saturation-aware fit (saturation.h): teacher actions at a bound of the target's range
+  /// are censored, not targets. Needs the action range (`env`). The MSEs then measure the
+  /// saturated output, as the hardware computes it.
+  bool saturationAware = false;
+  double saturationMargin = 0.005;
 };
 
 struct DistillResult {
@@ -48,6 +59,7 @@ struct DistillResult {
   FitResult fit;
   double mse = 0, testMse = 0, ptqMse = 0, qatMse = 0, quantizedTestMse = 0;
   int nonzeros = 0;
+  std::vector<SaturatedFit> saturation; ///< per target, when saturation-aware (the float fit)
   std::vector<std::pair<double, double>> inputRanges, targetRanges;
   std::string lawText, json;
 };

@@ -1,6 +1,7 @@
 #include "trainer/sindy/optimizers.h"
 
 #include "compiler/frontend/diagnostics.h"
+#include "trainer/sindy/qp_step.h"
 
 #include <fmt/format.h>
 
@@ -119,6 +120,16 @@ FitResult sr3(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
   MatrixXd xty = x.transpose() * y; // features x targets
   MatrixXd u = guess.transpose(), w = u;
   bool constrained = o.optimizer == "csr3" && o.constraintLhs.rows() > 0;
+  QpConstraints qp;
+  if (o.optimizer == "csr3" && (o.inequalityLhs.rows() > 0 || o.lowerBounds.size() > 0)) {
+    qp = {o.constraintLhs, o.inequalityLhs, o.constraintRhs,
+          o.inequalityRhs, o.lowerBounds,   o.upperBounds};
+    if (qp.inLhs.rows() > 0 && qp.inLhs.cols() != nTargets * nFeatures)
+      userError(nullptr, {}, "E-usage",
+                fmt::format("inequality constraints have {} columns; targets x features is {}",
+                            qp.inLhs.cols(), nTargets * nFeatures));
+    constrained = false; // the QP step takes the equalities too
+  }
   MatrixXd cFeatureOrder;
   MatrixXd hInv;
   if (constrained) {
@@ -139,7 +150,9 @@ FitResult sr3(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
   r.converged = false;
   for (int k = 0; k < maxIter; ++k) {
     MatrixXd g = xty + u / o.nu;
-    if (!constrained) {
+    if (!qp.empty()) {
+      w = solveQpStep(h, g, qp, w);
+    } else if (!constrained) {
       w = llt.solve(g);
     } else {
       // KKT: w = (H^-1 kron I)(g + C^T lambda) with C vec(w) = d; vec is feature-major
@@ -261,10 +274,21 @@ Regression::Regression(const MatrixXd& theta, const MatrixXd& y) : rows_(theta.r
 FitResult Regression::fit(const FitOptions& o) const {
   Problem p{r_, qty_, rows_, lost_, yNorm2_};
   VectorXd reg = VectorXd::Ones(r_.cols());
+  FitOptions scaled = o;
   if (o.normalizeColumns) {
     reg = r_.colwise().norm().cwiseInverse().transpose(); // ||Theta_j|| = ||R_j||
     p.x = r_ * reg.asDiagonal();
+    // Bounds and inequalities hold for the law's coefficients c = u reg, not for u.
+    const long nf = r_.cols();
+    for (long t = 0; t < scaled.lowerBounds.rows(); ++t)
+      for (long f = 0; f < nf; ++f) {
+        scaled.lowerBounds(t, f) /= reg(f);
+        scaled.upperBounds(t, f) /= reg(f);
+      }
+    for (long k = 0; k < scaled.inequalityLhs.cols(); ++k)
+      scaled.inequalityLhs.col(k) *= reg(k % nf);
   }
+  const FitOptions& so = scaled;
   FitResult r;
   if (o.optimizer == "lasso") {
     r = lasso(p, o);
@@ -273,13 +297,16 @@ FitResult Regression::fit(const FitOptions& o) const {
     if (o.optimizer == "stlsq")
       r = stlsq(p, o, guess);
     else if (o.optimizer == "sr3" || o.optimizer == "csr3")
-      r = sr3(p, o, guess);
+      r = sr3(p, so, guess);
     else
       userError(nullptr, {}, "E-usage",
                 fmt::format("unknown --optimizer '{}' (stlsq, sr3, csr3 or lasso)", o.optimizer));
   }
   if (o.normalizeColumns) r.coef = r.coef * reg.asDiagonal();
-  bool unbias = o.unbias && !(o.optimizer == "csr3" && o.constraintLhs.rows() > 0);
+  bool unbias =
+      o.unbias &&
+      !(o.optimizer == "csr3" &&
+        (o.constraintLhs.rows() > 0 || o.inequalityLhs.rows() > 0 || o.lowerBounds.size() > 0));
   if (unbias) {
     for (long t = 0; t < r.coef.rows(); ++t) {
       std::vector<long> s;

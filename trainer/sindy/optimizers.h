@@ -35,6 +35,12 @@ struct FitOptions {
   /// order: target 0's features first) and rhs.
   MatrixXd constraintLhs;
   VectorXd constraintRhs;
+  /// ConstrainedSR3 inequality constraints, inequalityLhs vec(coef) <= inequalityRhs ("target"
+  /// order), and coefficient bounds (targets x features; empty: none), on the law's
+  /// coefficients even under normalizeColumns. The w-step is then NLopt's SLSQP (qp_step.h).
+  MatrixXd inequalityLhs;
+  VectorXd inequalityRhs;
+  MatrixXd lowerBounds, upperBounds;
   /// Quantisation-aware fitting (see qat.h): called on the support's coefficients after each
   /// STLSQ iteration; may pin coefficients (frozen) so the next ridge solve refits the rest.
 };
