@@ -31,7 +31,8 @@ Command registerDistill(CLI::App& app) {
   struct Flags {
     std::string data, inputs, targets, library = "poly:3", optimizer = "stlsq", thresholder = "l0",
                                        quant = "none", out, json, env, grid, evalSeeds = "0..199",
-                                       table;
+                                       table, refineSeeds;
+    int refineEvals = 600;
     int maxTerms = 0;
     double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2, costWeight = 0,
            saturationMargin = 0.005;
@@ -75,6 +76,12 @@ Command registerDistill(CLI::App& app) {
                  "a teacher action within this fraction of the range of a bound is saturated")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.5));
+  app.add_option("--refine-seeds", f->refineSeeds,
+                 "tune the fitted terms' coefficients for the closed-loop return on these "
+                 "training seeds (keep them apart from the report seeds 0..999; needs --env)");
+  app.add_option("--refine-evals", f->refineEvals, "closed-loop evaluations for --refine-seeds")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   app.add_flag("--keep-redundant", f->keepRedundant,
                "fit the whole library (PySINDy parity): no identity or collinearity filter");
   app.add_option("--env", f->env, "the plant, for the law's input and output ranges");
@@ -141,6 +148,9 @@ Command registerDistill(CLI::App& app) {
     o.costWeight = f->costWeight;
     o.saturationAware = f->saturationAware;
     o.saturationMargin = f->saturationMargin;
+    if (!f->refineSeeds.empty()) o.refineSeeds = sim::parseSeeds(f->refineSeeds);
+    o.refineEvaluations = f->refineEvals;
+    o.threads = std::max(1u, std::thread::hardware_concurrency());
     if (!f->grid.empty()) {
       sindy::SearchOptions so;
       so.base = o;

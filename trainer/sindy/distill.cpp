@@ -347,6 +347,22 @@ DistillResult distill(const DistillOptions& o) {
     }
   }
   r.mse = mse(theta, yTrain, r.coef);
+  for (size_t i = 0; i < o.inputs.size(); ++i) {
+    auto known = o.env ? knownRange(*o.env, o.inputs[i]) : std::nullopt;
+    r.inputRanges.push_back(known ? *known : dataRange(x.col(static_cast<long>(i))));
+  }
+  if (!o.refineSeeds.empty()) {
+    if (!o.env)
+      userError(nullptr, {}, "E-usage", "--refine-seeds tunes in closed loop: give --env");
+    RefineOptions ro;
+    ro.env = *o.env;
+    ro.seeds = o.refineSeeds;
+    ro.globalEvaluations = o.refineEvaluations;
+    ro.quant = o.quant;
+    ro.threads = o.threads;
+    r.refined = refineClosedLoop(r.library, r.coef, r.inputRanges, r.targetRanges, ro);
+    r.quantized = r.refined->coef;
+  }
   for (long t = 0; t < r.quantized.rows(); ++t)
     for (long f = 0; f < r.quantized.cols(); ++f)
       r.nonzeros += r.quantized(t, f) != 0;
@@ -356,15 +372,16 @@ DistillResult distill(const DistillOptions& o) {
     r.quantizedTestMse = mse(thTest, yTest, r.quantized);
   }
 
-  for (size_t i = 0; i < o.inputs.size(); ++i) {
-    auto known = o.env ? knownRange(*o.env, o.inputs[i]) : std::nullopt;
-    r.inputRanges.push_back(known ? *known : dataRange(x.col(static_cast<long>(i))));
-  }
   std::string comment = fmt::format(
       "# Distilled by shiftlaw distill from {}: library {}, {} (threshold {}, alpha {}), quant "
       "{}{}{}; {} terms, fit MSE {:.6g}, held-out MSE {:.6g}.\n",
       o.data, o.library, fo.optimizer, fo.threshold, fo.alpha, o.quant.describe(),
-      o.qat ? " (QAT)" : "", o.saturationAware ? ", saturation-aware" : "", r.nonzeros, r.mse,
+      o.qat ? " (QAT)" : "",
+      std::string(o.saturationAware ? ", saturation-aware" : "") +
+          (r.refined ? fmt::format(", refined in closed loop on seeds {}..{} ({:.1f} -> {:.1f})",
+                                   o.refineSeeds.front(), o.refineSeeds.back(), r.refined->before,
+                                   r.refined->after)
+                     : ""), r.nonzeros, r.mse,
       o.quant.enabled() ? r.quantizedTestMse : r.testMse);
   r.lawText = lawText(r.library, r.quantized, o.targets, r.inputRanges, r.targetRanges, comment);
 
@@ -390,6 +407,13 @@ DistillResult distill(const DistillOptions& o) {
     j["quantized_test_mse"] = r.quantizedTestMse;
   }
   j["nonzeros"] = r.nonzeros;
+  if (r.refined) {
+    j["refined"] = {{"seeds", fmt::format("{}..{}", o.refineSeeds.front(), o.refineSeeds.back())},
+                    {"evaluations", r.refined->evaluations},
+                    {"return_before", r.refined->before},
+                    {"return_float", r.refined->afterFloat},
+                    {"return_after", r.refined->after}};
+  }
   if (o.saturationAware) {
     nlohmann::ordered_json sat = nlohmann::ordered_json::array();
     for (const SaturatedFit& f : r.saturation)

@@ -7,6 +7,7 @@
 #include "trainer/sindy/library.h"
 #include "trainer/sindy/optimizers.h"
 #include "trainer/sindy/quantize.h"
+#include "trainer/sindy/refine.h"
 #include "trainer/sindy/saturation.h"
 
 #include <optional>
@@ -50,6 +51,11 @@ struct DistillOptions {
   /// saturated output, as the hardware computes it.
   bool saturationAware = false;
   double saturationMargin = 0.005;
+  /// Closed-loop refinement (refine.h) of the fitted support on these training seeds (empty:
+  /// none); needs `env`. With a quantiser it ends quantised (closed-loop QAT).
+  std::vector<uint64_t> refineSeeds;
+  int refineEvaluations = 600;
+  unsigned threads = 1;
 };
 
 struct DistillResult {
@@ -59,6 +65,7 @@ struct DistillResult {
   FitResult fit;
   double mse = 0, testMse = 0, ptqMse = 0, qatMse = 0, quantizedTestMse = 0;
   int nonzeros = 0;
+  std::optional<RefineResult> refined;
   std::vector<SaturatedFit> saturation; ///< per target, when saturation-aware (the float fit)
   std::vector<std::pair<double, double>> inputRanges, targetRanges;
   std::string lawText, json;

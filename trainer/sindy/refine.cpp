@@ -1,0 +1,179 @@
+#include "trainer/sindy/refine.h"
+
+#include "sim/controllers.h"
+#include "sim/episode.h"
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace shiftlaw::sindy {
+
+using Eigen::MatrixXd;
+
+double polynomialReturn(sim::EnvId env, const Library& library, const MatrixXd& coef,
+                        const std::vector<std::pair<double, double>>& inputRanges,
+                        const std::vector<std::pair<double, double>>& targetRanges,
+                        const std::vector<uint64_t>& seeds, unsigned threads) {
+  std::vector<sim::FloatPolynomial> outputs;
+  for (long t = 0; t < coef.rows(); ++t) {
+    sim::FloatPolynomial p;
+    std::tie(p.lo, p.hi) = targetRanges[static_cast<size_t>(t)];
+    for (long f = 0; f < coef.cols(); ++f)
+      if (coef(t, f) != 0)
+        p.terms.push_back({coef(t, f), library.features()[static_cast<size_t>(f)].exponents});
+    outputs.push_back(std::move(p));
+  }
+  std::vector<sim::EpisodeRecord> e = sim::withPlant(env, [&](auto prototype) {
+    return sim::evaluate(
+        prototype, [&] { return std::make_unique<sim::FloatLaw>(outputs, inputRanges); }, seeds,
+        threads);
+  });
+  double sum = 0;
+  for (const auto& r : e)
+    sum += r.ret;
+  return sum / static_cast<double>(e.size());
+}
+
+namespace {
+
+/// The coefficients NLopt moves, each scaled by its feature's largest magnitude on the input
+/// box (so a unit step changes the action by about as much for every term).
+struct Free {
+  std::vector<std::pair<long, long>> where; ///< (target, feature)
+  std::vector<double> scale;
+};
+
+double featureScale(const Feature& f, const std::vector<std::pair<double, double>>& ranges) {
+  double s = 1;
+  for (size_t i = 0; i < f.exponents.size(); ++i)
+    s *= std::pow(std::max(std::abs(ranges[i].first), std::abs(ranges[i].second)),
+                  f.exponents[i]);
+  return s > 0 ? s : 1;
+}
+
+struct Objective {
+  const Library& library;
+  MatrixXd coef;
+  const Free& free;
+  const std::vector<std::pair<double, double>>& inputRanges;
+  const std::vector<std::pair<double, double>>& targetRanges;
+  const RefineOptions& o;
+  double reach; ///< |coefficient| bound, times each feature's scale
+  int evaluations = 0;
+
+  void apply(const std::vector<double>& x) {
+    for (size_t k = 0; k < x.size(); ++k)
+      coef(free.where[k].first, free.where[k].second) = x[k] / free.scale[k];
+  }
+  double value(const std::vector<double>& x) {
+    apply(x);
+    ++evaluations;
+    return polynomialReturn(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads);
+  }
+};
+
+/// Maximises the return over the free coefficients, in place. A global phase (NLopt's
+/// controlled random search, CRS2 with local mutation, inside the coefficient box) finds the
+/// basin, which matters: a bang-bang swing-up needs gains far from what action-matching
+/// gives, and a local method started there stalls at a poor optimum. A local phase (Subplex)
+/// polishes it. Returns the best mean return.
+double tune(Objective& obj, int globalBudget, int localBudget) {
+  const Free& free = obj.free;
+  std::vector<double> x;
+  for (size_t k = 0; k < free.where.size(); ++k)
+    x.push_back(obj.coef(free.where[k].first, free.where[k].second) * free.scale[k]);
+  double best = polynomialReturn(obj.o.env, obj.library, obj.coef, obj.inputRanges,
+                                 obj.targetRanges, obj.o.seeds, obj.o.threads);
+  if (x.empty()) return best;
+  std::vector<double> lo, hi;
+  for (size_t k = 0; k < x.size(); ++k) {
+    lo.push_back(-obj.reach * free.scale[k]);
+    hi.push_back(obj.reach * free.scale[k]);
+    x[k] = std::clamp(x[k], lo[k], hi[k]);
+  }
+  auto run = [&](nlopt::algorithm algorithm, int budget, const std::vector<double>& step) {
+    if (budget <= 0) return;
+    nlopt::opt opt(algorithm, static_cast<unsigned>(x.size()));
+    opt.set_max_objective(
+        [](const std::vector<double>& v, std::vector<double>&, void* data) {
+          return static_cast<Objective*>(data)->value(v);
+        },
+        &obj);
+    opt.set_lower_bounds(lo);
+    opt.set_upper_bounds(hi);
+    if (!step.empty()) opt.set_initial_step(step);
+    opt.set_maxeval(budget);
+    opt.set_population(static_cast<unsigned>(10 * (x.size() + 1))); // CRS2's default
+    std::vector<double> trial = x;
+    double value = -std::numeric_limits<double>::infinity();
+    try {
+      opt.optimize(trial, value);
+    } catch (const nlopt::roundoff_limited&) {
+    }
+    if (value > best) best = value, x = trial;
+  };
+  // CRS2's random population comes from NLopt's generator: seed it for reproducibility.
+  nlopt::srand(obj.o.rngSeed);
+  run(nlopt::GN_CRS2_LM, globalBudget, {});
+  std::vector<double> step;
+  for (double v : x)
+    step.push_back(std::max(0.1 * std::abs(v), 0.05)); // actions are O(1)
+  run(nlopt::LN_SBPLX, localBudget, step);
+  obj.apply(x);
+  return best;
+}
+
+} // namespace
+
+RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
+                              const std::vector<std::pair<double, double>>& inputRanges,
+                              const std::vector<std::pair<double, double>>& targetRanges,
+                              const RefineOptions& o) {
+  Free free;
+  for (long t = 0; t < coef.rows(); ++t)
+    for (long f = 0; f < coef.cols(); ++f)
+      if (coef(t, f) != 0) {
+        free.where.push_back({t, f});
+        free.scale.push_back(featureScale(library.features()[static_cast<size_t>(f)], inputRanges));
+      }
+  RefineResult r;
+  // Stay where the quantiser can follow (SBQ saturates at its largest value).
+  double reach = o.bound > 0 ? o.bound : o.quant.enabled() ? o.quant(1e12) : 128.0;
+  if (o.quant.enabled()) reach = std::min(reach, o.quant(1e12));
+  Objective obj{library, coef, free, inputRanges, targetRanges, o, reach};
+  r.before = polynomialReturn(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads);
+  r.afterFloat = tune(obj, o.globalEvaluations, o.localEvaluations);
+  r.after = r.afterFloat;
+  if (o.quant.enabled()) {
+    // Closed-loop QAT: freeze the largest (scaled) coefficient at its quantised value, retune
+    // the rest, repeat.
+    int perFreeze = o.evaluationsPerFreeze > 0
+                        ? o.evaluationsPerFreeze
+                        : std::max(20, o.localEvaluations / std::max<int>(1, free.where.size()));
+    Free left = free;
+    while (!left.where.empty()) {
+      size_t pick = 0;
+      double largest = -1;
+      for (size_t k = 0; k < left.where.size(); ++k) {
+        double v = std::abs(obj.coef(left.where[k].first, left.where[k].second)) * left.scale[k];
+        if (v > largest) largest = v, pick = k;
+      }
+      auto [t, f] = left.where[pick];
+      obj.coef(t, f) = o.quant(obj.coef(t, f));
+      left.where.erase(left.where.begin() + static_cast<long>(pick));
+      left.scale.erase(left.scale.begin() + static_cast<long>(pick));
+      Objective next{library, obj.coef, left, inputRanges, targetRanges, o, reach};
+      r.after = tune(next, 0, perFreeze);
+      obj.coef = next.coef;
+      obj.evaluations += next.evaluations;
+    }
+  }
+  r.coef = obj.coef;
+  r.evaluations = obj.evaluations;
+  return r;
+}
+
+} // namespace shiftlaw::sindy

@@ -1,0 +1,55 @@
+// Closed-loop refinement of a student: SINDy picks the terms from the teacher's data, then the
+// coefficients of those terms are tuned for what the student is for, the plant's return.
+// Action-matching is a proxy: a polynomial that is off by a little everywhere can still fail
+// to swing a pendulum up, because small errors compound in closed loop. Here the support
+// stays fixed and NLopt (derivative free; the return is piecewise smooth in the
+// coefficients) maximises the mean return over training seeds, disjoint from the seeds
+// results are reported on: a global search (CRS2) inside the coefficient box, then a local
+// polish (Subplex).
+//
+// With a quantiser the refinement is quantisation-aware in closed loop: the largest free
+// coefficient is quantised and frozen, the others are tuned again, until all are quantised.
+#pragma once
+
+#include "sim/plants/registry.h"
+#include "trainer/sindy/library.h"
+#include "trainer/sindy/quantize.h"
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace shiftlaw::sindy {
+
+struct RefineOptions {
+  sim::EnvId env = sim::EnvId::Pendulum;
+  std::vector<uint64_t> seeds;  ///< training episodes (keep them apart from the report seeds)
+  int globalEvaluations = 2000; ///< global search (CRS2) of the float coefficients
+  int localEvaluations = 400;   ///< local polish (Subplex)
+  int evaluationsPerFreeze = 0; ///< after each quantised freeze (0: local / terms, >= 20)
+  double bound = 0; ///< |coefficient| limit (0: the quantiser's largest value, else 128)
+  uint32_t rngSeed = 0;
+  Quantizer quant;              ///< none: float refinement only
+  unsigned threads = 1;
+};
+
+struct RefineResult {
+  Eigen::MatrixXd coef; ///< targets x features, quantised when a quantiser is given
+  double before = 0;    ///< mean return of the starting coefficients (float law)
+  double afterFloat = 0, after = 0; ///< after the float tuning; after quantised refinement
+  int evaluations = 0;
+};
+
+/// The mean closed-loop return of the polynomial (clamped inputs, clipped outputs, in
+/// double) over `seeds`.
+double polynomialReturn(sim::EnvId env, const Library& library, const Eigen::MatrixXd& coef,
+                        const std::vector<std::pair<double, double>>& inputRanges,
+                        const std::vector<std::pair<double, double>>& targetRanges,
+                        const std::vector<uint64_t>& seeds, unsigned threads);
+
+RefineResult refineClosedLoop(const Library& library, const Eigen::MatrixXd& coef,
+                              const std::vector<std::pair<double, double>>& inputRanges,
+                              const std::vector<std::pair<double, double>>& targetRanges,
+                              const RefineOptions& options);
+
+} // namespace shiftlaw::sindy
