@@ -32,8 +32,8 @@ Command registerDistill(CLI::App& app) {
     std::string data, inputs, targets, library = "poly:3", optimizer = "stlsq", thresholder = "l0",
                                        quant = "none", out, json, env, grid, evalSeeds = "0..199",
                                        table, refineSeeds;
-    int refineEvals = 600;
-    int maxTerms = 0;
+    int refineEvals = 2000;
+    int maxTerms = 0, refineTop = 0;
     double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2, costWeight = 0,
            saturationMargin = 0.005;
     int maxIter = -1;
@@ -94,6 +94,9 @@ Command registerDistill(CLI::App& app) {
   app.add_option("--eval-seeds", f->evalSeeds, "--grid: closed-loop episodes")
       ->capture_default_str();
   app.add_option("--max-terms", f->maxTerms, "--grid: skip laws with more terms");
+  app.add_option("--refine-top", f->refineTop,
+                 "--grid: refine the best K candidates in closed loop (--refine-seeds) and rank "
+                 "them with the rest");
   app.add_option("--table", f->table, "--grid: write the ranked candidates (Markdown) here");
   app.add_option("--out", f->out, "write the student law here");
   app.add_option("--json", f->json, "write features, coefficients and fit statistics here");
@@ -157,6 +160,7 @@ Command registerDistill(CLI::App& app) {
       so.grid = f->grid;
       so.evalSeeds = sim::parseSeeds(f->evalSeeds);
       so.maxTerms = f->maxTerms;
+      so.refineTop = f->refineTop;
       so.threads = std::max(1u, std::thread::hardware_concurrency());
       std::vector<sindy::Candidate> cs = sindy::searchStudents(so);
       std::string table = sindy::candidateTable(cs, 20);

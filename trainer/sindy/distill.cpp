@@ -158,7 +158,13 @@ void fitSaturationAware(const DistillOptions& o, const FitOptions& fo, const Mat
     if (o.quant.enabled()) {
       auto quantFit = [&](const MatrixXd& a, const VectorXd& b) -> VectorXd {
         MatrixXd c = floatFit(a, b).transpose();
-        return qatRefit(a, b, c, o.quant).row(0).transpose();
+        // QAT's least squares on the compressed rows (R, Q^T b): the same solutions as on
+        // (a, b), at features x features size.
+        Eigen::HouseholderQR<MatrixXd> qr(a);
+        long k = std::min(a.rows(), a.cols());
+        MatrixXd rr = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+        MatrixXd qtb = (qr.householderQ().transpose() * b).topRows(k);
+        return qatRefit(rr, qtb, c, o.quant).row(0).transpose();
       };
       qat.row(t) = fitSaturated(theta, y.col(t), so, quantFit).coef.transpose();
     }
@@ -381,8 +387,8 @@ DistillResult distill(const DistillOptions& o) {
           (r.refined ? fmt::format(", refined in closed loop on seeds {}..{} ({:.1f} -> {:.1f})",
                                    o.refineSeeds.front(), o.refineSeeds.back(), r.refined->before,
                                    r.refined->after)
-                     : ""), r.nonzeros, r.mse,
-      o.quant.enabled() ? r.quantizedTestMse : r.testMse);
+                     : ""),
+      r.nonzeros, r.mse, o.quant.enabled() ? r.quantizedTestMse : r.testMse);
   r.lawText = lawText(r.library, r.quantized, o.targets, r.inputRanges, r.targetRanges, comment);
 
   nlohmann::ordered_json j;

@@ -54,7 +54,7 @@ struct DistillOptions {
   /// Closed-loop refinement (refine.h) of the fitted support on these training seeds (empty:
   /// none); needs `env`. With a quantiser it ends quantised (closed-loop QAT).
   std::vector<uint64_t> refineSeeds;
-  int refineEvaluations = 600;
+  int refineEvaluations = 2000;
   unsigned threads = 1;
 };
 

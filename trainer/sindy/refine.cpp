@@ -49,8 +49,7 @@ struct Free {
 double featureScale(const Feature& f, const std::vector<std::pair<double, double>>& ranges) {
   double s = 1;
   for (size_t i = 0; i < f.exponents.size(); ++i)
-    s *= std::pow(std::max(std::abs(ranges[i].first), std::abs(ranges[i].second)),
-                  f.exponents[i]);
+    s *= std::pow(std::max(std::abs(ranges[i].first), std::abs(ranges[i].second)), f.exponents[i]);
   return s > 0 ? s : 1;
 }
 
@@ -97,11 +96,9 @@ double tune(Objective& obj, int globalBudget, int localBudget) {
   auto run = [&](nlopt::algorithm algorithm, int budget, const std::vector<double>& step) {
     if (budget <= 0) return;
     nlopt::opt opt(algorithm, static_cast<unsigned>(x.size()));
-    opt.set_max_objective(
-        [](const std::vector<double>& v, std::vector<double>&, void* data) {
-          return static_cast<Objective*>(data)->value(v);
-        },
-        &obj);
+    opt.set_max_objective([](const std::vector<double>& v, std::vector<double>&,
+                             void* data) { return static_cast<Objective*>(data)->value(v); },
+                          &obj);
     opt.set_lower_bounds(lo);
     opt.set_upper_bounds(hi);
     if (!step.empty()) opt.set_initial_step(step);

@@ -29,13 +29,13 @@ struct RefineOptions {
   int evaluationsPerFreeze = 0; ///< after each quantised freeze (0: local / terms, >= 20)
   double bound = 0; ///< |coefficient| limit (0: the quantiser's largest value, else 128)
   uint32_t rngSeed = 0;
-  Quantizer quant;              ///< none: float refinement only
+  Quantizer quant; ///< none: float refinement only
   unsigned threads = 1;
 };
 
 struct RefineResult {
-  Eigen::MatrixXd coef; ///< targets x features, quantised when a quantiser is given
-  double before = 0;    ///< mean return of the starting coefficients (float law)
+  Eigen::MatrixXd coef;             ///< targets x features, quantised when a quantiser is given
+  double before = 0;                ///< mean return of the starting coefficients (float law)
   double afterFloat = 0, after = 0; ///< after the float tuning; after quantised refinement
   int evaluations = 0;
 };

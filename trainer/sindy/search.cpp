@@ -72,7 +72,7 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
     userError(nullptr, {}, "E-usage", "--grid ranks students in closed loop: give --env");
   std::vector<Candidate> candidates = gridPoints(o.grid, o.base);
   Dataset data = readCsv(o.base.data); // once for every candidate
-  for (Candidate& c : candidates) {
+  auto evaluate = [&](Candidate& c, bool refine) {
     DistillOptions d = o.base;
     d.dataset = &data;
     d.library = c.library;
@@ -80,14 +80,18 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
     d.fit.alpha = c.alpha;
     d.fit.normalizeColumns = c.normalizeColumns;
     d.qat = c.qat && d.quant.enabled();
+    if (!refine) d.refineSeeds.clear();
+    c.refined = refine;
+    c.ok = false;
     try {
       DistillResult r = distill(d);
       c.terms = r.nonzeros;
       c.mse = d.quant.enabled() ? (d.qat ? r.qatMse : r.ptqMse) : r.mse;
+      if (refine) c.mse = r.quantizedTestMse; // the refined law's own (held-out) error
       c.law = r.lawText;
       if (o.maxTerms > 0 && c.terms > o.maxTerms) {
         c.error = fmt::format("{} terms > --max-terms {}", c.terms, o.maxTerms);
-        continue;
+        return;
       }
       CompiledDesign design = compileLawText("student.law", r.lawText, CompileOptions{});
       c.multiplies = nlohmann::json::parse(design.reportJson)["ops"]["dsp_mults"].get<int>();
@@ -97,27 +101,46 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
     } catch (const UserError& e) {
       c.error = e.what();
     }
+  };
+  auto rank = [](std::vector<Candidate>& cs) {
+    std::stable_sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) {
+      if (a.ok != b.ok) return a.ok;
+      if (a.ret != b.ret) return a.ret > b.ret;
+      if (a.terms != b.terms) return a.terms < b.terms;
+      return a.multiplies < b.multiplies;
+    });
+  };
+  for (Candidate& c : candidates)
+    evaluate(c, false);
+  rank(candidates);
+  if (o.refineTop > 0) {
+    if (o.base.refineSeeds.empty())
+      userError(nullptr, {}, "E-usage", "--refine-top needs --refine-seeds (training episodes)");
+    std::vector<Candidate> refined;
+    for (size_t i = 0; i < candidates.size() && refined.size() < static_cast<size_t>(o.refineTop);
+         ++i) {
+      if (!candidates[i].ok) break;
+      Candidate c = candidates[i];
+      evaluate(c, true);
+      refined.push_back(std::move(c));
+    }
+    candidates.insert(candidates.end(), refined.begin(), refined.end());
+    rank(candidates);
   }
-  std::stable_sort(candidates.begin(), candidates.end(),
-                   [](const Candidate& a, const Candidate& b) {
-                     if (a.ok != b.ok) return a.ok;
-                     if (a.ret != b.ret) return a.ret > b.ret;
-                     if (a.terms != b.terms) return a.terms < b.terms;
-                     return a.multiplies < b.multiplies;
-                   });
   return candidates;
 }
 
 std::string candidateTable(const std::vector<Candidate>& cs, size_t rows) {
-  std::string t = "| rank | library | threshold | alpha | normalised | QAT | terms | multiplies | "
-                  "quantised MSE | closed-loop return (fixed point) "
-                  "|\n|---|---|---|---|---|---|---|---|---|---|\n";
+  std::string t = "| rank | library | threshold | alpha | normalised | QAT | refined | terms | "
+                  "multiplies | quantised MSE | closed-loop return (fixed point) "
+                  "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (size_t i = 0; i < cs.size() && i < rows; ++i) {
     const Candidate& c = cs[i];
-    t += fmt::format("| {} | {} | {:.3g} | {:.3g} | {} | {} | {} | {} | {:.4g} | {} |\n", i + 1,
-                     c.library, c.threshold, c.alpha, c.normalizeColumns ? "yes" : "no",
-                     c.qat ? "yes" : "no", c.terms, c.ok ? std::to_string(c.multiplies) : "-",
-                     c.mse, c.ok ? fmt::format("{:.1f}", c.ret) : c.error.substr(0, 60));
+    t += fmt::format("| {} | {} | {:.3g} | {:.3g} | {} | {} | {} | {} | {} | {:.4g} | {} |\n",
+                     i + 1, c.library, c.threshold, c.alpha, c.normalizeColumns ? "yes" : "no",
+                     c.qat ? "yes" : "no", c.refined ? "yes" : "no", c.terms,
+                     c.ok ? std::to_string(c.multiplies) : "-", c.mse,
+                     c.ok ? fmt::format("{:.1f}", c.ret) : c.error.substr(0, 60));
   }
   return t;
 }

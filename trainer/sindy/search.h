@@ -1,7 +1,8 @@
 // Student search (issue 6, item 4): a grid of libraries, thresholds and quantisation modes,
 // ranked not by action MSE but by the closed-loop return of each quantised law compiled to
 // bit-exact fixed point (the numbers the hardware produces), over fixed evaluation seeds.
-// Ties go to fewer terms, then to fewer DSP multiplies.
+// Ties go to fewer terms, then to fewer DSP multiplies. Optionally the best few are then
+// refined in closed loop (refine.h) and ranked again with the others, on the same seeds.
 #pragma once
 
 #include "trainer/sindy/distill.h"
@@ -15,6 +16,7 @@ struct Candidate {
   std::string library;
   double threshold = 0, alpha = 0;
   bool normalizeColumns = false, qat = false;
+  bool refined = false; ///< tuned in closed loop (refine.h) after the first ranking
   int terms = 0, multiplies = 0;
   double mse = 0, ret = 0; ///< fit MSE of the quantised law; mean closed-loop return
   bool ok = false;
@@ -27,6 +29,9 @@ struct SearchOptions {
   std::string grid = "thesis";     ///< thesis | students
   std::vector<uint64_t> evalSeeds; ///< closed-loop episodes (default 0..199)
   int maxTerms = 0;                ///< > 0: skip larger laws
+  /// > 0: refine the best `refineTop` candidates in closed loop on `base.refineSeeds` (kept
+  /// apart from evalSeeds) and rank them with the rest.
+  int refineTop = 0;
   unsigned threads = 1;
 };
 
