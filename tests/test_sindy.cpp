@@ -187,6 +187,7 @@ TEST(SindyOwn, MinimumNormLeastSquares) {
 #include "support/run.h"
 #include "trainer/sindy/distill.h"
 #include "trainer/sindy/quantize.h"
+#include "trainer/sindy/refine.h"
 #include "trainer/sindy/saturation.h"
 
 #include <fmt/format.h>
@@ -543,6 +544,50 @@ TEST(SindyConstrained, BoundFlagKeepsCoefficientsInRange) {
                       " --inputs x --targets u --library terms:x --bound x=3");
   EXPECT_EQ(bad.status, 2) << bad.out;
   EXPECT_NE(bad.out.find("TERM=LO:HI"), std::string::npos) << bad.out;
+}
+
+} // namespace
+
+namespace {
+
+// The closed-loop objective is the plant's return: zero torque over seeds 0..999 averages
+// -1210.1 (derived from environments.md; the plants tests pin it too).
+TEST(SindyRefine, ObjectiveIsThePlantsReturn) {
+  Library l = Library::terms({"cos_th", "sin_th", "thdot"}, "sin_th");
+  std::vector<uint64_t> seeds;
+  for (uint64_t s = 0; s < 1000; ++s)
+    seeds.push_back(s);
+  std::vector<std::pair<double, double>> in{{-1, 1}, {-1, 1}, {-8, 8}}, out{{-2, 2}};
+  EXPECT_NEAR(polynomialReturn(sim::EnvId::Pendulum, l, MatrixXd::Zero(1, 1), in, out, seeds, 2),
+              -1210.1, 0.05);
+}
+
+// From a detuned energy-pumping law (gains a twentieth of what swings the pendulum up), the
+// refinement on training seeds finds a swing-up; quantised, every coefficient is an SBQ value
+// inside the range, and the same inputs give the same coefficients.
+TEST(SindyRefine, FindsASwingUpAndEndsOnTheSbqGrid) {
+  Library l = Library::terms({"cos_th", "sin_th", "thdot"}, "sin_th,thdot,thdot^3,cos_th*thdot");
+  MatrixXd start{{-0.35, 0.75, -0.025, -0.75}}; // 1/20 of u = -7 s + 15 w - w^3/2 - 15 c w
+  std::vector<std::pair<double, double>> in{{-1, 1}, {-1, 1}, {-8, 8}}, out{{-2, 2}};
+  RefineOptions o;
+  for (uint64_t s = 1000; s < 1030; ++s)
+    o.seeds.push_back(s);
+  o.globalEvaluations = 1500;
+  o.localEvaluations = 300;
+  o.quant = Quantizer::parse("sbq:-6:7");
+  o.threads = 2;
+  RefineResult r = refineClosedLoop(l, start, in, out, o);
+  EXPECT_LT(r.before, -400);     // the detuned law does not swing up
+  EXPECT_GT(r.afterFloat, -250); // the refined one does
+  EXPECT_GT(r.after, r.before + 200);
+  for (long f = 0; f < 4; ++f) {
+    double c = r.coef(0, f);
+    EXPECT_EQ(o.quant(c), c) << "coefficient " << f << " is not an SBQ value";
+    EXPECT_LE(std::abs(c), 192.0);
+  }
+  RefineResult again = refineClosedLoop(l, start, in, out, o);
+  EXPECT_EQ(again.coef, r.coef);
+  EXPECT_EQ(again.after, r.after);
 }
 
 } // namespace

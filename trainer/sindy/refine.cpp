@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 namespace shiftlaw::sindy {
 
@@ -159,7 +160,20 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
         if (v > largest) largest = v, pick = k;
       }
       auto [t, f] = left.where[pick];
-      obj.coef(t, f) = o.quant(obj.coef(t, f));
+      // Its nearest quantised value need not be the best one in closed loop: try the grid
+      // values around it too (the others stay where they are) and keep the best.
+      double c = obj.coef(t, f), bestValue = o.quant(c), bestReturn = -1e300;
+      std::set<double> tried;
+      for (double nudge : {0.0, -0.05, 0.05, -0.15, 0.15}) {
+        double v = o.quant(c * (1 + nudge));
+        if (!tried.insert(v).second) continue;
+        obj.coef(t, f) = v;
+        double ret = polynomialReturn(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
+                                      o.threads);
+        ++obj.evaluations;
+        if (ret > bestReturn) bestReturn = ret, bestValue = v;
+      }
+      obj.coef(t, f) = bestValue;
       left.where.erase(left.where.begin() + static_cast<long>(pick));
       left.scale.erase(left.scale.begin() + static_cast<long>(pick));
       Objective next{library, obj.coef, left, inputRanges, targetRanges, o, reach};
