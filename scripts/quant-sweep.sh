@@ -7,6 +7,10 @@
 #   scripts/quant-sweep.sh DATA.csv OUT [DISTILL FLAGS...]
 # The default student: --library poly:4 --normalize-columns --threshold 6.73 on a pendulum
 # rollout (cos_th, sin_th, thdot -> torque), the best SBQ candidate of `distill --grid students`.
+# RANGES="-6:7 -4:7 ..." picks the SBQ exponent ranges, BITS_QUANT the port sweep's quantiser.
+# A refined student (docs/distill.md):
+#   RANGES="-6:7 -6:5 -6:3 -3:7 -1:7" BITS_QUANT=sbq:-6:7 scripts/quant-sweep.sh DATA OUT \
+#     --library poly:3 --normalize-columns --threshold 11.6 --saturation-aware --refine-seeds 1000..1099
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data=$1
@@ -14,6 +18,7 @@ out=$2
 shift 2
 flags=${*:-"--library poly:4 --normalize-columns --threshold 6.73"}
 bin=build/shiftlaw
+bits_quant=${BITS_QUANT:-sbq} # the quantiser of the port-precision sweep
 mkdir -p "$out"
 common="--data $data --inputs cos_th,sin_th,thdot --targets torque --env pendulum $flags"
 fixed_mean() { # law [compile flags] -> mean return over 0..999 in fixed point
@@ -32,7 +37,7 @@ float=$("$bin" eval --env pendulum --law "$out/float.law" --mode float --seeds 0
 {
   echo "| SBQ exponents | values | PTQ terms | PTQ return | QAT terms | QAT return |"
   echo "|---|---|---|---|---|---|"
-  for range in "-8:3" "-6:3" "-4:3" "-3:2" "-2:2"; do
+  for range in ${RANGES:-"-8:3" "-6:3" "-4:3" "-3:2" "-2:2"}; do
     row="| [${range/:/, }] |"
     values=$(python3 -c "
 lo,hi=map(int,'$range'.split(':'))
@@ -56,10 +61,10 @@ print(len(v))")
 } > "$out/sbq.md"
 
 {
-  echo "| port fraction bits | return (SBQ [-6, 3], QAT) |"
+  echo "| port fraction bits | return ($bits_quant, QAT) |"
   echo "|---|---|"
   # shellcheck disable=SC2086
-  "$bin" distill $common --quant sbq --qat --out "$out/q.law" > /dev/null 2>&1
+  "$bin" distill $common --quant "$bits_quant" --qat --out "$out/q.law" > /dev/null 2>&1
   : > "$out/bits.dat"
   for bits in 2 3 4 5 6 8 10 12; do
     ret=$(fixed_mean "$out/q.law" --frac-bits "$bits")
@@ -75,7 +80,7 @@ set title 'Student return vs port precision (fixed point, seeds 0..999; float st
 set xlabel 'fraction bits of the input and output ports'
 set ylabel 'mean return'
 set grid
-plot '$out/bits.dat' using 1:2 with linespoints lw 2 title 'SBQ [-6, 3], QAT', $float with lines dt 2 title 'float'
+plot '$out/bits.dat' using 1:2 with linespoints lw 2 title '$bits_quant, QAT', $float with lines dt 2 title 'float'
 GP
 gnuplot "$out/sweep.gp"
 echo "float student: $float"

@@ -365,6 +365,7 @@ DistillResult distill(const DistillOptions& o) {
     ro.seeds = o.refineSeeds;
     ro.globalEvaluations = o.refineEvaluations;
     ro.quant = o.quant;
+    ro.qat = o.qat;
     ro.threads = o.threads;
     r.refined = refineClosedLoop(r.library, r.coef, r.inputRanges, r.targetRanges, ro);
     r.quantized = r.refined->coef;

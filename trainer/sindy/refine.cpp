@@ -145,7 +145,11 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
   r.before = polynomialReturn(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads);
   r.afterFloat = tune(obj, o.globalEvaluations, o.localEvaluations);
   r.after = r.afterFloat;
-  if (o.quant.enabled()) {
+  if (o.quant.enabled() && !o.qat) { // post-training: round the refined coefficients
+    obj.coef = quantizeAll(obj.coef, o.quant);
+    r.after = polynomialReturn(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
+                               o.threads);
+  } else if (o.quant.enabled()) {
     // Closed-loop QAT: freeze the largest (scaled) coefficient at its quantised value, retune
     // the rest, repeat.
     int perFreeze = o.evaluationsPerFreeze > 0

@@ -30,6 +30,7 @@ struct RefineOptions {
   double bound = 0; ///< |coefficient| limit (0: the quantiser's largest value, else 128)
   uint32_t rngSeed = 0;
   Quantizer quant; ///< none: float refinement only
+  bool qat = true; ///< with quant: closed-loop QAT; false: round the float refinement (PTQ)
   unsigned threads = 1;
 };
 
