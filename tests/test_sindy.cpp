@@ -262,6 +262,14 @@ using shiftlaw::testing::run;
 using shiftlaw::testing::RunResult;
 using shiftlaw::testing::scratchDir;
 
+/// `shiftlaw distill --data DIR/data.csv ARGS --json DIR/fit.json`: the JSON it wrote.
+nlohmann::json distillJson(const fs::path& dir, const std::string& args) {
+  RunResult r = run(binary() + " distill --data " + (dir / "data.csv").string() + " " + args +
+                    " --json " + (dir / "fit.json").string());
+  EXPECT_EQ(r.status, 0) << r.out;
+  return nlohmann::json::parse(shiftlaw::testing::readFile(dir / "fit.json"));
+}
+
 // distill end to end: exact data from a known SBQ law, recovered exactly, written as a law
 // that compiles; the JSON holds the contract keys.
 TEST(SindyDistill, RecoversAKnownLawAndWritesIt) {
@@ -387,11 +395,8 @@ TEST(SindyCost, CostlyTermsMustEarnMore) {
     }
   }
   auto fitWith = [&](const std::string& extra) {
-    RunResult r = run(binary() + " distill --data " + (dir / "data.csv").string() +
-                      " --inputs x,z --targets u --library terms:\"x,x^2*z\" --no-unbias --json " +
-                      (dir / "fit.json").string() + " " + extra);
-    EXPECT_EQ(r.status, 0) << r.out;
-    return nlohmann::json::parse(shiftlaw::testing::readFile(dir / "fit.json"))["coefficients"][0];
+    return distillJson(dir, "--inputs x,z --targets u --library terms:\"x,x^2*z\" --no-unbias " +
+                                extra)["coefficients"][0];
   };
   auto plain = fitWith("--threshold 0.1");
   EXPECT_NEAR(plain[0].get<double>(), 0.5, 1e-2);
@@ -446,13 +451,9 @@ TEST(SindySaturation, RecoversASaturatingTeacher) {
       }
   }
   auto fitWith = [&](const std::string& extra) {
-    RunResult r =
-        run(binary() + " distill --data " + (dir / "data.csv").string() +
-            " --inputs cos_th,sin_th,thdot --targets torque --env pendulum "
-            "--library terms:\"sin_th,thdot\" --threshold 0.01 --quant sbq --json " +
-            (dir / "fit.json").string() + " --out " + (dir / "s.law").string() + " " + extra);
-    EXPECT_EQ(r.status, 0) << r.out;
-    return nlohmann::json::parse(shiftlaw::testing::readFile(dir / "fit.json"));
+    return distillJson(dir, "--inputs cos_th,sin_th,thdot --targets torque --env pendulum "
+                            "--library terms:\"sin_th,thdot\" --threshold 0.01 --quant sbq --out " +
+                                (dir / "s.law").string() + " " + extra);
   };
   nlohmann::json aware = fitWith("--saturation-aware --saturation-margin 0");
   EXPECT_NEAR(aware["float_coefficients"][0][0].get<double>(), -10, 1e-9);
@@ -531,12 +532,10 @@ TEST(SindyConstrained, BoundFlagKeepsCoefficientsInRange) {
     }
   }
   auto fitWith = [&](const std::string& extra) {
-    RunResult r = run(binary() + " distill --data " + (dir / "data.csv").string() +
-                      " --inputs x --targets u --library terms:x --optimizer csr3 --threshold "
-                      "1e-6 --max-iter 500 --json " +
-                      (dir / "fit.json").string() + " " + extra);
-    EXPECT_EQ(r.status, 0) << r.out;
-    return nlohmann::json::parse(shiftlaw::testing::readFile(dir / "fit.json"));
+    return distillJson(dir,
+                       "--inputs x --targets u --library terms:x --optimizer csr3 --threshold 1e-6 "
+                       "--max-iter 500 " +
+                           extra);
   };
   EXPECT_NEAR(fitWith("")["coefficients"][0][0].get<double>(), 20, 1e-3);
   EXPECT_NEAR(fitWith("--bound '*=-12:12'")["coefficients"][0][0].get<double>(), 12, 1e-6);

@@ -25,6 +25,13 @@ std::vector<std::string> splitNames(const std::string& text) {
   return out;
 }
 
+/// The whole of `text` as a number.
+bool parseNumber(const std::string& text, double& value) {
+  char* end = nullptr;
+  value = std::strtod(text.c_str(), &end);
+  return !text.empty() && *end == '\0';
+}
+
 } // namespace
 
 Command registerDistill(CLI::App& app) {
@@ -121,22 +128,17 @@ Command registerDistill(CLI::App& app) {
     o.fit.unbias = !f->noUnbias;
     for (const auto& pin : f->fix) {
       auto eq = pin.find('=');
-      char* end = nullptr;
-      double v = eq == std::string::npos ? 0 : std::strtod(pin.c_str() + eq + 1, &end);
-      if (eq == std::string::npos || end == pin.c_str() + eq + 1 || *end != '\0')
+      double v = 0;
+      if (eq == std::string::npos || !parseNumber(pin.substr(eq + 1), v))
         userError(nullptr, {}, "E-usage", fmt::format("--fix '{}': expected TERM=VALUE", pin));
       o.fix.push_back({pin.substr(0, eq), v});
     }
     for (const auto& spec : f->bounds) {
       auto eq = spec.find('='), colon = spec.find(':', eq == std::string::npos ? 0 : eq);
-      char *endLo = nullptr, *endHi = nullptr;
       double lo = 0, hi = 0;
-      if (eq != std::string::npos && colon != std::string::npos) {
-        lo = std::strtod(spec.c_str() + eq + 1, &endLo);
-        hi = std::strtod(spec.c_str() + colon + 1, &endHi);
-      }
-      if (eq == std::string::npos || colon == std::string::npos || endLo != spec.c_str() + colon ||
-          endLo == spec.c_str() + eq + 1 || *endHi != '\0' || endHi == spec.c_str() + colon + 1)
+      if (eq == std::string::npos || colon == std::string::npos ||
+          !parseNumber(spec.substr(eq + 1, colon - eq - 1), lo) ||
+          !parseNumber(spec.substr(colon + 1), hi))
         userError(nullptr, {}, "E-usage",
                   fmt::format("--bound '{}': expected TERM=LO:HI, e.g. x0=-12:12", spec));
       o.bounds.push_back({spec.substr(0, eq), lo, hi});

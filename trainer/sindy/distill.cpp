@@ -119,14 +119,14 @@ nlohmann::ordered_json boundsJson(const std::vector<DistillOptions::Bound>& boun
   return out;
 }
 
-/// The saturation-aware fit, target by target (saturation.h): the float coefficients, PTQ of
-/// them, and QAT run inside the active-set loop so that the quantised law is the one whose
-/// censored loss is minimised.
-void fitSaturationAware(const DistillOptions& o, const FitOptions& fo, const MatrixXd& theta,
-                        const MatrixXd& y, DistillResult& r) {
+/// The saturation-aware fit, target by target (saturation.h): sets the float coefficients
+/// (r.coef, r.fit, r.saturation) and, with a quantiser, returns the QAT coefficients, QAT run
+/// inside the active-set loop so that the quantised law is the one whose censored loss is
+/// minimised.
+MatrixXd fitSaturationAware(const DistillOptions& o, const FitOptions& fo, const MatrixXd& theta,
+                            const MatrixXd& y, DistillResult& r) {
   const long nf = theta.cols(), nt = y.cols();
   r.coef = MatrixXd::Zero(nt, nf);
-  r.quantized = r.coef;
   MatrixXd qat = r.coef;
   r.fit = {};
   for (long t = 0; t < nt; ++t) {
@@ -158,30 +158,13 @@ void fitSaturationAware(const DistillOptions& o, const FitOptions& fo, const Mat
     if (o.quant.enabled()) {
       auto quantFit = [&](const MatrixXd& a, const VectorXd& b) -> VectorXd {
         MatrixXd c = floatFit(a, b).transpose();
-        // QAT's least squares on the compressed rows (R, Q^T b): the same solutions as on
-        // (a, b), at features x features size.
-        Eigen::HouseholderQR<MatrixXd> qr(a);
-        long k = std::min(a.rows(), a.cols());
-        MatrixXd rr = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
-        MatrixXd qtb = (qr.householderQ().transpose() * b).topRows(k);
-        return qatRefit(rr, qtb, c, o.quant).row(0).transpose();
+        Compressed small = compress(a, b); // QAT's least squares at features x features size
+        return qatRefit(small.r, small.qty, c, o.quant).row(0).transpose();
       };
       qat.row(t) = fitSaturated(theta, y.col(t), so, quantFit).coef.transpose();
     }
   }
-  if (!o.quant.enabled()) {
-    r.quantized = r.coef;
-    return;
-  }
-  MatrixXd ptq = quantizeAll(r.coef, o.quant);
-  r.quantized = o.qat ? qat : ptq;
-  MatrixXd p = theta * ptq.transpose(), q = theta * qat.transpose();
-  r.ptqMse = r.qatMse = 0;
-  for (long t = 0; t < nt; ++t) {
-    auto [lo, hi] = r.targetRanges[static_cast<size_t>(t)];
-    r.ptqMse += saturatedMse(p.col(t), y.col(t), lo, hi) / static_cast<double>(nt);
-    r.qatMse += saturatedMse(q.col(t), y.col(t), lo, hi) / static_cast<double>(nt);
-  }
+  return qat;
 }
 
 } // namespace
@@ -336,21 +319,22 @@ DistillResult distill(const DistillOptions& o) {
                           r.targetRanges[static_cast<size_t>(t)].second);
     return sum / static_cast<double>(yy.cols());
   };
+  MatrixXd qat;
   if (o.saturationAware) {
     if (!o.env)
       userError(nullptr, {}, "E-usage", "--saturation-aware needs the action range: give --env");
-    fitSaturationAware(o, fo, theta, yTrain, r);
+    qat = fitSaturationAware(o, fo, theta, yTrain, r);
   } else {
     r.fit = fit(theta, yTrain, fo);
     r.coef = r.fit.coef;
-    r.quantized = r.coef;
-    if (o.quant.enabled()) {
-      MatrixXd ptq = quantizeAll(r.coef, o.quant);
-      MatrixXd qat = qatRefit(theta, yTrain, r.coef, o.quant);
-      r.quantized = o.qat ? qat : ptq;
-      r.ptqMse = mse(theta, yTrain, ptq);
-      r.qatMse = mse(theta, yTrain, qat);
-    }
+    if (o.quant.enabled()) qat = qatRefit(theta, yTrain, r.coef, o.quant);
+  }
+  r.quantized = r.coef;
+  if (o.quant.enabled()) {
+    MatrixXd ptq = quantizeAll(r.coef, o.quant);
+    r.quantized = o.qat ? qat : ptq;
+    r.ptqMse = mse(theta, yTrain, ptq);
+    r.qatMse = mse(theta, yTrain, qat);
   }
   r.mse = mse(theta, yTrain, r.coef);
   for (size_t i = 0; i < o.inputs.size(); ++i) {
@@ -370,6 +354,7 @@ DistillResult distill(const DistillOptions& o) {
     r.refined = refineClosedLoop(r.library, r.coef, r.inputRanges, r.targetRanges, ro);
     r.quantized = r.refined->coef;
   }
+  r.quantizedMse = mse(theta, yTrain, r.quantized);
   for (long t = 0; t < r.quantized.rows(); ++t)
     for (long f = 0; f < r.quantized.cols(); ++f)
       r.nonzeros += r.quantized(t, f) != 0;

@@ -64,6 +64,7 @@ struct DistillResult {
   MatrixXd quantized; ///< what the law holds (== coef without --quant)
   FitResult fit;
   double mse = 0, testMse = 0, ptqMse = 0, qatMse = 0, quantizedTestMse = 0;
+  double quantizedMse = 0; ///< fit MSE of what the law holds (quantised, refined)
   int nonzeros = 0;
   std::optional<RefineResult> refined;
   std::vector<SaturatedFit> saturation; ///< per target, when saturation-aware (the float fit)

@@ -257,16 +257,21 @@ FitResult lasso(const Problem& p, const FitOptions& o) {
 
 } // namespace
 
+Compressed compress(const MatrixXd& theta, const MatrixXd& y) {
+  Eigen::HouseholderQR<MatrixXd> qr(theta);
+  long k = std::min(theta.rows(), theta.cols());
+  MatrixXd qty = qr.householderQ().transpose() * y;
+  return {qr.matrixQR().topRows(k).triangularView<Eigen::Upper>(), qty.topRows(k)};
+}
+
 Regression::Regression(const MatrixXd& theta, const MatrixXd& y) : rows_(theta.rows()) {
   if (theta.rows() != y.rows())
     userError(nullptr, {}, "E-usage",
               fmt::format("{} library rows but {} target rows", theta.rows(), y.rows()));
   // Theta = Q R once; every solve below is on R (features x features), not on the samples.
-  Eigen::HouseholderQR<MatrixXd> qr(theta);
-  long k = std::min(theta.rows(), theta.cols());
-  r_ = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
-  MatrixXd qty = qr.householderQ().transpose() * y;
-  qty_ = qty.topRows(k);
+  Compressed c = compress(theta, y);
+  r_ = std::move(c.r);
+  qty_ = std::move(c.qty);
   yNorm2_ = y.colwise().squaredNorm().transpose();
   lost_ = yNorm2_ - qty_.colwise().squaredNorm().transpose();
 }

@@ -63,6 +63,13 @@ VectorXd ridge(const MatrixXd& a, const VectorXd& b, double alpha, long rows);
 
 FitResult fit(const MatrixXd& theta, const MatrixXd& y, const FitOptions& options);
 
+/// Theta = Q R, kept as (R, Q^T y): the same least-squares solutions as (Theta, y), since
+/// ||Theta w - y||^2 = ||R w - Q^T y||^2 + const, at features x features size.
+struct Compressed {
+  MatrixXd r, qty;
+};
+Compressed compress(const MatrixXd& theta, const MatrixXd& y);
+
 /// One library and data set, many fits (a grid): Theta = Q R is factored once and every
 /// optimizer runs on (R, Q^T y), which has the same least-squares solutions as (Theta, y)
 /// (||Theta w - y||^2 = ||R w - Q^T y||^2 + const) at features x features size.

@@ -26,12 +26,11 @@ Eigen::Map<const MatrixXd> asMatrix(const double* x, long nf, long nt) {
   return Eigen::Map<const MatrixXd>(x, nf, nt); // column t holds target t's features
 }
 
-double objective(unsigned n, const double* x, double* grad, void* data) {
+double objective(unsigned, const double* x, double* grad, void* data) {
   const auto& p = *static_cast<const Problem*>(data);
   auto w = asMatrix(x, p.nf, p.nt);
   MatrixXd hw = p.h * w;
   if (grad) Eigen::Map<MatrixXd>(grad, p.nf, p.nt) = hw - p.g;
-  (void)n;
   return 0.5 * (w.array() * hw.array()).sum() - (w.array() * p.g.array()).sum();
 }
 

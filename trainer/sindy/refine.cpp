@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 
 namespace shiftlaw::sindy {
@@ -32,10 +33,7 @@ double polynomialReturn(sim::EnvId env, const Library& library, const MatrixXd& 
         prototype, [&] { return std::make_unique<sim::FloatLaw>(outputs, inputRanges); }, seeds,
         threads);
   });
-  double sum = 0;
-  for (const auto& r : e)
-    sum += r.ret;
-  return sum / static_cast<double>(e.size());
+  return sim::summarize(e).mean;
 }
 
 namespace {
@@ -79,21 +77,25 @@ struct Objective {
 /// controlled random search, CRS2 with local mutation, inside the coefficient box) finds the
 /// basin, which matters: a bang-bang swing-up needs gains far from what action-matching
 /// gives, and a local method started there stalls at a poor optimum. A local phase (Subplex)
-/// polishes it. Returns the best mean return.
-double tune(Objective& obj, int globalBudget, int localBudget) {
+/// polishes it. `known` is the start's return when the caller has it. Returns the best mean
+/// return.
+double tune(Objective& obj, int globalBudget, int localBudget, std::optional<double> known) {
   const Free& free = obj.free;
-  std::vector<double> x;
-  for (size_t k = 0; k < free.where.size(); ++k)
-    x.push_back(obj.coef(free.where[k].first, free.where[k].second) * free.scale[k]);
-  double best = polynomialReturn(obj.o.env, obj.library, obj.coef, obj.inputRanges,
-                                 obj.targetRanges, obj.o.seeds, obj.o.threads);
-  if (x.empty()) return best;
-  std::vector<double> lo, hi;
-  for (size_t k = 0; k < x.size(); ++k) {
+  std::vector<double> x, lo, hi;
+  bool moved = false; // by the clamp into the box
+  for (size_t k = 0; k < free.where.size(); ++k) {
+    double v = obj.coef(free.where[k].first, free.where[k].second) * free.scale[k];
     lo.push_back(-obj.reach * free.scale[k]);
     hi.push_back(obj.reach * free.scale[k]);
-    x[k] = std::clamp(x[k], lo[k], hi[k]);
+    x.push_back(std::clamp(v, lo[k], hi[k]));
+    moved |= x[k] != v;
   }
+  obj.apply(x);
+  double best = known && !moved
+                    ? *known
+                    : polynomialReturn(obj.o.env, obj.library, obj.coef, obj.inputRanges,
+                                       obj.targetRanges, obj.o.seeds, obj.o.threads);
+  if (x.empty()) return best;
   auto run = [&](nlopt::algorithm algorithm, int budget, const std::vector<double>& step) {
     if (budget <= 0) return;
     nlopt::opt opt(algorithm, static_cast<unsigned>(x.size()));
@@ -104,7 +106,6 @@ double tune(Objective& obj, int globalBudget, int localBudget) {
     opt.set_upper_bounds(hi);
     if (!step.empty()) opt.set_initial_step(step);
     opt.set_maxeval(budget);
-    opt.set_population(static_cast<unsigned>(10 * (x.size() + 1))); // CRS2's default
     std::vector<double> trial = x;
     double value = -std::numeric_limits<double>::infinity();
     try {
@@ -139,16 +140,16 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
       }
   RefineResult r;
   // Stay where the quantiser can follow (SBQ saturates at its largest value).
-  double reach = o.bound > 0 ? o.bound : o.quant.enabled() ? o.quant(1e12) : 128.0;
-  if (o.quant.enabled()) reach = std::min(reach, o.quant(1e12));
+  double reach = o.bound > 0 ? o.bound : 128.0;
+  if (o.quant.enabled()) reach = o.bound > 0 ? std::min(o.bound, o.quant(1e12)) : o.quant(1e12);
   Objective obj{library, coef, free, inputRanges, targetRanges, o, reach};
   r.before = polynomialReturn(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads);
-  r.afterFloat = tune(obj, o.globalEvaluations, o.localEvaluations);
+  r.afterFloat = tune(obj, o.globalEvaluations, o.localEvaluations, r.before);
   r.after = r.afterFloat;
   if (o.quant.enabled() && !o.qat) { // post-training: round the refined coefficients
     obj.coef = quantizeAll(obj.coef, o.quant);
-    r.after = polynomialReturn(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
-                               o.threads);
+    r.after =
+        polynomialReturn(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds, o.threads);
   } else if (o.quant.enabled()) {
     // Closed-loop QAT: freeze the largest (scaled) coefficient at its quantised value, retune
     // the rest, repeat.
@@ -181,7 +182,7 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
       left.where.erase(left.where.begin() + static_cast<long>(pick));
       left.scale.erase(left.scale.begin() + static_cast<long>(pick));
       Objective next{library, obj.coef, left, inputRanges, targetRanges, o, reach};
-      r.after = tune(next, 0, perFreeze);
+      r.after = tune(next, 0, perFreeze, bestReturn);
       obj.coef = next.coef;
       obj.evaluations += next.evaluations;
     }

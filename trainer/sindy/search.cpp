@@ -59,10 +59,7 @@ double closedLoop(sim::EnvId env, const runtime::Tape& tape, const std::vector<u
     return sim::evaluate(
         prototype, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
   });
-  double s = 0;
-  for (const auto& r : e)
-    s += r.ret;
-  return s / static_cast<double>(e.size());
+  return sim::summarize(e).mean;
 }
 
 } // namespace
@@ -86,8 +83,7 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
     try {
       DistillResult r = distill(d);
       c.terms = r.nonzeros;
-      c.mse = d.quant.enabled() ? (d.qat ? r.qatMse : r.ptqMse) : r.mse;
-      if (refine) c.mse = r.quantizedTestMse; // the refined law's own (held-out) error
+      c.mse = r.quantizedMse;
       c.law = r.lawText;
       if (o.maxTerms > 0 && c.terms > o.maxTerms) {
         c.error = fmt::format("{} terms > --max-terms {}", c.terms, o.maxTerms);
