@@ -184,6 +184,7 @@ TEST(SindyOwn, MinimumNormLeastSquares) {
 
 } // namespace
 
+#include "compiler/driver/compile.h"
 #include "support/run.h"
 #include "trainer/sindy/distill.h"
 #include "trainer/sindy/quantize.h"
@@ -587,6 +588,73 @@ TEST(SindyRefine, FindsASwingUpAndEndsOnTheSbqGrid) {
   RefineResult again = refineClosedLoop(l, start, in, out, o);
   EXPECT_EQ(again.coef, r.coef);
   EXPECT_EQ(again.after, r.after);
+}
+
+} // namespace
+
+namespace {
+
+// The Fourier library's features are sin(k th) and cos(k th) as polynomials in (cos_th,
+// sin_th): on the circle they equal libm's values; order and names follow PySINDy's
+// FourierLibrary (frequency-major, sin before cos).
+TEST(SindyLibrary, FourierFeaturesAreTheAnglesMultiples) {
+  Library l = Library::fourier({"cos_th", "sin_th", "w"}, 5);
+  ASSERT_EQ(l.size(), 10u);
+  EXPECT_EQ(l.names()[0], "sin(1 th)");
+  EXPECT_EQ(l.names()[1], "cos(1 th)");
+  EXPECT_EQ(l.names()[9], "cos(5 th)");
+  MatrixXd x(50, 3);
+  for (int i = 0; i < 50; ++i) {
+    double th = -3.1 + 0.126 * i;
+    x(i, 0) = std::cos(th), x(i, 1) = std::sin(th), x(i, 2) = 0.3 * i;
+  }
+  MatrixXd theta = l.evaluate(x);
+  for (int i = 0; i < 50; ++i) {
+    double th = -3.1 + 0.126 * i;
+    for (int k = 1; k <= 5; ++k) {
+      EXPECT_NEAR(theta(i, 2 * (k - 1)), std::sin(k * th), 1e-12) << k;
+      EXPECT_NEAR(theta(i, 2 * (k - 1) + 1), std::cos(k * th), 1e-12) << k;
+    }
+  }
+  EXPECT_THROW(Library::fourier({"x", "y"}, 2), UserError); // no (cos_X, sin_X) pair
+  // Concatenation keeps each polynomial once: poly:1's cos_th and sin_th are sin/cos(1 th).
+  Library both = Library::parse({"cos_th", "sin_th", "w"}, "fourier:1+poly:1");
+  EXPECT_EQ(both.names(), (std::vector<std::string>{"sin(1 th)", "cos(1 th)", "1", "w"}));
+}
+
+// The thesis's hardware library at depth 1: every (A + B) C + D is of degree <= 2, so for 3
+// inputs its columns span only the 10 monomials of degree <= 2 (reference/seed-pipeline.md),
+// and a feature evaluates as written.
+TEST(SindyLibrary, HardwareLibrarySpansTheQuadratics) {
+  Library l = Library::hardware({"x", "y", "z"}, 1);
+  EXPECT_EQ(l.size(), 105u); // 120 (A <= B) x C x D choices, 15 of them the same polynomial
+  MatrixXd x(200, 3);
+  for (int i = 0; i < 200; ++i)
+    x(i, 0) = std::sin(0.37 * i), x(i, 1) = std::cos(0.11 * i), x(i, 2) = std::sin(0.05 * i + 1);
+  MatrixXd theta = l.evaluate(x);
+  Eigen::ColPivHouseholderQR<MatrixXd> qr(theta);
+  EXPECT_EQ(qr.rank(), 10);
+  std::vector<std::string> names = l.names();
+  auto it = std::find(names.begin(), names.end(), "(x + y)*z + 1");
+  ASSERT_NE(it, names.end());
+  long f = it - names.begin();
+  for (int i = 0; i < 200; ++i)
+    EXPECT_NEAR(theta(i, f), (x(i, 0) + x(i, 1)) * x(i, 2) + 1, 1e-14); // expanded: x z + y z + 1
+  // Its DSP cost: x z and y z, two multiplies.
+  Library one = Library::parse({"x", "y", "z"}, "hw:1");
+  EXPECT_EQ(featureMultiplies(one)[static_cast<size_t>(f)], 2);
+}
+
+// A polynomial feature reaches the law as one group under its coefficient, and compiles.
+TEST(SindyLibrary, PolynomialFeaturesBecomeGroupsInTheLaw) {
+  Library l = Library::fourier({"cos_th", "sin_th"}, 2);
+  MatrixXd coef = MatrixXd::Zero(1, 4);
+  coef(0, 3) = 0.5; // cos(2 th)
+  std::string law = lawText(l, coef, {"u"}, {{-1, 1}, {-1, 1}}, {{-2, 2}}, "");
+  EXPECT_NE(law.find("u = 0.5*(-sin_th^2 + cos_th^2)"), std::string::npos) << law;
+  std::vector<Term> e = expand(l, coef.row(0).transpose());
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_NO_THROW(compileLawText("student.law", law, CompileOptions{}));
 }
 
 } // namespace

@@ -53,7 +53,9 @@ Command registerDistill(CLI::App& app) {
       ->required();
   app.add_option("--inputs", f->inputs, "input columns, comma-separated")->required();
   app.add_option("--targets", f->targets, "target columns, comma-separated")->required();
-  app.add_option("--library", f->library, "poly:D, poly:D:nointeraction or terms:\"1,c,s*w\"")
+  app.add_option("--library", f->library,
+                 "poly:D, poly:D:nointeraction, terms:\"1,c,s*w\", fourier:K (cos_X/sin_X pairs), "
+                 "hw:D (the thesis's (A+B)*C+D library), or several joined by +")
       ->capture_default_str();
   app.add_option("--optimizer", f->optimizer, "stlsq | sr3 | csr3 | lasso")->capture_default_str();
   app.add_option("--threshold", f->threshold, "STLSQ / SR3 threshold")->capture_default_str();

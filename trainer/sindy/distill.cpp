@@ -181,21 +181,38 @@ std::string lawText(const Library& library, const MatrixXd& coef,
   for (size_t t = 0; t < targets.size(); ++t)
     out += fmt::format("output {} in [{}, {}]\n", targets[t], targetRanges[t].first,
                        targetRanges[t].second);
+  // "*x*y^2" for a monomial (empty for 1).
+  auto monomialText = [&](const std::vector<int>& e) {
+    std::string mono;
+    for (size_t i = 0; i < e.size(); ++i) {
+      if (e[i] == 0) continue;
+      mono += "*" + library.inputs()[i];
+      if (e[i] > 1) mono += fmt::format("^{}", e[i]);
+    }
+    return mono;
+  };
+  // Appends c * body to a sum; an empty body is the constant c.
+  auto append = [](std::string& sum, double c, const std::string& body) {
+    std::string mag = number(std::abs(c));
+    std::string term = body.empty() ? mag : (std::abs(c) == 1 ? body.substr(1) : mag + body);
+    sum += sum.empty() ? (c < 0 ? "-" + term : term) : (c < 0 ? " - " : " + ") + term;
+  };
   for (size_t t = 0; t < targets.size(); ++t) {
     std::string rhs;
     for (size_t f = 0; f < library.size(); ++f) {
       double c = coef(static_cast<long>(t), static_cast<long>(f));
       if (c == 0) continue;
-      std::string mono;
       const Feature& feat = library.features()[f];
-      for (size_t i = 0; i < feat.exponents.size(); ++i) {
-        if (feat.exponents[i] == 0) continue;
-        mono += "*" + library.inputs()[i];
-        if (feat.exponents[i] > 1) mono += fmt::format("^{}", feat.exponents[i]);
+      if (feat.monomial()) {
+        append(rhs, c, monomialText(feat.exponents));
+        continue;
       }
-      std::string mag = number(std::abs(c));
-      std::string term = mono.empty() ? mag : (std::abs(c) == 1 ? mono.substr(1) : mag + mono);
-      rhs += rhs.empty() ? (c < 0 ? "-" + term : term) : (c < 0 ? " - " : " + ") + term;
+      // A polynomial feature stays one parenthesised group under its one coefficient, e.g.
+      // 0.5*(-sin_th^2 + cos_th^2) for cos(2 th); the compiler expands and tiles it.
+      std::string inner;
+      for (const Term& term : feat.terms)
+        append(inner, term.coefficient, monomialText(term.exponents));
+      append(rhs, c, "*(" + inner + ")");
     }
     out += fmt::format("{} = {}\n", targets[t], rhs.empty() ? "0" : rhs);
   }
@@ -205,8 +222,12 @@ std::string lawText(const Library& library, const MatrixXd& coef,
 std::vector<int> featureMultiplies(const Library& library) {
   std::vector<int> out;
   for (const Feature& f : library.features()) {
-    Monomial m(f.exponents.begin(), f.exponents.end());
-    out.push_back(degree(m) <= 1 ? 0 : passes::productDagSize({m}, m.size()));
+    std::set<Monomial> products; // the monomials that need a multiplier
+    for (const Term& t : f.terms) {
+      Monomial m(t.exponents.begin(), t.exponents.end());
+      if (degree(m) >= 2) products.insert(m);
+    }
+    out.push_back(products.empty() ? 0 : passes::productDagSize(products, library.inputs().size()));
   }
   return out;
 }

@@ -1,6 +1,8 @@
-// SINDy feature libraries: PySINDy 1.7.5's PolynomialLibrary (its order and names) and
-// explicit term lists ("1,c,s,w,c*s,s^2*w"). A feature here is a monomial in the inputs, so a
-// fitted model is a polynomial law the compiler can take as it is.
+// SINDy feature libraries: PySINDy 1.7.5's PolynomialLibrary (its order and names), explicit
+// term lists ("1,c,s,w,c*s,s^2*w"), a Fourier library in the angles of (cos_X, sin_X) input
+// pairs, and the seed thesis's (A+B)*C+D "hardware" library for comparison. Every feature is a
+// polynomial in the inputs (most are one monomial), so a fitted model is a polynomial law the
+// compiler can take as it is.
 #pragma once
 
 #include <Eigen/Dense>
@@ -10,9 +12,18 @@
 
 namespace shiftlaw::sindy {
 
-struct Feature {
+/// c * prod_i x_i^e_i
+struct Term {
+  double coefficient;
   std::vector<int> exponents; ///< per input
-  std::string name;           ///< PySINDy's: "1", "x0", "x0^2 x1"
+};
+
+struct Feature {
+  std::vector<int> exponents; ///< per input, for a monomial feature (terms = {1 * it})
+  std::string name;           ///< PySINDy's: "1", "x0", "x0^2 x1"; "cos(2 th)"; "(x + 1)*y + z"
+  std::vector<Term> terms;    ///< the feature as a polynomial; more than one: not a monomial
+  bool monomial() const { return terms.size() == 1 && terms[0].coefficient == 1; }
+  static Feature ofMonomial(std::vector<int> exponents, std::string name);
 };
 
 class Library {
@@ -23,7 +34,19 @@ public:
                             bool interaction = true, bool bias = true);
   /// An explicit list: "1", products of inputs and powers, e.g. "1,c,s,w,c*s,s^2*w".
   static Library terms(const std::vector<std::string>& inputs, const std::string& list);
-  /// "poly:D", "poly:D:nointeraction" or "terms:LIST"; throws UserError otherwise.
+  /// For each (cos_X, sin_X) input pair and k = 1..K: sin(k X), cos(k X), frequency-major as
+  /// PySINDy's FourierLibrary orders them, as polynomials in the pair (the angle-addition
+  /// recurrence; exact integer coefficients). Names "sin(1 th)", "cos(1 th)".
+  static Library fourier(const std::vector<std::string>& inputs, int frequencies);
+  /// The seed thesis's hardware library: every (A + B) * C + D with A, B, D in {1, inputs} and
+  /// C an input, identical polynomials once (105 features for 3 inputs). Depth d > 1 nests:
+  /// A ranges over depth d - 1 too.
+  static Library hardware(const std::vector<std::string>& inputs, int depth);
+  /// The features of both, each distinct polynomial once ("LIB1+LIB2", as PySINDy's
+  /// library concatenation).
+  static Library concat(const Library& a, const Library& b);
+  /// "poly:D", "poly:D:nointeraction", "terms:LIST", "fourier:K", "hw:D", or several joined
+  /// by '+'; throws UserError otherwise.
   static Library parse(const std::vector<std::string>& inputs, const std::string& spec);
 
   const std::vector<Feature>& features() const { return features_; }
@@ -48,6 +71,9 @@ private:
   std::vector<std::string> inputs_;
   std::vector<Feature> features_;
 };
+
+/// The polynomial sum_f coef_f feature_f, like terms merged (no zero terms), in a fixed order.
+std::vector<Term> expand(const Library& library, const Eigen::VectorXd& coef);
 
 /// PySINDy's name of a monomial: "1", "x0", "x0^2 x1".
 std::string featureName(const std::vector<int>& exponents, const std::vector<std::string>& inputs);

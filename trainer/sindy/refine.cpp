@@ -23,9 +23,8 @@ double polynomialReturn(sim::EnvId env, const Library& library, const MatrixXd& 
   for (long t = 0; t < coef.rows(); ++t) {
     sim::FloatPolynomial p;
     std::tie(p.lo, p.hi) = targetRanges[static_cast<size_t>(t)];
-    for (long f = 0; f < coef.cols(); ++f)
-      if (coef(t, f) != 0)
-        p.terms.push_back({coef(t, f), library.features()[static_cast<size_t>(f)].exponents});
+    for (const Term& term : expand(library, coef.row(t).transpose()))
+      p.terms.push_back({term.coefficient, term.exponents});
     outputs.push_back(std::move(p));
   }
   std::vector<sim::EpisodeRecord> e = sim::withPlant(env, [&](auto prototype) {
@@ -46,9 +45,14 @@ struct Free {
 };
 
 double featureScale(const Feature& f, const std::vector<std::pair<double, double>>& ranges) {
-  double s = 1;
-  for (size_t i = 0; i < f.exponents.size(); ++i)
-    s *= std::pow(std::max(std::abs(ranges[i].first), std::abs(ranges[i].second)), f.exponents[i]);
+  double s = 0; // a bound on |feature| over the box
+  for (const Term& t : f.terms) {
+    double m = std::abs(t.coefficient);
+    for (size_t i = 0; i < t.exponents.size(); ++i)
+      m *=
+          std::pow(std::max(std::abs(ranges[i].first), std::abs(ranges[i].second)), t.exponents[i]);
+    s += m;
+  }
   return s > 0 ? s : 1;
 }
 
