@@ -658,3 +658,33 @@ TEST(SindyLibrary, PolynomialFeaturesBecomeGroupsInTheLaw) {
 }
 
 } // namespace
+
+namespace {
+
+// K-fold by episode: four episodes with constant targets 1, 2, 3, 4 and a constant model.
+// Each fold fits the mean of the other three, so the held-out MSEs are (1 - 3)^2 = 4,
+// (2 - 8/3)^2 = 4/9, (3 - 7/3)^2 = 4/9 and (4 - 2)^2 = 4.
+TEST(SindyDistill, KFoldHoldsOutWholeEpisodes) {
+  fs::path dir = scratchDir("distill-kfold");
+  fs::create_directories(dir);
+  {
+    std::ofstream csv(dir / "data.csv");
+    csv << "episode,x,u\n";
+    for (int e = 0; e < 4; ++e)
+      for (int k = 0; k < 10; ++k)
+        csv << e << "," << fmt::format("{}", 0.1 * k) << "," << e + 1 << "\n";
+  }
+  nlohmann::json j = distillJson(
+      dir, "--inputs x --targets u --library terms:1 --threshold 0.01 --test-fraction 0 --folds 4");
+  const auto& cv = j["cross_validation"];
+  ASSERT_EQ(cv["test_mse"].size(), 4u);
+  const double want[] = {4, 4.0 / 9, 4.0 / 9, 4};
+  for (int k = 0; k < 4; ++k)
+    EXPECT_NEAR(cv["test_mse"][k].get<double>(), want[k], 1e-12) << "fold " << k;
+  EXPECT_NEAR(cv["mean_test_mse"].get<double>(), (8 + 8.0 / 9) / 4, 1e-12);
+  RunResult tooMany = run(binary() + " distill --data " + (dir / "data.csv").string() +
+                          " --inputs x --targets u --test-fraction 0 --folds 5");
+  EXPECT_EQ(tooMany.status, 2) << tooMany.out;
+}
+
+} // namespace

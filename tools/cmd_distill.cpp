@@ -40,7 +40,7 @@ Command registerDistill(CLI::App& app) {
                                        quant = "none", out, json, env, grid, evalSeeds = "0..199",
                                        table, refineSeeds;
     int refineEvals = 2000;
-    int maxTerms = 0, refineTop = 0;
+    int maxTerms = 0, refineTop = 0, folds = 0;
     double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2, costWeight = 0,
            saturationMargin = 0.005;
     int maxIter = -1;
@@ -97,6 +97,9 @@ Command registerDistill(CLI::App& app) {
   app.add_option("--test-fraction", f->testFraction, "episodes held out for the test MSE")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.9));
+  app.add_option("--folds", f->folds,
+                 "K-fold cross-validation over the fitting episodes (MSEs in the JSON)")
+      ->check(CLI::Range(2, 1000));
   app.add_option("--grid", f->grid,
                  "search: thesis (Table 4 STLSQ grid) or students; candidates ranked by the "
                  "closed-loop return of the quantised law in bit-exact fixed point (needs --env)");
@@ -151,6 +154,7 @@ Command registerDistill(CLI::App& app) {
     o.qat = f->qat;
     if (!f->env.empty()) o.env = sim::parseEnv(f->env);
     o.testFraction = f->testFraction;
+    o.folds = f->folds;
     o.dropRedundant = !f->keepRedundant;
     o.costWeight = f->costWeight;
     o.saturationAware = f->saturationAware;

@@ -358,6 +358,36 @@ DistillResult distill(const DistillOptions& o) {
     r.qatMse = mse(theta, yTrain, qat);
   }
   r.mse = mse(theta, yTrain, r.coef);
+  if (o.folds > 1) {
+    if (episodeCol < 0)
+      userError(nullptr, {}, "E-usage",
+                "--folds splits by episode: the data needs an 'episode' column");
+    std::vector<double> episodes; // the fitting episodes, in order
+    for (long row : train)
+      if (episodes.empty() || episodes.back() != data.values(row, episodeCol))
+        episodes.push_back(data.values(row, episodeCol));
+    const size_t n = episodes.size(), k = static_cast<size_t>(o.folds);
+    if (n < k)
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--folds {}: only {} fitting episodes", o.folds, n));
+    for (size_t fold = 0; fold < k; ++fold) {
+      std::set<double> held(episodes.begin() + static_cast<long>(fold * n / k),
+                            episodes.begin() + static_cast<long>((fold + 1) * n / k));
+      std::vector<long> in, out;
+      for (long row : train)
+        (held.count(data.values(row, episodeCol)) ? out : in).push_back(row);
+      Dataset subset{data.columns, rows(data.values, in)};
+      DistillOptions one = o;
+      one.dataset = &subset;
+      one.testFraction = 0;
+      one.folds = 0;
+      one.refineSeeds.clear();
+      DistillResult f = distill(one);
+      MatrixXd th = f.library.evaluate(rows(x, out)), yy = rows(y, out);
+      r.foldMse.push_back(mse(th, yy, f.coef));
+      r.foldQuantizedMse.push_back(mse(th, yy, f.quantized));
+    }
+  }
   for (size_t i = 0; i < o.inputs.size(); ++i) {
     auto known = o.env ? knownRange(*o.env, o.inputs[i]) : std::nullopt;
     r.inputRanges.push_back(known ? *known : dataRange(x.col(static_cast<long>(i))));
@@ -420,6 +450,19 @@ DistillResult distill(const DistillOptions& o) {
     j["quantized_test_mse"] = r.quantizedTestMse;
   }
   j["nonzeros"] = r.nonzeros;
+  if (!r.foldMse.empty()) {
+    auto average = [](const std::vector<double>& v) {
+      double sum = 0;
+      for (double e : v)
+        sum += e;
+      return sum / static_cast<double>(v.size());
+    };
+    j["cross_validation"] = {{"folds", o.folds},
+                             {"test_mse", r.foldMse},
+                             {"quantized_test_mse", r.foldQuantizedMse},
+                             {"mean_test_mse", average(r.foldMse)},
+                             {"mean_quantized_test_mse", average(r.foldQuantizedMse)}};
+  }
   if (r.refined) {
     j["refined"] = {{"seeds", fmt::format("{}..{}", o.refineSeeds.front(), o.refineSeeds.back())},
                     {"evaluations", r.refined->evaluations},
@@ -448,6 +491,7 @@ DistillResult distill(const DistillOptions& o) {
                      {"quant", o.quant.describe()},
                      {"drop_redundant", o.dropRedundant},
                      {"bounds", boundsJson(o.bounds)},
+                     {"folds", o.folds},
                      {"cost_weight", o.costWeight},
                      {"saturation_aware", o.saturationAware},
                      {"saturation_margin", o.saturationMargin},

@@ -42,7 +42,10 @@ struct DistillOptions {
   bool qat = false;
   std::optional<sim::EnvId> env; ///< for the law's input and output ranges
   double testFraction = 0.2;     ///< the last episodes, held out
-  bool dropRedundant = true;     ///< Library::withoutRedundant before fitting (off: PySINDy parity)
+  /// > 1: K-fold cross-validation over the fitting episodes (contiguous groups of episodes;
+  /// each fold refitted on the others with the same settings, no refinement).
+  int folds = 0;
+  bool dropRedundant = true; ///< Library::withoutRedundant before fitting (off: PySINDy parity)
   /// Hardware-cost regulariser: each feature's threshold is scaled by 1 + costWeight x (the
   /// multiplies the compiler needs for that monomial alone), so costly terms must earn more.
   double costWeight = 0;
@@ -67,6 +70,8 @@ struct DistillResult {
   double quantizedMse = 0; ///< fit MSE of what the law holds (quantised, refined)
   int nonzeros = 0;
   std::optional<RefineResult> refined;
+  /// K-fold: per fold, the held-out MSE of the float fit and of the quantised law.
+  std::vector<double> foldMse, foldQuantizedMse;
   std::vector<SaturatedFit> saturation; ///< per target, when saturation-aware (the float fit)
   std::vector<std::pair<double, double>> inputRanges, targetRanges;
   std::string lawText, json;
