@@ -95,7 +95,7 @@ add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/n
   trainer/rl/train.cpp trainer/rl/presets.cpp trainer/rl/evaluate.cpp trainer/rl/experiment.cpp
   trainer/sindy/library.cpp trainer/sindy/optimizers.cpp trainer/sindy/quantize.cpp
   trainer/sindy/distill.cpp trainer/sindy/saturation.cpp trainer/sindy/search.cpp
-  trainer/sindy/qp_step.cpp trainer/sindy/refine.cpp)
+  trainer/sindy/qp_step.cpp trainer/sindy/refine.cpp trainer/sindy/dagger.cpp)
 target_include_directories(shiftlaw_trainer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim Eigen3::Eigen fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads NLopt::nlopt)

@@ -32,6 +32,34 @@ const char* envName(EnvId id) {
   return "?";
 }
 
+std::vector<std::string> observationNames(EnvId env) {
+  switch (env) {
+  case EnvId::Pendulum:
+    return {"cos_th", "sin_th", "thdot"};
+  case EnvId::MountainCar:
+    return {"position", "velocity"};
+  case EnvId::CartPole:
+    return {"x", "x_dot", "theta", "theta_dot"};
+  case EnvId::DelFly:
+    return {"e_theta", "q", "u", "w", "e_z"};
+  }
+  return {};
+}
+
+std::vector<std::string> actionNames(EnvId env) {
+  switch (env) {
+  case EnvId::Pendulum:
+    return {"torque"};
+  case EnvId::MountainCar:
+    return {"force"};
+  case EnvId::CartPole:
+    return {"push"};
+  case EnvId::DelFly:
+    return {"gamma_cmd", "delta_f"};
+  }
+  return {};
+}
+
 namespace {
 double median(std::vector<double> v) {
   if (v.empty()) return 0;

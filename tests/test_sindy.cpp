@@ -688,3 +688,50 @@ TEST(SindyDistill, KFoldHoldsOutWholeEpisodes) {
 }
 
 } // namespace
+
+namespace {
+
+// DAgger: the teacher is a saturating PD, u = clamp(-10 s - 2 w, -2, 2) (a linear policy file
+// written here), and its own data has w = 2 s on every row, so s and w cannot be told apart
+// and the first student keeps one term. Driving the plant, the student visits states with
+// w != 2 s; relabelled by the teacher, they pin both gains.
+TEST(SindyDagger, StudentDrivenStatesSeparateCollinearFeatures) {
+  fs::path dir = scratchDir("distill-dagger");
+  fs::create_directories(dir / "teacher");
+  std::ofstream(dir / "teacher" / "policy.json")
+      << R"({"format": "shiftlaw-policy", "version": 1, "algo": "td3", "env": "pendulum",
+ "head": "gaussian", "obs_size": 3, "act_size": 1, "action_scale": [2.0],
+ "actor": {"inputs": 3, "hidden": [], "outputs": 1, "activation": "tanh",
+           "params": [0, -10, -2, 0]},
+ "normalizer": {"observations": false, "mean": [0, 0, 0], "var": [1, 1, 1], "count": 1,
+                "clip": 10, "epsilon": 1e-8}})";
+  {
+    std::ofstream csv(dir / "data.csv");
+    csv << "episode,step,cos_th,sin_th,thdot,norm_cos_th,norm_sin_th,norm_thdot,torque\n";
+    for (int e = 0; e < 5; ++e)
+      for (int k = 0; k < 40; ++k) {
+        double th = 2.5 * std::sin(0.3 * k + e), s = std::sin(th), c = std::cos(th), w = 2 * s;
+        double u = std::clamp(-10 * s - 2 * w, -2.0, 2.0);
+        csv << e << "," << k << fmt::format(",{},{},{},{},{},{},{}\n", c, s, w, c, s, w, u);
+      }
+  }
+  nlohmann::json j = distillJson(
+      dir, "--inputs cos_th,sin_th,thdot --targets torque --env pendulum --library "
+           "terms:\"sin_th,thdot\" --threshold 0.01 --saturation-aware --saturation-margin 0 "
+           "--dagger 2 --dagger-episodes 5 --teacher " +
+               (dir / "teacher").string());
+  const auto& rounds = j["dagger"]["rounds"];
+  ASSERT_EQ(rounds.size(), 3u);
+  EXPECT_EQ(rounds[0]["terms"], 1); // thdot = 2 sin_th on the teacher's rows
+  EXPECT_EQ(rounds[1]["samples"].get<long>(), 200 + 5 * 200); // 5 episodes of 200 steps
+  EXPECT_EQ(rounds[2]["terms"], 2);
+  EXPECT_NEAR(rounds[2]["coefficients"][0][0].get<double>(), -10, 1e-6);
+  EXPECT_NEAR(rounds[2]["coefficients"][0][1].get<double>(), -2, 1e-6);
+  // The kept round is the best one while driving, and its law is the one written.
+  size_t kept = j["dagger"]["kept_round"];
+  for (const auto& r : rounds)
+    EXPECT_LE(r["student_return"].get<double>(), rounds[kept]["student_return"].get<double>());
+  EXPECT_EQ(j["coefficients"], rounds[kept]["coefficients"]);
+}
+
+} // namespace

@@ -3,6 +3,7 @@
 #include "compiler/frontend/diagnostics.h"
 #include "sim/episode.h"
 #include "tools/commands.h"
+#include "trainer/sindy/dagger.h"
 #include "trainer/sindy/distill.h"
 #include "trainer/sindy/search.h"
 
@@ -40,7 +41,8 @@ Command registerDistill(CLI::App& app) {
                                        quant = "none", out, json, env, grid, evalSeeds = "0..199",
                                        table, refineSeeds;
     int refineEvals = 2000;
-    int maxTerms = 0, refineTop = 0, folds = 0;
+    int maxTerms = 0, refineTop = 0, folds = 0, dagger = 0, daggerEpisodes = 50;
+    std::string teacher;
     double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2, costWeight = 0,
            saturationMargin = 0.005;
     int maxIter = -1;
@@ -100,6 +102,14 @@ Command registerDistill(CLI::App& app) {
   app.add_option("--folds", f->folds,
                  "K-fold cross-validation over the fitting episodes (MSEs in the JSON)")
       ->check(CLI::Range(2, 1000));
+  app.add_option("--dagger", f->dagger,
+                 "DAgger rounds: the student drives the plant, --teacher labels the states it "
+                 "visits, the rows join the data; the best round's law is kept (needs --env)")
+      ->check(CLI::Range(1, 100));
+  app.add_option("--teacher", f->teacher, "--dagger: the teacher policy (train's DIR/best)");
+  app.add_option("--dagger-episodes", f->daggerEpisodes, "--dagger: episodes per round")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   app.add_option("--grid", f->grid,
                  "search: thesis (Table 4 STLSQ grid) or students; candidates ranked by the "
                  "closed-loop return of the quantised law in bit-exact fixed point (needs --env)");
@@ -185,7 +195,23 @@ Command registerDistill(CLI::App& app) {
                                f->out.empty() ? "" : " -> " + f->out);
       return 0;
     }
-    sindy::DistillResult r = sindy::distill(o);
+    sindy::DistillResult r;
+    if (f->dagger > 0) {
+      if (f->teacher.empty()) userError(nullptr, {}, "E-usage", "--dagger needs --teacher DIR");
+      sindy::DaggerOptions d;
+      d.teacher = f->teacher;
+      d.rounds = f->dagger;
+      d.episodes = f->daggerEpisodes;
+      sindy::DaggerResult dr = sindy::distillWithDagger(o, d);
+      for (size_t k = 0; k < dr.rounds.size(); ++k)
+        std::cerr << fmt::format("distill: DAgger fit {}: {} rows, {} terms, return {:.1f} while "
+                                 "driving{}\n",
+                                 k, dr.rounds[k].samples, dr.rounds[k].terms,
+                                 dr.rounds[k].studentReturn, k == dr.bestRound ? " (kept)" : "");
+      r = std::move(dr.best);
+    } else {
+      r = sindy::distill(o);
+    }
     if (!f->out.empty()) writeFileAtomic(f->out, r.lawText);
     if (!f->json.empty()) writeFileAtomic(f->json, r.json);
     if (f->out.empty()) std::cout << r.lawText;

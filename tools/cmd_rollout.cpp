@@ -1,9 +1,9 @@
 // shiftlaw rollout: a policy's deterministic episodes as CSV, the distiller's data.
 #include "compiler/driver/compile.h"
+#include "sim/controllers.h"
 #include "sim/episode.h"
 #include "tools/commands.h"
 #include "tools/plant_options.h"
-#include "sim/controllers.h"
 #include "trainer/rl/evaluate.h"
 
 #include <fmt/format.h>
@@ -15,34 +15,6 @@
 namespace shiftlaw::tools {
 
 namespace {
-
-std::vector<std::string> observationNames(sim::EnvId env) {
-  switch (env) {
-  case sim::EnvId::Pendulum:
-    return {"cos_th", "sin_th", "thdot"};
-  case sim::EnvId::MountainCar:
-    return {"position", "velocity"};
-  case sim::EnvId::CartPole:
-    return {"x", "x_dot", "theta", "theta_dot"};
-  case sim::EnvId::DelFly:
-    return {"e_theta", "q", "u", "w", "e_z"};
-  }
-  return {};
-}
-
-std::vector<std::string> actionNames(sim::EnvId env) {
-  switch (env) {
-  case sim::EnvId::Pendulum:
-    return {"torque"};
-  case sim::EnvId::MountainCar:
-    return {"force"};
-  case sim::EnvId::CartPole:
-    return {"push"};
-  case sim::EnvId::DelFly:
-    return {"gamma_cmd", "delta_f"};
-  }
-  return {};
-}
 
 /// Records each step's raw and normalised observation and the teacher's action. With a
 /// driver (DAgger), the driver's action moves the plant while the teacher's is recorded.
@@ -103,7 +75,7 @@ Command registerRollout(CLI::App& app) {
       userError(nullptr, {}, "E-usage",
                 fmt::format("the policy was trained on {}, not {}", sim::envName(policy.env),
                             sim::envName(env)));
-    std::vector<std::string> obs = observationNames(env), act = actionNames(env);
+    std::vector<std::string> obs = sim::observationNames(env), act = sim::actionNames(env);
     std::ostringstream csv;
     csv << "episode,step";
     for (const auto& n : obs)

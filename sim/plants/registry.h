@@ -7,6 +7,7 @@
 
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace shiftlaw::sim {
 
@@ -15,6 +16,9 @@ enum class EnvId { Pendulum, MountainCar, CartPole, DelFly };
 /// Parses pendulum | mountaincar | cartpole | delfly; throws UserError otherwise.
 EnvId parseEnv(const std::string& name);
 const char* envName(EnvId id);
+/// The observation and action components by name, as rollout CSVs and students call them.
+std::vector<std::string> observationNames(EnvId id);
+std::vector<std::string> actionNames(EnvId id);
 
 /// Calls f(P{}) with a default-constructed plant of the named type.
 template <typename F> decltype(auto) withPlant(EnvId id, F&& f) {

@@ -15,10 +15,9 @@ namespace shiftlaw::sindy {
 
 using Eigen::MatrixXd;
 
-double polynomialReturn(sim::EnvId env, const Library& library, const MatrixXd& coef,
-                        const std::vector<std::pair<double, double>>& inputRanges,
-                        const std::vector<std::pair<double, double>>& targetRanges,
-                        const std::vector<uint64_t>& seeds, unsigned threads) {
+sim::FloatLaw studentLaw(const Library& library, const MatrixXd& coef,
+                         const std::vector<std::pair<double, double>>& inputRanges,
+                         const std::vector<std::pair<double, double>>& targetRanges) {
   std::vector<sim::FloatPolynomial> outputs;
   for (long t = 0; t < coef.rows(); ++t) {
     sim::FloatPolynomial p;
@@ -27,10 +26,17 @@ double polynomialReturn(sim::EnvId env, const Library& library, const MatrixXd& 
       p.terms.push_back({term.coefficient, term.exponents});
     outputs.push_back(std::move(p));
   }
+  return sim::FloatLaw(std::move(outputs), inputRanges);
+}
+
+double polynomialReturn(sim::EnvId env, const Library& library, const MatrixXd& coef,
+                        const std::vector<std::pair<double, double>>& inputRanges,
+                        const std::vector<std::pair<double, double>>& targetRanges,
+                        const std::vector<uint64_t>& seeds, unsigned threads) {
+  const sim::FloatLaw law = studentLaw(library, coef, inputRanges, targetRanges);
   std::vector<sim::EpisodeRecord> e = sim::withPlant(env, [&](auto prototype) {
     return sim::evaluate(
-        prototype, [&] { return std::make_unique<sim::FloatLaw>(outputs, inputRanges); }, seeds,
-        threads);
+        prototype, [&] { return std::make_unique<sim::FloatLaw>(law); }, seeds, threads);
   });
   return sim::summarize(e).mean;
 }

@@ -11,6 +11,7 @@
 // coefficient is quantised and frozen, the others are tuned again, until all are quantised.
 #pragma once
 
+#include "sim/controllers.h"
 #include "sim/plants/registry.h"
 #include "trainer/sindy/library.h"
 #include "trainer/sindy/quantize.h"
@@ -40,6 +41,12 @@ struct RefineResult {
   double afterFloat = 0, after = 0; ///< after the float tuning; after quantised refinement
   int evaluations = 0;
 };
+
+/// The student as a controller: the polynomial in double, inputs clamped to their ranges and
+/// outputs clipped to theirs (the law as written, as eval --mode float runs it).
+sim::FloatLaw studentLaw(const Library& library, const Eigen::MatrixXd& coef,
+                         const std::vector<std::pair<double, double>>& inputRanges,
+                         const std::vector<std::pair<double, double>>& targetRanges);
 
 /// The mean closed-loop return of the polynomial (clamped inputs, clipped outputs, in
 /// double) over `seeds`.
