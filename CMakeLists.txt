@@ -32,8 +32,10 @@ if(SHIFTLAW_WERROR)
 endif()
 add_compile_definitions(SHIFTLAW_VERSION="${PROJECT_VERSION}")
 
-# diagnostics: source locations and user errors, shared by every layer.
-add_library(shiftlaw_diagnostics compiler/frontend/diagnostics.cpp)
+# diagnostics and support: source locations, user errors, atomic writes and cancellation,
+# shared by every layer.
+add_library(shiftlaw_diagnostics compiler/frontend/diagnostics.cpp support/atomic_file.cpp
+  support/cancellation.cpp support/progress.cpp)
 target_include_directories(shiftlaw_diagnostics PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_diagnostics PUBLIC fmt::fmt)
 
@@ -51,6 +53,7 @@ add_library(shiftlaw_compiler
   compiler/law/polynomial.cpp
   compiler/law/coefficients.cpp
   compiler/law/implement.cpp
+  compiler/law/identifiers.cpp
   compiler/ir/ir.cpp
   compiler/ir/verifier.cpp
   compiler/ir/parser.cpp
@@ -109,10 +112,15 @@ if(SHIFTLAW_NATIVE_ARCH)
   target_compile_options(shiftlaw_trainer PUBLIC -march=native -ffp-contract=off)
 endif()
 
-add_executable(shiftlaw tools/shiftlaw.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp tools/cmd_eval.cpp
-  tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/cmd_train.cpp tools/cmd_rollout.cpp tools/cmd_distill.cpp
-  tools/plant_options.cpp)
-target_link_libraries(shiftlaw PRIVATE shiftlaw_compiler shiftlaw_sim shiftlaw_trainer CLI11::CLI11)
+# cli: the subcommands as a library (tests and the option-parsing fuzzer build the same app).
+add_library(shiftlaw_cli tools/app.cpp tools/options.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp
+  tools/cmd_eval.cpp tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/cmd_train.cpp tools/cmd_rollout.cpp
+  tools/cmd_distill.cpp tools/plant_options.cpp)
+target_include_directories(shiftlaw_cli PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_cli PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_trainer CLI11::CLI11)
+
+add_executable(shiftlaw tools/shiftlaw.cpp)
+target_link_libraries(shiftlaw PRIVATE shiftlaw_cli)
 
 enable_testing()
 add_subdirectory(tests)

@@ -143,6 +143,6 @@ struct Summary {
 Summary summarize(const std::vector<EpisodeRecord>& episodes);
 
 /// Parses "A..B" (inclusive) or a single seed.
-std::vector<uint64_t> parseSeeds(const std::string& text);
+std::vector<uint64_t> parseSeeds(const std::string& text, const std::string& flag = "--seeds");
 
 } // namespace shiftlaw::sim

@@ -18,6 +18,11 @@ EnvId parseEnv(const std::string& name) {
       fmt::format("unknown --env '{}' (expected pendulum, mountaincar, cartpole or delfly)", name));
 }
 
+const std::vector<std::string>& envNames() {
+  static const std::vector<std::string> names = {"pendulum", "mountaincar", "cartpole", "delfly"};
+  return names;
+}
+
 const char* envName(EnvId id) {
   switch (id) {
   case EnvId::Pendulum:
@@ -124,11 +129,11 @@ std::string summaryJson(const std::string& env, const std::string& mode,
   return j.dump(1) + "\n";
 }
 
-std::vector<uint64_t> parseSeeds(const std::string& text) {
+std::vector<uint64_t> parseSeeds(const std::string& text, const std::string& flag) {
   auto number = [&](const std::string& s) {
     if (s.empty() || s.size() > 12 || s.find_first_not_of("0123456789") != std::string::npos)
       userError(nullptr, {}, "E-usage",
-                fmt::format("--seeds '{}': expected A..B or a number", text));
+                fmt::format("{} '{}': expected A..B or a number of at most 12 digits", flag, text));
     return std::stoull(s);
   };
   size_t dots = text.find("..");
@@ -136,7 +141,7 @@ std::vector<uint64_t> parseSeeds(const std::string& text) {
   uint64_t b = dots == std::string::npos ? a : number(text.substr(dots + 2));
   if (b < a || b - a > 10000000)
     userError(nullptr, {}, "E-usage",
-              fmt::format("--seeds '{}': need A <= B and at most 10^7 seeds", text));
+              fmt::format("{} '{}': need A <= B and at most 10^7 seeds", flag, text));
   std::vector<uint64_t> seeds;
   for (uint64_t s = a; s <= b; ++s)
     seeds.push_back(s);

@@ -2,6 +2,7 @@
 
 #include "compiler/frontend/diagnostics.h"
 #include "sim/subprocess.h"
+#include "support/atomic_file.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -204,9 +205,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
                                  {"luts", ratio(naive.luts, ours.luts)},
                                  {"ffs", ratio(naive.ffs, ours.ffs)}};
   r.json = out.dump(2) + "\n";
-  std::string tmp = (dir / "synth.json.tmp").string();
-  std::ofstream(tmp) << r.json;
-  fs::rename(tmp, dir / "synth.json");
+  writeFileAtomic((dir / "synth.json").string(), r.json);
   r.baselineDsps = naive.dsps;
   r.baselineLuts = naive.luts;
   return r;

@@ -31,3 +31,6 @@ target_link_libraries(test_sindy PRIVATE shiftlaw_trainer)
 # The generator behind scripts/random-laws-check.sh (not a test itself).
 add_executable(random_law_tool random_law_tool.cpp)
 target_link_libraries(random_law_tool PRIVATE fmt::fmt)
+shiftlaw_test(test_options)
+target_link_libraries(test_options PRIVATE shiftlaw_cli)
+shiftlaw_test(test_cancellation)

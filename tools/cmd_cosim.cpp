@@ -7,6 +7,7 @@
 #include "sim/rtl_model.h"
 #include "sim/subprocess.h"
 #include "tools/commands.h"
+#include "tools/options.h"
 #include "tools/plant_options.h"
 
 #include <fmt/format.h>
@@ -78,19 +79,17 @@ Command registerCosim(CLI::App& app) {
   };
   auto f = std::make_shared<Flags>();
   app.add_option("dir", f->dir, "a compiled design directory")->required();
-  app.add_option("--env", f->env, "pendulum | mountaincar | cartpole | delfly")->required();
-  app.add_option("--seeds", f->seeds, "episodes: reset seeds A..B, inclusive")
-      ->capture_default_str();
-  app.add_option("--json", f->json, "per-episode results and the summary");
-  app.add_option("--csv", f->csv, "trajectories of the first seed (RTL and float law)");
-  app.add_option("--vcd", f->vcd, "a waveform of the first episode");
-  app.add_option("--plot", f->plot, "a PNG of the first seed's trajectories (gnuplot)");
-  app.add_option("--batch", f->batch, "episodes streamed through one RTL instance in lockstep")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 4096));
-  app.add_option("--clock-mhz", f->clockMhz, "FPGA clock, for the latency report")
-      ->capture_default_str();
-  app.add_option("--threads", f->threads, "worker threads")->capture_default_str();
+  addChoice(app, "--env", f->env, "the plant", envChoices())->required();
+  addSeeds(app, "--seeds", f->seeds, "episodes: reset seeds A..B, inclusive");
+  addOutputPath(app, "--json", f->json, "per-episode results and the summary");
+  addOutputPath(app, "--csv", f->csv, "trajectories of the first seed (RTL and float law)");
+  addOutputPath(app, "--vcd", f->vcd, "a waveform of the first episode");
+  addOutputPath(app, "--plot", f->plot, "a PNG of the first seed's trajectories (gnuplot)");
+  addNumber(app, "--batch", f->batch, "episodes streamed through one RTL instance in lockstep",
+            size_t{1}, size_t{4096});
+  addNumber(app, "--clock-mhz", f->clockMhz, "FPGA clock, for the latency report", 0.001,
+            10000.0);
+  addNumber(app, "--threads", f->threads, "worker threads", 1u, 256u);
   addPlantFlags(app, f->plant);
   return [f]() -> int {
     sim::EnvId env = sim::parseEnv(f->env);

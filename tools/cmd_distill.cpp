@@ -3,6 +3,7 @@
 #include "compiler/frontend/diagnostics.h"
 #include "sim/episode.h"
 #include "tools/commands.h"
+#include "tools/options.h"
 #include "trainer/sindy/dagger.h"
 #include "trainer/sindy/distill.h"
 #include "trainer/sindy/search.h"
@@ -43,9 +44,9 @@ Command registerDistill(CLI::App& app) {
     int refineEvals = 2000;
     int maxTerms = 0, refineTop = 0, folds = 0, dagger = 0, daggerEpisodes = 50;
     std::string teacher;
-    double threshold = 0.1, alpha = -1, nu = 1, testFraction = 0.2, costWeight = 0,
-           saturationMargin = 0.005;
-    int maxIter = -1;
+    double threshold = 0.1, nu = 1, testFraction = 0.2, costWeight = 0, saturationMargin = 0.005;
+    std::optional<double> alpha;
+    std::optional<int> maxIter;
     bool normalizeColumns = false, unbias = false, noUnbias = false, qat = false,
          keepRedundant = false, saturationAware = false;
     std::vector<std::string> fix, bounds;
@@ -59,12 +60,15 @@ Command registerDistill(CLI::App& app) {
                  "poly:D, poly:D:nointeraction, terms:\"1,c,s*w\", fourier:K (cos_X/sin_X pairs), "
                  "hw:D (the thesis's (A+B)*C+D library), or several joined by +")
       ->capture_default_str();
-  app.add_option("--optimizer", f->optimizer, "stlsq | sr3 | csr3 | lasso")->capture_default_str();
-  app.add_option("--threshold", f->threshold, "STLSQ / SR3 threshold")->capture_default_str();
-  app.add_option("--alpha", f->alpha, "STLSQ ridge (default 0.05), Lasso alpha (default 1)");
-  app.add_option("--nu", f->nu, "SR3 relaxation")->capture_default_str();
-  app.add_option("--thresholder", f->thresholder, "SR3: l0 | l1")->capture_default_str();
-  app.add_option("--max-iter", f->maxIter, "iterations (default: the optimizer's)");
+  addChoice(app, "--optimizer", f->optimizer, "the sparse regression",
+            {"stlsq", "sr3", "csr3", "lasso"});
+  addNumber(app, "--threshold", f->threshold, "STLSQ / SR3 threshold", 0.0, 1e6);
+  addNumber(app, "--alpha", f->alpha, "STLSQ ridge (default 0.05), Lasso alpha (default 1)", 0.0,
+            1e6);
+  addNumber(app, "--nu", f->nu, "SR3 relaxation", 1e-12, 1e6);
+  addChoice(app, "--thresholder", f->thresholder, "SR3's proximal operator", {"l0", "l1"});
+  addNumber(app, "--max-iter", f->maxIter, "iterations (default: the optimizer's)", 1,
+            10'000'000);
   app.add_flag("--normalize-columns", f->normalizeColumns, "fit on unit-norm library columns");
   app.add_flag("--unbias", f->unbias, "refit the support by least squares (the default)");
   app.add_flag("--no-unbias", f->noUnbias, "keep the optimizer's coefficients");
@@ -75,53 +79,51 @@ Command registerDistill(CLI::App& app) {
   app.add_option("--quant", f->quant, "none | sbq[:MIN:MAX] | csd:K[:MIN:MAX] | fixed:F")
       ->capture_default_str();
   app.add_flag("--qat", f->qat, "quantisation-aware: quantise, freeze and refit the rest");
-  app.add_option("--cost-weight", f->costWeight,
-                 "hardware-cost regulariser: scale each term's threshold by 1 + W x its DSP "
-                 "multiplies (the compiler's cost model)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 100.0));
+  addNumber(app, "--cost-weight", f->costWeight,
+            "hardware-cost regulariser: scale each term's threshold by 1 + W x its DSP "
+            "multiplies (the compiler's cost model)",
+            0.0, 100.0);
   app.add_flag("--saturation-aware", f->saturationAware,
                "the output saturates to the action range: teacher actions at a bound are "
                "censored (any prediction beyond is right), not targets (needs --env)");
-  app.add_option("--saturation-margin", f->saturationMargin,
-                 "a teacher action within this fraction of the range of a bound is saturated")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.5));
-  app.add_option("--refine-seeds", f->refineSeeds,
-                 "tune the fitted terms' coefficients for the closed-loop return on these "
-                 "training seeds (keep them apart from the report seeds 0..999; needs --env)");
-  app.add_option("--refine-evals", f->refineEvals, "closed-loop evaluations for --refine-seeds")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
+  addNumber(app, "--saturation-margin", f->saturationMargin,
+            "a teacher action within this fraction of the range of a bound is saturated", 0.0,
+            0.5);
+  addSeeds(app, "--refine-seeds", f->refineSeeds,
+           "tune the fitted terms' coefficients for the closed-loop return on these "
+           "training seeds (keep them apart from the report seeds 0..999; needs --env)");
+  addNumber(app, "--refine-evals", f->refineEvals, "closed-loop evaluations for --refine-seeds",
+            1, 100000);
   app.add_flag("--keep-redundant", f->keepRedundant,
                "fit the whole library (PySINDy parity): no identity or collinearity filter");
-  app.add_option("--env", f->env, "the plant, for the law's input and output ranges");
-  app.add_option("--test-fraction", f->testFraction, "episodes held out for the test MSE")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.9));
-  app.add_option("--folds", f->folds,
-                 "K-fold cross-validation over the fitting episodes (MSEs in the JSON)")
-      ->check(CLI::Range(2, 1000));
-  app.add_option("--dagger", f->dagger,
-                 "DAgger rounds: the student drives the plant, --teacher labels the states it "
-                 "visits, the rows join the data; the best round's law is kept (needs --env)")
-      ->check(CLI::Range(1, 100));
+  addChoice(app, "--env", f->env, "the plant, for the law's input and output ranges",
+            envChoices());
+  addNumber(app, "--test-fraction", f->testFraction, "episodes held out for the test MSE", 0.0,
+            0.9);
+  addNumber(app, "--folds", f->folds,
+            "K-fold cross-validation over the fitting episodes (MSEs in the JSON)", 2, 1000);
+  addNumber(app, "--dagger", f->dagger,
+            "DAgger rounds: the student drives the plant, --teacher labels the states it "
+            "visits, the rows join the data; the best round's law is kept (needs --env)",
+            1, 100);
   app.add_option("--teacher", f->teacher, "--dagger: the teacher policy (train's DIR/best)");
-  app.add_option("--dagger-episodes", f->daggerEpisodes, "--dagger: episodes per round")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  app.add_option("--grid", f->grid,
-                 "search: thesis (Table 4 STLSQ grid) or students; candidates ranked by the "
-                 "closed-loop return of the quantised law in bit-exact fixed point (needs --env)");
-  app.add_option("--eval-seeds", f->evalSeeds, "--grid: closed-loop episodes")
-      ->capture_default_str();
-  app.add_option("--max-terms", f->maxTerms, "--grid: skip laws with more terms");
-  app.add_option("--refine-top", f->refineTop,
-                 "--grid: refine the best K candidates in closed loop (--refine-seeds) and rank "
-                 "them with the rest");
-  app.add_option("--table", f->table, "--grid: write the ranked candidates (Markdown) here");
-  app.add_option("--out", f->out, "write the student law here");
-  app.add_option("--json", f->json, "write features, coefficients and fit statistics here");
+  addNumber(app, "--dagger-episodes", f->daggerEpisodes, "--dagger: episodes per round", 1,
+            100000);
+  addChoice(app, "--grid", f->grid,
+            "search: thesis (Table 4 STLSQ grid) or students; candidates ranked by the "
+            "closed-loop return of the quantised law in bit-exact fixed point (needs --env)",
+            {"thesis", "students"});
+  addSeeds(app, "--eval-seeds", f->evalSeeds, "--grid: closed-loop episodes");
+  addNumber(app, "--max-terms", f->maxTerms, "--grid: skip laws with more terms (0: no limit)",
+            0, 100000);
+  addNumber(app, "--refine-top", f->refineTop,
+            "--grid: refine the best K candidates in closed loop (--refine-seeds) and rank "
+            "them with the rest",
+            0, 1000);
+  addOutputPath(app, "--table", f->table,
+                "--grid: write the ranked candidates (Markdown) here");
+  addOutputPath(app, "--out", f->out, "write the student law here");
+  addOutputPath(app, "--json", f->json, "write features, coefficients and fit statistics here");
   return [f] {
     sindy::DistillOptions o;
     o.data = f->data;
@@ -130,13 +132,11 @@ Command registerDistill(CLI::App& app) {
     o.library = f->library;
     o.fit.optimizer = f->optimizer;
     o.fit.threshold = f->threshold;
-    o.fit.alpha = f->alpha >= 0 ? f->alpha : (f->optimizer == "lasso" ? 1.0 : 0.05);
+    o.fit.alpha = f->alpha ? *f->alpha : (f->optimizer == "lasso" ? 1.0 : 0.05);
     if (f->optimizer == "lasso") o.fit.tol = 1e-4;
     o.fit.nu = f->nu;
-    if (f->thresholder != "l0" && f->thresholder != "l1")
-      userError(nullptr, {}, "E-usage", "--thresholder must be l0 or l1");
     o.fit.thresholder = f->thresholder;
-    o.fit.maxIter = f->maxIter;
+    o.fit.maxIter = f->maxIter ? *f->maxIter : -1;
     o.fit.normalizeColumns = f->normalizeColumns;
     if (f->unbias && f->noUnbias)
       userError(nullptr, {}, "E-usage", "--unbias and --no-unbias contradict each other");
@@ -169,14 +169,14 @@ Command registerDistill(CLI::App& app) {
     o.costWeight = f->costWeight;
     o.saturationAware = f->saturationAware;
     o.saturationMargin = f->saturationMargin;
-    if (!f->refineSeeds.empty()) o.refineSeeds = sim::parseSeeds(f->refineSeeds);
+    if (!f->refineSeeds.empty()) o.refineSeeds = sim::parseSeeds(f->refineSeeds, "--refine-seeds");
     o.refineEvaluations = f->refineEvals;
     o.threads = std::max(1u, std::thread::hardware_concurrency());
     if (!f->grid.empty()) {
       sindy::SearchOptions so;
       so.base = o;
       so.grid = f->grid;
-      so.evalSeeds = sim::parseSeeds(f->evalSeeds);
+      so.evalSeeds = sim::parseSeeds(f->evalSeeds, "--eval-seeds");
       so.maxTerms = f->maxTerms;
       so.refineTop = f->refineTop;
       so.threads = std::max(1u, std::thread::hardware_concurrency());

@@ -42,25 +42,24 @@ Command registerEval(CLI::App& app) {
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   };
   auto f = std::make_shared<Flags>();
-  app.add_option("--env", f->env, "pendulum | mountaincar | cartpole | delfly")->required();
+  addChoice(app, "--env", f->env, "the plant", envChoices())->required();
   app.add_option("--law", f->law, "a law file (its inputs take the observation, in order)");
-  app.add_option("--mode", f->mode,
-                 "float (the law as written, double) | fixed (bit-exact) | rtl (Verilator)")
-      ->capture_default_str();
-  app.add_option(
-         "--engine", f->engine,
-         "fixed mode: tape (the interpreter) | native (the C model, compiled; same bits, faster)")
-      ->capture_default_str();
+  addChoice(app, "--mode", f->mode,
+            "float (the law as written, double) | fixed (bit-exact) | rtl (Verilator)",
+            {"float", "fixed", "rtl"});
+  addChoice(app, "--engine", f->engine,
+            "fixed mode: tape (the interpreter) | native (the C model, compiled; same bits, "
+            "faster)",
+            {"tape", "native"});
   app.add_option("--rtl", f->rtl,
                  "a compiled design directory (fixed and rtl modes use it instead of compiling)");
   app.add_option("--policy", f->policy, "a trained policy directory (train's DIR/best)");
-  app.add_option("--seeds", f->seeds, "episodes: reset seeds A..B, inclusive")
-      ->capture_default_str();
-  app.add_option("--json", f->json, "write per-episode results and the summary here");
-  app.add_option("--dialect", f->dialect, "law | pysindy | seed")->capture_default_str();
+  addSeeds(app, "--seeds", f->seeds, "episodes: reset seeds A..B, inclusive");
+  addOutputPath(app, "--json", f->json, "write per-episode results and the summary here");
+  addChoice(app, "--dialect", f->dialect, "the law's format", {"law", "pysindy", "seed"});
   app.add_option("--inputs", f->inputs, "pysindy/seed: input ranges");
   app.add_option("--outputs", f->outputs, "pysindy/seed: output ranges");
-  app.add_option("--threads", f->threads, "worker threads")->capture_default_str();
+  addNumber(app, "--threads", f->threads, "worker threads", 1u, 256u);
   addPlantFlags(app, f->plant);
   return [f] {
     sim::EnvId env = sim::parseEnv(f->env);

@@ -3,6 +3,7 @@
 #include "sim/controllers.h"
 #include "sim/episode.h"
 #include "tools/commands.h"
+#include "tools/options.h"
 #include "tools/plant_options.h"
 #include "trainer/rl/evaluate.h"
 
@@ -56,14 +57,12 @@ Command registerRollout(CLI::App& app) {
   };
   auto f = std::make_shared<Flags>();
   app.add_option("--policy", f->policy, "a policy directory (train's DIR/best)")->required();
-  app.add_option("--env", f->env, "the plant (must be the policy's)")->required();
-  app.add_option("--episodes", f->episodes, "episodes")
-      ->capture_default_str()
-      ->check(CLI::Range(1L, 10'000'000L));
-  app.add_option("--first-seed", f->firstSeed,
-                 "reset seed of the first episode (default away from the evaluation seeds 0..999)")
-      ->capture_default_str();
-  app.add_option("--out", f->out, "the CSV to write")->required();
+  addChoice(app, "--env", f->env, "the plant (must be the policy's)", envChoices())->required();
+  addNumber(app, "--episodes", f->episodes, "episodes", 1L, 10'000'000L);
+  addNumber(app, "--first-seed", f->firstSeed,
+            "reset seed of the first episode (default away from the evaluation seeds 0..999)",
+            uint64_t{0}, kMaxSeed - 10'000'000);
+  addOutputPath(app, "--out", f->out, "the CSV to write")->required();
   app.add_option("--drive", f->drive,
                  "DAgger: a law (a student) moves the plant; the teacher's actions are recorded "
                  "for the states it visits");

@@ -1,5 +1,6 @@
 #include "synth/synthesize.h"
 #include "tools/commands.h"
+#include "tools/options.h"
 
 #include <fmt/format.h>
 
@@ -15,11 +16,10 @@ Command registerSynth(CLI::App& app) {
   };
   auto f = std::make_shared<Flags>();
   app.add_option("dir", f->dir, "a compiled design directory")->required();
-  app.add_option("--target", f->target,
-                 "generic | ice40up5k | ice40hx8k | xc7 | ecp5 (default: the design's)");
-  app.add_option("--seeds", f->seeds, "nextpnr placements (iCE40 UP5K); Fmax is their median")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 50));
+  std::vector<std::string> targets = targetNames();
+  addChoice(app, "--target", f->target, "the target (default: the design's)", targets);
+  addNumber(app, "--seeds", f->seeds, "nextpnr placements (iCE40 UP5K); Fmax is their median", 1,
+            50);
   return [f] {
     synth::SynthOptions o;
     o.target = f->target;

@@ -2,6 +2,7 @@
 #include "compiler/frontend/diagnostics.h"
 #include "sim/episode.h"
 #include "tools/commands.h"
+#include "tools/options.h"
 #include "tools/plant_options.h"
 #include "trainer/rl/experiment.h"
 #include "trainer/rl/presets.h"
@@ -53,35 +54,45 @@ Command registerTrain(CLI::App& app) {
   struct Flags {
     std::string env, algo = "all", preset = "zoo", seeds = "0", out, net, shard,
                      selectSeeds = "1000..1199", reportSeeds = "0..999";
-    long steps = 0;
+    std::optional<long> steps;
     bool normalize = false, noNormalize = false, noShaping = false, noPlot = false;
     std::vector<std::string> merge;
     PlantFlags plant;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   };
   auto f = std::make_shared<Flags>();
-  app.add_option("--env", f->env, "pendulum | mountaincar | cartpole | delfly")->required();
-  app.add_option("--algo", f->algo, "ppo | sac | td3 | all")->capture_default_str();
-  app.add_option("--preset", f->preset, "zoo | thesis | fast")->capture_default_str();
-  app.add_option("--seeds", f->seeds, "training seeds: 0,1,2 or 0..2")->capture_default_str();
-  app.add_option("--steps", f->steps, "environment steps per run (default: the preset's)");
+  addChoice(app, "--env", f->env, "the plant", envChoices())->required();
+  addChoice(app, "--algo", f->algo, "the algorithm, or all", {"ppo", "sac", "td3", "all"});
+  addChoice(app, "--preset", f->preset, "hyperparameters", {"zoo", "thesis", "fast"});
+  app.add_option("--seeds", f->seeds, "training seeds: 0,1,2 or 0..2")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            try {
+              parseSeedList(text);
+            } catch (const std::exception& e) {
+              return e.what();
+            }
+            return {};
+          },
+          "SEEDS", "seeds"));
+  addNumber(app, "--steps", f->steps, "environment steps per run (default: the preset's)", 1L,
+            10'000'000'000L);
   app.add_option("--net", f->net, "hidden layer widths for every network, e.g. 64,64");
   app.add_flag("--normalize", f->normalize, "normalise observations (VecNormalize)");
   app.add_flag("--no-normalize", f->noNormalize, "do not normalise observations");
   app.add_flag("--no-shaping", f->noShaping,
                "mountaincar: learn from the plain reward (shaping is on by default)");
-  app.add_option("--select-seeds", f->selectSeeds, "episodes that rank the runs")
-      ->capture_default_str();
-  app.add_option("--report-seeds", f->reportSeeds, "episodes that evaluate the winners")
-      ->capture_default_str();
+  addSeeds(app, "--select-seeds", f->selectSeeds, "episodes that rank the runs");
+  addSeeds(app, "--report-seeds", f->reportSeeds, "episodes that evaluate the winners");
   app.add_option("--shard", f->shard,
                  "i/N: run only grid jobs k with k mod N == i (Slurm: "
                  "$SLURM_ARRAY_TASK_ID/N; Kubernetes: $JOB_COMPLETION_INDEX/N)");
   app.add_option("--merge", f->merge, "combine these shard directories into --out and select")
       ->expected(1, -1);
-  app.add_option("--threads", f->threads, "runs trained at once")->capture_default_str();
+  addNumber(app, "--threads", f->threads, "runs trained at once", 1u, 256u);
   app.add_flag("--no-plot", f->noPlot, "skip curves.png");
-  app.add_option("--out", f->out, "output directory")->required();
+  addOutputPath(app, "--out", f->out, "output directory", true)->required();
   addPlantFlags(app, f->plant);
   return [f] {
     rl::ExperimentOptions o;
@@ -96,15 +107,14 @@ Command registerTrain(CLI::App& app) {
     o.algos = f->algo == "all" ? rl::allAlgorithms(o.env) : std::vector<std::string>{f->algo};
     o.preset = f->preset;
     o.seeds = parseSeedList(f->seeds);
-    if (f->steps < 0) userError(nullptr, {}, "E-usage", "--steps must be positive");
-    if (f->steps > 0) o.steps = f->steps;
+    if (f->steps) o.steps = *f->steps;
     if (!f->net.empty()) o.net = parseNet(f->net);
     if (f->normalize && f->noNormalize)
       userError(nullptr, {}, "E-usage", "--normalize and --no-normalize contradict each other");
     if (f->normalize) o.normalizeObservations = true;
     if (f->noNormalize) o.normalizeObservations = false;
-    o.selectSeeds = sim::parseSeeds(f->selectSeeds);
-    o.reportSeeds = sim::parseSeeds(f->reportSeeds);
+    o.selectSeeds = sim::parseSeeds(f->selectSeeds, "--select-seeds");
+    o.reportSeeds = sim::parseSeeds(f->reportSeeds, "--report-seeds");
     if (!f->shard.empty()) std::tie(o.shardIndex, o.shardCount) = rl::parseShard(f->shard);
     o.threads = f->threads;
     o.out = f->out;

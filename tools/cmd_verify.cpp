@@ -1,5 +1,6 @@
 #include "sim/verify.h"
 #include "tools/commands.h"
+#include "tools/options.h"
 
 #include <fmt/format.h>
 
@@ -15,9 +16,9 @@ Command registerVerify(CLI::App& app) {
   };
   auto f = std::make_shared<Flags>();
   app.add_option("dir", f->dir, "a directory written by shiftlaw compile")->required();
-  app.add_option("--vectors", f->vectors, "random vectors beyond the box corners")
-      ->capture_default_str();
-  app.add_option("--seed", f->seed, "seed of the random vectors")->capture_default_str();
+  addNumber(app, "--vectors", f->vectors, "random vectors beyond the box corners", uint64_t{0},
+            uint64_t{1'000'000'000});
+  addNumber(app, "--seed", f->seed, "seed of the random vectors", uint64_t{0}, kMaxSeed);
   return [f] {
     sim::VerifyOptions o;
     o.vectors = f->vectors;

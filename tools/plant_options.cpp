@@ -1,6 +1,7 @@
 #include "tools/plant_options.h"
 
 #include <filesystem>
+#include <iostream>
 #include <fstream>
 #include <sstream>
 
@@ -19,6 +20,8 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
     o.frontend.inputs = inputs;
     o.frontend.outputs = outputs;
     CompiledDesign c = compileLaw(law, o);
+    for (const auto& w : c.warnings)
+      std::cerr << w << "\n";
     if (!needDirectory) {
       d.tape = runtime::tapeFromJson(c.tapeJson);
       d.implJson = c.implJson;

@@ -5,6 +5,7 @@
 #include "compiler/driver/compile.h"
 #include "runtime/tape.h"
 #include "sim/plants/registry.h"
+#include "tools/options.h"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -19,10 +20,9 @@ struct PlantFlags {
 };
 
 inline void addPlantFlags(CLI::App& app, PlantFlags& f) {
-  app.add_option("--task", f.task, "delfly: A (pitch tracking) or B (recovery)")
-      ->capture_default_str();
-  app.add_option("--control-hz", f.controlHz, "delfly: control rate, a divisor of 1000")
-      ->capture_default_str();
+  addChoice(app, "--task", f.task, "delfly: A (pitch tracking) or B (recovery)", {"A", "B"});
+  addNumber(app, "--control-hz", f.controlHz, "delfly: control rate, a divisor of 1000", 1.0,
+            1000.0);
 }
 
 template <typename Plant> void configurePlant(Plant&, const PlantFlags&) {}

@@ -69,6 +69,11 @@ std::string emitCSource(const Module& m, const std::vector<std::string>& names,
   for (const Op& o : m.ops)
     for (ValueId v : {o.a, o.b})
       if (v.valid()) used[v.index] = true;
+  bool readsInput = false;
+  for (uint32_t i = 0; i < m.size(); ++i)
+    readsInput = readsInput || (m.ops[i].kind == OpKind::Input && used[i]);
+  // A law that reads no input (u = 0) still has the in[] parameter: -Wunused-parameter.
+  if (!readsInput) out += "  (void)in;\n";
   for (uint32_t i = 0; i < m.size(); ++i) {
     const Op& o = m.ops[i];
     std::string expr;

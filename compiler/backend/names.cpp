@@ -1,4 +1,5 @@
 #include "compiler/backend/backend.h"
+#include "compiler/law/identifiers.h"
 
 #include <fmt/format.h>
 
@@ -9,30 +10,6 @@ namespace shiftlaw::backend {
 using namespace ir;
 
 namespace {
-
-const std::set<std::string>& reserved() {
-  // Verilog-2005 and C99 keywords that a law name could collide with, plus the fixed ports.
-  static const std::set<std::string> words = {
-      "always",    "and",         "assign",      "begin",     "buf",          "case",
-      "casex",     "casez",       "cell",        "config",    "default",      "defparam",
-      "design",    "disable",     "edge",        "else",      "end",          "endcase",
-      "endconfig", "endfunction", "endgenerate", "endmodule", "endprimitive", "endspecify",
-      "endtable",  "endtask",     "event",       "for",       "force",        "forever",
-      "fork",      "function",    "generate",    "genvar",    "if",           "initial",
-      "inout",     "input",       "integer",     "join",      "localparam",   "macromodule",
-      "module",    "nand",        "negedge",     "nor",       "not",          "or",
-      "output",    "parameter",   "posedge",     "reg",       "real",         "repeat",
-      "signed",    "specify",     "supply0",     "supply1",   "table",        "task",
-      "time",      "tri",         "unsigned",    "wait",      "while",        "wire",
-      "xor",       "xnor",        "auto",        "break",     "char",         "const",
-      "continue",  "do",          "double",      "enum",      "extern",       "float",
-      "goto",      "inline",      "int",         "long",      "register",     "restrict",
-      "return",    "short",       "sizeof",      "static",    "struct",       "switch",
-      "typedef",   "union",       "void",        "volatile",  "bit",          "logic",
-      "byte",      "clk",         "rst",         "in_valid",  "in_ready",     "out_valid",
-      "valid_sr",  "in",          "out"};
-  return words;
-}
 
 std::string sanitize(const std::string& raw) {
   std::string s;
@@ -46,24 +23,46 @@ std::string sanitize(const std::string& raw) {
 } // namespace
 
 std::vector<std::string> prepareNames(const Module& m) {
-  std::set<std::string> taken(reserved());
+  // Besides a name n, the Verilog backend may declare n_sum (an offset rounding), n_ppIJ (the
+  // partial products of a split multiply) and, for an output port p, p_r (its register under
+  // --dsp): a name is free only when its whole family is.
+  std::set<std::string> taken = {"in", "out"}; // the C model's parameters
   for (const auto& p : m.inputs)
     taken.insert(p.name);
   for (const auto& p : m.outputs)
     taken.insert(p.name);
+  auto isFree = [&](const std::string& n) {
+    if (isReservedIdentifier(n) || taken.count(n) || taken.count(n + "_sum")) return false;
+    auto pp = taken.lower_bound(n + "_pp");
+    if (pp != taken.end() && pp->rfind(n + "_pp", 0) == 0) return false;
+    // n itself must not be a derived name of a name already taken.
+    for (const std::string& suffix : {"_sum", "_r"})
+      if (n.size() > suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+          taken.count(n.substr(0, n.size() - suffix.size())))
+        return false;
+    size_t at = n.rfind("_pp");
+    return at == std::string::npos || !taken.count(n.substr(0, at));
+  };
+  auto claim = [&](std::string base) {
+    if (base.size() > 60) base = base.substr(0, 60);
+    std::string name = base;
+    for (int k = 1; !isFree(name); ++k)
+      name = fmt::format("{}_{}", base, k);
+    taken.insert(name);
+    return name;
+  };
   std::vector<std::string> names(m.size());
   for (uint32_t i = 0; i < m.size(); ++i) {
     const Op& op = m.ops[i];
     if (op.kind == OpKind::Output) continue;
     std::string base = op.name.empty() ? fmt::format("t{}", i) : sanitize(op.name);
     if (op.kind == OpKind::Input) base += "_q";
-    if (base.size() > 60) base = base.substr(0, 60);
-    std::string name = base;
-    for (int k = 1; taken.count(name); ++k)
-      name = fmt::format("{}_{}", base, k);
-    taken.insert(name);
-    names[i] = name;
+    names[i] = claim(base);
   }
+  // An output's register (--dsp schedules): p_r unless a law name took it.
+  for (uint32_t i = 0; i < m.size(); ++i)
+    if (m.ops[i].kind == OpKind::Output)
+      names[i] = claim(m.outputs[static_cast<size_t>(m.ops[i].imm0)].name + "_r");
   return names;
 }
 

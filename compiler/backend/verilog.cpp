@@ -407,7 +407,7 @@ private:
           fmt::format("  reg  signed {}{};{}\n", decl(width(ValueId{i})), names_[i], comment(o));
     } else {
       const Port& p = m_.outputs[static_cast<size_t>(o.imm0)];
-      std::string r = p.name + "_r";
+      const std::string& r = names_[i]; // p_r, from prepareNames
       decls_ += fmt::format("  reg  signed {}{};  // output register\n", decl(p.format.width), r);
       regs_ += fmt::format("    if (state == {}) {} <= {};\n", state(h_.schedule->steps + 1), r,
                            ext(o.a, p.format.width));

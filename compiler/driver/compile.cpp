@@ -1,4 +1,6 @@
 #include "compiler/driver/compile.h"
+#include "compiler/law/identifiers.h"
+#include "support/cancellation.h"
 
 #include "compiler/backend/backend.h"
 #include "compiler/driver/formats.h"
@@ -26,12 +28,15 @@ const std::vector<std::string>& passNames() {
 
 namespace {
 
+/// The module name from the law file's name: a keyword (wire.law) becomes wire_law.
 std::string defaultTop(const std::string& path) {
   std::string stem = std::filesystem::path(path).stem().string();
   std::string top;
   for (char c : stem)
     top += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
   if (top.empty() || std::isdigit(static_cast<unsigned char>(top[0]))) top = "law_" + top;
+  if (top.size() > 60) top = top.substr(0, 60);
+  if (isReservedIdentifier(top)) top += "_law";
   return top;
 }
 
@@ -40,7 +45,15 @@ void checkTop(const std::string& top) {
   for (char c : top)
     ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
   if (!ok || top.size() > 64)
-    userError(nullptr, {}, "E-usage", fmt::format("--top '{}' is not a valid module name", top));
+    userError(nullptr, {}, "E-usage",
+              fmt::format("--top '{}' is not a valid module name (letters, digits and '_', not "
+                          "starting with a digit, at most 64 characters)",
+                          top));
+  if (isReservedIdentifier(top))
+    userError(nullptr, {}, "E-usage",
+              fmt::format("--top '{}' is a Verilog, SystemVerilog or C keyword or a name the "
+                          "generated module uses; choose another module name",
+                          top));
 }
 
 /// Runs the pass list once with logging, verification and timing.
@@ -79,7 +92,30 @@ private:
 struct Plan {
   std::vector<FixFormat> inputFormats, outputFormats;
   std::vector<double> targets; ///< per output: --max-error, or one ulp of its own format
+  std::vector<std::string> warnings;
 };
+
+/// A port with fewer steps than this across its range is almost surely a mistake.
+constexpr int kMinPortSteps = 16;
+
+/// How many values of format f lie in [lo, hi].
+double representableSteps(const mpq_class& lo, const mpq_class& hi, const FixFormat& f) {
+  double ulp = std::ldexp(1.0, -f.frac);
+  double top = std::min(std::floor(toDoubleDown(hi) / ulp), std::ldexp(1.0, f.width - 1) - 1);
+  double bottom = std::max(std::ceil(toDoubleUp(lo) / ulp), -std::ldexp(1.0, f.width - 1));
+  return std::max(0.0, top - bottom + 1);
+}
+
+void warnIfCoarse(Plan& p, const Signal& s, const FixFormat& f, const char* kind) {
+  double steps = representableSteps(s.lo, s.hi, f);
+  if (steps >= kMinPortSteps) return;
+  p.warnings.push_back(formatWarning(
+      s.file, s.loc, "W-coarse-port",
+      fmt::format("{} '{}' as fix({}, {}) has a step of {:g} and only {:g} value(s) in its range "
+                  "[{:g}, {:g}]: give it more fraction bits",
+                  kind, s.name, f.width, f.frac, std::ldexp(1.0, -f.frac), steps,
+                  toDoubleDown(s.lo), toDoubleUp(s.hi))));
+}
 
 Plan choosePorts(const Law& law, const CompileOptions& o) {
   Plan p;
@@ -98,6 +134,17 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
     else if (o.maxError) {
       // The output rounding takes at most an eighth of the budget; the datapath gets the rest.
       int frac = static_cast<int>(std::ceil(-std::log2(*o.maxError / 8) - 1));
+      // A budget near the output's whole range is met by anything: keep a usable port anyway.
+      double range = toDoubleDown(out.signal.hi - out.signal.lo);
+      int usable = static_cast<int>(std::ceil(std::log2(kMinPortSteps / range)));
+      if (*o.maxError >= range / 2)
+        p.warnings.push_back(formatWarning(
+            out.signal.file, out.signal.loc, "W-loose-target",
+            fmt::format("--max-error {:g} is at least half of output '{}''s range [{:g}, {:g}]: "
+                        "a constant output would meet it",
+                        *o.maxError, out.signal.name, toDoubleDown(out.signal.lo),
+                        toDoubleUp(out.signal.hi))));
+      frac = std::max(frac, usable);
       f = {widthForFrac(out.signal.lo, out.signal.hi, frac), frac};
     } else if (o.fracBits)
       f = {widthForFrac(out.signal.lo, out.signal.hi, *o.fracBits), *o.fracBits};
@@ -115,6 +162,10 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
     p.targets.push_back(o.maxError ? *o.maxError : std::ldexp(1.0, -f.frac) + gap);
     p.outputFormats.push_back(f);
   }
+  for (size_t i = 0; i < law.inputs.size(); ++i)
+    warnIfCoarse(p, law.inputs[i], p.inputFormats[i], "input");
+  for (size_t i = 0; i < law.outputs.size(); ++i)
+    warnIfCoarse(p, law.outputs[i].signal, p.outputFormats[i], "output");
   for (size_t i = 0; i < law.inputs.size(); ++i)
     if (p.inputFormats[i].width > 32 || p.inputFormats[i].width < 2)
       userError(law.inputs[i].file, law.inputs[i].loc, "E-format",
@@ -148,6 +199,25 @@ double boundRatio(const ir::Module& m, const std::vector<double>& targets) {
 /// The coarsest grid for `keep` coefficients whose rounding moves the outputs by <= budget.
 int chooseKeepFrac(const Law& law, const CoeffPolicy& policy, double budget) {
   ImplementedLaw exactStages = implementCoefficients(law, policy, 4096); // effectively exact
+  if (law.stages.empty()) {
+    // No stages: the expanded outputs are the outputs, so each grid's error is a sum over the
+    // terms, with no polynomial built: the same numbers, linear in the law's size.
+    std::vector<std::vector<std::pair<mpq_class, mpq_class>>> terms(law.outputs.size());
+    for (size_t o = 0; o < law.outputs.size(); ++o)
+      for (const auto& [m, c] : law.outputs[o].poly.terms())
+        terms[o].push_back({c, monomialBound(m, law.inputs)});
+    for (int p = 4; p <= 60; ++p) {
+      double worst = 0;
+      for (size_t o = 0; o < terms.size(); ++o) {
+        mpq_class bound = 0;
+        for (const auto& [c, mag] : terms[o])
+          bound += abs(implementOne(c, policy, p) - implementOne(c, policy, 4096)) * mag;
+        worst = std::max(worst, toDoubleUp(bound));
+      }
+      if (worst <= budget) return p;
+    }
+    return 60;
+  }
   for (int p = 4; p <= 60; ++p) {
     ImplementedLaw candidate = implementCoefficients(law, policy, p);
     std::vector<double> err = coeffError(exactStages.law, candidate.law);
@@ -172,6 +242,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                             fmt::join(passNames(), ", ")));
   const TargetCaps& target = targetCaps(o.target);
   Plan plan = choosePorts(law, o);
+  d.warnings = law.warnings;
+  d.warnings.insert(d.warnings.end(), plan.warnings.begin(), plan.warnings.end());
   int keepFrac = chooseKeepFrac(law, o.coeffs,
                                 *std::min_element(plan.targets.begin(), plan.targets.end()) / 4);
   ImplementedLaw impl = implementCoefficients(law, o.coeffs, keepFrac);
@@ -309,7 +381,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  o.dsp ? schedule.units : -1,
                  tiling.get(),
                  splitWide ? target.mulWidthA : 0,
-                 splitWide ? target.mulWidthB : 0};
+                 splitWide ? target.mulWidthB : 0,
+                 &d.warnings};
   d.reportJson = reportJson(r);
   d.module = std::move(m);
   return d;
@@ -320,26 +393,9 @@ CompiledDesign compileLaw(const std::string& path, const CompileOptions& options
   return compileLawText(path, f.text(), options);
 }
 
-void writeFileAtomic(const std::string& path, const std::string& text) {
-  std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::filesystem::remove(tmp);
-      userError(nullptr, {}, "E-io", fmt::format("cannot write '{}'", path));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    userError(nullptr, {}, "E-io", fmt::format("cannot write '{}': {}", path, ec.message()));
-  }
-}
-
 void writeDesign(const CompiledDesign& d, const std::string& dir) {
+  // Whole or not at all: Ctrl-C waits until every file (and a new directory) is in place.
+  CriticalSection whole;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) userError(nullptr, {}, "E-io", fmt::format("cannot create '{}': {}", dir, ec.message()));

@@ -10,6 +10,7 @@
 #include "compiler/frontend/dialects.h"
 #include "compiler/ir/ir.h"
 #include "compiler/law/coefficients.h"
+#include "support/atomic_file.h" // writeFileAtomic, for the design writer's callers
 
 #include <iosfwd>
 #include <optional>
@@ -46,6 +47,7 @@ struct CompiledDesign {
   double errorBound = 0, coeffError = 0;
   int latency = 0, internalFrac = 0, initiationInterval = 1;
   std::vector<PassRecord> passes;
+  std::vector<std::string> warnings; ///< formatted; also in report.json ("warnings")
 };
 
 /// The names of the passes, in order (for --print-after validation and docs).
@@ -60,7 +62,5 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
 /// never sees a partial file.
 void writeDesign(const CompiledDesign& design, const std::string& dir);
 
-/// Writes `text` to `path` atomically (temporary file in the same directory, then rename).
-void writeFileAtomic(const std::string& path, const std::string& text);
 
 } // namespace shiftlaw

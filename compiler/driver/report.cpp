@@ -130,6 +130,13 @@ std::string reportJson(const ReportInputs& r) {
   for (const auto& p : r.passes)
     passes.push_back({{"name", p.name}, {"ops", p.opsAfter}});
   j["passes"] = passes;
+  if (r.warnings && !r.warnings->empty()) {
+    // The first line of each: the source line and caret are for terminals.
+    nlohmann::ordered_json w = nlohmann::ordered_json::array();
+    for (const auto& text : *r.warnings)
+      w.push_back(text.substr(0, text.find('\n')));
+    j["warnings"] = w;
+  }
   return j.dump(2) + "\n";
 }
 

@@ -23,6 +23,7 @@ struct ReportInputs {
   int sharedDsps = -1; ///< with --dsp: the shared multipliers; -1: fully pipelined
   const passes::FactoringPlan* tiling = nullptr;
   int splitPortA = 0, splitPortB = 0; ///< > 0: wide products split onto these DSP ports
+  const std::vector<std::string>* warnings = nullptr; ///< listed when there are any
 };
 
 std::string reportJson(const ReportInputs& r);

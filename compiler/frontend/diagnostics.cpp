@@ -43,15 +43,18 @@ SourceLoc SourceFile::locate(size_t offset) const {
           static_cast<uint32_t>(offset - lineStarts_[lineIndex] + 1)};
 }
 
-std::string formatDiagnostic(const SourceFile* file, SourceLoc loc, std::string_view code,
-                             std::string_view message) {
+namespace {
+
+std::string formatAs(std::string_view severity, const SourceFile* file, SourceLoc loc,
+                     std::string_view code, std::string_view message) {
   std::string out;
   if (file && loc.line > 0)
-    out = fmt::format("{}:{}:{}: error: {} [{}]", file->path(), loc.line, loc.col, message, code);
+    out = fmt::format("{}:{}:{}: {}: {} [{}]", file->path(), loc.line, loc.col, severity, message,
+                      code);
   else if (file)
-    out = fmt::format("{}: error: {} [{}]", file->path(), message, code);
+    out = fmt::format("{}: {}: {} [{}]", file->path(), severity, message, code);
   else
-    out = fmt::format("error: {} [{}]", message, code);
+    out = fmt::format("{}: {} [{}]", severity, message, code);
   if (file && loc.line > 0) {
     std::string_view text = file->line(loc.line);
     // Long or binary lines are clipped so a diagnostic stays readable.
@@ -70,6 +73,18 @@ std::string formatDiagnostic(const SourceFile* file, SourceLoc loc, std::string_
                        std::string(std::to_string(loc.line).size(), ' '), caret);
   }
   return out;
+}
+
+} // namespace
+
+std::string formatDiagnostic(const SourceFile* file, SourceLoc loc, std::string_view code,
+                             std::string_view message) {
+  return formatAs("error", file, loc, code, message);
+}
+
+std::string formatWarning(const SourceFile* file, SourceLoc loc, std::string_view code,
+                          std::string_view message) {
+  return formatAs("warning", file, loc, code, message);
 }
 
 void userError(const SourceFile* file, SourceLoc loc, std::string_view code,

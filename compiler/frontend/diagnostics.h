@@ -62,6 +62,11 @@ private:
 std::string formatDiagnostic(const SourceFile* file, SourceLoc loc, std::string_view code,
                              std::string_view message);
 
+/// The same as a warning ("file:line:col: warning: message [W-code]"): the input is legal but
+/// probably not what was meant.
+std::string formatWarning(const SourceFile* file, SourceLoc loc, std::string_view code,
+                          std::string_view message);
+
 /// Throws a UserError located in `file` (which may be null for command-line problems).
 [[noreturn]] void userError(const SourceFile* file, SourceLoc loc, std::string_view code,
                             std::string_view message);

@@ -97,9 +97,9 @@ void ExprParser::enter(const Token& at) {
     fail(at, "E-nesting", fmt::format("expression nested more than {} levels deep", kMaxNesting));
 }
 
+// Nesting counts parentheses and unary signs, the only ways to nest: each adds one level (and
+// five stack frames, so kMaxNesting levels stay far from the stack's end).
 ExprId ExprParser::parseExpr() {
-  enter(peek());
-  DepthGuard guard{depth_};
   SourceLoc loc = peek().loc;
   ExprId first = parseTerm();
   if (peek().kind != Tok::Plus && peek().kind != Tok::Minus) return first;

@@ -4,9 +4,12 @@
 // inputs, in dependency order, reporting cycles; (3) decide which lets stay stages; (4) fold
 // each output's assignment over the variables; (5) check every output is defined once.
 #include "compiler/frontend/dialects.h"
+#include "compiler/law/identifiers.h"
 #include "compiler/law/law.h"
 
 #include <fmt/format.h>
+
+#include <algorithm>
 
 #include <map>
 #include <set>
@@ -63,6 +66,7 @@ public:
     numInputs_ = law_.inputs.size();
     for (size_t i = 0; i < lets_.size(); ++i)
       foldLet(i, {}); // declaration order: no deep chains
+    markUsedLets();
     chooseStages();
     foldOutputs();
     law_.source = p_.file->path();
@@ -115,21 +119,18 @@ private:
 
   /// Port names become Verilog and C identifiers: keywords and the fixed ports are taken.
   void checkPortName(const Statement& st) {
-    static const std::set<std::string> taken = {
-        "clk",      "rst",      "in_valid",  "in_ready", "out_valid", "valid_sr", "always",
-        "assign",   "begin",    "case",      "default",  "else",      "end",      "for",
-        "function", "if",       "initial",   "inout",    "input",     "integer",  "module",
-        "negedge",  "output",   "parameter", "posedge",  "reg",       "signed",   "wire",
-        "auto",     "break",    "char",      "const",    "continue",  "do",       "double",
-        "enum",     "extern",   "float",     "goto",     "int",       "long",     "register",
-        "return",   "short",    "sizeof",    "static",   "struct",    "switch",   "typedef",
-        "union",    "unsigned", "void",      "volatile", "while",     "bool",     "class",
-        "delete",   "new",      "private",   "public",   "template",  "this",     "true",
-        "false",    "logic",    "bit",       "byte",     "_unused_ok"};
-    if (taken.count(st.name) || st.name.rfind("__", 0) == 0 || st.name.size() > 48)
+    if (isTargetKeyword(st.name))
       fail(st, st.loc, "E-reserved-name",
-           fmt::format("'{}' cannot name a port: it is a Verilog or C keyword, a fixed port of the "
-                       "generated module, or too long",
+           fmt::format("'{}' cannot name a port: it is a Verilog, SystemVerilog or C keyword",
+                       st.name));
+    if (isBackendName(st.name))
+      fail(st, st.loc, "E-reserved-name",
+           fmt::format("'{}' cannot name a port: the generated module uses that name itself",
+                       st.name));
+    if (st.name.rfind("__", 0) == 0 || st.name.size() > 48)
+      fail(st, st.loc, "E-reserved-name",
+           fmt::format("'{}' cannot name a port: names may not start with '__' or exceed 48 "
+                       "characters",
                        st.name));
   }
 
@@ -275,7 +276,15 @@ private:
       return Polynomial::variable(numVars, it->second);
     if (auto it = letIndex_.find(e.name); it != letIndex_.end()) {
       Let& let = lets_[it->second];
-      if (scope == Scope::Inputs) return foldLet(it->second, e.loc);
+      if (scope == Scope::Inputs) {
+        Polynomial value = foldLet(it->second, e.loc);
+        // The let being folded is one level deeper than every let it uses.
+        if (!active_.empty()) {
+          int& depth = lets_[active_.back()].depth;
+          depth = std::max(depth, lets_[it->second].depth + 1);
+        }
+        return value;
+      }
       if (let.stage >= 0) return Polynomial::variable(numVars, numInputs_ + let.stage);
       return lift(let.value, numVars);
     }
@@ -313,13 +322,16 @@ private:
     return out;
   }
 
-  static constexpr size_t kMaxLetDepth = 500;
+  /// The longest chain of lets that use lets (a let of inputs only is depth 1).
+  static constexpr int kMaxLetDepth = 500;
 
   struct Let {
     const Statement* st;
     enum class State { Pending, Active, Done } state = State::Pending;
     Polynomial value; ///< over the inputs
     int stage = -1;
+    int depth = 1;
+    bool used = false; ///< some output reaches it
   };
 
   Polynomial foldLet(size_t index, SourceLoc usedAt) {
@@ -334,17 +346,51 @@ private:
       (void)usedAt;
       fail(*let.st, let.st->loc, "E-let-cycle", fmt::format("let cycle: {}", cycle));
     }
-    if (active_.size() >= kMaxLetDepth)
-      fail(*let.st, let.st->loc, "E-nesting",
-           fmt::format("lets refer to lets more than {} levels deep", kMaxLetDepth));
     let.state = Let::State::Active;
     active_.push_back(index);
     Polynomial value = fold(*let.st, let.st->expr, numInputs_, Scope::Inputs);
     active_.pop_back();
     Let& done = lets_[index]; // reference stays valid: lets_ is not resized here
+    if (done.depth > kMaxLetDepth)
+      fail(*done.st, done.st->loc, "E-nesting",
+           fmt::format("lets refer to lets more than {} levels deep", kMaxLetDepth));
     done.value = std::move(value);
     done.state = Let::State::Done;
     return done.value;
+  }
+
+  /// Lets that no output reaches are warned about and get no hardware (no stage).
+  void markUsedLets() {
+    std::vector<size_t> work;
+    auto visit = [&](ExprId root) {
+      std::vector<ExprId> stack{root};
+      while (!stack.empty()) {
+        const Expr& e = ast_.exprs[stack.back()];
+        stack.pop_back();
+        if (e.kind == Expr::Kind::Name) {
+          auto it = letIndex_.find(e.name);
+          if (it != letIndex_.end() && !lets_[it->second].used) {
+            lets_[it->second].used = true;
+            work.push_back(it->second);
+          }
+        }
+        for (ExprId a : e.args)
+          stack.push_back(a);
+      }
+    };
+    for (const auto& st : ast_.statements)
+      if (st.kind == Statement::Kind::Assign) visit(st.expr);
+    while (!work.empty()) {
+      size_t let = work.back();
+      work.pop_back();
+      visit(lets_[let].st->expr);
+    }
+    for (const auto& let : lets_)
+      if (!let.used)
+        law_.warnings.push_back(formatWarning(
+            fileOf(*let.st), let.st->loc, "W-unused-let",
+            fmt::format("let '{}' is not used by any output (it is left out of the design)",
+                        let.st->name)));
   }
 
   /// A let stays a stage when it is affine and not a plain dyadic scaling of one input (which
@@ -352,6 +398,7 @@ private:
   void chooseStages() {
     if (inlineLets_) return;
     for (auto& let : lets_) {
+      if (!let.used) continue;
       const Polynomial& v = let.value;
       if (v.degree() != 1) continue;
       bool simpleScaling = v.terms().size() == 1 && isDyadic(v.terms().begin()->second);

@@ -2,7 +2,6 @@
 
 namespace shiftlaw {
 
-namespace {
 mpq_class implementOne(const mpq_class& c, const CoeffPolicy& policy, int keepFracBits) {
   switch (policy.mode) {
   case CoeffPolicy::Mode::Keep:
@@ -14,7 +13,6 @@ mpq_class implementOne(const mpq_class& c, const CoeffPolicy& policy, int keepFr
   }
   return c;
 }
-} // namespace
 
 ImplementedLaw implementCoefficients(const Law& law, const CoeffPolicy& policy, int keepFracBits) {
   ImplementedLaw out{law, {}};

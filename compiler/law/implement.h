@@ -23,6 +23,10 @@ struct ImplementedLaw {
 
 ImplementedLaw implementCoefficients(const Law& law, const CoeffPolicy& policy, int keepFracBits);
 
+/// One coefficient as implementCoefficients implements an output's: the policy's value, or for
+/// `keep` a non-dyadic constant rounded to keepFracBits fraction bits.
+mpq_class implementOne(const mpq_class& c, const CoeffPolicy& policy, int keepFracBits);
+
 /// max over the input box of |clip(L_impl(x)) - clip(L(x))|, per output, bounded above exactly:
 /// sum over the expanded difference polynomial of |d_m| * max|m(x)|.
 std::vector<double> coeffError(const Law& requested, const Law& implemented);

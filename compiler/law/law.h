@@ -49,6 +49,7 @@ struct Law {
   std::vector<Stage> stages;
   std::vector<LawOutput> outputs;
   std::vector<std::string> statements; ///< the law's source statements, for the Verilog header
+  std::vector<std::string> warnings;   ///< formatted (formatWarning), in source order
 
   size_t numVars() const { return inputs.size() + stages.size(); }
   std::vector<std::string> varNames() const;

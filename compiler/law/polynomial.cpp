@@ -77,18 +77,26 @@ void Polynomial::addTerm(const Monomial& m, const mpq_class& c) {
   }
 }
 
+Polynomial& Polynomial::operator+=(const Polynomial& o) {
+  for (const auto& [m, c] : o.terms_)
+    addTerm(m, c);
+  return *this;
+}
+
+Polynomial& Polynomial::operator-=(const Polynomial& o) {
+  for (const auto& [m, c] : o.terms_)
+    addTerm(m, -c);
+  return *this;
+}
+
 Polynomial Polynomial::operator+(const Polynomial& o) const {
   Polynomial r = *this;
-  for (const auto& [m, c] : o.terms_)
-    r.addTerm(m, c);
-  return r;
+  return r += o;
 }
 
 Polynomial Polynomial::operator-(const Polynomial& o) const {
   Polynomial r = *this;
-  for (const auto& [m, c] : o.terms_)
-    r.addTerm(m, -c);
-  return r;
+  return r -= o;
 }
 
 Polynomial Polynomial::operator-() const {
@@ -117,13 +125,20 @@ Polynomial Polynomial::scaled(const mpq_class& c) const {
 
 Polynomial Polynomial::substitute(const std::vector<Polynomial>& values) const {
   size_t outVars = values.empty() ? 0 : values.front().numVars();
+  // Substituting each variable for itself is the identity: no work (a law without stages).
+  bool identity = outVars == numVars_ && values.size() == numVars_;
+  for (size_t i = 0; identity && i < values.size(); ++i)
+    identity = values[i].terms_.size() == 1 && values[i].terms_.begin()->second == 1 &&
+               values[i].terms_.begin()->first == Polynomial::variable(outVars, i).terms_.begin()->first;
+  if (identity) return *this;
+  // In place (+=): a sum of n terms costs n insertions, not n copies of the partial sum.
   Polynomial result(outVars);
   for (const auto& [m, c] : terms_) {
     Polynomial term = Polynomial::constant(outVars, c);
     for (size_t i = 0; i < m.size(); ++i)
       for (int k = 0; k < m[i]; ++k)
         term = term * values[i];
-    result = result + term;
+    result += term;
   }
   return result;
 }

@@ -65,6 +65,8 @@ public:
   mpq_class coefficient(const Monomial& m) const;
 
   void addTerm(const Monomial& m, const mpq_class& c);
+  Polynomial& operator+=(const Polynomial& o);
+  Polynomial& operator-=(const Polynomial& o);
   Polynomial operator+(const Polynomial& o) const;
   Polynomial operator-(const Polynomial& o) const;
   Polynomial operator-() const;

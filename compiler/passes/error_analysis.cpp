@@ -8,9 +8,13 @@
 //   trunc to d fewer bits with offset k: E += [k - (2^d - 1), k] ulp(a)   (floor)
 //   sat on an input: exact (in-range samples pass unchanged)
 //   sat on an output: E = hull(E(a), 0) + [-(hi - qhi), qlo - lo]   (clamping is monotone
-//     and 1-Lipschitz; qlo/qhi are the representable bounds, lo/hi the declared ones)
+//     and 1-Lipschitz; qlo/qhi are the representable bounds, lo/hi the declared ones),
+//     intersected with [qlo - hi, qhi - lo] (both sides lie in their ranges)
+// Double operations round outward only when inexact (TwoSum / FMA residuals), so exact
+// designs prove exactly 0.
 #include "compiler/passes/passes.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace shiftlaw::passes {
@@ -26,20 +30,47 @@ double up(double x) {
   return std::nextafter(x, INFINITY);
 }
 
+// A rounded result and the sign of its rounding error, from error-free transformations
+// (TwoSum, and FMA for products): outward rounding steps only where the double operation was
+// inexact, so an exact design's bound is exactly 0 (not a denormal) and no bound is looser
+// than the arithmetic requires.
+struct Rounded {
+  double value;
+  double error; ///< exact result - value; NaN when unknown (overflow)
+};
+Rounded sum(double a, double b) {
+  double s = a + b, bb = s - a;
+  return {s, (a - (s - bb)) + (b - bb)};
+}
+Rounded product(double a, double b) {
+  double p = a * b;
+  return {p, std::fma(a, b, -p)};
+}
+double lower(Rounded r) {
+  return r.error >= 0 ? r.value : down(r.value);
+}
+double upper(Rounded r) {
+  return r.error <= 0 ? r.value : up(r.value);
+}
+
 RealInterval add(RealInterval a, RealInterval b) {
-  return {down(a.lo + b.lo), up(a.hi + b.hi)};
+  return {lower(sum(a.lo, b.lo)), upper(sum(a.hi, b.hi))};
 }
 RealInterval neg(RealInterval a) {
   return {-a.hi, -a.lo};
 }
 RealInterval mul(RealInterval a, RealInterval b) {
-  double c[4] = {a.lo * b.lo, a.lo * b.hi, a.hi * b.lo, a.hi * b.hi};
-  return {down(*std::min_element(c, c + 4)), up(*std::max_element(c, c + 4))};
+  Rounded c[4] = {product(a.lo, b.lo), product(a.lo, b.hi), product(a.hi, b.lo),
+                  product(a.hi, b.hi)};
+  double lo = INFINITY, hi = -INFINITY;
+  for (const Rounded& r : c)
+    lo = std::min(lo, lower(r)), hi = std::max(hi, upper(r));
+  return {lo, hi};
 }
 RealInterval square(RealInterval a) {
-  double lo2 = a.lo * a.lo, hi2 = a.hi * a.hi;
-  double lo = (a.lo <= 0 && a.hi >= 0) ? 0 : std::min(lo2, hi2);
-  return {lo == 0 ? 0 : down(lo), up(std::max(lo2, hi2))};
+  Rounded lo2 = product(a.lo, a.lo), hi2 = product(a.hi, a.hi);
+  double lo = (a.lo <= 0 && a.hi >= 0) ? 0 : std::min(lower(lo2), lower(hi2));
+  return {lo, std::max(upper(lo2), upper(hi2))};
 }
 RealInterval scale(RealInterval a, double c) {
   return mul(a, {c, c});
@@ -71,8 +102,10 @@ ErrorInfo errorAnalysis(const Module& m) {
       break;
     }
     case OpKind::Const: {
+      // imm0 * 2^-frac is exact in a double when imm0 fits 53 bits.
       double v = std::ldexp(static_cast<double>(op.imm0), -op.type.frac);
-      X[i] = {down(v), up(v)};
+      bool exact = static_cast<int64_t>(static_cast<double>(op.imm0)) == op.imm0;
+      X[i] = exact ? RealInterval{v, v} : RealInterval{down(v), up(v)};
       break;
     }
     case OpKind::Add:
@@ -117,7 +150,7 @@ ErrorInfo errorAnalysis(const Module& m) {
       RealInterval delta{0, 0};
       if (d > 0) {
         double k = static_cast<double>(op.imm1);
-        delta = {down((k - (std::ldexp(1.0, d) - 1)) * ulpA), up(k * ulpA)};
+        delta = {lower(product(k - (std::ldexp(1.0, d) - 1), ulpA)), upper(product(k, ulpA))};
       }
       E[i] = add(E[op.a.index], delta);
       break;
@@ -133,9 +166,13 @@ ErrorInfo errorAnalysis(const Module& m) {
       } else {
         const Port& p = m.outputs[static_cast<size_t>(feedsOutput[i])];
         // The representable bounds sit inside the declared ones by less than one ulp.
-        double gapHi = up(toDoubleUp(p.qhi - mpq_class(qhi)));
-        double gapLo = up(toDoubleUp(mpq_class(qlo) - p.qlo));
+        double gapHi = toDoubleUp(p.qhi - mpq_class(qhi));
+        double gapLo = toDoubleUp(mpq_class(qlo) - p.qlo);
         E[i] = add(hullZero(E[op.a.index]), {-gapHi, gapLo});
+        // And however large the error before the clamp, the output lies in [qlo, qhi] and the
+        // reference clip(L_impl) in [lo, hi]: no error exceeds that.
+        RealInterval reach{toDoubleDown(mpq_class(qlo) - p.qhi), toDoubleUp(mpq_class(qhi) - p.qlo)};
+        E[i] = {std::max(E[i].lo, reach.lo), std::min(E[i].hi, reach.hi)};
         X[i] = {std::max(X[i].lo, toDoubleDown(p.qlo)), std::min(X[i].hi, toDoubleUp(p.qhi))};
       }
       break;

@@ -155,6 +155,9 @@ std::unique_ptr<Factored> factorFlat(const Polynomial& p) {
 
 std::unique_ptr<Factored> factorHorner(const Polynomial& p) {
   std::unique_ptr<Factored> best = greedy(p, static_cast<size_t>(-1));
+  // Each restart costs a full greedy factoring: beyond a few thousand terms (where one
+  // multiply more or less no longer decides anything) the greedy choice alone is kept.
+  if (p.terms().size() > kHornerRestartTerms) return best;
   int bestCost = countMultiplies({best.get()}, p.numVars());
   for (size_t v = 0; v < p.numVars(); ++v) {
     std::unique_ptr<Factored> f = greedy(p, v);

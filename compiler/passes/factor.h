@@ -35,8 +35,12 @@ struct FactoringPlan {
   long configurations = 0;    ///< factor trees the exhaustive search costed
 };
 
+/// Polynomials with more terms than this skip the look-ahead restarts of factorHorner.
+inline constexpr size_t kHornerRestartTerms = 2000;
+
 /// Greedy Horner: repeatedly pull out the variable dividing the most terms of degree >= 2, with
-/// one level of look-ahead on the first choice. Never worse than no factoring.
+/// one level of look-ahead on the first choice (up to kHornerRestartTerms terms). Never worse
+/// than no factoring.
 std::unique_ptr<Factored> factorHorner(const Polynomial& p);
 /// No factoring: every term from shared products.
 std::unique_ptr<Factored> factorFlat(const Polynomial& p);

@@ -2,6 +2,8 @@
 #include "compiler/passes/factor_exact.h"
 #include "compiler/passes/passes.h"
 
+#include <limits>
+
 namespace shiftlaw::passes {
 
 FactoringPlan planFactoring(const Law& law, BuildOptions::Factoring factoring, long exactBudget) {
@@ -16,10 +18,17 @@ FactoringPlan planFactoring(const Law& law, BuildOptions::Factoring factoring, l
     flatPtrs.push_back(flat.back().get());
     hornerPtrs.push_back(horner.back().get());
   }
-  size_t n = law.numVars();
-  int fm = countMultiplies(flatPtrs, n), hm = countMultiplies(hornerPtrs, n);
+  size_t n = law.numVars(), terms = 0;
+  for (const auto& p : polys)
+    terms += p.terms().size();
+  // Pricing the flat form builds every monomial's product tree: on a large law Horner wins by
+  // far, so only a forced --factoring=products pays for that count.
+  bool priceFlat = factoring == BuildOptions::Factoring::Products || terms <= kHornerRestartTerms;
+  int hm = countMultiplies(hornerPtrs, n);
+  int fm = priceFlat ? countMultiplies(flatPtrs, n) : std::numeric_limits<int>::max();
   bool useHorner = factoring == BuildOptions::Factoring::Horner;
-  if (factoring == BuildOptions::Factoring::Auto) {
+  if (!priceFlat && factoring == BuildOptions::Factoring::Auto) useHorner = true;
+  else if (factoring == BuildOptions::Factoring::Auto) {
     int fd = 0, hd = 0;
     for (size_t o = 0; o < flat.size(); ++o) {
       fd = std::max(fd, multiplyDepth(*flat[o]));

@@ -16,6 +16,8 @@ enum class EnvId { Pendulum, MountainCar, CartPole, DelFly };
 /// Parses pendulum | mountaincar | cartpole | delfly; throws UserError otherwise.
 EnvId parseEnv(const std::string& name);
 const char* envName(EnvId id);
+/// Every name parseEnv accepts, in order (for --env choices).
+const std::vector<std::string>& envNames();
 /// The observation and action components by name, as rollout CSVs and students call them.
 std::vector<std::string> observationNames(EnvId id);
 std::vector<std::string> actionNames(EnvId id);

@@ -61,11 +61,16 @@ struct CurvePoint {
 };
 
 struct Progress {
-  long step = 0, total = 0;
+  long step = 0, total = 0; ///< environment steps done, and those the run will take
+  long warmup = 0;          ///< the first steps act at random (off-policy learning_starts)
   int episodes = 0;
   double recentReturn = 0, seconds = 0;
 };
 using ProgressFn = std::function<void(const Progress&)>;
+
+/// The environment steps a run really takes: PPO finishes its last rollout, so it rounds
+/// run.steps up to a multiple of n_steps x n_envs.
+long plannedSteps(const RunConfig& run);
 
 struct TrainResult {
   Policy policy;

@@ -27,6 +27,8 @@ public:
   }
 
   int episodes() const { return episodes_; }
+  /// Steps of random actions before learning, for progress reports.
+  void setWarmup(long steps) { warmup_ = steps; }
   double recent() const { return mean(recent_); }
   double recentShaped() const { return mean(recentShaped_); }
   double seconds() const {
@@ -38,7 +40,7 @@ public:
               const ProgressFn& progress) {
     if (step % every != 0 && step != total) return;
     if (episodes_ > 0) curve.push_back({step, episodes_, recent(), recentShaped(), seconds()});
-    if (progress) progress({step, total, episodes_, recent(), seconds()});
+    if (progress) progress({step, total, warmup_, episodes_, recent(), seconds()});
   }
 
 private:
@@ -48,6 +50,7 @@ private:
   std::vector<double> ret_, shaped_;
   std::deque<double> recent_, recentShaped_;
   int episodes_ = 0;
+  long warmup_ = 0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 

@@ -2,6 +2,7 @@
 #include "trainer/rl/experiment.h"
 
 #include "compiler/driver/compile.h"
+#include "support/progress.h"
 #include "compiler/frontend/diagnostics.h"
 #include "sim/subprocess.h"
 #include "trainer/rl/evaluate.h"
@@ -18,6 +19,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -118,14 +120,17 @@ std::string seedsText(const std::vector<uint64_t>& s) {
 }
 
 /// Shared progress of the parallel runs: one status line on a terminal, milestones otherwise.
+/// Rates and the ETA count learning steps only, measured over a recent window: the random
+/// warm-up of an off-policy run is a hundred times faster and says nothing about the rest.
 class ProgressBoard {
 public:
   ProgressBoard(const std::vector<Job>& jobs, std::ostream* log)
       : log_(log), tty_(isatty(2) != 0), current_(jobs.size()), totals_(jobs.size()),
-        names_(jobs.size()) {
+        names_(jobs.size()), rates_(jobs.size()) {
     for (size_t i = 0; i < jobs.size(); ++i) {
-      totals_[i] = jobs[i].run.steps;
+      totals_[i] = plannedSteps(jobs[i].run);
       names_[i] = jobs[i].name;
+      current_[i].total = totals_[i];
     }
   }
 
@@ -133,6 +138,8 @@ public:
     if (!log_) return;
     std::lock_guard<std::mutex> lock(mutex_);
     current_[job] = p;
+    if (p.step > p.warmup) rates_[job].add(p.seconds, static_cast<double>(p.step));
+    overall_.add(elapsed(), learningDone());
     auto now = std::chrono::steady_clock::now();
     if (tty_) {
       if (now - lastPrint_ < std::chrono::milliseconds(500) && p.step != p.total) return;
@@ -143,9 +150,8 @@ public:
     int decile = static_cast<int>(10 * p.step / std::max<long>(1, p.total));
     if (p.step == p.total || decile <= lastDecile_[job]) return;
     lastDecile_[job] = decile;
-    *log_ << fmt::format("train: {} step {}/{} ({:.0f} steps/s), recent return {:.1f}; {}\n",
-                         names_[job], p.step, p.total, p.step / std::max(p.seconds, 1e-9),
-                         p.recentReturn, eta());
+    *log_ << fmt::format("train: {} step {}/{} ({}), recent return {:.1f}; {}\n", names_[job],
+                         p.step, p.total, rateText(job), p.recentReturn, eta());
   }
 
   void finished(size_t job, const RunRecord& r) {
@@ -162,14 +168,35 @@ public:
   }
 
 private:
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  /// Learning steps done over all runs (warm-up steps excluded).
+  double learningDone() const {
+    double done = 0;
+    for (const Progress& p : current_)
+      done += static_cast<double>(std::max(0L, std::min(p.step, p.total) - p.warmup));
+    return done;
+  }
+
+  double learningTotal() const {
+    double total = 0;
+    for (size_t i = 0; i < current_.size(); ++i)
+      total += static_cast<double>(std::max(0L, totals_[i] - current_[i].warmup));
+    return total;
+  }
+
+  std::string rateText(size_t job) const {
+    const Progress& p = current_[job];
+    if (p.step <= p.warmup) return "warm-up: random actions";
+    std::optional<double> r = rates_[job].rate();
+    return r ? fmt::format("{:.0f} steps/s", *r) : "measuring speed";
+  }
+
   std::string eta() const {
-    long done = 0, total = 0;
-    for (size_t i = 0; i < totals_.size(); ++i)
-      done += current_[i].step, total += totals_[i];
-    double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    if (done == 0) return "ETA -";
-    return fmt::format("ETA {:.0f} s", elapsed * static_cast<double>(total - done) / done);
+    std::optional<double> s = overall_.eta(learningTotal());
+    return s ? "ETA " + formatDuration(*s) : "ETA -";
   }
 
   std::string statusLine() const {
@@ -177,8 +204,10 @@ private:
     for (size_t i = 0; i < totals_.size(); ++i) {
       const Progress& p = current_[i];
       if (p.step == 0 || p.step >= totals_[i]) continue;
-      line += fmt::format(" | {} {}k/{}k {:.0f}/s R {:.0f}", names_[i], p.step / 1000,
-                          totals_[i] / 1000, p.step / std::max(p.seconds, 1e-9), p.recentReturn);
+      std::optional<double> r = rates_[i].rate();
+      line += fmt::format(" | {} {}k/{}k {} R {:.0f}", names_[i], p.step / 1000, totals_[i] / 1000,
+                          p.step <= p.warmup ? "warm-up" : r ? fmt::format("{:.0f}/s", *r) : "-",
+                          p.recentReturn);
     }
     return line + " | " + eta();
   }
@@ -189,6 +218,8 @@ private:
   std::vector<Progress> current_;
   std::vector<long> totals_;
   std::vector<std::string> names_;
+  std::vector<RateEstimator> rates_;
+  RateEstimator overall_{20, 1.0};
   std::map<size_t, int> lastDecile_;
   size_t done_ = 0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), lastPrint_{};

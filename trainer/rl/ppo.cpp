@@ -127,7 +127,7 @@ TrainResult trainPpo(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
       norm.observeTraining(normObs);
       step += c.nEnvs;
       if (step % curveEvery < c.nEnvs || (step >= run.steps && t == c.nSteps - 1))
-        stats.record(step - step % c.nEnvs, run.steps, 1, result.curve, progress);
+        stats.record(step - step % c.nEnvs, plannedSteps(run), 1, result.curve, progress);
     }
 
     // GAE(lambda).

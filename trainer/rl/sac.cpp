@@ -22,6 +22,7 @@ TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
                      const ProgressFn& progress) {
   const SacConfig& c = run.sac;
   OffPolicyCollector collector(id, envOptions, run, c.gamma, c.bufferSize);
+  collector.stats.setWarmup(c.learningStarts);
   const int nObs = collector.nObs, nAct = collector.nAct;
   Rng rng(run.seed);
   Mlp actor({nObs, c.net, 2 * nAct, Activation::ReLU});

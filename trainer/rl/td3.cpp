@@ -17,6 +17,7 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
                      const ProgressFn& progress) {
   const Td3Config& c = run.td3;
   OffPolicyCollector collector(id, envOptions, run, c.gamma, c.bufferSize);
+  collector.stats.setWarmup(c.learningStarts);
   const int nObs = collector.nObs, nAct = collector.nAct;
   Rng rng(run.seed);
   Mlp actor({nObs, c.net, nAct, Activation::ReLU});

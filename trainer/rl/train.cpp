@@ -5,6 +5,12 @@
 
 namespace shiftlaw::rl {
 
+long plannedSteps(const RunConfig& run) {
+  if (run.algo != "ppo") return run.steps;
+  long rollout = static_cast<long>(run.ppo.nSteps) * run.ppo.nEnvs;
+  return (run.steps + rollout - 1) / rollout * rollout;
+}
+
 TrainResult train(sim::EnvId env, const EnvOptions& envOptions, const RunConfig& run,
                   const ProgressFn& progress) {
   if (run.algo == "ppo") return trainPpo(env, envOptions, run, progress);
