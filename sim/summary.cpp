@@ -60,6 +60,34 @@ std::vector<std::string> actionNames(EnvId env) {
   return {};
 }
 
+std::vector<std::string> observationUnits(EnvId env) {
+  switch (env) {
+  case EnvId::Pendulum:
+    return {"-", "-", "rad/s"};
+  case EnvId::MountainCar: // Gymnasium's car lives in unitless positions per step
+    return {"-", "-"};
+  case EnvId::CartPole:
+    return {"m", "m/s", "rad", "rad/s"};
+  case EnvId::DelFly:
+    return {"rad", "rad/s", "m/s", "m/s", "m"};
+  }
+  return {};
+}
+
+std::vector<std::string> actionUnits(EnvId env) {
+  switch (env) {
+  case EnvId::Pendulum:
+    return {"N m"};
+  case EnvId::MountainCar:
+    return {"-"};
+  case EnvId::CartPole: // the sign picks the push: a choice, not a force
+    return {"-"};
+  case EnvId::DelFly:
+    return {"rad", "Hz"};
+  }
+  return {};
+}
+
 namespace {
 double median(std::vector<double> v) {
   if (v.empty()) return 0;

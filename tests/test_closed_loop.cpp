@@ -130,6 +130,10 @@ TEST(Cosim, ThesisLawOverRawObservationsMatchesBitForBit) {
   EXPECT_GT(fs::file_size(png), 1000u);
   EXPECT_NE(readFile(vcd).find("$enddefinitions"), std::string::npos);
   EXPECT_NE(readFile(csv).find("rtl,0,"), std::string::npos);
+  std::string text = readFile(csv);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "mode,step,cos_th,sin_th,thdot,torque,reward");
+  // The plot's helpers (script, log, temporary PNG) are gone.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 5);
 }
 
 TEST(Cosim, DelFlyPdInTheLoop) {

@@ -3,70 +3,20 @@
 // fixed-point returns exactly; the float law (as written) runs on the same seeds for comparison.
 #include "sim/controllers.h"
 #include "sim/episode.h"
+#include "sim/plot.h"
 #include "sim/rtl_batch.h"
 #include "sim/rtl_model.h"
-#include "sim/subprocess.h"
 #include "tools/commands.h"
 #include "tools/plant_options.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <thread>
 
 namespace shiftlaw::tools {
-
-namespace {
-
-/// One episode's trajectory as CSV rows: mode, step, observation..., action..., reward.
-void appendCsv(std::string& csv, const std::string& mode, const sim::TrajectoryLog& log) {
-  size_t steps = log.reward.size();
-  for (size_t t = 0; t < steps; ++t) {
-    csv += fmt::format("{},{}", mode, t);
-    for (int i = 0; i < log.obsSize; ++i)
-      csv += fmt::format(",{:.9g}", log.obs[t * log.obsSize + i]);
-    for (int i = 0; i < log.actSize; ++i)
-      csv += fmt::format(",{:.9g}", log.act[t * log.actSize + i]);
-    csv += fmt::format(",{:.9g}\n", log.reward[t]);
-  }
-}
-
-/// A PNG of every observation and action of one episode, RTL (solid) against float (dashed).
-void plot(const std::string& png, const std::string& csvPath, int obs, int act,
-          const std::string& env, uint64_t seed, const runtime::Tape& tape) {
-  std::string script = fmt::format(
-      "set terminal pngcairo size 1200,{} font 'sans,10'\nset output '{}'\nset datafile separator "
-      "','\n"
-      "set multiplot layout {},1 title 'shiftlaw cosim: {} seed {} (RTL solid, float law dashed)'\n"
-      "set key right top\nset grid\n",
-      220 * (obs + act), png, obs + act, env, seed);
-  for (int c = 0; c < obs + act; ++c) {
-    auto portName = [&](const std::vector<runtime::PortFormat>& ports, size_t i, const char* kind) {
-      return i < ports.size() ? ports[i].name : fmt::format("{} {}", kind, i);
-    };
-    std::string label = c < obs ? portName(tape.inputs, static_cast<size_t>(c), "observation")
-                                : portName(tape.outputs, static_cast<size_t>(c - obs), "action");
-    script += fmt::format(
-        "set ylabel '{}'\n{}plot '{}' every ::1 using (strcol(1) eq 'rtl' ? $2 : 1/0):{} with "
-        "lines lw 2 title 'rtl', '' every ::1 using (strcol(1) eq 'float' ? $2 : 1/0):{} with "
-        "lines dt 2 lw 2 title 'float'\n",
-        label, c == obs + act - 1 ? "set xlabel 'control step'\n" : "", csvPath, c + 3, c + 3);
-  }
-  script += "unset multiplot\n";
-  std::string scriptPath = png + ".gp";
-  std::ofstream(scriptPath) << script;
-  int rc = sim::runCommand({"gnuplot", scriptPath}, png + ".log");
-  std::filesystem::remove(scriptPath);
-  if (rc != 0) userError(nullptr, {}, "E-io", fmt::format("gnuplot failed (see {}.log)", png));
-  std::filesystem::remove(png + ".log");
-}
-
-} // namespace
 
 Command registerCosim(CLI::App& app) {
   struct Flags {
@@ -99,6 +49,7 @@ Command registerCosim(CLI::App& app) {
     auto lib = sim::RtlLibrary::load(design.dir, !f->vcd.empty());
     nlohmann::ordered_json out;
     std::string csv;
+    double controlPeriod = 0;
     int status = sim::withPlant(env, [&](auto prototype) -> int {
       using Plant = decltype(prototype);
       configurePlant(prototype, f->plant);
@@ -141,14 +92,7 @@ Command registerCosim(CLI::App& app) {
         sim::runEpisode(prototype, r, seeds.front(), &rtlLog);
         sim::FloatLaw fl = sim::FloatLaw::fromLawImpl(design.implJson, false);
         sim::runEpisode(prototype, fl, seeds.front(), &floatLog);
-        csv = "mode,step";
-        for (int i = 0; i < Plant::kObs; ++i)
-          csv += fmt::format(",obs{}", i);
-        for (int i = 0; i < Plant::kAct; ++i)
-          csv += fmt::format(",act{}", i);
-        csv += ",reward\n";
-        appendCsv(csv, "rtl", rtlLog);
-        appendCsv(csv, "float", floatLog);
+        csv = sim::trajectoryCsv(env, {{"rtl", &rtlLog}, {"float", &floatLog}});
       }
       sim::Summary sr = sim::summarize(rtl), sf = sim::summarize(flt);
       out = nlohmann::ordered_json::parse(sim::summaryJson(sim::envName(env), "rtl", rtl));
@@ -157,13 +101,7 @@ Command registerCosim(CLI::App& app) {
       out["float_std"] = sf.std;
       out["rtl_equals_fixed"] = true;
       int latency = lib->api().latency();
-      double controlPeriod = 0;
-      if constexpr (std::is_same_v<Plant, sim::DelFly>)
-        controlPeriod = prototype.controlDt();
-      else if constexpr (std::is_same_v<Plant, sim::Pendulum>)
-        controlPeriod = 0.05;
-      else if constexpr (std::is_same_v<Plant, sim::CartPole>)
-        controlPeriod = 0.02;
+      controlPeriod = sim::controlPeriod(prototype);
       out["latency_cycles"] = latency;
       out["latency_us"] = latency / f->clockMhz;
       if (controlPeriod > 0)
@@ -184,15 +122,13 @@ Command registerCosim(CLI::App& app) {
     if (!f->json.empty()) writeFileAtomic(f->json, out.dump(1) + "\n");
     if (!f->csv.empty()) writeFileAtomic(f->csv, csv);
     if (!f->plot.empty()) {
-      std::string csvPath = f->csv.empty() ? f->plot + ".csv" : f->csv;
-      if (f->csv.empty()) writeFileAtomic(csvPath, csv);
-      sim::withPlant(env, [&](auto p) {
-        using Plant = decltype(p);
-        plot(f->plot, csvPath, Plant::kObs, Plant::kAct, sim::envName(env), seeds.front(),
-             design.tape);
-        return 0;
-      });
-      if (f->csv.empty()) std::filesystem::remove(csvPath);
+      std::vector<std::string> ports;
+      for (const auto& p : design.tape.inputs)
+        ports.push_back(p.name);
+      for (const auto& p : design.tape.outputs)
+        ports.push_back(p.name);
+      sim::renderFigure(sim::trajectoryFigure(env, ports, csv, controlPeriod, seeds.front()),
+                        f->plot);
     }
     return 0;
   };

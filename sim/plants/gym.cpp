@@ -32,7 +32,7 @@ void Pendulum::observe(float* obs) const {
 }
 
 StepResult Pendulum::step(const double* action) {
-  constexpr double g = 10.0, m = 1.0, l = 1.0, dt = 0.05, maxSpeed = 8, maxTorque = 2.0;
+  constexpr double g = 10.0, m = 1.0, l = 1.0, dt = kControlDt, maxSpeed = 8, maxTorque = 2.0;
   // The action arrives as a float32 array.
   double u = std::clamp(static_cast<double>(static_cast<float>(action[0])), -maxTorque, maxTorque);
   double an = angleNormalize(th);
@@ -106,7 +106,8 @@ StepResult CartPole::step(const double* action) {
 
 StepResult CartPole::stepDiscrete(int action) {
   constexpr double gravity = 9.8, massCart = 1.0, massPole = 0.1, totalMass = massPole + massCart,
-                   length = 0.5, poleMassLength = massPole * length, forceMag = 10.0, tau = 0.02;
+                   length = 0.5, poleMassLength = massPole * length, forceMag = 10.0,
+                   tau = kControlDt;
   constexpr double thetaThreshold = 12 * 2 * 3.14159265358979323846 / 360, xThreshold = 2.4;
   double force = action == 1 ? forceMag : -forceMag;
   double costheta = std::cos(theta), sintheta = std::sin(theta);

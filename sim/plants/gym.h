@@ -13,6 +13,7 @@ struct Pendulum {
   static constexpr const char* kName = "pendulum";
   static constexpr int kObs = 3, kAct = 1, kMaxSteps = 200;
   static constexpr double kActLo = -2, kActHi = 2;
+  static constexpr double kControlDt = 0.05; ///< dt, s
   double th = 0, thdot = 0;
   int steps = 0;
 
@@ -43,6 +44,7 @@ struct CartPole {
   static constexpr const char* kName = "cartpole";
   static constexpr int kObs = 4, kAct = 1, kMaxSteps = 500;
   static constexpr double kActLo = -1, kActHi = 1;
+  static constexpr double kControlDt = 0.02; ///< tau, s
   double x = 0, xDot = 0, theta = 0, thetaDot = 0;
   int steps = 0;
 

@@ -19,6 +19,21 @@ const char* envName(EnvId id);
 /// The observation and action components by name, as rollout CSVs and students call them.
 std::vector<std::string> observationNames(EnvId id);
 std::vector<std::string> actionNames(EnvId id);
+/// Their units, one per name, as plot labels print them in brackets ("rad/s"; "-" when the
+/// quantity has none). reference/environments.md and reference/delfly.md are the sources.
+std::vector<std::string> observationUnits(EnvId id);
+std::vector<std::string> actionUnits(EnvId id);
+
+/// Seconds between two control steps; 0 when the plant has no time scale (MountainCar's
+/// dynamics are per step).
+template <typename Plant> double controlPeriod(const Plant& p) {
+  if constexpr (requires { p.controlDt(); })
+    return p.controlDt();
+  else if constexpr (requires { Plant::kControlDt; })
+    return Plant::kControlDt;
+  else
+    return 0;
+}
 
 /// Calls f(P{}) with a default-constructed plant of the named type.
 template <typename F> decltype(auto) withPlant(EnvId id, F&& f) {

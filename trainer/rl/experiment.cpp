@@ -3,7 +3,7 @@
 
 #include "compiler/driver/compile.h"
 #include "compiler/frontend/diagnostics.h"
-#include "sim/subprocess.h"
+#include "sim/plot.h"
 #include "trainer/rl/evaluate.h"
 #include "trainer/rl/presets.h"
 
@@ -275,25 +275,11 @@ RunRecord runJob(const Job& job, const ExperimentOptions& o, const fs::path& dir
 }
 
 void plotCurves(const fs::path& out, const std::vector<RunRecord>& runs, const std::string& env) {
-  std::string script =
-      fmt::format("set terminal pngcairo size 1100,650 font 'sans,10'\nset output '{}'\n"
-                  "set datafile separator ','\nset key outside right top\nset grid\n"
-                  "set title 'shiftlaw train: {} learning curves (mean true return of the last 10 "
-                  "episodes)'\nset xlabel 'environment steps'\nset ylabel 'return'\nplot ",
-                  (out / "curves.png").string(), env);
-  std::vector<std::string> lines;
+  std::vector<sim::RunCurve> curves;
   for (const auto& r : runs)
-    lines.push_back(fmt::format("'{}' every ::1 using 1:3 with lines lw 2 title '{}'",
-                                (out / "runs" / r.name / "curve.csv").string(), r.name));
-  if (lines.empty()) return;
-  script += fmt::format("{}\n", fmt::join(lines, ", \\\n     "));
-  fs::path gp = out / "curves.gp";
-  writeFileAtomic(gp.string(), script);
-  int rc = sim::runCommand({"gnuplot", gp.string()}, (out / "curves.log").string());
-  if (rc != 0)
-    userError(nullptr, {}, "E-io",
-              fmt::format("gnuplot failed (see {})", (out / "curves.log").string()));
-  fs::remove(out / "curves.log");
+    curves.push_back({r.name, (out / "runs" / r.name / "curve.csv").string()});
+  if (curves.empty()) return;
+  sim::renderFigure(sim::learningCurvesFigure(env, curves), (out / "curves.png").string());
 }
 
 void combineCurves(const fs::path& out, const std::vector<RunRecord>& runs) {
