@@ -19,6 +19,7 @@ shift 2
 flags=${*:-"--library poly:4 --normalize-columns --threshold 6.73"}
 bin=build/shiftlaw
 bits_quant=${BITS_QUANT:-sbq} # the quantiser of the port-precision sweep
+bit_list="2 3 4 5 6 8 10 12"  # the port precisions swept
 mkdir -p "$out"
 common="--data $data --inputs cos_th,sin_th,thdot --targets torque --env pendulum $flags"
 fixed_mean() { # law [compile flags] -> mean return over 0..999 in fixed point
@@ -66,21 +67,29 @@ print(len(v))")
   # shellcheck disable=SC2086
   "$bin" distill $common --quant "$bits_quant" --qat --out "$out/q.law" > /dev/null 2>&1
   : > "$out/bits.dat"
-  for bits in 2 3 4 5 6 8 10 12; do
+  for bits in $bit_list; do
     ret=$(fixed_mean "$out/q.law" --frac-bits "$bits")
     echo "| $bits | $ret |"
     [ "$ret" != n/a ] && echo "$bits $ret" >> "$out/bits.dat"
   done
 } > "$out/bits.md"
 
+# The figure follows sim/plot.h's rules: names literal (noenhanced), the key outside the data,
+# labelled axes (tests/test_plots.cpp draws this very script).
 cat > "$out/sweep.gp" <<GP
-set terminal pngcairo size 900,500 font 'sans,10'
+set terminal pngcairo size 1100,600 font 'sans,12'
+set termoption noenhanced
 set output '$out/bits.png'
-set title 'Student return vs port precision (fixed point, seeds 0..999; float student: $float)'
-set xlabel 'fraction bits of the input and output ports'
-set ylabel 'mean return'
+set title 'Student return vs port precision (bit-exact fixed point, reset seeds 0..999)'
+set xlabel 'fraction bits of the input and output ports [bits]'
+set ylabel 'mean return over 1000 episodes'
+set key outside below center horizontal Left reverse height 1
 set grid
-plot '$out/bits.dat' using 1:2 with linespoints lw 2 title '$bits_quant, QAT', $float with lines dt 2 title 'float'
+set xrange [${bit_list%% *}-0.5:${bit_list##* }+0.5]
+set xtics (${bit_list// /, })
+set offsets 0, 0, graph 0.05, graph 0.05
+plot '$out/bits.dat' using 1:2 with linespoints lw 2 pt 7 lc rgb '#0072B2' title '$bits_quant, QAT', \\
+     $float with lines dt 2 lw 2 lc rgb '#D55E00' title 'float student ($float)'
 GP
 gnuplot "$out/sweep.gp"
 echo "float student: $float"

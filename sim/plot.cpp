@@ -19,9 +19,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Okabe-Ito: distinguishable in colour-blind vision and in greyscale print.
-constexpr const char* kBlue = "#0072B2";
-constexpr const char* kOrange = "#D55E00";
+// Okabe-Ito (yellow left out: too faint on white): distinguishable in colour-blind vision.
+constexpr const char* kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
+                                    "#E69F00", "#56B4E9", "#000000"};
+constexpr const char* kBlue = kPalette[0];
+constexpr const char* kOrange = kPalette[1];
 
 /// A gnuplot single-quoted string: '' is a literal quote inside.
 std::string quote(const std::string& s) {
@@ -64,7 +66,8 @@ std::string gnuplotMessage(const std::string& log, const std::string& script,
       line.replace(t, tmpPng.size(), png);
     out += (out.empty() ? "" : "; ") + line;
   }
-  return out.empty() ? log : out;
+  if (out.empty()) out = log.substr(0, log.find_last_not_of(" \n") + 1);
+  return out;
 }
 
 } // namespace
@@ -85,6 +88,10 @@ std::string gnuplotScript(const Figure& fig, const std::string& png) {
                      text.empty() || text.back() == '\n' ? "" : "\n");
   // Curves end where the data do; a little room above and below so none runs along a border.
   s += "set grid\nset autoscale xfix\nset offsets 0, 0, graph 0.05, graph 0.05\n";
+  if (!fig.xrange.empty()) s += fmt::format("set xrange {}\n", fig.xrange);
+  for (size_t i = 0; i < std::size(kPalette); ++i)
+    s += fmt::format("set linetype {} lc rgb {} lw 2\n", i + 1, quote(kPalette[i]));
+  s += fmt::format("set linetype cycle {}\n", std::size(kPalette));
   // A single panel reserves room for its key itself; stacked panels get fixed margins
   // (screen fractions) so they align, and the key goes explicitly into the right margin
   // (gnuplot's `outside` would put it over the data once the margins are fixed).
@@ -104,7 +111,8 @@ std::string gnuplotScript(const Figure& fig, const std::string& png) {
     const PlotPanel& p = fig.panels[i];
     bool last = i + 1 == n;
     s += i == 0 ? key : "unset key\n";
-    s += last ? fmt::format("set format x '% h'\nset xlabel {}\n", quote(fig.xlabel))
+    s += last ? fmt::format("set format x {}\nset xlabel {}\n", quote(fig.xformat),
+                            quote(fig.xlabel))
               : "set format x ''\nunset xlabel\n";
     s += fmt::format("set ylabel {}\nplot ", quote(p.ylabel));
     for (size_t c = 0; c < p.curves.size(); ++c)
@@ -196,6 +204,8 @@ Figure learningCurvesFigure(const std::string& env, const std::vector<RunCurve>&
   Figure fig;
   fig.title = fmt::format("shiftlaw train: {} learning curves", env);
   fig.xlabel = "environment steps";
+  fig.xformat = "%.0s%c";
+  fig.xrange = "[0:*]";
   fig.panelHeight = 540;
   PlotPanel p{"return (mean of the last 10 episodes)", {}};
   for (const auto& r : runs)

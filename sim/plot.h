@@ -39,6 +39,8 @@ struct PlotPanel {
 /// panel only); the key once, outside the first panel.
 struct Figure {
   std::string title, xlabel;
+  std::string xformat = "% h"; ///< tic labels; "%.0s%c" prints 20000 as 20k
+  std::string xrange;          ///< "[0:*]"; empty: the data's extent
   std::vector<PlotPanel> panels;
   std::map<std::string, std::string> data; ///< inline CSV tables, "$name" -> text
   int width = 1200, panelHeight = 260;

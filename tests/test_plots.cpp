@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <regex>
+#include <set>
 
 using namespace shiftlaw;
 using namespace shiftlaw::testing;
@@ -221,25 +222,39 @@ TEST(PlotLabels, QuantSweepScriptFollowsTheRules) {
   size_t a = sh.find("<<GP\n"), b = sh.find("\nGP\n", a);
   ASSERT_NE(a, std::string::npos);
   ASSERT_NE(b, std::string::npos);
-  auto replaceAll = [](std::string s, const std::string& from, const std::string& to) {
-    for (size_t p = 0; (p = s.find(from, p)) != std::string::npos; p += to.size())
-      s.replace(p, from.size(), to);
-    return s;
-  };
-  // What the shell hands gnuplot: the unquoted heredoc turns \\ into \.
-  std::string gp = replaceAll(sh.substr(a + 5, b + 1 - a - 5), "\\\\", "\\");
-  auto calls = plotCalls(gp);
-  expectPaperRules(calls);
-  EXPECT_TRUE(std::regex_match(calls[0].xlabel, kUnit)) << calls[0].xlabel;
-  // It draws for real: the shell's variables filled in, a tiny table.
+  // The shell expands the heredoc as the script would, with its variables set to a tiny sweep.
   fs::path dir = scratchDir("plots-quant-sweep");
   std::ofstream(dir / "bits.dat") << "2 -900.5\n4 -300.25\n8 -160\n";
-  gp = replaceAll(replaceAll(replaceAll(gp, "$bits_quant", "sbq"), "$float", "-150.5"), "$out",
-                  dir.string());
-  std::ofstream(dir / "sweep.gp") << gp;
+  std::ofstream(dir / "expand.sh")
+      << "out='" << dir.string() << "'; float=-150.5; bits_quant=sbq; bit_list='2 4 8'\n"
+      << "cat <<GP\n"
+      << sh.substr(a + 5, b + 1 - a - 5) << "GP\n";
+  RunResult expanded = run("bash " + (dir / "expand.sh").string());
+  ASSERT_EQ(expanded.status, 0) << expanded.out;
+  auto calls = plotCalls(expanded.out);
+  expectPaperRules(calls);
+  EXPECT_TRUE(std::regex_match(calls[0].xlabel, kUnit)) << calls[0].xlabel;
+  // It draws for real.
+  std::ofstream(dir / "sweep.gp") << expanded.out;
   RunResult r = run("gnuplot " + (dir / "sweep.gp").string());
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_GT(fs::file_size(dir / "bits.png"), 1000u);
+}
+
+// train draws curves.png through the module, and only the PNG and its data remain.
+TEST(PlotRender, TrainWritesCurvesPngAndNoHelpers) {
+  fs::path dir = scratchDir("plots-train");
+  RunResult r = run(binary() +
+                    " train --env pendulum --algo ppo --preset fast --steps 4096 --seeds 0 "
+                    "--report-seeds 0..1 --select-seeds 1000..1001 --threads 1 --out " +
+                    dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_GT(fs::file_size(dir / "curves.png"), 1000u);
+  std::set<std::string> top;
+  for (const auto& e : fs::directory_iterator(dir))
+    top.insert(e.path().filename().string());
+  EXPECT_EQ(top,
+            (std::set<std::string>{"best", "curves.csv", "curves.png", "results.json", "runs"}));
 }
 
 /// Files this process left in the temporary directory under the plot module's prefix.
