@@ -46,3 +46,20 @@ add_test(NAME fuzz_ir_short
   COMMAND fuzz_ir -max_total_time=10 -timeout=10 -rss_limit_mb=4096 -max_len=4096
           ${CMAKE_BINARY_DIR}/fuzz-corpus/ir ${CMAKE_SOURCE_DIR}/tests/ir)
 set_tests_properties(fuzz_ir_short PROPERTIES TIMEOUT 120 LABELS fuzz)
+
+# The command line's option parsing: the tools/ sources instrumented, the libraries below them
+# as they are (the parser never reaches into them: nothing runs).
+get_target_property(cli_sources shiftlaw_cli SOURCES)
+set(cli_fuzz_sources)
+foreach(src ${cli_sources})
+  list(APPEND cli_fuzz_sources ${CMAKE_SOURCE_DIR}/${src})
+endforeach()
+add_executable(fuzz_cli fuzz_cli.cpp ${cli_fuzz_sources})
+target_compile_options(fuzz_cli PRIVATE ${sanitize})
+target_link_options(fuzz_cli PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_cli PRIVATE shiftlaw_compiler shiftlaw_sim shiftlaw_trainer CLI11::CLI11)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz-corpus/cli)
+add_test(NAME fuzz_cli_short
+  COMMAND fuzz_cli -max_total_time=15 -timeout=10 -rss_limit_mb=4096 -max_len=1024
+          ${CMAKE_BINARY_DIR}/fuzz-corpus/cli ${CMAKE_SOURCE_DIR}/fuzz/corpus/cli)
+set_tests_properties(fuzz_cli_short PROPERTIES TIMEOUT 120 LABELS fuzz)

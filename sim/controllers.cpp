@@ -68,6 +68,20 @@ void FloatLaw::act(const float* obs, double* action) {
   }
 }
 
+int inputsOutside(const std::vector<runtime::PortFormat>& ports, const float* obs) {
+  int n = 0;
+  for (size_t i = 0; i < ports.size(); ++i)
+    n += (obs[i] < ports[i].lo || obs[i] > ports[i].hi) ? 1 : 0;
+  return n;
+}
+
+int FloatLaw::clampedInputs(const float* obs) const {
+  int n = 0;
+  for (size_t i = 0; i < ranges_.size(); ++i)
+    n += (obs[i] < ranges_[i].first || obs[i] > ranges_[i].second) ? 1 : 0;
+  return n;
+}
+
 int64_t quantizeInput(double v, const runtime::PortFormat& p) {
   // Scaling by 2^F is exact; the range test runs first, so the cast below is always defined.
   double lim = static_cast<double>(int64_t(1) << (p.width - 1));

@@ -37,6 +37,7 @@ public:
   void act(const float* obs, double* action);
   size_t numInputs() const { return ranges_.size(); }
   size_t numOutputs() const { return outputs_.size(); }
+  int clampedInputs(const float* obs) const;
 
 private:
   std::vector<FloatPolynomial> outputs_;
@@ -44,6 +45,10 @@ private:
   int maxDegree_ = 0;
   std::vector<double> powers_; // [input][degree]
 };
+
+/// How many of the observations lie outside their ports' declared ranges (the law sees them
+/// clamped).
+int inputsOutside(const std::vector<runtime::PortFormat>& ports, const float* obs);
 
 /// Port quantisation (see the file comment).
 int64_t quantizeInput(double v, const runtime::PortFormat& p);
@@ -58,6 +63,7 @@ public:
   const std::vector<int64_t>& lastInputs() const { return in_; }
   const std::vector<int64_t>& lastOutputs() const { return out_; }
   const runtime::Tape& tape() const { return tape_; }
+  int clampedInputs(const float* obs) const { return inputsOutside(tape_.inputs, obs); }
 
 private:
   runtime::Tape tape_;

@@ -22,6 +22,7 @@ struct EpisodeRecord {
   double ret = 0;
   int steps = 0;
   bool terminated = false;
+  int clampedSteps = 0; ///< steps where an observation lay outside the law's input ranges
   std::map<std::string, double> metrics; ///< task metrics (DelFly, MountainCar)
 };
 
@@ -94,6 +95,9 @@ EpisodeRecord runEpisode(Plant plant, Policy& policy, uint64_t seed, TrajectoryL
     plant.observe(obs);
     std::fill(action, action + Plant::kAct, 0.0);
     policy.act(obs, action);
+    // A law sees observations clamped to its input ranges: count how often that happens.
+    if constexpr (requires { policy.clampedInputs(obs); })
+      if (policy.clampedInputs(obs) > 0) ++r.clampedSteps;
     StepResult s = plant.step(action);
     if (log) {
       log->obs.insert(log->obs.end(), obs, obs + Plant::kObs);

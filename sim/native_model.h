@@ -4,6 +4,7 @@
 #pragma once
 
 #include "runtime/tape.h"
+#include "sim/controllers.h"
 
 #include <memory>
 #include <string>
@@ -28,6 +29,7 @@ class NativeLaw {
 public:
   NativeLaw(std::shared_ptr<NativeLibrary> lib, runtime::Tape tape);
   void act(const float* obs, double* action);
+  int clampedInputs(const float* obs) const { return inputsOutside(tape_.inputs, obs); }
 
 private:
   std::shared_ptr<NativeLibrary> lib_;

@@ -1,8 +1,11 @@
 #include "sim/rtl_model.h"
 
+#include "sim/design_dir.h"
+
 #include "compiler/frontend/diagnostics.h"
 #include "sim/controllers.h"
 #include "sim/subprocess.h"
+#include "support/text.h"
 
 #include <dlfcn.h>
 #include <fmt/format.h>
@@ -133,14 +136,11 @@ std::mutex buildMutex;
 std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool trace) {
   std::lock_guard<std::mutex> lock(buildMutex);
   fs::path dir(dirName);
-  if (!fs::exists(dir / "report.json"))
-    userError(nullptr, {}, "E-io",
-              fmt::format("'{}' is not a compiled design (no report.json)", dirName));
-  nlohmann::json report = nlohmann::json::parse(readFile(dir / "report.json"));
-  std::string top = report.at("top");
-  int latency = report.at("latency_cycles");
-  int interval = report.value("initiation_interval", 1);
-  runtime::Tape tape = runtime::tapeFromJson(readFile(dir / "model.json"));
+  DesignFiles design = readDesignDir(dirName);
+  std::string top = design.top;
+  int latency = design.latency;
+  int interval = design.initiationInterval;
+  runtime::Tape tape = design.tape;
   std::string verilog = readFile(dir / (top + ".v"));
   std::string wrapper = wrapperSource(top, tape, latency, interval, trace);
   fs::path build = fs::absolute(dir / ".cosim" /
@@ -236,9 +236,9 @@ void RtlLaw::openVcd(const std::string& path) {
 void RtlLaw::runBatch(const int64_t* in, int64_t* out, int n) {
   if (lib_->api().run(model_, in, out, n, &cycles_) != 0)
     throw RtlMismatch(
-        fmt::format("RTL timing violation: an output did not appear exactly {} cycles after its "
+        fmt::format("RTL timing violation: an output did not appear exactly {} after its "
                     "input (step {})",
-                    lib_->api().latency(), steps_));
+                    plural(lib_->api().latency(), "cycle"), steps_));
 }
 
 void RtlLaw::act(const float* obs, double* action) {

@@ -14,6 +14,7 @@
 #pragma once
 
 #include "runtime/tape.h"
+#include "sim/controllers.h"
 
 #include <memory>
 #include <stdexcept>
@@ -67,6 +68,7 @@ public:
   void openVcd(const std::string& path);
   uint64_t cycles() const { return cycles_; }
   uint64_t steps() const { return steps_; }
+  int clampedInputs(const float* obs) const { return inputsOutside(tape_.inputs, obs); }
 
 private:
   std::shared_ptr<RtlLibrary> lib_;

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 
 namespace shiftlaw::sim {
@@ -16,6 +17,33 @@ EnvId parseEnv(const std::string& name) {
   userError(
       nullptr, {}, "E-usage",
       fmt::format("unknown --env '{}' (expected pendulum, mountaincar, cartpole or delfly)", name));
+}
+
+InputBinding bindLawInputs(EnvId env, const std::vector<std::string>& law) {
+  std::vector<std::string> obs = observationNames(env);
+  auto list = [](const std::vector<std::string>& v) { return fmt::format("{}", fmt::join(v, ", ")); };
+  if (law.size() != obs.size())
+    userError(nullptr, {}, "E-usage",
+              fmt::format("the law has {} input(s) ({}); {} observes {} values ({})", law.size(),
+                          list(law), envName(env), obs.size(), list(obs)));
+  if (law == obs) return InputBinding::ByName;
+  for (size_t i = 0; i < law.size(); ++i) {
+    bool isObservation = std::find(obs.begin(), obs.end(), law[i]) != obs.end();
+    bool isNormalised = law[i].rfind("norm_", 0) == 0 &&
+                        std::find(obs.begin(), obs.end(), law[i].substr(5)) != obs.end();
+    if (isNormalised)
+      userError(nullptr, {}, "E-usage",
+                fmt::format("the law's input '{}' is a normalised observation, but {} gives raw "
+                            "ones ({}): fit the student on the raw columns, or normalise inside "
+                            "the law with lets",
+                            law[i], envName(env), list(obs)));
+    if (isObservation && law[i] != obs[i])
+      userError(nullptr, {}, "E-usage",
+                fmt::format("the law's inputs ({}) name {}'s observations in another order ({}): "
+                            "input {} '{}' would read '{}'",
+                            list(law), envName(env), list(obs), i + 1, law[i], obs[i]));
+  }
+  return InputBinding::ByPosition;
 }
 
 const std::vector<std::string>& envNames() {
@@ -56,7 +84,7 @@ std::vector<std::string> actionNames(EnvId env) {
   case EnvId::Pendulum:
     return {"torque"};
   case EnvId::MountainCar:
-    return {"force"};
+    return {"force_cmd"}; // not "force": a Verilog keyword cannot name a port
   case EnvId::CartPole:
     return {"push"};
   case EnvId::DelFly:
@@ -145,6 +173,14 @@ std::string summaryJson(const std::string& env, const std::string& mode,
   j["median"] = s.median;
   j["min"] = s.min;
   j["max"] = s.max;
+  if (mode != "policy") {
+    // How often the plant left the law's input box (the law then saw clamped values).
+    long clamped = 0, steps = 0;
+    for (const auto& e : episodes)
+      clamped += e.clampedSteps, steps += e.steps;
+    j["clamped_steps"] = clamped;
+    j["clamped_step_fraction"] = steps > 0 ? static_cast<double>(clamped) / steps : 0.0;
+  }
   for (const auto& [k, v] : metrics) {
     double sum = 0;
     for (double x : v)

@@ -1,5 +1,7 @@
 #include "sim/verify.h"
 
+#include "sim/design_dir.h"
+
 #include "compiler/frontend/diagnostics.h"
 #include "runtime/tape.h"
 #include "sim/exact_reference.h"
@@ -147,24 +149,17 @@ std::string describeVector(const runtime::Tape& t, const int64_t* x) {
 
 VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
   fs::path dir(dirName);
-  if (!fs::exists(dir / "report.json"))
-    userError(nullptr, {}, "E-io",
-              fmt::format("'{}' is not a compiled design (no report.json)", dirName));
-  nlohmann::json report;
-  runtime::Tape tape;
+  DesignFiles design = readDesignDir(dirName);
+  nlohmann::json report = design.report;
+  runtime::Tape tape = design.tape;
   std::unique_ptr<ExactReference> exact;
-  std::string top;
-  int latency = 0, interval = 1;
+  std::string top = design.top;
+  int latency = design.latency, interval = design.initiationInterval;
   try {
-    report = nlohmann::json::parse(readFile(dir / "report.json"));
-    top = report.at("top").get<std::string>();
-    latency = report.at("latency_cycles").get<int>();
-    interval = report.value("initiation_interval", 1);
-    tape = runtime::tapeFromJson(readFile(dir / "model.json"));
     std::vector<int> fracs;
     for (const auto& p : tape.inputs)
       fracs.push_back(p.frac);
-    exact = std::make_unique<ExactReference>(readFile(dir / "law_impl.json"), fracs);
+    exact = std::make_unique<ExactReference>(design.implJson, fracs);
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {

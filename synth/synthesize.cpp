@@ -1,6 +1,7 @@
 #include "synth/synthesize.h"
 
 #include "compiler/frontend/diagnostics.h"
+#include "sim/design_dir.h"
 #include "sim/subprocess.h"
 #include "support/atomic_file.h"
 
@@ -147,12 +148,10 @@ nlohmann::ordered_json describe(const Netlist& n) {
 
 SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   fs::path dir = fs::absolute(dirName);
-  if (!fs::exists(dir / "report.json"))
-    userError(nullptr, {}, "E-io",
-              fmt::format("'{}' is not a compiled design (no report.json)", dirName));
-  std::string reportText = readFile((dir / "report.json").string());
-  nlohmann::json report = nlohmann::json::parse(reportText);
-  std::string top = report.at("top");
+  sim::DesignFiles design = sim::readDesignDir(dirName);
+  std::string reportText = design.reportText;
+  nlohmann::json report = design.report;
+  std::string top = design.top;
   std::string target = o.target.empty() ? report.value("target", "generic") : o.target;
   synthCommand(target); // validates
   bool ice40 = target.rfind("ice40", 0) == 0;

@@ -45,7 +45,29 @@ std::vector<Case> cases() {
           {"thesis_raw_dsp4", "thesis_raw.law", "--dsp 4"},
           {"two_output_dsp2", "two_output.law", "--dsp 2"},
           {"random_4_dsp1", "random:4", "--dsp 1"},
-          {"random_5_dsp2", "random:5", "--dsp 2"}};
+          {"random_5_dsp2", "random:5", "--dsp 2"},
+          // Degenerate laws (the class of `u = 0`, whose C model once failed -Werror).
+          {"zero", "text:zero.law", ""},
+          {"constant", "text:constant.law", ""},
+          {"identity", "text:identity.law", ""},
+          {"zero_dsp1", "text:zero.law", "--dsp 1"},
+          // Keywords as the file's name and as let names, and lets named like the backend's
+          // derived signals (u_r is an output register under --dsp).
+          {"keyword_names", "text:wire.law", "--max-error 0.01"},
+          {"keyword_names_dsp1", "text:wire.law", "--max-error 0.01 --target ice40up5k --dsp 1"}};
+}
+
+/// The inline laws of the "text:" cases.
+std::string inlineLaw(const std::string& file) {
+  if (file == "zero.law") return "input x in [-1, 1]\noutput u in [-2, 2]\nu = 0\n";
+  if (file == "constant.law") return "input x in [-1, 1]\noutput u in [-2, 2]\nu = 5\n";
+  if (file == "identity.law") return "input x in [-1, 1]\noutput u in [-2, 2]\nu = x\n";
+  if (file == "wire.law")
+    return "input x in [-4, 4]\ninput y in [-4, 4]\noutput u in [-8, 8]\noutput v in [-8, 8]\n"
+           "let reg = (x - 0.1) / 3\nlet logic = (y + 0.3) / 5\nlet u_r = reg * logic\n"
+           "let x_q = (x + y - 0.7) / 7\nu = u_r * x + x_q * y + reg\nv = logic * x_q - u_r\n";
+  ADD_FAILURE() << file;
+  return "";
 }
 
 // Test logs name the case, not its bytes.
@@ -69,6 +91,10 @@ TEST_P(Hardware, LintVerifyAndSynthesize) {
     law = (dir / "random.law").string();
     std::ofstream(law) << randomLaw(std::stoull(c.file.substr(7)),
                                     {4, 2, 20, 4, c.name != "random_3"});
+  }
+  if (c.file.rfind("text:", 0) == 0) {
+    law = (dir / c.file.substr(5)).string();
+    std::ofstream(law) << inlineLaw(c.file.substr(5));
   }
   fs::path out = dir / "design";
   RunResult compile = run(binary() + " compile " + law + " --out " + out.string() + " " + c.flags);

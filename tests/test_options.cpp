@@ -2,6 +2,7 @@
 // flag added tomorrow is covered too): each numeric flag has a range and rejects values just
 // outside it, negative counts, NaN, infinity and hex; octal-looking integers are decimal;
 // choices, seed ranges and output paths are checked at parse time, before any work.
+#include "compiler/driver/compile.h"
 #include "tools/app.h"
 #include "tools/options.h"
 
@@ -11,6 +12,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
 
 namespace {
 
@@ -66,8 +70,10 @@ std::vector<Flag> allFlags() {
   return flags;
 }
 
+/// CLI11's type name, with any validator's description after a colon ("UINT:[0, 10]").
 bool isNumeric(const std::string& type) {
-  return type == "INT" || type == "UINT" || type == "FLOAT" || type == "NUMBER";
+  std::string base = type.substr(0, type.find(':'));
+  return base == "INT" || base == "UINT" || base == "FLOAT" || base == "NUMBER";
 }
 
 TEST(Options, EveryNumericFlagHasARange) {
@@ -143,8 +149,12 @@ TEST(Options, ChoicesSeedsAndOutputPathsAreCheckedAtParseTime) {
       }
     }
   }
-  // Every flag that names an output is checked before the work starts.
-  fs::path missing = "/nonexistent-shiftlaw-dir/x.json";
+  // Every flag that names an output is checked before the work starts: here a path below a
+  // regular file, which no command can create (a missing directory given to --out DIR is
+  // created, so that is no error).
+  fs::path file = fs::temp_directory_path() / ("shiftlaw-opt-file-" + std::to_string(::getpid()));
+  std::ofstream(file) << "x";
+  fs::path missing = file / "x.json";
   int outputs = 0;
   shiftlaw::tools::CliApp cli = buildCli();
   for (CLI::App* sub : cli.app->get_subcommands({}))
@@ -152,9 +162,12 @@ TEST(Options, ChoicesSeedsAndOutputPathsAreCheckedAtParseTime) {
       if (!shiftlaw::tools::findValidator(o, "output-path")) continue;
       ++outputs;
       std::string e = parseError(sub->get_name(), {o->get_name(), missing.string()});
-      EXPECT_NE(e.find("does not exist"), std::string::npos)
+      EXPECT_NE(e.find(o->get_name()), std::string::npos)
+          << sub->get_name() << " " << o->get_name() << ": " << e;
+      EXPECT_NE(e.find("not a directory"), std::string::npos)
           << sub->get_name() << " " << o->get_name() << ": " << e;
     }
+  fs::remove(file);
   EXPECT_GE(outputs, 11); // compile --out, eval --json, cosim x4, train --out, rollout, distill x3
 }
 
@@ -170,6 +183,80 @@ TEST(Options, OutputPathProblems) {
   EXPECT_NE(outputPathProblem((dir / "file").string(), true), "") << "a file is not a directory";
   EXPECT_NE(outputPathProblem((dir / "file" / "x").string(), false), "");
   fs::remove_all(dir);
+}
+
+} // namespace
+
+namespace {
+
+TEST(Options, EveryFlagIsInTheCliReference) {
+  std::ifstream in(std::string(SHIFTLAW_SOURCE_DIR) + "/docs/cli.md");
+  std::stringstream doc;
+  doc << in.rdbuf();
+  std::string text = doc.str();
+  ASSERT_FALSE(text.empty());
+  shiftlaw::tools::CliApp cli = buildCli();
+  for (CLI::App* sub : cli.app->get_subcommands({})) {
+    std::string heading = "## shiftlaw " + sub->get_name();
+    size_t begin = text.find(heading);
+    ASSERT_NE(begin, std::string::npos) << "docs/cli.md has no section " << heading;
+    size_t end = text.find("\n## ", begin + heading.size());
+    std::string section = text.substr(begin, end - begin);
+    for (CLI::Option* o : sub->get_options()) {
+      if (o->get_positional() || o->get_name() == "--help") continue;
+      EXPECT_NE(section.find("`" + o->get_name()), std::string::npos)
+          << sub->get_name() << " " << o->get_name() << " is not documented in its section of "
+          << "docs/cli.md";
+    }
+  }
+}
+
+TEST(Options, TheReadmeLawCompilesWithoutWarnings) {
+  std::ifstream in(std::string(SHIFTLAW_SOURCE_DIR) + "/README.md");
+  std::stringstream doc;
+  doc << in.rdbuf();
+  std::string readme = doc.str(), law;
+  // The indented block that follows "A law file:".
+  size_t at = readme.find("A law file:");
+  ASSERT_NE(at, std::string::npos);
+  std::istringstream lines(readme.substr(at));
+  std::string line;
+  std::getline(lines, line);
+  std::getline(lines, line); // blank
+  while (std::getline(lines, line) && line.rfind("    ", 0) == 0)
+    law += line.substr(4) + "\n";
+  ASSERT_NE(law.find("output"), std::string::npos) << law;
+  shiftlaw::CompiledDesign d = shiftlaw::compileLawText("readme.law", law, {});
+  EXPECT_TRUE(d.warnings.empty()) << d.warnings.front();
+}
+
+} // namespace
+
+namespace {
+
+TEST(Options, EveryDiagnosticCodeIsDocumented) {
+  std::string docs;
+  for (const char* d : {"/docs/cli.md", "/docs/law-format.md"}) {
+    std::ifstream in(std::string(SHIFTLAW_SOURCE_DIR) + d);
+    std::stringstream s;
+    s << in.rdbuf();
+    docs += s.str();
+  }
+  std::regex code(R"([\"\[]([EW]-[a-z]+(?:-[a-z]+)*)[\"\]])");
+  std::set<std::string> codes;
+  for (const char* dir : {"compiler", "sim", "synth", "trainer", "tools", "support", "runtime"})
+    for (const auto& e : fs::recursive_directory_iterator(std::string(SHIFTLAW_SOURCE_DIR) + "/" + dir)) {
+      if (e.path().extension() != ".cpp" && e.path().extension() != ".h") continue;
+      std::ifstream in(e.path());
+      std::stringstream s;
+      s << in.rdbuf();
+      std::string text = s.str();
+      for (std::sregex_iterator it(text.begin(), text.end(), code), end; it != end; ++it)
+        codes.insert((*it)[1]);
+    }
+  EXPECT_GT(codes.size(), 30u);
+  for (const auto& c : codes)
+    EXPECT_NE(docs.find(c), std::string::npos) << c << " is used but in no doc";
 }
 
 } // namespace

@@ -9,6 +9,7 @@
 #include "tools/commands.h"
 #include "tools/options.h"
 #include "tools/plant_options.h"
+#include "support/text.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -52,7 +53,7 @@ Command registerCosim(CLI::App& app) {
     int status = sim::withPlant(env, [&](auto prototype) -> int {
       using Plant = decltype(prototype);
       configurePlant(prototype, f->plant);
-      checkShape<Plant>(design.tape);
+      checkShape<Plant>(env, design.tape);
       std::vector<sim::EpisodeRecord> rtl;
       try {
         if (!f->vcd.empty()) {
@@ -67,6 +68,7 @@ Command registerCosim(CLI::App& app) {
         std::cout << "cosim: FAILED\n" << e.what() << "\n";
         return 1;
       }
+      warnIfClamped(rtl);
       auto fixed = sim::evaluate(
           prototype, [&] { return std::make_unique<sim::FixedLaw>(design.tape); }, seeds,
           f->threads);
@@ -106,11 +108,11 @@ Command registerCosim(CLI::App& app) {
       if (controlPeriod > 0)
         out["latency_fraction_of_control_period"] = latency / (f->clockMhz * 1e6) / controlPeriod;
       std::cout << fmt::format(
-          "cosim {} over {} episodes: RTL == interpreter on every step; RTL mean {:.3f} "
-          "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); latency {} cycles "
+          "cosim {} over {}: RTL == interpreter on every step; RTL mean {:.3f} "
+          "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); latency {} "
           "= {:.2f} us at {} MHz\n",
-          sim::envName(env), seeds.size(), sr.mean, sr.std, sf.mean, sf.std, latency,
-          latency / f->clockMhz, f->clockMhz);
+          sim::envName(env), plural(static_cast<long long>(seeds.size()), "episode"), sr.mean,
+          sr.std, sf.mean, sf.std, plural(latency, "cycle"), latency / f->clockMhz, f->clockMhz);
       return 0;
     });
     if (status != 0) return status;

@@ -7,6 +7,7 @@
 #include "trainer/sindy/dagger.h"
 #include "trainer/sindy/distill.h"
 #include "trainer/sindy/search.h"
+#include "support/text.h"
 
 #include <fmt/format.h>
 
@@ -190,8 +191,9 @@ Command registerDistill(CLI::App& app) {
         writeFileAtomic(f->out, cs.front().law);
       else
         std::cout << cs.front().law;
-      std::cerr << fmt::format("distill: best of {} candidates: {} terms, return {:.1f}{}\n",
-                               cs.size(), cs.front().terms, cs.front().ret,
+      std::cerr << fmt::format("distill: best of {}: {}, return {:.1f}{}\n",
+                               plural(static_cast<long long>(cs.size()), "candidate"),
+                               plural(cs.front().terms, "term"), cs.front().ret,
                                f->out.empty() ? "" : " -> " + f->out);
       return 0;
     }

@@ -9,6 +9,7 @@
 #include "trainer/rl/evaluate.h"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -26,9 +27,18 @@ int report(const char* env, const std::string& mode,
   std::string json = sim::summaryJson(env, mode, episodes);
   if (!jsonPath.empty()) writeFileAtomic(jsonPath, json);
   sim::Summary s = sim::summarize(episodes);
-  std::cout << fmt::format("eval {} {} over {} episodes: mean {:.3f}, std {:.3f}, median {:.3f}, "
-                           "min {:.3f}, max {:.3f}\n",
-                           env, mode, episodes.size(), s.mean, s.std, s.median, s.min, s.max);
+  if (mode != "policy") warnIfClamped(episodes);
+  // Task metrics where the plant has them (the DelFly's success rate and settling time).
+  std::string task;
+  auto summary = nlohmann::json::parse(json);
+  if (summary.contains("success_rate"))
+    task += fmt::format(", success {:.1f} %", 100 * summary["success_rate"].get<double>());
+  if (summary.contains("settling_time_median"))
+    task += fmt::format(", median settling {:.3f} s", summary["settling_time_median"].get<double>());
+  std::cout << fmt::format("eval {} {} over {} episode{}: mean {:.3f}, std {:.3f}, median {:.3f}, "
+                           "min {:.3f}, max {:.3f}{}\n",
+                           env, mode, episodes.size(), episodes.size() == 1 ? "" : "s", s.mean,
+                           s.std, s.median, s.min, s.max, task);
   return 0;
 }
 
@@ -92,7 +102,7 @@ Command registerEval(CLI::App& app) {
     std::vector<sim::EpisodeRecord> episodes = sim::withPlant(env, [&](auto prototype) {
       using Plant = decltype(prototype);
       configurePlant(prototype, f->plant);
-      checkShape<Plant>(design.tape);
+      checkShape<Plant>(env, design.tape);
       if (f->mode == "float")
         return sim::evaluate(
             prototype,

@@ -6,6 +6,7 @@
 #include "tools/options.h"
 #include "tools/plant_options.h"
 #include "trainer/rl/evaluate.h"
+#include "support/text.h"
 
 #include <fmt/format.h>
 
@@ -89,10 +90,11 @@ Command registerRollout(CLI::App& app) {
     if (!f->drive.empty()) {
       LoadedDesign d = loadDesign(f->drive, "", "law", "", "", false);
       driver = sim::FloatLaw::fromLawImpl(d.implJson, false);
-      if (driver->numInputs() != obs.size())
-        userError(nullptr, {}, "E-usage",
-                  fmt::format("--drive: the law has {} inputs; {} observes {}", driver->numInputs(),
-                              sim::envName(env), obs.size()));
+      std::vector<std::string> names;
+      for (const auto& p : d.tape.inputs)
+        names.push_back(p.name);
+      if (sim::bindLawInputs(env, names) == sim::InputBinding::ByPosition)
+        warnPositional(env, names);
       rec.driver = &*driver;
     }
     double total = 0;
@@ -103,8 +105,8 @@ Command registerRollout(CLI::App& app) {
       return 0;
     });
     writeFileAtomic(f->out, csv.str());
-    std::cout << fmt::format("rollout: {} episodes (seeds {}..{}), mean return {:.3f}{} -> {}\n",
-                             f->episodes, f->firstSeed, f->firstSeed + f->episodes - 1,
+    std::cout << fmt::format("rollout: {} (seeds {}..{}), mean return {:.3f}{} -> {}\n",
+                             plural(f->episodes, "episode"), f->firstSeed, f->firstSeed + f->episodes - 1,
                              total / static_cast<double>(f->episodes),
                              driver ? " (driven by " + f->drive + ")" : "", f->out);
     return 0;

@@ -22,9 +22,13 @@ std::vector<uint64_t> parseSeedList(const std::string& text) {
   std::vector<uint64_t> out;
   std::stringstream s(text);
   std::string part;
-  while (std::getline(s, part, ','))
+  while (std::getline(s, part, ',')) {
     for (uint64_t v : sim::parseSeeds(part))
       out.push_back(v);
+    // Each seed is a training run: a list this long is a typo, and would exhaust memory.
+    if (out.size() > 100000)
+      userError(nullptr, {}, "E-usage", "--seeds: more than 100,000 training runs");
+  }
   if (out.empty()) userError(nullptr, {}, "E-usage", "--seeds: no seeds given");
   return out;
 }

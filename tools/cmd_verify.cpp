@@ -1,6 +1,7 @@
 #include "sim/verify.h"
 #include "tools/commands.h"
 #include "tools/options.h"
+#include "support/text.h"
 
 #include <fmt/format.h>
 
@@ -29,9 +30,11 @@ Command registerVerify(CLI::App& app) {
       std::cout << "verify: FAILED\n" << r.failure << "\n";
       return 1;
     }
-    std::cout << fmt::format("verify: PASSED {} vectors ({} corners): RTL == interpreter == C; "
+    std::cout << fmt::format("verify: PASSED {} ({}): RTL == interpreter == C; "
                              "max |error| {:.6g} <= error_bound {:.6g}\n",
-                             r.vectorsChecked, r.corners, r.maxObservedError, r.errorBound);
+                             plural(static_cast<long long>(r.vectorsChecked), "vector"),
+                             plural(static_cast<long long>(r.corners), "corner"),
+                             r.maxObservedError, r.errorBound);
     return 0;
   };
 }

@@ -34,17 +34,18 @@ bool parseInteger(const std::string& s, long double& out) {
   return true;
 }
 
+/// A double, as the flag's variable will hold it (so the range compares what is used).
 bool parseReal(const std::string& s, long double& out) {
   if (s.empty() || std::isspace(static_cast<unsigned char>(s[0]))) return false;
-  // strtold also reads hex floats, "nan" and "inf": only plain decimals are numbers here.
+  // strtod also reads hex floats, "nan" and "inf": only plain decimals are numbers here.
   for (char c : s)
     if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.' ||
           c == 'e' || c == 'E'))
       return false;
   char* end = nullptr;
-  errno = 0;
-  out = std::strtold(s.c_str(), &end);
-  return *end == '\0' && std::isfinite(out);
+  double v = std::strtod(s.c_str(), &end);
+  out = v;
+  return *end == '\0' && std::isfinite(v);
 }
 
 } // namespace
@@ -81,7 +82,9 @@ CLI::Validator numberValidator(NumberRange range) {
         long double v = 0;
         bool ok = range.integer ? parseInteger(text, v) : parseReal(text, v);
         if (!ok) return fmt::format("'{}' is not {} (expected {} in {})", text, kind, kind, interval);
-        if (v < range.lo || v > range.hi)
+        long double lo = range.integer ? range.lo : static_cast<double>(range.lo);
+        long double hi = range.integer ? range.hi : static_cast<double>(range.hi);
+        if (v < lo || v > hi)
           return fmt::format("{} is out of range: expected {} in {}", text, kind, interval);
         // CLI11 converts integers with base 0 (010 is octal 8): hand it the plain decimal.
         if (range.integer) {

@@ -1,5 +1,8 @@
 #include "tools/plant_options.h"
 
+#include "sim/design_dir.h"
+#include "sim/subprocess.h"
+
 #include <filesystem>
 #include <iostream>
 #include <fstream>
@@ -7,7 +10,25 @@
 
 namespace shiftlaw::tools {
 
-namespace {} // namespace
+void warnPositional(sim::EnvId env, const std::vector<std::string>& names) {
+  std::cerr << fmt::format("warning: the law's inputs ({}) are not {}'s observation names ({}); "
+                           "they take the observation by position [W-positional-inputs]\n",
+                           fmt::join(names, ", "), sim::envName(env),
+                           fmt::join(sim::observationNames(env), ", "));
+}
+
+void warnIfClamped(const std::vector<sim::EpisodeRecord>& episodes) {
+  long clamped = 0, steps = 0;
+  for (const auto& e : episodes)
+    clamped += e.clampedSteps, steps += e.steps;
+  // A rare excursion is normal (a transient); a law that often sees clamped values is being
+  // driven outside the box it was compiled (and its error bound proven) for.
+  if (steps > 0 && clamped > steps / 100)
+    std::cerr << fmt::format(
+        "warning: {:.1f} % of the control steps ({} of {}) had an observation outside the "
+        "law's input ranges, which the law saw clamped: widen the ranges [W-clamped-inputs]\n",
+        100.0 * static_cast<double>(clamped) / static_cast<double>(steps), clamped, steps);
+}
 
 LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
                         const std::string& dialect, const std::string& inputs,
@@ -27,21 +48,18 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
       d.implJson = c.implJson;
       return d;
     }
-    // A per-law directory, so the verilated model is cached between runs.
+    // A directory per law content (and how it was read), so the verilated model is cached
+    // between runs and two laws that share a file name never share a design.
+    uint64_t key = sim::contentHash(readFile(law) + "\x01" + dialect + "\x01" + inputs + "\x01" +
+                                    outputs + "\x01" SHIFTLAW_VERSION);
     dir = std::filesystem::temp_directory_path() / "shiftlaw-eval" /
-          std::filesystem::path(law).filename();
+          fmt::format("{}-{:016x}", std::filesystem::path(law).stem().string(), key);
     writeDesign(c, dir.string());
   }
-  try {
-    d.dir = dir.string();
-    d.tape = runtime::tapeFromJson(readFile(dir / "model.json"));
-    d.implJson = readFile((dir / "law_impl.json").string());
-  } catch (const UserError&) {
-    throw;
-  } catch (const std::exception& e) {
-    userError(nullptr, {}, "E-io",
-              fmt::format("'{}' holds a malformed design: {}", dir.string(), e.what()));
-  }
+  sim::DesignFiles files = sim::readDesignDir(dir.string());
+  d.dir = dir.string();
+  d.tape = std::move(files.tape);
+  d.implJson = std::move(files.implJson);
   return d;
 }
 

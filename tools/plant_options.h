@@ -4,6 +4,7 @@
 
 #include "compiler/driver/compile.h"
 #include "runtime/tape.h"
+#include "sim/episode.h"
 #include "sim/plants/registry.h"
 #include "tools/options.h"
 
@@ -35,15 +36,25 @@ template <> inline void configurePlant(sim::DelFly& d, const PlantFlags& f) {
   d.setControlRate(f.controlHz);
 }
 
-/// A law's inputs take the observation by position, its outputs are the action vector.
-template <typename Plant> void checkShape(const runtime::Tape& t) {
-  if (t.inputs.size() != static_cast<size_t>(Plant::kObs) ||
-      t.outputs.size() > static_cast<size_t>(Plant::kAct) || t.outputs.empty())
-    userError(
-        nullptr, {}, "E-usage",
-        fmt::format(
-            "the law has {} inputs and {} outputs; {} observes {} values and takes {} action(s)",
-            t.inputs.size(), t.outputs.size(), Plant::kName, Plant::kObs, Plant::kAct));
+/// The warning for a law whose input names are its own (they bind by position).
+void warnPositional(sim::EnvId env, const std::vector<std::string>& names);
+
+/// After closed-loop episodes: a warning when the law saw clamped observations often.
+void warnIfClamped(const std::vector<sim::EpisodeRecord>& episodes);
+
+/// A law's inputs take the observation by position (checked against the plant's observation
+/// names: a permutation is an error, names of the law's own a warning), its outputs are the
+/// action vector.
+template <typename Plant> void checkShape(sim::EnvId env, const runtime::Tape& t) {
+  if (t.outputs.size() > static_cast<size_t>(Plant::kAct) || t.outputs.empty())
+    userError(nullptr, {}, "E-usage",
+              fmt::format("the law has {} output{}; {} takes {} action(s)", t.outputs.size(),
+                          t.outputs.size() == 1 ? "" : "s", Plant::kName, Plant::kAct));
+  std::vector<std::string> names;
+  for (const auto& p : t.inputs)
+    names.push_back(p.name);
+  if (sim::bindLawInputs(env, names) == sim::InputBinding::ByPosition)
+    warnPositional(env, names);
 }
 
 struct LoadedDesign {

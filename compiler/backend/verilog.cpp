@@ -12,6 +12,7 @@
 #include "compiler/backend/backend.h"
 #include "compiler/passes/passes.h"
 #include "compiler/targets/mul_split.h"
+#include "support/text.h"
 
 #include <fmt/format.h>
 
@@ -137,7 +138,7 @@ private:
           "multiplier(s) over {3} steps\n\n",
           h_.latency, countMuls(), h_.schedule->units, h_.schedule->steps);
     else
-      head_ += fmt::format("// latency = {} cycles, initiation interval = 1\n\n", h_.latency);
+      head_ += fmt::format("// latency = {}, initiation interval = 1\n\n", plural(h_.latency, "cycle"));
     head_ += "`default_nettype none\n\n";
   }
 

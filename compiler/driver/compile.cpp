@@ -56,6 +56,31 @@ void checkTop(const std::string& top) {
                           top));
 }
 
+/// The compile's phases outside the pass list (reading, tiling, precision search, emission):
+/// timed for --time-passes, and announced on the log once a compile has run for a second, so
+/// a large law shows where it is instead of going quiet.
+class PhaseClock {
+public:
+  explicit PhaseClock(const CompileOptions& o) : o_(o) {}
+  void done(const std::string& phase, const std::string& detail = "") {
+    auto now = std::chrono::steady_clock::now();
+    double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    double total = std::chrono::duration<double>(now - start_).count();
+    last_ = now;
+    if (!o_.log) return;
+    if (o_.timePasses)
+      *o_.log << fmt::format("// phase {:<18} {:8.3f} ms{}\n", phase, ms,
+                             detail.empty() ? "" : "  " + detail);
+    else if (total > 1.0)
+      *o_.log << fmt::format("compile: {} done after {:.1f} s{}\n", phase, total,
+                             detail.empty() ? "" : " (" + detail + ")");
+  }
+
+private:
+  const CompileOptions& o_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
+};
+
 /// Runs the pass list once with logging, verification and timing.
 class PassRunner {
 public:
@@ -72,12 +97,14 @@ public:
     bool print =
         std::find(o_.printAfter.begin(), o_.printAfter.end(), name) != o_.printAfter.end() ||
         std::find(o_.printAfter.begin(), o_.printAfter.end(), "all") != o_.printAfter.end();
-    if (print && o_.log) {
+    bool printing = !o_.printAfter.empty() && o_.log;
+    if (print && printing) {
       std::string text = ir::print(m);
       *o_.log << "// ----- IR after " << name << (text == last_ ? " (unchanged)" : "") << " -----\n"
               << text;
     }
-    last_ = ir::print(m);
+    // Printing a large module costs more than most passes: only when IR is being printed.
+    if (printing) last_ = ir::print(m);
     if (o_.timePasses && o_.log)
       *o_.log << fmt::format("// {:<16} {:8.3f} ms  {} ops\n", name, ms, m.size());
     return m;
@@ -230,8 +257,13 @@ int chooseKeepFrac(const Law& law, const CoeffPolicy& policy, double budget) {
 
 CompiledDesign compileLawText(const std::string& name, const std::string& text,
                               const CompileOptions& o) {
+  PhaseClock clock(o);
   ParsedLaw parsed = parseLawText(name, text, o.frontend);
   Law law = analyzeLaw(parsed, o.inlineLets);
+  size_t lawTerms = 0;
+  for (const auto& out : law.outputs)
+    lawTerms += out.poly.terms().size();
+  clock.done("parse+analyze", fmt::format("{} terms", lawTerms));
   CompiledDesign d;
   d.top = o.top.empty() ? defaultTop(name) : o.top;
   checkTop(d.top);
@@ -249,6 +281,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   ImplementedLaw impl = implementCoefficients(law, o.coeffs, keepFrac);
   std::vector<double> coeffErr = coeffError(law, impl.law);
   d.coeffError = *std::max_element(coeffErr.begin(), coeffErr.end());
+  clock.done("coefficients");
 
   passes::BuildOptions build;
   build.top = d.top;
@@ -259,6 +292,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   auto tiling = std::make_shared<const passes::FactoringPlan>(
       passes::planFactoring(impl.law, build.factoring, build.exactBudget));
   build.plan = tiling;
+  clock.done("tiling", fmt::format("{} multiplies, {}", tiling->multiplies, tiling->method));
   // Smallest G meeting the target. The bound shrinks as G grows while widths grow, so first
   // find the largest G whose datapath fits 64 bits, then bisect below it.
   // A candidate precision, or nothing when some value would not fit 64 bits.
@@ -317,6 +351,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   }
   build.internalFrac = hi;
   d.internalFrac = hi;
+  clock.done("precision search", fmt::format("{} internal fraction bits", hi));
 
   PassRunner runner(o, d.passes);
   ir::Module m =
@@ -355,6 +390,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
     header.splitPortA = target.mulWidthA;
     header.splitPortB = target.mulWidthB;
   }
+  clock.done("passes");
   std::vector<std::string> names = backend::prepareNames(m);
   d.verilog = backend::emitVerilog(m, names, header);
   d.cHeader = backend::emitCHeader(m, header);
@@ -384,6 +420,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  splitWide ? target.mulWidthB : 0,
                  &d.warnings};
   d.reportJson = reportJson(r);
+  clock.done("emission", "Verilog, C, tape, reports");
   d.module = std::move(m);
   return d;
 }

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -16,8 +18,14 @@ SourceFile::SourceFile(std::string path, std::string text)
 }
 
 std::string readFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    userError(nullptr, {}, "E-io", fmt::format("'{}' is a directory, not a file", path));
+  if (!std::filesystem::exists(path, ec))
+    userError(nullptr, {}, "E-io", fmt::format("cannot read '{}': no such file", path));
   std::ifstream in(path, std::ios::binary);
-  if (!in) userError(nullptr, {}, "E-io", fmt::format("cannot read '{}'", path));
+  if (!in)
+    userError(nullptr, {}, "E-io", fmt::format("cannot read '{}': {}", path, std::strerror(errno)));
   std::ostringstream buffer;
   buffer << in.rdbuf();
   return buffer.str();

@@ -62,7 +62,7 @@ private:
 std::string formatDiagnostic(const SourceFile* file, SourceLoc loc, std::string_view code,
                              std::string_view message);
 
-/// The same as a warning ("file:line:col: warning: message [W-code]"): the input is legal but
+/// The same as a warning ("file:line:col: warning: message [W-...]"): the input is legal but
 /// probably not what was meant.
 std::string formatWarning(const SourceFile* file, SourceLoc loc, std::string_view code,
                           std::string_view message);

@@ -199,6 +199,11 @@ ParsedLaw parseLawText(const std::string& name, std::string text, const Frontend
     parseSeed(*out.file, options, out.ast);
     break;
   }
+  if (options.dialect == Dialect::Native && (!options.inputs.empty() || !options.outputs.empty()))
+    userError(nullptr, {}, "E-usage",
+              "--inputs and --outputs give the port ranges of the pysindy and seed dialects; a "
+              ".law file declares its ports itself (input NAME in [lo, hi])");
+  out.portsFromFlags = options.dialect != Dialect::Native;
   if (options.dialect != Dialect::Native) {
     if (options.inputs.empty())
       userError(nullptr, {}, "E-usage", "the pysindy and seed dialects need --inputs (ranges)");

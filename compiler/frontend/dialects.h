@@ -37,6 +37,7 @@ struct ParsedLaw {
   std::unique_ptr<SourceFile> file;
   std::unique_ptr<SourceFile> inputSpec, outputSpec;
   LawAst ast;
+  bool portsFromFlags = false; ///< pysindy/seed: ports come from --inputs/--outputs (for hints)
 };
 
 /// Reads `path` in the chosen dialect. Throws UserError with a location on bad input.

@@ -306,9 +306,10 @@ private:
       consider(n);
     for (auto& [n, i] : letIndex_)
       consider(n);
+    std::string hint = p_.portsFromFlags ? " (inputs and their ranges come from --inputs)" : "";
     fail(st, e.loc, "E-unknown-name",
-         best.empty() ? fmt::format("unknown name '{}'", e.name)
-                      : fmt::format("unknown name '{}'; did you mean '{}'?", e.name, best));
+         best.empty() ? fmt::format("unknown name '{}'{}", e.name, hint)
+                      : fmt::format("unknown name '{}'; did you mean '{}'?{}", e.name, best, hint));
   }
 
   /// Re-expresses a polynomial over the inputs as one over all variables (stages unused).
@@ -420,8 +421,13 @@ private:
               st, st.loc, "E-undeclared-output",
               fmt::format("'{}' is not an output; only declared outputs can be assigned", st.name));
         fail(st, st.loc, "E-undeclared-output",
-             fmt::format("assignment to undeclared output '{}' (declare it: output {} in [lo, hi])",
-                         st.name, st.name));
+             p_.portsFromFlags
+                 ? fmt::format("equation for '{}', which --outputs does not name (add it: "
+                               "--outputs \"{}=[lo,hi]\")",
+                               st.name, st.name)
+                 : fmt::format("assignment to undeclared output '{}' (declare it: output {} in "
+                               "[lo, hi])",
+                               st.name, st.name));
       }
       if (defined[it->second])
         fail(st, st.loc, "E-duplicate", fmt::format("output '{}' is assigned twice", st.name));
@@ -434,10 +440,15 @@ private:
       if (defined[i]) continue;
       const Statement& decl = *outputStatement_[i];
       fail(decl, decl.loc, "E-undefined-output",
-           fmt::format("output '{}' is declared but never assigned", decl.name));
+           p_.portsFromFlags
+               ? fmt::format("--outputs names '{}', but the file has no equation for it",
+                             decl.name)
+               : fmt::format("output '{}' is declared but never assigned", decl.name));
     }
     if (law_.outputs.empty())
-      userError(p_.file.get(), {}, "E-undefined-output", "the law declares no output");
+      userError(p_.file.get(), {}, "E-undefined-output",
+                "the law declares no output (a law needs 'output NAME in [lo, hi]' and "
+                "'NAME = EXPR')");
   }
 
   const ParsedLaw& p_;

@@ -73,6 +73,10 @@ bool isDspSignal(std::string_view s) {
 
 } // namespace
 
+std::vector<std::string> targetKeywords() {
+  return {keywords().begin(), keywords().end()};
+}
+
 bool isTargetKeyword(std::string_view name) {
   return keywords().count(name) > 0;
 }

@@ -3,7 +3,9 @@
 // accepted in one place cannot break another (`module module (`).
 #pragma once
 
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace shiftlaw {
 
@@ -14,6 +16,9 @@ bool isTargetKeyword(std::string_view name);
 /// A fixed name of the generated module: its control ports (clk, rst, in_valid, ...) and the
 /// signals every design may declare (valid_sr, state, out_valid_r, dspK_a/b/p, _unused_ok).
 bool isBackendName(std::string_view name);
+
+/// Every keyword isTargetKeyword knows, sorted (for tests and docs).
+std::vector<std::string> targetKeywords();
 
 /// Either of the above: a law's port cannot be called this.
 inline bool isReservedIdentifier(std::string_view name) {

@@ -37,6 +37,18 @@ template <typename Plant> double controlPeriod(const Plant& p) {
     return 0;
 }
 
+/// How a law's inputs take a plant's observation vector (always by position; the names say
+/// whether that is what the law meant).
+enum class InputBinding {
+  ByName,     ///< the inputs are the plant's observation names, in the plant's order
+  ByPosition, ///< no input is an observation name (a law with names of its own: x, y, z)
+};
+/// Checks a law's input names against the plant's observations: an error (E-usage) when the
+/// count differs, or when some inputs are observation names but not in the plant's order (a
+/// permutation, a mix, or normalised norm_* names that the plant does not produce); else how
+/// they bind, so that the caller can warn about ByPosition.
+InputBinding bindLawInputs(EnvId env, const std::vector<std::string>& lawInputs);
+
 /// Calls f(P{}) with a default-constructed plant of the named type.
 template <typename F> decltype(auto) withPlant(EnvId id, F&& f) {
   switch (id) {

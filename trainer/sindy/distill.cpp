@@ -70,7 +70,7 @@ std::optional<std::pair<double, double>> knownRange(sim::EnvId env, const std::s
   static const std::map<std::string, std::pair<double, double>> pendulum{
       {"cos_th", {-1, 1}}, {"sin_th", {-1, 1}}, {"thdot", {-8, 8}}, {"torque", {-2, 2}}};
   static const std::map<std::string, std::pair<double, double>> mountaincar{
-      {"position", {-1.2, 0.6}}, {"velocity", {-0.07, 0.07}}, {"force", {-1, 1}}};
+      {"position", {-1.2, 0.6}}, {"velocity", {-0.07, 0.07}}, {"force_cmd", {-1, 1}}};
   static const std::map<std::string, std::pair<double, double>> cartpole{
       {"x", {-4.8, 4.8}}, {"theta", {-0.42, 0.42}}, {"push", {-1, 1}}};
   const auto& m = env == sim::EnvId::Pendulum      ? pendulum
