@@ -91,9 +91,11 @@ target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}
 
 # trainer: RL teachers (PPO, SAC, TD3) and SINDy students, on Eigen.
 add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp
-  trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/ppo.cpp trainer/rl/sac.cpp trainer/rl/td3.cpp
-  trainer/rl/train.cpp trainer/rl/presets.cpp trainer/rl/evaluate.cpp trainer/rl/experiment.cpp
-  trainer/sindy/library.cpp trainer/sindy/optimizers.cpp trainer/sindy/quantize.cpp
+  trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/ppo.cpp
+  trainer/rl/sac.cpp trainer/rl/td3.cpp trainer/rl/train.cpp trainer/rl/presets.cpp
+  trainer/rl/evaluate.cpp trainer/rl/experiment.cpp
+  trainer/sindy/dataset.cpp trainer/sindy/library.cpp
+  trainer/sindy/optimizers.cpp trainer/sindy/quantize.cpp
   trainer/sindy/distill.cpp trainer/sindy/saturation.cpp trainer/sindy/search.cpp
   trainer/sindy/qp_step.cpp trainer/sindy/refine.cpp trainer/sindy/dagger.cpp)
 target_include_directories(shiftlaw_trainer PUBLIC ${CMAKE_SOURCE_DIR})

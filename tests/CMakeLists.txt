@@ -27,6 +27,8 @@ target_link_libraries(test_rl PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_train)
 shiftlaw_test(test_sindy)
 target_link_libraries(test_sindy PRIVATE shiftlaw_trainer)
+shiftlaw_test(test_readers)
+target_link_libraries(test_readers PRIVATE shiftlaw_trainer)
 
 # The generator behind scripts/random-laws-check.sh (not a test itself).
 add_executable(random_law_tool random_law_tool.cpp)

@@ -15,54 +15,6 @@
 
 namespace shiftlaw::sindy {
 
-long Dataset::column(const std::string& name) const {
-  auto it = std::find(columns.begin(), columns.end(), name);
-  return it == columns.end() ? -1 : static_cast<long>(it - columns.begin());
-}
-
-Dataset readCsv(const std::string& path) {
-  SourceFile file = SourceFile::load(path);
-  std::istringstream in(file.text());
-  Dataset d;
-  std::string line;
-  if (!std::getline(in, line)) userError(&file, {1, 1}, "E-data", "empty CSV (expected a header)");
-  {
-    std::stringstream s(line);
-    std::string name;
-    while (std::getline(s, name, ','))
-      d.columns.push_back(name);
-  }
-  std::vector<double> cells;
-  unsigned lineNo = 1;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    if (line.empty()) continue;
-    size_t start = 0, count = 0;
-    while (true) {
-      size_t end = line.find(',', start);
-      std::string cell =
-          line.substr(start, end == std::string::npos ? std::string::npos : end - start);
-      char* stop = nullptr;
-      double v = std::strtod(cell.c_str(), &stop);
-      if (cell.empty() || *stop != '\0' || !std::isfinite(v))
-        userError(&file, {lineNo, static_cast<unsigned>(start + 1)}, "E-data",
-                  fmt::format("'{}' is not a finite number", cell));
-      cells.push_back(v);
-      ++count;
-      if (end == std::string::npos) break;
-      start = end + 1;
-    }
-    if (count != d.columns.size())
-      userError(&file, {lineNo, 1}, "E-data",
-                fmt::format("{} cells, the header has {}", count, d.columns.size()));
-  }
-  long rows = static_cast<long>(cells.size() / std::max<size_t>(1, d.columns.size()));
-  if (rows == 0) userError(&file, {1, 1}, "E-data", "no data rows");
-  d.values = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      cells.data(), rows, static_cast<long>(d.columns.size()));
-  return d;
-}
-
 namespace {
 
 /// The plants' documented observation and action ranges (sim/plants), by rollout column name.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "sim/plants/registry.h"
+#include "trainer/sindy/dataset.h"
 #include "trainer/sindy/library.h"
 #include "trainer/sindy/optimizers.h"
 #include "trainer/sindy/quantize.h"
@@ -16,15 +17,6 @@
 #include <vector>
 
 namespace shiftlaw::sindy {
-
-struct Dataset {
-  std::vector<std::string> columns;
-  Eigen::MatrixXd values;                     ///< rows x columns
-  long column(const std::string& name) const; ///< -1 when absent
-};
-
-/// A CSV with a header row of names and numeric cells; errors name file:line:col.
-Dataset readCsv(const std::string& path);
 
 struct DistillOptions {
   std::string data;
