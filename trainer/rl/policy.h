@@ -8,6 +8,7 @@
 // "epsilon"}} (docs/training.md). Floats are written with round-trip precision.
 #pragma once
 
+#include "compiler/frontend/diagnostics.h"
 #include "sim/plants/registry.h"
 #include "trainer/rl/mlp.h"
 #include "trainer/rl/normalizer.h"
@@ -39,9 +40,13 @@ struct Policy {
   /// The observation as the network sees it.
   void normalizedObservation(const float* obs, float* out) const;
 
+  /// Writes DIR/policy.json (policy_json.cpp, like the two readers below).
   void save(const std::string& dir) const;
-  /// Throws UserError (E-io, E-format) on a missing or malformed file.
+  /// The policy in DIR/policy.json; UserError E-io when there is none, else as parse().
   static Policy load(const std::string& dir);
+  /// A policy.json text; UserError E-format naming the file (line:col for JSON syntax) for
+  /// anything malformed or inconsistent with its env, so the result acts within bounds.
+  static Policy parse(const SourceFile& file);
 };
 
 } // namespace shiftlaw::rl
