@@ -94,7 +94,7 @@ add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/n
   trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/policy_json.cpp trainer/rl/ppo.cpp
   trainer/rl/sac.cpp trainer/rl/td3.cpp trainer/rl/train.cpp trainer/rl/presets.cpp
   trainer/rl/evaluate.cpp trainer/rl/experiment.cpp
-  trainer/sindy/dataset.cpp trainer/sindy/library.cpp
+  trainer/sindy/dataset.cpp trainer/sindy/columns.cpp trainer/sindy/library.cpp
   trainer/sindy/optimizers.cpp trainer/sindy/quantize.cpp
   trainer/sindy/distill.cpp trainer/sindy/saturation.cpp trainer/sindy/search.cpp
   trainer/sindy/qp_step.cpp trainer/sindy/refine.cpp trainer/sindy/dagger.cpp)

@@ -27,6 +27,8 @@ target_link_libraries(test_rl PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_train)
 shiftlaw_test(test_sindy)
 target_link_libraries(test_sindy PRIVATE shiftlaw_trainer)
+shiftlaw_test(test_distill_checks)
+target_link_libraries(test_distill_checks PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_readers)
 target_link_libraries(test_readers PRIVATE shiftlaw_trainer)
 

@@ -215,8 +215,12 @@ Command registerDistill(CLI::App& app) {
     if (!f->out.empty()) writeFileAtomic(f->out, r.lawText);
     if (!f->json.empty()) writeFileAtomic(f->json, r.json);
     if (f->out.empty()) std::cout << r.lawText;
-    std::cerr << fmt::format("distill: {} terms, fit MSE {:.6g}, held-out MSE {:.6g}{}{}\n",
-                             r.nonzeros, r.mse, r.testMse,
+    if (!r.noHeldOut.empty() && o.testFraction > 0)
+      std::cerr << fmt::format("distill: warning: no held-out episodes ({}); the held-out MSE is "
+                               "not measured\n",
+                               r.noHeldOut);
+    std::cerr << fmt::format("distill: {} terms, fit MSE {:.6g}, {}{}{}\n", r.nonzeros, r.mse,
+                             sindy::heldOutSummary(r, r.testMse),
                              o.quant.enabled() ? fmt::format(", {} PTQ MSE {:.6g}, QAT MSE {:.6g}",
                                                              o.quant.describe(), r.ptqMse, r.qatMse)
                                                : "",

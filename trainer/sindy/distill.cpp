@@ -2,6 +2,7 @@
 
 #include "compiler/frontend/diagnostics.h"
 #include "compiler/passes/factor.h"
+#include "trainer/sindy/columns.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -171,6 +172,11 @@ std::string lawText(const Library& library, const MatrixXd& coef,
   return out;
 }
 
+std::string heldOutSummary(const DistillResult& r, double mse) {
+  return r.noHeldOut.empty() ? fmt::format("held-out MSE {:.6g}", mse)
+                             : fmt::format("no held-out episodes ({})", r.noHeldOut);
+}
+
 std::vector<int> featureMultiplies(const Library& library) {
   std::vector<int> out;
   for (const Feature& f : library.features()) {
@@ -188,23 +194,21 @@ DistillResult distill(const DistillOptions& o) {
   std::optional<Dataset> read;
   if (!o.dataset) read = readCsv(o.data);
   const Dataset& data = o.dataset ? *o.dataset : *read;
-  auto pick = [&](const std::vector<std::string>& names, const char* what) {
-    if (names.empty()) userError(nullptr, {}, "E-usage", fmt::format("distill: no {} given", what));
+  checkColumns(data, o.data, o.inputs, o.targets, o.env);
+  if (!(o.testFraction >= 0 && o.testFraction < 1))
+    userError(nullptr, {}, "E-usage",
+              fmt::format("distill: test fraction {} is not in [0, 1)", o.testFraction));
+  auto pick = [&](const std::vector<std::string>& names) {
     MatrixXd m(data.values.rows(), static_cast<long>(names.size()));
-    for (size_t i = 0; i < names.size(); ++i) {
-      long c = data.column(names[i]);
-      if (c < 0)
-        userError(nullptr, {}, "E-usage",
-                  fmt::format("distill: {} has no column '{}' (columns: {})", o.data, names[i],
-                              fmt::join(data.columns, ", ")));
-      m.col(static_cast<long>(i)) = data.values.col(c);
-    }
+    for (size_t i = 0; i < names.size(); ++i)
+      m.col(static_cast<long>(i)) = data.values.col(data.column(names[i]));
     return m;
   };
-  MatrixXd x = pick(o.inputs, "--inputs"), y = pick(o.targets, "--targets");
+  MatrixXd x = pick(o.inputs), y = pick(o.targets);
   // Split by episode: the last testFraction of the episodes are held out.
   long episodeCol = data.column("episode");
   std::vector<long> train, test;
+  std::string noHeldOut; // why nothing is held out
   if (episodeCol >= 0 && o.testFraction > 0) {
     std::vector<double> episodes;
     for (long r = 0; r < x.rows(); ++r)
@@ -214,10 +218,25 @@ DistillResult distill(const DistillOptions& o) {
                           episodes.end());
     for (long r = 0; r < x.rows(); ++r)
       (held.count(data.values(r, episodeCol)) ? test : train).push_back(r);
+    if (test.empty())
+      noHeldOut = episodes.size() == 1
+                      ? "the data has 1 episode"
+                      : fmt::format("the data has {} episodes; a test fraction of {} holds out "
+                                    "none of them",
+                                    episodes.size(), o.testFraction);
   } else {
     for (long r = 0; r < x.rows(); ++r)
       train.push_back(r);
+    noHeldOut = episodeCol < 0 ? "the data has no 'episode' column" : "the test fraction is 0";
   }
+  // Episode ids that recur in separate runs of rows can hold out every row.
+  if (train.empty())
+    userError(nullptr, {}, "E-data",
+              data.values.rows() == 0
+                  ? fmt::format("distill: {}: no data rows", o.data)
+                  : fmt::format("distill: {}: the held-out episodes leave no rows to fit (does "
+                                "an episode id recur after other episodes?)",
+                                o.data));
   auto rows = [](const MatrixXd& m, const std::vector<long>& idx) {
     MatrixXd out(static_cast<long>(idx.size()), m.cols());
     for (size_t k = 0; k < idx.size(); ++k)
@@ -366,10 +385,11 @@ DistillResult distill(const DistillOptions& o) {
     r.testMse = mse(thTest, yTest, r.coef);
     r.quantizedTestMse = mse(thTest, yTest, r.quantized);
   }
+  r.noHeldOut = noHeldOut;
 
   std::string comment = fmt::format(
       "# Distilled by shiftlaw distill from {}: library {}, {} (threshold {}, alpha {}), quant "
-      "{}{}{}; {} terms, fit MSE {:.6g}, held-out MSE {:.6g}.\n",
+      "{}{}{}; {} terms, fit MSE {:.6g}, {}.\n",
       o.data, o.library, fo.optimizer, fo.threshold, fo.alpha, o.quant.describe(),
       o.qat ? " (QAT)" : "",
       std::string(o.saturationAware ? ", saturation-aware" : "") +
@@ -377,7 +397,7 @@ DistillResult distill(const DistillOptions& o) {
                                    o.refineSeeds.front(), o.refineSeeds.back(), r.refined->before,
                                    r.refined->after)
                      : ""),
-      r.nonzeros, r.mse, o.quant.enabled() ? r.quantizedTestMse : r.testMse);
+      r.nonzeros, r.mse, heldOutSummary(r, o.quant.enabled() ? r.quantizedTestMse : r.testMse));
   r.lawText = lawText(r.library, r.quantized, o.targets, r.inputRanges, r.targetRanges, comment);
 
   nlohmann::ordered_json j;
@@ -395,11 +415,15 @@ DistillResult distill(const DistillOptions& o) {
   j["iterations"] = r.fit.iterations;
   j["converged"] = r.fit.converged;
   j["mse"] = r.mse;
-  j["test_mse"] = r.testMse;
+  // Nothing held out: null, not a 0 that reads as a perfect fit.
+  auto heldOut = [&](double v) {
+    return r.noHeldOut.empty() ? nlohmann::ordered_json(v) : nullptr;
+  };
+  j["test_mse"] = heldOut(r.testMse);
   if (o.quant.enabled()) {
     j["ptq_mse"] = r.ptqMse;
     j["qat_mse"] = r.qatMse;
-    j["quantized_test_mse"] = r.quantizedTestMse;
+    j["quantized_test_mse"] = heldOut(r.quantizedTestMse);
   }
   j["nonzeros"] = r.nonzeros;
   if (!r.foldMse.empty()) {

@@ -66,8 +66,14 @@ struct DistillResult {
   std::vector<double> foldMse, foldQuantizedMse;
   std::vector<SaturatedFit> saturation; ///< per target, when saturation-aware (the float fit)
   std::vector<std::pair<double, double>> inputRanges, targetRanges;
+  /// Why no episode was held out, e.g. "the data has 1 episode" ("" when some were). The
+  /// held-out MSEs are then not measured: 0 here, null in the JSON.
+  std::string noHeldOut;
   std::string lawText, json;
 };
+
+/// "held-out MSE 0.0123", or "no held-out episodes (the data has 1 episode)".
+std::string heldOutSummary(const DistillResult& result, double heldOutMse);
 
 DistillResult distill(const DistillOptions& options);
 

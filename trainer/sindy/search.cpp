@@ -5,6 +5,7 @@
 #include "runtime/tape.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
+#include "trainer/sindy/columns.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -69,6 +70,8 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
     userError(nullptr, {}, "E-usage", "--grid ranks students in closed loop: give --env");
   std::vector<Candidate> candidates = gridPoints(o.grid, o.base);
   Dataset data = readCsv(o.base.data); // once for every candidate
+  // Bad columns fail every candidate alike: say so once, before the grid.
+  checkColumns(data, o.base.data, o.base.inputs, o.base.targets, o.base.env);
   auto evaluate = [&](Candidate& c, bool refine) {
     DistillOptions d = o.base;
     d.dataset = &data;
