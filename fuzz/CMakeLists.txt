@@ -46,3 +46,29 @@ add_test(NAME fuzz_ir_short
   COMMAND fuzz_ir -max_total_time=10 -timeout=10 -rss_limit_mb=4096 -max_len=4096
           ${CMAKE_BINARY_DIR}/fuzz-corpus/ir ${CMAKE_SOURCE_DIR}/tests/ir)
 set_tests_properties(fuzz_ir_short PROPERTIES TIMEOUT 120 LABELS fuzz)
+
+# The trainer's readers of user files (the distiller's CSV, policy.json) and just what they
+# need, instrumented alike. No -march=native: every file here that sees Eigen types must agree.
+set(reader_sources trainer/sindy/dataset.cpp trainer/sindy/columns.cpp trainer/rl/policy.cpp
+  trainer/rl/policy_json.cpp trainer/rl/mlp.cpp trainer/rl/normalizer.cpp trainer/rl/env.cpp
+  sim/summary.cpp sim/rng.cpp sim/plants/gym.cpp sim/plants/delfly.cpp)
+list(TRANSFORM reader_sources PREPEND ${CMAKE_SOURCE_DIR}/)
+add_library(shiftlaw_readers_fuzz STATIC ${reader_sources})
+target_compile_options(shiftlaw_readers_fuzz PRIVATE ${sanitize})
+target_link_libraries(shiftlaw_readers_fuzz PUBLIC shiftlaw_compiler_fuzz Eigen3::Eigen)
+
+# name, seconds of the short run, longest input, extra libFuzzer flags.
+function(shiftlaw_reader_fuzzer name seconds max_len)
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_compile_options(fuzz_${name} PRIVATE ${sanitize})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_${name} PRIVATE shiftlaw_readers_fuzz)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz-corpus/${name})
+  add_test(NAME fuzz_${name}_short
+    COMMAND fuzz_${name} -max_total_time=${seconds} -timeout=10 -rss_limit_mb=4096
+            -max_len=${max_len} ${ARGN}
+            ${CMAKE_BINARY_DIR}/fuzz-corpus/${name} ${CMAKE_SOURCE_DIR}/fuzz/corpus/${name})
+  set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 120 LABELS fuzz)
+endfunction()
+shiftlaw_reader_fuzzer(csv 10 4096)
+shiftlaw_reader_fuzzer(policy 15 8192 -dict=${CMAKE_SOURCE_DIR}/fuzz/policy.dict)
