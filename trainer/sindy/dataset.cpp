@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <string_view>
+#include <unordered_map>
 
 namespace shiftlaw::sindy {
 
@@ -67,16 +68,14 @@ Dataset parseCsv(const SourceFile& file) {
   if (line.empty())
     userError(&file, {1, 1}, "E-data", "the header line is empty (expected column names)");
   Dataset d;
-  std::vector<uint32_t> headerCol; // where each name starts, for a repeat's diagnostic
+  std::unordered_map<std::string_view, uint32_t> seen; // name -> its column, in one pass
   forEachCell(line, [&](std::string_view name, uint32_t col) {
     if (name.empty()) userError(&file, {1, col}, "E-data", "empty column name");
-    auto it = std::find(d.columns.begin(), d.columns.end(), name);
-    if (it != d.columns.end())
+    auto [it, fresh] = seen.emplace(name, col);
+    if (!fresh)
       userError(&file, {1, col}, "E-data",
-                fmt::format("duplicate column '{}' (first at 1:{})", shown(name),
-                            headerCol[static_cast<size_t>(it - d.columns.begin())]));
+                fmt::format("duplicate column '{}' (first at 1:{})", shown(name), it->second));
     d.columns.emplace_back(name);
-    headerCol.push_back(col);
   });
   const size_t width = d.columns.size();
   std::vector<double> cells;
