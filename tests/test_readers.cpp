@@ -1,7 +1,7 @@
 // The trainer's readers of user files, from text (the fuzz targets' entry points): the
 // distiller's CSV (trainer/sindy/dataset.h) and policy.json (Policy::parse). Good files read
 // as written; every bad one is a UserError whose message names the file and the problem.
-// Several cases are what fuzz/fuzz_csv and fuzz/fuzz_policy found (or would have).
+// The "once" cases are bugs of the old readers (found by reading; the fuzzers found none since).
 #include "compiler/frontend/diagnostics.h"
 #include "trainer/rl/policy.h"
 #include "trainer/sindy/dataset.h"
