@@ -29,6 +29,11 @@ shiftlaw_test(test_sindy)
 target_link_libraries(test_sindy PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_plots)
 
+shiftlaw_test(test_distill_checks)
+target_link_libraries(test_distill_checks PRIVATE shiftlaw_trainer)
+shiftlaw_test(test_readers)
+target_link_libraries(test_readers PRIVATE shiftlaw_trainer)
+
 # The generator behind scripts/random-laws-check.sh (not a test itself).
 add_executable(random_law_tool random_law_tool.cpp)
 target_link_libraries(random_law_tool PRIVATE fmt::fmt)

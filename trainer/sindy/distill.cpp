@@ -2,66 +2,18 @@
 
 #include "compiler/frontend/diagnostics.h"
 #include "compiler/passes/factor.h"
+#include "trainer/sindy/columns.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <set>
-#include <sstream>
 #include <tuple>
 
 namespace shiftlaw::sindy {
-
-long Dataset::column(const std::string& name) const {
-  auto it = std::find(columns.begin(), columns.end(), name);
-  return it == columns.end() ? -1 : static_cast<long>(it - columns.begin());
-}
-
-Dataset readCsv(const std::string& path) {
-  SourceFile file = SourceFile::load(path);
-  std::istringstream in(file.text());
-  Dataset d;
-  std::string line;
-  if (!std::getline(in, line)) userError(&file, {1, 1}, "E-data", "empty CSV (expected a header)");
-  {
-    std::stringstream s(line);
-    std::string name;
-    while (std::getline(s, name, ','))
-      d.columns.push_back(name);
-  }
-  std::vector<double> cells;
-  unsigned lineNo = 1;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    if (line.empty()) continue;
-    size_t start = 0, count = 0;
-    while (true) {
-      size_t end = line.find(',', start);
-      std::string cell =
-          line.substr(start, end == std::string::npos ? std::string::npos : end - start);
-      char* stop = nullptr;
-      double v = std::strtod(cell.c_str(), &stop);
-      if (cell.empty() || *stop != '\0' || !std::isfinite(v))
-        userError(&file, {lineNo, static_cast<unsigned>(start + 1)}, "E-data",
-                  fmt::format("'{}' is not a finite number", cell));
-      cells.push_back(v);
-      ++count;
-      if (end == std::string::npos) break;
-      start = end + 1;
-    }
-    if (count != d.columns.size())
-      userError(&file, {lineNo, 1}, "E-data",
-                fmt::format("{} cells, the header has {}", count, d.columns.size()));
-  }
-  long rows = static_cast<long>(cells.size() / std::max<size_t>(1, d.columns.size()));
-  if (rows == 0) userError(&file, {1, 1}, "E-data", "no data rows");
-  d.values = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      cells.data(), rows, static_cast<long>(d.columns.size()));
-  return d;
-}
 
 namespace {
 
@@ -219,6 +171,11 @@ std::string lawText(const Library& library, const MatrixXd& coef,
   return out;
 }
 
+std::string heldOutSummary(const DistillResult& r, double mse) {
+  return r.noHeldOut.empty() ? fmt::format("held-out MSE {:.6g}", mse)
+                             : fmt::format("no held-out episodes ({})", r.noHeldOut);
+}
+
 std::vector<int> featureMultiplies(const Library& library) {
   std::vector<int> out;
   for (const Feature& f : library.features()) {
@@ -236,23 +193,21 @@ DistillResult distill(const DistillOptions& o) {
   std::optional<Dataset> read;
   if (!o.dataset) read = readCsv(o.data);
   const Dataset& data = o.dataset ? *o.dataset : *read;
-  auto pick = [&](const std::vector<std::string>& names, const char* what) {
-    if (names.empty()) userError(nullptr, {}, "E-usage", fmt::format("distill: no {} given", what));
+  checkColumns(data, o.data, o.inputs, o.targets, o.env);
+  if (!(o.testFraction >= 0 && o.testFraction < 1))
+    userError(nullptr, {}, "E-usage",
+              fmt::format("distill: test fraction {} is not in [0, 1)", o.testFraction));
+  auto pick = [&](const std::vector<std::string>& names) {
     MatrixXd m(data.values.rows(), static_cast<long>(names.size()));
-    for (size_t i = 0; i < names.size(); ++i) {
-      long c = data.column(names[i]);
-      if (c < 0)
-        userError(nullptr, {}, "E-usage",
-                  fmt::format("distill: {} has no column '{}' (columns: {})", o.data, names[i],
-                              fmt::join(data.columns, ", ")));
-      m.col(static_cast<long>(i)) = data.values.col(c);
-    }
+    for (size_t i = 0; i < names.size(); ++i)
+      m.col(static_cast<long>(i)) = data.values.col(data.column(names[i]));
     return m;
   };
-  MatrixXd x = pick(o.inputs, "--inputs"), y = pick(o.targets, "--targets");
+  MatrixXd x = pick(o.inputs), y = pick(o.targets);
   // Split by episode: the last testFraction of the episodes are held out.
   long episodeCol = data.column("episode");
   std::vector<long> train, test;
+  std::string noHeldOut; // why nothing is held out
   if (episodeCol >= 0 && o.testFraction > 0) {
     std::vector<double> episodes;
     for (long r = 0; r < x.rows(); ++r)
@@ -262,10 +217,25 @@ DistillResult distill(const DistillOptions& o) {
                           episodes.end());
     for (long r = 0; r < x.rows(); ++r)
       (held.count(data.values(r, episodeCol)) ? test : train).push_back(r);
+    if (test.empty())
+      noHeldOut = episodes.size() == 1
+                      ? "the data has 1 episode"
+                      : fmt::format("the data has {} episodes; a test fraction of {} holds out "
+                                    "none of them",
+                                    episodes.size(), o.testFraction);
   } else {
     for (long r = 0; r < x.rows(); ++r)
       train.push_back(r);
+    noHeldOut = episodeCol < 0 ? "the data has no 'episode' column" : "the test fraction is 0";
   }
+  // Episode ids that recur in separate runs of rows can hold out every row.
+  if (train.empty())
+    userError(nullptr, {}, "E-data",
+              data.values.rows() == 0
+                  ? fmt::format("distill: {}: no data rows", o.data)
+                  : fmt::format("distill: {}: the held-out episodes leave no rows to fit (does "
+                                "an episode id recur after other episodes?)",
+                                o.data));
   auto rows = [](const MatrixXd& m, const std::vector<long>& idx) {
     MatrixXd out(static_cast<long>(idx.size()), m.cols());
     for (size_t k = 0; k < idx.size(); ++k)
@@ -414,10 +384,11 @@ DistillResult distill(const DistillOptions& o) {
     r.testMse = mse(thTest, yTest, r.coef);
     r.quantizedTestMse = mse(thTest, yTest, r.quantized);
   }
+  r.noHeldOut = noHeldOut;
 
   std::string comment = fmt::format(
       "# Distilled by shiftlaw distill from {}: library {}, {} (threshold {}, alpha {}), quant "
-      "{}{}{}; {} terms, fit MSE {:.6g}, held-out MSE {:.6g}.\n",
+      "{}{}{}; {} terms, fit MSE {:.6g}, {}.\n",
       o.data, o.library, fo.optimizer, fo.threshold, fo.alpha, o.quant.describe(),
       o.qat ? " (QAT)" : "",
       std::string(o.saturationAware ? ", saturation-aware" : "") +
@@ -425,7 +396,7 @@ DistillResult distill(const DistillOptions& o) {
                                    o.refineSeeds.front(), o.refineSeeds.back(), r.refined->before,
                                    r.refined->after)
                      : ""),
-      r.nonzeros, r.mse, o.quant.enabled() ? r.quantizedTestMse : r.testMse);
+      r.nonzeros, r.mse, heldOutSummary(r, o.quant.enabled() ? r.quantizedTestMse : r.testMse));
   r.lawText = lawText(r.library, r.quantized, o.targets, r.inputRanges, r.targetRanges, comment);
 
   nlohmann::ordered_json j;
@@ -443,11 +414,15 @@ DistillResult distill(const DistillOptions& o) {
   j["iterations"] = r.fit.iterations;
   j["converged"] = r.fit.converged;
   j["mse"] = r.mse;
-  j["test_mse"] = r.testMse;
+  // Nothing held out: null, not a 0 that reads as a perfect fit.
+  auto heldOut = [&](double v) {
+    return r.noHeldOut.empty() ? nlohmann::ordered_json(v) : nullptr;
+  };
+  j["test_mse"] = heldOut(r.testMse);
   if (o.quant.enabled()) {
     j["ptq_mse"] = r.ptqMse;
     j["qat_mse"] = r.qatMse;
-    j["quantized_test_mse"] = r.quantizedTestMse;
+    j["quantized_test_mse"] = heldOut(r.quantizedTestMse);
   }
   j["nonzeros"] = r.nonzeros;
   if (!r.foldMse.empty()) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "sim/plants/registry.h"
+#include "trainer/sindy/dataset.h"
 #include "trainer/sindy/library.h"
 #include "trainer/sindy/optimizers.h"
 #include "trainer/sindy/quantize.h"
@@ -16,15 +17,6 @@
 #include <vector>
 
 namespace shiftlaw::sindy {
-
-struct Dataset {
-  std::vector<std::string> columns;
-  Eigen::MatrixXd values;                     ///< rows x columns
-  long column(const std::string& name) const; ///< -1 when absent
-};
-
-/// A CSV with a header row of names and numeric cells; errors name file:line:col.
-Dataset readCsv(const std::string& path);
 
 struct DistillOptions {
   std::string data;
@@ -74,8 +66,14 @@ struct DistillResult {
   std::vector<double> foldMse, foldQuantizedMse;
   std::vector<SaturatedFit> saturation; ///< per target, when saturation-aware (the float fit)
   std::vector<std::pair<double, double>> inputRanges, targetRanges;
+  /// Why no episode was held out, e.g. "the data has 1 episode" ("" when some were). The
+  /// held-out MSEs are then not measured: 0 here, null in the JSON.
+  std::string noHeldOut;
   std::string lawText, json;
 };
+
+/// "held-out MSE 0.0123", or "no held-out episodes (the data has 1 episode)".
+std::string heldOutSummary(const DistillResult& result, double heldOutMse);
 
 DistillResult distill(const DistillOptions& options);
 
