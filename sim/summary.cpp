@@ -21,7 +21,9 @@ EnvId parseEnv(const std::string& name) {
 
 InputBinding bindLawInputs(EnvId env, const std::vector<std::string>& law) {
   std::vector<std::string> obs = observationNames(env);
-  auto list = [](const std::vector<std::string>& v) { return fmt::format("{}", fmt::join(v, ", ")); };
+  auto list = [](const std::vector<std::string>& v) {
+    return fmt::format("{}", fmt::join(v, ", "));
+  };
   if (law.size() != obs.size())
     userError(nullptr, {}, "E-usage",
               fmt::format("the law has {} input(s) ({}); {} observes {} values ({})", law.size(),

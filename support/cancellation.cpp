@@ -28,7 +28,13 @@ void removeRegistered() {
   static const char msg[] = "\nshiftlaw: interrupted; no partial output left\n";
   ssize_t ignored = ::write(2, msg, sizeof msg - 1);
   (void)ignored;
+  // End by the signal itself (the shell then reports 130 for SIGINT): default action, and
+  // unblocked, since a handler runs with its own signal blocked.
   std::signal(sig, SIG_DFL);
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, sig);
+  sigprocmask(SIG_UNBLOCK, &set, nullptr);
   std::raise(sig);
   ::_exit(128 + sig);
 }

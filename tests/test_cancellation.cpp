@@ -70,8 +70,8 @@ TEST(Cancellation, CompileLeavesAWholeDesignOrNothing) {
   fs::path dir = scratchDir("cancel-compile");
   std::string law = slowLaw(dir);
   int interrupted = 0, finished = 0;
-  for (int us : {0, 1000, 3000, 10000, 20000, 40000, 70000, 100000, 150000, 250000, 400000,
-                 800000, 2000000}) {
+  for (int us : {0, 1000, 3000, 10000, 20000, 40000, 70000, 100000, 150000, 250000, 400000, 800000,
+                 2000000}) {
     fs::path out = dir / ("out" + std::to_string(us));
     Outcome o = interruptAfter({binary(), "compile", law, "--out", out.string()},
                                std::chrono::microseconds(us));

@@ -58,7 +58,9 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run(compileCmd(examplePath("pendulum.law"), dir / "o", "--dialect cobol")).status, 2);
   RunResult dsp = run(compileCmd(examplePath("pendulum.law"), dir / "o", "--dsp 0"));
   EXPECT_EQ(dsp.status, 2);
-  EXPECT_NE(dsp.out.find("--dsp must be 1..1024"), std::string::npos) << dsp.out;
+  EXPECT_NE(dsp.out.find("--dsp: 0 is out of range: expected an integer in [1, 1024]"),
+            std::string::npos)
+      << dsp.out;
   EXPECT_EQ(run(binary() + " verify " + (dir / "nothing").string()).status, 2);
 }
 

@@ -148,12 +148,20 @@ TEST(Robustness, HugeFlatSumCompiles) {
   EXPECT_EQ(d.module.outputs.size(), 1u);
 }
 
-TEST(Robustness, LongLetChainCompiles) {
+TEST(Robustness, LongLetChainIsRefusedAtItsLimit) {
+  // The documented let depth (500, docs/law-format.md; tests/test_limits.cpp checks it exactly):
+  // a 100,000-deep chain is refused at let 501, at once, not compiled for seconds.
   std::string text = "input x in [-1, 1]\noutput u in [-1, 1]\nlet a0 = x\n";
-  for (int i = 1; i < 3000; ++i)
+  for (int i = 1; i < 100000; ++i)
     text += "let a" + std::to_string(i) + " = a" + std::to_string(i - 1) + "\n";
-  text += "u = a2999\n";
-  EXPECT_NO_THROW(compileLawText("chain.law", text, CompileOptions{}));
+  text += "u = a99999\n";
+  try {
+    compileLawText("chain.law", text, CompileOptions{});
+    ADD_FAILURE() << "a 100,000-deep let chain compiled";
+  } catch (const UserError& e) {
+    EXPECT_EQ(e.code(), "E-nesting");
+    EXPECT_NE(std::string(e.what()).find("chain.law:503:5"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Robustness, BinaryGarbageIsRejected) {

@@ -1,8 +1,8 @@
 // The documented limits are the real ones: every row of docs/law-format.md's limits table is
 // checked at its value (accepted) and one past it (rejected with the documented code), so the
 // docs and the code cannot drift apart again.
-#include "compiler/frontend/dialects.h"
 #include "compiler/frontend/diagnostics.h"
+#include "compiler/frontend/dialects.h"
 #include "compiler/law/law.h"
 #include "support/run.h"
 
@@ -24,7 +24,8 @@ struct Limit {
 };
 
 std::vector<Limit> documentedLimits() {
-  std::string doc = shiftlaw::testing::readFile(std::string(SHIFTLAW_SOURCE_DIR) + "/docs/law-format.md");
+  std::string doc =
+      shiftlaw::testing::readFile(std::string(SHIFTLAW_SOURCE_DIR) + "/docs/law-format.md");
   size_t at = doc.find("### Limits");
   EXPECT_NE(at, std::string::npos);
   std::istringstream in(doc.substr(at));

@@ -17,7 +17,8 @@ namespace {
 /// Every identifier the Verilog declares: ports, wires and regs.
 std::vector<std::string> declaredVerilog(const std::string& v) {
   std::vector<std::string> names;
-  std::regex decl(R"(^\s*(?:input|output)?\s*(?:wire|reg)\s+(?:signed\s+)?(?:\[[^\]]*\]\s*)?(\w+))");
+  std::regex decl(
+      R"(^\s*(?:input|output)?\s*(?:wire|reg)\s+(?:signed\s+)?(?:\[[^\]]*\]\s*)?(\w+))");
   std::istringstream in(v);
   std::string line;
   while (std::getline(in, line)) {
@@ -79,7 +80,8 @@ TEST(Names, NoKeywordIsAModuleName) {
 TEST(Names, NoKeywordIsAPortName) {
   for (const std::string& w : targetKeywords()) {
     if (!std::regex_match(w, std::regex("[A-Za-z_][A-Za-z0-9_]*"))) continue;
-    if (w == "input" || w == "output" || w == "let" || w == "in" || w == "fix") continue; // law syntax
+    if (w == "input" || w == "output" || w == "let" || w == "in" || w == "fix")
+      continue; // law syntax
     std::string in = "input " + w + " in [-1, 1]\noutput u in [-1, 1]\nu = " + w + " / 2\n";
     std::string out = "input x in [-1, 1]\noutput " + w + " in [-1, 1]\n" + w + " = x / 2\n";
     EXPECT_EQ(errorCode("p.law", in), "E-reserved-name") << "input " << w;
@@ -105,8 +107,8 @@ TEST(Names, KeywordLetsBecomeCleanSignals) {
   std::string sum = "u = 2^-10 * (0";
   for (const std::string& w : targetKeywords())
     if (body.find("let " + w + " ") != std::string::npos) sum += " + " + w + "*y";
-  std::string law = "input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-2, 2]\n" + body + sum +
-                    ")\n";
+  std::string law =
+      "input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-2, 2]\n" + body + sum + ")\n";
   expectCleanNames(compileLawText("lets.law", law, {}), "keyword lets");
 }
 

@@ -245,7 +245,8 @@ TEST(Options, EveryDiagnosticCodeIsDocumented) {
   std::regex code(R"([\"\[]([EW]-[a-z]+(?:-[a-z]+)*)[\"\]])");
   std::set<std::string> codes;
   for (const char* dir : {"compiler", "sim", "synth", "trainer", "tools", "support", "runtime"})
-    for (const auto& e : fs::recursive_directory_iterator(std::string(SHIFTLAW_SOURCE_DIR) + "/" + dir)) {
+    for (const auto& e :
+         fs::recursive_directory_iterator(std::string(SHIFTLAW_SOURCE_DIR) + "/" + dir)) {
       if (e.path().extension() != ".cpp" && e.path().extension() != ".h") continue;
       std::ifstream in(e.path());
       std::stringstream s;

@@ -60,8 +60,8 @@ std::vector<shiftlaw::rl::Progress> reports(const std::string& algo, long steps)
   run.steps = steps;
   run.seed = 3;
   std::vector<Progress> seen;
-  TrainResult r = train(shiftlaw::sim::EnvId::Pendulum, {}, run,
-                        [&](const Progress& p) { seen.push_back(p); });
+  TrainResult r =
+      train(shiftlaw::sim::EnvId::Pendulum, {}, run, [&](const Progress& p) { seen.push_back(p); });
   EXPECT_EQ(r.steps, plannedSteps(run)) << algo << ": the announced total is what ran";
   return seen;
 }

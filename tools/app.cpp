@@ -27,8 +27,7 @@ CliApp buildCli() {
   add("synth", "yosys synthesis and (iCE40) nextpnr place and route: synth.json", registerSynth);
   add("train", "train RL teachers (PPO, SAC, TD3): a preset's grid x seeds, then selection",
       registerTrain);
-  add("rollout", "a trained policy's deterministic episodes as CSV (for distill)",
-      registerRollout);
+  add("rollout", "a trained policy's deterministic episodes as CSV (for distill)", registerRollout);
   add("distill", "a sparse polynomial student (SINDy) from teacher data, as a .law",
       registerDistill);
   return cli;

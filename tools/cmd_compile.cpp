@@ -23,8 +23,7 @@ Command registerCompile(CLI::App& app) {
   addOutputPath(app, "--out", f->out, "output directory", true)->required();
   addChoice(app, "--dialect", f->dialect, "the law's format", {"law", "pysindy", "seed"});
   app.add_option("--variant", f->variant, "seed: the variant to read (default: the first)");
-  addChoice(app, "--section", f->section, "seed: which section",
-            {"quantized", "pre-quantized"});
+  addChoice(app, "--section", f->section, "seed: which section", {"quantized", "pre-quantized"});
   app.add_option("--inputs", f->inputs, "pysindy/seed: input ranges, e.g. \"x0=[-1,1],x1=[-8,8]\"");
   app.add_option("--outputs", f->outputs, "pysindy/seed: output ranges, e.g. \"u0=[-2,2]\"");
   app.add_option("--coeffs", f->coeffs, "keep | sbq | csd:K")->capture_default_str();
@@ -32,8 +31,7 @@ Command registerCompile(CLI::App& app) {
   addChoice(app, "--target", f->target, "the FPGA family whose DSP ports the design fits",
             targetNames());
   addNumber(app, "--dsp", f->dsp, "DSP budget (time-multiplexed schedule)", 1, 1024);
-  addNumber(app, "--max-error", f->maxError, "choose widths so that error_bound <= E", 1e-30,
-            1e6);
+  addNumber(app, "--max-error", f->maxError, "choose widths so that error_bound <= E", 1e-30, 1e6);
   addNumber(app, "--frac-bits", f->fracBits, "fraction bits of ports without a declared format",
             -16, 30);
   app.add_option("--top", f->top, "top module name (default: the law file's name)");

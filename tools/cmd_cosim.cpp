@@ -6,10 +6,10 @@
 #include "sim/plot.h"
 #include "sim/rtl_batch.h"
 #include "sim/rtl_model.h"
+#include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"
 #include "tools/plant_options.h"
-#include "support/text.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -38,8 +38,7 @@ Command registerCosim(CLI::App& app) {
   addOutputPath(app, "--plot", f->plot, "a PNG of the first seed's trajectories (gnuplot)");
   addNumber(app, "--batch", f->batch, "episodes streamed through one RTL instance in lockstep",
             size_t{1}, size_t{4096});
-  addNumber(app, "--clock-mhz", f->clockMhz, "FPGA clock, for the latency report", 0.001,
-            10000.0);
+  addNumber(app, "--clock-mhz", f->clockMhz, "FPGA clock, for the latency report", 0.001, 10000.0);
   addNumber(app, "--threads", f->threads, "worker threads", 1u, 256u);
   addPlantFlags(app, f->plant);
   return [f]() -> int {

@@ -2,12 +2,12 @@
 #include "compiler/driver/compile.h"
 #include "compiler/frontend/diagnostics.h"
 #include "sim/episode.h"
+#include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"
 #include "trainer/sindy/dagger.h"
 #include "trainer/sindy/distill.h"
 #include "trainer/sindy/search.h"
-#include "support/text.h"
 
 #include <fmt/format.h>
 
@@ -68,8 +68,7 @@ Command registerDistill(CLI::App& app) {
             1e6);
   addNumber(app, "--nu", f->nu, "SR3 relaxation", 1e-12, 1e6);
   addChoice(app, "--thresholder", f->thresholder, "SR3's proximal operator", {"l0", "l1"});
-  addNumber(app, "--max-iter", f->maxIter, "iterations (default: the optimizer's)", 1,
-            10'000'000);
+  addNumber(app, "--max-iter", f->maxIter, "iterations (default: the optimizer's)", 1, 10'000'000);
   app.add_flag("--normalize-columns", f->normalizeColumns, "fit on unit-norm library columns");
   app.add_flag("--unbias", f->unbias, "refit the support by least squares (the default)");
   app.add_flag("--no-unbias", f->noUnbias, "keep the optimizer's coefficients");
@@ -88,17 +87,15 @@ Command registerDistill(CLI::App& app) {
                "the output saturates to the action range: teacher actions at a bound are "
                "censored (any prediction beyond is right), not targets (needs --env)");
   addNumber(app, "--saturation-margin", f->saturationMargin,
-            "a teacher action within this fraction of the range of a bound is saturated", 0.0,
-            0.5);
+            "a teacher action within this fraction of the range of a bound is saturated", 0.0, 0.5);
   addSeeds(app, "--refine-seeds", f->refineSeeds,
            "tune the fitted terms' coefficients for the closed-loop return on these "
            "training seeds (keep them apart from the report seeds 0..999; needs --env)");
-  addNumber(app, "--refine-evals", f->refineEvals, "closed-loop evaluations for --refine-seeds",
-            1, 100000);
+  addNumber(app, "--refine-evals", f->refineEvals, "closed-loop evaluations for --refine-seeds", 1,
+            100000);
   app.add_flag("--keep-redundant", f->keepRedundant,
                "fit the whole library (PySINDy parity): no identity or collinearity filter");
-  addChoice(app, "--env", f->env, "the plant, for the law's input and output ranges",
-            envChoices());
+  addChoice(app, "--env", f->env, "the plant, for the law's input and output ranges", envChoices());
   addNumber(app, "--test-fraction", f->testFraction, "episodes held out for the test MSE", 0.0,
             0.9);
   addNumber(app, "--folds", f->folds,
@@ -108,21 +105,19 @@ Command registerDistill(CLI::App& app) {
             "visits, the rows join the data; the best round's law is kept (needs --env)",
             1, 100);
   app.add_option("--teacher", f->teacher, "--dagger: the teacher policy (train's DIR/best)");
-  addNumber(app, "--dagger-episodes", f->daggerEpisodes, "--dagger: episodes per round", 1,
-            100000);
+  addNumber(app, "--dagger-episodes", f->daggerEpisodes, "--dagger: episodes per round", 1, 100000);
   addChoice(app, "--grid", f->grid,
             "search: thesis (Table 4 STLSQ grid) or students; candidates ranked by the "
             "closed-loop return of the quantised law in bit-exact fixed point (needs --env)",
             {"thesis", "students"});
   addSeeds(app, "--eval-seeds", f->evalSeeds, "--grid: closed-loop episodes");
-  addNumber(app, "--max-terms", f->maxTerms, "--grid: skip laws with more terms (0: no limit)",
-            0, 100000);
+  addNumber(app, "--max-terms", f->maxTerms, "--grid: skip laws with more terms (0: no limit)", 0,
+            100000);
   addNumber(app, "--refine-top", f->refineTop,
             "--grid: refine the best K candidates in closed loop (--refine-seeds) and rank "
             "them with the rest",
             0, 1000);
-  addOutputPath(app, "--table", f->table,
-                "--grid: write the ranked candidates (Markdown) here");
+  addOutputPath(app, "--table", f->table, "--grid: write the ranked candidates (Markdown) here");
   addOutputPath(app, "--out", f->out, "write the student law here");
   addOutputPath(app, "--json", f->json, "write features, coefficients and fit statistics here");
   return [f] {

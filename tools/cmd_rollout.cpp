@@ -2,11 +2,11 @@
 #include "compiler/driver/compile.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
+#include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"
 #include "tools/plant_options.h"
 #include "trainer/rl/evaluate.h"
-#include "support/text.h"
 
 #include <fmt/format.h>
 
@@ -105,10 +105,10 @@ Command registerRollout(CLI::App& app) {
       return 0;
     });
     writeFileAtomic(f->out, csv.str());
-    std::cout << fmt::format("rollout: {} (seeds {}..{}), mean return {:.3f}{} -> {}\n",
-                             plural(f->episodes, "episode"), f->firstSeed, f->firstSeed + f->episodes - 1,
-                             total / static_cast<double>(f->episodes),
-                             driver ? " (driven by " + f->drive + ")" : "", f->out);
+    std::cout << fmt::format(
+        "rollout: {} (seeds {}..{}), mean return {:.3f}{} -> {}\n", plural(f->episodes, "episode"),
+        f->firstSeed, f->firstSeed + f->episodes - 1, total / static_cast<double>(f->episodes),
+        driver ? " (driven by " + f->drive + ")" : "", f->out);
     return 0;
   };
 }

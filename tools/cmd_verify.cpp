@@ -1,7 +1,7 @@
 #include "sim/verify.h"
+#include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"
-#include "support/text.h"
 
 #include <fmt/format.h>
 

@@ -9,9 +9,9 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <cstdio>
 #include <unistd.h>
 
 namespace shiftlaw::tools {
@@ -74,14 +74,15 @@ std::optional<NumberRange> numberRange(CLI::Option* option) {
 namespace detail {
 
 CLI::Validator numberValidator(NumberRange range) {
-  std::string interval = fmt::format("[{}, {}]", show(range.lo, range.integer),
-                                     show(range.hi, range.integer));
+  std::string interval =
+      fmt::format("[{}, {}]", show(range.lo, range.integer), show(range.hi, range.integer));
   std::string kind = range.integer ? "an integer" : "a number";
   return CLI::Validator(
       [range, interval, kind](std::string& text) -> std::string {
         long double v = 0;
         bool ok = range.integer ? parseInteger(text, v) : parseReal(text, v);
-        if (!ok) return fmt::format("'{}' is not {} (expected {} in {})", text, kind, kind, interval);
+        if (!ok)
+          return fmt::format("'{}' is not {} (expected {} in {})", text, kind, kind, interval);
         long double lo = range.integer ? range.lo : static_cast<double>(range.lo);
         long double hi = range.integer ? range.hi : static_cast<double>(range.hi);
         if (v < lo || v > hi)
@@ -177,11 +178,9 @@ std::string outputPathProblem(const std::string& path, bool isDirectory) {
 CLI::Option* addOutputPath(CLI::App& app, const std::string& name, std::string& value,
                            const std::string& help, bool isDirectory) {
   return app.add_option(name, value, help)
-      ->check(CLI::Validator(
-          [isDirectory](std::string& text) -> std::string {
-            return outputPathProblem(text, isDirectory);
-          },
-          isDirectory ? "DIR" : "FILE", "output-path"));
+      ->check(CLI::Validator([isDirectory](std::string& text)
+                                 -> std::string { return outputPathProblem(text, isDirectory); },
+                             isDirectory ? "DIR" : "FILE", "output-path"));
 }
 
 } // namespace shiftlaw::tools

@@ -32,12 +32,8 @@ inline constexpr uint64_t kMaxSeed = 999'999'999'999ull;
 
 namespace detail {
 CLI::Validator numberValidator(NumberRange range);
-template <class T> struct Unwrap {
-  using type = T;
-};
-template <class T> struct Unwrap<std::optional<T>> {
-  using type = T;
-};
+template <class T> struct Unwrap { using type = T; };
+template <class T> struct Unwrap<std::optional<T>> { using type = T; };
 } // namespace detail
 
 /// A numeric flag (T, or std::optional<T> for "not given") that accepts only decimal numbers

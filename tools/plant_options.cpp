@@ -4,8 +4,8 @@
 #include "sim/subprocess.h"
 
 #include <filesystem>
-#include <iostream>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 namespace shiftlaw::tools {

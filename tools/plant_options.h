@@ -53,8 +53,7 @@ template <typename Plant> void checkShape(sim::EnvId env, const runtime::Tape& t
   std::vector<std::string> names;
   for (const auto& p : t.inputs)
     names.push_back(p.name);
-  if (sim::bindLawInputs(env, names) == sim::InputBinding::ByPosition)
-    warnPositional(env, names);
+  if (sim::bindLawInputs(env, names) == sim::InputBinding::ByPosition) warnPositional(env, names);
 }
 
 struct LoadedDesign {

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <set>
 
 namespace shiftlaw::backend {
@@ -37,11 +38,16 @@ std::vector<std::string> prepareNames(const Module& m) {
     if (pp != taken.end() && pp->rfind(n + "_pp", 0) == 0) return false;
     // n itself must not be a derived name of a name already taken.
     for (const std::string& suffix : {"_sum", "_r"})
-      if (n.size() > suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+      if (n.size() > suffix.size() &&
+          n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0 &&
           taken.count(n.substr(0, n.size() - suffix.size())))
         return false;
+    // ... nor b_ppIJ (digits only after _pp) of a taken b.
     size_t at = n.rfind("_pp");
-    return at == std::string::npos || !taken.count(n.substr(0, at));
+    if (at == std::string::npos || at + 3 == n.size()) return true;
+    for (size_t k = at + 3; k < n.size(); ++k)
+      if (!std::isdigit(static_cast<unsigned char>(n[k]))) return true;
+    return !taken.count(n.substr(0, at));
   };
   auto claim = [&](std::string base) {
     if (base.size() > 60) base = base.substr(0, 60);

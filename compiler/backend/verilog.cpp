@@ -138,7 +138,8 @@ private:
           "multiplier(s) over {3} steps\n\n",
           h_.latency, countMuls(), h_.schedule->units, h_.schedule->steps);
     else
-      head_ += fmt::format("// latency = {}, initiation interval = 1\n\n", plural(h_.latency, "cycle"));
+      head_ +=
+          fmt::format("// latency = {}, initiation interval = 1\n\n", plural(h_.latency, "cycle"));
     head_ += "`default_nettype none\n\n";
   }
 

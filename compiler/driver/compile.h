@@ -62,5 +62,4 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
 /// never sees a partial file.
 void writeDesign(const CompiledDesign& design, const std::string& dir);
 
-
 } // namespace shiftlaw

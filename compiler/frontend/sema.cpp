@@ -441,8 +441,7 @@ private:
       const Statement& decl = *outputStatement_[i];
       fail(decl, decl.loc, "E-undefined-output",
            p_.portsFromFlags
-               ? fmt::format("--outputs names '{}', but the file has no equation for it",
-                             decl.name)
+               ? fmt::format("--outputs names '{}', but the file has no equation for it", decl.name)
                : fmt::format("output '{}' is declared but never assigned", decl.name));
     }
     if (law_.outputs.empty())

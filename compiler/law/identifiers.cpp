@@ -30,20 +30,20 @@ const std::set<std::string, std::less<>>& keywords() {
       // SystemVerilog-2017 (IEEE 1800-2017, Annex B), beyond Verilog-2005.
       "accept_on", "alias", "always_comb", "always_ff", "always_latch", "assert", "assume",
       "before", "bind", "bins", "binsof", "bit", "break", "byte", "chandle", "checker", "class",
-      "clocking", "const", "constraint", "context", "continue", "cover", "covergroup",
-      "coverpoint", "cross", "dist", "do", "endchecker", "endclass", "endclocking", "endgroup",
-      "endinterface", "endpackage", "endprogram", "endproperty", "endsequence", "enum",
-      "eventually", "expect", "export", "extends", "extern", "final", "first_match", "foreach",
-      "forkjoin", "global", "iff", "ignore_bins", "illegal_bins", "implements", "implies",
-      "import", "inside", "int", "interconnect", "interface", "intersect", "join_any",
-      "join_none", "let", "local", "logic", "longint", "matches", "modport", "nettype", "new",
-      "nexttime", "null", "package", "packed", "priority", "program", "property", "protected",
-      "pure", "rand", "randc", "randcase", "randsequence", "ref", "reject_on", "restrict",
-      "return", "s_always", "s_eventually", "s_nexttime", "s_until", "s_until_with", "sequence",
-      "shortint", "shortreal", "soft", "solve", "static", "string", "strong", "struct", "super",
-      "sync_accept_on", "sync_reject_on", "tagged", "this", "throughout", "timeprecision",
-      "timeunit", "type", "typedef", "union", "unique", "unique0", "until", "until_with",
-      "untyped", "var", "virtual", "void", "wait_order", "weak", "wildcard", "with", "within",
+      "clocking", "const", "constraint", "context", "continue", "cover", "covergroup", "coverpoint",
+      "cross", "dist", "do", "endchecker", "endclass", "endclocking", "endgroup", "endinterface",
+      "endpackage", "endprogram", "endproperty", "endsequence", "enum", "eventually", "expect",
+      "export", "extends", "extern", "final", "first_match", "foreach", "forkjoin", "global", "iff",
+      "ignore_bins", "illegal_bins", "implements", "implies", "import", "inside", "int",
+      "interconnect", "interface", "intersect", "join_any", "join_none", "let", "local", "logic",
+      "longint", "matches", "modport", "nettype", "new", "nexttime", "null", "package", "packed",
+      "priority", "program", "property", "protected", "pure", "rand", "randc", "randcase",
+      "randsequence", "ref", "reject_on", "restrict", "return", "s_always", "s_eventually",
+      "s_nexttime", "s_until", "s_until_with", "sequence", "shortint", "shortreal", "soft", "solve",
+      "static", "string", "strong", "struct", "super", "sync_accept_on", "sync_reject_on", "tagged",
+      "this", "throughout", "timeprecision", "timeunit", "type", "typedef", "union", "unique",
+      "unique0", "until", "until_with", "untyped", "var", "virtual", "void", "wait_order", "weak",
+      "wildcard", "with", "within",
       // C99, beyond the above.
       "auto", "char", "double", "float", "goto", "inline", "long", "register", "short", "sizeof",
       "switch", "volatile", "_Bool", "_Complex", "_Imaginary",
@@ -82,9 +82,9 @@ bool isTargetKeyword(std::string_view name) {
 }
 
 bool isBackendName(std::string_view name) {
-  static const std::set<std::string, std::less<>> fixed = {
-      "clk",   "rst",         "in_valid",  "in_ready", "out_valid",
-      "valid_sr", "state", "out_valid_r", "_unused_ok"};
+  static const std::set<std::string, std::less<>> fixed = {"clk",      "rst",         "in_valid",
+                                                           "in_ready", "out_valid",   "valid_sr",
+                                                           "state",    "out_valid_r", "_unused_ok"};
   return fixed.count(name) > 0 || isDspSignal(name);
 }
 

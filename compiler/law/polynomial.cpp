@@ -128,8 +128,9 @@ Polynomial Polynomial::substitute(const std::vector<Polynomial>& values) const {
   // Substituting each variable for itself is the identity: no work (a law without stages).
   bool identity = outVars == numVars_ && values.size() == numVars_;
   for (size_t i = 0; identity && i < values.size(); ++i)
-    identity = values[i].terms_.size() == 1 && values[i].terms_.begin()->second == 1 &&
-               values[i].terms_.begin()->first == Polynomial::variable(outVars, i).terms_.begin()->first;
+    identity =
+        values[i].terms_.size() == 1 && values[i].terms_.begin()->second == 1 &&
+        values[i].terms_.begin()->first == Polynomial::variable(outVars, i).terms_.begin()->first;
   if (identity) return *this;
   // In place (+=): a sum of n terms costs n insertions, not n copies of the partial sum.
   Polynomial result(outVars);

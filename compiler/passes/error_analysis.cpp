@@ -171,7 +171,8 @@ ErrorInfo errorAnalysis(const Module& m) {
         E[i] = add(hullZero(E[op.a.index]), {-gapHi, gapLo});
         // And however large the error before the clamp, the output lies in [qlo, qhi] and the
         // reference clip(L_impl) in [lo, hi]: no error exceeds that.
-        RealInterval reach{toDoubleDown(mpq_class(qlo) - p.qhi), toDoubleUp(mpq_class(qhi) - p.qlo)};
+        RealInterval reach{toDoubleDown(mpq_class(qlo) - p.qhi),
+                           toDoubleUp(mpq_class(qhi) - p.qlo)};
         E[i] = {std::max(E[i].lo, reach.lo), std::min(E[i].hi, reach.hi)};
         X[i] = {std::max(X[i].lo, toDoubleDown(p.qlo)), std::min(X[i].hi, toDoubleUp(p.qhi))};
       }

@@ -27,7 +27,8 @@ FactoringPlan planFactoring(const Law& law, BuildOptions::Factoring factoring, l
   int hm = countMultiplies(hornerPtrs, n);
   int fm = priceFlat ? countMultiplies(flatPtrs, n) : std::numeric_limits<int>::max();
   bool useHorner = factoring == BuildOptions::Factoring::Horner;
-  if (!priceFlat && factoring == BuildOptions::Factoring::Auto) useHorner = true;
+  if (!priceFlat && factoring == BuildOptions::Factoring::Auto)
+    useHorner = true;
   else if (factoring == BuildOptions::Factoring::Auto) {
     int fd = 0, hd = 0;
     for (size_t o = 0; o < flat.size(); ++o) {

@@ -2,9 +2,9 @@
 #include "trainer/rl/experiment.h"
 
 #include "compiler/driver/compile.h"
-#include "support/progress.h"
 #include "compiler/frontend/diagnostics.h"
 #include "sim/plot.h"
+#include "support/progress.h"
 #include "trainer/rl/evaluate.h"
 #include "trainer/rl/presets.h"
 
@@ -206,7 +206,9 @@ private:
       if (p.step == 0 || p.step >= totals_[i]) continue;
       std::optional<double> r = rates_[i].rate();
       line += fmt::format(" | {} {}k/{}k {} R {:.0f}", names_[i], p.step / 1000, totals_[i] / 1000,
-                          p.step <= p.warmup ? "warm-up" : r ? fmt::format("{:.0f}/s", *r) : "-",
+                          p.step <= p.warmup ? "warm-up"
+                          : r                ? fmt::format("{:.0f}/s", *r)
+                                             : "-",
                           p.recentReturn);
     }
     return line + " | " + eta();
