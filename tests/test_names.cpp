@@ -14,12 +14,10 @@ using namespace shiftlaw;
 
 namespace {
 
-/// Every identifier the Verilog declares: ports, wires and regs.
-std::vector<std::string> declaredVerilog(const std::string& v) {
+/// The first capture of `decl` on every line of `text` that matches it.
+std::vector<std::string> declared(const std::string& text, const std::regex& decl) {
   std::vector<std::string> names;
-  std::regex decl(
-      R"(^\s*(?:input|output)?\s*(?:wire|reg)\s+(?:signed\s+)?(?:\[[^\]]*\]\s*)?(\w+))");
-  std::istringstream in(v);
+  std::istringstream in(text);
   std::string line;
   while (std::getline(in, line)) {
     std::smatch m;
@@ -28,16 +26,16 @@ std::vector<std::string> declaredVerilog(const std::string& v) {
   return names;
 }
 
+/// Every identifier the Verilog declares: ports, wires and regs.
+std::vector<std::string> declaredVerilog(const std::string& v) {
+  return declared(
+      v, std::regex(
+             R"(^\s*(?:input|output)?\s*(?:wire|reg)\s+(?:signed\s+)?(?:\[[^\]]*\]\s*)?(\w+))"));
+}
+
+/// Every variable the C model declares.
 std::vector<std::string> declaredC(const std::string& c) {
-  std::vector<std::string> names;
-  std::regex decl(R"(^\s*const int64_t (\w+) =)");
-  std::istringstream in(c);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::smatch m;
-    if (std::regex_search(line, m, decl)) names.push_back(m[1]);
-  }
-  return names;
+  return declared(c, std::regex(R"(^\s*const int64_t (\w+) =)"));
 }
 
 void expectCleanNames(const CompiledDesign& d, const std::string& what) {

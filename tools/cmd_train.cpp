@@ -1,6 +1,7 @@
 // shiftlaw train: RL teachers (trainer/rl/experiment.h does the work).
 #include "compiler/frontend/diagnostics.h"
 #include "sim/episode.h"
+#include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"
 #include "tools/plant_options.h"
@@ -132,16 +133,18 @@ Command registerTrain(CLI::App& app) {
     for (const auto& run : r.runs)
       diverged += run.diverged;
     if (o.shardCount > 1) {
-      std::cout << fmt::format("train: shard {}/{}: {} runs in {}; combine with --merge\n",
-                               o.shardIndex, o.shardCount, r.runs.size(), o.out);
+      std::cout << fmt::format("train: shard {}/{}: {} in {}; combine with --merge\n", o.shardIndex,
+                               o.shardCount, plural(static_cast<long long>(r.runs.size()), "run"),
+                               o.out);
     } else if (r.teacher.empty()) {
       std::cout << fmt::format("train: no run finished without diverging; see {}/results.json\n",
                                o.out);
       return 1;
     } else {
-      std::cout << fmt::format("train: teacher {} -> {}/best/ ({} runs, {} diverged); wrote "
-                               "{}/results.json\n",
-                               r.teacher, o.out, r.runs.size(), diverged, o.out);
+      std::cout << fmt::format(
+          "train: teacher {} -> {}/best/ ({}, {} diverged); wrote "
+          "{}/results.json\n",
+          r.teacher, o.out, plural(static_cast<long long>(r.runs.size()), "run"), diverged, o.out);
     }
     return 0;
   };

@@ -167,8 +167,8 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
       if (*o.maxError >= range / 2)
         p.warnings.push_back(formatWarning(
             out.signal.file, out.signal.loc, "W-loose-target",
-            fmt::format("--max-error {:g} is at least half of output '{}''s range [{:g}, {:g}]: "
-                        "a constant output would meet it",
+            fmt::format("--max-error {:g} is at least half the range of output '{}' ([{:g}, "
+                        "{:g}]): a constant output would meet it",
                         *o.maxError, out.signal.name, toDoubleDown(out.signal.lo),
                         toDoubleUp(out.signal.hi))));
       frac = std::max(frac, usable);
