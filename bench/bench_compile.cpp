@@ -53,6 +53,18 @@ void compileGeneratedShared(benchmark::State& state) {
 }
 BENCHMARK(compileGeneratedShared)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
+/// A short law that expands to many terms: 2^-40 (a + b + c + d + e + f + 1)^k, with
+/// C(k + 6, 6) terms (k = 8: 3003, k = 10: 8008, k = 12: 18,564), issue "Hardening" item 4.
+void compileExpansion(benchmark::State& state) {
+  std::string text = "input a in [-1, 1]\ninput b in [-1, 1]\ninput c in [-1, 1]\n"
+                     "input d in [-1, 1]\ninput e in [-1, 1]\ninput f in [-1, 1]\n"
+                     "output u in [-2, 2]\nu = 2^-40 * (a + b + c + d + e + f + 1)^" +
+                     std::to_string(state.range(0)) + "\n";
+  for (auto _ : state)
+    benchmark::DoNotOptimize(shiftlaw::compileLawText("expansion.law", text, {}));
+}
+BENCHMARK(compileExpansion)->Arg(8)->Arg(10)->Arg(12)->Unit(benchmark::kMillisecond);
+
 // 100 terms per output = 200 terms in all; then 200 per output; sbq (1) or 5-decimal (0) values.
 BENCHMARK(compileGenerated)
     ->Args({100, 1})
