@@ -229,16 +229,21 @@ int chooseKeepFrac(const Law& law, const CoeffPolicy& policy, double budget) {
   if (law.stages.empty()) {
     // No stages: the expanded outputs are the outputs, so each grid's error is a sum over the
     // terms, with no polynomial built: the same numbers, linear in the law's size.
-    std::vector<std::vector<std::pair<mpq_class, mpq_class>>> terms(law.outputs.size());
+    struct Term {
+      mpq_class requested, exact, magnitude;
+    };
+    std::vector<std::vector<Term>> terms(law.outputs.size());
     for (size_t o = 0; o < law.outputs.size(); ++o)
       for (const auto& [m, c] : law.outputs[o].poly.terms())
-        terms[o].push_back({c, monomialBound(m, law.inputs)});
+        terms[o].push_back({c, implementOne(c, policy, 4096), monomialBound(m, law.inputs)});
     for (int p = 4; p <= 60; ++p) {
       double worst = 0;
       for (size_t o = 0; o < terms.size(); ++o) {
         mpq_class bound = 0;
-        for (const auto& [c, mag] : terms[o])
-          bound += abs(implementOne(c, policy, p) - implementOne(c, policy, 4096)) * mag;
+        for (const Term& t : terms[o]) {
+          mpq_class moved = implementOne(t.requested, policy, p) - t.exact;
+          if (sgn(moved) != 0) bound += abs(moved) * t.magnitude;
+        }
         worst = std::max(worst, toDoubleUp(bound));
       }
       if (worst <= budget) return p;
