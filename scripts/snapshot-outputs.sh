@@ -49,12 +49,14 @@ done
 "$bin" verify "$out/thesis_xyz.law/up5k-e02" --vectors 2000 > "$out/verify-thesis.txt" 2>&1
 "$bin" verify "$out/thesis_xyz.law/up5k-dsp2" --vectors 500 > "$out/verify-dsp2.txt" 2>&1
 
+rm -rf "$out"/*/*/.verify # verify's build cache: paths and object files
+
 # The student search: a small seeded teacher, its rollout, and a seeded distillation.
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$bin" train --env pendulum --algo ppo --preset fast --steps 30000 --seeds 0 --threads 1 --no-plot \
   --select-seeds 1000..1004 --report-seeds 0..9 --out "$work/teacher" > /dev/null 2>&1
-cp "$work/teacher/best/"*.json "$out/" 2>/dev/null || true
+cp "$work/teacher/best/policy.json" "$out/teacher-policy.json"
 "$bin" rollout --policy "$work/teacher/best" --env pendulum --episodes 6 --first-seed 3 --out "$out/roll.csv" > /dev/null 2>&1
 "$bin" distill --data "$out/roll.csv" --inputs cos_th,sin_th,thdot --targets torque --env pendulum \
   --quant sbq:-6:7 --grid students --max-terms 10 --eval-seeds 2000..2009 \
