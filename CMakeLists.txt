@@ -32,12 +32,12 @@ if(SHIFTLAW_WERROR)
 endif()
 add_compile_definitions(SHIFTLAW_VERSION="${PROJECT_VERSION}")
 
-# diagnostics and support: source locations, user errors, atomic writes and cancellation,
-# shared by every layer.
-add_library(shiftlaw_diagnostics compiler/frontend/diagnostics.cpp support/atomic_file.cpp
-  support/cancellation.cpp support/progress.cpp)
-target_include_directories(shiftlaw_diagnostics PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_diagnostics PUBLIC fmt::fmt)
+# support: source locations and user errors, file reading, atomic writes, cancellation,
+# progress and subprocesses, shared by every layer and depending on none.
+add_library(shiftlaw_support support/diagnostics.cpp support/atomic_file.cpp
+  support/cancellation.cpp support/progress.cpp support/subprocess.cpp)
+target_include_directories(shiftlaw_support PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_support PUBLIC fmt::fmt)
 
 # runtime: the bit-exact fixed-point tape and its interpreter; depends on nothing in compiler/.
 add_library(shiftlaw_runtime runtime/tape.cpp)
@@ -80,16 +80,16 @@ add_library(shiftlaw_compiler
   compiler/driver/report.cpp
   compiler/driver/compile.cpp)
 target_include_directories(shiftlaw_compiler PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_diagnostics shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json)
 
 # sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
-add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/subprocess.cpp sim/rng.cpp
+add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp
   sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp sim/rtl_model.cpp
   sim/native_model.cpp
   synth/synthesize.cpp synth/serial_wrapper.cpp synth/naive_baseline.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_diagnostics shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
 

@@ -1,6 +1,6 @@
 // libFuzzer target: arbitrary bytes through the IR text parser and verifier. Anything that
 // parses and verifies must print and re-parse to the same text.
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "compiler/ir/ir.h"
 
 #include <cstdlib>

@@ -1,6 +1,6 @@
 #include "sim/design_dir.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 

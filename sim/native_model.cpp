@@ -1,8 +1,8 @@
 #include "sim/native_model.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "sim/controllers.h"
-#include "sim/subprocess.h"
+#include "support/subprocess.h"
 
 #include <dlfcn.h>
 #include <fmt/format.h>

@@ -1,8 +1,8 @@
 // Figures as gnuplot scripts (sim/plot.h).
 #include "sim/plot.h"
 
-#include "compiler/frontend/diagnostics.h"
-#include "sim/subprocess.h"
+#include "support/diagnostics.h"
+#include "support/subprocess.h"
 
 #include <fmt/format.h>
 

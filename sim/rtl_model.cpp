@@ -2,9 +2,9 @@
 
 #include "sim/design_dir.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "sim/controllers.h"
-#include "sim/subprocess.h"
+#include "support/subprocess.h"
 #include "support/text.h"
 
 #include <dlfcn.h>

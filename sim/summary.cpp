@@ -1,4 +1,4 @@
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "sim/episode.h"
 
 #include <fmt/format.h>

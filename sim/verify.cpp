@@ -2,10 +2,10 @@
 
 #include "sim/design_dir.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "runtime/tape.h"
 #include "sim/exact_reference.h"
-#include "sim/subprocess.h"
+#include "support/subprocess.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

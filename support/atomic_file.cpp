@@ -1,6 +1,6 @@
 #include "support/atomic_file.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "support/cancellation.h"
 
 #include <fmt/format.h>

@@ -1,8 +1,8 @@
 #include "synth/synthesize.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "sim/design_dir.h"
-#include "sim/subprocess.h"
+#include "support/subprocess.h"
 #include "support/atomic_file.h"
 
 #include <fmt/format.h>
@@ -54,7 +54,7 @@ struct Netlist {
 double icetimeMhz(const fs::path& asc, const fs::path& work, const std::string& tag) {
   std::string out = (work / (tag + "-icetime.log")).string();
   fs::path rpt = work / (tag + "-icetime.rpt");
-  if (sim::runCommand({"icetime", "-d", "up5k", "-m", "-r", rpt.string(), asc.string()}, out) != 0)
+  if (runCommand({"icetime", "-d", "up5k", "-m", "-r", rpt.string(), asc.string()}, out) != 0)
     userError(nullptr, {}, "E-tool", fmt::format("icetime failed (see {})", out));
   std::string text = readFile(out);
   auto at = text.find("Timing estimate:");
@@ -88,7 +88,7 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
   fs::path netlist = work / (tag + "-netlist.json");
   if (place || target == "xc7") script += fmt::format("; write_json {}", netlist.string());
   if (log) *log << fmt::format("synth: yosys ({}) on {}\n", synthCommand(target), top);
-  if (sim::runCommand({"yosys", "-q", "-p", script}, ylog) != 0)
+  if (runCommand({"yosys", "-q", "-p", script}, ylog) != 0)
     userError(nullptr, {}, "E-tool", fmt::format("yosys failed (see {})", ylog));
   nlohmann::json stat = nlohmann::json::parse(readFile(work / (tag + "-stat.json")));
   n.cells = stat["design"]["num_cells_by_type"];
@@ -105,7 +105,7 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
     fs::path asc = work / fmt::format("{}-{}.asc", tag, seed);
     if (log)
       *log << fmt::format("synth: nextpnr-ice40 --up5k --package sg48 ({}), seed {}\n", tag, seed);
-    int rc = sim::runCommand(
+    int rc = runCommand(
         {"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
          (work / (tag + "-netlist.json")).string(), "--pcf", (work / "pins.pcf").string(), "--freq",
          "12", "--seed", std::to_string(seed), "--report", rep.string(), "--asc", asc.string()},

@@ -1,7 +1,7 @@
 // What distill refuses or flags (docs/distill.md, "Checks"): a repeated CSV column, a target
 // that is also an input, columns that are not --env's, and data with nothing held out, both
 // through the library (trainer/sindy) and the command line (exit 2, the message names it).
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "support/run.h"
 #include "trainer/sindy/distill.h"
 

@@ -4,7 +4,7 @@
 // quantities carry their unit (the units of reference/environments.md and delfly.md), the
 // key sits outside the data, and the y column drawn is the one the label names. Then gnuplot
 // draws a tiny figure, and a broken one fails naming the PNG and leaving nothing behind.
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "sim/plot.h"
 #include "support/run.h"
 

@@ -2,7 +2,7 @@
 // distiller's CSV (trainer/sindy/dataset.h) and policy.json (Policy::parse). Good files read
 // as written; every bad one is a UserError whose message names the file and the problem.
 // The "once" cases are bugs of the old readers (found by reading; the fuzzers found none since).
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/policy.h"
 #include "trainer/sindy/dataset.h"
 

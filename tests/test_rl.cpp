@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 
 #include <unistd.h>
 

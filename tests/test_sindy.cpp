@@ -1,6 +1,6 @@
 // SINDy against PySINDy 1.7.5: the golden case of reference/sindy.md to 1e-10, the
 // PolynomialLibrary's order and names, and cases with answers derived here by hand.
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "trainer/sindy/library.h"
 #include "trainer/sindy/optimizers.h"
 

@@ -1,6 +1,6 @@
 #include "tools/app.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "support/cancellation.h"
 
 #include <iostream>

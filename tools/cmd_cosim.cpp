@@ -6,6 +6,7 @@
 #include "sim/plot.h"
 #include "sim/rtl_batch.h"
 #include "sim/rtl_model.h"
+#include "support/atomic_file.h"
 #include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"

@@ -1,7 +1,8 @@
 // shiftlaw distill: a SINDy student from teacher data (trainer/sindy/distill.h does the work).
 #include "compiler/driver/compile.h"
-#include "compiler/frontend/diagnostics.h"
 #include "sim/episode.h"
+#include "support/atomic_file.h"
+#include "support/diagnostics.h"
 #include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"

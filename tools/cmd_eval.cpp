@@ -4,6 +4,7 @@
 #include "sim/episode.h"
 #include "sim/native_model.h"
 #include "sim/rtl_model.h"
+#include "support/atomic_file.h"
 #include "tools/commands.h"
 #include "tools/plant_options.h"
 #include "trainer/rl/evaluate.h"

@@ -2,6 +2,7 @@
 #include "compiler/driver/compile.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
+#include "support/atomic_file.h"
 #include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"

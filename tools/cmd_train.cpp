@@ -1,6 +1,6 @@
 // shiftlaw train: RL teachers (trainer/rl/experiment.h does the work).
-#include "compiler/frontend/diagnostics.h"
 #include "sim/episode.h"
+#include "support/diagnostics.h"
 #include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"

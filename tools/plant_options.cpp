@@ -1,7 +1,7 @@
 #include "tools/plant_options.h"
 
 #include "sim/design_dir.h"
-#include "sim/subprocess.h"
+#include "support/subprocess.h"
 
 #include <filesystem>
 #include <fstream>
@@ -50,7 +50,7 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
     }
     // A directory per law content (and how it was read), so the verilated model is cached
     // between runs and two laws that share a file name never share a design.
-    uint64_t key = sim::contentHash(readFile(law) + "\x01" + dialect + "\x01" + inputs + "\x01" +
+    uint64_t key = contentHash(readFile(law) + "\x01" + dialect + "\x01" + inputs + "\x01" +
                                     outputs + "\x01" SHIFTLAW_VERSION);
     dir = std::filesystem::temp_directory_path() / "shiftlaw-eval" /
           fmt::format("{}-{:016x}", std::filesystem::path(law).stem().string(), key);

@@ -7,6 +7,7 @@
 #include "compiler/driver/report.h"
 #include "compiler/passes/passes.h"
 #include "compiler/targets/targets.h"
+#include "support/atomic_file.h"
 
 #include <fmt/format.h>
 

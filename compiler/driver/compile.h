@@ -10,7 +10,6 @@
 #include "compiler/frontend/dialects.h"
 #include "compiler/ir/ir.h"
 #include "compiler/law/coefficients.h"
-#include "support/atomic_file.h" // writeFileAtomic, for the design writer's callers
 
 #include <iosfwd>
 #include <optional>

@@ -5,7 +5,7 @@
 // not a million-deep one, and nothing that walks it can overflow the stack.
 #pragma once
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 
 #include <gmpxx.h>
 

@@ -4,7 +4,7 @@
 // be wrapped inside (...). '#' starts a comment to the end of the line.
 #pragma once
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 
 #include <string>
 #include <vector>

@@ -8,7 +8,7 @@
 //     output "u" %N
 //   }
 // Ops are appended verbatim (no hash-consing), so value numbers survive the round trip.
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "compiler/ir/ir.h"
 
 #include <fmt/format.h>

@@ -11,7 +11,7 @@
 //   7. Before pipeline: no Reg.
 // Unchecked (guaranteed by construction, proven by tests): that widths are large enough for
 // every input in range (infer-widths derives them from a sound interval analysis).
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "compiler/ir/ir.h"
 
 #include <fmt/format.h>

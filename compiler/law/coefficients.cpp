@@ -1,6 +1,6 @@
 #include "compiler/law/coefficients.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "compiler/law/polynomial.h"
 
 #include <fmt/format.h>

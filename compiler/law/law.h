@@ -6,7 +6,7 @@
 // polynomial over "variables": the inputs followed by the stages.
 #pragma once
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "compiler/law/polynomial.h"
 
 #include <optional>

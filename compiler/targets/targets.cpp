@@ -1,6 +1,6 @@
 #include "compiler/targets/targets.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 

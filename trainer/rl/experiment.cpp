@@ -1,8 +1,8 @@
 // shiftlaw train: grid x seeds in parallel, selection, results (trainer/rl/experiment.h).
 #include "trainer/rl/experiment.h"
 
-#include "compiler/driver/compile.h"
-#include "compiler/frontend/diagnostics.h"
+#include "support/atomic_file.h"
+#include "support/diagnostics.h"
 #include "sim/plot.h"
 #include "support/progress.h"
 #include "trainer/rl/evaluate.h"

@@ -3,7 +3,7 @@
 // statistics, episode bookkeeping, and the saved squashed policy.
 #pragma once
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/adam.h"
 #include "trainer/rl/config.h"
 #include "trainer/rl/episode_stats.h"

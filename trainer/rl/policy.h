@@ -8,7 +8,7 @@
 // "epsilon"}} (docs/training.md). Floats are written with round-trip precision.
 #pragma once
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "sim/plants/registry.h"
 #include "trainer/rl/mlp.h"
 #include "trainer/rl/normalizer.h"

@@ -7,8 +7,8 @@
 // line:col for JSON syntax errors.
 #include "trainer/rl/policy.h"
 
-#include "compiler/driver/compile.h"
-#include "compiler/frontend/diagnostics.h"
+#include "support/atomic_file.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/env.h"
 
 #include <fmt/format.h>

@@ -9,7 +9,7 @@
 // action layer, 1 for the value layer. Optional gSDE (Raffin et al. 2022): the exploration
 // noise is the actor's last hidden features times a random matrix, resampled every
 // sdeSampleFreq steps, so it is smooth along a trajectory.
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/adam.h"
 #include "trainer/rl/config.h"
 #include "trainer/rl/episode_stats.h"

@@ -6,7 +6,7 @@
 // -(log alpha * (log p + target)); the soft target min(Q') - alpha log p' of the next states;
 // step both critics on 0.5 * sum of their MSEs; step the actor on alpha log p - min(Q) with the
 // updated critics; Polyak-average the targets.
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/adam.h"
 #include "trainer/rl/config.h"
 #include "trainer/rl/off_policy.h"

@@ -2,7 +2,7 @@
 // critics, a tanh actor updated every `policyDelay` critic steps together with the Polyak
 // targets, target policy smoothing (clipped Gaussian noise on the target action) and Gaussian
 // exploration noise; uniformly random actions for the first `learningStarts` steps.
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/adam.h"
 #include "trainer/rl/config.h"
 #include "trainer/rl/off_policy.h"

@@ -1,4 +1,4 @@
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/config.h"
 
 #include <fmt/format.h>

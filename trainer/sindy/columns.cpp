@@ -1,6 +1,6 @@
 #include "trainer/sindy/columns.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 

@@ -1,6 +1,6 @@
 #include "trainer/sindy/dagger.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "sim/episode.h"
 #include "trainer/rl/policy.h"
 #include "trainer/sindy/refine.h"

@@ -6,7 +6,7 @@
 // (E-data) at file:line:col. Memory is linear in the file's size.
 #pragma once
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 
 #include <Eigen/Dense>
 

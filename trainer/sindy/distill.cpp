@@ -1,6 +1,6 @@
 #include "trainer/sindy/distill.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "compiler/passes/factor.h"
 #include "trainer/sindy/columns.h"
 

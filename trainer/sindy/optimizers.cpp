@@ -1,6 +1,6 @@
 #include "trainer/sindy/optimizers.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "trainer/sindy/qp_step.h"
 
 #include <fmt/format.h>

@@ -1,6 +1,6 @@
 #include "trainer/sindy/qp_step.h"
 
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 #include <nlopt.hpp>

@@ -1,7 +1,7 @@
 #include "trainer/sindy/search.h"
 
 #include "compiler/driver/compile.h"
-#include "compiler/frontend/diagnostics.h"
+#include "support/diagnostics.h"
 #include "runtime/tape.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace shiftlaw::sim {
+namespace shiftlaw {
 
 /// Runs argv[0] (searched on PATH) with its output appended to `logPath`; returns the exit
 /// status, or -1 when the program could not be started.
@@ -14,4 +14,4 @@ int runCommand(const std::vector<std::string>& argv, const std::string& logPath,
 /// FNV-1a 64-bit: a stable content hash for build caches.
 uint64_t contentHash(const std::string& text);
 
-} // namespace shiftlaw::sim
+} // namespace shiftlaw

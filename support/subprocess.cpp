@@ -1,10 +1,10 @@
-#include "sim/subprocess.h"
+#include "support/subprocess.h"
 
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-namespace shiftlaw::sim {
+namespace shiftlaw {
 
 int runCommand(const std::vector<std::string>& argv, const std::string& logPath,
                const std::string& workDir) {
@@ -41,4 +41,4 @@ uint64_t contentHash(const std::string& text) {
   return h;
 }
 
-} // namespace shiftlaw::sim
+} // namespace shiftlaw
