@@ -44,8 +44,11 @@ add_library(shiftlaw_runtime runtime/tape.cpp)
 target_include_directories(shiftlaw_runtime PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_runtime PUBLIC nlohmann_json::nlohmann_json)
 
-# compiler: frontend, law model, IR, passes, backend, driver.
+# compiler: frontend, law model, IR, passes, backend, driver. Every file in compiler/passes is a
+# pass or a helper of one: a new pass is its file plus its row in registry.cpp, nothing here.
+file(GLOB pass_sources CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR} compiler/passes/*.cpp)
 add_library(shiftlaw_compiler
+  ${pass_sources}
   compiler/frontend/lexer.cpp
   compiler/frontend/parser.cpp
   compiler/frontend/dialects.cpp
@@ -57,22 +60,8 @@ add_library(shiftlaw_compiler
   compiler/ir/ir.cpp
   compiler/ir/verifier.cpp
   compiler/ir/parser.cpp
-  compiler/passes/build_dataflow.cpp
-  compiler/passes/factor.cpp
-  compiler/passes/factor_exact.cpp
-  compiler/passes/factor_plan.cpp
-  compiler/passes/narrow_mul_operands.cpp
-  compiler/passes/schedule_dsp.cpp
-  compiler/passes/pre_adders.cpp
   compiler/targets/targets.cpp
   compiler/targets/mul_split.cpp
-  compiler/passes/lower_const_mul.cpp
-  compiler/passes/balance_sums.cpp
-  compiler/passes/dce.cpp
-  compiler/passes/infer_widths.cpp
-  compiler/passes/error_analysis.cpp
-  compiler/passes/center_rounding.cpp
-  compiler/passes/pipeline.cpp
   compiler/backend/names.cpp
   compiler/backend/verilog.cpp
   compiler/backend/c_model.cpp

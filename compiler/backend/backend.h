@@ -1,11 +1,12 @@
-// Emission: read-only views of a finished module (pipelined, widths inferred).
+// Emission: read-only views of a finished module (widths inferred; pipelined, or dsp-shared
+// by schedule-dsp; wide products bound to their DSP ports by split-wide-products). The
+// backend decides nothing about the hardware: it prints what the IR says.
 //
 // prepareNames() is the one step that decides names; every emitter reads its result, so the
 // Verilog, the C model and the reports agree on what a signal is called.
 #pragma once
 
 #include "compiler/ir/ir.h"
-#include "compiler/passes/passes.h"
 #include "runtime/tape.h"
 
 #include <string>
@@ -23,17 +24,7 @@ struct HeaderInfo {
   double errorBound = 0, coeffError = 0;
   int latency = 0;
   std::string generator; ///< "shiftlaw 0.1.0"
-  /// When set, the module is not pipelined: its multiplies share schedule->units DSPs, one
-  /// input at a time (in_ready low while busy), latency = II = steps + 2.
-  const passes::DspSchedule* schedule = nullptr;
-  /// When > 0: DSP port widths; every multiply wider than them becomes port-sized partial
-  /// products (compiler/targets/mul_split.h) summed with shifts.
-  int splitPortA = 0, splitPortB = 0;
 };
-
-/// The DSP multiplies op `mulIndex` (a mul) takes in the Verilog: 1, or its partial products
-/// when split onto portA x portB ports (portA <= 0: never split).
-int dspMultipliesOf(const ir::Module& m, uint32_t mulIndex, int portA, int portB);
 
 std::string emitVerilog(const ir::Module& m, const std::vector<std::string>& names,
                         const HeaderInfo& header);

@@ -6,11 +6,12 @@
 // exception: it is written `a * b` on the signed operands themselves, declared at the natural
 // width wa + wb. Explicitly sign-extended multiplier operands make yosys 0.23's ice40_dsp
 // matcher assert when one DSP result feeds another multiplier (tests/test_hardware.cpp).
-// Registered ops (passes::producesRegister) share one always block; wiring ops are wires.
+// Registered ops (ir::producesRegister) share one always block; wiring ops are wires. A
+// dsp-shared module (schedule-dsp) muxes each DSP's operands by the step in its muls'
+// bindings; a mul bound to DSP ports (split-wide-products) is written as partial products.
 // Bits no one reads are collected into `_unused_ok`, Verilator's idiom for intended waste, so
 // the output is clean under `verilator --lint-only -Wall`.
 #include "compiler/backend/backend.h"
-#include "compiler/passes/passes.h"
 #include "compiler/targets/mul_split.h"
 #include "support/text.h"
 
@@ -48,7 +49,7 @@ public:
     ports();
     for (uint32_t i = 0; i < m_.size(); ++i)
       emitOp(i);
-    if (h_.schedule) sharedUnits();
+    if (shared()) sharedUnits();
     body_ += "\n  always @(posedge clk) begin\n" + regs_ + "  end\n";
     std::string out = head_ + decls_ + body_;
     if (!unused_.empty())
@@ -132,11 +133,11 @@ private:
                     h_.errorBound);
     head_ += fmt::format("// coeff_error = {:.6g} (proven: |clip(L_impl(x)) - clip(L(x))|)\n",
                          h_.coeffError);
-    if (h_.schedule)
+    if (shared())
       head_ += fmt::format(
           "// latency = {0} cycles, initiation interval = {0}: {1} multiplies share {2} DSP "
           "multiplier(s) over {3} steps\n\n",
-          h_.latency, countMuls(), h_.schedule->units, h_.schedule->steps);
+          h_.latency, countMuls(), m_.dspUnits(), m_.dspSteps());
     else
       head_ +=
           fmt::format("// latency = {}, initiation interval = 1\n\n", plural(h_.latency, "cycle"));
@@ -154,7 +155,7 @@ private:
       lines.push_back(fmt::format("  output wire signed {}{}", decl(p.format.width), p.name));
     head_ += fmt::format("{}\n);\n\n", fmt::join(lines, ",\n"));
     int l = h_.latency;
-    if (h_.schedule) {
+    if (shared()) {
       sharedControl();
     } else {
       head_ += "  assign in_ready = 1'b1;\n\n";
@@ -182,9 +183,11 @@ private:
                                           [](const Op& o) { return o.kind == OpKind::Mul; }));
   }
 
+  bool shared() const { return m_.stage.dspShared; }
+
   int stateWidth() const {
     int w = 1;
-    while ((1 << w) <= h_.schedule->steps + 1)
+    while ((1 << w) <= m_.dspSteps() + 1)
       ++w;
     return w;
   }
@@ -192,7 +195,7 @@ private:
 
   /// state 0: idle (in_ready); 1..steps: the multiply steps; steps + 1: the outputs register.
   void sharedControl() {
-    int last = h_.schedule->steps + 1;
+    int last = m_.dspSteps() + 1;
     head_ += fmt::format(
         "  // Step counter: 0 idle, 1..{0} multiply steps, {1} outputs.\n"
         "  reg [{2}:0] state;\n  reg out_valid_r;\n"
@@ -203,16 +206,15 @@ private:
         "      if (state == {3}) begin\n        if (in_valid) state <= {5};\n      end\n"
         "      else if (state == {4}) state <= {3};\n      else state <= state + {5};\n"
         "    end\n  end\n\n",
-        h_.schedule->steps, last, stateWidth() - 1, state(0), state(last), state(1));
+        m_.dspSteps(), last, stateWidth() - 1, state(0), state(last), state(1));
   }
 
   /// The shared multipliers: operand muxes by step, one product each.
   void sharedUnits() {
-    const passes::DspSchedule& s = *h_.schedule;
-    for (int k = 0; k < s.units; ++k) {
+    for (int k = 0; k < m_.dspUnits(); ++k) {
       std::vector<uint32_t> mine;
       for (uint32_t i = 0; i < m_.size(); ++i)
-        if (m_.ops[i].kind == OpKind::Mul && s.unitOf[i] == k) mine.push_back(i);
+        if (m_.ops[i].kind == OpKind::Mul && m_.ops[i].binding.unit == k) mine.push_back(i);
       int wa = 2, wb = 2;
       for (uint32_t i : mine) {
         wa = std::max(wa, width(m_.ops[i].a));
@@ -222,7 +224,7 @@ private:
         std::string e;
         for (size_t j = 0; j + 1 < mine.size(); ++j) {
           const Op& o = m_.ops[mine[j]];
-          e += fmt::format("(state == {}) ? {} : ", state(s.stepOf[mine[j]]),
+          e += fmt::format("(state == {}) ? {} : ", state(m_.ops[mine[j]].binding.step),
                            ext(first ? o.a : o.b, w));
         }
         const Op& lastOp = m_.ops[mine.back()];
@@ -237,8 +239,8 @@ private:
         int w = width(ValueId{i});
         std::string src = fmt::format("dsp{}_p", k);
         std::string value = w == wa + wb ? src : slice(src, wa + wb, 0, w);
-        regs_ +=
-            fmt::format("    if (state == {}) {} <= {};\n", state(s.stepOf[i]), names_[i], value);
+        regs_ += fmt::format("    if (state == {}) {} <= {};\n", state(m_.ops[i].binding.step),
+                             names_[i], value);
       }
     }
   }
@@ -261,12 +263,12 @@ private:
   void emitOp(uint32_t i) {
     const Op& o = m_.ops[i];
     int w = o.type.width;
-    bool registered = m_.stage.pipelined && passes::producesRegister(o);
+    bool registered = m_.stage.pipelined && producesRegister(o);
     auto put = [&](const std::string& expr) { registered ? reg(i, expr) : wire(i, expr); };
     auto alignedOperand = [&](ValueId v) {
       return extShifted(v, o.type.frac - op(v).type.frac, w);
     };
-    if (h_.schedule &&
+    if (shared() &&
         (o.kind == OpKind::Input || o.kind == OpKind::Mul || o.kind == OpKind::Output)) {
       sharedOp(i);
       return;
@@ -292,12 +294,11 @@ private:
       put(fmt::format("-{}", ext(o.a, w)));
       break;
     case OpKind::Mul:
-      if (h_.splitPortA > 0) {
-        MulSplit split = planMulSplit(width(o.a), width(o.b), h_.splitPortA, h_.splitPortB);
-        if (split.products() > 1) {
-          splitMul(i, split, registered);
-          break;
-        }
+      if (o.binding.portA > 0) { // split-wide-products bound it to narrower DSP ports
+        MulSplit split = planMulSplit(width(o.a), width(o.b), o.binding.portA, o.binding.portB);
+        SHIFTLAW_ASSERT(split.products() > 1, "a split multiply that fits one DSP");
+        splitMul(i, split, registered);
+        break;
       }
       put(fmt::format("{} * {}", names_[o.a.index], names_[o.b.index]));
       break;
@@ -411,7 +412,7 @@ private:
       const Port& p = m_.outputs[static_cast<size_t>(o.imm0)];
       const std::string& r = names_[i]; // p_r, from prepareNames
       decls_ += fmt::format("  reg  signed {}{};  // output register\n", decl(p.format.width), r);
-      regs_ += fmt::format("    if (state == {}) {} <= {};\n", state(h_.schedule->steps + 1), r,
+      regs_ += fmt::format("    if (state == {}) {} <= {};\n", state(m_.dspSteps() + 1), r,
                            ext(o.a, p.format.width));
       body_ += fmt::format("  assign {} = {};\n", p.name, r);
     }
@@ -425,17 +426,6 @@ private:
 };
 
 } // namespace
-
-int dspMultipliesOf(const Module& m, uint32_t mulIndex, int portA, int portB) {
-  if (portA <= 0) return 1;
-  // The declared widths the emitter multiplies at (a product's own is wa + wb).
-  auto width = [&](ValueId v) {
-    const Op& o = m.op(v);
-    return o.kind == OpKind::Mul ? m.op(o.a).type.width + m.op(o.b).type.width : o.type.width;
-  };
-  const Op& o = m.ops[mulIndex];
-  return planMulSplit(width(o.a), width(o.b), portA, portB).products();
-}
 
 std::string emitVerilog(const Module& m, const std::vector<std::string>& names,
                         const HeaderInfo& header) {

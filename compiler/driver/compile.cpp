@@ -21,9 +21,12 @@
 namespace shiftlaw {
 
 const std::vector<std::string>& passNames() {
-  static const std::vector<std::string> names = {
-      "build-dataflow",      "lower-const-mul", "balance-sums", "dce",
-      "narrow-mul-operands", "center-rounding", "infer-widths", "pipeline"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& p : passes::passRegistry())
+      n.push_back(p.name);
+    return n;
+  }();
   return names;
 }
 
@@ -80,41 +83,6 @@ public:
 private:
   const CompileOptions& o_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
-};
-
-/// Runs the pass list once with logging, verification and timing.
-class PassRunner {
-public:
-  PassRunner(const CompileOptions& o, std::vector<PassRecord>& records)
-      : o_(o), records_(records) {}
-
-  template <typename F> ir::Module run(const std::string& name, F&& pass) {
-    auto start = std::chrono::steady_clock::now();
-    ir::Module m = pass();
-    double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    ir::verify(m, name);
-    records_.push_back({name, m.size(), ms});
-    bool print =
-        std::find(o_.printAfter.begin(), o_.printAfter.end(), name) != o_.printAfter.end() ||
-        std::find(o_.printAfter.begin(), o_.printAfter.end(), "all") != o_.printAfter.end();
-    bool printing = !o_.printAfter.empty() && o_.log;
-    if (print && printing) {
-      std::string text = ir::print(m);
-      *o_.log << "// ----- IR after " << name << (text == last_ ? " (unchanged)" : "") << " -----\n"
-              << text;
-    }
-    // Printing a large module costs more than most passes: only when IR is being printed.
-    if (printing) last_ = ir::print(m);
-    if (o_.timePasses && o_.log)
-      *o_.log << fmt::format("// {:<16} {:8.3f} ms  {} ops\n", name, ms, m.size());
-    return m;
-  }
-
-private:
-  const CompileOptions& o_;
-  std::vector<PassRecord>& records_;
-  std::string last_;
 };
 
 struct Plan {
@@ -207,14 +175,6 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
   return p;
 }
 
-/// The front of the pass list, without logging: used to evaluate candidate precisions.
-ir::Module lowered(const Law& impl, const passes::BuildOptions& b, const TargetCaps& target,
-                   int portA, int portB) {
-  ir::Module m = passes::dce(
-      passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(impl, b)), target.preAdder));
-  return passes::centerRounding(passes::narrowMulOperands(m, portA, portB));
-}
-
 /// How far the worst output is from its target (<= 1 meets every target).
 double boundRatio(const ir::Module& m, const std::vector<double>& targets) {
   passes::ErrorInfo e = passes::errorAnalysis(m);
@@ -289,11 +249,18 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   d.coeffError = *std::max_element(coeffErr.begin(), coeffErr.end());
   clock.done("coefficients");
 
-  passes::BuildOptions build;
+  // Every pass's options, from the plan and the target (the registry's defaults otherwise).
+  passes::PassOptions passOptions;
+  passOptions.law = &impl.law;
+  passes::BuildOptions& build = passOptions.build;
   build.top = d.top;
   build.inputFormats = plan.inputFormats;
   build.outputFormats = plan.outputFormats;
   build.roundMulOperands = !target.preAdder;
+  passOptions.balanceSums.preAddIntoMul = target.preAdder;
+  passOptions.narrowMulOperands.widthA = target.mulWidthA;
+  passOptions.narrowMulOperands.widthB = target.mulWidthB;
+  if (o.dsp) passOptions.scheduleDsp.budget = *o.dsp;
   // The tiling does not depend on the precision: plan it once for every candidate.
   auto tiling = std::make_shared<const passes::FactoringPlan>(
       passes::planFactoring(impl.law, build.factoring, build.exactBudget));
@@ -301,14 +268,18 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   clock.done("tiling", fmt::format("{} multiplies, {}", tiling->multiplies, tiling->method));
   // Smallest G meeting the target. The bound shrinks as G grows while widths grow, so first
   // find the largest G whose datapath fits 64 bits, then bisect below it.
-  // A candidate precision, or nothing when some value would not fit 64 bits.
+  // A candidate precision (the registry's Phase::Lower prefix, unwatched), or nothing when some
+  // value would not fit 64 bits.
   // Operands wider than the DSP ports are narrowed (floored) when that meets the target, else
   // the products are split into port-sized partial products (exact, more DSPs).
-  int portA = target.mulWidthA, portB = target.mulWidthB;
   auto candidate = [&](int g) -> std::optional<ir::Module> {
     build.internalFrac = g;
     try {
-      ir::Module m = lowered(impl.law, build, target, portA, portB);
+      passes::PassStats unused;
+      passes::PassWatch quiet;
+      quiet.verify = false; // the final compile verifies; a candidate is only measured
+      ir::Module m = passes::runPasses(passes::passRegistry(), passes::Phase::Lower, {},
+                                       passOptions, unused, quiet);
       passes::rangeAnalysis(m);
       return m;
     } catch (const UserError& e) {
@@ -330,9 +301,12 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   int widest = widestCandidate();
   std::optional<ir::Module> best = candidate(widest);
   bool splitWide = false;
-  if (best && boundRatio(*best, plan.targets) > 1 && !o.dsp && portA < 64) {
+  if (best && boundRatio(*best, plan.targets) > 1 && !o.dsp &&
+      passOptions.narrowMulOperands.widthA < 64) {
     splitWide = true;
-    portA = portB = 64;
+    passOptions.narrowMulOperands.widthA = passOptions.narrowMulOperands.widthB = 64;
+    passOptions.splitWideProducts.portA = target.mulWidthA;
+    passOptions.splitWideProducts.portB = target.mulWidthB;
     widest = widestCandidate();
     best = candidate(widest);
   }
@@ -359,43 +333,25 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   d.internalFrac = hi;
   clock.done("precision search", fmt::format("{} internal fraction bits", hi));
 
-  PassRunner runner(o, d.passes);
-  ir::Module m =
-      runner.run("build-dataflow", [&] { return passes::buildDataflow(impl.law, build); });
-  m = runner.run("lower-const-mul", [&] { return passes::lowerConstMul(m); });
-  m = runner.run("balance-sums", [&] { return passes::balanceSums(m, target.preAdder); });
-  m = runner.run("dce", [&] { return passes::dce(m); });
-  int narrowed = 0;
-  m = runner.run("narrow-mul-operands",
-                 [&] { return passes::narrowMulOperands(m, portA, portB, &narrowed); });
-  m = runner.run("center-rounding", [&] { return passes::centerRounding(m); });
+  passes::PassStats stats;
+  passes::PassWatch watch;
+  watch.printAfter = o.printAfter;
+  watch.timePasses = o.timePasses;
+  watch.log = o.log;
+  watch.records = &d.passes;
+  const auto& table = passes::passRegistry();
+  ir::Module m = passes::runPasses(table, passes::Phase::Lower, {}, passOptions, stats, watch);
+  // The proof is taken here: the Phase::Finish passes are bit-exact (registry), so the bound
+  // holds for the final module too.
   passes::ErrorInfo errors = passes::errorAnalysis(m);
   d.errorBound = *std::max_element(errors.outputBound.begin(), errors.outputBound.end());
-  m = runner.run("infer-widths", [&] { return passes::inferWidths(m); });
-  passes::DspSchedule schedule;
-  if (o.dsp) {
-    // Time-multiplexed: one input at a time, the multiplies list-scheduled onto the DSPs.
-    schedule = passes::scheduleDsp(m, *o.dsp);
-    d.latency = schedule.steps + 2;
-    d.initiationInterval = d.latency;
-  } else {
-    passes::PipelineInfo pipe;
-    m = runner.run("pipeline", [&] { return passes::pipeline(m, pipe); });
-    d.latency = pipe.latency;
-    d.initiationInterval = 1;
-  }
+  m = passes::runPasses(table, passes::Phase::Finish, std::move(m), passOptions, stats, watch);
+  d.latency = stats.latency;
+  d.initiationInterval = o.dsp ? d.latency : 1;
+  int narrowed = stats.narrowedOperands;
 
-  backend::HeaderInfo header{name,
-                             law.statements,
-                             d.errorBound,
-                             d.coeffError,
-                             d.latency,
-                             "shiftlaw " SHIFTLAW_VERSION,
-                             o.dsp ? &schedule : nullptr};
-  if (splitWide) {
-    header.splitPortA = target.mulWidthA;
-    header.splitPortB = target.mulWidthB;
-  }
+  backend::HeaderInfo header{name,         law.statements, d.errorBound,
+                             d.coeffError, d.latency,      "shiftlaw " SHIFTLAW_VERSION};
   clock.done("passes");
   std::vector<std::string> names = backend::prepareNames(m);
   d.verilog = backend::emitVerilog(m, names, header);
@@ -420,7 +376,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  d.passes,
                  narrowed,
                  d.initiationInterval,
-                 o.dsp ? schedule.units : -1,
+                 o.dsp ? m.dspUnits() : -1,
                  tiling.get(),
                  splitWide ? target.mulWidthA : 0,
                  splitWide ? target.mulWidthB : 0,

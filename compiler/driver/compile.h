@@ -1,15 +1,17 @@
-// compile(): law file -> compiled design, as one straight list of passes.
+// compile(): law file -> compiled design.
 //
 //   parse + analyze -> implement coefficients -> choose formats and internal precision
-//   -> build-dataflow -> lower-const-mul -> balance-sums -> dce -> center-rounding
-//   -> infer-widths -> pipeline -> emit (Verilog, C, tape, report)
+//   -> the pass registry (compiler/passes/registry.cpp: the one list of passes, in order)
+//   -> emit (Verilog, C, tape, report)
 // The IR verifier runs after every pass. Precision: the smallest internal frac G whose proven
-// error_bound meets the target (--max-error, or one output ulp by default).
+// error_bound meets the target (--max-error, or one output ulp by default), measured on the
+// registry's Phase::Lower prefix.
 #pragma once
 
 #include "compiler/frontend/dialects.h"
 #include "compiler/ir/ir.h"
 #include "compiler/law/coefficients.h"
+#include "compiler/passes/registry.h"
 
 #include <iosfwd>
 #include <optional>
@@ -33,11 +35,7 @@ struct CompileOptions {
   std::ostream* log = nullptr; ///< where --print-after and --time-passes write
 };
 
-struct PassRecord {
-  std::string name;
-  size_t opsAfter;
-  double millis;
-};
+using passes::PassRecord;
 
 struct CompiledDesign {
   std::string top;
@@ -49,7 +47,7 @@ struct CompiledDesign {
   std::vector<std::string> warnings; ///< formatted; also in report.json ("warnings")
 };
 
-/// The names of the passes, in order (for --print-after validation and docs).
+/// The names of the registry's passes, in order (for --print-after validation and docs).
 const std::vector<std::string>& passNames();
 
 CompiledDesign compileLaw(const std::string& path, const CompileOptions& options);

@@ -58,7 +58,7 @@ std::string reportJson(const ReportInputs& r) {
       break;
     }
     bool shared = r.sharedDsps >= 0 && (op.kind == ir::OpKind::Mul || op.kind == ir::OpKind::Input);
-    if ((m.stage.pipelined && passes::producesRegister(op)) || shared) {
+    if ((m.stage.pipelined && ir::producesRegister(op)) || shared) {
       ++registers;
       registerBits += op.type.width;
     }
@@ -69,7 +69,7 @@ std::string reportJson(const ReportInputs& r) {
     dspMults = 0;
     for (uint32_t i = 0; i < m.size(); ++i) {
       if (m.ops[i].kind != ir::OpKind::Mul) continue;
-      int n = backend::dspMultipliesOf(m, i, r.splitPortA, r.splitPortB);
+      int n = passes::dspMultipliesOf(m, i);
       dspMults += n;
       splitProducts += n > 1;
     }

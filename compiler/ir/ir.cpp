@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 namespace shiftlaw::ir {
 
 const OpInfo& opInfo(OpKind k) {
@@ -20,6 +22,37 @@ std::vector<ValueId> Module::outputValues() const {
   for (const auto& op : ops)
     if (op.kind == OpKind::Output) out[static_cast<size_t>(op.imm0)] = op.a;
   return out;
+}
+
+int Module::dspSteps() const {
+  int steps = 0;
+  for (const auto& op : ops)
+    steps = std::max(steps, op.binding.step);
+  return steps;
+}
+
+int Module::dspUnits() const {
+  int units = 0;
+  for (const auto& op : ops)
+    units = std::max(units, op.binding.unit + 1);
+  return units;
+}
+
+bool producesRegister(const Op& op) {
+  switch (op.kind) {
+  case OpKind::Input:
+  case OpKind::Add:
+  case OpKind::Sub:
+  case OpKind::Neg:
+  case OpKind::Mul:
+  case OpKind::Sat:
+  case OpKind::Reg:
+    return true;
+  case OpKind::Trunc:
+    return op.imm1 != 0;
+  default:
+    return false;
+  }
 }
 
 Builder::Builder(Module& m) : m_(m) {
@@ -157,6 +190,8 @@ std::string print(const Module& m) {
   if (m.stage.constMulsLowered) flags.push_back("const-muls-lowered");
   if (m.stage.widthsInferred) flags.push_back("widths-inferred");
   if (m.stage.pipelined) flags.push_back("pipelined");
+  if (m.stage.dspShared) flags.push_back("dsp-shared");
+  if (m.stage.productsSplit) flags.push_back("products-split");
   if (!flags.empty()) out += fmt::format("  stage {}\n", fmt::join(flags, " "));
   for (uint32_t i = 0; i < m.ops.size(); ++i) {
     const Op& op = m.ops[i];
@@ -194,6 +229,12 @@ std::string print(const Module& m) {
     std::string type = op.type.width ? fmt::format("fix<{},{}>", op.type.width, op.type.frac)
                                      : fmt::format("fix<?,{}>", op.type.frac);
     std::string line = fmt::format("  %{} = {}{} : {}", i, info.mnemonic, args, type);
+    std::vector<std::string> binding;
+    if (op.binding.step)
+      binding.push_back(fmt::format("step {}, dsp {}", op.binding.step, op.binding.unit));
+    if (op.binding.portA)
+      binding.push_back(fmt::format("split {}x{}", op.binding.portA, op.binding.portB));
+    if (!binding.empty()) line += fmt::format(" {{{}}}", fmt::join(binding, ", "));
     if (!op.name.empty()) line += fmt::format("  // {}", op.name);
     out += line + "\n";
   }

@@ -3,7 +3,9 @@
 // Ops are stored in topological order and refer to their operands by dense ValueId (the index
 // of the defining op). Analyses live in side tables indexed by ValueId, never on the ops.
 // Passes rebuild a module through a Builder, which hash-conses ops, so common subexpressions
-// (a product shared by several terms or outputs) exist once.
+// (a product shared by several terms or outputs) exist once. A multiply's binding (the DSP step
+// and unit schedule-dsp gives it, the ports split-wide-products cuts it for) is a decision the
+// backend prints, not an analysis, so it lives on the op and in the IR text.
 #pragma once
 
 #include "compiler/law/law.h"
@@ -42,12 +44,21 @@ struct FixType {
   bool operator==(const FixType&) const = default;
 };
 
+/// Where a multiply runs. Set only on muls, only by schedule-dsp and split-wide-products.
+struct MulBinding {
+  int step = 0;             ///< shared schedule: the multiply step (1..steps); 0: not scheduled
+  int unit = -1;            ///< shared schedule: the DSP (0..units-1)
+  int portA = 0, portB = 0; ///< split onto portA x portB DSPs (0: the product is one DSP)
+  bool operator==(const MulBinding&) const = default;
+};
+
 struct Op {
   OpKind kind;
   ValueId a, b;
   int64_t imm0 = 0, imm1 = 0;
   FixType type;
   std::string name; ///< a readable name derived from the law ("x2_y", "u_acc"); may be empty
+  MulBinding binding = {};
 };
 
 struct Port {
@@ -62,6 +73,8 @@ struct ModuleStage {
   bool constMulsLowered = false;
   bool widthsInferred = false;
   bool pipelined = false;
+  bool dspShared = false;     ///< schedule-dsp ran: muls share DSPs by step (II > 1)
+  bool productsSplit = false; ///< split-wide-products ran: wide muls carry their DSP ports
 };
 
 struct Module {
@@ -74,7 +87,14 @@ struct Module {
   size_t size() const { return ops.size(); }
   /// The value driving each output port, in port order.
   std::vector<ValueId> outputValues() const;
+  /// A DSP-shared module's multiply steps and DSP units (0 when not shared).
+  int dspSteps() const;
+  int dspUnits() const;
 };
+
+/// Whether an op's value is held in a register in a pipelined module (the pipeline pass, the
+/// Verilog backend and the reports agree through this one rule).
+bool producesRegister(const Op& op);
 
 /// Appends ops to a module, reusing an identical existing op (same kind, operands and
 /// immediates) instead of creating a second one.

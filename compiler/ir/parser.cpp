@@ -8,8 +8,8 @@
 //     output "u" %N
 //   }
 // Ops are appended verbatim (no hash-consing), so value numbers survive the round trip.
-#include "support/diagnostics.h"
 #include "compiler/ir/ir.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 
@@ -184,6 +184,10 @@ private:
         m_.stage.widthsInferred = true;
       else if (flag == "pipelined")
         m_.stage.pipelined = true;
+      else if (flag == "dsp-shared")
+        m_.stage.dspShared = true;
+      else if (flag == "products-split")
+        m_.stage.productsSplit = true;
       else
         fail(fmt::format("unknown stage flag '{}'", flag));
       skipSpace();
@@ -266,6 +270,7 @@ private:
     }
     op.type = type();
     if (op.kind == OpKind::Trunc) op.imm0 = op.type.frac;
+    if (acceptChar('{')) op.binding = binding();
     skipSpace();
     if (text_.compare(pos_, 2, "//") == 0) {
       pos_ += 2;
@@ -274,6 +279,34 @@ private:
       pos_ = text_.size();
     }
     m_.ops.push_back(op);
+  }
+
+  /// "step S, dsp U" and/or "split AxB", up to the closing brace.
+  MulBinding binding() {
+    MulBinding b;
+    do {
+      std::string key = ident();
+      if (key == "step") {
+        b.step = static_cast<int>(integer());
+        expectChar(',');
+        keyword("dsp");
+        b.unit = static_cast<int>(integer());
+      } else if (key == "split") {
+        std::string ports = ident(); // "18x18": one word to the lexer
+        size_t x = ports.find('x');
+        try {
+          if (x == std::string::npos) throw std::invalid_argument(ports);
+          b.portA = std::stoi(ports.substr(0, x));
+          b.portB = std::stoi(ports.substr(x + 1));
+        } catch (const std::exception&) {
+          fail(fmt::format("expected DSP ports AxB after 'split', not '{}'", ports));
+        }
+      } else {
+        fail(fmt::format("unknown binding '{}' (step, split)", key));
+      }
+    } while (acceptChar(','));
+    expectChar('}');
+    return b;
   }
 
   SourceFile file_;

@@ -9,14 +9,62 @@
 //   5. Trunc offsets are >= 0; Sat bounds are ordered; Shift amounts are within +-128.
 //   6. After lower-const-mul: no CMul. After infer-widths: every width is in [1, 64].
 //   7. Before pipeline: no Reg.
+//   8. Bindings only on muls, only in a dsp-shared (step, dsp) or products-split (split)
+//      module. Dsp-shared: not pipelined; every mul has a step >= 1 and a unit >= 0, no two
+//      share a (step, unit), and a mul's operands depend only on muls of earlier steps.
+//      Products-split: both ports in [2, 64].
 // Unchecked (guaranteed by construction, proven by tests): that widths are large enough for
 // every input in range (infer-widths derives them from a sound interval analysis).
-#include "support/diagnostics.h"
 #include "compiler/ir/ir.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 
+#include <set>
+
 namespace shiftlaw::ir {
+
+namespace {
+
+/// Invariant 8 for op i. `lastStep` holds, per value, the latest mul step it depends on.
+template <typename Broken> void verifyBinding(const Module& m, uint32_t i, Broken& broken) {
+  const Op& op = m.ops[i];
+  const MulBinding& b = op.binding;
+  bool scheduled = b.step != 0 || b.unit != -1, split = b.portA != 0 || b.portB != 0;
+  if ((scheduled || split) && op.kind != OpKind::Mul) broken(i, "a binding on a non-multiply");
+  if (scheduled && !m.stage.dspShared) broken(i, "a DSP step outside a dsp-shared module");
+  if (split && !m.stage.productsSplit) broken(i, "a split outside a products-split module");
+  if (split && (b.portA < 2 || b.portA > 64 || b.portB < 2 || b.portB > 64))
+    broken(i, "split ports outside [2, 64]");
+  if (m.stage.dspShared && op.kind == OpKind::Mul && (b.step < 1 || b.unit < 0))
+    broken(i, "a multiply without a DSP step in a dsp-shared module");
+}
+
+/// Invariant 8's schedule: a mul's operands are ready before its step, no DSP used twice in
+/// one step.
+template <typename Broken> void verifySchedule(const Module& m, Broken& broken) {
+  if (!m.stage.dspShared) return;
+  if (m.stage.pipelined) broken(0, "a module both pipelined and dsp-shared");
+  std::vector<int> ready(m.size(), 0);
+  std::set<std::pair<int, int>> taken;
+  for (uint32_t i = 0; i < m.size(); ++i) {
+    const Op& op = m.ops[i];
+    int operands = 0;
+    for (ValueId v : {op.a, op.b})
+      if (v.valid()) operands = std::max(operands, ready[v.index]);
+    if (op.kind != OpKind::Mul) {
+      ready[i] = operands;
+      continue;
+    }
+    if (operands >= op.binding.step)
+      broken(i, fmt::format("step {} reads a product of step {}", op.binding.step, operands));
+    if (!taken.insert({op.binding.step, op.binding.unit}).second)
+      broken(i, fmt::format("dsp {} used twice in step {}", op.binding.unit, op.binding.step));
+    ready[i] = op.binding.step;
+  }
+}
+
+} // namespace
 
 void verify(const Module& m, const std::string& afterPass) {
   auto broken = [&](uint32_t i, const std::string& what) {
@@ -71,10 +119,12 @@ void verify(const Module& m, const std::string& afterPass) {
     default:
       break;
     }
+    verifyBinding(m, i, broken);
     if (m.stage.widthsInferred && op.kind != OpKind::Output &&
         (op.type.width < 1 || op.type.width > 64))
       broken(i, fmt::format("width {} outside [1, 64]", op.type.width));
   }
+  verifySchedule(m, broken);
   for (size_t p = 0; p < inputSeen.size(); ++p)
     if (inputSeen[p] > 1) broken(0, fmt::format("input port {} defined {} times", p, inputSeen[p]));
   for (size_t p = 0; p < outputSeen.size(); ++p)

@@ -89,21 +89,22 @@ ErrorInfo errorAnalysis(const ir::Module& m);
 ir::Module centerRounding(const ir::Module& m);
 
 /// pipeline: full pipelining at II = 1. Each mul, add, sub, neg, sat and offset trunc gets a
-/// register after it; operands arriving early are delayed by shared register chains.
-/// schedule-dsp: the multiplies on `budget` shared DSPs (time-multiplexed; see schedule_dsp.cpp).
-struct DspSchedule {
-  int steps = 0;                   ///< multiply steps; latency = initiation interval = steps + 2
-  int units = 0;                   ///< shared multipliers actually used (<= budget)
-  std::vector<int> stepOf, unitOf; ///< per op (muls only: step >= 1, unit >= 0)
-};
-DspSchedule scheduleDsp(const ir::Module& m, int budget);
-
-/// Whether an op's value is held in a register in a pipelined module (the Verilog backend and
-/// the pipeline pass agree through this one rule).
-bool producesRegister(const ir::Op& op);
+/// register after it (ir::producesRegister); operands arriving early are delayed by shared
+/// register chains.
 struct PipelineInfo {
   int latency = 0;
 };
 ir::Module pipeline(const ir::Module& m, PipelineInfo& info);
+
+/// schedule-dsp: the multiplies on at most `budget` shared DSPs, time-multiplexed: each mul's
+/// binding gets its step and DSP (see schedule_dsp.cpp); latency = II = steps + 2.
+ir::Module scheduleDsp(const ir::Module& m, int budget);
+
+/// split-wide-products: binds every multiply wider than portA x portB DSP ports to those ports,
+/// so the backend writes it as port-sized partial products (compiler/targets/mul_split.h).
+ir::Module splitWideProducts(const ir::Module& m, int portA, int portB);
+
+/// The DSP multiplies op `mulIndex` (a mul) takes: 1, or its partial products when split.
+int dspMultipliesOf(const ir::Module& m, uint32_t mulIndex);
 
 } // namespace shiftlaw::passes

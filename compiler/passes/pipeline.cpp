@@ -17,23 +17,6 @@ namespace shiftlaw::passes {
 
 using namespace ir;
 
-bool producesRegister(const Op& op) {
-  switch (op.kind) {
-  case OpKind::Input:
-  case OpKind::Add:
-  case OpKind::Sub:
-  case OpKind::Neg:
-  case OpKind::Mul:
-  case OpKind::Sat:
-  case OpKind::Reg:
-    return true;
-  case OpKind::Trunc:
-    return op.imm1 != 0;
-  default:
-    return false;
-  }
-}
-
 Module pipeline(const Module& m, PipelineInfo& info) {
   Module out;
   out.top = m.top;

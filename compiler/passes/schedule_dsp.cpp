@@ -1,9 +1,11 @@
 // schedule-dsp: resource-constrained list scheduling of the multiplies onto `budget` shared DSPs.
 //
-// Requires: widths inferred; not pipelined. Guarantees: every mul gets a step (1..steps) and a
-// unit (0..units-1); at most `budget` muls per step, no unit used twice in a step; a mul's
-// operands depend only on muls of earlier steps (everything between muls is combinational).
-// The numbers do not change: a schedule only says when each product is computed.
+// Requires: widths inferred; not pipelined. Guarantees: every mul's binding gets a step
+// (1..steps) and a DSP unit (0..units-1); at most `budget` muls per step, no unit used twice in
+// a step; a mul's operands depend only on muls of earlier steps (everything between muls is
+// combinational); the module is marked dsp-shared (the verifier checks all of it). The numbers
+// do not change: a schedule only says when each product is computed. Latency = II = steps + 2:
+// one cycle to take the inputs, the steps, one to register the outputs.
 //
 // Priority: the longest chain of multiplies from a mul to an output (critical path first),
 // ties by value number, so the schedule is deterministic.
@@ -15,12 +17,12 @@ namespace shiftlaw::passes {
 
 using namespace ir;
 
-DspSchedule scheduleDsp(const Module& m, int budget) {
+Module scheduleDsp(const Module& m, int budget) {
   SHIFTLAW_ASSERT(budget >= 1, "DSP budget must be positive");
+  SHIFTLAW_ASSERT(!m.stage.pipelined, "schedule-dsp on a pipelined module");
   size_t n = m.size();
-  DspSchedule s;
-  s.stepOf.assign(n, 0);
-  s.unitOf.assign(n, -1);
+  Module s = m;
+  s.stage.dspShared = true;
   // lastMul[v]: the latest step among the muls v depends on (0: none), filled as muls get steps.
   // height[v]: multiplies on the longest path from v to an output.
   std::vector<int> height(n, 0);
@@ -49,7 +51,7 @@ DspSchedule scheduleDsp(const Module& m, int budget) {
     // Recompute readiness of every value in order (muls scheduled so far are fixed).
     for (uint32_t i = 0; i < n; ++i) {
       if (m.ops[i].kind == OpKind::Mul)
-        ready[i] = done[i] ? s.stepOf[i] : INT32_MAX / 2;
+        ready[i] = done[i] ? s.ops[i].binding.step : INT32_MAX / 2;
       else
         ready[i] = readyAfter(i);
     }
@@ -62,14 +64,12 @@ DspSchedule scheduleDsp(const Module& m, int budget) {
     int unit = 0;
     for (uint32_t i : candidates) {
       if (unit == budget) break;
-      s.stepOf[i] = step;
-      s.unitOf[i] = unit++;
+      s.ops[i].binding.step = step;
+      s.ops[i].binding.unit = unit++;
       done[i] = true;
       --remaining;
     }
-    s.units = std::max(s.units, unit);
   }
-  s.steps = step;
   return s;
 }
 
