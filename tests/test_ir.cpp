@@ -1,19 +1,22 @@
 // IR text: golden pass tests in the FileCheck style, and the print -> parse -> print round trip.
 //
 // Each tests/ir/*.ir file holds a module and, in its comments:
-//   // RUN: pass[,pass]        the passes to apply, in order
+//   // RUN: pass[,pass]        the registry's passes to apply, in order; options in braces:
+//                             narrow-mul-operands{width-a=9;width-b=9}
 //   // CHECK: text             must appear after the previous match
 //   // CHECK-NEXT: text        must be on the line after the previous match
 //   // CHECK-NOT: text         must not appear between the previous match and the next one
 // Every golden test also proves the passes kept the numbers (interpreter before == after).
 #include "compiler/driver/compile.h"
 #include "compiler/passes/passes.h"
+#include "compiler/passes/registry.h"
 #include "support/ir_interp.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -30,17 +33,20 @@ std::string read(const fs::path& p) {
   return s.str();
 }
 
-Module runPass(const std::string& name, const Module& m) {
-  if (name == "lower-const-mul") return passes::lowerConstMul(m);
-  if (name == "balance-sums") return passes::balanceSums(m);
-  if (name == "dce") return passes::dce(m);
-  if (name == "center-rounding") return passes::centerRounding(m);
-  if (name == "infer-widths") return passes::inferWidths(m);
-  if (name == "pipeline") {
-    passes::PipelineInfo info;
-    return passes::pipeline(m, info);
+/// Runs one registry pass, "name" or "name{key=value,...}", with the registry's defaults for
+/// every option not given.
+Module runPass(const std::string& spec, const Module& m) {
+  std::string name = spec.substr(0, spec.find('{'));
+  const passes::PassInfo* pass = passes::findPass(passes::passRegistry(), name);
+  if (!pass) throw std::runtime_error("unknown pass " + name);
+  passes::PassOptions options;
+  if (size_t brace = spec.find('{'); brace != std::string::npos) {
+    std::stringstream list(spec.substr(brace + 1, spec.rfind('}') - brace - 1));
+    for (std::string assignment; std::getline(list, assignment, ';');)
+      passes::setPassOption(*pass, options, assignment);
   }
-  throw std::runtime_error("unknown pass " + name);
+  passes::PassStats stats;
+  return pass->run(m, options, stats);
 }
 
 struct Directive {
@@ -127,6 +133,12 @@ TEST_P(GoldenIr, PassOutputMatchesAndKeepsTheNumbers) {
   std::string output = print(m);
   std::string failure = fileCheck(output, checks);
   EXPECT_EQ(failure, "") << output;
+  // A lossy pass (narrow-mul-operands) changes the numbers by design; its error is the error
+  // analysis's business (test_passes), not this one's.
+  bool exact = std::all_of(run.begin(), run.end(), [](const std::string& spec) {
+    return passes::findPass(passes::passRegistry(), spec.substr(0, spec.find('{')))->exact;
+  });
+  if (!exact) return;
   std::mt19937_64 rng(3);
   for (int k = 0; k < 2000; ++k) {
     std::vector<int64_t> v;
@@ -155,9 +167,29 @@ TEST(IrText, RoundTripsAfterEveryPass) {
   CompileOptions o;
   o.printAfter = {"all"};
   o.log = &log;
-  for (const char* name : {"thesis_xyz.law", "thesis_raw.law", "two_output.law", "pendulum.law"}) {
+  // Pipelined, DSP-shared (schedule-dsp's bindings) and split (split-wide-products') designs.
+  struct Case {
+    const char* name;
+    const char* target;
+    std::optional<int> dsp;
+    std::optional<double> maxError;
+  };
+  for (const Case& c : {Case{"thesis_xyz.law", "generic", {}, {}},
+                        Case{"thesis_raw.law", "generic", {}, {}},
+                        Case{"two_output.law", "generic", {}, {}},
+                        Case{"pendulum.law", "generic", {}, {}},
+                        Case{"thesis_xyz.law", "ice40up5k", 2, 0.02},
+                        Case{"wide_ports.law", "ice40up5k", {}, 0.01}}) {
+    const char* name = c.name;
+    o.target = c.target;
+    o.dsp = c.dsp;
+    o.maxError = c.maxError;
     log.str("");
-    compileLawText(name, read(fs::path(SHIFTLAW_SOURCE_DIR) / "examples" / name), o);
+    CompiledDesign d =
+        compileLawText(name, read(fs::path(SHIFTLAW_SOURCE_DIR) / "examples" / name), o);
+    if (c.dsp) EXPECT_NE(log.str().find("dsp-shared"), std::string::npos);
+    if (std::string(name) == "wide_ports.law")
+      EXPECT_NE(log.str().find("products-split"), std::string::npos) << "wide_ports is not split";
     // Split the log into its modules and round-trip each.
     std::string text = log.str();
     size_t count = 0;
@@ -171,7 +203,7 @@ TEST(IrText, RoundTripsAfterEveryPass) {
       EXPECT_EQ(print(parsed), module) << name;
       ++count;
     }
-    EXPECT_EQ(count, passNames().size()) << name;
+    EXPECT_EQ(count, d.passes.size()) << name;
   }
 }
 
