@@ -40,7 +40,7 @@ target_include_directories(shiftlaw_support PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_support PUBLIC fmt::fmt)
 
 # runtime: the bit-exact fixed-point tape and its interpreter; depends on nothing in compiler/.
-add_library(shiftlaw_runtime runtime/tape.cpp)
+add_library(shiftlaw_runtime runtime/tape.cpp runtime/law_impl.cpp)
 target_include_directories(shiftlaw_runtime PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_runtime PUBLIC nlohmann_json::nlohmann_json)
 

@@ -44,21 +44,18 @@ void episodes(benchmark::State& state, MakePolicy make) {
 void pendulumFloat(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
   episodes<sim::Pendulum>(s, [&] {
-    return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(d.compiled.implJson, false));
+    return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(d.compiled.law, false));
   });
 }
 void pendulumFixed(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
-  episodes<sim::Pendulum>(s, [&] {
-    return std::make_unique<sim::FixedLaw>(runtime::tapeFromJson(d.compiled.tapeJson));
-  });
+  episodes<sim::Pendulum>(s, [&] { return std::make_unique<sim::FixedLaw>(d.compiled.tape); });
 }
 void pendulumFixedNative(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
   auto lib = sim::NativeLibrary::load(d.dir);
-  episodes<sim::Pendulum>(s, [&] {
-    return std::make_unique<sim::NativeLaw>(lib, runtime::tapeFromJson(d.compiled.tapeJson));
-  });
+  episodes<sim::Pendulum>(s,
+                          [&] { return std::make_unique<sim::NativeLaw>(lib, d.compiled.tape); });
 }
 void pendulumConstant(benchmark::State& s) {
   struct Zero {
@@ -69,14 +66,12 @@ void pendulumConstant(benchmark::State& s) {
 void pendulumRtl(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
   auto lib = sim::RtlLibrary::load(d.dir);
-  episodes<sim::Pendulum>(s, [&] {
-    return std::make_unique<sim::RtlLaw>(lib, runtime::tapeFromJson(d.compiled.tapeJson));
-  });
+  episodes<sim::Pendulum>(s, [&] { return std::make_unique<sim::RtlLaw>(lib, d.compiled.tape); });
 }
 void pendulumRtlBatched(benchmark::State& s) {
   const Design& d = design("thesis_raw.law");
   auto lib = sim::RtlLibrary::load(d.dir);
-  runtime::Tape tape = runtime::tapeFromJson(d.compiled.tapeJson);
+  runtime::Tape tape = d.compiled.tape;
   sim::RtlLaw rtl(lib, tape);
   size_t batch = static_cast<size_t>(s.range(0));
   uint64_t next = 0, steps = 0;
@@ -92,9 +87,7 @@ void pendulumRtlBatched(benchmark::State& s) {
 }
 void delflyFixed(benchmark::State& s) {
   const Design& d = design("delfly_pd.law");
-  episodes<sim::DelFly>(s, [&] {
-    return std::make_unique<sim::FixedLaw>(runtime::tapeFromJson(d.compiled.tapeJson));
-  });
+  episodes<sim::DelFly>(s, [&] { return std::make_unique<sim::FixedLaw>(d.compiled.tape); });
 }
 
 BENCHMARK(pendulumConstant);

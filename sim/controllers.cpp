@@ -19,12 +19,11 @@ FloatLaw::FloatLaw(std::vector<FloatPolynomial> outputs,
   powers_.assign(ranges_.size() * static_cast<size_t>(maxDegree_ + 1), 1.0);
 }
 
-FloatLaw FloatLaw::fromLawImpl(const std::string& text, bool implemented) {
-  nlohmann::json j = nlohmann::json::parse(text);
-  const auto& polys = j.at(implemented ? "polynomials" : "requested");
+FloatLaw FloatLaw::fromLawImpl(const runtime::ExpandedLaw& law, bool implemented) {
+  const auto& polys = implemented ? law.implemented : law.requested;
   std::vector<std::pair<double, double>> ranges;
-  for (const auto& in : j.at("inputs")) {
-    mpq_class lo(in.at("lo").get<std::string>()), hi(in.at("hi").get<std::string>());
+  for (const auto& in : law.inputs) {
+    mpq_class lo(in.lo), hi(in.hi);
     lo.canonicalize();
     hi.canonicalize();
     ranges.push_back({lo.get_d(), hi.get_d()});
@@ -32,16 +31,15 @@ FloatLaw FloatLaw::fromLawImpl(const std::string& text, bool implemented) {
   std::vector<FloatPolynomial> outs;
   for (size_t k = 0; k < polys.size(); ++k) {
     FloatPolynomial p;
-    mpq_class lo(j["outputs"][k].at("lo").get<std::string>()),
-        hi(j["outputs"][k].at("hi").get<std::string>());
+    mpq_class lo(law.outputs[k].lo), hi(law.outputs[k].hi);
     lo.canonicalize();
     hi.canonicalize();
     p.lo = lo.get_d();
     p.hi = hi.get_d();
     for (const auto& t : polys[k]) {
-      mpq_class c(t.at("coefficient").get<std::string>());
+      mpq_class c(t.coefficient);
       c.canonicalize();
-      p.terms.push_back({c.get_d(), t.at("exponents").get<std::vector<int>>()});
+      p.terms.push_back({c.get_d(), t.exponents});
     }
     outs.push_back(std::move(p));
   }

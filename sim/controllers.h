@@ -8,6 +8,7 @@
 // v becomes the action v * 2^-F.
 #pragma once
 
+#include "runtime/law_impl.h"
 #include "runtime/tape.h"
 
 #include <cstdint>
@@ -33,7 +34,7 @@ public:
   FloatLaw(std::vector<FloatPolynomial> outputs,
            std::vector<std::pair<double, double>> inputRanges);
   /// Reads law_impl.json's "requested" (L as written) or "polynomials" (L_impl).
-  static FloatLaw fromLawImpl(const std::string& json, bool implemented);
+  static FloatLaw fromLawImpl(const runtime::ExpandedLaw& law, bool implemented);
   void act(const float* obs, double* action);
   size_t numInputs() const { return ranges_.size(); }
   size_t numOutputs() const { return outputs_.size(); }

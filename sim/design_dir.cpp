@@ -58,8 +58,8 @@ DesignFiles readDesignDir(const std::string& dirName) {
     current = dir / "model.json";
     d.tape = runtime::tapeFromJson(readFile(current));
     current = dir / "law_impl.json";
-    d.implJson = readFile(current);
-    readJsonFile(current);
+    readJsonFile(current); // a syntax error with its position
+    d.law = runtime::lawImplFromJson(readFile(current));
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {

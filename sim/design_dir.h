@@ -3,6 +3,7 @@
 // path that is missing, is not a design, or holds a damaged file (naming the file).
 #pragma once
 
+#include "runtime/law_impl.h"
 #include "runtime/tape.h"
 
 #include <nlohmann/json.hpp>
@@ -17,8 +18,8 @@ struct DesignFiles {
   std::string top;
   std::string reportText; ///< report.json as written
   nlohmann::json report;
-  runtime::Tape tape;   ///< model.json
-  std::string implJson; ///< law_impl.json: L and L_impl, exact
+  runtime::Tape tape;       ///< model.json
+  runtime::ExpandedLaw law; ///< law_impl.json: L and L_impl, exact
   int latency = 0, initiationInterval = 1;
 };
 

@@ -1,34 +1,27 @@
 #include "sim/exact_reference.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <stdexcept>
 
 namespace shiftlaw::sim {
 
-ExactReference::ExactReference(const std::string& json, const std::vector<int>& inputFracs) {
-  nlohmann::json j = nlohmann::json::parse(json);
-  if (j.value("format", "") != "shiftlaw-law-impl")
-    throw std::runtime_error("law_impl.json: not a shiftlaw-law-impl document");
-  const auto& outs = j.at("outputs");
-  const auto& polys = j.at("polynomials");
-  if (outs.size() != polys.size()) throw std::runtime_error("law_impl.json: output count mismatch");
-  for (size_t k = 0; k < outs.size(); ++k) {
+ExactReference::ExactReference(const runtime::ExpandedLaw& law,
+                               const std::vector<int>& inputFracs) {
+  for (size_t k = 0; k < law.outputs.size(); ++k) {
     Output o;
-    o.lo = mpq_class(outs[k].at("lo").get<std::string>());
-    o.hi = mpq_class(outs[k].at("hi").get<std::string>());
+    o.lo = mpq_class(law.outputs[k].lo);
+    o.hi = mpq_class(law.outputs[k].hi);
     o.lo.canonicalize();
     o.hi.canonicalize();
     // Term value = c * prod (X_i 2^-F_i)^e_i with c = m / 2^d: an integer over 2^(d + sum e F).
     std::vector<std::pair<Term, long>> raw;
     long scale = 0;
-    for (const auto& t : polys[k]) {
+    for (const auto& t : law.implemented[k]) {
       Term term;
-      term.exponents = t.at("exponents").get<std::vector<int>>();
+      term.exponents = t.exponents;
       if (term.exponents.size() != inputFracs.size())
         throw std::runtime_error("law_impl.json: exponent vector of the wrong length");
-      mpq_class c(t.at("coefficient").get<std::string>());
+      mpq_class c(t.coefficient);
       c.canonicalize();
       long d = static_cast<long>(mpz_sizeinbase(c.get_den().get_mpz_t(), 2)) - 1;
       if (mpz_popcount(c.get_den().get_mpz_t()) != 1)

@@ -5,6 +5,7 @@
 // so the whole sum is computed exactly in GMP integers at one common scale.
 #pragma once
 
+#include "runtime/law_impl.h"
 #include "runtime/tape.h"
 
 #include <gmpxx.h>
@@ -16,9 +17,9 @@ namespace shiftlaw::sim {
 
 class ExactReference {
 public:
-  /// Parses law_impl.json; `inputFracs` are the input ports' fraction bits. Throws
-  /// std::runtime_error on malformed input.
-  ExactReference(const std::string& json, const std::vector<int>& inputFracs);
+  /// From the expanded law's L_impl; `inputFracs` are the input ports' fraction bits. Throws
+  /// std::runtime_error when a coefficient is not dyadic.
+  ExactReference(const runtime::ExpandedLaw& law, const std::vector<int>& inputFracs);
 
   size_t numOutputs() const { return outputs_.size(); }
   /// |fixed output k (port integer with frac F) - clip(L_impl(xq))| as an upper-rounded double.

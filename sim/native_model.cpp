@@ -1,7 +1,7 @@
 #include "sim/native_model.h"
 
-#include "support/diagnostics.h"
 #include "sim/controllers.h"
+#include "support/diagnostics.h"
 #include "support/subprocess.h"
 
 #include <dlfcn.h>

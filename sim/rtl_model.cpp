@@ -2,8 +2,8 @@
 
 #include "sim/design_dir.h"
 
-#include "support/diagnostics.h"
 #include "sim/controllers.h"
+#include "support/diagnostics.h"
 #include "support/subprocess.h"
 #include "support/text.h"
 

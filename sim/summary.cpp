@@ -1,5 +1,5 @@
-#include "support/diagnostics.h"
 #include "sim/episode.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

@@ -2,9 +2,9 @@
 
 #include "sim/design_dir.h"
 
-#include "support/diagnostics.h"
 #include "runtime/tape.h"
 #include "sim/exact_reference.h"
+#include "support/diagnostics.h"
 #include "support/subprocess.h"
 
 #include <fmt/format.h>
@@ -159,7 +159,7 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
     std::vector<int> fracs;
     for (const auto& p : tape.inputs)
       fracs.push_back(p.frac);
-    exact = std::make_unique<ExactReference>(design.implJson, fracs);
+    exact = std::make_unique<ExactReference>(design.law, fracs);
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {

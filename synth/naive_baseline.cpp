@@ -11,8 +11,8 @@
 namespace shiftlaw::synth {
 
 std::string naiveBaseline(const std::string& top, const std::string& reportJson,
-                          const std::string& lawImplJson) {
-  nlohmann::json r = nlohmann::json::parse(reportJson), law = nlohmann::json::parse(lawImplJson);
+                          const runtime::ExpandedLaw& law) {
+  nlohmann::json r = nlohmann::json::parse(reportJson);
   std::vector<int> inFrac, inWidth;
   std::vector<std::string> inName;
   for (const auto& p : r["inputs"]) {
@@ -34,11 +34,11 @@ std::string naiveBaseline(const std::string& top, const std::string& reportJson,
     // Common scale S: every term c m(x) = (C / 2^S) with integer C * prod X_i^e_i.
     long scale = fOut + 1;
     std::vector<std::pair<mpz_class, std::vector<int>>> terms;
-    for (const auto& t : law["polynomials"][k]) {
-      mpq_class c(t["coefficient"].get<std::string>());
+    for (const auto& t : law.implemented[k]) {
+      mpq_class c(t.coefficient);
       c.canonicalize();
       long d = static_cast<long>(mpz_sizeinbase(c.get_den().get_mpz_t(), 2)) - 1;
-      std::vector<int> e = t["exponents"].get<std::vector<int>>();
+      const std::vector<int>& e = t.exponents;
       long s = d;
       for (size_t i = 0; i < e.size(); ++i)
         s += static_cast<long>(e[i]) * inFrac[i];
@@ -46,10 +46,10 @@ std::string naiveBaseline(const std::string& top, const std::string& reportJson,
     }
     int widthAcc = 2;
     std::string sum;
-    for (const auto& t : law["polynomials"][k]) {
-      mpq_class c(t["coefficient"].get<std::string>());
+    for (const auto& t : law.implemented[k]) {
+      mpq_class c(t.coefficient);
       c.canonicalize();
-      std::vector<int> e = t["exponents"].get<std::vector<int>>();
+      const std::vector<int>& e = t.exponents;
       long s = 0;
       int bits = 1;
       for (size_t i = 0; i < e.size(); ++i) {

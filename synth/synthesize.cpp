@@ -1,9 +1,9 @@
 #include "synth/synthesize.h"
 
-#include "support/diagnostics.h"
 #include "sim/design_dir.h"
-#include "support/subprocess.h"
 #include "support/atomic_file.h"
+#include "support/diagnostics.h"
+#include "support/subprocess.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -105,11 +105,11 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
     fs::path asc = work / fmt::format("{}-{}.asc", tag, seed);
     if (log)
       *log << fmt::format("synth: nextpnr-ice40 --up5k --package sg48 ({}), seed {}\n", tag, seed);
-    int rc = runCommand(
-        {"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
-         (work / (tag + "-netlist.json")).string(), "--pcf", (work / "pins.pcf").string(), "--freq",
-         "12", "--seed", std::to_string(seed), "--report", rep.string(), "--asc", asc.string()},
-        pnrLog);
+    int rc = runCommand({"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
+                         (work / (tag + "-netlist.json")).string(), "--pcf",
+                         (work / "pins.pcf").string(), "--freq", "12", "--seed",
+                         std::to_string(seed), "--report", rep.string(), "--asc", asc.string()},
+                        pnrLog);
     if (rc != 0)
       userError(nullptr, {}, "E-tool", fmt::format("nextpnr-ice40 failed (see {})", pnrLog));
     nlohmann::json pnr = nlohmann::json::parse(readFile(rep));
@@ -158,8 +158,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   fs::path work = dir / ".synth" / target;
   fs::create_directories(work);
   std::string core = (dir / (top + ".v")).string();
-  std::ofstream(work / "naive.v") << naiveBaseline(top, reportText,
-                                                   readFile(dir / "law_impl.json"));
+  std::ofstream(work / "naive.v") << naiveBaseline(top, reportText, design.law);
   std::string designSources = core, designTop = top, naiveSources = (work / "naive.v").string(),
               naiveTop = top + "_naive";
   if (ice40) {

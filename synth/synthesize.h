@@ -6,6 +6,8 @@
 // the controller. Fmax is nextpnr's, the median over --seeds placements.
 #pragma once
 
+#include "runtime/law_impl.h"
+
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -31,7 +33,8 @@ SynthResult synthesize(const std::string& dir, const SynthOptions& options);
 /// The serial wrapper around `top` (ports from the tape's formats).
 std::string serialWrapper(const std::string& top, const std::string& reportJson);
 /// The naive baseline (synth/naive_baseline.cpp): module <top>_naive with the same ports.
-std::string naiveBaseline(const std::string& top, const std::string& reportJson, const std::string& lawImplJson);
+std::string naiveBaseline(const std::string& top, const std::string& reportJson,
+                          const runtime::ExpandedLaw& law);
 /// A pin constraint file for the wrapper on the UP5K SG48.
 std::string up5kPins();
 

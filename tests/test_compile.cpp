@@ -32,7 +32,7 @@ CompileOptions seed(const std::string& section = "quantized", const std::string&
 
 std::map<std::string, double> implementedTerms(const CompiledDesign& d) {
   std::map<std::string, double> out;
-  nlohmann::json report = nlohmann::json::parse(d.reportJson); // must outlive the loop
+  nlohmann::json report = nlohmann::json(d.report); // must outlive the loop
   for (const auto& t : report.at("terms"))
     out[t.at("monomial").get<std::string>()] = t.at("implemented").get<double>();
   return out;
@@ -44,7 +44,7 @@ TEST(Compile, ThesisLawMeetsMaxErrorWith16BitInputs) {
   CompiledDesign d = compileLawText("thesis_xyz.law", example("thesis_xyz.law"), o);
   EXPECT_LE(d.errorBound, 0.02);
   EXPECT_EQ(d.coeffError, 0); // SBQ coefficients are implemented exactly
-  auto r = nlohmann::json::parse(d.reportJson);
+  auto r = nlohmann::json(d.report);
   for (const auto& in : r.at("inputs"))
     EXPECT_EQ(in.at("width").get<int>(), 16);
   for (const auto& t : r.at("terms"))
@@ -65,13 +65,13 @@ TEST(Compile, WideProductsAreNarrowedOrSplit) {
   o.target = "ice40up5k";
   o.maxError = 1.0; // coarse: flooring the operands to 16 bits is enough
   auto loose = nlohmann::json::parse(
-      compileLawText("wide_ports.law", example("wide_ports.law"), o).reportJson);
+      reportText(compileLawText("wide_ports.law", example("wide_ports.law"), o)));
   EXPECT_EQ(loose["wide_products"], "narrowed");
   EXPECT_GE(loose["narrowed_operands"].get<int>(), 1);
   EXPECT_EQ(loose["ops"]["dsp_mults"], 1);
   o.maxError = 0.01; // flooring 8 bits of x and y cannot reach this
   CompiledDesign d = compileLawText("wide_ports.law", example("wide_ports.law"), o);
-  auto tight = nlohmann::json::parse(d.reportJson);
+  auto tight = nlohmann::json(d.report);
   EXPECT_LE(d.errorBound, 0.01);
   EXPECT_EQ(tight["wide_products"], "split");
   EXPECT_EQ(tight["narrowed_operands"], 0);
@@ -86,7 +86,7 @@ TEST(Compile, WideProductsAreNarrowedOrSplit) {
 
 TEST(Compile, ReportHasTheContractKeys) {
   CompiledDesign d = compileLawText("pendulum.law", example("pendulum.law"), {});
-  auto r = nlohmann::json::parse(d.reportJson);
+  auto r = nlohmann::json(d.report);
   for (const char* key : {"top", "inputs", "outputs", "latency_cycles", "initiation_interval",
                           "error_bound", "coeff_error", "ops", "terms"})
     EXPECT_TRUE(r.contains(key)) << key;
@@ -138,7 +138,7 @@ TEST(Compile, PySindyPrintNamesOutputsFromTheLeftSide) {
   o.frontend.inputs = "x0=[-3.1,0.5],x1=[-2.7,2.9],x2=[-3.8,3.8]";
   o.frontend.outputs = "u0=[-2,2]";
   CompiledDesign d = compileLawText("thesis.pysindy", example("thesis.pysindy"), o);
-  auto r = nlohmann::json::parse(d.reportJson);
+  auto r = nlohmann::json(d.report);
   EXPECT_EQ(r["outputs"][0]["name"], "u0");
   auto t = implementedTerms(d);
   EXPECT_EQ(t.size(), 13u);
@@ -151,14 +151,14 @@ TEST(Compile, PySindyPrintNamesOutputsFromTheLeftSide) {
 
 TEST(Compile, NormalisationLetsBecomeStages) {
   CompiledDesign d = compileLawText("thesis_raw.law", example("thesis_raw.law"), {});
-  auto r = nlohmann::json::parse(d.reportJson);
+  auto r = nlohmann::json(d.report);
   ASSERT_EQ(r["stages"].size(), 3u);
   EXPECT_EQ(r["stages"][0]["name"], "x");
   EXPECT_EQ(r["terms"].size(), 13u); // the polynomial keeps its 13 SBQ terms in x, y, z
   CompileOptions inlined;
   inlined.inlineLets = true;
   CompiledDesign e = compileLawText("thesis_raw.law", example("thesis_raw.law"), inlined);
-  EXPECT_GT(nlohmann::json::parse(e.reportJson)["terms"].size(), 13u); // expanded over c, s, w
+  EXPECT_GT(nlohmann::json(e.report)["terms"].size(), 13u); // expanded over c, s, w
 }
 
 TEST(Compile, CoefficientPolicies) {
@@ -183,8 +183,8 @@ TEST(Compile, ByteIdenticalForIdenticalInput) {
     CompiledDesign b = compileLawText(name, example(name), {});
     EXPECT_EQ(a.verilog, b.verilog);
     EXPECT_EQ(a.cSource, b.cSource);
-    EXPECT_EQ(a.tapeJson, b.tapeJson);
-    EXPECT_EQ(a.reportJson, b.reportJson);
+    EXPECT_EQ(runtime::tapeToJson(a.tape), runtime::tapeToJson(b.tape));
+    EXPECT_EQ(reportText(a), reportText(b));
   }
 }
 
@@ -207,7 +207,7 @@ TEST(Compile, VerilogIsReadable) {
       EXPECT_FALSE(std::isdigit(static_cast<unsigned char>(next)) || next == '-') << line;
     }
   }
-  EXPECT_EQ(multiplies, nlohmann::json::parse(d.reportJson)["ops"]["dsp_mults"].get<int>());
+  EXPECT_EQ(multiplies, nlohmann::json(d.report)["ops"]["dsp_mults"].get<int>());
 }
 
 TEST(Compile, PrintAfterShowsTheIr) {

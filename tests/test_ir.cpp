@@ -174,12 +174,11 @@ TEST(IrText, RoundTripsAfterEveryPass) {
     std::optional<int> dsp;
     std::optional<double> maxError;
   };
-  for (const Case& c : {Case{"thesis_xyz.law", "generic", {}, {}},
-                        Case{"thesis_raw.law", "generic", {}, {}},
-                        Case{"two_output.law", "generic", {}, {}},
-                        Case{"pendulum.law", "generic", {}, {}},
-                        Case{"thesis_xyz.law", "ice40up5k", 2, 0.02},
-                        Case{"wide_ports.law", "ice40up5k", {}, 0.01}}) {
+  for (const Case& c :
+       {Case{"thesis_xyz.law", "generic", {}, {}}, Case{"thesis_raw.law", "generic", {}, {}},
+        Case{"two_output.law", "generic", {}, {}}, Case{"pendulum.law", "generic", {}, {}},
+        Case{"thesis_xyz.law", "ice40up5k", 2, 0.02},
+        Case{"wide_ports.law", "ice40up5k", {}, 0.01}}) {
     const char* name = c.name;
     o.target = c.target;
     o.dsp = c.dsp;
@@ -222,3 +221,73 @@ TEST(IrText, MalformedTextIsAUserError) {
 }
 
 } // namespace
+
+namespace {
+
+/// A dsp-shared module whose bindings are given by `muls` (the two muls' "{...}" texts).
+std::string sharedModule(const std::string& first, const std::string& second,
+                         const std::string& extraStage = "") {
+  return "module @b {\n"
+         "  port input \"x\" : fix<8,4> in [-8, 127/16]\n"
+         "  port output \"u\" : fix<32,16> in [-1000, 1000]\n"
+         "  stage const-muls-lowered widths-inferred dsp-shared" +
+         extraStage +
+         "\n"
+         "  %0 = input \"x\" : fix<8,4>\n"
+         "  %1 = mul %0, %0 : fix<16,8> " +
+         first +
+         "\n"
+         "  %2 = mul %1, %0 : fix<24,12> " +
+         second +
+         "\n"
+         "  output \"u\" %2\n"
+         "}\n";
+}
+
+} // namespace
+
+TEST(IrBindings, TheVerifierChecksTheSchedule) {
+  // Valid: x*x at step 1, then (x*x)*x at step 2 on the same DSP.
+  Module ok = parseModule(sharedModule("{step 1, dsp 0}", "{step 2, dsp 0}"));
+  EXPECT_NO_THROW(verify(ok, "test"));
+  EXPECT_EQ(ok.dspSteps(), 2);
+  EXPECT_EQ(ok.dspUnits(), 1);
+  EXPECT_EQ(print(ok), print(parseModule(print(ok)))); // bindings round-trip
+  // The second product reads the first in the same step.
+  EXPECT_THROW(verify(parseModule(sharedModule("{step 1, dsp 0}", "{step 1, dsp 1}")), "t"),
+               InternalError);
+  // One DSP twice in a step (and the dependency broken too, so use independent steps).
+  EXPECT_THROW(verify(parseModule(sharedModule("{step 2, dsp 0}", "{step 2, dsp 0}")), "t"),
+               InternalError);
+  // A multiply left unscheduled in a dsp-shared module.
+  EXPECT_THROW(verify(parseModule(sharedModule("{step 1, dsp 0}", "")), "t"), InternalError);
+  // Shared and pipelined at once.
+  EXPECT_THROW(
+      verify(parseModule(sharedModule("{step 1, dsp 0}", "{step 2, dsp 0}", " pipelined")), "t"),
+      InternalError);
+}
+
+TEST(IrBindings, BindingsOnlyWhereTheirPassRan) {
+  const char* text = "module @b {\n"
+                     "  port input \"x\" : fix<8,4> in [-8, 127/16]\n"
+                     "  port output \"u\" : fix<16,8> in [-100, 100]\n"
+                     "  stage const-muls-lowered widths-inferred\n"
+                     "  %0 = input \"x\" : fix<8,4>\n"
+                     "  %1 = mul %0, %0 : fix<16,8> {split 18x18}\n"
+                     "  output \"u\" %1\n"
+                     "}\n";
+  EXPECT_THROW(verify(parseModule(text), "t"), InternalError); // not products-split
+  std::string onAdd = "module @b {\n"
+                      "  port input \"x\" : fix<8,4> in [-8, 127/16]\n"
+                      "  port output \"u\" : fix<9,4> in [-100, 100]\n"
+                      "  stage const-muls-lowered widths-inferred products-split\n"
+                      "  %0 = input \"x\" : fix<8,4>\n"
+                      "  %1 = add %0, %0 : fix<9,4> {split 18x18}\n"
+                      "  output \"u\" %1\n"
+                      "}\n";
+  EXPECT_THROW(verify(parseModule(onAdd), "t"), InternalError); // a binding on an add
+  for (const char* bad : {"{split 18}", "{split x}", "{frob 1}", "{step 1}", "{step 1, dsp 0"}) {
+    std::string t = sharedModule(bad, "{step 2, dsp 0}");
+    EXPECT_THROW(parseModule(t), UserError) << bad;
+  }
+}

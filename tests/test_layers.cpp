@@ -67,10 +67,10 @@ std::vector<Include> projectIncludes(const std::map<std::string, std::set<std::s
 
 TEST(Layers, TheTableIsReadable) {
   auto table = layerTable();
-  for (const char* dir : {"support", "runtime", "compiler/law", "compiler/frontend", "compiler/ir",
-                          "compiler/targets", "compiler/passes", "compiler/backend",
-                          "compiler/driver", "sim", "synth", "trainer/rl", "trainer/sindy",
-                          "tools"})
+  for (const char* dir :
+       {"support", "runtime", "compiler/law", "compiler/frontend", "compiler/ir",
+        "compiler/targets", "compiler/passes", "compiler/backend", "compiler/driver", "sim",
+        "synth", "trainer/rl", "trainer/sindy", "tools"})
     EXPECT_TRUE(table.count(dir)) << "docs/architecture.md has no row for " << dir;
   for (const auto& [dir, deps] : table)
     for (const auto& d : deps)

@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <fmt/format.h>
+#include <fstream>
 
 #include <regex>
 #include <set>
@@ -124,12 +124,15 @@ TEST(Registry, TrivialPassIsOneRow) {
   std::vector<PassInfo> table = passRegistry();
   auto at = std::find_if(table.begin(), table.end(),
                          [](const PassInfo& p) { return p.name == "infer-widths"; });
-  table.insert(at + 1, PassInfo{"identity", "test_registry.cpp", true, Phase::Finish,
-                                "changes nothing", [](const PassOptions&) { return true; },
-                                [](const ir::Module& m, const PassOptions&, PassStats&) {
-                                  return m;
-                                },
-                                {}});
+  table.insert(at + 1,
+               PassInfo{"identity",
+                        "test_registry.cpp",
+                        true,
+                        Phase::Finish,
+                        "changes nothing",
+                        [](const PassOptions&) { return true; },
+                        [](const ir::Module& m, const PassOptions&, PassStats&) { return m; },
+                        {}});
   PassOptions options;
   PassStats stats;
   std::ostringstream log;
@@ -153,16 +156,19 @@ TEST(Registry, TrivialPassIsOneRow) {
 // (a register before the pipeline) is caught with its name.
 TEST(Registry, TheVerifierNamesABrokenPass) {
   std::vector<PassInfo> table = passRegistry();
-  table.insert(table.begin() + 1,
-               PassInfo{"add-early-register", "test_registry.cpp", true, Phase::Finish, "breaks",
-                        [](const PassOptions&) { return true; },
-                        [](const ir::Module& m, const PassOptions&, PassStats&) {
-                          ir::Module out = m;
-                          ir::Builder b(out);
-                          b.reg(ir::ValueId{0});
-                          return out;
-                        },
-                        {}});
+  table.insert(table.begin() + 1, PassInfo{"add-early-register",
+                                           "test_registry.cpp",
+                                           true,
+                                           Phase::Finish,
+                                           "breaks",
+                                           [](const PassOptions&) { return true; },
+                                           [](const ir::Module& m, const PassOptions&, PassStats&) {
+                                             ir::Module out = m;
+                                             ir::Builder b(out);
+                                             b.reg(ir::ValueId{0});
+                                             return out;
+                                           },
+                                           {}});
   PassOptions options;
   PassStats stats;
   PassWatch watch;

@@ -80,7 +80,7 @@ Command registerCompile(CLI::App& app) {
     else if (f->emit == "c")
       std::cout << d.cSource;
     else if (f->emit == "report")
-      std::cout << d.reportJson;
+      std::cout << reportText(d);
     std::cerr << fmt::format("compiled {} -> {}/{}.v: latency {} cycle{}, error_bound {:.3g}, "
                              "coeff_error {:.3g}\n",
                              f->law, f->out, d.top, d.latency, d.latency == 1 ? "" : "s",

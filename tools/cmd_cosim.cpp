@@ -75,8 +75,7 @@ Command registerCosim(CLI::App& app) {
       auto flt = sim::evaluate(
           prototype,
           [&] {
-            return std::make_unique<sim::FloatLaw>(
-                sim::FloatLaw::fromLawImpl(design.implJson, false));
+            return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(design.law, false));
           },
           seeds, f->threads);
       for (size_t i = 0; i < seeds.size(); ++i)
@@ -91,7 +90,7 @@ Command registerCosim(CLI::App& app) {
         sim::TrajectoryLog rtlLog, floatLog;
         sim::RtlLaw r(lib, design.tape);
         sim::runEpisode(prototype, r, seeds.front(), &rtlLog);
-        sim::FloatLaw fl = sim::FloatLaw::fromLawImpl(design.implJson, false);
+        sim::FloatLaw fl = sim::FloatLaw::fromLawImpl(design.law, false);
         sim::runEpisode(prototype, fl, seeds.front(), &floatLog);
         csv = sim::trajectoryCsv(env, {{"rtl", &rtlLog}, {"float", &floatLog}});
       }

@@ -109,8 +109,7 @@ Command registerEval(CLI::App& app) {
         return sim::evaluate(
             prototype,
             [&] {
-              return std::make_unique<sim::FloatLaw>(
-                  sim::FloatLaw::fromLawImpl(design.implJson, false));
+              return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(design.law, false));
             },
             seeds, f->threads);
       if (native) {

@@ -90,7 +90,7 @@ Command registerRollout(CLI::App& app) {
     std::optional<sim::FloatLaw> driver;
     if (!f->drive.empty()) {
       LoadedDesign d = loadDesign(f->drive, "", "law", "", "", false);
-      driver = sim::FloatLaw::fromLawImpl(d.implJson, false);
+      driver = sim::FloatLaw::fromLawImpl(d.law, false);
       std::vector<std::string> names;
       for (const auto& p : d.tape.inputs)
         names.push_back(p.name);

@@ -44,14 +44,14 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
     for (const auto& w : c.warnings)
       std::cerr << w << "\n";
     if (!needDirectory) {
-      d.tape = runtime::tapeFromJson(c.tapeJson);
-      d.implJson = c.implJson;
+      d.tape = std::move(c.tape);
+      d.law = std::move(c.law);
       return d;
     }
     // A directory per law content (and how it was read), so the verilated model is cached
     // between runs and two laws that share a file name never share a design.
     uint64_t key = contentHash(readFile(law) + "\x01" + dialect + "\x01" + inputs + "\x01" +
-                                    outputs + "\x01" SHIFTLAW_VERSION);
+                               outputs + "\x01" SHIFTLAW_VERSION);
     dir = std::filesystem::temp_directory_path() / "shiftlaw-eval" /
           fmt::format("{}-{:016x}", std::filesystem::path(law).stem().string(), key);
     writeDesign(c, dir.string());
@@ -59,7 +59,7 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
   sim::DesignFiles files = sim::readDesignDir(dir.string());
   d.dir = dir.string();
   d.tape = std::move(files.tape);
-  d.implJson = std::move(files.implJson);
+  d.law = std::move(files.law);
   return d;
 }
 

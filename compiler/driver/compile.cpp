@@ -357,9 +357,9 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   d.verilog = backend::emitVerilog(m, names, header);
   d.cHeader = backend::emitCHeader(m, header);
   d.cSource = backend::emitCSource(m, names, header);
-  d.tapeJson = runtime::tapeToJson(backend::emitTape(m));
+  d.tape = backend::emitTape(m);
   d.irText = ir::print(m);
-  d.implJson = implementedLawJson(law, impl.law);
+  d.law = expandedLaw(law, impl.law);
   ReportInputs r{d.top,
                  &m,
                  &law,
@@ -381,7 +381,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  splitWide ? target.mulWidthA : 0,
                  splitWide ? target.mulWidthB : 0,
                  &d.warnings};
-  d.reportJson = reportJson(r);
+  d.report = reportJson(r);
+  d.dspMultiplies = d.report["ops"]["dsp_mults"].get<int>();
   clock.done("emission", "Verilog, C, tape, reports");
   d.module = std::move(m);
   return d;
@@ -390,6 +391,10 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
 CompiledDesign compileLaw(const std::string& path, const CompileOptions& options) {
   SourceFile f = SourceFile::load(path);
   return compileLawText(path, f.text(), options);
+}
+
+std::string reportText(const CompiledDesign& d) {
+  return d.report.dump(2) + "\n";
 }
 
 void writeDesign(const CompiledDesign& d, const std::string& dir) {
@@ -403,10 +408,10 @@ void writeDesign(const CompiledDesign& d, const std::string& dir) {
   writeFileAtomic(path(d.top + ".h"), d.cHeader);
   writeFileAtomic(path(d.top + ".c"), d.cSource);
   writeFileAtomic(path(d.top + ".ir"), d.irText);
-  writeFileAtomic(path("model.json"), d.tapeJson);
-  writeFileAtomic(path("law_impl.json"), d.implJson);
+  writeFileAtomic(path("model.json"), runtime::tapeToJson(d.tape));
+  writeFileAtomic(path("law_impl.json"), runtime::lawImplToJson(d.law));
   // report.json last: its presence marks a complete design directory.
-  writeFileAtomic(path("report.json"), d.reportJson);
+  writeFileAtomic(path("report.json"), reportText(d));
 }
 
 } // namespace shiftlaw

@@ -12,6 +12,10 @@
 #include "compiler/ir/ir.h"
 #include "compiler/law/coefficients.h"
 #include "compiler/passes/registry.h"
+#include "runtime/law_impl.h"
+#include "runtime/tape.h"
+
+#include <nlohmann/json.hpp>
 
 #include <iosfwd>
 #include <optional>
@@ -37,12 +41,19 @@ struct CompileOptions {
 
 using passes::PassRecord;
 
+/// A compile's result as data. The text artifacts are text by nature; the tape, the expanded
+/// law and the report are structures, serialised only by writeDesign (so an in-process caller,
+/// such as the student search, uses them without a JSON round trip).
 struct CompiledDesign {
   std::string top;
   ir::Module module;
-  std::string verilog, cHeader, cSource, tapeJson, implJson, reportJson, irText;
+  std::string verilog, cHeader, cSource, irText;
+  runtime::Tape tape;            ///< model.json: the bit-exact model
+  runtime::ExpandedLaw law;      ///< law_impl.json: L and L_impl, exact
+  nlohmann::ordered_json report; ///< report.json (DESIGN 1.3)
   double errorBound = 0, coeffError = 0;
   int latency = 0, internalFrac = 0, initiationInterval = 1;
+  int dspMultiplies = 0; ///< DSP multipliers the design needs (report.json ops.dsp_mults)
   std::vector<PassRecord> passes;
   std::vector<std::string> warnings; ///< formatted; also in report.json ("warnings")
 };
@@ -53,6 +64,9 @@ const std::vector<std::string>& passNames();
 CompiledDesign compileLaw(const std::string& path, const CompileOptions& options);
 CompiledDesign compileLawText(const std::string& name, const std::string& text,
                               const CompileOptions& options);
+
+/// report.json's text, exactly as writeDesign writes it.
+std::string reportText(const CompiledDesign& design);
 
 /// Writes <top>.v, <top>.c, <top>.h, <top>.ir, model.json, law_impl.json and report.json into
 /// `dir` (created if needed). Each file is written to a temporary name and renamed, so a reader

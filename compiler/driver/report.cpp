@@ -10,7 +10,7 @@ namespace shiftlaw {
 
 using nlohmann::ordered_json;
 
-std::string reportJson(const ReportInputs& r) {
+nlohmann::ordered_json reportJson(const ReportInputs& r) {
   const ir::Module& m = *r.module;
   ordered_json j;
   j["top"] = r.top;
@@ -137,32 +137,28 @@ std::string reportJson(const ReportInputs& r) {
       w.push_back(text.substr(0, text.find('\n')));
     j["warnings"] = w;
   }
-  return j.dump(2) + "\n";
+  return j;
 }
 
-std::string implementedLawJson(const Law& requested, const Law& implemented) {
-  ordered_json j;
-  j["format"] = "shiftlaw-law-impl";
-  j["version"] = 1;
+runtime::ExpandedLaw expandedLaw(const Law& requested, const Law& implemented) {
+  runtime::ExpandedLaw e;
   for (const auto& in : implemented.inputs)
-    j["inputs"].push_back({{"name", in.name}, {"lo", in.lo.get_str()}, {"hi", in.hi.get_str()}});
+    e.inputs.push_back({in.name, in.lo.get_str(), in.hi.get_str()});
   for (const auto& out : implemented.outputs)
-    j["outputs"].push_back({{"name", out.signal.name},
-                            {"lo", out.signal.lo.get_str()},
-                            {"hi", out.signal.hi.get_str()}});
+    e.outputs.push_back({out.signal.name, out.signal.lo.get_str(), out.signal.hi.get_str()});
   auto polynomials = [](const Law& law) {
-    ordered_json all = ordered_json::array();
+    std::vector<runtime::LawPolynomial> all;
     for (const auto& p : law.expandedOutputs()) {
-      ordered_json terms = ordered_json::array();
+      runtime::LawPolynomial terms;
       for (const auto& [m, c] : p.terms())
-        terms.push_back({{"exponents", m}, {"coefficient", c.get_str()}});
-      all.push_back(terms);
+        terms.push_back({std::vector<int>(m.begin(), m.end()), c.get_str()});
+      all.push_back(std::move(terms));
     }
     return all;
   };
-  j["polynomials"] = polynomials(implemented); // L_impl: what the hardware approximates
-  j["requested"] = polynomials(requested);     // L: the law as written
-  return j.dump(1) + "\n";
+  e.implemented = polynomials(implemented);
+  e.requested = polynomials(requested);
+  return e;
 }
 
 } // namespace shiftlaw

@@ -5,6 +5,9 @@
 #include "compiler/driver/compile.h"
 #include "compiler/law/implement.h"
 #include "compiler/passes/factor.h"
+#include "runtime/law_impl.h"
+
+#include <nlohmann/json.hpp>
 
 namespace shiftlaw {
 
@@ -26,11 +29,11 @@ struct ReportInputs {
   const std::vector<std::string>* warnings = nullptr; ///< listed when there are any
 };
 
-std::string reportJson(const ReportInputs& r);
+/// report.json's document (written with dump(2)).
+nlohmann::ordered_json reportJson(const ReportInputs& r);
 
-/// {"inputs": [{name, lo, hi}], "outputs": [{name, lo, hi}], "polynomials": [[{"exponents":
-/// [...], "coefficient": "p/q"}]], "requested": ...}: every output of L_impl ("polynomials") and
-/// of L as written ("requested") expanded over the raw inputs, exact.
-std::string implementedLawJson(const Law& requested, const Law& implemented);
+/// Every output of L_impl and of L as written, expanded over the raw inputs, exact
+/// (law_impl.json, runtime/law_impl.h).
+runtime::ExpandedLaw expandedLaw(const Law& requested, const Law& implemented);
 
 } // namespace shiftlaw

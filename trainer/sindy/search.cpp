@@ -1,10 +1,10 @@
 #include "trainer/sindy/search.h"
 
 #include "compiler/driver/compile.h"
-#include "support/diagnostics.h"
 #include "runtime/tape.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
+#include "support/diagnostics.h"
 #include "trainer/sindy/columns.h"
 
 #include <fmt/format.h>
@@ -93,9 +93,8 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
         return;
       }
       CompiledDesign design = compileLawText("student.law", r.lawText, CompileOptions{});
-      c.multiplies = nlohmann::json::parse(design.reportJson)["ops"]["dsp_mults"].get<int>();
-      c.ret =
-          closedLoop(*o.base.env, runtime::tapeFromJson(design.tapeJson), o.evalSeeds, o.threads);
+      c.multiplies = design.dspMultiplies;
+      c.ret = closedLoop(*o.base.env, design.tape, o.evalSeeds, o.threads);
       c.ok = std::isfinite(c.ret);
     } catch (const UserError& e) {
       c.error = e.what();
