@@ -83,10 +83,30 @@ target_include_directories(shiftlaw_compiler PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json)
 
+# rtl_templates: the hand-written Verilog and Verilator C++ (the harness shared by verify and
+# cosim, the serial wrapper, pin constraints), embedded into shiftlaw_sim at build time so an
+# installed binary needs no source tree (sim/rtl_template.h). A new template is a row here.
+set(RTL_TEMPLATES
+  harness/harness.h
+  harness/ports.h.in
+  harness/verify_main.cpp
+  harness/cosim_lib.cpp
+  serial_wrapper.v.in
+  up5k_sg48.pcf)
+set(RTL_TEMPLATES_CPP ${CMAKE_BINARY_DIR}/rtl_templates_embedded.cpp)
+list(TRANSFORM RTL_TEMPLATES PREPEND ${CMAKE_SOURCE_DIR}/rtl_templates/ OUTPUT_VARIABLE RTL_TEMPLATE_FILES)
+string(JOIN "," RTL_TEMPLATE_LIST ${RTL_TEMPLATES})
+add_custom_command(OUTPUT ${RTL_TEMPLATES_CPP}
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}/rtl_templates
+    -DFILES=${RTL_TEMPLATE_LIST} -DOUTPUT=${RTL_TEMPLATES_CPP}
+    -P ${CMAKE_SOURCE_DIR}/rtl_templates/embed.cmake
+  DEPENDS ${RTL_TEMPLATE_FILES} ${CMAKE_SOURCE_DIR}/rtl_templates/embed.cmake
+  COMMENT "Embedding rtl_templates/" VERBATIM)
+
 # sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
 add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp
   sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp sim/rtl_model.cpp
-  sim/native_model.cpp
+  sim/native_model.cpp sim/rtl_template.cpp sim/verilator_harness.cpp ${RTL_TEMPLATES_CPP}
   synth/synthesize.cpp synth/serial_wrapper.cpp synth/naive_baseline.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt

@@ -1,0 +1,50 @@
+#include "sim/verilator_harness.h"
+
+#include "sim/rtl_template.h"
+
+#include <fmt/format.h>
+
+#include <fstream>
+
+namespace shiftlaw::sim {
+
+namespace {
+
+/// X(port, width) entries of ports.h.in's SL_INPUTS / SL_OUTPUTS.
+std::string portList(const std::vector<runtime::PortFormat>& ports) {
+  std::string list;
+  for (const auto& p : ports)
+    list += fmt::format("{}X({}, {})", list.empty() ? "" : " ", p.name, p.width);
+  return list;
+}
+
+} // namespace
+
+std::string harnessPorts(const DesignFiles& design) {
+  return instantiate("harness/ports.h.in", {{"TOP", design.top},
+                                            {"LATENCY", std::to_string(design.latency)},
+                                            {"INTERVAL", std::to_string(design.initiationInterval)},
+                                            {"INPUTS", portList(design.tape.inputs)},
+                                            {"OUTPUTS", portList(design.tape.outputs)}});
+}
+
+std::vector<HarnessFile> harnessFiles(const DesignFiles& design, HarnessFrontEnd frontEnd) {
+  std::string main = frontEnd == HarnessFrontEnd::Verify ? "verify_main.cpp" : "cosim_lib.cpp";
+  return {{"ports.h", harnessPorts(design)},
+          {"harness.h", std::string(rtlTemplate("harness/harness.h"))},
+          {main, std::string(rtlTemplate("harness/" + main))}};
+}
+
+std::string harnessKey(const std::vector<HarnessFile>& files) {
+  std::string key;
+  for (const auto& f : files)
+    key += f.name + '\x01' + f.text + '\x01';
+  return key;
+}
+
+void writeHarness(const std::filesystem::path& dir, const std::vector<HarnessFile>& files) {
+  for (const auto& f : files)
+    std::ofstream(dir / f.name, std::ios::binary) << f.text;
+}
+
+} // namespace shiftlaw::sim
