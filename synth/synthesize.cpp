@@ -1,9 +1,9 @@
 #include "synth/synthesize.h"
 
-#include "support/diagnostics.h"
 #include "sim/design_dir.h"
-#include "support/subprocess.h"
 #include "support/atomic_file.h"
+#include "support/diagnostics.h"
+#include "support/subprocess.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -105,11 +105,11 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
     fs::path asc = work / fmt::format("{}-{}.asc", tag, seed);
     if (log)
       *log << fmt::format("synth: nextpnr-ice40 --up5k --package sg48 ({}), seed {}\n", tag, seed);
-    int rc = runCommand(
-        {"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
-         (work / (tag + "-netlist.json")).string(), "--pcf", (work / "pins.pcf").string(), "--freq",
-         "12", "--seed", std::to_string(seed), "--report", rep.string(), "--asc", asc.string()},
-        pnrLog);
+    int rc = runCommand({"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
+                         (work / (tag + "-netlist.json")).string(), "--pcf",
+                         (work / "pins.pcf").string(), "--freq", "12", "--seed",
+                         std::to_string(seed), "--report", rep.string(), "--asc", asc.string()},
+                        pnrLog);
     if (rc != 0)
       userError(nullptr, {}, "E-tool", fmt::format("nextpnr-ice40 failed (see {})", pnrLog));
     nlohmann::json pnr = nlohmann::json::parse(readFile(rep));
@@ -164,14 +164,8 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
               naiveTop = top + "_naive";
   if (ice40) {
     // Both designs inside the same serial wrapper, so they place on the SG48 package.
-    std::ofstream(work / "wrapper.v") << serialWrapper(top, reportText);
-    std::string naiveWrapper = serialWrapper(top, reportText);
-    auto swap = [&](const std::string& from, const std::string& to) {
-      naiveWrapper.replace(naiveWrapper.find(from), from.size(), to);
-    };
-    swap(fmt::format("  {} core (", top), fmt::format("  {}_naive core (", top));
-    swap(fmt::format("module {}_serial", top), fmt::format("module {}_naive_serial", top));
-    std::ofstream(work / "naive_wrapper.v") << naiveWrapper;
+    std::ofstream(work / "wrapper.v") << serialWrapper(top, top, reportText);
+    std::ofstream(work / "naive_wrapper.v") << serialWrapper(top, top + "_naive", reportText);
     std::ofstream(work / "pins.pcf") << up5kPins();
     designSources += " " + (work / "wrapper.v").string();
     designTop = top + "_serial";

@@ -28,11 +28,14 @@ struct SynthResult {
 /// Writes DIR/synth.json. Throws UserError when a tool fails (with its log's path).
 SynthResult synthesize(const std::string& dir, const SynthOptions& options);
 
-/// The serial wrapper around `top` (ports from the tape's formats).
-std::string serialWrapper(const std::string& top, const std::string& reportJson);
+/// The serial wrapper, module <core>_serial, around module `core` (the design `top` or its
+/// naive baseline), with the ports of `top`'s report (rtl_templates/serial_wrapper.v.in).
+std::string serialWrapper(const std::string& top, const std::string& core,
+                          const std::string& reportJson);
 /// The naive baseline (synth/naive_baseline.cpp): module <top>_naive with the same ports.
-std::string naiveBaseline(const std::string& top, const std::string& reportJson, const std::string& lawImplJson);
-/// A pin constraint file for the wrapper on the UP5K SG48.
+std::string naiveBaseline(const std::string& top, const std::string& reportJson,
+                          const std::string& lawImplJson);
+/// A pin constraint file for the wrapper on the UP5K SG48 (rtl_templates/up5k_sg48.pcf).
 std::string up5kPins();
 
 } // namespace shiftlaw::synth
