@@ -1,0 +1,182 @@
+// rtl_templates/ on its own: the template engine's contract, `verilator --lint-only -Wall` on
+// every Verilog template (around a stub core and a real one), the pins against the wrapper's
+// ports, and the Verilator harness compiled warning-free with each front end against the
+// ports header of a real design. Every embedded template must be covered by one of these.
+#include "support/run.h"
+
+#include "sim/design_dir.h"
+#include "sim/rtl_template.h"
+#include "sim/verilator_harness.h"
+#include "support/diagnostics.h"
+#include "synth/synthesize.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+#include <sstream>
+
+using namespace shiftlaw::testing;
+namespace fs = std::filesystem;
+namespace sim = shiftlaw::sim;
+namespace synth = shiftlaw::synth;
+using shiftlaw::InternalError;
+
+namespace {
+
+/// The templates each test below checks; a template missing here fails EveryTemplateIsChecked.
+const std::set<std::string> kVerilogTemplates = {"serial_wrapper.v.in"};
+const std::set<std::string> kPinTemplates = {"up5k_sg48.pcf"};
+const std::set<std::string> kHarnessTemplates = {
+    "harness/harness.h", "harness/ports.h.in", "harness/verify_main.cpp", "harness/cosim_lib.cpp"};
+
+TEST(TemplateEngine, FillsNamedPlaceholdersAndLeavesOtherBracesAlone) {
+  // Verilog's replications and nested concatenations are not placeholders.
+  std::string text = "module {{NAME}}; assign y = {{{WIDTH}}{a}}; assign z = {{2{b}}, c}; "
+                     "{{ SPACED }} {{lower}}\n";
+  EXPECT_EQ(sim::fillPlaceholders("t", text, {{"NAME", "m"}, {"WIDTH", "4"}}),
+            "module m; assign y = {4{a}}; assign z = {{2{b}}, c}; {{ SPACED }} {{lower}}\n");
+  EXPECT_EQ(sim::fillPlaceholders("t", "{{A}}{{A}}{{B}}", {{"A", "1"}, {"B", ""}}), "11");
+}
+
+TEST(TemplateEngine, MissingAndUnusedValuesAreBugs) {
+  EXPECT_THROW(sim::fillPlaceholders("t", "{{A}} {{B}}", {{"A", "1"}}), InternalError);
+  EXPECT_THROW(sim::fillPlaceholders("t", "{{A}}", {{"A", "1"}, {"C", "2"}}), InternalError);
+  EXPECT_THROW(sim::rtlTemplate("no_such_template.v"), InternalError);
+}
+
+TEST(TemplateEngine, EmbeddedTextIsTheFile) {
+  for (const std::string& name : sim::rtlTemplateNames())
+    EXPECT_EQ(sim::rtlTemplate(name),
+              readFile(fs::path(SHIFTLAW_SOURCE_DIR) / "rtl_templates" / name))
+        << name;
+}
+
+TEST(RtlTemplates, EveryTemplateIsChecked) {
+  for (const std::string& name : sim::rtlTemplateNames())
+    EXPECT_TRUE(kVerilogTemplates.count(name) || kPinTemplates.count(name) ||
+                kHarnessTemplates.count(name))
+        << "rtl_templates/" << name << " is not linted or compiled by this test";
+}
+
+/// A core with the ports of a compiled design (two inputs, two outputs, latency 1).
+const char* kStubCore = R"(`default_nettype none
+module stub (
+  input  wire clk,
+  input  wire rst,
+  input  wire in_valid,
+  output wire in_ready,
+  input  wire signed [7:0] a,
+  input  wire signed [3:0] b,
+  output reg  signed [7:0] u,
+  output reg  signed [3:0] v,
+  output reg  out_valid
+);
+  assign in_ready = 1'b1;
+  always @(posedge clk) begin
+    out_valid <= !rst && in_valid;
+    u <= a;
+    v <= b;
+  end
+endmodule
+`default_nettype wire
+)";
+
+const char* kStubReport = R"({"inputs": [{"name": "a", "width": 8}, {"name": "b", "width": 4}],
+  "outputs": [{"name": "u", "width": 8}, {"name": "v", "width": 4}]})";
+
+/// "" when `verilator --lint-only -Wall` accepts the files silently, else its output.
+std::string lint(const std::string& top, const std::vector<fs::path>& files) {
+  std::string command = "verilator --lint-only -Wall --top-module " + top;
+  for (const auto& f : files)
+    command += " " + f.string();
+  RunResult r = run(command);
+  return r.status == 0 ? r.out : "exit " + std::to_string(r.status) + ":\n" + r.out;
+}
+
+/// A compiled example's design directory.
+fs::path compileExample(const std::string& name, const std::string& law, const std::string& flags) {
+  fs::path dir = scratchDir("rtl-templates-" + name) / "design";
+  RunResult c =
+      run(binary() + " compile " + examplePath(law) + " --out " + dir.string() + " " + flags);
+  EXPECT_EQ(c.status, 0) << c.out;
+  return dir;
+}
+
+TEST(RtlTemplates, SerialWrapperLintsAroundAStubCore) {
+  fs::path dir = scratchDir("rtl-templates-stub");
+  std::ofstream(dir / "stub.v") << kStubCore;
+  // Named after its module, as -Wall's DECLFILENAME wants.
+  std::ofstream(dir / "stub_serial.v") << synth::serialWrapper("stub", "stub", kStubReport);
+  EXPECT_EQ(lint("stub_serial", {dir / "stub.v", dir / "stub_serial.v"}), "");
+}
+
+TEST(RtlTemplates, SerialWrapperLintsAroundACompiledDesign) {
+  fs::path design = compileExample("wrapper", "two_output.law", "--target ice40up5k");
+  sim::DesignFiles d = sim::readDesignDir(design.string());
+  fs::path wrapper = design / (d.top + "_serial.v");
+  std::ofstream(wrapper) << synth::serialWrapper(d.top, d.top, d.reportText);
+  EXPECT_EQ(lint(d.top + "_serial", {design / (d.top + ".v"), wrapper}), "");
+}
+
+TEST(RtlTemplates, PinsAreTheWrapperPorts) {
+  std::set<std::string> pins, ports;
+  std::istringstream pcf(synth::up5kPins());
+  for (std::string line; std::getline(pcf, line);) {
+    std::istringstream words(line);
+    std::string command, pin;
+    if (words >> command >> pin && command == "set_io") pins.insert(pin);
+  }
+  // The wrapper's port list: "  input  wire clk," ... up to ");".
+  std::istringstream wrapper(synth::serialWrapper("stub", "stub", kStubReport));
+  bool inPorts = false;
+  for (std::string line; std::getline(wrapper, line);) {
+    if (line.rfind("module ", 0) == 0)
+      inPorts = true;
+    else if (line == ");")
+      inPorts = false;
+    else if (inPorts) {
+      std::string name = line.substr(line.find_last_of(' ') + 1);
+      if (name.back() == ',') name.pop_back();
+      ports.insert(name);
+    }
+  }
+  EXPECT_EQ(pins, ports);
+}
+
+/// Compiles `source` in `dir` warning-free against the verilated model in dir/obj.
+std::string compileHarness(const fs::path& dir, const std::string& source, bool trace) {
+  std::string include = std::string(SHIFTLAW_VERILATOR_ROOT) + "/include";
+  RunResult r = run("c++ -std=c++17 -fsyntax-only -Wall -Wextra -Werror -DVM_TRACE=" +
+                    std::string(trace ? "1" : "0") + " -I" + dir.string() + " -isystem " +
+                    (dir / "obj").string() + " -isystem " + include + " -isystem " + include +
+                    "/vltstd " + (dir / source).string());
+  return r.status == 0 ? r.out : "exit " + std::to_string(r.status) + ":\n" + r.out;
+}
+
+void checkHarness(const std::string& name, const std::string& law, const std::string& flags) {
+  fs::path design = compileExample(name, law, flags);
+  sim::DesignFiles d = sim::readDesignDir(design.string());
+  fs::path dir = design.parent_path() / "harness";
+  fs::create_directories(dir);
+  RunResult v = run("verilator --cc --trace -Mdir " + (dir / "obj").string() + " " +
+                    (design / (d.top + ".v")).string());
+  ASSERT_EQ(v.status, 0) << v.out;
+  fs::copy_file(design / (d.top + ".h"), dir / (d.top + ".h"));
+  for (auto frontEnd : {sim::HarnessFrontEnd::Verify, sim::HarnessFrontEnd::Cosim}) {
+    std::vector<sim::HarnessFile> files = sim::harnessFiles(d, frontEnd);
+    sim::writeHarness(dir, files);
+    for (bool trace : {false, true})
+      EXPECT_EQ(compileHarness(dir, files.back().name, trace), "")
+          << files.back().name << (trace ? " with" : " without") << " tracing";
+  }
+}
+
+TEST(RtlTemplates, HarnessCompilesForAPipelinedDesign) {
+  checkHarness("pipelined", "two_output.law", "");
+}
+
+TEST(RtlTemplates, HarnessCompilesForADspSharedDesign) {
+  checkHarness("shared", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k --dsp 2");
+}
+
+} // namespace
