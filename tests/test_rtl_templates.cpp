@@ -1,7 +1,8 @@
 // rtl_templates/ on its own: the template engine's contract, `verilator --lint-only -Wall` on
 // every Verilog template (around a stub core and a real one), the pins against the wrapper's
 // ports, and the Verilator harness compiled warning-free with each front end against the
-// ports header of a real design. Every embedded template must be covered by one of these.
+// ports header of a real design; and the harness's one latency check failing verify and
+// cosim alike. Every embedded template must be covered by one of these.
 #include "support/run.h"
 
 #include "sim/design_dir.h"
@@ -177,6 +178,30 @@ TEST(RtlTemplates, HarnessCompilesForAPipelinedDesign) {
 
 TEST(RtlTemplates, HarnessCompilesForADspSharedDesign) {
   checkHarness("shared", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k --dsp 2");
+}
+
+// The latency check lives once, in harness.h: a design whose report claims one cycle more
+// than its pipeline has fails verify and cosim alike.
+TEST(RtlTemplates, BothFrontEndsCatchAWrongLatency) {
+  fs::path design =
+      compileExample("latency", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k --dsp 2");
+  sim::DesignFiles d = sim::readDesignDir(design.string());
+  std::string report = readFile(design / "report.json");
+  std::string claimed = "\"latency_cycles\": " + std::to_string(d.latency);
+  size_t at = report.find(claimed);
+  ASSERT_NE(at, std::string::npos);
+  report.replace(at, claimed.size(), "\"latency_cycles\": " + std::to_string(d.latency + 1));
+  std::ofstream(design / "report.json") << report;
+
+  RunResult verify = run(binary() + " verify " + design.string() + " --vectors 100");
+  EXPECT_EQ(verify.status, 1) << verify.out;
+  EXPECT_NE(verify.out.find("FAIL vector 0: out_valid after edge " + std::to_string(d.latency) +
+                            ", expected " + std::to_string(d.latency + 1)),
+            std::string::npos)
+      << verify.out;
+  RunResult cosim = run(binary() + " cosim " + design.string() + " --env pendulum --seeds 0..0");
+  EXPECT_EQ(cosim.status, 1) << cosim.out;
+  EXPECT_NE(cosim.out.find("RTL timing violation"), std::string::npos) << cosim.out;
 }
 
 } // namespace
