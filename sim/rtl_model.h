@@ -1,5 +1,6 @@
 // The compiled Verilog as an in-process controller: verilated into a shared library (cached
-// under DIR/.cosim/<content hash>/) with a small C ABI, loaded with dlopen.
+// under DIR/.cosim/<content hash>/) with a small C ABI, loaded with dlopen. The library is the
+// harness verify uses (rtl_templates/harness/harness.h) behind cosim_lib.cpp.
 //
 // Every control step the RtlLaw quantises the observation into the input formats (as FixedLaw
 // does), streams the vector into the design, clocks it until out_valid (checking that this

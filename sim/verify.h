@@ -1,6 +1,7 @@
 // verify: proves a compiled design directory against itself and against the exact law.
 //
-// Verilates <top>.v with a generated streaming harness (cached by content hash under
+// Verilates <top>.v with the streaming harness of rtl_templates/harness/ (the core cosim
+// shares, verify_main.cpp, and a ports.h filled from the tape; cached by content hash under
 // DIR/.verify/), compiles <top>.c separately as C99, and drives the corners of the input box
 // plus N seeded random vectors through RTL and C (with in_valid bubbles). Checks, per vector:
 // RTL == tape interpreter == C bit for bit; the RTL output appears exactly latency_cycles edges
