@@ -163,14 +163,8 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
               naiveTop = top + "_naive";
   if (ice40) {
     // Both designs inside the same serial wrapper, so they place on the SG48 package.
-    std::ofstream(work / "wrapper.v") << serialWrapper(top, reportText);
-    std::string naiveWrapper = serialWrapper(top, reportText);
-    auto swap = [&](const std::string& from, const std::string& to) {
-      naiveWrapper.replace(naiveWrapper.find(from), from.size(), to);
-    };
-    swap(fmt::format("  {} core (", top), fmt::format("  {}_naive core (", top));
-    swap(fmt::format("module {}_serial", top), fmt::format("module {}_naive_serial", top));
-    std::ofstream(work / "naive_wrapper.v") << naiveWrapper;
+    std::ofstream(work / "wrapper.v") << serialWrapper(top, top, reportText);
+    std::ofstream(work / "naive_wrapper.v") << serialWrapper(top, top + "_naive", reportText);
     std::ofstream(work / "pins.pcf") << up5kPins();
     designSources += " " + (work / "wrapper.v").string();
     designTop = top + "_serial";
