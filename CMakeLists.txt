@@ -44,6 +44,11 @@ add_library(shiftlaw_runtime runtime/tape.cpp)
 target_include_directories(shiftlaw_runtime PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_runtime PUBLIC nlohmann_json::nlohmann_json)
 
+# targets: the one table of FPGA targets, read by compile, synth and the CLI.
+add_library(shiftlaw_targets compiler/targets/targets.cpp)
+target_include_directories(shiftlaw_targets PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_targets PUBLIC shiftlaw_support fmt::fmt)
+
 # compiler: frontend, law model, IR, passes, backend, driver.
 add_library(shiftlaw_compiler
   compiler/frontend/lexer.cpp
@@ -64,7 +69,6 @@ add_library(shiftlaw_compiler
   compiler/passes/narrow_mul_operands.cpp
   compiler/passes/schedule_dsp.cpp
   compiler/passes/pre_adders.cpp
-  compiler/targets/targets.cpp
   compiler/targets/mul_split.cpp
   compiler/passes/lower_const_mul.cpp
   compiler/passes/balance_sums.cpp
@@ -80,7 +84,7 @@ add_library(shiftlaw_compiler
   compiler/driver/report.cpp
   compiler/driver/compile.cpp)
 target_include_directories(shiftlaw_compiler PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json)
 
 # sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
@@ -89,7 +93,7 @@ add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.c
   sim/native_model.cpp
   synth/synthesize.cpp synth/serial_wrapper.cpp synth/naive_baseline.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
 

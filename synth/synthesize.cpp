@@ -1,9 +1,10 @@
 #include "synth/synthesize.h"
 
-#include "support/diagnostics.h"
+#include "compiler/targets/targets.h"
 #include "sim/design_dir.h"
-#include "support/subprocess.h"
 #include "support/atomic_file.h"
+#include "support/diagnostics.h"
+#include "support/subprocess.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -19,15 +20,6 @@ namespace shiftlaw::synth {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string synthCommand(const std::string& target) {
-  if (target == "ice40up5k") return "synth_ice40 -dsp";
-  if (target == "ice40hx8k") return "synth_ice40";
-  if (target == "xc7") return "synth_xilinx -family xc7";
-  if (target == "ecp5") return "synth_ecp5";
-  if (target == "generic") return "synth";
-  userError(nullptr, {}, "E-usage", fmt::format("synth: unknown target '{}'", target));
-}
 
 int countCells(const nlohmann::json& cells, const std::vector<std::string>& prefixes) {
   int n = 0;
@@ -51,10 +43,11 @@ struct Netlist {
 };
 
 /// icetime's "Timing estimate: T ns (F MHz)" for a placed and routed .asc.
-double icetimeMhz(const fs::path& asc, const fs::path& work, const std::string& tag) {
+double icetimeMhz(const std::string& device, const fs::path& asc, const fs::path& work,
+                  const std::string& tag) {
   std::string out = (work / (tag + "-icetime.log")).string();
   fs::path rpt = work / (tag + "-icetime.rpt");
-  if (runCommand({"icetime", "-d", "up5k", "-m", "-r", rpt.string(), asc.string()}, out) != 0)
+  if (runCommand({"icetime", "-d", device, "-m", "-r", rpt.string(), asc.string()}, out) != 0)
     userError(nullptr, {}, "E-tool", fmt::format("icetime failed (see {})", out));
   std::string text = readFile(out);
   auto at = text.find("Timing estimate:");
@@ -74,20 +67,19 @@ int countPreAdderCells(const fs::path& netlist) {
   return n;
 }
 
-/// yosys on `sources` with top `top`; for ice40up5k also nextpnr over `seeds` placements when
-/// the design fits the part's DSPs.
+/// yosys on `sources` with top `top`; for a target the table places (the UP5K) also nextpnr
+/// over `seeds` placements when the design fits the part's DSPs.
 Netlist build(const fs::path& work, const std::string& tag, const std::string& sources,
-              const std::string& top, const std::string& target, int seeds, std::ostream* log) {
+              const std::string& top, const TargetCaps& target, int seeds, std::ostream* log) {
   Netlist n;
   std::string ylog = (work / (tag + "-yosys.log")).string();
   fs::remove(ylog);
-  bool place = target == "ice40up5k";
-  std::string script =
-      fmt::format("read_verilog {}; {} -top {}; tee -q -o {} stat -json", sources,
-                  synthCommand(target), top, (work / (tag + "-stat.json")).string());
+  bool place = target.places();
+  std::string script = fmt::format("read_verilog {}; {} -top {}; tee -q -o {} stat -json", sources,
+                                   target.yosysSynth, top, (work / (tag + "-stat.json")).string());
   fs::path netlist = work / (tag + "-netlist.json");
-  if (place || target == "xc7") script += fmt::format("; write_json {}", netlist.string());
-  if (log) *log << fmt::format("synth: yosys ({}) on {}\n", synthCommand(target), top);
+  if (place || target.preAdder) script += fmt::format("; write_json {}", netlist.string());
+  if (log) *log << fmt::format("synth: yosys ({}) on {}\n", target.yosysSynth, top);
   if (runCommand({"yosys", "-q", "-p", script}, ylog) != 0)
     userError(nullptr, {}, "E-tool", fmt::format("yosys failed (see {})", ylog));
   nlohmann::json stat = nlohmann::json::parse(readFile(work / (tag + "-stat.json")));
@@ -96,29 +88,32 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
   n.luts = countCells(n.cells, {"SB_LUT4", "LUT", "$lut", "TRELLIS_SLICE", "LUT4"});
   n.ffs = countCells(n.cells, {"SB_DFF", "FD", "TRELLIS_FF", "$dff", "$_DFF"});
   n.carries = countCells(n.cells, {"SB_CARRY", "CARRY", "CCU2C"});
-  if (target == "xc7") n.preAdders = countPreAdderCells(netlist);
-  if (!place || n.dsps > 8) return n;
+  if (target.preAdder) n.preAdders = countPreAdderCells(netlist);
+  if (!place || n.dsps > target.dspBlocks) return n;
   for (int seed = 1; seed <= seeds; ++seed) {
     std::string pnrLog = (work / fmt::format("{}-nextpnr-{}.log", tag, seed)).string();
     fs::remove(pnrLog);
     fs::path rep = work / fmt::format("{}-nextpnr-{}.json", tag, seed);
     fs::path asc = work / fmt::format("{}-{}.asc", tag, seed);
+    std::string device = "--" + target.nextpnrDevice;
     if (log)
-      *log << fmt::format("synth: nextpnr-ice40 --up5k --package sg48 ({}), seed {}\n", tag, seed);
-    int rc = runCommand(
-        {"nextpnr-ice40", "--up5k", "--package", "sg48", "--json",
-         (work / (tag + "-netlist.json")).string(), "--pcf", (work / "pins.pcf").string(), "--freq",
-         "12", "--seed", std::to_string(seed), "--report", rep.string(), "--asc", asc.string()},
-        pnrLog);
+      *log << fmt::format("synth: {} {} --package {} ({}), seed {}\n", target.nextpnr, device,
+                          target.package, tag, seed);
+    int rc = runCommand({target.nextpnr, device, "--package", target.package, "--json",
+                         (work / (tag + "-netlist.json")).string(), "--pcf",
+                         (work / "pins.pcf").string(), "--freq", "12", "--seed",
+                         std::to_string(seed), "--report", rep.string(), "--asc", asc.string()},
+                        pnrLog);
     if (rc != 0)
-      userError(nullptr, {}, "E-tool", fmt::format("nextpnr-ice40 failed (see {})", pnrLog));
+      userError(nullptr, {}, "E-tool", fmt::format("{} failed (see {})", target.nextpnr, pnrLog));
     nlohmann::json pnr = nlohmann::json::parse(readFile(rep));
     double achieved = 1e9;
     for (auto& [clock, v] : pnr["fmax"].items())
       achieved = std::min(achieved, v["achieved"].get<double>());
     n.fmax.push_back(achieved);
     n.utilisation = pnr["utilization"];
-    n.icetime.push_back(icetimeMhz(asc, work, fmt::format("{}-{}", tag, seed)));
+    n.icetime.push_back(
+        icetimeMhz(target.nextpnrDevice, asc, work, fmt::format("{}-{}", tag, seed)));
   }
   std::sort(n.fmax.begin(), n.fmax.end());
   std::sort(n.icetime.begin(), n.icetime.end());
@@ -152,9 +147,10 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   std::string reportText = design.reportText;
   nlohmann::json report = design.report;
   std::string top = design.top;
-  std::string target = o.target.empty() ? report.value("target", "generic") : o.target;
-  synthCommand(target); // validates
-  bool ice40 = target.rfind("ice40", 0) == 0;
+  const TargetCaps& caps =
+      targetCaps(o.target.empty() ? report.value("target", "generic") : o.target);
+  const std::string& target = caps.name;
+  bool ice40 = caps.family == "ice40";
   fs::path work = dir / ".synth" / target;
   fs::create_directories(work);
   std::string core = (dir / (top + ".v")).string();
@@ -178,8 +174,8 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
     naiveSources += " " + (work / "naive_wrapper.v").string();
     naiveTop = top + "_naive_serial";
   }
-  Netlist ours = build(work, "design", designSources, designTop, target, o.seeds, o.log);
-  Netlist naive = build(work, "naive", naiveSources, naiveTop, target, o.seeds, o.log);
+  Netlist ours = build(work, "design", designSources, designTop, caps, o.seeds, o.log);
+  Netlist naive = build(work, "naive", naiveSources, naiveTop, caps, o.seeds, o.log);
   SynthResult r;
   r.dsps = ours.dsps;
   r.luts = ours.luts;
@@ -193,11 +189,11 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   for (auto& [k, v] : mine.items())
     out[k] = v;
   out["predicted_dsps"] = report["ops"]["dsp_mults"];
-  if (target == "xc7") out["predicted_pre_adders"] = report["ops"].value("pre_adders", 0);
+  if (caps.preAdder) out["predicted_pre_adders"] = report["ops"].value("pre_adders", 0);
   if (ice40) out["wrapper"] = "serial (shift registers, 7 pins on UP5K SG48)";
   nlohmann::ordered_json base = describe(naive);
   base["style"] = "a * for every product and every constant, one flat sum";
-  if (target == "ice40up5k" && naive.dsps > 8) base["fits"] = false;
+  if (caps.places() && naive.dsps > caps.dspBlocks) base["fits"] = false;
   out["baseline"] = base;
   auto ratio = [](int a, int b) { return b > 0 ? static_cast<double>(a) / b : 0.0; };
   out["baseline_over_design"] = {{"dsps", ratio(naive.dsps, ours.dsps)},

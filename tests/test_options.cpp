@@ -3,6 +3,7 @@
 // outside it, negative counts, NaN, infinity and hex; octal-looking integers are decimal;
 // choices, seed ranges and output paths are checked at parse time, before any work.
 #include "compiler/driver/compile.h"
+#include "compiler/targets/targets.h"
 #include "tools/app.h"
 #include "tools/options.h"
 
@@ -169,6 +170,29 @@ TEST(Options, ChoicesSeedsAndOutputPathsAreCheckedAtParseTime) {
     }
   fs::remove(file);
   EXPECT_GE(outputs, 11); // compile --out, eval --json, cosim x4, train --out, rollout, distill x3
+}
+
+// --target's choices are the target table's rows (compiler/targets), for every command that
+// takes a target, and every row is accepted: there is no second list to fall behind.
+TEST(Options, TargetChoicesAreTheTargetTable) {
+  std::vector<std::string> table = shiftlaw::targetNames();
+  std::string choices = fmt::format("{{{}}}", fmt::join(table, ", "));
+  int commands = 0;
+  shiftlaw::tools::CliApp cli = buildCli();
+  for (CLI::App* sub : cli.app->get_subcommands({})) {
+    CLI::Option* o = sub->get_option_no_throw("--target");
+    if (!o) continue;
+    ++commands;
+    CLI::Validator* v = shiftlaw::tools::findValidator(o, "choice");
+    ASSERT_NE(v, nullptr) << sub->get_name();
+    EXPECT_EQ(v->get_description(), choices) << sub->get_name();
+    for (const auto& name : table)
+      EXPECT_EQ(parseError(sub->get_name(), {"--target", name}), "") << name;
+  }
+  EXPECT_EQ(commands, 2); // compile, synth
+  for (const auto& t : shiftlaw::allTargets())
+    EXPECT_EQ(&shiftlaw::targetCaps(t.name), &t);
+  EXPECT_THROW(shiftlaw::targetCaps("ice40lp1k"), shiftlaw::UserError);
 }
 
 TEST(Options, OutputPathProblems) {

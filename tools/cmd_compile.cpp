@@ -1,4 +1,5 @@
 #include "compiler/driver/compile.h"
+#include "compiler/targets/targets.h"
 #include "tools/commands.h"
 #include "tools/options.h"
 

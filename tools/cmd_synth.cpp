@@ -1,3 +1,4 @@
+#include "compiler/targets/targets.h"
 #include "synth/synthesize.h"
 #include "tools/commands.h"
 #include "tools/options.h"

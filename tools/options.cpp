@@ -1,6 +1,5 @@
 #include "tools/options.h"
 
-#include "compiler/targets/targets.h"
 #include "sim/episode.h"
 #include "sim/plants/registry.h"
 
@@ -130,13 +129,6 @@ CLI::Option* addSeeds(CLI::App& app, const std::string& name, std::string& value
             return {};
           },
           "A..B", "seeds"));
-}
-
-std::vector<std::string> targetNames() {
-  std::vector<std::string> names;
-  for (const auto& t : allTargets())
-    names.push_back(t.name);
-  return names;
 }
 
 std::vector<std::string> envChoices() {

@@ -65,8 +65,7 @@ CLI::Option* addSeeds(CLI::App& app, const std::string& name, std::string& value
 CLI::Option* addOutputPath(CLI::App& app, const std::string& name, std::string& value,
                            const std::string& help, bool isDirectory = false);
 
-/// The names --target accepts (compiler/targets), and --env (sim).
-std::vector<std::string> targetNames();
+/// The names --env accepts (sim). --target's are compiler/targets' targetNames().
 std::vector<std::string> envChoices();
 
 /// Checks that `path` can be written (see addOutputPath); the empty string if it can, else why
