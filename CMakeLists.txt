@@ -57,6 +57,7 @@ add_library(shiftlaw_compiler
   compiler/frontend/sema.cpp
   compiler/law/polynomial.cpp
   compiler/law/coefficients.cpp
+  compiler/law/quantizer.cpp
   compiler/law/implement.cpp
   compiler/law/identifiers.cpp
   compiler/ir/ir.cpp

@@ -116,7 +116,7 @@ TEST(Compile, SeedDialectReadsTheThesisLaw) {
 
 TEST(Compile, SbqOfThePreQuantizedSectionIsTheThesisQuantization) {
   CompileOptions o = seed("pre-quantized");
-  o.coeffs = CoeffPolicy::parse("sbq");
+  o.coeffs = CoeffPolicy::parse("sbq", CoeffPolicy::Flag::Coeffs);
   auto ours = implementedTerms(compileLawText("thesis.seed", example("thesis.seed"), o));
   auto thesis = implementedTerms(compileLawText("thesis.seed", example("thesis.seed"), seed()));
   EXPECT_EQ(ours, thesis);
@@ -164,17 +164,17 @@ TEST(Compile, NormalisationLetsBecomeStages) {
 TEST(Compile, CoefficientPolicies) {
   std::string law = "input x in [-1, 1]\noutput u in [-8, 8]\nu = 0.3*x + 2.7*x^2 - 5.1\n";
   CompileOptions o;
-  o.coeffs = CoeffPolicy::parse("csd:1");
+  o.coeffs = CoeffPolicy::parse("csd:1", CoeffPolicy::Flag::Coeffs);
   auto t = implementedTerms(compileLawText("c.law", law, o));
   EXPECT_EQ(t.at("x"), 0.25);
   EXPECT_EQ(t.at("x^2"), 2);
   EXPECT_EQ(t.at("1"), -4);
-  o.coeffs = CoeffPolicy::parse("sbq");
+  o.coeffs = CoeffPolicy::parse("sbq", CoeffPolicy::Flag::Coeffs);
   t = implementedTerms(compileLawText("c.law", law, o));
   EXPECT_EQ(t.at("x"), 0.3125); // 2^-2 + 2^-4
   EXPECT_EQ(t.at("x^2"), 2.5);
-  EXPECT_THROW(CoeffPolicy::parse("csd:0"), UserError);
-  EXPECT_THROW(CoeffPolicy::parse("bogus"), UserError);
+  EXPECT_THROW(CoeffPolicy::parse("csd:0", CoeffPolicy::Flag::Coeffs), UserError);
+  EXPECT_THROW(CoeffPolicy::parse("bogus", CoeffPolicy::Flag::Coeffs), UserError);
 }
 
 TEST(Compile, ByteIdenticalForIdenticalInput) {

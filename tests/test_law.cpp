@@ -1,6 +1,7 @@
 // The exact law model: decimal parsing, polynomials, PySINDy term order, SBQ and CSD.
 #include "compiler/law/coefficients.h"
 #include "compiler/law/polynomial.h"
+#include "support/diagnostics.h"
 
 #include <gtest/gtest.h>
 
@@ -129,4 +130,67 @@ TEST(SnapPrinted, RestoresSbqValues) {
   EXPECT_EQ(snapPrintedSbq(q(14062, 100000), "0.14062"), q(9, 64));
   // Not within half a printed digit of the grid: left alone.
   EXPECT_EQ(snapPrintedSbq(q(11903, 100000), "0.11903"), q(11903, 100000));
+}
+
+namespace {
+/// The message of the UserError that parsing `text` throws, or "" when it parses.
+std::string parseFailure(const std::string& text, Quantizer::Flag flag,
+                         const std::string& range = "") {
+  try {
+    Quantizer::parse(text, flag, range);
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "";
+}
+} // namespace
+
+// The one quantiser parser: every --quant spelling reads back from its own spelling(), and
+// --coeffs and --quant read the spellings they share to the same quantiser.
+TEST(Quantizer, EverySpellingRoundTrips) {
+  using F = Quantizer::Flag;
+  for (const char* text : {"none", "sbq", "sbq:-6:7", "sbq:-2:1", "csd:1", "csd:2", "csd:8",
+                           "csd:3:-12:4", "fixed:0", "fixed:8", "fixed:30"}) {
+    Quantizer q = Quantizer::parse(text, F::Quant);
+    EXPECT_EQ(Quantizer::parse(q.spelling(), F::Quant), q) << text << " -> " << q.spelling();
+  }
+  EXPECT_EQ(Quantizer::parse("sbq:-6:7", F::Quant).spelling(), "sbq:-6:7");
+  EXPECT_EQ(Quantizer::parse("none", F::Quant).spelling(), "none");
+  EXPECT_FALSE(Quantizer::parse("none", F::Quant).enabled());
+  EXPECT_FALSE(Quantizer::parse("keep", F::Coeffs).enabled());
+  // The same sbq for both flags: compile's --sbq-range is distill's MIN:MAX.
+  EXPECT_EQ(Quantizer::parse("sbq", F::Coeffs), Quantizer::parse("sbq", F::Quant));
+  EXPECT_EQ(Quantizer::parse("sbq", F::Coeffs, "-6:7"), Quantizer::parse("sbq:-6:7", F::Quant));
+  // csd's default exponents differ by flag (as they always have): [-24, 15] for compile.
+  EXPECT_EQ(Quantizer::parse("csd:2", F::Coeffs), Quantizer::parse("csd:2:-24:15", F::Quant));
+  EXPECT_EQ(Quantizer::parse("csd:2", F::Quant), Quantizer::parse("csd:2:-6:3", F::Quant));
+  EXPECT_EQ(Quantizer::parse("csd:2", F::Coeffs, "-6:3").describe(), "csd:2[2^-6..2^3]");
+  EXPECT_EQ(Quantizer::parse("sbq", F::Coeffs).describe(), "sbq[2^-6..2^3]");
+  EXPECT_EQ(Quantizer::parse("keep", F::Coeffs).describe(), "keep");
+  // Values: the compiler's rules, the same through apply() and the double form.
+  Quantizer sbq = Quantizer::parse("sbq", F::Quant);
+  EXPECT_EQ(sbq.apply(q(13420, 100000)), q(9, 64));
+  EXPECT_EQ(sbq(0.140), 0.140625);
+  EXPECT_EQ(Quantizer::parse("fixed:2", F::Quant)(0.3), 0.25);
+  EXPECT_EQ(Quantizer::parse("none", F::Quant)(0.3), 0.3);
+}
+
+TEST(Quantizer, EachFlagKeepsItsSpellingsAndMessages) {
+  using F = Quantizer::Flag;
+  std::string coeffs = "(expected keep, sbq or csd:K with K >= 1)";
+  for (const char* bad :
+       {"none", "sbq:-6:3", "csd:0", "csd:100", "csd:-1", "fixed:8", "csd:", "bogus", "keep:1"})
+    EXPECT_NE(parseFailure(bad, F::Coeffs).find(coeffs), std::string::npos) << bad;
+  EXPECT_EQ(parseFailure("csd:99", F::Coeffs), "");
+  for (const char* bad : {"-6", "3:-6", "-49:3", "0:49", "-6:3:4", "a:b", "-6:3x"})
+    EXPECT_NE(parseFailure("sbq", F::Coeffs, bad).find("expected MIN:MAX, e.g. -6:3"),
+              std::string::npos)
+        << bad;
+  std::string quant = "expected none, sbq[:MIN:MAX], csd:K[:MIN:MAX] or fixed:F";
+  for (const char* bad : {"keep", "float", "csd:0", "csd:9", "fixed:31", "fixed", "none:1"})
+    EXPECT_NE(parseFailure(bad, F::Quant).find(quant), std::string::npos) << bad;
+  EXPECT_NE(parseFailure("sbq:3:1", F::Quant).find("expected MIN:MAX exponents"),
+            std::string::npos);
+  EXPECT_NE(parseFailure("sbq:-6", F::Quant).find("expected MIN:MAX exponents"), std::string::npos);
+  EXPECT_NE(parseFailure("sbq:x:3", F::Quant).find("'x' is not an integer"), std::string::npos);
 }

@@ -238,7 +238,7 @@ TEST(SindyQuantization, QatBeatsPtqOnCorrelatedFeatures) {
   }
   MatrixXd coef(1, 2);
   coef << 0.7, 0.7;
-  Quantizer sbq = Quantizer::parse("sbq");
+  Quantizer sbq = Quantizer::parse("sbq", Quantizer::Flag::Quant);
   MatrixXd ptq = quantizeAll(coef, sbq), qat = qatRefit(theta, y, coef, sbq);
   EXPECT_EQ(ptq(0, 0), 0.75);
   EXPECT_EQ(ptq(0, 1), 0.75);
@@ -249,12 +249,13 @@ TEST(SindyQuantization, QatBeatsPtqOnCorrelatedFeatures) {
 }
 
 TEST(SindyQuantization, ParsesTheQuantizers) {
-  EXPECT_EQ(Quantizer::parse("sbq")(0.140), 0.140625);  // 2^-3 + 2^-6
-  EXPECT_EQ(Quantizer::parse("sbq:-2:1")(0.140), 0.25); // the smallest is 2^-2
-  EXPECT_EQ(Quantizer::parse("csd:1")(0.3), 0.25);
-  EXPECT_EQ(Quantizer::parse("fixed:2")(0.3), 0.25);
-  EXPECT_THROW(Quantizer::parse("sbq:3:1"), UserError);
-  EXPECT_THROW(Quantizer::parse("float"), UserError);
+  EXPECT_EQ(Quantizer::parse("sbq", Quantizer::Flag::Quant)(0.140), 0.140625); // 2^-3 + 2^-6
+  EXPECT_EQ(Quantizer::parse("sbq:-2:1", Quantizer::Flag::Quant)(0.140),
+            0.25); // the smallest is 2^-2
+  EXPECT_EQ(Quantizer::parse("csd:1", Quantizer::Flag::Quant)(0.3), 0.25);
+  EXPECT_EQ(Quantizer::parse("fixed:2", Quantizer::Flag::Quant)(0.3), 0.25);
+  EXPECT_THROW(Quantizer::parse("sbq:3:1", Quantizer::Flag::Quant), UserError);
+  EXPECT_THROW(Quantizer::parse("float", Quantizer::Flag::Quant), UserError);
 }
 
 namespace fs = std::filesystem;
@@ -574,7 +575,7 @@ TEST(SindyRefine, FindsASwingUpAndEndsOnTheSbqGrid) {
     o.seeds.push_back(s);
   o.globalEvaluations = 1500;
   o.localEvaluations = 300;
-  o.quant = Quantizer::parse("sbq:-6:7");
+  o.quant = Quantizer::parse("sbq:-6:7", Quantizer::Flag::Quant);
   o.threads = 2;
   RefineResult r = refineClosedLoop(l, start, in, out, o);
   EXPECT_LT(r.before, -400);     // the detuned law does not swing up

@@ -50,16 +50,7 @@ Command registerCompile(CLI::App& app) {
     o.frontend.section = f->section;
     o.frontend.inputs = f->inputs;
     o.frontend.outputs = f->outputs;
-    o.coeffs = CoeffPolicy::parse(f->coeffs);
-    if (!f->sbqRange.empty()) {
-      int lo = 0, hi = 0;
-      char sep = 0;
-      if (std::sscanf(f->sbqRange.c_str(), "%d%c%d", &lo, &sep, &hi) != 3 || sep != ':' ||
-          lo > hi || lo < -48 || hi > 48)
-        userError(nullptr, {}, "E-usage",
-                  fmt::format("--sbq-range '{}': expected MIN:MAX, e.g. -6:3", f->sbqRange));
-      o.coeffs.range = {lo, hi};
-    }
+    o.coeffs = Quantizer::parse(f->coeffs, Quantizer::Flag::Coeffs, f->sbqRange);
     o.target = f->target;
     o.dsp = f->dsp;
     o.maxError = f->maxError;

@@ -155,7 +155,7 @@ Command registerDistill(CLI::App& app) {
                   fmt::format("--bound '{}': expected TERM=LO:HI, e.g. x0=-12:12", spec));
       o.bounds.push_back({spec.substr(0, eq), lo, hi});
     }
-    o.quant = sindy::Quantizer::parse(f->quant);
+    o.quant = Quantizer::parse(f->quant, Quantizer::Flag::Quant);
     if (f->qat && !o.quant.enabled())
       userError(nullptr, {}, "E-usage", "--qat needs a quantiser (--quant sbq, csd:K or fixed:F)");
     o.qat = f->qat;
@@ -220,7 +220,7 @@ Command registerDistill(CLI::App& app) {
     std::cerr << fmt::format("distill: {} terms, fit MSE {:.6g}, {}{}{}\n", r.nonzeros, r.mse,
                              sindy::heldOutSummary(r, r.testMse),
                              o.quant.enabled() ? fmt::format(", {} PTQ MSE {:.6g}, QAT MSE {:.6g}",
-                                                             o.quant.describe(), r.ptqMse, r.qatMse)
+                                                             o.quant.spelling(), r.ptqMse, r.qatMse)
                                                : "",
                              f->out.empty() ? "" : " -> " + f->out);
     return 0;

@@ -1,7 +1,7 @@
 #include "compiler/law/coefficients.h"
 
-#include "support/diagnostics.h"
 #include "compiler/law/polynomial.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 
@@ -129,38 +129,6 @@ mpq_class snapPrintedSbq(const mpq_class& printed, const std::string& text) {
     halfDigit /= 10;
   mpq_class nearest = nearestOf(grid, printed);
   return abs(nearest - printed) <= halfDigit ? nearest : printed;
-}
-
-CoeffPolicy CoeffPolicy::parse(const std::string& text) {
-  CoeffPolicy p;
-  if (text == "keep") return p;
-  if (text == "sbq") {
-    p.mode = Mode::Sbq;
-    return p;
-  }
-  if (text.rfind("csd:", 0) == 0) {
-    std::string k = text.substr(4);
-    if (!k.empty() && k.size() < 3 && std::all_of(k.begin(), k.end(), ::isdigit)) {
-      p.mode = Mode::Csd;
-      p.csdDigits = std::stoi(k);
-      p.range = {-24, 15};
-      if (p.csdDigits >= 1) return p;
-    }
-  }
-  userError(nullptr, {}, "E-usage",
-            fmt::format("unknown --coeffs '{}' (expected keep, sbq or csd:K with K >= 1)", text));
-}
-
-std::string CoeffPolicy::describe() const {
-  switch (mode) {
-  case Mode::Keep:
-    return "keep";
-  case Mode::Sbq:
-    return fmt::format("sbq[2^{}..2^{}]", range.minExp, range.maxExp);
-  case Mode::Csd:
-    return fmt::format("csd:{}[2^{}..2^{}]", csdDigits, range.minExp, range.maxExp);
-  }
-  return "?";
 }
 
 } // namespace shiftlaw

@@ -27,6 +27,7 @@ std::vector<SignedDigit> csdDigits(const mpq_class& dyadic);
 struct ExponentRange {
   int minExp = -6;
   int maxExp = 3;
+  bool operator==(const ExponentRange&) const = default;
 };
 
 /// All SBQ values in a range, sorted ascending.
@@ -44,15 +45,39 @@ mpq_class roundToGrid(const mpq_class& c, int fracBits);
 /// `printed` itself when there is none.
 mpq_class snapPrintedSbq(const mpq_class& printed, const std::string& text);
 
-/// How coefficients are implemented (--coeffs).
-struct CoeffPolicy {
-  enum class Mode { Keep, Sbq, Csd };
-  Mode mode = Mode::Keep;
-  int csdDigits = 3;
-  ExponentRange range; ///< sbq / csd exponent range
-  /// Parses "keep", "sbq", "csd:K"; throws UserError otherwise.
-  static CoeffPolicy parse(const std::string& text);
+/// How coefficients are quantised: one type for the compiler's --coeffs and the distiller's
+/// --quant, read by one parser (compiler/law/quantizer.cpp).
+struct Quantizer {
+  enum class Kind { Keep, Sbq, Csd, Fixed };
+  Kind kind = Kind::Keep; ///< keep: as written (the compiler rounds to its keep grid)
+  int digits = 2;         ///< csd: signed digits per coefficient
+  ExponentRange range;    ///< sbq, csd: the digits' exponents
+  int fracBits = 8;       ///< fixed: multiples of 2^-fracBits
+
+  /// The flag a spelling comes from. Both read the grammar
+  ///   keep | none | sbq[:MIN:MAX] | csd:K[:MIN:MAX] | fixed:F
+  /// but each accepts the part it always has, with its own messages and csd default range:
+  ///   Coeffs (compile --coeffs): keep | sbq | csd:K (1 <= K <= 99, exponents [-24, 15]);
+  ///     exponents come from --sbq-range (`rangeText`, MIN:MAX within [-48, 48]).
+  ///   Quant (distill --quant): none | sbq[:MIN:MAX] | csd:K[:MIN:MAX] (K <= 8, exponents
+  ///     [-6, 3]) | fixed:F (0 <= F <= 30).
+  /// sbq's default exponents are the thesis's [-6, 3] for both.
+  enum class Flag { Coeffs, Quant };
+  /// Throws UserError (E-usage) for a spelling `flag` does not accept.
+  static Quantizer parse(const std::string& text, Flag flag, const std::string& rangeText = "");
+
+  /// The report's form: keep, sbq[2^-6..2^3], csd:2[2^-24..2^15], fixed:8.
   std::string describe() const;
+  /// The --quant spelling that parses back to this quantiser: none, sbq:-6:3, csd:2:-6:3.
+  std::string spelling() const;
+  bool enabled() const { return kind != Kind::Keep; }
+  /// The quantised value; `keep` returns c.
+  mpq_class apply(const mpq_class& c) const;
+  double operator()(double c) const;
+  bool operator==(const Quantizer&) const = default;
 };
+
+/// compile's name for it (CompileOptions::coeffs).
+using CoeffPolicy = Quantizer;
 
 } // namespace shiftlaw

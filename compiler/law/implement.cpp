@@ -3,15 +3,8 @@
 namespace shiftlaw {
 
 mpq_class implementOne(const mpq_class& c, const CoeffPolicy& policy, int keepFracBits) {
-  switch (policy.mode) {
-  case CoeffPolicy::Mode::Keep:
-    return isDyadic(c) ? c : roundToGrid(c, keepFracBits);
-  case CoeffPolicy::Mode::Sbq:
-    return quantizeSbq(c, policy.range);
-  case CoeffPolicy::Mode::Csd:
-    return quantizeCsd(c, policy.csdDigits, policy.range);
-  }
-  return c;
+  if (policy.enabled()) return policy.apply(c);
+  return isDyadic(c) ? c : roundToGrid(c, keepFracBits);
 }
 
 ImplementedLaw implementCoefficients(const Law& law, const CoeffPolicy& policy, int keepFracBits) {

@@ -1,7 +1,7 @@
 #include "trainer/sindy/distill.h"
 
-#include "support/diagnostics.h"
 #include "compiler/passes/factor.h"
+#include "support/diagnostics.h"
 #include "trainer/sindy/columns.h"
 
 #include <fmt/format.h>
@@ -389,7 +389,7 @@ DistillResult distill(const DistillOptions& o) {
   std::string comment = fmt::format(
       "# Distilled by shiftlaw distill from {}: library {}, {} (threshold {}, alpha {}), quant "
       "{}{}{}; {} terms, fit MSE {:.6g}, {}.\n",
-      o.data, o.library, fo.optimizer, fo.threshold, fo.alpha, o.quant.describe(),
+      o.data, o.library, fo.optimizer, fo.threshold, fo.alpha, o.quant.spelling(),
       o.qat ? " (QAT)" : "",
       std::string(o.saturationAware ? ", saturation-aware" : "") +
           (r.refined ? fmt::format(", refined in closed loop on seeds {}..{} ({:.1f} -> {:.1f})",
@@ -463,7 +463,7 @@ DistillResult distill(const DistillOptions& o) {
                      {"thresholder", fo.thresholder},
                      {"normalize_columns", fo.normalizeColumns},
                      {"unbias", fo.unbias},
-                     {"quant", o.quant.describe()},
+                     {"quant", o.quant.spelling()},
                      {"drop_redundant", o.dropRedundant},
                      {"bounds", boundsJson(o.bounds)},
                      {"folds", o.folds},

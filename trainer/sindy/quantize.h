@@ -1,5 +1,6 @@
-// Coefficient quantisers for students (the compiler's own rules, compiler/law/coefficients.h):
-// SBQ with a configurable exponent range, CSD with K digits, linear fixed point. Post-training
+// Coefficient quantisation for students, with the compiler's own quantiser type and rules
+// (compiler/law/coefficients.h): SBQ with a configurable exponent range, CSD with K digits,
+// linear fixed point. Post-training
 // quantisation rounds a fitted model; quantisation-aware fitting (qatRefit) quantises one
 // coefficient at a time, largest first, freezes it, and refits the others by least squares
 // against what the frozen ones leave unexplained, so later coefficients absorb earlier
@@ -13,17 +14,8 @@
 
 namespace shiftlaw::sindy {
 
-struct Quantizer {
-  enum class Kind { None, Sbq, Csd, Fixed } kind = Kind::None;
-  ExponentRange range; ///< sbq, csd
-  int digits = 2;      ///< csd
-  int fracBits = 8;    ///< fixed
-  /// "none", "sbq", "sbq:MIN:MAX", "csd:K", "csd:K:MIN:MAX", "fixed:F"; throws UserError.
-  static Quantizer parse(const std::string& text);
-  std::string describe() const;
-  double operator()(double c) const;
-  bool enabled() const { return kind != Kind::None; }
-};
+/// The compiler's quantiser (--quant spellings: Quantizer::parse(text, Quantizer::Flag::Quant)).
+using shiftlaw::Quantizer;
 
 /// Every coefficient quantised (post-training).
 MatrixXd quantizeAll(const MatrixXd& coef, const Quantizer& q);
