@@ -1,7 +1,9 @@
 // The plants against reference/environments.md (Gymnasium 1.0.0, numpy seeding) and
 // reference/delfly.md (the corrected DelFly model), and the episode runner.
 #include "sim/episode.h"
+#include "sim/plant_setup.h"
 #include "sim/rng.h"
+#include "support/diagnostics.h"
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -258,3 +260,26 @@ TEST(DelFly, OpenLoopDivergence) {
 }
 
 } // namespace
+
+// The one plant set-up (sim/plant_setup.h): the DelFly takes --task and --control-hz, checked;
+// other plants ignore them.
+TEST(PlantSetup, ConfiguresTheDelFlyOnly) {
+  PlantSetup a = plantSetup(EnvId::DelFly, "A", 500);
+  DelFly d;
+  configurePlant(d, a);
+  EXPECT_EQ(d.task, DelFly::Task::A);
+  EXPECT_EQ(d.substeps, 2);
+  EXPECT_DOUBLE_EQ(controlPeriod(d), 0.002);
+  DelFly byDefault, configured;
+  configurePlant(configured, plantSetup(EnvId::DelFly, "B", 200));
+  EXPECT_EQ(configured.substeps, byDefault.substeps);
+  EXPECT_EQ(configured.task, byDefault.task);
+  EXPECT_THROW(plantSetup(EnvId::DelFly, "C", 200), shiftlaw::UserError);
+  EXPECT_THROW(plantSetup(EnvId::DelFly, "A", 300), shiftlaw::UserError);
+  EXPECT_NO_THROW(plantSetup(EnvId::Pendulum, "C", 300));
+  int substeps = withPlant(EnvId::DelFly, a, [](auto plant) {
+    if constexpr (std::is_same_v<decltype(plant), DelFly>) return plant.substeps;
+    return 0;
+  });
+  EXPECT_EQ(substeps, 2);
+}

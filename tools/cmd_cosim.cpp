@@ -44,15 +44,15 @@ Command registerCosim(CLI::App& app) {
   addPlantFlags(app, f->plant);
   return [f]() -> int {
     sim::EnvId env = sim::parseEnv(f->env);
+    sim::PlantSetup setup = f->plant.setup(env);
     std::vector<uint64_t> seeds = sim::parseSeeds(f->seeds);
     LoadedDesign design = loadDesign("", f->dir, "law", "", "", true);
     auto lib = sim::RtlLibrary::load(design.dir, !f->vcd.empty());
     nlohmann::ordered_json out;
     std::string csv;
     double controlPeriod = 0;
-    int status = sim::withPlant(env, [&](auto prototype) -> int {
+    int status = sim::withPlant(env, setup, [&](auto prototype) -> int {
       using Plant = decltype(prototype);
-      configurePlant(prototype, f->plant);
       checkShape<Plant>(env, design.tape);
       std::vector<sim::EpisodeRecord> rtl;
       try {

@@ -75,6 +75,7 @@ Command registerEval(CLI::App& app) {
   addPlantFlags(app, f->plant);
   return [f] {
     sim::EnvId env = sim::parseEnv(f->env);
+    sim::PlantSetup plant = f->plant.setup(env);
     if (!f->policy.empty()) {
       if (!f->law.empty() || !f->rtl.empty())
         userError(nullptr, {}, "E-usage", "give --policy DIR or --law/--rtl, not both");
@@ -84,8 +85,7 @@ Command registerEval(CLI::App& app) {
                   fmt::format("the policy was trained on {}, not {}", sim::envName(policy.env),
                               sim::envName(env)));
       rl::EnvOptions eo;
-      eo.delflyTask = f->plant.task;
-      eo.delflyControlHz = f->plant.controlHz;
+      eo.plant = plant;
       std::vector<sim::EpisodeRecord> episodes =
           rl::evaluatePolicy(policy, sim::parseSeeds(f->seeds), eo, f->threads);
       return report(sim::envName(env), "policy", episodes, f->json);
@@ -101,9 +101,8 @@ Command registerEval(CLI::App& app) {
     std::vector<uint64_t> seeds = sim::parseSeeds(f->seeds);
     LoadedDesign design =
         loadDesign(f->law, f->rtl, f->dialect, f->inputs, f->outputs, f->mode == "rtl" || native);
-    std::vector<sim::EpisodeRecord> episodes = sim::withPlant(env, [&](auto prototype) {
+    std::vector<sim::EpisodeRecord> episodes = sim::withPlant(env, plant, [&](auto prototype) {
       using Plant = decltype(prototype);
-      configurePlant(prototype, f->plant);
       checkShape<Plant>(env, design.tape);
       if (f->mode == "float")
         return sim::evaluate(

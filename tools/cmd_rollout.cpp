@@ -72,6 +72,7 @@ Command registerRollout(CLI::App& app) {
   return [f] {
     rl::Policy policy = rl::Policy::load(f->policy);
     sim::EnvId env = sim::parseEnv(f->env);
+    sim::PlantSetup setup = f->plant.setup(env);
     if (env != policy.env)
       userError(nullptr, {}, "E-usage",
                 fmt::format("the policy was trained on {}, not {}", sim::envName(policy.env),
@@ -99,8 +100,7 @@ Command registerRollout(CLI::App& app) {
       rec.driver = &*driver;
     }
     double total = 0;
-    sim::withPlant(env, [&](auto plant) {
-      configurePlant(plant, f->plant);
+    sim::withPlant(env, setup, [&](auto plant) {
       for (long e = 0; e < f->episodes; ++e)
         total += sim::runEpisode(plant, rec, f->firstSeed + static_cast<uint64_t>(e)).ret;
       return 0;

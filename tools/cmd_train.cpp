@@ -102,13 +102,8 @@ Command registerTrain(CLI::App& app) {
   return [f] {
     rl::ExperimentOptions o;
     o.env = sim::parseEnv(f->env);
-    if (o.env == sim::EnvId::DelFly) {
-      sim::DelFly probe;
-      configurePlant(probe, f->plant); // validates --task and --control-hz
-    }
     o.envOptions.shapeReward = o.env == sim::EnvId::MountainCar && !f->noShaping;
-    o.envOptions.delflyTask = f->plant.task;
-    o.envOptions.delflyControlHz = f->plant.controlHz;
+    o.envOptions.plant = f->plant.setup(o.env);
     o.algos = f->algo == "all" ? rl::allAlgorithms(o.env) : std::vector<std::string>{f->algo};
     o.preset = f->preset;
     o.seeds = parseSeedList(f->seeds);

@@ -5,6 +5,7 @@
 #include "compiler/driver/compile.h"
 #include "runtime/tape.h"
 #include "sim/episode.h"
+#include "sim/plant_setup.h"
 #include "sim/plants/registry.h"
 #include "tools/options.h"
 
@@ -15,25 +16,17 @@
 
 namespace shiftlaw::tools {
 
+/// --task and --control-hz as given; sim::plantSetup checks and applies them.
 struct PlantFlags {
   std::string task = "B"; ///< DelFly task A or B
   double controlHz = 200; ///< DelFly control rate
+  sim::PlantSetup setup(sim::EnvId env) const { return sim::plantSetup(env, task, controlHz); }
 };
 
 inline void addPlantFlags(CLI::App& app, PlantFlags& f) {
   addChoice(app, "--task", f.task, "delfly: A (pitch tracking) or B (recovery)", {"A", "B"});
   addNumber(app, "--control-hz", f.controlHz, "delfly: control rate, a divisor of 1000", 1.0,
             1000.0);
-}
-
-template <typename Plant> void configurePlant(Plant&, const PlantFlags&) {}
-template <> inline void configurePlant(sim::DelFly& d, const PlantFlags& f) {
-  if (f.task != "A" && f.task != "B") userError(nullptr, {}, "E-usage", "--task must be A or B");
-  int divisor = static_cast<int>(1000 / f.controlHz + 0.5);
-  if (f.controlHz <= 0 || divisor < 1 || std::abs(1000.0 / divisor - f.controlHz) > 1e-9)
-    userError(nullptr, {}, "E-usage", "--control-hz must divide 1000 (e.g. 100, 200, 500, 1000)");
-  d.task = f.task == "A" ? sim::DelFly::Task::A : sim::DelFly::Task::B;
-  d.setControlRate(f.controlHz);
 }
 
 /// The warning for a law whose input names are its own (they bind by position).

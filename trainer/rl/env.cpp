@@ -93,12 +93,8 @@ void toPlantAction(sim::EnvId id, const float* u, double* action) {
 }
 
 std::unique_ptr<Env> makeEnv(sim::EnvId id, const EnvOptions& options) {
-  return sim::withPlant(id, [&](auto prototype) -> std::unique_ptr<Env> {
+  return sim::withPlant(id, options.plant, [&](auto prototype) -> std::unique_ptr<Env> {
     using Plant = decltype(prototype);
-    if constexpr (std::is_same_v<Plant, sim::DelFly>) {
-      prototype.setControlRate(options.delflyControlHz);
-      prototype.task = options.delflyTask == "A" ? sim::DelFly::Task::A : sim::DelFly::Task::B;
-    }
     return std::make_unique<PlantEnv<Plant>>(prototype, options);
   });
 }

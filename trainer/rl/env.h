@@ -7,6 +7,7 @@
 // networks.
 #pragma once
 
+#include "sim/plant_setup.h"
 #include "sim/plants/plant.h"
 #include "sim/plants/registry.h"
 
@@ -36,8 +37,7 @@ public:
 
 struct EnvOptions {
   bool shapeReward = false; ///< MountainCar: + 5 |v| - 1, + 10 at the goal
-  double delflyControlHz = 200;
-  std::string delflyTask = "B";
+  sim::PlantSetup plant;    ///< the DelFly's task and control rate
 };
 
 std::unique_ptr<Env> makeEnv(sim::EnvId id, const EnvOptions& options = {});

@@ -1,7 +1,7 @@
 #include "trainer/sindy/dagger.h"
 
-#include "support/diagnostics.h"
 #include "sim/episode.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/policy.h"
 #include "trainer/sindy/refine.h"
 
@@ -80,7 +80,7 @@ DaggerResult distillWithDagger(const DistillOptions& base, const DaggerOptions& 
                       sim::actionNames(*base.env),
                       rows};
     double total = 0;
-    sim::withPlant(*base.env, [&](auto plant) {
+    sim::withPlant(*base.env, base.plant, [&](auto plant) {
       for (int e = 0; e < o.episodes; ++e) {
         // The same starts every round, so the rounds' returns compare like with like.
         uint64_t seed = o.firstSeed + static_cast<uint64_t>(e);

@@ -367,6 +367,7 @@ DistillResult distill(const DistillOptions& o) {
       userError(nullptr, {}, "E-usage", "--refine-seeds tunes in closed loop: give --env");
     RefineOptions ro;
     ro.env = *o.env;
+    ro.plant = o.plant;
     ro.seeds = o.refineSeeds;
     ro.globalEvaluations = o.refineEvaluations;
     ro.quant = o.quant;

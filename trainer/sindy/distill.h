@@ -3,6 +3,7 @@
 // a JSON record (DESIGN 1.1). Episodes, not time steps, are split between fit and test.
 #pragma once
 
+#include "sim/plant_setup.h"
 #include "sim/plants/registry.h"
 #include "trainer/sindy/dataset.h"
 #include "trainer/sindy/library.h"
@@ -33,6 +34,7 @@ struct DistillOptions {
   Quantizer quant;
   bool qat = false;
   std::optional<sim::EnvId> env; ///< for the law's input and output ranges
+  sim::PlantSetup plant;         ///< how `env` runs in closed loop (refine, search, DAgger)
   double testFraction = 0.2;     ///< the last episodes, held out
   /// > 1: K-fold cross-validation over the fitting episodes (contiguous groups of episodes;
   /// each fold refitted on the others with the same settings, no refinement).

@@ -12,6 +12,7 @@
 #pragma once
 
 #include "sim/controllers.h"
+#include "sim/plant_setup.h"
 #include "sim/plants/registry.h"
 #include "trainer/sindy/library.h"
 #include "trainer/sindy/quantize.h"
@@ -24,6 +25,7 @@ namespace shiftlaw::sindy {
 
 struct RefineOptions {
   sim::EnvId env = sim::EnvId::Pendulum;
+  sim::PlantSetup plant;
   std::vector<uint64_t> seeds;  ///< training episodes (keep them apart from the report seeds)
   int globalEvaluations = 2000; ///< global search (CRS2) of the float coefficients
   int localEvaluations = 400;   ///< local polish (Subplex)
@@ -53,7 +55,8 @@ sim::FloatLaw studentLaw(const Library& library, const Eigen::MatrixXd& coef,
 double polynomialReturn(sim::EnvId env, const Library& library, const Eigen::MatrixXd& coef,
                         const std::vector<std::pair<double, double>>& inputRanges,
                         const std::vector<std::pair<double, double>>& targetRanges,
-                        const std::vector<uint64_t>& seeds, unsigned threads);
+                        const std::vector<uint64_t>& seeds, unsigned threads,
+                        const sim::PlantSetup& plant = {});
 
 RefineResult refineClosedLoop(const Library& library, const Eigen::MatrixXd& coef,
                               const std::vector<std::pair<double, double>>& inputRanges,

@@ -1,10 +1,10 @@
 #include "trainer/sindy/search.h"
 
 #include "compiler/driver/compile.h"
-#include "support/diagnostics.h"
 #include "runtime/tape.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
+#include "support/diagnostics.h"
 #include "trainer/sindy/columns.h"
 
 #include <fmt/format.h>
@@ -54,9 +54,9 @@ std::vector<Candidate> gridPoints(const std::string& grid, const DistillOptions&
   userError(nullptr, {}, "E-usage", fmt::format("unknown --grid '{}' (thesis or students)", grid));
 }
 
-double closedLoop(sim::EnvId env, const runtime::Tape& tape, const std::vector<uint64_t>& seeds,
-                  unsigned threads) {
-  std::vector<sim::EpisodeRecord> e = sim::withPlant(env, [&](auto prototype) {
+double closedLoop(sim::EnvId env, const sim::PlantSetup& plant, const runtime::Tape& tape,
+                  const std::vector<uint64_t>& seeds, unsigned threads) {
+  std::vector<sim::EpisodeRecord> e = sim::withPlant(env, plant, [&](auto prototype) {
     return sim::evaluate(
         prototype, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
   });
@@ -94,8 +94,8 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
       }
       CompiledDesign design = compileLawText("student.law", r.lawText, CompileOptions{});
       c.multiplies = nlohmann::json::parse(design.reportJson)["ops"]["dsp_mults"].get<int>();
-      c.ret =
-          closedLoop(*o.base.env, runtime::tapeFromJson(design.tapeJson), o.evalSeeds, o.threads);
+      c.ret = closedLoop(*o.base.env, o.base.plant, runtime::tapeFromJson(design.tapeJson),
+                         o.evalSeeds, o.threads);
       c.ok = std::isfinite(c.ret);
     } catch (const UserError& e) {
       c.error = e.what();
