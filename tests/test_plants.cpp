@@ -1,5 +1,6 @@
 // The plants against reference/environments.md (Gymnasium 1.0.0, numpy seeding) and
 // reference/delfly.md (the corrected DelFly model), and the episode runner.
+#include "sim/cosim.h"
 #include "sim/episode.h"
 #include "sim/plant_setup.h"
 #include "sim/rng.h"
@@ -282,4 +283,18 @@ TEST(PlantSetup, ConfiguresTheDelFlyOnly) {
     return 0;
   });
   EXPECT_EQ(substeps, 2);
+}
+
+// cosim's RTL == fixed-point check names the first seed that differs.
+TEST(Cosim, RtlFixedMismatchNamesTheFirstSeed) {
+  std::vector<EpisodeRecord> rtl(3), fixed(3);
+  for (int i = 0; i < 3; ++i) {
+    rtl[i].ret = fixed[i].ret = -10.0 * i;
+    rtl[i].steps = fixed[i].steps = 200;
+  }
+  EXPECT_EQ(rtlFixedMismatch({7, 8, 9}, rtl, fixed), "");
+  fixed[1].steps = 199;
+  fixed[2].ret = 1;
+  EXPECT_EQ(rtlFixedMismatch({7, 8, 9}, rtl, fixed),
+            "seed 8: RTL return -10 (200 steps) differs from fixed-point -10 (199 steps)");
 }

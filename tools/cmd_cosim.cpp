@@ -1,11 +1,5 @@
-// shiftlaw cosim DIR: the compiled Verilog, verilated, in closed loop with a plant. Every
-// control step is checked bit for bit against the interpreter; the RTL returns must equal the
-// fixed-point returns exactly; the float law (as written) runs on the same seeds for comparison.
-#include "sim/controllers.h"
-#include "sim/episode.h"
-#include "sim/plot.h"
-#include "sim/rtl_batch.h"
-#include "sim/rtl_model.h"
+// shiftlaw cosim DIR: flags, then sim::cosimulate (sim/cosim.h does the work and the checks).
+#include "sim/cosim.h"
 #include "support/atomic_file.h"
 #include "support/text.h"
 #include "tools/commands.h"
@@ -13,7 +7,6 @@
 #include "tools/plant_options.h"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include <iostream>
 #include <memory>
@@ -45,90 +38,39 @@ Command registerCosim(CLI::App& app) {
   return [f]() -> int {
     sim::EnvId env = sim::parseEnv(f->env);
     sim::PlantSetup setup = f->plant.setup(env);
-    std::vector<uint64_t> seeds = sim::parseSeeds(f->seeds);
+    sim::CosimOptions co;
+    co.seeds = sim::parseSeeds(f->seeds);
+    co.threads = f->threads;
+    co.vcd = f->vcd;
+    co.trajectories = !f->csv.empty() || !f->plot.empty();
     LoadedDesign design = loadDesign("", f->dir, "law", "", "", true);
     auto lib = sim::RtlLibrary::load(design.dir, !f->vcd.empty());
-    nlohmann::ordered_json out;
-    std::string csv;
-    double controlPeriod = 0;
-    int status = sim::withPlant(env, setup, [&](auto prototype) -> int {
-      using Plant = decltype(prototype);
-      checkShape<Plant>(env, design.tape);
-      std::vector<sim::EpisodeRecord> rtl;
-      try {
-        if (!f->vcd.empty()) {
-          sim::RtlLaw traced(lib, design.tape);
-          traced.openVcd(f->vcd);
-          sim::runEpisode(prototype, traced, seeds.front());
-        }
-        rtl = sim::evaluate(
-            prototype, [&] { return std::make_unique<sim::RtlLaw>(lib, design.tape); }, seeds,
-            f->threads);
-      } catch (const sim::RtlMismatch& e) {
-        std::cout << "cosim: FAILED\n" << e.what() << "\n";
-        return 1;
-      }
-      warnIfClamped(rtl);
-      auto fixed = sim::evaluate(
-          prototype, [&] { return std::make_unique<sim::FixedLaw>(design.tape); }, seeds,
-          f->threads);
-      auto flt = sim::evaluate(
-          prototype,
-          [&] {
-            return std::make_unique<sim::FloatLaw>(
-                sim::FloatLaw::fromLawImpl(design.implJson, false));
-          },
-          seeds, f->threads);
-      for (size_t i = 0; i < seeds.size(); ++i)
-        if (rtl[i].ret != fixed[i].ret || rtl[i].steps != fixed[i].steps) {
-          std::cout << fmt::format("cosim: FAILED\nseed {}: RTL return {} ({} steps) differs from "
-                                   "fixed-point {} ({} steps)\n",
-                                   seeds[i], rtl[i].ret, rtl[i].steps, fixed[i].ret,
-                                   fixed[i].steps);
-          return 1;
-        }
-      if (!f->csv.empty() || !f->plot.empty()) {
-        sim::TrajectoryLog rtlLog, floatLog;
-        sim::RtlLaw r(lib, design.tape);
-        sim::runEpisode(prototype, r, seeds.front(), &rtlLog);
-        sim::FloatLaw fl = sim::FloatLaw::fromLawImpl(design.implJson, false);
-        sim::runEpisode(prototype, fl, seeds.front(), &floatLog);
-        csv = sim::trajectoryCsv(env, {{"rtl", &rtlLog}, {"float", &floatLog}});
-      }
-      sim::Summary sr = sim::summarize(rtl), sf = sim::summarize(flt);
-      out = nlohmann::ordered_json::parse(sim::summaryJson(sim::envName(env), "rtl", rtl));
-      out["fixed_mean"] = sim::summarize(fixed).mean;
-      out["float_mean"] = sf.mean;
-      out["float_std"] = sf.std;
-      out["rtl_equals_fixed"] = true;
-      int latency = lib->api().latency();
-      controlPeriod = sim::controlPeriod(prototype);
-      out["latency_cycles"] = latency;
-      out["latency_us"] = latency / f->clockMhz;
-      if (controlPeriod > 0)
-        out["latency_fraction_of_control_period"] = latency / (f->clockMhz * 1e6) / controlPeriod;
-      std::cout << fmt::format(
-          "cosim {} over {}: RTL == interpreter on every step; RTL mean {:.3f} "
-          "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); latency {} "
-          "= {:.2f} us at {} MHz\n",
-          sim::envName(env), plural(static_cast<long long>(seeds.size()), "episode"), sr.mean,
-          sr.std, sf.mean, sf.std, plural(latency, "cycle"), latency / f->clockMhz, f->clockMhz);
-      return 0;
+    sim::CosimRun run = sim::withPlant(env, setup, [&](auto prototype) {
+      checkShape<decltype(prototype)>(env, design.tape);
+      return sim::cosimulate(prototype, env, lib, design.tape, design.implJson, co);
     });
-    if (status != 0) return status;
-    // Reorder so the summary reads first and the episodes last.
-    nlohmann::ordered_json episodes = out["episodes"];
-    out.erase("episodes");
-    out["episodes"] = episodes;
-    if (!f->json.empty()) writeFileAtomic(f->json, out.dump(1) + "\n");
-    if (!f->csv.empty()) writeFileAtomic(f->csv, csv);
+    if (!run.failure.empty()) {
+      std::cout << "cosim: FAILED\n" << run.failure << "\n";
+      return 1;
+    }
+    warnIfClamped(run.rtl);
+    int latency = lib->api().latency();
+    sim::Summary sr = sim::summarize(run.rtl), sf = sim::summarize(run.flt);
+    std::cout << fmt::format(
+        "cosim {} over {}: RTL == interpreter on every step; RTL mean {:.3f} "
+        "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); latency {} "
+        "= {:.2f} us at {} MHz\n",
+        sim::envName(env), plural(static_cast<long long>(co.seeds.size()), "episode"), sr.mean,
+        sr.std, sf.mean, sf.std, plural(latency, "cycle"), latency / f->clockMhz, f->clockMhz);
+    if (!f->json.empty()) writeFileAtomic(f->json, sim::cosimJson(env, run, latency, f->clockMhz));
+    if (!f->csv.empty()) writeFileAtomic(f->csv, run.csv);
     if (!f->plot.empty()) {
       std::vector<std::string> ports;
       for (const auto& p : design.tape.inputs)
         ports.push_back(p.name);
       for (const auto& p : design.tape.outputs)
         ports.push_back(p.name);
-      sim::renderFigure(sim::trajectoryFigure(env, ports, csv, controlPeriod, seeds.front()),
+      sim::renderFigure(sim::trajectoryFigure(env, ports, run.csv, run.controlDt, co.seeds.front()),
                         f->plot);
     }
     return 0;
