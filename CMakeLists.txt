@@ -89,7 +89,7 @@ target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_targets
   nlohmann_json::nlohmann_json)
 
 # sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
-add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp sim/plant_setup.cpp sim/cosim.cpp
+add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp sim/plant_setup.cpp sim/cosim.cpp sim/rollout_csv.cpp
   sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp sim/rtl_model.cpp
   sim/native_model.cpp
   synth/synthesize.cpp synth/serial_wrapper.cpp synth/naive_baseline.cpp)

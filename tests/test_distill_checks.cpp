@@ -1,6 +1,7 @@
 // What distill refuses or flags (docs/distill.md, "Checks"): a repeated CSV column, a target
 // that is also an input, columns that are not --env's, and data with nothing held out, both
 // through the library (trainer/sindy) and the command line (exit 2, the message names it).
+#include "sim/rollout_csv.h"
 #include "support/diagnostics.h"
 #include "support/run.h"
 #include "trainer/sindy/distill.h"
@@ -25,7 +26,7 @@ using shiftlaw::testing::scratchDir;
 const char* kPendulumHeader =
     "episode,step,cos_th,sin_th,thdot,norm_cos_th,norm_sin_th,norm_thdot,torque";
 
-/// A rollout-shaped pendulum CSV (the layout of tools/cmd_rollout.cpp) of `episodes` x 30 rows.
+/// A rollout-shaped pendulum CSV (the layout of sim/rollout_csv.h) of `episodes` x 30 rows.
 std::string pendulumCsv(int episodes) {
   std::string out = std::string(kPendulumHeader) + "\n";
   for (int e = 0; e < episodes; ++e)
@@ -66,6 +67,46 @@ RunResult distill(const fs::path& dir, const std::string& args) {
 }
 
 // A repeated header name would make --inputs pick one of two columns silently.
+// The rollout CSV's writer (shiftlaw rollout) and its reader (the distiller's data set, and
+// DAgger's rows in the data's columns) agree on every column.
+TEST(RolloutCsv, WriterAndReaderAgree) {
+  for (sim::EnvId env : {sim::EnvId::Pendulum, sim::EnvId::DelFly}) {
+    sim::RolloutCsv layout(env);
+    size_t nObs = sim::observationNames(env).size(), nAct = sim::actionNames(env).size();
+    std::vector<sim::RolloutStep> steps;
+    for (int k = 0; k < 3; ++k) {
+      sim::RolloutStep s;
+      s.episode = 100000 + k / 2;
+      s.step = k;
+      for (size_t i = 0; i < nObs; ++i) {
+        s.observation.push_back(0.1f * static_cast<float>(i + 1) - 0.37f * static_cast<float>(k));
+        s.normalized.push_back(s.observation.back() / 3);
+      }
+      for (size_t i = 0; i < nAct; ++i)
+        s.action.push_back(-1.0 / 3 + 0.25 * static_cast<double>(i + k));
+      steps.push_back(s);
+    }
+    std::string text = layout.header();
+    for (const auto& s : steps)
+      text += layout.line(s);
+    sindy::Dataset data = sindy::parseCsv(SourceFile("roll.csv", text));
+    ASSERT_EQ(data.columns, layout.columns());
+    ASSERT_EQ(data.values.rows(), 3);
+    for (size_t k = 0; k < steps.size(); ++k) {
+      std::vector<double> row = layout.values(data.columns, steps[k]);
+      for (size_t c = 0; c < row.size(); ++c) // floats print as the shortest text that reads back
+        EXPECT_EQ(static_cast<float>(data.values(static_cast<long>(k), static_cast<long>(c))),
+                  static_cast<float>(row[c]))
+            << data.columns[c];
+    }
+    // A data set with some of the columns, reordered, and one of its own: 0 there.
+    std::vector<std::string> some = {"custom", layout.columns().back(), "episode"};
+    std::vector<double> row = layout.values(some, steps[2]);
+    EXPECT_EQ(row, (std::vector<double>{0, steps[2].action.back(), 100001}));
+  }
+  EXPECT_EQ(sim::RolloutCsv(sim::EnvId::Pendulum).header(), std::string(kPendulumHeader) + "\n");
+}
+
 TEST(DistillChecks, RepeatedColumnIsAnErrorAtItsSecondOccurrence) {
   fs::path dir = scratchDir("checks-duplicate");
   std::ofstream(dir / "data.csv") << "episode,x,u,x\n0,1,2,3\n1,4,5,6\n";

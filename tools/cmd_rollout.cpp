@@ -2,6 +2,7 @@
 #include "compiler/driver/compile.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
+#include "sim/rollout_csv.h"
 #include "support/atomic_file.h"
 #include "support/text.h"
 #include "tools/commands.h"
@@ -13,7 +14,6 @@
 
 #include <iostream>
 #include <optional>
-#include <sstream>
 
 namespace shiftlaw::tools {
 
@@ -23,24 +23,22 @@ namespace {
 /// driver (DAgger), the driver's action moves the plant while the teacher's is recorded.
 struct Recorder {
   const rl::Policy* policy;
-  std::ostringstream* csv;
+  const sim::RolloutCsv* layout;
+  std::string* csv;
   uint64_t episode = 0;
   int step = 0, actions = 1;
   sim::FloatLaw* driver = nullptr;
   void beginEpisode(uint64_t seed) { episode = seed, step = 0; }
   void act(const float* obs, double* action) {
     policy->plantAction(obs, action);
-    std::vector<double> teacher(action, action + actions);
-    std::vector<float> n(static_cast<size_t>(policy->obsSize));
-    policy->normalizedObservation(obs, n.data());
-    *csv << episode << "," << step++;
-    for (int i = 0; i < policy->obsSize; ++i)
-      *csv << "," << fmt::format("{}", obs[i]);
-    for (float v : n)
-      *csv << "," << fmt::format("{}", v);
-    for (int i = 0; i < actions; ++i)
-      *csv << "," << fmt::format("{}", teacher[static_cast<size_t>(i)]);
-    *csv << "\n";
+    sim::RolloutStep s;
+    s.episode = static_cast<double>(episode);
+    s.step = step++;
+    s.observation.assign(obs, obs + policy->obsSize);
+    s.normalized.resize(static_cast<size_t>(policy->obsSize));
+    policy->normalizedObservation(obs, s.normalized.data());
+    s.action.assign(action, action + actions);
+    *csv += layout->line(s);
     if (driver) {
       std::fill(action, action + actions, 0.0);
       driver->act(obs, action);
@@ -77,17 +75,9 @@ Command registerRollout(CLI::App& app) {
       userError(nullptr, {}, "E-usage",
                 fmt::format("the policy was trained on {}, not {}", sim::envName(policy.env),
                             sim::envName(env)));
-    std::vector<std::string> obs = sim::observationNames(env), act = sim::actionNames(env);
-    std::ostringstream csv;
-    csv << "episode,step";
-    for (const auto& n : obs)
-      csv << "," << n;
-    for (const auto& n : obs)
-      csv << ",norm_" << n;
-    for (const auto& n : act)
-      csv << "," << n;
-    csv << "\n";
-    Recorder rec{&policy, &csv, 0, 0, static_cast<int>(act.size())};
+    sim::RolloutCsv layout(env);
+    std::string csv = layout.header();
+    Recorder rec{&policy, &layout, &csv, 0, 0, static_cast<int>(sim::actionNames(env).size())};
     std::optional<sim::FloatLaw> driver;
     if (!f->drive.empty()) {
       LoadedDesign d = loadDesign(f->drive, "", "law", "", "", false);
@@ -105,7 +95,7 @@ Command registerRollout(CLI::App& app) {
         total += sim::runEpisode(plant, rec, f->firstSeed + static_cast<uint64_t>(e)).ret;
       return 0;
     });
-    writeFileAtomic(f->out, csv.str());
+    writeFileAtomic(f->out, csv);
     std::cout << fmt::format(
         "rollout: {} (seeds {}..{}), mean return {:.3f}{} -> {}\n", plural(f->episodes, "episode"),
         f->firstSeed, f->firstSeed + f->episodes - 1, total / static_cast<double>(f->episodes),

@@ -1,6 +1,7 @@
 #include "trainer/sindy/dagger.h"
 
 #include "sim/episode.h"
+#include "sim/rollout_csv.h"
 #include "support/diagnostics.h"
 #include "trainer/rl/policy.h"
 #include "trainer/sindy/refine.h"
@@ -15,40 +16,29 @@ namespace shiftlaw::sindy {
 
 namespace {
 
-/// The student moves the plant; each step's row (in the data's columns) records what the
-/// teacher would have done.
+/// The student moves the plant; each step's row (in the data's columns, as the rollout CSV
+/// defines them) records what the teacher would have done.
 struct Relabeler {
   const rl::Policy& teacher;
   sim::FloatLaw& student;
   const std::vector<std::string>& columns;
-  std::vector<std::string> obsNames, actNames;
+  sim::RolloutCsv layout;
+  int actions;
   std::vector<std::vector<double>>& rows;
   double episode = 0;
   int step = 0;
 
   void beginEpisode(uint64_t) { step = 0; }
   void act(const float* obs, double* action) {
-    std::vector<double> label(actNames.size());
-    teacher.plantAction(obs, label.data());
-    std::vector<float> normalized(static_cast<size_t>(teacher.obsSize));
-    teacher.normalizedObservation(obs, normalized.data());
-    std::vector<double> row(columns.size(), 0.0);
-    for (size_t c = 0; c < columns.size(); ++c) {
-      const std::string& name = columns[c];
-      auto at = [&](const std::vector<std::string>& names, const std::string& n) {
-        return std::find(names.begin(), names.end(), n) - names.begin();
-      };
-      if (name == "episode") row[c] = episode;
-      if (name == "step") row[c] = step;
-      if (auto i = at(obsNames, name); i < static_cast<long>(obsNames.size())) row[c] = obs[i];
-      if (name.rfind("norm_", 0) == 0)
-        if (auto i = at(obsNames, name.substr(5)); i < static_cast<long>(obsNames.size()))
-          row[c] = normalized[static_cast<size_t>(i)];
-      if (auto i = at(actNames, name); i < static_cast<long>(actNames.size()))
-        row[c] = label[static_cast<size_t>(i)];
-    }
-    rows.push_back(std::move(row));
-    ++step;
+    sim::RolloutStep s;
+    s.episode = episode;
+    s.step = step++;
+    s.observation.assign(obs, obs + teacher.obsSize);
+    s.normalized.resize(static_cast<size_t>(teacher.obsSize));
+    teacher.normalizedObservation(obs, s.normalized.data());
+    s.action.resize(static_cast<size_t>(actions));
+    teacher.plantAction(obs, s.action.data());
+    rows.push_back(layout.values(columns, s));
     student.act(obs, action);
   }
 };
@@ -76,8 +66,8 @@ DaggerResult distillWithDagger(const DistillOptions& base, const DaggerOptions& 
     Relabeler relabel{teacher,
                       student,
                       data.columns,
-                      sim::observationNames(*base.env),
-                      sim::actionNames(*base.env),
+                      sim::RolloutCsv(*base.env),
+                      static_cast<int>(sim::actionNames(*base.env).size()),
                       rows};
     double total = 0;
     sim::withPlant(*base.env, base.plant, [&](auto plant) {
