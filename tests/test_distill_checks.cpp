@@ -107,6 +107,18 @@ TEST(RolloutCsv, WriterAndReaderAgree) {
   EXPECT_EQ(sim::RolloutCsv(sim::EnvId::Pendulum).header(), std::string(kPendulumHeader) + "\n");
 }
 
+// Library callers get the command line's defaults: they live in FitOptions, not in the CLI.
+TEST(DistillDefaults, FollowTheOptimizer) {
+  sindy::FitOptions o;
+  EXPECT_EQ(o.alphaValue(), 0.05);
+  EXPECT_EQ(o.tolValue(), 1e-5);
+  o.optimizer = "lasso";
+  EXPECT_EQ(o.alphaValue(), 1.0);
+  EXPECT_EQ(o.tolValue(), 1e-4);
+  o.alpha = 0.3;
+  EXPECT_EQ(o.alphaValue(), 0.3);
+}
+
 TEST(DistillChecks, RepeatedColumnIsAnErrorAtItsSecondOccurrence) {
   fs::path dir = scratchDir("checks-duplicate");
   std::ofstream(dir / "data.csv") << "episode,x,u,x\n0,1,2,3\n1,4,5,6\n";

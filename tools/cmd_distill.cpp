@@ -129,8 +129,7 @@ Command registerDistill(CLI::App& app) {
     o.library = f->library;
     o.fit.optimizer = f->optimizer;
     o.fit.threshold = f->threshold;
-    o.fit.alpha = f->alpha ? *f->alpha : (f->optimizer == "lasso" ? 1.0 : 0.05);
-    if (f->optimizer == "lasso") o.fit.tol = 1e-4;
+    o.fit.alpha = f->alpha; // unset: the optimizer's default (FitOptions)
     o.fit.nu = f->nu;
     o.fit.thresholder = f->thresholder;
     o.fit.maxIter = f->maxIter ? *f->maxIter : -1;
@@ -211,7 +210,7 @@ Command registerDistill(CLI::App& app) {
       r = sindy::distill(o);
     }
     if (!f->out.empty()) writeFileAtomic(f->out, r.lawText);
-    if (!f->json.empty()) writeFileAtomic(f->json, r.json);
+    if (!f->json.empty()) writeFileAtomic(f->json, r.json());
     if (f->out.empty()) std::cout << r.lawText;
     if (!r.noHeldOut.empty() && o.testFraction > 0)
       std::cerr << fmt::format("distill: warning: no held-out episodes ({}); the held-out MSE is "

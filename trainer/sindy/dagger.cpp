@@ -96,7 +96,6 @@ DaggerResult distillWithDagger(const DistillOptions& base, const DaggerOptions& 
     data.values = std::move(grown);
   }
   // The record says where the kept law came from.
-  auto j = nlohmann::ordered_json::parse(result.best.json);
   nlohmann::ordered_json rounds = nlohmann::ordered_json::array();
   for (const DaggerRound& r : result.rounds) {
     std::vector<std::vector<double>> coef(static_cast<size_t>(r.coefficients.rows()));
@@ -108,12 +107,11 @@ DaggerResult distillWithDagger(const DistillOptions& base, const DaggerOptions& 
                       {"student_return", r.studentReturn},
                       {"coefficients", coef}});
   }
-  j["dagger"] = {{"teacher", o.teacher},
-                 {"episodes_per_round", o.episodes},
-                 {"first_seed", o.firstSeed},
-                 {"rounds", rounds},
-                 {"kept_round", result.bestRound}};
-  result.best.json = j.dump(2) + "\n";
+  result.best.record["dagger"] = {{"teacher", o.teacher},
+                                  {"episodes_per_round", o.episodes},
+                                  {"first_seed", o.firstSeed},
+                                  {"rounds", rounds},
+                                  {"kept_round", result.bestRound}};
   return result;
 }
 

@@ -5,7 +5,6 @@
 #include "trainer/sindy/columns.h"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -189,73 +188,81 @@ std::vector<int> featureMultiplies(const Library& library) {
   return out;
 }
 
-DistillResult distill(const DistillOptions& o) {
-  std::optional<Dataset> read;
-  if (!o.dataset) read = readCsv(o.data);
-  const Dataset& data = o.dataset ? *o.dataset : *read;
-  checkColumns(data, o.data, o.inputs, o.targets, o.env);
-  if (!(o.testFraction >= 0 && o.testFraction < 1))
-    userError(nullptr, {}, "E-usage",
-              fmt::format("distill: test fraction {} is not in [0, 1)", o.testFraction));
-  auto pick = [&](const std::vector<std::string>& names) {
-    MatrixXd m(data.values.rows(), static_cast<long>(names.size()));
-    for (size_t i = 0; i < names.size(); ++i)
-      m.col(static_cast<long>(i)) = data.values.col(data.column(names[i]));
-    return m;
-  };
-  MatrixXd x = pick(o.inputs), y = pick(o.targets);
-  // Split by episode: the last testFraction of the episodes are held out.
-  long episodeCol = data.column("episode");
+namespace {
+
+/// The rows of `m` at `idx`, in that order.
+MatrixXd rows(const MatrixXd& m, const std::vector<long>& idx) {
+  MatrixXd out(static_cast<long>(idx.size()), m.cols());
+  for (size_t k = 0; k < idx.size(); ++k)
+    out.row(static_cast<long>(k)) = m.row(idx[k]);
+  return out;
+}
+
+/// The named columns of the data, in the order named.
+MatrixXd pick(const Dataset& data, const std::vector<std::string>& names) {
+  MatrixXd m(data.values.rows(), static_cast<long>(names.size()));
+  for (size_t i = 0; i < names.size(); ++i)
+    m.col(static_cast<long>(i)) = data.values.col(data.column(names[i]));
+  return m;
+}
+
+/// The rows split by episode: an episode is a run of consecutive rows with one id. The last
+/// testFraction of the episodes are held out; K-fold splits the fitting ones.
+struct EpisodeSplit {
   std::vector<long> train, test;
-  std::string noHeldOut; // why nothing is held out
-  if (episodeCol >= 0 && o.testFraction > 0) {
-    std::vector<double> episodes;
-    for (long r = 0; r < x.rows(); ++r)
-      if (episodes.empty() || episodes.back() != data.values(r, episodeCol))
-        episodes.push_back(data.values(r, episodeCol));
-    std::set<double> held(episodes.end() - static_cast<long>(o.testFraction * episodes.size()),
-                          episodes.end());
-    for (long r = 0; r < x.rows(); ++r)
-      (held.count(data.values(r, episodeCol)) ? test : train).push_back(r);
-    if (test.empty())
-      noHeldOut = episodes.size() == 1
+  /// The fitting rows' episode ids, a run of equal ids once, in row order.
+  std::vector<double> trainEpisodes;
+  std::string noHeldOut; ///< why nothing is held out
+};
+
+EpisodeSplit splitByEpisode(const Dataset& data, const DistillOptions& o) {
+  EpisodeSplit s;
+  const long n = data.values.rows(), episodeCol = data.column("episode");
+  if (episodeCol < 0 || o.testFraction <= 0) {
+    for (long r = 0; r < n; ++r)
+      s.train.push_back(r);
+    s.noHeldOut = episodeCol < 0 ? "the data has no 'episode' column" : "the test fraction is 0";
+    if (episodeCol >= 0)
+      for (long r = 0; r < n; ++r)
+        if (s.trainEpisodes.empty() || s.trainEpisodes.back() != data.values(r, episodeCol))
+          s.trainEpisodes.push_back(data.values(r, episodeCol));
+    return s;
+  }
+  std::vector<double> episodes; // every run's id
+  for (long r = 0; r < n; ++r)
+    if (episodes.empty() || episodes.back() != data.values(r, episodeCol))
+      episodes.push_back(data.values(r, episodeCol));
+  std::set<double> held(episodes.end() - static_cast<long>(o.testFraction * episodes.size()),
+                        episodes.end());
+  for (long r = 0; r < n; ++r) {
+    double id = data.values(r, episodeCol);
+    if (held.count(id)) {
+      s.test.push_back(r);
+      continue;
+    }
+    s.train.push_back(r);
+    if (s.trainEpisodes.empty() || s.trainEpisodes.back() != id) s.trainEpisodes.push_back(id);
+  }
+  if (s.test.empty())
+    s.noHeldOut = episodes.size() == 1
                       ? "the data has 1 episode"
                       : fmt::format("the data has {} episodes; a test fraction of {} holds out "
                                     "none of them",
                                     episodes.size(), o.testFraction);
-  } else {
-    for (long r = 0; r < x.rows(); ++r)
-      train.push_back(r);
-    noHeldOut = episodeCol < 0 ? "the data has no 'episode' column" : "the test fraction is 0";
-  }
-  // Episode ids that recur in separate runs of rows can hold out every row.
-  if (train.empty())
-    userError(nullptr, {}, "E-data",
-              data.values.rows() == 0
-                  ? fmt::format("distill: {}: no data rows", o.data)
-                  : fmt::format("distill: {}: the held-out episodes leave no rows to fit (does "
-                                "an episode id recur after other episodes?)",
-                                o.data));
-  auto rows = [](const MatrixXd& m, const std::vector<long>& idx) {
-    MatrixXd out(static_cast<long>(idx.size()), m.cols());
-    for (size_t k = 0; k < idx.size(); ++k)
-      out.row(static_cast<long>(k)) = m.row(idx[k]);
-    return out;
-  };
+  return s;
+}
 
-  DistillResult r;
-  r.library = Library::parse(o.inputs, o.library);
-  if (o.dropRedundant) r.library = r.library.withoutRedundant(rows(x, train));
-  MatrixXd theta = r.library.evaluate(rows(x, train)), yTrain = rows(y, train);
+/// The fit's options with --fix, --bound and the cost weights applied for `library`.
+FitOptions constrainedFit(const DistillOptions& o, const Library& library) {
   FitOptions fo = o.fit;
+  long nf = static_cast<long>(library.size()), nt = static_cast<long>(o.targets.size());
+  std::vector<std::string> names = library.names();
   if (!o.fix.empty()) {
     if (fo.optimizer != "csr3")
       userError(nullptr, {}, "E-usage",
                 "--fix pins coefficients through ConstrainedSR3: add --optimizer csr3");
-    long nf = static_cast<long>(r.library.size()), nt = static_cast<long>(o.targets.size());
     fo.constraintLhs = MatrixXd::Zero(static_cast<long>(o.fix.size()), nt * nf);
     fo.constraintRhs.resize(static_cast<long>(o.fix.size()));
-    std::vector<std::string> names = r.library.names();
     for (size_t k = 0; k < o.fix.size(); ++k) {
       auto it = std::find(names.begin(), names.end(), o.fix[k].first);
       if (it == names.end())
@@ -272,10 +279,8 @@ DistillResult distill(const DistillOptions& o) {
     if (fo.optimizer != "csr3")
       userError(nullptr, {}, "E-usage",
                 "--bound constrains coefficients through ConstrainedSR3: add --optimizer csr3");
-    long nf = static_cast<long>(r.library.size()), nt = static_cast<long>(o.targets.size());
     fo.lowerBounds = MatrixXd::Constant(nt, nf, -std::numeric_limits<double>::infinity());
     fo.upperBounds = MatrixXd::Constant(nt, nf, std::numeric_limits<double>::infinity());
-    std::vector<std::string> names = r.library.names();
     for (const DistillOptions::Bound& b : o.bounds) {
       if (!(b.lo <= b.hi))
         userError(nullptr, {}, "E-usage",
@@ -290,107 +295,121 @@ DistillResult distill(const DistillOptions& o) {
       fo.upperBounds.middleCols(from, to - from).setConstant(b.hi);
     }
   }
-  for (size_t t = 0; t < o.targets.size(); ++t) {
-    auto known = o.env ? knownRange(*o.env, o.targets[t]) : std::nullopt;
-    r.targetRanges.push_back(known ? *known : dataRange(y.col(static_cast<long>(t))));
-  }
   if (o.costWeight > 0) {
-    std::vector<int> cost = featureMultiplies(r.library);
+    std::vector<int> cost = featureMultiplies(library);
     fo.featureWeights.resize(static_cast<long>(cost.size()));
     for (size_t f = 0; f < cost.size(); ++f)
       fo.featureWeights(static_cast<long>(f)) = 1 + o.costWeight * cost[f];
   }
-  // The law's error: with a saturating output, of the saturated prediction.
-  auto mse = [&](const MatrixXd& th, const MatrixXd& yy, const MatrixXd& c) {
-    MatrixXd p = th * c.transpose();
-    if (!o.saturationAware) return (p - yy).squaredNorm() / static_cast<double>(yy.size());
-    double sum = 0;
-    for (long t = 0; t < yy.cols(); ++t)
-      sum += saturatedMse(p.col(t), yy.col(t), r.targetRanges[static_cast<size_t>(t)].first,
-                          r.targetRanges[static_cast<size_t>(t)].second);
-    return sum / static_cast<double>(yy.cols());
-  };
-  MatrixXd qat;
+  return fo;
+}
+
+/// The law's range of each named column: the plant's documented one, else the data's.
+std::vector<std::pair<double, double>>
+ranges(const DistillOptions& o, const std::vector<std::string>& names, const MatrixXd& values) {
+  std::vector<std::pair<double, double>> out;
+  for (size_t i = 0; i < names.size(); ++i) {
+    auto known = o.env ? knownRange(*o.env, names[i]) : std::nullopt;
+    out.push_back(known ? *known : dataRange(values.col(static_cast<long>(i))));
+  }
+  return out;
+}
+
+/// The law's error: with a saturating output, of the saturated prediction.
+double lawMse(const DistillOptions& o, const std::vector<std::pair<double, double>>& targetRanges,
+              const MatrixXd& theta, const MatrixXd& y, const MatrixXd& coef) {
+  MatrixXd p = theta * coef.transpose();
+  if (!o.saturationAware) return (p - y).squaredNorm() / static_cast<double>(y.size());
+  double sum = 0;
+  for (long t = 0; t < y.cols(); ++t)
+    sum += saturatedMse(p.col(t), y.col(t), targetRanges[static_cast<size_t>(t)].first,
+                        targetRanges[static_cast<size_t>(t)].second);
+  return sum / static_cast<double>(y.cols());
+}
+
+/// One fit on the rows `x`, `y`: the library (redundant features dropped), the fit's
+/// options, the float fit and what the law holds (PTQ or QAT), with the law's
+/// `targetRanges`; no refinement. `theta` is the library on `x`; `ptq` and `qat` are set with
+/// a quantiser.
+struct Fitted {
+  FitOptions fo;
+  MatrixXd theta, ptq, qat;
+};
+
+Fitted fitStudent(const DistillOptions& o, const MatrixXd& x, const MatrixXd& y,
+                  std::vector<std::pair<double, double>> targetRanges, DistillResult& r) {
+  Fitted s;
+  r.library = Library::parse(o.inputs, o.library);
+  if (o.dropRedundant) r.library = r.library.withoutRedundant(x);
+  s.theta = r.library.evaluate(x);
+  s.fo = constrainedFit(o, r.library);
+  r.targetRanges = std::move(targetRanges);
   if (o.saturationAware) {
     if (!o.env)
       userError(nullptr, {}, "E-usage", "--saturation-aware needs the action range: give --env");
-    qat = fitSaturationAware(o, fo, theta, yTrain, r);
+    s.qat = fitSaturationAware(o, s.fo, s.theta, y, r);
   } else {
-    r.fit = fit(theta, yTrain, fo);
+    r.fit = fit(s.theta, y, s.fo);
     r.coef = r.fit.coef;
-    if (o.quant.enabled()) qat = qatRefit(theta, yTrain, r.coef, o.quant);
+    if (o.quant.enabled()) s.qat = qatRefit(s.theta, y, r.coef, o.quant);
   }
   r.quantized = r.coef;
   if (o.quant.enabled()) {
-    MatrixXd ptq = quantizeAll(r.coef, o.quant);
-    r.quantized = o.qat ? qat : ptq;
-    r.ptqMse = mse(theta, yTrain, ptq);
-    r.qatMse = mse(theta, yTrain, qat);
+    s.ptq = quantizeAll(r.coef, o.quant);
+    r.quantized = o.qat ? s.qat : s.ptq;
   }
-  r.mse = mse(theta, yTrain, r.coef);
-  if (o.folds > 1) {
-    if (episodeCol < 0)
-      userError(nullptr, {}, "E-usage",
-                "--folds splits by episode: the data needs an 'episode' column");
-    std::vector<double> episodes; // the fitting episodes, in order
-    for (long row : train)
-      if (episodes.empty() || episodes.back() != data.values(row, episodeCol))
-        episodes.push_back(data.values(row, episodeCol));
-    const size_t n = episodes.size(), k = static_cast<size_t>(o.folds);
-    if (n < k)
-      userError(nullptr, {}, "E-usage",
-                fmt::format("--folds {}: only {} fitting episodes", o.folds, n));
-    for (size_t fold = 0; fold < k; ++fold) {
-      std::set<double> held(episodes.begin() + static_cast<long>(fold * n / k),
-                            episodes.begin() + static_cast<long>((fold + 1) * n / k));
-      std::vector<long> in, out;
-      for (long row : train)
-        (held.count(data.values(row, episodeCol)) ? out : in).push_back(row);
-      Dataset subset{data.columns, rows(data.values, in)};
-      DistillOptions one = o;
-      one.dataset = &subset;
-      one.testFraction = 0;
-      one.folds = 0;
-      one.refineSeeds.clear();
-      DistillResult f = distill(one);
-      MatrixXd th = f.library.evaluate(rows(x, out)), yy = rows(y, out);
-      r.foldMse.push_back(mse(th, yy, f.coef));
-      r.foldQuantizedMse.push_back(mse(th, yy, f.quantized));
-    }
-  }
-  for (size_t i = 0; i < o.inputs.size(); ++i) {
-    auto known = o.env ? knownRange(*o.env, o.inputs[i]) : std::nullopt;
-    r.inputRanges.push_back(known ? *known : dataRange(x.col(static_cast<long>(i))));
-  }
-  if (!o.refineSeeds.empty()) {
-    if (!o.env)
-      userError(nullptr, {}, "E-usage", "--refine-seeds tunes in closed loop: give --env");
-    RefineOptions ro;
-    ro.env = *o.env;
-    ro.plant = o.plant;
-    ro.seeds = o.refineSeeds;
-    ro.globalEvaluations = o.refineEvaluations;
-    ro.quant = o.quant;
-    ro.qat = o.qat;
-    ro.threads = o.threads;
-    r.refined = refineClosedLoop(r.library, r.coef, r.inputRanges, r.targetRanges, ro);
-    r.quantized = r.refined->coef;
-  }
-  r.quantizedMse = mse(theta, yTrain, r.quantized);
-  for (long t = 0; t < r.quantized.rows(); ++t)
-    for (long f = 0; f < r.quantized.cols(); ++f)
-      r.nonzeros += r.quantized(t, f) != 0;
-  if (!test.empty()) {
-    MatrixXd thTest = r.library.evaluate(rows(x, test)), yTest = rows(y, test);
-    r.testMse = mse(thTest, yTest, r.coef);
-    r.quantizedTestMse = mse(thTest, yTest, r.quantized);
-  }
-  r.noHeldOut = noHeldOut;
+  return s;
+}
 
-  std::string comment = fmt::format(
+/// K-fold cross-validation over the fitting episodes (contiguous groups of them): each fold
+/// is fitted on the others with the same settings and measured on its own rows.
+void crossValidate(const DistillOptions& o, const Dataset& data, const MatrixXd& x,
+                   const MatrixXd& y, const EpisodeSplit& split, DistillResult& r) {
+  long episodeCol = data.column("episode");
+  if (episodeCol < 0)
+    userError(nullptr, {}, "E-usage",
+              "--folds splits by episode: the data needs an 'episode' column");
+  const std::vector<double>& episodes = split.trainEpisodes;
+  const size_t n = episodes.size(), k = static_cast<size_t>(o.folds);
+  if (n < k)
+    userError(nullptr, {}, "E-usage",
+              fmt::format("--folds {}: only {} fitting episodes", o.folds, n));
+  for (size_t fold = 0; fold < k; ++fold) {
+    std::set<double> held(episodes.begin() + static_cast<long>(fold * n / k),
+                          episodes.begin() + static_cast<long>((fold + 1) * n / k));
+    std::vector<long> in, out;
+    for (long row : split.train)
+      (held.count(data.values(row, episodeCol)) ? out : in).push_back(row);
+    DistillResult f;
+    MatrixXd yIn = rows(y, in);
+    fitStudent(o, rows(x, in), yIn, ranges(o, o.targets, yIn), f); // ranges of the fold's data
+    MatrixXd th = f.library.evaluate(rows(x, out)), yy = rows(y, out);
+    r.foldMse.push_back(lawMse(o, r.targetRanges, th, yy, f.coef));
+    r.foldQuantizedMse.push_back(lawMse(o, r.targetRanges, th, yy, f.quantized));
+  }
+}
+
+/// The closed-loop refinement of the fitted support (refine.h); what the law holds after.
+void refine(const DistillOptions& o, DistillResult& r) {
+  if (!o.env) userError(nullptr, {}, "E-usage", "--refine-seeds tunes in closed loop: give --env");
+  RefineOptions ro;
+  ro.env = *o.env;
+  ro.plant = o.plant;
+  ro.seeds = o.refineSeeds;
+  ro.globalEvaluations = o.refineEvaluations;
+  ro.quant = o.quant;
+  ro.qat = o.qat;
+  ro.threads = o.threads;
+  r.refined = refineClosedLoop(r.library, r.coef, r.inputRanges, r.targetRanges, ro);
+  r.quantized = r.refined->coef;
+}
+
+/// The .law's first line: where the student came from and how well it fits.
+std::string lawComment(const DistillOptions& o, const FitOptions& fo, const DistillResult& r) {
+  return fmt::format(
       "# Distilled by shiftlaw distill from {}: library {}, {} (threshold {}, alpha {}), quant "
       "{}{}{}; {} terms, fit MSE {:.6g}, {}.\n",
-      o.data, o.library, fo.optimizer, fo.threshold, fo.alpha, o.quant.spelling(),
+      o.data, o.library, fo.optimizer, fo.threshold, fo.alphaValue(), o.quant.spelling(),
       o.qat ? " (QAT)" : "",
       std::string(o.saturationAware ? ", saturation-aware" : "") +
           (r.refined ? fmt::format(", refined in closed loop on seeds {}..{} ({:.1f} -> {:.1f})",
@@ -398,8 +417,11 @@ DistillResult distill(const DistillOptions& o) {
                                    r.refined->after)
                      : ""),
       r.nonzeros, r.mse, heldOutSummary(r, o.quant.enabled() ? r.quantizedTestMse : r.testMse));
-  r.lawText = lawText(r.library, r.quantized, o.targets, r.inputRanges, r.targetRanges, comment);
+}
 
+/// The JSON record (--json): features, coefficients, fit statistics and parameters.
+nlohmann::ordered_json record(const DistillOptions& o, const FitOptions& fo,
+                              const DistillResult& r) {
   nlohmann::ordered_json j;
   j["features"] = r.library.names();
   j["targets"] = o.targets;
@@ -455,11 +477,11 @@ DistillResult distill(const DistillOptions& o) {
                      {"censored_loss", f.loss}});
     j["saturation"] = sat;
   }
-  j["samples"] = {{"fit", train.size()}, {"test", test.size()}};
+  j["samples"] = {{"fit", r.fitRows}, {"test", r.testRows}};
   j["parameters"] = {{"library", o.library},
                      {"optimizer", fo.optimizer},
                      {"threshold", fo.threshold},
-                     {"alpha", fo.alpha},
+                     {"alpha", fo.alphaValue()},
                      {"nu", fo.nu},
                      {"thresholder", fo.thresholder},
                      {"normalize_columns", fo.normalizeColumns},
@@ -472,7 +494,64 @@ DistillResult distill(const DistillOptions& o) {
                      {"saturation_aware", o.saturationAware},
                      {"saturation_margin", o.saturationMargin},
                      {"qat", o.qat}};
-  r.json = j.dump(2) + "\n";
+  return j;
+}
+
+} // namespace
+
+std::string DistillResult::json() const {
+  return record.dump(2) + "\n";
+}
+
+DistillResult distill(const DistillOptions& o) {
+  std::optional<Dataset> read;
+  if (!o.dataset) read = readCsv(o.data);
+  const Dataset& data = o.dataset ? *o.dataset : *read;
+  checkColumns(data, o.data, o.inputs, o.targets, o.env);
+  if (!(o.testFraction >= 0 && o.testFraction < 1))
+    userError(nullptr, {}, "E-usage",
+              fmt::format("distill: test fraction {} is not in [0, 1)", o.testFraction));
+  MatrixXd x = pick(data, o.inputs), y = pick(data, o.targets);
+  EpisodeSplit split = splitByEpisode(data, o);
+  // Episode ids that recur in separate runs of rows can hold out every row.
+  if (split.train.empty())
+    userError(nullptr, {}, "E-data",
+              data.values.rows() == 0
+                  ? fmt::format("distill: {}: no data rows", o.data)
+                  : fmt::format("distill: {}: the held-out episodes leave no rows to fit (does "
+                                "an episode id recur after other episodes?)",
+                                o.data));
+
+  DistillResult r;
+  MatrixXd yTrain = rows(y, split.train);
+  // The law's output ranges come from every row, held-out ones too.
+  Fitted fitted = fitStudent(o, rows(x, split.train), yTrain, ranges(o, o.targets, y), r);
+  auto mse = [&](const MatrixXd& theta, const MatrixXd& yy, const MatrixXd& c) {
+    return lawMse(o, r.targetRanges, theta, yy, c);
+  };
+  if (o.quant.enabled()) {
+    r.ptqMse = mse(fitted.theta, yTrain, fitted.ptq);
+    r.qatMse = mse(fitted.theta, yTrain, fitted.qat);
+  }
+  r.mse = mse(fitted.theta, yTrain, r.coef);
+  if (o.folds > 1) crossValidate(o, data, x, y, split, r);
+  r.inputRanges = ranges(o, o.inputs, x);
+  if (!o.refineSeeds.empty()) refine(o, r);
+  r.quantizedMse = mse(fitted.theta, yTrain, r.quantized);
+  for (long t = 0; t < r.quantized.rows(); ++t)
+    for (long f = 0; f < r.quantized.cols(); ++f)
+      r.nonzeros += r.quantized(t, f) != 0;
+  if (!split.test.empty()) {
+    MatrixXd thTest = r.library.evaluate(rows(x, split.test)), yTest = rows(y, split.test);
+    r.testMse = mse(thTest, yTest, r.coef);
+    r.quantizedTestMse = mse(thTest, yTest, r.quantized);
+  }
+  r.noHeldOut = split.noHeldOut;
+  r.fitRows = split.train.size();
+  r.testRows = split.test.size();
+  r.lawText = lawText(r.library, r.quantized, o.targets, r.inputRanges, r.targetRanges,
+                      lawComment(o, fitted.fo, r));
+  r.record = record(o, fitted.fo, r);
   return r;
 }
 

@@ -12,6 +12,8 @@
 #include "trainer/sindy/refine.h"
 #include "trainer/sindy/saturation.h"
 
+#include <nlohmann/json.hpp>
+
 #include <optional>
 #include <string>
 #include <utility>
@@ -71,7 +73,12 @@ struct DistillResult {
   /// Why no episode was held out, e.g. "the data has 1 episode" ("" when some were). The
   /// held-out MSEs are then not measured: 0 here, null in the JSON.
   std::string noHeldOut;
-  std::string lawText, json;
+  size_t fitRows = 0, testRows = 0;
+  std::string lawText;
+  /// The JSON record (features, coefficients, fit statistics, parameters); callers may add
+  /// keys (DAgger adds "dagger") before json() prints it.
+  nlohmann::ordered_json record;
+  std::string json() const;
 };
 
 /// "held-out MSE 0.0123", or "no held-out episodes (the data has 1 episode)".

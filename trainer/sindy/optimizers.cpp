@@ -80,7 +80,7 @@ FitResult stlsq(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
     for (long t = 0; t < nTargets; ++t) {
       std::vector<long> s = support(ind, t);
       if (s.empty()) continue;
-      VectorXd c = ridge(columns(x, s), y.col(t), o.alpha, p.rows);
+      VectorXd c = ridge(columns(x, s), y.col(t), o.alphaValue(), p.rows);
       for (size_t j = 0; j < s.size(); ++j)
         if (std::abs(c(static_cast<long>(j))) >= o.threshold * weight(o, s[j]))
           coef(t, s[j]) = c(static_cast<long>(j));
@@ -193,7 +193,7 @@ FitResult sr3(const Problem& p, const FitOptions& o, const MatrixXd& guess) {
     double change = (next - u).norm() / o.nu;
     u = next;
     r.iterations = k + 1;
-    if (change < o.tol) {
+    if (change < o.tolValue()) {
       r.converged = true;
       break;
     }
@@ -213,8 +213,8 @@ FitResult lasso(const Problem& p, const FitOptions& o) {
   VectorXd colNorm2 = x.colwise().squaredNorm();
   for (long t = 0; t < y.cols(); ++t) {
     VectorXd w = VectorXd::Zero(nFeatures), resid = y.col(t);
-    double alphaN = o.alpha * static_cast<double>(n);
-    double tol = o.tol * p.yNorm2(t);
+    double alphaN = o.alphaValue() * static_cast<double>(n);
+    double tol = o.tolValue() * p.yNorm2(t);
     bool converged = false;
     int it = 0;
     for (; it < maxIter && !converged; ++it) {

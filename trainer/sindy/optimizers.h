@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,11 +22,13 @@ using Eigen::VectorXd;
 struct FitOptions {
   std::string optimizer = "stlsq"; ///< stlsq | sr3 | csr3 | lasso
   double threshold = 0.1;          ///< STLSQ, SR3: lambda
-  double alpha = 0.05;             ///< STLSQ ridge; Lasso's alpha (default 1.0 there)
-  double nu = 1.0;                 ///< SR3 relaxation
-  double tol = 1e-5;               ///< SR3; Lasso's is 1e-4
-  std::string thresholder = "l0";  ///< SR3: l0 | l1
-  int maxIter = -1;                ///< -1: the optimizer's default (STLSQ 20, SR3 30, Lasso 1000)
+  /// STLSQ's ridge, Lasso's alpha; unset: the optimizer's default (alphaValue()).
+  std::optional<double> alpha;
+  double nu = 1.0; ///< SR3 relaxation
+  /// SR3's and Lasso's stopping tolerance; unset: the optimizer's default (tolValue()).
+  std::optional<double> tol;
+  std::string thresholder = "l0"; ///< SR3: l0 | l1
+  int maxIter = -1;               ///< -1: the optimizer's default (STLSQ 20, SR3 30, Lasso 1000)
   bool normalizeColumns = false;
   bool unbias = true;
   /// Per-feature multipliers of the threshold (STLSQ's cut, SR3's prox); empty: all 1. The
@@ -41,6 +44,10 @@ struct FitOptions {
   MatrixXd inequalityLhs;
   VectorXd inequalityRhs;
   MatrixXd lowerBounds, upperBounds;
+  /// The defaults follow the optimizer, as PySINDy's and scikit-learn's do: alpha 0.05 (STLSQ)
+  /// or 1 (Lasso); tol 1e-5 (SR3) or 1e-4 (Lasso).
+  double alphaValue() const { return alpha ? *alpha : optimizer == "lasso" ? 1.0 : 0.05; }
+  double tolValue() const { return tol ? *tol : optimizer == "lasso" ? 1e-4 : 1e-5; }
   /// Quantisation-aware fitting (see qat.h): called on the support's coefficients after each
   /// STLSQ iteration; may pin coefficients (frozen) so the next ridge solve refits the rest.
 };
