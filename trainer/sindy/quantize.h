@@ -1,10 +1,9 @@
 // Coefficient quantisation for students, with the compiler's own quantiser type and rules
 // (compiler/law/coefficients.h): SBQ with a configurable exponent range, CSD with K digits,
-// linear fixed point. Post-training
-// quantisation rounds a fitted model; quantisation-aware fitting (qatRefit) quantises one
-// coefficient at a time, largest first, freezes it, and refits the others by least squares
-// against what the frozen ones leave unexplained, so later coefficients absorb earlier
-// rounding errors.
+// linear fixed point. Post-training quantisation rounds a fitted model; quantisation-aware
+// fitting (qatRefit) quantises one coefficient at a time, largest first, freezes it, and
+// refits the others by least squares against what the frozen ones leave unexplained, so later
+// coefficients absorb earlier rounding errors.
 #pragma once
 
 #include "compiler/law/coefficients.h"
