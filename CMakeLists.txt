@@ -44,6 +44,11 @@ add_library(shiftlaw_runtime runtime/tape.cpp runtime/law_impl.cpp)
 target_include_directories(shiftlaw_runtime PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_runtime PUBLIC nlohmann_json::nlohmann_json)
 
+# targets: the one table of FPGA targets, read by compile, synth and the CLI.
+add_library(shiftlaw_targets compiler/targets/targets.cpp)
+target_include_directories(shiftlaw_targets PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_targets PUBLIC shiftlaw_support fmt::fmt)
+
 # compiler: frontend, law model, IR, passes, backend, driver. Every file in compiler/passes is a
 # pass or a helper of one: a new pass is its file plus its row in registry.cpp, nothing here.
 file(GLOB pass_sources CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR} compiler/passes/*.cpp)
@@ -55,12 +60,12 @@ add_library(shiftlaw_compiler
   compiler/frontend/sema.cpp
   compiler/law/polynomial.cpp
   compiler/law/coefficients.cpp
+  compiler/law/quantizer.cpp
   compiler/law/implement.cpp
   compiler/law/identifiers.cpp
   compiler/ir/ir.cpp
   compiler/ir/verifier.cpp
   compiler/ir/parser.cpp
-  compiler/targets/targets.cpp
   compiler/targets/mul_split.cpp
   compiler/backend/names.cpp
   compiler/backend/verilog.cpp
@@ -69,7 +74,7 @@ add_library(shiftlaw_compiler
   compiler/driver/report.cpp
   compiler/driver/compile.cpp)
 target_include_directories(shiftlaw_compiler PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json)
 
 # rtl_templates: the hand-written Verilog and Verilator C++ (the harness shared by verify and
@@ -93,12 +98,12 @@ add_custom_command(OUTPUT ${RTL_TEMPLATES_CPP}
   COMMENT "Embedding rtl_templates/" VERBATIM)
 
 # sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
-add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp
+add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp sim/plant_setup.cpp sim/cosim.cpp sim/rollout_csv.cpp
   sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp sim/rtl_model.cpp
   sim/native_model.cpp sim/rtl_template.cpp sim/verilator_harness.cpp ${RTL_TEMPLATES_CPP}
   synth/synthesize.cpp synth/serial_wrapper.cpp synth/naive_baseline.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
 

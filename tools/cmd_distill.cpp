@@ -129,8 +129,7 @@ Command registerDistill(CLI::App& app) {
     o.library = f->library;
     o.fit.optimizer = f->optimizer;
     o.fit.threshold = f->threshold;
-    o.fit.alpha = f->alpha ? *f->alpha : (f->optimizer == "lasso" ? 1.0 : 0.05);
-    if (f->optimizer == "lasso") o.fit.tol = 1e-4;
+    o.fit.alpha = f->alpha; // unset: the optimizer's default (FitOptions)
     o.fit.nu = f->nu;
     o.fit.thresholder = f->thresholder;
     o.fit.maxIter = f->maxIter ? *f->maxIter : -1;
@@ -155,7 +154,7 @@ Command registerDistill(CLI::App& app) {
                   fmt::format("--bound '{}': expected TERM=LO:HI, e.g. x0=-12:12", spec));
       o.bounds.push_back({spec.substr(0, eq), lo, hi});
     }
-    o.quant = sindy::Quantizer::parse(f->quant);
+    o.quant = Quantizer::parse(f->quant, Quantizer::Flag::Quant);
     if (f->qat && !o.quant.enabled())
       userError(nullptr, {}, "E-usage", "--qat needs a quantiser (--quant sbq, csd:K or fixed:F)");
     o.qat = f->qat;
@@ -211,7 +210,7 @@ Command registerDistill(CLI::App& app) {
       r = sindy::distill(o);
     }
     if (!f->out.empty()) writeFileAtomic(f->out, r.lawText);
-    if (!f->json.empty()) writeFileAtomic(f->json, r.json);
+    if (!f->json.empty()) writeFileAtomic(f->json, r.json());
     if (f->out.empty()) std::cout << r.lawText;
     if (!r.noHeldOut.empty() && o.testFraction > 0)
       std::cerr << fmt::format("distill: warning: no held-out episodes ({}); the held-out MSE is "
@@ -220,7 +219,7 @@ Command registerDistill(CLI::App& app) {
     std::cerr << fmt::format("distill: {} terms, fit MSE {:.6g}, {}{}{}\n", r.nonzeros, r.mse,
                              sindy::heldOutSummary(r, r.testMse),
                              o.quant.enabled() ? fmt::format(", {} PTQ MSE {:.6g}, QAT MSE {:.6g}",
-                                                             o.quant.describe(), r.ptqMse, r.qatMse)
+                                                             o.quant.spelling(), r.ptqMse, r.qatMse)
                                                : "",
                              f->out.empty() ? "" : " -> " + f->out);
     return 0;

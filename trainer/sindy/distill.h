@@ -3,6 +3,7 @@
 // a JSON record (DESIGN 1.1). Episodes, not time steps, are split between fit and test.
 #pragma once
 
+#include "sim/plant_setup.h"
 #include "sim/plants/registry.h"
 #include "trainer/sindy/dataset.h"
 #include "trainer/sindy/library.h"
@@ -10,6 +11,8 @@
 #include "trainer/sindy/quantize.h"
 #include "trainer/sindy/refine.h"
 #include "trainer/sindy/saturation.h"
+
+#include <nlohmann/json.hpp>
 
 #include <optional>
 #include <string>
@@ -33,6 +36,7 @@ struct DistillOptions {
   Quantizer quant;
   bool qat = false;
   std::optional<sim::EnvId> env; ///< for the law's input and output ranges
+  sim::PlantSetup plant;         ///< how `env` runs in closed loop (refine, search, DAgger)
   double testFraction = 0.2;     ///< the last episodes, held out
   /// > 1: K-fold cross-validation over the fitting episodes (contiguous groups of episodes;
   /// each fold refitted on the others with the same settings, no refinement).
@@ -69,7 +73,12 @@ struct DistillResult {
   /// Why no episode was held out, e.g. "the data has 1 episode" ("" when some were). The
   /// held-out MSEs are then not measured: 0 here, null in the JSON.
   std::string noHeldOut;
-  std::string lawText, json;
+  size_t fitRows = 0, testRows = 0;
+  std::string lawText;
+  /// The JSON record (features, coefficients, fit statistics, parameters); callers may add
+  /// keys (DAgger adds "dagger") before json() prints it.
+  nlohmann::ordered_json record;
+  std::string json() const;
 };
 
 /// "held-out MSE 0.0123", or "no held-out episodes (the data has 1 episode)".

@@ -54,9 +54,9 @@ std::vector<Candidate> gridPoints(const std::string& grid, const DistillOptions&
   userError(nullptr, {}, "E-usage", fmt::format("unknown --grid '{}' (thesis or students)", grid));
 }
 
-double closedLoop(sim::EnvId env, const runtime::Tape& tape, const std::vector<uint64_t>& seeds,
-                  unsigned threads) {
-  std::vector<sim::EpisodeRecord> e = sim::withPlant(env, [&](auto prototype) {
+double closedLoop(sim::EnvId env, const sim::PlantSetup& plant, const runtime::Tape& tape,
+                  const std::vector<uint64_t>& seeds, unsigned threads) {
+  std::vector<sim::EpisodeRecord> e = sim::withPlant(env, plant, [&](auto prototype) {
     return sim::evaluate(
         prototype, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
   });
@@ -94,7 +94,7 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
       }
       CompiledDesign design = compileLawText("student.law", r.lawText, CompileOptions{});
       c.multiplies = design.dspMultiplies;
-      c.ret = closedLoop(*o.base.env, design.tape, o.evalSeeds, o.threads);
+      c.ret = closedLoop(*o.base.env, o.base.plant, design.tape, o.evalSeeds, o.threads);
       c.ok = std::isfinite(c.ret);
     } catch (const UserError& e) {
       c.error = e.what();
