@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cfloat>
+#include <cmath>
+
 #include <set>
 
 using namespace shiftlaw;
@@ -193,4 +196,17 @@ TEST(Quantizer, EachFlagKeepsItsSpellingsAndMessages) {
             std::string::npos);
   EXPECT_NE(parseFailure("sbq:-6", F::Quant).find("expected MIN:MAX exponents"), std::string::npos);
   EXPECT_NE(parseFailure("sbq:x:3", F::Quant).find("'x' is not an integer"), std::string::npos);
+}
+
+// Found by fuzz_ir: a rational beyond the double range (an IR port bound of 10^400) made
+// mpq_get_d return an infinity that the rounding step then fed back to GMP, which aborts.
+TEST(Rational, ConversionsBeyondTheDoubleRangeSaturate) {
+  mpq_class huge(mpz_class(1) << 2000);
+  EXPECT_EQ(toDoubleDown(huge), DBL_MAX);
+  EXPECT_EQ(toDoubleUp(huge), INFINITY);
+  EXPECT_EQ(toDouble(huge), INFINITY);
+  EXPECT_EQ(toDoubleDown(-huge), -INFINITY);
+  EXPECT_EQ(toDoubleUp(-huge), -DBL_MAX);
+  EXPECT_EQ(toDouble(-huge), -INFINITY);
+  EXPECT_EQ(toDouble(mpq_class(3, 8)), 0.375);
 }

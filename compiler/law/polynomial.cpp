@@ -1,5 +1,6 @@
 #include "compiler/law/polynomial.h"
 
+#include <cfloat>
 #include <cmath>
 #include <numeric>
 
@@ -215,18 +216,23 @@ double toDouble(const mpq_class& q) {
   // mpq_get_d truncates; pick the nearer of the two neighbours.
   double down = toDoubleDown(q), up = toDoubleUp(q);
   if (down == up) return down;
+  if (!std::isfinite(down) || !std::isfinite(up)) return sgn(q) > 0 ? up : down; // overflows
+
   mpq_class dd = q - mpq_class(down), du = mpq_class(up) - q;
   return du < dd ? up : down;
 }
 
 double toDoubleDown(const mpq_class& q) {
   double d = mpq_get_d(q.get_mpq_t()); // rounds toward zero
+  // Beyond the double range mpq_get_d gives an infinity, which mpq_class cannot hold.
+  if (!std::isfinite(d)) return sgn(q) > 0 ? DBL_MAX : -INFINITY;
   if (mpq_class(d) > q) d = std::nextafter(d, -INFINITY);
   return d;
 }
 
 double toDoubleUp(const mpq_class& q) {
   double d = mpq_get_d(q.get_mpq_t());
+  if (!std::isfinite(d)) return sgn(q) > 0 ? INFINITY : -DBL_MAX;
   if (mpq_class(d) < q) d = std::nextafter(d, INFINITY);
   return d;
 }
