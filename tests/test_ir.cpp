@@ -206,6 +206,13 @@ TEST(IrText, RoundTripsAfterEveryPass) {
   }
 }
 
+// Found by fuzz_ir: a name ending in several '\r' lost one per print/parse round trip.
+TEST(IrText, ControlCharactersInANameAreAUserError) {
+  EXPECT_THROW(parseModule("module @m {\n  port input \"x\" : fix<8,4> in [-8, 127/16]\n"
+                           "  %0 = input \"x\" : fix<8,4>  // x\r\r\n}\n"),
+               UserError);
+}
+
 TEST(IrText, MalformedTextIsAUserError) {
   for (const char* bad :
        {"module @m {\n  %0 = frob : fix<8,4>\n}\n", "module @m {\n  %1 = const 1 : fix<?,0>\n}\n",

@@ -277,6 +277,11 @@ private:
       skipSpace();
       op.name = text_.substr(pos_);
       pos_ = text_.size();
+      // Names print back verbatim after "// ": a control character (a stray '\r' of a CRLF
+      // file, say) would not survive the round trip, and no law name holds one.
+      for (char c : op.name)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+          fail("a value's name may not hold control characters");
     }
     m_.ops.push_back(op);
   }
