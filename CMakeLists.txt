@@ -129,12 +129,19 @@ if(SHIFTLAW_NATIVE_ARCH)
   target_compile_options(shiftlaw_trainer PUBLIC -march=native -ffp-contract=off)
 endif()
 
+# pipeline: `shiftlaw run`, every stage a library call of the layers below, cached by manifest,
+# and the report (one Document rendered as Markdown and as self-contained HTML).
+file(GLOB pipeline_sources CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR} pipeline/*.cpp)
+add_library(shiftlaw_pipeline ${pipeline_sources})
+target_include_directories(shiftlaw_pipeline PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_pipeline PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_trainer)
+
 # cli: the subcommands as a library (tests and the option-parsing fuzzer build the same app).
 add_library(shiftlaw_cli tools/app.cpp tools/options.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp
   tools/cmd_eval.cpp tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/cmd_train.cpp tools/cmd_rollout.cpp
   tools/cmd_distill.cpp tools/plant_options.cpp)
 target_include_directories(shiftlaw_cli PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_cli PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_trainer CLI11::CLI11)
+target_link_libraries(shiftlaw_cli PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_trainer shiftlaw_pipeline CLI11::CLI11)
 
 add_executable(shiftlaw tools/shiftlaw.cpp)
 target_link_libraries(shiftlaw PRIVATE shiftlaw_cli)
