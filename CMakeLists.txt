@@ -35,9 +35,9 @@ add_compile_definitions(SHIFTLAW_VERSION="${PROJECT_VERSION}")
 # support: source locations and user errors, file reading, atomic writes, cancellation,
 # progress and subprocesses, shared by every layer and depending on none.
 add_library(shiftlaw_support support/diagnostics.cpp support/atomic_file.cpp
-  support/cancellation.cpp support/progress.cpp support/subprocess.cpp)
+  support/cancellation.cpp support/progress.cpp support/subprocess.cpp support/json_file.cpp)
 target_include_directories(shiftlaw_support PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_support PUBLIC fmt::fmt)
+target_link_libraries(shiftlaw_support PUBLIC fmt::fmt nlohmann_json::nlohmann_json)
 
 # runtime: the bit-exact fixed-point tape and its interpreter; depends on nothing in compiler/.
 add_library(shiftlaw_runtime runtime/tape.cpp runtime/law_impl.cpp)
@@ -111,7 +111,7 @@ target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}
 add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp
   trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/policy_json.cpp trainer/rl/ppo.cpp
   trainer/rl/sac.cpp trainer/rl/td3.cpp trainer/rl/train.cpp trainer/rl/presets.cpp
-  trainer/rl/evaluate.cpp trainer/rl/experiment.cpp
+  trainer/rl/evaluate.cpp trainer/rl/experiment.cpp trainer/rl/rollout.cpp
   trainer/sindy/dataset.cpp trainer/sindy/columns.cpp trainer/sindy/library.cpp
   trainer/sindy/optimizers.cpp trainer/sindy/quantize.cpp
   trainer/sindy/distill.cpp trainer/sindy/saturation.cpp trainer/sindy/search.cpp
@@ -139,7 +139,7 @@ target_link_libraries(shiftlaw_pipeline PUBLIC shiftlaw_compiler shiftlaw_sim sh
 # cli: the subcommands as a library (tests and the option-parsing fuzzer build the same app).
 add_library(shiftlaw_cli tools/app.cpp tools/options.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp
   tools/cmd_eval.cpp tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/cmd_train.cpp tools/cmd_rollout.cpp
-  tools/cmd_distill.cpp tools/plant_options.cpp)
+  tools/cmd_distill.cpp tools/cmd_run.cpp tools/plant_options.cpp)
 target_include_directories(shiftlaw_cli PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_cli PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_trainer shiftlaw_pipeline CLI11::CLI11)
 

@@ -21,6 +21,8 @@ struct CosimOptions {
   unsigned threads = 1;
   std::string vcd;           ///< a waveform of the first episode, when given
   bool trajectories = false; ///< the first seed's RTL and float trajectories (trajectoryCsv)
+  /// Episodes run: the RTL, fixed-point and float passes over the seeds, one after another.
+  ProgressCallback onProgress;
 };
 
 struct CosimRun {
@@ -50,6 +52,13 @@ CosimRun cosimulate(const Plant& prototype, EnvId env, const std::shared_ptr<Rtl
   CosimRun run;
   run.controlDt = controlPeriod(prototype);
   auto floatLaw = [&] { return FloatLaw::fromLawImpl(law, false); };
+  // One bar over the three passes: pass k's episodes count after the k before it.
+  auto pass = [&](int k, const char* name) -> ProgressCallback {
+    if (!o.onProgress) return {};
+    return [&o, k, name](double done, double total, const std::string&) {
+      o.onProgress(k * total + done, 3 * total, name);
+    };
+  };
   try {
     if (!o.vcd.empty()) {
       RtlLaw traced(lib, tape);
@@ -57,15 +66,18 @@ CosimRun cosimulate(const Plant& prototype, EnvId env, const std::shared_ptr<Rtl
       runEpisode(prototype, traced, o.seeds.front());
     }
     run.rtl = evaluate(
-        prototype, [&] { return std::make_unique<RtlLaw>(lib, tape); }, o.seeds, o.threads);
+        prototype, [&] { return std::make_unique<RtlLaw>(lib, tape); }, o.seeds, o.threads,
+        pass(0, "RTL"));
   } catch (const RtlMismatch& e) {
     run.failure = e.what();
     return run;
   }
   run.fixed = evaluate(
-      prototype, [&] { return std::make_unique<FixedLaw>(tape); }, o.seeds, o.threads);
+      prototype, [&] { return std::make_unique<FixedLaw>(tape); }, o.seeds, o.threads,
+      pass(1, "fixed point"));
   run.flt = evaluate(
-      prototype, [&] { return std::make_unique<FloatLaw>(floatLaw()); }, o.seeds, o.threads);
+      prototype, [&] { return std::make_unique<FloatLaw>(floatLaw()); }, o.seeds, o.threads,
+      pass(2, "float"));
   run.failure = rtlFixedMismatch(o.seeds, run.rtl, run.fixed);
   if (!run.failure.empty() || !o.trajectories) return run;
   TrajectoryLog rtlLog, floatLog;

@@ -7,8 +7,10 @@
 #pragma once
 
 #include "sim/plants/registry.h"
+#include "support/progress.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <string>
@@ -117,16 +119,23 @@ EpisodeRecord runEpisode(Plant plant, Policy& policy, uint64_t seed, TrajectoryL
 }
 
 /// Runs `seeds` over `threads` workers; `makePolicy()` builds one policy per worker. Results
-/// come back in seed order, whatever the thread count.
+/// come back in seed order, whatever the thread count. `progress`, when given, hears of each
+/// finished episode (done of seeds.size()).
 template <typename Plant, typename MakePolicy>
 std::vector<EpisodeRecord> evaluate(const Plant& prototype, MakePolicy&& makePolicy,
-                                    const std::vector<uint64_t>& seeds, unsigned threads) {
+                                    const std::vector<uint64_t>& seeds, unsigned threads,
+                                    const ProgressCallback& progress = {}) {
   std::vector<EpisodeRecord> out(seeds.size());
   threads = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(seeds.size())));
+  std::atomic<size_t> finished{0};
   auto work = [&](unsigned t) {
     auto policy = makePolicy();
-    for (size_t i = t; i < seeds.size(); i += threads)
+    for (size_t i = t; i < seeds.size(); i += threads) {
       out[i] = runEpisode(prototype, *policy, seeds[i]);
+      size_t n = ++finished;
+      if (progress)
+        progress(static_cast<double>(n), static_cast<double>(seeds.size()), std::string());
+    }
   };
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < threads; ++t)

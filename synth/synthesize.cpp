@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <ostream>
 #include <sstream>
@@ -69,8 +70,10 @@ int countPreAdderCells(const fs::path& netlist) {
 
 /// yosys on `sources` with top `top`; for a target the table places (the UP5K) also nextpnr
 /// over `seeds` placements when the design fits the part's DSPs.
+/// `tick` hears of each tool run that finishes (yosys once, then nextpnr per seed).
 Netlist build(const fs::path& work, const std::string& tag, const std::string& sources,
-              const std::string& top, const TargetCaps& target, int seeds, std::ostream* log) {
+              const std::string& top, const TargetCaps& target, int seeds, std::ostream* log,
+              const std::function<void(const std::string&)>& tick) {
   Netlist n;
   std::string ylog = (work / (tag + "-yosys.log")).string();
   fs::remove(ylog);
@@ -82,6 +85,7 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
   if (log) *log << fmt::format("synth: yosys ({}) on {}\n", target.yosysSynth, top);
   if (runCommand({"yosys", "-q", "-p", script}, ylog) != 0)
     userError(nullptr, {}, "E-tool", fmt::format("yosys failed (see {})", ylog));
+  tick(tag + ": yosys");
   nlohmann::json stat = nlohmann::json::parse(readFile(work / (tag + "-stat.json")));
   n.cells = stat["design"]["num_cells_by_type"];
   n.dsps = countCells(n.cells, {"SB_MAC16", "DSP48", "MULT18X18", "$mul"});
@@ -114,6 +118,7 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
     n.utilisation = pnr["utilization"];
     n.icetime.push_back(
         icetimeMhz(target.nextpnrDevice, asc, work, fmt::format("{}-{}", tag, seed)));
+    tick(fmt::format("{}: nextpnr seed {}", tag, seed));
   }
   std::sort(n.fmax.begin(), n.fmax.end());
   std::sort(n.icetime.begin(), n.icetime.end());
@@ -167,8 +172,14 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
     naiveSources += " " + (work / "naive_wrapper.v").string();
     naiveTop = top + "_naive_serial";
   }
-  Netlist ours = build(work, "design", designSources, designTop, caps, o.seeds, o.log);
-  Netlist naive = build(work, "naive", naiveSources, naiveTop, caps, o.seeds, o.log);
+  // Progress counts tool runs: yosys, then nextpnr per seed, for the design and the baseline.
+  double done = 0, total = caps.places() ? 2.0 * (1 + o.seeds) : 2.0;
+  auto tick = [&](const std::string& what) {
+    if (o.onProgress) o.onProgress(++done, total, what);
+  };
+  Netlist ours = build(work, "design", designSources, designTop, caps, o.seeds, o.log, tick);
+  Netlist naive = build(work, "naive", naiveSources, naiveTop, caps, o.seeds, o.log, tick);
+  if (o.onProgress) o.onProgress(total, total, "done"); // a baseline too large to place
   SynthResult r;
   r.dsps = ours.dsps;
   r.luts = ours.luts;

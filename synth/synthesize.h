@@ -7,6 +7,7 @@
 #pragma once
 
 #include "runtime/law_impl.h"
+#include "support/progress.h"
 
 #include <cstdint>
 #include <iosfwd>
@@ -18,6 +19,8 @@ struct SynthOptions {
   std::string target; ///< empty: the target the design was compiled for
   int seeds = 3;
   std::ostream* log = nullptr;
+  /// Tool runs finished (yosys and each nextpnr seed, for the design and the baseline).
+  ProgressCallback onProgress;
 };
 
 struct SynthResult {

@@ -30,6 +30,10 @@ CliApp buildCli() {
   add("rollout", "a trained policy's deterministic episodes as CSV (for distill)", registerRollout);
   add("distill", "a sparse polynomial student (SINDy) from teacher data, as a .law",
       registerDistill);
+  add("run",
+      "the whole pipeline: teacher, student, Verilog, verify, synth, co-simulation, report "
+      "(cached by stage)",
+      registerRun);
   return cli;
 }
 

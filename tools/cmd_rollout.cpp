@@ -2,13 +2,13 @@
 #include "compiler/driver/compile.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
-#include "sim/rollout_csv.h"
 #include "support/atomic_file.h"
 #include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"
 #include "tools/plant_options.h"
 #include "trainer/rl/evaluate.h"
+#include "trainer/rl/rollout.h"
 
 #include <fmt/format.h>
 
@@ -17,36 +17,6 @@
 
 namespace shiftlaw::tools {
 
-namespace {
-
-/// Records each step's raw and normalised observation and the teacher's action. With a
-/// driver (DAgger), the driver's action moves the plant while the teacher's is recorded.
-struct Recorder {
-  const rl::Policy* policy;
-  const sim::RolloutCsv* layout;
-  std::string* csv;
-  uint64_t episode = 0;
-  int step = 0, actions = 1;
-  sim::FloatLaw* driver = nullptr;
-  void beginEpisode(uint64_t seed) { episode = seed, step = 0; }
-  void act(const float* obs, double* action) {
-    policy->plantAction(obs, action);
-    sim::RolloutStep s;
-    s.episode = static_cast<double>(episode);
-    s.step = step++;
-    s.observation.assign(obs, obs + policy->obsSize);
-    s.normalized.resize(static_cast<size_t>(policy->obsSize));
-    policy->normalizedObservation(obs, s.normalized.data());
-    s.action.assign(action, action + actions);
-    *csv += layout->line(s);
-    if (driver) {
-      std::fill(action, action + actions, 0.0);
-      driver->act(obs, action);
-    }
-  }
-};
-
-} // namespace
 
 Command registerRollout(CLI::App& app) {
   struct Flags {
@@ -75,9 +45,10 @@ Command registerRollout(CLI::App& app) {
       userError(nullptr, {}, "E-usage",
                 fmt::format("the policy was trained on {}, not {}", sim::envName(policy.env),
                             sim::envName(env)));
-    sim::RolloutCsv layout(env);
-    std::string csv = layout.header();
-    Recorder rec{&policy, &layout, &csv, 0, 0, static_cast<int>(sim::actionNames(env).size())};
+    rl::RolloutOptions ro;
+    ro.episodes = f->episodes;
+    ro.firstSeed = f->firstSeed;
+    ro.plant = setup;
     std::optional<sim::FloatLaw> driver;
     if (!f->drive.empty()) {
       LoadedDesign d = loadDesign(f->drive, "", "law", "", "", false);
@@ -87,18 +58,13 @@ Command registerRollout(CLI::App& app) {
         names.push_back(p.name);
       if (sim::bindLawInputs(env, names) == sim::InputBinding::ByPosition)
         warnPositional(env, names);
-      rec.driver = &*driver;
+      ro.driver = &*driver;
     }
-    double total = 0;
-    sim::withPlant(env, setup, [&](auto plant) {
-      for (long e = 0; e < f->episodes; ++e)
-        total += sim::runEpisode(plant, rec, f->firstSeed + static_cast<uint64_t>(e)).ret;
-      return 0;
-    });
-    writeFileAtomic(f->out, csv);
+    rl::RolloutData data = rl::recordRollout(policy, ro);
+    writeFileAtomic(f->out, data.csv);
     std::cout << fmt::format(
         "rollout: {} (seeds {}..{}), mean return {:.3f}{} -> {}\n", plural(f->episodes, "episode"),
-        f->firstSeed, f->firstSeed + f->episodes - 1, total / static_cast<double>(f->episodes),
+        f->firstSeed, f->firstSeed + f->episodes - 1, data.meanReturn,
         driver ? " (driven by " + f->drive + ")" : "", f->out);
     return 0;
   };

@@ -18,5 +18,6 @@ Command registerSynth(CLI::App& app);
 Command registerTrain(CLI::App& app);
 Command registerRollout(CLI::App& app);
 Command registerDistill(CLI::App& app);
+Command registerRun(CLI::App& app);
 
 } // namespace shiftlaw::tools

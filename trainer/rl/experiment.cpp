@@ -124,8 +124,8 @@ std::string seedsText(const std::vector<uint64_t>& s) {
 /// warm-up of an off-policy run is a hundred times faster and says nothing about the rest.
 class ProgressBoard {
 public:
-  ProgressBoard(const std::vector<Job>& jobs, std::ostream* log)
-      : log_(log), tty_(isatty(2) != 0), current_(jobs.size()), totals_(jobs.size()),
+  ProgressBoard(const std::vector<Job>& jobs, std::ostream* log, ProgressCallback onProgress)
+      : log_(log), onProgress_(std::move(onProgress)), tty_(isatty(2) != 0), current_(jobs.size()), totals_(jobs.size()),
         names_(jobs.size()), rates_(jobs.size()) {
     for (size_t i = 0; i < jobs.size(); ++i) {
       totals_[i] = plannedSteps(jobs[i].run);
@@ -135,9 +135,11 @@ public:
   }
 
   void update(size_t job, const Progress& p) {
-    if (!log_) return;
+    if (!log_ && !onProgress_) return;
     std::lock_guard<std::mutex> lock(mutex_);
     current_[job] = p;
+    if (onProgress_) onProgress_(stepsDone(), stepsTotal(), fmt::format("R {:.0f}", p.recentReturn));
+    if (!log_) return;
     if (p.step > p.warmup) rates_[job].add(p.seconds, static_cast<double>(p.step));
     overall_.add(elapsed(), learningDone());
     auto now = std::chrono::steady_clock::now();
@@ -155,10 +157,11 @@ public:
   }
 
   void finished(size_t job, const RunRecord& r) {
-    if (!log_) return;
     std::lock_guard<std::mutex> lock(mutex_);
     current_[job].step = totals_[job];
     ++done_;
+    if (onProgress_) onProgress_(stepsDone(), stepsTotal(), fmt::format("{} done", r.name));
+    if (!log_) return;
     *log_ << (tty_ ? "\r\x1b[K" : "")
           << fmt::format("train: {} done in {:.1f} s ({:.0f} steps/s): selection mean {:.1f} +- "
                          "{:.1f}{} [{}/{} runs]\n",
@@ -170,6 +173,20 @@ public:
 private:
   double elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  /// Environment steps over all runs, warm-up included: what a caller's progress bar shows.
+  double stepsDone() const {
+    double done = 0;
+    for (size_t i = 0; i < current_.size(); ++i)
+      done += static_cast<double>(std::min(current_[i].step, totals_[i]));
+    return done;
+  }
+  double stepsTotal() const {
+    double total = 0;
+    for (long t : totals_)
+      total += static_cast<double>(t);
+    return total;
   }
 
   /// Learning steps done over all runs (warm-up steps excluded).
@@ -215,6 +232,7 @@ private:
   }
 
   std::ostream* log_;
+  ProgressCallback onProgress_;
   bool tty_;
   std::mutex mutex_;
   std::vector<Progress> current_;
@@ -419,7 +437,7 @@ ExperimentResult runExperiment(const ExperimentOptions& o) {
     have[k] = true;
     if (o.log) *o.log << fmt::format("train: {} already done (resumed)\n", jobs[k].name);
   }
-  ProgressBoard board(jobs, o.log);
+  ProgressBoard board(jobs, o.log, o.onProgress);
   std::atomic<size_t> next{0};
   std::mutex errorMutex;
   std::optional<UserError> error;

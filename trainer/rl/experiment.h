@@ -11,6 +11,7 @@
 // interrupted grid, and `merge` combines shard directories.
 #pragma once
 
+#include "support/progress.h"
 #include "trainer/rl/config.h"
 
 #include <iosfwd>
@@ -36,6 +37,8 @@ struct ExperimentOptions {
   std::string out;
   bool plot = true;
   std::ostream* log = nullptr; ///< progress and summary lines
+  /// Environment steps over all runs of the grid, with the latest recent return.
+  ProgressCallback onProgress;
 };
 
 struct RunRecord {

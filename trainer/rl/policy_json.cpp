@@ -9,6 +9,7 @@
 
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
+#include "support/json_file.h"
 #include "trainer/rl/env.h"
 
 #include <fmt/format.h>
@@ -116,25 +117,9 @@ std::optional<sim::EnvId> envByName(const std::string& name) {
   return std::nullopt;
 }
 
-/// The JSON text, or a located E-format error for a syntax error.
-Json parseJson(const SourceFile& file) {
-  try {
-    return Json::parse(file.text());
-  } catch (const Json::parse_error& e) {
-    // e.byte counts the bytes read, so the offending one is e.byte - 1.
-    size_t at = std::min(e.byte > 0 ? e.byte - 1 : 0, file.text().size());
-    std::string what = e.what();
-    size_t colon = what.find(": ");
-    userError(&file, file.locate(at), "E-format",
-              "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
-  } catch (const Json::exception& e) {
-    userError(&file, {}, "E-format", fmt::format("invalid JSON: {}", e.what()));
-  }
-}
-
 Policy parsePolicy(const SourceFile& file) {
   Reader in(file);
-  Json j = parseJson(file);
+  Json j = parseJsonFile(file);
   if (!j.is_object()) in.fail("not a shiftlaw policy (expected a JSON object)");
   const Json& format = in.field(j, "format", "");
   if (!format.is_string() || format.get<std::string>() != "shiftlaw-policy")

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace shiftlaw::sindy {
 
@@ -108,8 +109,17 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
       return a.multiplies < b.multiplies;
     });
   };
-  for (Candidate& c : candidates)
+  double done = 0, total = static_cast<double>(candidates.size() + std::max(0, o.refineTop));
+  double best = -std::numeric_limits<double>::infinity();
+  auto report = [&](const Candidate& c) {
+    if (c.ok) best = std::max(best, c.ret);
+    if (o.onProgress)
+      o.onProgress(++done, total, std::isfinite(best) ? fmt::format("best {:.1f}", best) : "");
+  };
+  for (Candidate& c : candidates) {
     evaluate(c, false);
+    report(c);
+  }
   rank(candidates);
   if (o.refineTop > 0) {
     if (o.base.refineSeeds.empty())
@@ -120,6 +130,7 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
       if (!candidates[i].ok) break;
       Candidate c = candidates[i];
       evaluate(c, true);
+      report(c);
       refined.push_back(std::move(c));
     }
     candidates.insert(candidates.end(), refined.begin(), refined.end());

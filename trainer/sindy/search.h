@@ -5,6 +5,7 @@
 // refined in closed loop (refine.h) and ranked again with the others, on the same seeds.
 #pragma once
 
+#include "support/progress.h"
 #include "trainer/sindy/distill.h"
 
 #include <string>
@@ -33,6 +34,8 @@ struct SearchOptions {
   /// apart from evalSeeds) and rank them with the rest.
   int refineTop = 0;
   unsigned threads = 1;
+  /// Candidates fitted and run (the refined ones count again), with the best return so far.
+  ProgressCallback onProgress;
 };
 
 /// Every candidate, best first (failed ones last).

@@ -1,0 +1,154 @@
+// The presets of `shiftlaw run` and each stage's slice of them (pipeline/recipe.h).
+#include "pipeline/recipe.h"
+
+#include "support/diagnostics.h"
+
+#include <fmt/format.h>
+
+#include <map>
+
+namespace shiftlaw::pipeline {
+
+using Json = nlohmann::ordered_json;
+
+std::vector<uint64_t> SeedRange::seeds() const {
+  std::vector<uint64_t> s;
+  for (uint64_t k = first; k <= last; ++k)
+    s.push_back(k);
+  return s;
+}
+
+std::string SeedRange::text() const {
+  return fmt::format("{}..{}", first, last);
+}
+
+const std::vector<std::string>& stageNames() {
+  static const std::vector<std::string> names{"train", "rollout", "distill", "compile", "verify",
+                                              "synth", "cosim",   "eval",    "sweep",   "report"};
+  return names;
+}
+
+const std::vector<std::string>& upstreamOf(const std::string& stage) {
+  static const std::map<std::string, std::vector<std::string>> up{
+      {"train", {}},
+      {"rollout", {"train"}},
+      {"distill", {"rollout"}},
+      {"compile", {"distill"}},
+      {"verify", {"compile"}},
+      {"synth", {"compile"}},
+      {"cosim", {"compile"}},
+      {"eval", {"train", "distill"}},
+      {"sweep", {"rollout", "distill"}},
+      {"report", {"train", "distill", "compile", "verify", "synth", "cosim", "eval", "sweep"}}};
+  return up.at(stage);
+}
+
+namespace {
+
+/// Per plant, the fast preset: a teacher known to learn in seconds to a minute on 2 cores
+/// (docs/training.md), and a search sized to the plant's episode length.
+void fastFor(Recipe& r) {
+  switch (r.env) {
+  case sim::EnvId::Pendulum:
+    // SAC at the zoo's settings on a 64x64 network: -142.7 over seeds 0..999 in 13 s.
+    r.algos = {"sac"}, r.trainPreset = "zoo", r.net = std::vector<int>{64, 64};
+    break;
+  case sim::EnvId::MountainCar:
+    r.algos = {"ppo"}, r.trainPreset = "zoo", r.shapeReward = true;
+    r.quant = "sbq:-6:3";
+    break;
+  case sim::EnvId::CartPole:
+    // 500-step episodes: a tenth of the refinement, fewer ranking episodes.
+    r.algos = {"ppo"}, r.trainPreset = "zoo";
+    r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
+    r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
+    r.sweepRefineEvaluations = 100;
+    break;
+  case sim::EnvId::DelFly:
+    r.algos = {"sac"}, r.trainPreset = "zoo";
+    r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
+    r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
+    r.sweepRefineEvaluations = 100;
+    break;
+  }
+}
+
+} // namespace
+
+Recipe recipeFor(sim::EnvId env, const std::string& preset) {
+  Recipe r;
+  r.env = env;
+  r.preset = preset;
+  fastFor(r);
+  if (preset == "fast") return r;
+  bool discrete = env == sim::EnvId::CartPole;
+  if (preset == "zoo") {
+    r.algos = discrete ? std::vector<std::string>{"ppo"}
+                       : std::vector<std::string>{"ppo", "sac", "td3"};
+    r.trainPreset = "zoo", r.net.reset(), r.trainSeeds = {0, 1, 2};
+    r.refineTop = 8;
+    return r;
+  }
+  if (preset == "thesis") {
+    // The thesis's Table 1 grids (200k steps, [64, 64] ReLU, VecNormalize) for every
+    // algorithm, and its Table 4 STLSQ grid for the student.
+    r.algos = discrete ? std::vector<std::string>{"ppo"}
+                       : std::vector<std::string>{"ppo", "sac", "td3"};
+    r.trainPreset = "thesis", r.net.reset();
+    r.grid = "thesis", r.maxTerms = 0, r.refineTop = 8;
+    return r;
+  }
+  userError(nullptr, {}, "E-usage",
+            fmt::format("unknown --preset '{}' (fast, zoo or thesis)", preset));
+}
+
+Json stageOptions(const Recipe& r, const std::string& stage) {
+  Json j;
+  j["env"] = sim::envName(r.env);
+  if (r.env == sim::EnvId::DelFly)
+    j["plant"] = {{"task", r.plant.delflyTask == sim::DelFly::Task::A ? "A" : "B"},
+                  {"control_hz", r.plant.delflyControlHz}};
+  if (stage == "train") {
+    j["algos"] = r.algos;
+    j["preset"] = r.trainPreset;
+    j["seeds"] = r.trainSeeds;
+    j["net"] = r.net ? Json(*r.net) : Json();
+    j["steps"] = r.steps ? Json(*r.steps) : Json();
+    j["shape_reward"] = r.shapeReward;
+    j["select_seeds"] = r.selectSeeds.text();
+    j["report_seeds"] = r.reportSeeds.text();
+  } else if (stage == "rollout") {
+    j["episodes"] = r.rolloutEpisodes;
+    j["first_seed"] = r.rolloutFirstSeed;
+  } else if (stage == "distill") {
+    j["grid"] = r.grid;
+    j["quant"] = r.quant;
+    j["max_terms"] = r.maxTerms;
+    j["saturation_aware"] = r.saturationAware;
+    j["rank_seeds"] = r.rankSeeds.text();
+    j["refine_seeds"] = r.refineSeeds.text();
+    j["refine_top"] = r.refineTop;
+    j["refine_evaluations"] = r.refineEvaluations;
+  } else if (stage == "compile") {
+    j["target"] = r.target;
+  } else if (stage == "synth") {
+    j["seeds"] = r.synthSeeds;
+  } else if (stage == "cosim" || stage == "eval") {
+    j["report_seeds"] = r.reportSeeds.text();
+  } else if (stage == "sweep") {
+    j["ranges"] = r.sweepRanges;
+    j["frac_bits"] = r.sweepFracBits;
+    j["quant"] = r.quant;
+    j["saturation_aware"] = r.saturationAware;
+    j["refine_seeds"] = r.refineSeeds.text();
+    j["refine_evaluations"] = r.sweepRefineEvaluations;
+    j["report_seeds"] = r.reportSeeds.text();
+  } else if (stage == "report") {
+    j["preset"] = r.preset;
+    j["target"] = r.target;
+    j["report_seeds"] = r.reportSeeds.text();
+  }
+  return j;
+}
+
+} // namespace shiftlaw::pipeline

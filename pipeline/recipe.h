@@ -1,0 +1,83 @@
+// What `shiftlaw run` does for one plant and preset: every setting of every stage, in one plain
+// struct whose defaults are the fast preset's. Presets (docs/tutorial.md):
+//   fast    the default: one teacher, the student search with closed-loop refinement, minutes;
+//   zoo     every algorithm the plant can use at rl-baselines3-zoo's settings over three
+//           training seeds, a wider refinement;
+//   thesis  the seed thesis's grids and its 10-episode selection (docs/tutorial.md says how
+//           long it takes).
+// A stage's cache key holds exactly its own section (stageOptions), so changing one setting
+// redoes the stages that read it and those after them, nothing before.
+#pragma once
+
+#include "sim/plant_setup.h"
+#include "sim/plants/registry.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace shiftlaw::pipeline {
+
+/// Seeds A..B inclusive, as the CLI writes them.
+struct SeedRange {
+  uint64_t first = 0, last = 0;
+  std::vector<uint64_t> seeds() const;
+  std::string text() const; ///< "0..999"
+};
+
+struct Recipe {
+  sim::EnvId env = sim::EnvId::Pendulum;
+  std::string preset = "fast";
+  sim::PlantSetup plant;
+
+  // train: rl::runExperiment
+  std::vector<std::string> algos{"sac"};
+  std::string trainPreset = "zoo";
+  std::vector<uint64_t> trainSeeds{0};
+  std::optional<std::vector<int>> net;
+  std::optional<long> steps;
+  bool shapeReward = false; ///< mountaincar: the thesis's shaping (the true reward is reported)
+  SeedRange selectSeeds{1000, 1199};
+
+  // rollout: the teacher's episodes as the distiller's data
+  long rolloutEpisodes = 100;
+  uint64_t rolloutFirstSeed = 100000;
+
+  // distill: sindy::searchStudents
+  std::string grid = "students";
+  std::string quant = "sbq:-6:7";
+  int maxTerms = 16;
+  bool saturationAware = true;
+  SeedRange rankSeeds{2000, 2199};   ///< ranks the candidates
+  SeedRange refineSeeds{1000, 1099}; ///< closed-loop refinement trains on these
+  int refineTop = 4, refineEvaluations = 2000;
+
+  // compile, synth
+  std::string target = "ice40up5k";
+  int synthSeeds = 3;
+
+  // sweep: the winner refitted at other SBQ ranges (PTQ and QAT) and port precisions
+  std::vector<std::string> sweepRanges{"-8:7", "-6:7", "-4:7", "-6:3", "-3:3", "-2:2"};
+  std::vector<int> sweepFracBits{3, 4, 6, 8, 10, 12};
+  int sweepRefineEvaluations = 400;
+
+  // eval, cosim, sweep: every reported number is over these
+  SeedRange reportSeeds{0, 999};
+};
+
+/// The stages, in the order they run.
+const std::vector<std::string>& stageNames();
+
+/// The recipe of `preset` (fast, zoo or thesis) for `env`; a UserError (E-usage) otherwise.
+Recipe recipeFor(sim::EnvId env, const std::string& preset);
+
+/// The settings `stage` reads, as JSON: its cache key's options.
+nlohmann::ordered_json stageOptions(const Recipe& recipe, const std::string& stage);
+
+/// The stages whose outputs `stage` reads.
+const std::vector<std::string>& upstreamOf(const std::string& stage);
+
+} // namespace shiftlaw::pipeline

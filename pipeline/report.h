@@ -1,0 +1,51 @@
+// The report stage: summary.json (DESIGN 1.1's keys and more), report.md and report.html (one
+// Document, pipeline/document.h) with the figures of pipeline/report_figures.cpp. Everything is
+// read from the finished stages' files (pipeline/stages.h lists them), never recomputed.
+#pragma once
+
+#include "pipeline/document.h"
+#include "pipeline/recipe.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace shiftlaw::pipeline {
+
+using Json = nlohmann::ordered_json;
+
+/// The stages' results, as the report reads them.
+struct ReportInputs {
+  Recipe recipe;
+  std::string runDir;
+  Json train, candidates, design, verify, synth, cosim, fixed, teacher, studentFloat, sweep;
+  std::string law;                 ///< the student's .law text
+  std::string trajectoryCsv;       ///< teacher, float and RTL, seed reportSeeds.first
+  std::vector<std::string> ports;  ///< the law's inputs then outputs
+  double controlPeriod = 0;        ///< seconds; 0 when the plant has no time scale
+  Json stageSeconds;               ///< stage -> wall time when it ran
+};
+
+ReportInputs loadReportInputs(const Recipe& recipe, const std::string& runDir);
+
+/// A figure of the report: its file under figures/, its caption.
+struct ReportFigure {
+  std::string file, caption;
+};
+
+/// Draws every figure into `figuresDir` (pipeline/report_figures.cpp); keyed by name.
+std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
+                                                        const std::string& figuresDir);
+
+Json buildSummary(const ReportInputs& in);
+Document buildReport(const ReportInputs& in, const Json& summary,
+                     const std::map<std::string, ReportFigure>& figures);
+
+/// The one-paragraph verdict (also the end of `shiftlaw run`'s output).
+std::string verdictText(const Json& summary);
+
+/// "2^7 - 2^3": a dyadic value as its signed powers of two (canonical signed digits).
+std::string signedDigitForm(double value);
+
+} // namespace shiftlaw::pipeline

@@ -1,0 +1,193 @@
+// The driver of `shiftlaw run` (pipeline/run.h).
+#include "pipeline/run.h"
+
+#include "pipeline/stage_cache.h"
+#include "pipeline/stage_display.h"
+#include "pipeline/stages.h"
+#include "support/atomic_file.h"
+#include "support/diagnostics.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace shiftlaw::pipeline {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using StageFn = Facts (*)(const StageContext&);
+
+struct StageInfo {
+  const char* name;
+  StageFn run;
+  const char* what; ///< the display's words while it runs
+};
+
+const std::vector<StageInfo>& stageTable() {
+  static const std::vector<StageInfo> table{
+      {"train", runTrain, "training the teacher"},
+      {"rollout", runRollout, "recording the teacher's episodes"},
+      {"distill", runDistill, "searching students (fit, quantise, closed-loop rank)"},
+      {"compile", runCompile, "compiling the student"},
+      {"verify", runVerify, "verifying RTL == C model == interpreter, and the error bound"},
+      {"synth", runSynth, "yosys and nextpnr, the design and the naive baseline"},
+      {"cosim", runCosim, "co-simulating the Verilog in closed loop"},
+      {"eval", runEval, "evaluating the teacher and the float student"},
+      {"sweep", runSweep, "sweeping the SBQ range and the port precision"},
+      {"report", runReport, "writing the report"}};
+  return table;
+}
+
+bool forced(const RunOptions& o, const std::string& stage) {
+  return std::find(o.force.begin(), o.force.end(), "all") != o.force.end() ||
+         std::find(o.force.begin(), o.force.end(), stage) != o.force.end();
+}
+
+/// DIR exists or can be made, and can be written: checked before any work.
+void prepareRunDir(const std::string& dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    userError(nullptr, {}, "E-io", fmt::format("--out '{}' is a file, not a directory", dir));
+  fs::create_directories(dir, ec);
+  if (ec)
+    userError(nullptr, {}, "E-io", fmt::format("--out '{}': cannot create it: {}", dir,
+                                               ec.message()));
+  fs::path probe = fs::path(dir) / fmt::format(".write-test-{}", ::getpid());
+  {
+    std::ofstream test(probe);
+    if (!test)
+      userError(nullptr, {}, "E-io", fmt::format("--out '{}' is not writable", dir));
+  }
+  fs::remove(probe, ec);
+}
+
+/// The report's files, copied from DIR/report/ to DIR when they differ (a cached run leaves
+/// them alone, a hand-removed one comes back).
+void publish(const StageCache& cache) {
+  for (const char* file : {"summary.json", "report.md", "report.html"}) {
+    fs::path from = fs::path(cache.stageDir("report")) / file, to = fs::path(cache.runDir()) / file;
+    std::string text = readFile(from);
+    std::error_code ec;
+    if (fs::exists(to, ec) && readFile(to) == text) continue;
+    writeFileAtomic(to.string(), text);
+  }
+}
+
+} // namespace
+
+std::string factsLine(const std::string& stage, const Facts& f) {
+  auto d = [&](const char* key) { return f.value(key, 0.0); };
+  auto i = [&](const char* key) { return f.value(key, 0); };
+  if (stage == "train")
+    return fmt::format("teacher {} (selection mean {:.1f})", f.value("teacher", ""),
+                       d("select_mean"));
+  if (stage == "rollout")
+    return fmt::format("{} episodes, mean return {:.1f}", i("episodes"), d("mean_return"));
+  if (stage == "distill")
+    return fmt::format("{} candidates; the best has {} terms, return {:.1f}", i("candidates"),
+                       i("terms"), d("rank_return"));
+  if (stage == "compile")
+    return fmt::format("{} DSP multiplies, latency {} cycles, error_bound {:.3g}", i("dsp_mults"),
+                       i("latency_cycles"), d("error_bound"));
+  if (stage == "verify")
+    return fmt::format("PASSED {} vectors, worst error {:.3g} <= bound {:.3g}", i("vectors"),
+                       d("max_observed_error"), d("error_bound"));
+  if (stage == "synth")
+    return fmt::format("{} DSPs, {} LUTs, {} FFs, Fmax {:.1f} MHz (baseline {} DSPs)", i("dsps"),
+                       i("luts"), i("ffs"), d("fmax_mhz"), i("baseline_dsps"));
+  if (stage == "cosim")
+    return fmt::format("RTL == fixed point on {} episodes, mean {:.1f}", i("episodes"),
+                       d("rtl_mean"));
+  if (stage == "eval")
+    return fmt::format("teacher {:.1f}, float student {:.1f}", d("teacher_mean"),
+                       d("student_float_mean"));
+  if (stage == "sweep")
+    return fmt::format("{} points; unquantised {:.1f}", i("points"), d("float_return"));
+  if (stage == "report") return fmt::format("{} figures", i("figures"));
+  return "";
+}
+
+void checkStageName(const std::string& name, const std::string& flag, bool allowAll) {
+  const auto& names = stageNames();
+  if ((allowAll && name == "all") || std::find(names.begin(), names.end(), name) != names.end())
+    return;
+  userError(nullptr, {}, "E-usage",
+            fmt::format("{} '{}': not a stage (the stages: {}{})", flag, name,
+                        fmt::join(names, ", "), allowAll ? ", or all" : ""));
+}
+
+RunResult runPipeline(const RunOptions& o) {
+  for (const auto& f : o.force)
+    checkStageName(f, "--force", true);
+  if (!o.until.empty()) checkStageName(o.until, "--until", false);
+  auto start = std::chrono::steady_clock::now();
+  prepareRunDir(o.out);
+  StageCache cache(o.out);
+  cache.clearLeftovers();
+  std::ostringstream sink;
+  std::ostream& display = o.display ? *o.display : sink;
+  const auto& table = stageTable();
+  int last = static_cast<int>(table.size());
+  if (!o.until.empty())
+    for (int i = 0; i < last; ++i)
+      if (o.until == table[static_cast<size_t>(i)].name) last = i + 1;
+  StageDisplay show(display, o.terminal, last);
+  std::map<std::string, Manifest> done;
+  RunResult result;
+  for (int i = 0; i < last; ++i) {
+    const StageInfo& s = table[static_cast<size_t>(i)];
+    StageKey key;
+    key.stage = s.name;
+    key.options = stageOptions(o.recipe, s.name);
+    for (const std::string& up : upstreamOf(s.name))
+      key.inputs[up] = done.at(up).digest();
+    if (!forced(o, s.name)) {
+      if (std::optional<Manifest> m = cache.reusable(key)) {
+        show.cached(i + 1, s.name, m->seconds, factsLine(s.name, m->facts));
+        result.cached.push_back(s.name);
+        done[s.name] = *m;
+        continue;
+      }
+    }
+    show.begin(i + 1, s.name, s.what);
+    std::ostringstream log;
+    try {
+      Manifest m = cache.run(key, [&](const std::string& work) {
+        StageContext c{o.recipe, o.out, work, show.callback(), log, o.threads};
+        Facts facts = s.run(c);
+        writeFileAtomic((fs::path(work) / "log.txt").string(), log.str());
+        return facts;
+      });
+      show.done(m.seconds, factsLine(s.name, m.facts));
+      result.ran.push_back(s.name);
+      done[s.name] = m;
+    } catch (const CheckFailed& e) {
+      show.failed();
+      result.status = 1;
+      result.verdict = e.what();
+      result.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return result;
+    } catch (...) {
+      show.failed();
+      throw;
+    }
+  }
+  if (done.count("report")) {
+    publish(cache);
+    result.verdict = done.at("report").facts.value("verdict", "");
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+} // namespace shiftlaw::pipeline

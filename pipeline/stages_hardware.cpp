@@ -1,0 +1,127 @@
+// The hardware's stages: compile the student for the target, verify it bit for bit, synthesise
+// and place it (with the naive baseline), and co-simulate the Verilog in closed loop. Each stage
+// after compile works on its own copy of the design, so tools' caches and outputs (synth.json,
+// .cosim/) never change a finished stage's files.
+#include "compiler/driver/compile.h"
+#include "pipeline/stages.h"
+#include "sim/cosim.h"
+#include "sim/design_dir.h"
+#include "sim/plant_setup.h"
+#include "sim/verify.h"
+#include "support/atomic_file.h"
+#include "support/diagnostics.h"
+#include "synth/synthesize.h"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+namespace shiftlaw::pipeline {
+
+namespace fs = std::filesystem;
+
+void copyDesign(const std::string& from, const std::string& to) {
+  fs::create_directories(to);
+  for (const auto& e : fs::directory_iterator(from))
+    if (e.is_regular_file() && e.path().filename() != "manifest.json")
+      fs::copy_file(e.path(), fs::path(to) / e.path().filename(),
+                    fs::copy_options::overwrite_existing);
+}
+
+namespace {
+
+std::string designCopy(const StageContext& c) {
+  std::string dir = (fs::path(c.work) / "design").string();
+  copyDesign(c.input("compile"), dir);
+  return dir;
+}
+
+} // namespace
+
+Facts runCompile(const StageContext& c) {
+  CompileOptions o;
+  o.target = c.recipe.target;
+  o.top = "student";
+  CompiledDesign d = compileLaw(c.input("distill", "student.law"), o);
+  for (const auto& w : d.warnings)
+    c.log << w << "\n";
+  writeDesign(d, c.work);
+  Facts f;
+  f["top"] = d.top;
+  f["target"] = c.recipe.target;
+  f["dsp_mults"] = d.dspMultiplies;
+  f["latency_cycles"] = d.latency;
+  f["error_bound"] = d.errorBound;
+  return f;
+}
+
+Facts runVerify(const StageContext& c) {
+  sim::VerifyOptions o;
+  o.log = &c.log;
+  sim::VerifyResult r = sim::verifyDesign(designCopy(c), o);
+  Facts j;
+  j["passed"] = r.passed;
+  j["vectors"] = r.vectorsChecked;
+  j["corners"] = r.corners;
+  j["error_bound"] = r.errorBound;
+  j["max_observed_error"] = r.maxObservedError;
+  j["failure"] = r.failure;
+  writeFileAtomic((fs::path(c.work) / "verify.json").string(), j.dump(2) + "\n");
+  if (!r.passed) throw CheckFailed("verify: FAILED\n" + r.failure);
+  j.erase("failure");
+  return j;
+}
+
+Facts runSynth(const StageContext& c) {
+  synth::SynthOptions o;
+  o.seeds = c.recipe.synthSeeds;
+  o.log = &c.log;
+  o.onProgress = c.progress;
+  std::string dir = designCopy(c);
+  synth::SynthResult r = synth::synthesize(dir, o);
+  writeFileAtomic((fs::path(c.work) / "synth.json").string(), r.json);
+  Facts f;
+  f["dsps"] = r.dsps;
+  f["luts"] = r.luts;
+  f["ffs"] = r.ffs;
+  f["fmax_mhz"] = r.fmaxMhz;
+  f["baseline_dsps"] = r.baselineDsps;
+  f["baseline_luts"] = r.baselineLuts;
+  return f;
+}
+
+Facts runCosim(const StageContext& c) {
+  const Recipe& r = c.recipe;
+  std::string dir = designCopy(c);
+  sim::DesignFiles design = sim::readDesignDir(dir);
+  auto lib = sim::RtlLibrary::load(dir);
+  sim::CosimOptions o;
+  o.seeds = r.reportSeeds.seeds();
+  o.threads = c.threads;
+  o.trajectories = true;
+  o.onProgress = c.progress;
+  sim::CosimRun run = sim::withPlant(r.env, r.plant, [&](auto prototype) {
+    return sim::cosimulate(prototype, r.env, lib, design.tape, design.law, o);
+  });
+  if (!run.failure.empty()) throw CheckFailed("cosim: FAILED\n" + run.failure);
+  // The clock the report quotes latency at: the placed design's Fmax is not known here, so
+  // the UP5K's 12 MHz board oscillator, as `shiftlaw cosim` assumes.
+  double clockMhz = 12;
+  int latency = lib->api().latency();
+  const char* env = sim::envName(r.env);
+  writeFileAtomic((fs::path(c.work) / "cosim.json").string(),
+                  sim::cosimJson(r.env, run, latency, clockMhz));
+  writeFileAtomic((fs::path(c.work) / "fixed.json").string(),
+                  sim::summaryJson(env, "fixed", run.fixed));
+  writeFileAtomic((fs::path(c.work) / "trajectory.csv").string(), run.csv);
+  Facts f;
+  f["rtl_mean"] = sim::summarize(run.rtl).mean;
+  f["fixed_mean"] = sim::summarize(run.fixed).mean;
+  f["float_mean"] = sim::summarize(run.flt).mean;
+  f["episodes"] = run.rtl.size();
+  f["latency_cycles"] = latency;
+  return f;
+}
+
+} // namespace shiftlaw::pipeline

@@ -1,0 +1,192 @@
+// The student's stages: distill (the candidate search) and sweep (the winner's recipe at other
+// SBQ ranges, PTQ against QAT, and at other port precisions).
+#include "compiler/driver/compile.h"
+#include "pipeline/stages.h"
+#include "sim/controllers.h"
+#include "sim/episode.h"
+#include "support/atomic_file.h"
+#include "support/diagnostics.h"
+#include "trainer/sindy/distill.h"
+#include "trainer/sindy/search.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+namespace shiftlaw::pipeline {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The distiller's settings every candidate shares.
+sindy::DistillOptions baseOptions(const StageContext& c) {
+  const Recipe& r = c.recipe;
+  sindy::DistillOptions d;
+  d.data = c.input("rollout", "rollout.csv");
+  d.inputs = sim::observationNames(r.env);
+  d.targets = sim::actionNames(r.env);
+  d.quant = Quantizer::parse(r.quant, Quantizer::Flag::Quant);
+  d.env = r.env;
+  d.plant = r.plant;
+  d.saturationAware = r.saturationAware;
+  d.refineSeeds = r.refineSeeds.seeds();
+  d.refineEvaluations = r.refineEvaluations;
+  d.threads = c.threads;
+  return d;
+}
+
+Facts candidateJson(const sindy::Candidate& k) {
+  Facts j;
+  j["library"] = k.library;
+  j["threshold"] = k.threshold;
+  j["alpha"] = k.alpha;
+  j["normalize_columns"] = k.normalizeColumns;
+  j["qat"] = k.qat;
+  j["refined"] = k.refined;
+  j["terms"] = k.terms;
+  j["multiplies"] = k.multiplies;
+  j["mse"] = k.mse;
+  j["return"] = k.ok ? Facts(k.ret) : Facts();
+  j["ok"] = k.ok;
+  j["error"] = k.error;
+  j["law"] = k.law;
+  return j;
+}
+
+/// Mean closed-loop return of a law text in bit-exact fixed point over `seeds`, or NaN when it
+/// does not compile (a port too narrow for its range).
+double fixedReturn(const Recipe& r, const std::string& law, const CompileOptions& co,
+                   const std::vector<uint64_t>& seeds, unsigned threads) {
+  try {
+    CompiledDesign d = compileLawText("sweep.law", law, co);
+    return sim::withPlant(r.env, r.plant, [&](auto prototype) {
+      return sim::summarize(
+                 sim::evaluate(
+                     prototype, [&] { return std::make_unique<sim::FixedLaw>(d.tape); }, seeds,
+                     threads))
+          .mean;
+    });
+  } catch (const UserError&) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+Facts number(double v) {
+  return std::isfinite(v) ? Facts(v) : Facts();
+}
+
+} // namespace
+
+Facts runDistill(const StageContext& c) {
+  const Recipe& r = c.recipe;
+  sindy::SearchOptions so;
+  so.base = baseOptions(c);
+  so.grid = r.grid;
+  so.evalSeeds = r.rankSeeds.seeds();
+  so.maxTerms = r.maxTerms;
+  so.refineTop = r.refineTop;
+  so.threads = c.threads;
+  so.onProgress = c.progress;
+  std::vector<sindy::Candidate> cs = sindy::searchStudents(so);
+  Facts all = Facts::array();
+  for (const auto& k : cs)
+    all.push_back(candidateJson(k));
+  Facts doc;
+  doc["rank_seeds"] = r.rankSeeds.text();
+  doc["quant"] = r.quant;
+  doc["candidates"] = all;
+  writeFileAtomic((fs::path(c.work) / "candidates.json").string(), doc.dump(2) + "\n");
+  writeFileAtomic((fs::path(c.work) / "candidates.md").string(),
+                  sindy::candidateTable(cs, cs.size()));
+  if (cs.empty() || !cs.front().ok)
+    throw CheckFailed("distill: no candidate compiled and ran (see " +
+                      (fs::path(c.work) / "candidates.md").string() + ")");
+  writeFileAtomic((fs::path(c.work) / "student.law").string(), cs.front().law);
+  const sindy::Candidate& w = cs.front();
+  Facts f;
+  f["candidates"] = cs.size();
+  f["terms"] = w.terms;
+  f["multiplies"] = w.multiplies;
+  f["rank_return"] = w.ret;
+  f["library"] = w.library;
+  f["refined"] = w.refined;
+  return f;
+}
+
+Facts runSweep(const StageContext& c) {
+  const Recipe& r = c.recipe;
+  auto candidates = nlohmann::json::parse(readFile(c.input("distill", "candidates.json")));
+  const auto& w = candidates["candidates"].at(0);
+  std::vector<uint64_t> seeds = r.reportSeeds.seeds();
+  sindy::DistillOptions d = baseOptions(c);
+  d.library = w["library"].get<std::string>();
+  d.fit.threshold = w["threshold"].get<double>();
+  d.fit.alpha = w["alpha"].get<double>();
+  d.fit.normalizeColumns = w["normalize_columns"].get<bool>();
+  if (!w["refined"].get<bool>()) d.refineSeeds.clear();
+  d.refineEvaluations = r.sweepRefineEvaluations;
+  double total = static_cast<double>(2 * r.sweepRanges.size() + r.sweepFracBits.size() + 1);
+  double done = 0;
+  auto tick = [&](const std::string& what) {
+    if (c.progress) c.progress(++done, total, what);
+  };
+  Facts ranges = Facts::array();
+  for (const std::string& range : r.sweepRanges) {
+    Facts row;
+    row["range"] = range;
+    for (bool qat : {false, true}) {
+      sindy::DistillOptions q = d;
+      q.quant = Quantizer::parse("sbq:" + range, Quantizer::Flag::Quant);
+      q.qat = qat;
+      sindy::DistillResult fit = sindy::distill(q);
+      double ret = fixedReturn(r, fit.lawText, CompileOptions{}, seeds, c.threads);
+      row[qat ? "qat" : "ptq"] = {{"terms", fit.nonzeros}, {"return", number(ret)}};
+      tick(fmt::format("sbq:{} {}", range, qat ? "QAT" : "PTQ"));
+    }
+    ranges.push_back(row);
+  }
+  std::string law = readFile(c.input("distill", "student.law"));
+  Facts bits = Facts::array();
+  for (int f : r.sweepFracBits) {
+    CompileOptions co;
+    co.fracBits = f;
+    bits.push_back({{"frac_bits", f}, {"return", number(fixedReturn(r, law, co, seeds, c.threads))}});
+    tick(fmt::format("{} fraction bits", f));
+  }
+  // The same recipe unquantised, in floating point: what quantisation is measured against.
+  sindy::DistillOptions plain = d;
+  plain.quant = Quantizer{};
+  sindy::DistillResult fit = sindy::distill(plain);
+  CompiledDesign floatLaw = compileLawText("float.law", fit.lawText, CompileOptions{});
+  double floatReturn = sim::withPlant(r.env, r.plant, [&](auto prototype) {
+    return sim::summarize(sim::evaluate(
+                              prototype,
+                              [&] {
+                                return std::make_unique<sim::FloatLaw>(
+                                    sim::FloatLaw::fromLawImpl(floatLaw.law, false));
+                              },
+                              seeds, c.threads))
+        .mean;
+  });
+  tick("unquantised");
+  Facts doc;
+  doc["seeds"] = r.reportSeeds.text();
+  doc["library"] = d.library;
+  doc["threshold"] = d.fit.threshold;
+  doc["refined"] = !d.refineSeeds.empty();
+  doc["refine_evaluations"] = d.refineEvaluations;
+  doc["float_return"] = floatReturn;
+  doc["float_terms"] = fit.nonzeros;
+  doc["sbq_ranges"] = ranges;
+  doc["port_bits"] = bits;
+  writeFileAtomic((fs::path(c.work) / "sweep.json").string(), doc.dump(2) + "\n");
+  Facts f;
+  f["points"] = static_cast<int>(total);
+  f["float_return"] = floatReturn;
+  return f;
+}
+
+} // namespace shiftlaw::pipeline

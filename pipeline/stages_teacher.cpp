@@ -1,0 +1,116 @@
+// The teacher's stages: train, rollout, and eval (the teacher and the float student on the
+// report seeds).
+#include "compiler/driver/compile.h"
+#include "pipeline/stages.h"
+#include "sim/controllers.h"
+#include "sim/episode.h"
+#include "sim/plot.h"
+#include "support/atomic_file.h"
+#include "trainer/rl/evaluate.h"
+#include "trainer/rl/experiment.h"
+#include "trainer/rl/rollout.h"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+namespace shiftlaw::pipeline {
+
+namespace fs = std::filesystem;
+
+std::string StageContext::input(const std::string& stage, const std::string& file) const {
+  fs::path p = fs::path(runDir) / stage;
+  return (file.empty() ? p : p / file).string();
+}
+
+namespace {
+
+rl::EnvOptions envOptions(const Recipe& r) {
+  rl::EnvOptions eo;
+  eo.shapeReward = r.shapeReward;
+  eo.plant = r.plant;
+  return eo;
+}
+
+} // namespace
+
+Facts runTrain(const StageContext& c) {
+  const Recipe& r = c.recipe;
+  rl::ExperimentOptions o;
+  o.env = r.env;
+  o.envOptions = envOptions(r);
+  o.algos = r.algos;
+  o.preset = r.trainPreset;
+  o.seeds = r.trainSeeds;
+  o.steps = r.steps;
+  o.net = r.net;
+  o.selectSeeds = r.selectSeeds.seeds();
+  o.reportSeeds = r.reportSeeds.seeds();
+  o.threads = c.threads;
+  o.out = c.work;
+  o.log = &c.log;
+  o.onProgress = c.progress;
+  rl::ExperimentResult result = rl::runExperiment(o);
+  if (result.teacher.empty())
+    throw CheckFailed(fmt::format("train: every run diverged (see {}/results.json)",
+                                  c.input("train")));
+  auto results = nlohmann::json::parse(result.resultsJson);
+  Facts f;
+  f["teacher"] = result.teacher;
+  f["runs"] = result.runs.size();
+  for (const auto& run : result.runs)
+    if (run.name == result.teacher) f["select_mean"] = run.selectMean;
+  return f;
+}
+
+Facts runRollout(const StageContext& c) {
+  rl::Policy teacher = rl::Policy::load(c.input("train", "best"));
+  rl::RolloutOptions o;
+  o.episodes = c.recipe.rolloutEpisodes;
+  o.firstSeed = c.recipe.rolloutFirstSeed;
+  o.plant = c.recipe.plant;
+  rl::RolloutData data = rl::recordRollout(teacher, o);
+  writeFileAtomic((fs::path(c.work) / "rollout.csv").string(), data.csv);
+  Facts f;
+  f["episodes"] = o.episodes;
+  f["first_seed"] = o.firstSeed;
+  f["mean_return"] = data.meanReturn;
+  return f;
+}
+
+Facts runEval(const StageContext& c) {
+  const Recipe& r = c.recipe;
+  std::vector<uint64_t> seeds = r.reportSeeds.seeds();
+  rl::Policy teacher = rl::Policy::load(c.input("train", "best"));
+  std::vector<sim::EpisodeRecord> t = rl::evaluatePolicy(teacher, seeds, envOptions(r), c.threads);
+  if (c.progress) c.progress(1, 2, "teacher");
+  CompiledDesign student = compileLaw(c.input("distill", "student.law"), CompileOptions{});
+  std::string trajectory;
+  std::vector<sim::EpisodeRecord> s = sim::withPlant(r.env, r.plant, [&](auto prototype) {
+    // The teacher's first episode, for the report's trajectory plot beside the students'.
+    sim::TrajectoryLog log;
+    rl::PolicyController controller{&teacher};
+    sim::runEpisode(prototype, controller, seeds.front(), &log);
+    trajectory = sim::trajectoryCsv(r.env, {{"teacher", &log}});
+    return sim::evaluate(
+        prototype,
+        [&] {
+          return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(student.law, false));
+        },
+        seeds, c.threads);
+  });
+  if (c.progress) c.progress(2, 2, "float student");
+  const char* env = sim::envName(r.env);
+  writeFileAtomic((fs::path(c.work) / "teacher.json").string(), sim::summaryJson(env, "policy", t));
+  writeFileAtomic((fs::path(c.work) / "student_float.json").string(),
+                  sim::summaryJson(env, "float", s));
+  writeFileAtomic((fs::path(c.work) / "teacher_trajectory.csv").string(), trajectory);
+  Facts f;
+  f["teacher_mean"] = sim::summarize(t).mean;
+  f["student_float_mean"] = sim::summarize(s).mean;
+  f["seeds"] = r.reportSeeds.text();
+  return f;
+}
+
+} // namespace shiftlaw::pipeline
