@@ -32,6 +32,8 @@ shiftlaw_test(test_train)
 shiftlaw_test(test_sindy)
 target_link_libraries(test_sindy PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_plots)
+shiftlaw_test(test_document)
+target_link_libraries(test_document PRIVATE shiftlaw_pipeline)
 
 shiftlaw_test(test_distill_checks)
 target_link_libraries(test_distill_checks PRIVATE shiftlaw_trainer)
