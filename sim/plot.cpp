@@ -39,15 +39,53 @@ std::string expr(const std::string& s) {
   return digits ? "$" + s : s;
 }
 
+/// gnuplot's `with` clause for a style.
+std::string styleSpec(const PlotCurve& c) {
+  switch (c.style) {
+  case PlotStyle::Lines:
+    return "lines lw 2";
+  case PlotStyle::Points:
+    return fmt::format("points pt {} ps {:g}", c.pointType, c.pointSize);
+  case PlotStyle::LinesPoints:
+    return fmt::format("linespoints lw 2 pt {} ps {:g}", c.pointType, c.pointSize);
+  case PlotStyle::Steps:
+    return "steps lw 2";
+  // A dark outline keeps adjacent bars of light colours apart.
+  case PlotStyle::Boxes:
+    return "boxes fs solid 0.85 border lc rgb '#404040'";
+  case PlotStyle::Labels:
+    return "labels center offset 0,0.8 font ',10'";
+  }
+  return "lines lw 2";
+}
+
 std::string curveSpec(const PlotCurve& c) {
   std::string x = expr(c.x);
   if (!c.mode.empty()) x = fmt::format("strcol(1) eq {} ? {} : 1/0", quote(c.mode), x);
+  std::string columns = fmt::format("({}):({})", x, expr(c.y));
+  if (!c.z.empty()) columns += fmt::format(":({})", expr(c.z));
   std::string spec =
-      fmt::format("{} every ::1 using ({}):({}) with lines lw 2",
-                  c.source.starts_with("$") ? c.source : quote(c.source), x, expr(c.y));
+      fmt::format("{} every ::1 using {} with {}",
+                  c.source.starts_with("$") ? c.source : quote(c.source), columns, styleSpec(c));
   if (c.dashed) spec += " dt 2";
-  if (!c.color.empty()) spec += fmt::format(" lc rgb {}", quote(c.color));
-  return spec + " title " + quote(c.title);
+  bool text = c.style == PlotStyle::Labels;
+  if (!c.color.empty()) spec += fmt::format(" {} rgb {}", text ? "tc" : "lc", quote(c.color));
+  return spec + (text ? " notitle" : " title " + quote(c.title));
+}
+
+/// Categorical x tics; blank on a panel above the bottom one (explicit labels ignore
+/// `set format`). Rotated when the longest label is wider than its share of the axis
+/// (about 8 pixels a character at this font).
+std::string categoryTics(const Figure& fig, bool bottom) {
+  std::string tics;
+  size_t longest = 0;
+  for (size_t i = 0; i < fig.xticLabels.size(); ++i) {
+    tics += fmt::format("{}{} {}", i ? ", " : "", quote(bottom ? fig.xticLabels[i] : ""), i);
+    longest = std::max(longest, fig.xticLabels[i].size());
+  }
+  double share = 0.7 * fig.width / static_cast<double>(fig.xticLabels.size());
+  bool rotate = 8.0 * static_cast<double>(longest) > share;
+  return fmt::format("set xtics ({}){}\n", tics, rotate ? " rotate by 30 right" : "");
 }
 
 /// gnuplot's messages without the helper script's "path" line N: prefix, the temporary PNG
@@ -72,6 +110,10 @@ std::string gnuplotMessage(const std::string& log, const std::string& script,
 
 } // namespace
 
+const char* paletteColor(size_t i) {
+  return kPalette[i % std::size(kPalette)];
+}
+
 std::string quantityLabel(const std::string& name, const std::string& unit) {
   return fmt::format("{} [{}]", name, unit.empty() ? "-" : unit);
 }
@@ -87,8 +129,16 @@ std::string gnuplotScript(const Figure& fig, const std::string& png) {
     s += fmt::format("{} << EOD\n{}{}EOD\n", name, text,
                      text.empty() || text.back() == '\n' ? "" : "\n");
   // Curves end where the data do; a little room above and below so none runs along a border.
-  s += "set grid\nset autoscale xfix\nset offsets 0, 0, graph 0.05, graph 0.05\n";
-  if (!fig.xrange.empty()) s += fmt::format("set xrange {}\n", fig.xrange);
+  // A given y range starts where it says (a histogram or a bar at 0), with room above only.
+  s += fmt::format("set grid\nset autoscale xfix\nset offsets 0, 0, graph 0.05, {}\n",
+                   fig.yrange.empty() ? "graph 0.05" : "0");
+  if (!fig.xrange.empty())
+    s += fmt::format("set xrange {}\n", fig.xrange);
+  else if (!fig.xticLabels.empty())
+    s += fmt::format("set xrange [-0.5:{}]\n", static_cast<double>(fig.xticLabels.size()) - 0.5);
+  if (!fig.yrange.empty()) s += fmt::format("set yrange {}\n", fig.yrange);
+  if (fig.logY) s += "set logscale y\n";
+  if (fig.ytics > 0) s += fmt::format("set ytics {:g}\n", fig.ytics);
   for (size_t i = 0; i < std::size(kPalette); ++i)
     s += fmt::format("set linetype {} lc rgb {} lw 2\n", i + 1, quote(kPalette[i]));
   s += fmt::format("set linetype cycle {}\n", std::size(kPalette));
@@ -114,6 +164,7 @@ std::string gnuplotScript(const Figure& fig, const std::string& png) {
     s += last ? fmt::format("set format x {}\nset xlabel {}\n", quote(fig.xformat),
                             quote(fig.xlabel))
               : "set format x ''\nunset xlabel\n";
+    if (!fig.xticLabels.empty()) s += categoryTics(fig, last);
     s += fmt::format("set ylabel {}\nplot ", quote(p.ylabel));
     for (size_t c = 0; c < p.curves.size(); ++c)
       s += (c ? ", \\\n     " : "") + curveSpec(p.curves[c]);

@@ -19,7 +19,18 @@
 
 namespace shiftlaw::sim {
 
-/// One curve: the rows of a CSV (header line skipped) drawn as a line.
+/// How a curve is drawn.
+enum class PlotStyle {
+  Lines,       ///< a line
+  Points,      ///< markers only
+  LinesPoints, ///< a line through markers
+  Steps,       ///< a staircase: from each point across to the next x, then up or down to it
+  Boxes,       ///< a filled bar from the axis's bottom to y, `z` wide
+  Labels,      ///< the text `z` just above (x, y), in no key
+};
+
+/// One curve: the rows of a CSV (header line skipped), drawn as a line unless `style` says.
+/// A row whose x or y is undefined (NaN, 1/0) is left out, and a line breaks there.
 struct PlotCurve {
   std::string source; ///< a file path, or "$name" for one of Figure::data
   std::string x, y;   ///< gnuplot `using` expressions: "1", "($2*0.05)"
@@ -27,6 +38,10 @@ struct PlotCurve {
   std::string mode;   ///< keep only rows whose first column is this; empty: every row
   std::string color;  ///< "#0072B2"; empty: gnuplot's cycle
   bool dashed = false;
+  PlotStyle style = PlotStyle::Lines;
+  int pointType = 7;      ///< gnuplot's pt for markers: 7 filled circle, 6 open circle
+  double pointSize = 1.4; ///< markers' size, relative to gnuplot's default
+  std::string z = {};     ///< a third `using` expression: Boxes' width, Labels' text
 };
 
 /// One panel: a y axis and its curves.
@@ -44,7 +59,17 @@ struct Figure {
   std::vector<PlotPanel> panels;
   std::map<std::string, std::string> data; ///< inline CSV tables, "$name" -> text
   int width = 1200, panelHeight = 260;
+  /// Categorical x: label i at x = i (rotated when they would collide), the x range
+  /// [-0.5, n - 0.5] unless `xrange` says; empty: a numeric x axis.
+  std::vector<std::string> xticLabels;
+  bool logY = false;  ///< a log-scale y axis (rows with y <= 0 are left out)
+  std::string yrange; ///< "[0:*]"; empty: the data's extent
+  double ytics = 0;   ///< the step between y tics (and grid lines); 0: gnuplot's choice
 };
+
+/// The i-th colour every figure draws from: Okabe-Ito (readable in colour-blind vision),
+/// cycling.
+const char* paletteColor(size_t i);
 
 /// "name [unit]"; "[-]" marks a dimensionless quantity.
 std::string quantityLabel(const std::string& name, const std::string& unit);
@@ -77,5 +102,42 @@ struct RunCurve {
 /// shiftlaw train's curves.png: return (mean of the last 10 episodes) against environment
 /// steps, one curve per run.
 Figure learningCurvesFigure(const std::string& env, const std::vector<RunCurve>& runs);
+
+/// One set of values to draw against others: a histogram's samples, or one value per
+/// category (NaN: missing) for categoryFigure and barFigure.
+struct Series {
+  std::string name;
+  std::vector<double> values;
+};
+
+/// Overlaid step-outline histograms with common bin edges (x = `xlabel`, y = "episodes [-]",
+/// one sample per episode). The bin count is Freedman-Diaconis's (width 2 IQR / n^(1/3), IQR
+/// of all samples, n of the largest series) clipped to 10..60, over [min, max] of all
+/// samples; non-finite samples are left out.
+Figure histogramFigure(const std::string& title, const std::string& xlabel,
+                       const std::vector<Series>& series);
+
+/// One term of a polynomial law: its float coefficient and the one the hardware implements.
+struct CoefficientTerm {
+  std::string monomial; ///< "x1*x2^2", printed literally as the tic label
+  double value = 0, implemented = 0;
+};
+
+/// The coefficients of a law per monomial as log2 |c| (the SBQ grid's powers of two are
+/// the integer grid lines): float as open circles, implemented as filled ones, positive in
+/// blue, negative in vermillion. A zero coefficient has no logarithm and is not drawn.
+Figure coefficientFigure(const std::string& title, const std::vector<CoefficientTerm>& terms);
+
+/// One line with markers per series over categorical x (e.g. closed-loop return against the
+/// SBQ exponent range, PTQ against QAT); a missing value breaks its line.
+Figure categoryFigure(const std::string& title, const std::string& xlabel,
+                      const std::string& ylabel, const std::vector<std::string>& categories,
+                      const std::vector<Series>& series);
+
+/// Grouped bars, one group per category and one bar per series, each value printed above
+/// its bar; y from 0, or on a log scale (`logScale`, where values <= 0 are not drawn).
+Figure barFigure(const std::string& title, const std::string& ylabel,
+                 const std::vector<std::string>& categories, const std::vector<Series>& series,
+                 bool logScale);
 
 } // namespace shiftlaw::sim

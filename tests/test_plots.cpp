@@ -4,8 +4,11 @@
 // quantities carry their unit (the units of reference/environments.md and delfly.md), the
 // key sits outside the data, and the y column drawn is the one the label names. Then gnuplot
 // draws a tiny figure, and a broken one fails naming the PNG and leaving nothing behind.
-#include "support/diagnostics.h"
+// The report's figures (histogram, coefficients, categories, bars) are checked against data
+// rows, ranges and bin edges worked out by hand, against the points gnuplot itself computes
+// (`set table`), and drawn for real.
 #include "sim/plot.h"
+#include "support/diagnostics.h"
 #include "support/run.h"
 
 #include <gtest/gtest.h>
@@ -297,6 +300,281 @@ TEST(PlotRender, FailureNamesThePngAndLeavesNothing) {
   EXPECT_TRUE(fs::is_empty(dir));
   EXPECT_EQ(plotLeftovers(), 0);
   EXPECT_THROW(sim::renderFigure(fig, (dir / "no" / "such.png").string()), UserError);
+}
+
+// The report's figures (histograms, coefficients, categories, bars) and the drawing styles
+// they add. Expected data rows and ranges are worked out by hand in the comments.
+
+/// The rows of inline data block `name` of a script (header included).
+std::vector<std::string> dataRows(const std::string& script, const std::string& name) {
+  std::vector<std::string> rows;
+  size_t a = script.find(name + " << EOD\n");
+  if (a == std::string::npos) return rows;
+  std::istringstream in(script.substr(a + name.size() + 8));
+  for (std::string line; std::getline(in, line) && line != "EOD";)
+    rows.push_back(line);
+  return rows;
+}
+
+/// The points gnuplot itself computes for each curve (`set table`), by the curve's title:
+/// (x, y) of every in-range point.
+std::map<std::string, std::vector<std::pair<double, double>>>
+gnuplotPoints(const std::string& script, const fs::path& dir) {
+  fs::path table = dir / "points.txt", gp = dir / "points.gp";
+  std::string s = script;
+  size_t plot = s.find("\nplot ");
+  s.insert(plot + 1, "set table '" + table.string() + "'\n");
+  std::ofstream(gp) << s << "unset table\n";
+  RunResult r = run("gnuplot " + gp.string());
+  EXPECT_EQ(r.status, 0) << r.out;
+  std::map<std::string, std::vector<std::pair<double, double>>> points;
+  std::istringstream in(shiftlaw::testing::readFile(table));
+  std::string title;
+  for (std::string line; std::getline(in, line);) {
+    if (line.starts_with("# Curve title: \"")) title = line.substr(16, line.size() - 17);
+    std::istringstream f(line);
+    std::vector<std::string> tok;
+    for (std::string t; f >> t;)
+      tok.push_back(t);
+    if (line.starts_with("#") || tok.size() < 3 || tok.back() != "i") continue;
+    points[title].push_back({std::stod(tok[0]), std::stod(tok[1])});
+  }
+  return points;
+}
+
+/// Draws `fig` with gnuplot for real and checks the file is a PNG.
+void expectRendersPng(const sim::Figure& fig, const fs::path& png) {
+  sim::renderFigure(fig, png.string());
+  std::string bytes = shiftlaw::testing::readFile(png);
+  ASSERT_GT(bytes.size(), 1000u);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n"));
+}
+
+TEST(PlotStyles, EachStyleItsOwnWithClause) {
+  sim::Figure fig;
+  fig.title = "styles";
+  fig.xlabel = "x [m]";
+  fig.data["$d"] = "x,y,t\n0,1,one\n1,2,two\n";
+  sim::PlotPanel p{"y [m]", {}};
+  for (sim::PlotStyle st : {sim::PlotStyle::Points, sim::PlotStyle::LinesPoints,
+                            sim::PlotStyle::Steps, sim::PlotStyle::Boxes, sim::PlotStyle::Labels}) {
+    sim::PlotCurve c{"$d", "1", "2", "c", "", "#009E73"};
+    c.style = st;
+    p.curves.push_back(c);
+  }
+  p.curves[0].pointType = 6;
+  p.curves[0].pointSize = 2;
+  p.curves[3].z = "0.5";
+  p.curves[4].z = "strcol(3)";
+  fig.panels.push_back(p);
+  auto calls = plotCalls(sim::gnuplotScript(fig, "s.png"));
+  expectPaperRules(calls);
+  const std::string& cmd = calls[0].command;
+  for (const char* piece :
+       {"using ($1):($2) with points pt 6 ps 2 lc rgb '#009E73' title 'c'",
+        "using ($1):($2) with linespoints lw 2 pt 7 ps 1.4 lc rgb '#009E73' title 'c'",
+        "using ($1):($2) with steps lw 2 lc rgb '#009E73' title 'c'",
+        "using ($1):($2):(0.5) with boxes fs solid", // filled, width 0.5
+        "using ($1):($2):(strcol(3)) with labels center offset 0,0.8 font ',10' tc rgb "
+        "'#009E73' notitle"})
+    EXPECT_NE(cmd.find(piece), std::string::npos) << piece << "\nin: " << cmd;
+  expectRendersPng(fig, scratchDir("plots-styles") / "styles.png");
+}
+
+TEST(PlotStyles, CategoricalXAndLogYOnlyWhenAsked) {
+  sim::Figure fig = sim::learningCurvesFigure("pendulum", {{"r", "/d/curve.csv"}});
+  std::string plain = sim::gnuplotScript(fig, "p.png");
+  for (const char* absent : {"set xtics", "logscale", "set yrange", "set ytics"})
+    EXPECT_EQ(plain.find(absent), std::string::npos) << absent;
+  EXPECT_NE(plain.find("set offsets 0, 0, graph 0.05, graph 0.05\n"), std::string::npos);
+  fig.xticLabels = {"a", "b's"};
+  fig.xrange.clear(); // a given x range would win over the categories' own
+  fig.logY = true;
+  fig.yrange = "[1:100]";
+  fig.ytics = 2;
+  std::string s = sim::gnuplotScript(fig, "p.png");
+  EXPECT_NE(s.find("set xtics ('a' 0, 'b''s' 1)\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("set xrange [-0.5:1.5]\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("set logscale y\n"), std::string::npos);
+  EXPECT_NE(s.find("set yrange [1:100]\n"), std::string::npos);
+  EXPECT_NE(s.find("set ytics 2\n"), std::string::npos);
+  // A given y range starts where it says: room above only (gnuplot: top, then bottom).
+  EXPECT_NE(s.find("set offsets 0, 0, graph 0.05, 0\n"), std::string::npos);
+}
+
+TEST(PlotFigures, HistogramBinEdgesByHand) {
+  // Pooled {0, 5, 10}: Q1 2.5, Q3 7.5, IQR 5; n = 2 (the larger series), width
+  // 2 * 5 / 2^(1/3) = 7.9, ceil(10 / 7.9) = 2 bins, clipped to 10: edges 0, 1, ..., 10.
+  // 0 falls in bin 0, 5 in bin 5, the maximum 10 in the last bin (9).
+  sim::Figure fig = sim::histogramFigure("returns", "return [-]", {{"a", {0, 10}}, {"b", {5}}});
+  std::string script = sim::gnuplotScript(fig, "h.png");
+  EXPECT_EQ(
+      dataRows(script, "$histogram"),
+      (std::vector<std::string>{"edge,a,b", "0,0,0", "0,1,0", "1,0,0", "2,0,0", "3,0,0", "4,0,0",
+                                "5,0,1", "6,0,0", "7,0,0", "8,0,0", "9,1,0", "10,0,0"}));
+  auto calls = plotCalls(script);
+  expectPaperRules(calls);
+  ASSERT_EQ(calls.size(), 1u);
+  EXPECT_EQ(calls[0].xlabel, "return [-]");
+  EXPECT_EQ(calls[0].ylabel, "episodes [-]");
+  EXPECT_EQ(yColumns(calls[0].command), (std::vector<int>{2, 3}));
+  EXPECT_NE(calls[0].command.find("with steps lw 2 lc rgb '#0072B2' title 'a'"), std::string::npos);
+  EXPECT_NE(calls[0].command.find("with steps lw 2 lc rgb '#D55E00' title 'b'"), std::string::npos);
+  EXPECT_NE(script.find("set yrange [0:*]\n"), std::string::npos);
+  expectRendersPng(fig, scratchDir("plots-histogram") / "histogram.png");
+}
+
+/// `n` evenly spread samples of [0, 1]: i / (n - 1).
+std::vector<double> uniform(int n) {
+  std::vector<double> v;
+  for (int i = 0; i < n; ++i)
+    v.push_back(i / static_cast<double>(n - 1));
+  return v;
+}
+
+TEST(PlotFigures, HistogramBinCountFreedmanDiaconisClipped) {
+  // Evenly spread on [0, 1]: IQR 0.5, so range / width = n^(1/3).
+  auto bins = [](const std::vector<sim::Series>& s) {
+    return dataRows(sim::gnuplotScript(sim::histogramFigure("t", "x [-]", s), "h.png"),
+                    "$histogram")
+               .size() -
+           3; // the header and the two closing zero rows
+  };
+  EXPECT_EQ(bins({{"a", uniform(5000)}}), 18u);                      // 5000^(1/3) = 17.1
+  EXPECT_EQ(bins({{"a", uniform(100)}}), 10u);                       // 4.6, clipped up
+  EXPECT_EQ(bins({{"a", uniform(300000)}}), 60u);                    // 66.9, clipped down
+  EXPECT_EQ(bins({{"a", uniform(5000)}, {"b", uniform(100)}}), 18u); // n of the larger
+  // One value: a unit-wide range around it; non-finite samples are left out.
+  auto rows =
+      dataRows(sim::gnuplotScript(
+                   sim::histogramFigure("t", "x [-]", {{"a", {3, 3, NAN, INFINITY}}}), "h.png"),
+               "$histogram");
+  ASSERT_EQ(rows.size(), 13u);
+  EXPECT_EQ(rows[1], "2.5,0");
+  EXPECT_EQ(rows[6], "2.9,0");
+  EXPECT_EQ(rows[7], "3,2"); // 3 = 2.5 + 5 * 0.1: bin 5
+  EXPECT_EQ(rows[12], "3.5,0");
+}
+
+TEST(PlotFigures, CoefficientsAsLog2BySignAndKind) {
+  std::vector<sim::CoefficientTerm> terms = {{"1", 0.25, 0.25}, {"x*y", -3, -4}, {"x^2", 0.1, 0}};
+  sim::Figure fig = sim::coefficientFigure("law", terms);
+  std::string script = sim::gnuplotScript(fig, "c.png");
+  EXPECT_EQ(
+      dataRows(script, "$coefficients"),
+      (std::vector<std::string>{"term,value,implemented", "0,0.25,0.25", "1,-3,-4", "2,0.1,0"}));
+  auto calls = plotCalls(script);
+  expectPaperRules(calls);
+  EXPECT_EQ(calls[0].ylabel, "log2 |coefficient| [-]");
+  EXPECT_EQ(calls[0].xlabel, "monomial");
+  EXPECT_NE(script.find("set xtics ('1' 0, 'x*y' 1, 'x^2' 2)\n"), std::string::npos) << script;
+  EXPECT_NE(script.find("set ytics 1\n"), std::string::npos); // a grid line per power of two
+  const std::string& cmd = calls[0].command;
+  EXPECT_NE(cmd.find("with points pt 6 ps 2 lc rgb '#0072B2' title 'float, c > 0'"), cmd.npos);
+  EXPECT_NE(cmd.find("with points pt 6 ps 2 lc rgb '#D55E00' title 'float, c < 0'"), cmd.npos);
+  EXPECT_NE(cmd.find("pt 7 ps 1.1 lc rgb '#0072B2' title 'implemented, c > 0'"), cmd.npos);
+  EXPECT_NE(cmd.find("pt 7 ps 1.1 lc rgb '#D55E00' title 'implemented, c < 0'"), cmd.npos);
+  // What gnuplot draws: log2 0.25 = -2, log2 3 = 1.585, log2 4 = 2, log2 0.1 = -3.32; the
+  // implemented zero nowhere.
+  fs::path dir = scratchDir("plots-coefficients");
+  auto pts = gnuplotPoints(script, dir);
+  using P = std::vector<std::pair<double, double>>;
+  auto near = [](const P& got, const P& want) {
+    if (got.size() != want.size()) return false;
+    for (size_t i = 0; i < got.size(); ++i)
+      if (got[i].first != want[i].first || std::abs(got[i].second - want[i].second) > 1e-3)
+        return false;
+    return true;
+  };
+  EXPECT_TRUE(near(pts["float, c > 0"], P{{0, -2}, {2, -3.3219}}));
+  EXPECT_TRUE(near(pts["float, c < 0"], P{{1, 1.585}}));
+  EXPECT_TRUE(near(pts["implemented, c > 0"], P{{0, -2}}));
+  EXPECT_TRUE(near(pts["implemented, c < 0"], P{{1, 2}}));
+  expectRendersPng(fig, dir / "coefficients.png");
+}
+
+TEST(PlotFigures, CoefficientsAllZeroStillAFigure) {
+  sim::Figure fig = sim::coefficientFigure("law", {{"x", 0, 0}, {"y", 0, 0}});
+  EXPECT_EQ(fig.panelHeight, 420);
+  EXPECT_EQ(fig.ytics, 1);
+  EXPECT_EQ(plotCalls(sim::gnuplotScript(fig, "z.png")).size(), 1u);
+}
+
+TEST(PlotFigures, LongCategoryLabelsRotate) {
+  // 0.7 * 1200 / 10 = 84 pixels a label; 11 characters take about 88.
+  std::vector<sim::CoefficientTerm> terms(10, {"e_theta^2*q", 1, 1});
+  EXPECT_NE(sim::gnuplotScript(sim::coefficientFigure("law", terms), "c.png")
+                .find(") rotate by 30 right\n"),
+            std::string::npos);
+  terms.assign(10, {"e_theta*q", 1, 1}); // 72 pixels: fits
+  EXPECT_EQ(sim::gnuplotScript(sim::coefficientFigure("law", terms), "c.png").find("rotate"),
+            std::string::npos);
+}
+
+TEST(PlotFigures, CategoryLinesWithMissingValues) {
+  sim::Figure fig = sim::categoryFigure("sweep", "exponent range [-]", "mean return [-]",
+                                        {"[-4,0]", "[-8,0]", "[-12,0]"},
+                                        {{"PTQ", {-900, -160, -155}}, {"QAT", {NAN, -150}}});
+  std::string script = sim::gnuplotScript(fig, "k.png");
+  // QAT has no value for the second and (a short vector) the third category.
+  EXPECT_EQ(
+      dataRows(script, "$categories"),
+      (std::vector<std::string>{"category,PTQ,QAT", "0,-900,NaN", "1,-160,-150", "2,-155,NaN"}));
+  auto calls = plotCalls(script);
+  expectPaperRules(calls);
+  EXPECT_EQ(calls[0].xlabel, "exponent range [-]");
+  EXPECT_EQ(calls[0].ylabel, "mean return [-]");
+  EXPECT_NE(script.find("set xtics ('[-4,0]' 0, '[-8,0]' 1, '[-12,0]' 2)\n"), std::string::npos);
+  EXPECT_EQ(yColumns(calls[0].command), (std::vector<int>{2, 3}));
+  EXPECT_NE(calls[0].command.find("with linespoints lw 2 pt 7"), std::string::npos);
+  EXPECT_NE(calls[0].command.find("with linespoints lw 2 pt 5"), std::string::npos);
+  fs::path dir = scratchDir("plots-categories");
+  auto pts = gnuplotPoints(script, dir);
+  EXPECT_EQ(pts["QAT"], (std::vector<std::pair<double, double>>{{1, -150}})); // NaN: not drawn
+  EXPECT_EQ(pts["PTQ"].size(), 3u);
+  expectRendersPng(fig, dir / "categories.png");
+}
+
+TEST(PlotFigures, GroupedBarsWithTheirValues) {
+  std::vector<sim::Series> series = {{"this design", {2, 1234, 310}},
+                                     {"naive baseline", {8, 5280, 902.5}}};
+  std::vector<std::string> categories = {"DSPs", "logic cells", "flip-flops"};
+  sim::Figure fig = sim::barFigure("resources", "count [-]", categories, series, false);
+  std::string script = sim::gnuplotScript(fig, "b.png");
+  // Values, then the printed text: integers whole.
+  EXPECT_EQ(dataRows(script, "$bars"),
+            (std::vector<std::string>{
+                "category,this design,naive baseline,this design text,naive baseline text",
+                "0,2,8,2,8", "1,1234,5280,1234,5280", "2,310,902.5,310,902.5"}));
+  auto calls = plotCalls(script);
+  ASSERT_EQ(calls.size(), 1u);
+  EXPECT_TRUE(calls[0].noenhanced);
+  EXPECT_TRUE(keyOutside(calls[0])) << calls[0].key;
+  EXPECT_EQ(calls[0].ylabel, "count [-]");
+  EXPECT_NE(script.find("set xtics ('DSPs' 0, 'logic cells' 1, 'flip-flops' 2)\n"),
+            std::string::npos);
+  // Two bars a group, each 0.8 / 2 = 0.4 wide, centred at -0.2 and +0.2; y from 0 to
+  // 1.15 * 5280 = 6072 (room for the text).
+  EXPECT_NE(script.find("set yrange [0:6072]\n"), std::string::npos) << script;
+  const std::string& cmd = calls[0].command;
+  for (const char* piece :
+       {"using ($1-0.2):($2):(0.4) with boxes", "using ($1+0.2):($3):(0.4) with boxes",
+        "using ($1-0.2):($2):(strcol(4)) with labels",
+        "using ($1+0.2):($3):(strcol(5)) with labels", "title 'this design'",
+        "title 'naive baseline'"})
+    EXPECT_NE(cmd.find(piece), std::string::npos) << piece << "\nin: " << cmd;
+  fs::path dir = scratchDir("plots-bars");
+  expectRendersPng(fig, dir / "bars.png");
+
+  // Log scale: from the decade below half the smallest drawn value (8 / 2 = 4: 10^0 = 1) to four
+  // times the largest (21120); a value <= 0 has neither bar nor text.
+  series[0].values[0] = 0;
+  sim::Figure logFig = sim::barFigure("resources", "count [-]", categories, series, true);
+  std::string logScript = sim::gnuplotScript(logFig, "b.png");
+  EXPECT_NE(logScript.find("set logscale y\n"), std::string::npos);
+  EXPECT_NE(logScript.find("set yrange [1:21120]\n"), std::string::npos) << logScript;
+  EXPECT_EQ(dataRows(logScript, "$bars")[1], "0,NaN,8,,8");
+  expectRendersPng(logFig, dir / "bars-log.png");
 }
 
 } // namespace
