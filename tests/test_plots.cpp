@@ -316,12 +316,12 @@ std::vector<std::string> dataRows(const std::string& script, const std::string& 
   return rows;
 }
 
-/// The points gnuplot itself computes for each curve (`set table`), by the curve's title:
-/// (x, y) of every in-range point.
-std::map<std::string, std::vector<std::pair<double, double>>>
-gnuplotPoints(const std::string& script, const fs::path& dir) {
+/// The points gnuplot itself computes for each curve of `fig` (`set table`), by the curve's
+/// title: (x, y) of every in-range point. Everything gnuplot writes stays in `dir`.
+std::map<std::string, std::vector<std::pair<double, double>>> gnuplotPoints(const sim::Figure& fig,
+                                                                            const fs::path& dir) {
   fs::path table = dir / "points.txt", gp = dir / "points.gp";
-  std::string s = script;
+  std::string s = sim::gnuplotScript(fig, (dir / "points.png").string());
   size_t plot = s.find("\nplot ");
   s.insert(plot + 1, "set table '" + table.string() + "'\n");
   std::ofstream(gp) << s << "unset table\n";
@@ -477,7 +477,7 @@ TEST(PlotFigures, CoefficientsAsLog2BySignAndKind) {
   // What gnuplot draws: log2 0.25 = -2, log2 3 = 1.585, log2 4 = 2, log2 0.1 = -3.32; the
   // implemented zero nowhere.
   fs::path dir = scratchDir("plots-coefficients");
-  auto pts = gnuplotPoints(script, dir);
+  auto pts = gnuplotPoints(fig, dir);
   using P = std::vector<std::pair<double, double>>;
   auto near = [](const P& got, const P& want) {
     if (got.size() != want.size()) return false;
@@ -529,7 +529,7 @@ TEST(PlotFigures, CategoryLinesWithMissingValues) {
   EXPECT_NE(calls[0].command.find("with linespoints lw 2 pt 7"), std::string::npos);
   EXPECT_NE(calls[0].command.find("with linespoints lw 2 pt 5"), std::string::npos);
   fs::path dir = scratchDir("plots-categories");
-  auto pts = gnuplotPoints(script, dir);
+  auto pts = gnuplotPoints(fig, dir);
   EXPECT_EQ(pts["QAT"], (std::vector<std::pair<double, double>>{{1, -150}})); // NaN: not drawn
   EXPECT_EQ(pts["PTQ"].size(), 3u);
   expectRendersPng(fig, dir / "categories.png");
