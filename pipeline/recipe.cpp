@@ -62,13 +62,11 @@ void fastFor(Recipe& r) {
     r.algos = {"ppo"}, r.trainPreset = "zoo";
     r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
     r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
-    r.sweepRefineEvaluations = 100;
     break;
   case sim::EnvId::DelFly:
     r.algos = {"sac"}, r.trainPreset = "zoo";
     r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
     r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
-    r.sweepRefineEvaluations = 100;
     break;
   }
 }
@@ -141,7 +139,7 @@ Json stageOptions(const Recipe& r, const std::string& stage) {
     j["quant"] = r.quant;
     j["saturation_aware"] = r.saturationAware;
     j["refine_seeds"] = r.refineSeeds.text();
-    j["refine_evaluations"] = r.sweepRefineEvaluations;
+    j["refine_evaluations"] = r.refineEvaluations;
     j["report_seeds"] = r.reportSeeds.text();
   } else if (stage == "report") {
     j["preset"] = r.preset;

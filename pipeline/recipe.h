@@ -60,9 +60,8 @@ struct Recipe {
   int synthSeeds = 3;
 
   // sweep: the winner refitted at other SBQ ranges (PTQ and QAT) and port precisions
-  std::vector<std::string> sweepRanges{"-8:7", "-6:7", "-4:7", "-6:3", "-3:3", "-2:2"};
+  std::vector<std::string> sweepRanges{"-8:7", "-6:7", "-6:3", "-3:3", "-2:2"};
   std::vector<int> sweepFracBits{3, 4, 6, 8, 10, 12};
-  int sweepRefineEvaluations = 400;
 
   // eval, cosim, sweep: every reported number is over these
   SeedRange reportSeeds{0, 999};

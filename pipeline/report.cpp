@@ -12,6 +12,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 
@@ -31,10 +33,13 @@ std::string joinCsv(const std::string& a, const std::string& b) {
   return a + (body == std::string::npos ? "" : b.substr(body + 1));
 }
 
-double logicCells(const Json& synth) {
+/// Placed logic cells (iCE40), else synthesised LUTs; null for a design that was not placed
+/// on a target that places.
+Json logicCells(const Json& synth) {
   if (synth.contains("utilization") && synth["utilization"].contains("ICESTORM_LC"))
-    return synth["utilization"]["ICESTORM_LC"]["used"].get<double>();
-  return synth.value("luts", 0.0);
+    return synth["utilization"]["ICESTORM_LC"]["used"];
+  if (synth.contains("fits") && !synth["fits"].get<bool>()) return Json();
+  return synth.value("luts", 0);
 }
 
 } // namespace
@@ -64,6 +69,7 @@ ReportInputs loadReportInputs(const Recipe& recipe, const std::string& runDir) {
                                     [](auto plant) { return sim::controlPeriod(plant); });
   in.stageSeconds = Json::object();
   for (const std::string& stage : stageNames()) {
+    if (stage == "report") continue; // still running
     fs::path m = d / stage / "manifest.json";
     if (fs::exists(m)) in.stageSeconds[stage] = readJson(m).value("seconds", 0.0);
   }
@@ -142,6 +148,10 @@ Json buildSummary(const ReportInputs& in) {
 }
 
 std::string verdictText(const Json& s) {
+  std::string algo = s.value("teacher_algo", "");
+  std::transform(algo.begin(), algo.end(), algo.begin(), [](unsigned char ch) {
+    return static_cast<char>(std::toupper(ch));
+  });
   double gap = s["rtl_minus_teacher"].get<double>();
   std::string fmax = s["fmax_mhz"].is_null()
                          ? "no Fmax (not placed)"
@@ -156,12 +166,12 @@ std::string verdictText(const Json& s) {
       "returns equal the fixed-point model's {}), on {}, {:.0f} logic cells, {}, {} cycles of "
       "latency.",
       s["env"].get<std::string>(), s["preset"].get<std::string>(), s["target"].get<std::string>(),
-      s["teacher_algo"].get<std::string>(), s["teacher_mean"].get<double>(),
+      algo, s["teacher_mean"].get<double>(),
       s["report_seeds"].get<std::string>(), s["terms"].get<int>(),
       s["coefficients"].get<std::string>(), s["student_float_mean"].get<double>(),
       s["student_rtl_mean"].get<double>(), gap,
       s["rtl_equals_fixed"].get<bool>() ? "exactly" : "NOT exactly", dsp,
-      s["logic_cells"].get<double>(), fmax, s["latency_cycles"].get<int>());
+      s["logic_cells"].is_null() ? 0.0 : s["logic_cells"].get<double>(), fmax, s["latency_cycles"].get<int>());
 }
 
 Facts runReport(const StageContext& c) {

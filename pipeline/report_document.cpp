@@ -14,7 +14,10 @@ std::string num(const Json& v, int digits = 1) {
   if (v.is_null()) return "-";
   if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
   if (v.is_string()) return v.get<std::string>();
-  return fmt::format("{:.{}f}", v.get<double>(), digits);
+  double x = v.get<double>();
+  // Small magnitudes keep two significant digits, so -0.04 never prints as "-0.0".
+  if (x != 0 && std::abs(x) < std::pow(10.0, -digits)) return fmt::format("{:.2g}", x);
+  return fmt::format("{:.{}f}", x, digits);
 }
 
 std::string sci(const Json& v) {
@@ -187,7 +190,9 @@ void hardwareSection(Document& doc, const ReportInputs& in, const Json& s,
   };
   t.rows.push_back({"DSP blocks", std::to_string(syn["dsps"].get<int>()),
                     std::to_string(base["dsps"].get<int>())});
-  t.rows.push_back({"logic cells", num(s["logic_cells"], 0), num(s["baseline"]["logic_cells"], 0)});
+  t.rows.push_back({"logic cells (placed)", num(s["logic_cells"], 0),
+                    s["baseline"]["logic_cells"].is_null() ? "not placed"
+                                                           : num(s["baseline"]["logic_cells"], 0)});
   t.rows.push_back({"LUTs", std::to_string(syn["luts"].get<int>()),
                     std::to_string(base["luts"].get<int>())});
   t.rows.push_back({"flip-flops", std::to_string(syn["ffs"].get<int>()),
@@ -240,7 +245,7 @@ void timingSection(Document& doc, const ReportInputs& in) {
   t.header = {"stage", "seconds", "share"};
   t.numeric = {false, true, true};
   for (const auto& [stage, seconds] : in.stageSeconds.items())
-    t.rows.push_back({stage, num(seconds), fmt::format("{:.0f} %",
+    t.rows.push_back({stage, num(seconds, seconds.get<double>() < 1 ? 2 : 1), fmt::format("{:.0f} %",
                                                        100 * seconds.get<double>() /
                                                            std::max(total, 1e-9))});
   t.caption = "Wall time of each stage when it last ran (this machine); cached stages keep "

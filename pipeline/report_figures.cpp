@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <limits>
 
 namespace shiftlaw::pipeline {
 
@@ -39,6 +40,79 @@ sim::Figure trajectoryFigure(const ReportInputs& in) {
   return fig;
 }
 
+std::vector<double> returns(const Json& summary) {
+  std::vector<double> r;
+  for (const auto& e : summary["episodes"])
+    r.push_back(e["return"].get<double>());
+  return r;
+}
+
+double orNan(const Json& v) {
+  return v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+sim::Figure histogram(const ReportInputs& in) {
+  return sim::histogramFigure(
+      fmt::format("{}: returns over reset seeds {}", sim::envName(in.recipe.env),
+                  in.recipe.reportSeeds.text()),
+      "episode return [-]",
+      {{"teacher", returns(in.teacher)},
+       {"student, float", returns(in.studentFloat)},
+       {"student, fixed point", returns(in.fixed)},
+       {"student, RTL", returns(in.cosim)}});
+}
+
+sim::Figure coefficients(const ReportInputs& in) {
+  // The winner's fit before quantisation is not kept; the law's coefficients are the
+  // implemented ones, and report.json's "coefficient" is the law as written.
+  std::vector<sim::CoefficientTerm> terms;
+  for (const auto& t : in.design["terms"])
+    terms.push_back({t["monomial"].get<std::string>(), t["coefficient"].get<double>(),
+                     t["implemented"].get<double>()});
+  return sim::coefficientFigure("the student's coefficients on the SBQ grid", terms);
+}
+
+sim::Figure sweepSbq(const ReportInputs& in) {
+  std::vector<std::string> ranges;
+  sim::Series ptq{"post-training (PTQ)", {}}, qat{"quantisation-aware (QAT)", {}},
+      plain{"unquantised, float", {}};
+  for (const auto& row : in.sweep["sbq_ranges"]) {
+    ranges.push_back("[" + row["range"].get<std::string>() + "]");
+    ptq.values.push_back(orNan(row["ptq"]["return"]));
+    qat.values.push_back(orNan(row["qat"]["return"]));
+    plain.values.push_back(in.sweep["float_return"].get<double>());
+  }
+  return sim::categoryFigure("closed-loop return against the SBQ exponent range",
+                             "SBQ exponents [min, max]", "mean return, fixed point [-]", ranges,
+                             {ptq, qat, plain});
+}
+
+sim::Figure sweepBits(const ReportInputs& in) {
+  std::vector<std::string> bits;
+  sim::Series ret{"the student", {}};
+  for (const auto& row : in.sweep["port_bits"]) {
+    bits.push_back(std::to_string(row["frac_bits"].get<int>()));
+    ret.values.push_back(orNan(row["return"]));
+  }
+  return sim::categoryFigure("closed-loop return against the port precision",
+                             "fraction bits of every port [-]", "mean return, fixed point [-]",
+                             bits, {ret});
+}
+
+sim::Figure resources(const ReportInputs& in) {
+  // Synthesis counts, not placement: the baseline may be too large to place at all.
+  auto counts = [](const Json& j) {
+    return std::vector<double>{j["dsps"].get<double>(), j["luts"].get<double>(),
+                               j["ffs"].get<double>(), j["carries"].get<double>()};
+  };
+  return sim::barFigure(fmt::format("resources after synthesis for {} (log scale)",
+                                    in.recipe.target),
+                        "cells [-]", {"DSP blocks", "LUTs", "flip-flops", "carry cells"},
+                        {{"this design", counts(in.synth)},
+                         {"naive baseline", counts(in.synth["baseline"])}},
+                        true);
+}
+
 } // namespace
 
 std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
@@ -56,6 +130,18 @@ std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
     figs["curves"] = {rel("curves"), "The teacher's learning curves: the mean return of the "
                                      "last 10 training episodes against environment steps."};
   }
+  draw("histogram", histogram(in),
+       "How the returns spread: the four controllers over the same reset seeds.");
+  draw("coefficients", coefficients(in),
+       "Each coefficient as log2 of its magnitude: integer lines are the powers of two of the SBQ "
+       "grid; the colour gives the sign.");
+  draw("sweep_sbq", sweepSbq(in),
+       "Where quantisation breaks the student: the winner's recipe at other SBQ exponent "
+       "ranges.");
+  draw("sweep_bits", sweepBits(in),
+       "The winner at other port precisions (fraction bits of the inputs and the output).");
+  draw("resources", resources(in),
+       "The design's resources beside the naive baseline's.");
   draw("trajectory", trajectoryFigure(in),
        "One episode from the same reset: the teacher, the student in floating point (dashed) and "
        "the student's Verilog (RTL), states and actions.");

@@ -127,7 +127,6 @@ Facts runSweep(const StageContext& c) {
   d.fit.alpha = w["alpha"].get<double>();
   d.fit.normalizeColumns = w["normalize_columns"].get<bool>();
   if (!w["refined"].get<bool>()) d.refineSeeds.clear();
-  d.refineEvaluations = r.sweepRefineEvaluations;
   double total = static_cast<double>(2 * r.sweepRanges.size() + r.sweepFracBits.size() + 1);
   double done = 0;
   auto tick = [&](const std::string& what) {
