@@ -16,6 +16,8 @@
 #include <map>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 namespace shiftlaw::pipeline {
@@ -69,6 +71,30 @@ void prepareRunDir(const std::string& dir) {
   }
   fs::remove(probe, ec);
 }
+
+/// One run at a time in a directory: an advisory lock on DIR/.lock while the run lasts (the
+/// kernel releases it however the process ends, so a killed run never blocks the next).
+class RunDirLock {
+public:
+  explicit RunDirLock(const std::string& dir) {
+    std::string path = (fs::path(dir) / ".lock").string();
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) userError(nullptr, {}, "E-io", fmt::format("cannot open '{}'", path));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      userError(nullptr, {}, "E-io",
+                fmt::format("another shiftlaw run is working in '{}'; wait for it to end, or "
+                            "give another --out",
+                            dir));
+    }
+  }
+  ~RunDirLock() { ::close(fd_); }
+  RunDirLock(const RunDirLock&) = delete;
+  RunDirLock& operator=(const RunDirLock&) = delete;
+
+private:
+  int fd_ = -1;
+};
 
 /// The report's files, copied from DIR/report/ to DIR when they differ (a cached run leaves
 /// them alone, a hand-removed one comes back).
@@ -131,6 +157,7 @@ RunResult runPipeline(const RunOptions& o) {
   if (!o.until.empty()) checkStageName(o.until, "--until", false);
   auto start = std::chrono::steady_clock::now();
   prepareRunDir(o.out);
+  RunDirLock lock(o.out);
   StageCache cache(o.out);
   cache.clearLeftovers();
   std::ostringstream sink;

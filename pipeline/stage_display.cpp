@@ -25,6 +25,13 @@ std::string count(double done, double total) {
   return big(done) + "/" + big(total);
 }
 
+/// A stage's wall time: tenths for seconds, hundredths below one.
+std::string stageTime(double seconds) {
+  if (seconds < 1) return fmt::format("{:.2f} s", seconds);
+  if (seconds < 60) return fmt::format("{:.1f} s", seconds);
+  return formatDuration(seconds);
+}
+
 } // namespace
 
 StageDisplay::StageDisplay(std::ostream& out, bool terminal, int stageCount)
@@ -76,7 +83,7 @@ void StageDisplay::redraw(double done, double total, const std::string& detail) 
 
 void StageDisplay::done(double seconds, const std::string& facts) {
   std::lock_guard<std::mutex> lock(mutex_);
-  out_ << (terminal_ ? "\r" : "") << prefix() << " done in " << formatDuration(seconds)
+  out_ << (terminal_ ? "\r" : "") << prefix() << " done in " << stageTime(seconds)
        << (facts.empty() ? "" : ": " + facts) << (terminal_ ? "\x1b[K" : "") << "\n"
        << std::flush;
 }
@@ -85,7 +92,7 @@ void StageDisplay::cached(int index, const std::string& stage, double seconds,
                           const std::string& facts) {
   std::lock_guard<std::mutex> lock(mutex_);
   index_ = index, stage_ = stage;
-  out_ << prefix() << " cached (took " << formatDuration(seconds) << ")"
+  out_ << prefix() << " cached (took " << stageTime(seconds) << ")"
        << (facts.empty() ? "" : ": " + facts) << "\n"
        << std::flush;
 }

@@ -34,6 +34,26 @@ target_link_libraries(test_sindy PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_plots)
 shiftlaw_test(test_document)
 target_link_libraries(test_document PRIVATE shiftlaw_pipeline)
+shiftlaw_test(test_pipeline)
+target_link_libraries(test_pipeline PRIVATE shiftlaw_pipeline)
+
+# `shiftlaw run` end to end, the README's main job. run.fresh runs the pendulum defaults into a
+# fresh directory (minutes) and checks the acceptance; the tests that need a finished run
+# (cache, damage, a target change) require it as a fixture and work on copies of it.
+# run.interrupted kills a run in every stage and checks it resumes to the same summary.
+add_executable(test_run test_run.cpp)
+target_link_libraries(test_run PRIVATE shiftlaw_support GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(test_run PRIVATE
+  SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  SHIFTLAW_BINARY="$<TARGET_FILE:shiftlaw>"
+  SHIFTLAW_RUN_DIR="${CMAKE_BINARY_DIR}/test-run")
+add_dependencies(test_run shiftlaw)
+add_test(NAME run.fresh COMMAND test_run --gtest_filter=RunFresh.*)
+add_test(NAME run.cached COMMAND test_run --gtest_filter=RunCached.*)
+add_test(NAME run.interrupted COMMAND test_run --gtest_filter=RunInterrupted.*)
+add_test(NAME run.bad_input COMMAND test_run --gtest_filter=RunBadInput.*)
+set_tests_properties(run.fresh PROPERTIES FIXTURES_SETUP pendulum_run TIMEOUT 900)
+set_tests_properties(run.cached run.interrupted PROPERTIES FIXTURES_REQUIRED pendulum_run TIMEOUT 900)
 
 shiftlaw_test(test_distill_checks)
 target_link_libraries(test_distill_checks PRIVATE shiftlaw_trainer)

@@ -1,0 +1,199 @@
+// The pieces of `shiftlaw run` that need no plant: the stage cache's protocol (reuse, redo,
+// damage detection, interruption), the recipe's stage keys, the progress lines and the
+// report's signed-digit forms.
+#include "pipeline/recipe.h"
+#include "pipeline/report.h"
+#include "pipeline/stage_cache.h"
+#include "pipeline/stage_display.h"
+#include "support/diagnostics.h"
+#include "tests/support/run.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace shiftlaw::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+StageKey key(const std::string& stage, int option, std::map<std::string, std::string> inputs = {}) {
+  StageKey k;
+  k.stage = stage;
+  k.options = {{"option", option}, {"name", "x"}};
+  k.inputs = std::move(inputs);
+  return k;
+}
+
+/// A stage body that writes two files and counts its calls.
+std::function<Json(const std::string&)> body(int& calls, const std::string& text = "a") {
+  return [&calls, text](const std::string& work) {
+    ++calls;
+    std::ofstream(fs::path(work) / "out.txt") << text;
+    fs::create_directories(fs::path(work) / "sub");
+    std::ofstream(fs::path(work) / "sub" / "more.txt") << "more";
+    fs::create_directories(fs::path(work) / ".cache");
+    std::ofstream(fs::path(work) / ".cache" / "tool.o") << "a build cache";
+    return Json{{"fact", 1}};
+  };
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StageCache, AFinishedStageIsReusedOnlyWithTheSameKey) {
+  fs::path dir = testing::scratchDir("cache-reuse");
+  StageCache cache(dir.string());
+  int calls = 0;
+  Manifest m = cache.run(key("train", 1), body(calls));
+  EXPECT_EQ(calls, 1);
+  ASSERT_TRUE(fs::exists(dir / "train" / "manifest.json"));
+  EXPECT_FALSE(fs::exists(dir / ".work" / "train"));
+  // Dot-directories are tools' caches, not outputs.
+  EXPECT_EQ(m.outputs.size(), 2u);
+  EXPECT_TRUE(m.outputs.count("out.txt") && m.outputs.count("sub/more.txt"));
+  std::optional<Manifest> again = cache.reusable(key("train", 1));
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->digest(), m.digest());
+  EXPECT_EQ(again->facts["fact"], 1);
+  EXPECT_FALSE(cache.reusable(key("train", 2)));                     // an option changed
+  EXPECT_FALSE(cache.reusable(key("train", 1, {{"up", "0123"}})));    // an input changed
+  // The key compares by content, not by the order its fields were written in.
+  StageKey reordered = key("train", 1);
+  reordered.options = {{"name", "x"}, {"option", 1}};
+  EXPECT_TRUE(cache.reusable(reordered));
+}
+
+TEST(StageCache, TheDigestFollowsTheOutputsContent) {
+  fs::path dir = testing::scratchDir("cache-digest");
+  StageCache cache(dir.string());
+  int calls = 0;
+  std::string a = cache.run(key("s", 1), body(calls, "a")).digest();
+  std::string same = cache.run(key("s", 1), body(calls, "a")).digest();
+  std::string b = cache.run(key("s", 1), body(calls, "b")).digest();
+  EXPECT_EQ(a, same);
+  EXPECT_NE(a, b);
+  EXPECT_EQ(testing::readFile(dir / "s" / "out.txt"), "b"); // redone in place
+}
+
+TEST(StageCache, AChangedOutputFileIsAUserError) {
+  fs::path dir = testing::scratchDir("cache-changed");
+  StageCache cache(dir.string());
+  int calls = 0;
+  cache.run(key("compile", 1), body(calls));
+  std::ofstream(dir / "compile" / "out.txt") << "edited";
+  std::string e = errorOf([&] { cache.reusable(key("compile", 1)); });
+  EXPECT_NE(e.find("out.txt' changed after the compile stage wrote it"), std::string::npos) << e;
+  EXPECT_NE(e.find("--force compile"), std::string::npos) << e;
+  fs::remove(dir / "compile" / "sub" / "more.txt");
+  std::ofstream(dir / "compile" / "out.txt") << "a";
+  e = errorOf([&] { cache.reusable(key("compile", 1)); });
+  EXPECT_NE(e.find("more.txt' is missing"), std::string::npos) << e;
+}
+
+TEST(StageCache, AManifestEditedByHandIsAUserError) {
+  fs::path dir = testing::scratchDir("cache-edited");
+  StageCache cache(dir.string());
+  int calls = 0;
+  cache.run(key("synth", 1), body(calls));
+  fs::path manifest = dir / "synth" / "manifest.json";
+  std::string text = testing::readFile(manifest);
+  // Someone "fixes" the options so that a changed setting looks cached.
+  size_t at = text.find("\"option\": 1");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 11, "\"option\": 2");
+  std::ofstream(manifest) << text;
+  std::string e = errorOf([&] { cache.reusable(key("synth", 2)); });
+  EXPECT_NE(e.find("edited by hand"), std::string::npos) << e;
+}
+
+TEST(StageCache, AManifestThatDoesNotParseIsALocatedError) {
+  fs::path dir = testing::scratchDir("cache-broken");
+  StageCache cache(dir.string());
+  int calls = 0;
+  cache.run(key("verify", 1), body(calls));
+  fs::path manifest = dir / "verify" / "manifest.json";
+  std::ofstream(manifest) << "{\n  \"format\": \"shiftlaw-stage-manifest\",\n  \"stage\": verify\n}\n";
+  std::string e = errorOf([&] { cache.reusable(key("verify", 1)); });
+  // Line 3, column 12: the unquoted word.
+  EXPECT_NE(e.find(manifest.string() + ":3:12: error: invalid JSON"), std::string::npos) << e;
+  EXPECT_NE(e.find("--force verify"), std::string::npos) << e;
+  fs::remove(manifest);
+  e = errorOf([&] { cache.reusable(key("verify", 1)); });
+  EXPECT_NE(e.find("has no manifest.json"), std::string::npos) << e;
+}
+
+TEST(StageCache, AnInterruptedStageLeavesNothingThatLooksDone) {
+  fs::path dir = testing::scratchDir("cache-interrupted");
+  StageCache cache(dir.string());
+  int calls = 0;
+  cache.run(key("distill", 1), body(calls, "old"));
+  // The redo fails half-way (as a kill would stop it): the finished stage stays as it was.
+  EXPECT_THROW(cache.run(key("distill", 2),
+                         [](const std::string& work) -> Json {
+                           std::ofstream(fs::path(work) / "out.txt") << "half";
+                           throw std::runtime_error("interrupted");
+                         }),
+               std::runtime_error);
+  EXPECT_EQ(testing::readFile(dir / "distill" / "out.txt"), "old");
+  EXPECT_TRUE(cache.reusable(key("distill", 1)));
+  EXPECT_FALSE(cache.reusable(key("distill", 2)));
+  EXPECT_TRUE(fs::exists(dir / ".work" / "distill"));
+  cache.clearLeftovers();
+  EXPECT_FALSE(fs::exists(dir / ".work"));
+}
+
+TEST(Recipe, ATargetChangesOnlyTheKeysOfCompileAndTheReport) {
+  Recipe a = recipeFor(sim::EnvId::Pendulum, "fast"), b = a;
+  b.target = "ice40hx8k";
+  for (const std::string& stage : stageNames()) {
+    bool differs = stageOptions(a, stage) != stageOptions(b, stage);
+    EXPECT_EQ(differs, stage == "compile" || stage == "report") << stage;
+  }
+  // What follows compile is redone through its inputs: each names its upstream stages.
+  for (const char* stage : {"verify", "synth", "cosim"})
+    EXPECT_EQ(upstreamOf(stage), std::vector<std::string>{"compile"}) << stage;
+}
+
+TEST(Recipe, UnknownPresetsAreUserErrors) {
+  EXPECT_THROW(recipeFor(sim::EnvId::Pendulum, "quick"), UserError);
+  for (const char* preset : {"fast", "zoo", "thesis"})
+    EXPECT_EQ(recipeFor(sim::EnvId::CartPole, preset).algos, std::vector<std::string>{"ppo"});
+}
+
+TEST(StageDisplay, PlainLinesOutsideATerminal) {
+  std::ostringstream out;
+  StageDisplay d(out, false, 10);
+  d.begin(3, "distill", "searching");
+  for (int k = 1; k <= 8; ++k)
+    d.progress(k, 8, "best -150");
+  d.done(39.3, "7 terms");
+  d.cached(4, "compile", 0.04, "7 DSP multiplies");
+  EXPECT_EQ(out.str(), "[3/10] distill  searching\n"
+                       "[3/10] distill  25 % (2/8), best -150, ETA -\n"
+                       "[3/10] distill  50 % (4/8), best -150, ETA -\n"
+                       "[3/10] distill  75 % (6/8), best -150, ETA -\n"
+                       "[3/10] distill  done in 39.3 s: 7 terms\n"
+                       "[4/10] compile  cached (took 0.04 s): 7 DSP multiplies\n");
+}
+
+TEST(Report, CoefficientsAsSignedPowersOfTwo) {
+  // By hand: 120 = 128 - 8, 192 = 256 - 64, -18 = -(16 + 2), 0.75 = 1 - 1/4, 5 = 4 + 1.
+  EXPECT_EQ(signedDigitForm(120), "2^7 - 2^3");
+  EXPECT_EQ(signedDigitForm(192), "2^8 - 2^6");
+  EXPECT_EQ(signedDigitForm(-18), "-2^4 - 2^1");
+  EXPECT_EQ(signedDigitForm(0.75), "2^0 - 2^-2");
+  EXPECT_EQ(signedDigitForm(5), "2^2 + 2^0");
+  EXPECT_EQ(signedDigitForm(0), "0");
+}
+
+} // namespace
+} // namespace shiftlaw::pipeline
