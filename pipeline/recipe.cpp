@@ -58,8 +58,10 @@ void fastFor(Recipe& r) {
     r.quant = "sbq:-6:3";
     break;
   case sim::EnvId::CartPole:
-    // 500-step episodes: a tenth of the refinement, fewer ranking episodes.
-    r.algos = {"ppo"}, r.trainPreset = "zoo";
+    // 500-step episodes: a tenth of the refinement, fewer ranking episodes. The teacher's
+    // actions are all at a bound (push left or right), so a saturation-aware fit would censor
+    // every row: fit the sign's value instead.
+    r.algos = {"ppo"}, r.trainPreset = "zoo", r.saturationAware = false;
     r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
     r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
     break;

@@ -285,3 +285,127 @@ TEST(Options, EveryDiagnosticCodeIsDocumented) {
 }
 
 } // namespace
+
+namespace {
+
+/// The `build/shiftlaw ...` command lines of a Markdown file's indented code (continuation
+/// lines joined, comments cut, `a && b` split), with the file:line they start on.
+std::vector<std::pair<std::string, std::string>> documentedCommands(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::pair<std::string, std::string>> out;
+  std::string line, pending, where;
+  int n = 0;
+  auto finish = [&] {
+    std::string text = pending;
+    pending.clear();
+    size_t hash = text.find(" #");
+    if (hash != std::string::npos) text = text.substr(0, hash);
+    size_t start = 0;
+    while (start < text.size()) {
+      size_t amp = text.find("&&", start);
+      std::string part = text.substr(start, amp == std::string::npos ? amp : amp - start);
+      part.erase(0, part.find_first_not_of(" "));
+      if (part.rfind("build/shiftlaw ", 0) == 0) out.push_back({where, part});
+      if (amp == std::string::npos) break;
+      start = amp + 2;
+    }
+  };
+  while (std::getline(in, line)) {
+    ++n;
+    std::string body = line;
+    body.erase(0, body.find_first_not_of(" "));
+    if (pending.empty()) {
+      if (line.rfind("    ", 0) != 0 || body.rfind("build/shiftlaw ", 0) != 0) continue;
+      where = fmt::format("{}:{}", file.filename().string(), n);
+    }
+    bool more = !body.empty() && body.back() == '\\';
+    pending += (pending.empty() ? "" : " ") + (more ? body.substr(0, body.size() - 1) : body);
+    if (!more) finish();
+  }
+  return out;
+}
+
+/// Shell words: spaces split, single and double quotes group (no escapes inside).
+std::vector<std::string> shellWords(const std::string& text) {
+  std::vector<std::string> words;
+  std::string word;
+  char quote = 0;
+  bool inWord = false;
+  for (char c : text) {
+    if (quote) {
+      if (c == quote)
+        quote = 0;
+      else
+        word += c;
+    } else if (c == '"' || c == '\'') {
+      quote = c, inWord = true;
+    } else if (c == ' ') {
+      if (inWord) words.push_back(word), word.clear(), inWord = false;
+    } else {
+      word += c, inWord = true;
+    }
+  }
+  if (inWord) words.push_back(word);
+  return words;
+}
+
+// Every command the README and docs/ show is one the command line accepts: its subcommand,
+// every flag, every value's range and choice, every output directory's parent (from a scratch
+// directory laid out like the source tree: examples/ and out/).
+TEST(Options, EveryDocumentedCommandParses) {
+  fs::path scratch = fs::temp_directory_path() / fmt::format("shiftlaw-docs-{}", ::getpid());
+  fs::remove_all(scratch);
+  fs::create_directories(scratch / "out");
+  fs::create_symlink(fs::path(SHIFTLAW_SOURCE_DIR) / "examples", scratch / "examples");
+  fs::path cwd = fs::current_path();
+  fs::current_path(scratch);
+  int checked = 0;
+  std::vector<fs::path> files{fs::path(SHIFTLAW_SOURCE_DIR) / "README.md"};
+  for (const auto& e : fs::directory_iterator(fs::path(SHIFTLAW_SOURCE_DIR) / "docs"))
+    if (e.path().extension() == ".md") files.push_back(e.path());
+  for (const fs::path& file : files)
+    for (const auto& [where, command] : documentedCommands(file)) {
+      // A shell loop's variable stands for one of its values.
+      std::string text = std::regex_replace(command, std::regex(R"(\$\{?n\}?)"), "1");
+      std::vector<std::string> words = shellWords(text);
+      words.erase(words.begin()); // build/shiftlaw
+      std::reverse(words.begin(), words.end());
+      shiftlaw::tools::CliApp cli = buildCli();
+      try {
+        cli.app->parse(words);
+      } catch (const CLI::ParseError& e) {
+        ADD_FAILURE() << where << ": `" << command << "` does not parse: " << e.what();
+      }
+      ++checked;
+    }
+  // The tutorial's table gives each stage's single command inline, DIR standing for the run's
+  // directory.
+  std::ifstream tutorial(fs::path(SHIFTLAW_SOURCE_DIR) / "docs" / "tutorial.md");
+  std::stringstream text;
+  text << tutorial.rdbuf();
+  std::string t = text.str();
+  std::regex inline_command("`shiftlaw ([a-z]+ [^`]+)`");
+  int inlineChecked = 0;
+  for (const char* stage : {"rollout", "distill"}) // as the tutorial says to make them
+    fs::create_directories(scratch / "out" / stage);
+  for (auto it = std::sregex_iterator(t.begin(), t.end(), inline_command);
+       it != std::sregex_iterator(); ++it) {
+    std::string command = std::regex_replace((*it)[1].str(), std::regex("DIR"), "out");
+    if (command.find("...") != std::string::npos) continue; // "shiftlaw run ... --force"
+    std::vector<std::string> words = shellWords(command);
+    std::reverse(words.begin(), words.end());
+    shiftlaw::tools::CliApp cli = buildCli();
+    try {
+      cli.app->parse(words);
+    } catch (const CLI::ParseError& e) {
+      ADD_FAILURE() << "tutorial.md: `shiftlaw " << command << "` does not parse: " << e.what();
+    }
+    ++inlineChecked;
+  }
+  fs::current_path(cwd);
+  fs::remove_all(scratch);
+  EXPECT_GT(checked, 30); // the README's and reproduce.md's commands at least
+  EXPECT_GE(inlineChecked, 9); // a command per stage but the sweep and the report
+}
+
+} // namespace
