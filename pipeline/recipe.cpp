@@ -62,11 +62,13 @@ void fastFor(Recipe& r) {
     // actions are all at a bound (push left or right), so a saturation-aware fit would censor
     // every row: fit the sign's value instead.
     r.algos = {"ppo"}, r.trainPreset = "zoo", r.saturationAware = false;
+    r.rolloutEpisodes = 20; // 10,000 rows: the fits' cost grows with them
     r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
     r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
     break;
   case sim::EnvId::DelFly:
     r.algos = {"sac"}, r.trainPreset = "zoo";
+    r.rolloutEpisodes = 20;
     r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
     r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
     break;

@@ -209,6 +209,7 @@ RunResult runPipeline(const RunOptions& o) {
       throw;
     }
   }
+  cache.clearLeftovers(); // the empty DIR/.work/ the stages were written in
   if (done.count("report")) {
     publish(cache);
     result.verdict = done.at("report").facts.value("verdict", "");

@@ -34,9 +34,11 @@ Command registerRun(CLI::App& app) {
             targetNames())
       ->capture_default_str();
   app.add_option("--force", f->force,
-                 "redo these stages (and what follows) whatever the cache says: names, or all")
+                 "redo these stages whatever the cache says (train, rollout, distill, compile, "
+                 "verify, synth, cosim, eval, sweep, report, or all); what reads their "
+                 "results follows")
       ->delimiter(',');
-  app.add_option("--until", f->until, "stop after this stage");
+  app.add_option("--until", f->until, "stop after this stage (one of --force's names)");
   addNumber(app, "--threads", f->threads, "worker threads", 1u, 256u);
   addPlantFlags(app, f->plant);
   return [f]() -> int {
