@@ -67,10 +67,11 @@ void fastFor(Recipe& r) {
     r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
     break;
   case sim::EnvId::DelFly:
+    // Eight observations: the sparsest fits of the grid have about 23 terms.
     r.algos = {"sac"}, r.trainPreset = "zoo";
     r.rolloutEpisodes = 20;
     r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
-    r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
+    r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 32;
     break;
   }
 }
@@ -85,8 +86,8 @@ Recipe recipeFor(sim::EnvId env, const std::string& preset) {
   if (preset == "fast") return r;
   bool discrete = env == sim::EnvId::CartPole;
   if (preset == "zoo") {
-    r.algos = discrete ? std::vector<std::string>{"ppo"}
-                       : std::vector<std::string>{"ppo", "sac", "td3"};
+    r.algos =
+        discrete ? std::vector<std::string>{"ppo"} : std::vector<std::string>{"ppo", "sac", "td3"};
     r.trainPreset = "zoo", r.net.reset(), r.trainSeeds = {0, 1, 2};
     r.refineTop = 8;
     return r;
@@ -94,8 +95,8 @@ Recipe recipeFor(sim::EnvId env, const std::string& preset) {
   if (preset == "thesis") {
     // The thesis's Table 1 grids (200k steps, [64, 64] ReLU, VecNormalize) for every
     // algorithm, and its Table 4 STLSQ grid for the student.
-    r.algos = discrete ? std::vector<std::string>{"ppo"}
-                       : std::vector<std::string>{"ppo", "sac", "td3"};
+    r.algos =
+        discrete ? std::vector<std::string>{"ppo"} : std::vector<std::string>{"ppo", "sac", "td3"};
     r.trainPreset = "thesis", r.net.reset();
     r.grid = "thesis", r.maxTerms = 0, r.refineTop = 8;
     return r;

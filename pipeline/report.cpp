@@ -149,29 +149,27 @@ Json buildSummary(const ReportInputs& in) {
 
 std::string verdictText(const Json& s) {
   std::string algo = s.value("teacher_algo", "");
-  std::transform(algo.begin(), algo.end(), algo.begin(), [](unsigned char ch) {
-    return static_cast<char>(std::toupper(ch));
-  });
+  std::transform(algo.begin(), algo.end(), algo.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
   double gap = s["rtl_minus_teacher"].get<double>();
   std::string fmax = s["fmax_mhz"].is_null()
                          ? "no Fmax (not placed)"
                          : fmt::format("Fmax {:.1f} MHz", s["fmax_mhz"].get<double>());
-  std::string dsp = s["dsp_available"].is_null()
-                        ? fmt::format("{} DSPs", s["dsp"].get<int>())
-                        : fmt::format("{} of {} DSPs", s["dsp"].get<int>(),
-                                      s["dsp_available"].get<int>());
+  std::string dsp = s["dsp_available"].is_null() ? fmt::format("{} DSPs", s["dsp"].get<int>())
+                                                 : fmt::format("{} of {} DSPs", s["dsp"].get<int>(),
+                                                               s["dsp_available"].get<int>());
   return fmt::format(
       "{} ({} preset, {}): the {} teacher scores {:.1f} over seeds {}; its {}-term {} student "
       "scores {:.1f} in floating point and {:.1f} as RTL ({:+.1f} against the teacher; the RTL "
       "returns equal the fixed-point model's {}), on {}, {:.0f} logic cells, {}, {} cycles of "
       "latency.",
       s["env"].get<std::string>(), s["preset"].get<std::string>(), s["target"].get<std::string>(),
-      algo, s["teacher_mean"].get<double>(),
-      s["report_seeds"].get<std::string>(), s["terms"].get<int>(),
-      s["coefficients"].get<std::string>(), s["student_float_mean"].get<double>(),
-      s["student_rtl_mean"].get<double>(), gap,
+      algo, s["teacher_mean"].get<double>(), s["report_seeds"].get<std::string>(),
+      s["terms"].get<int>(), s["coefficients"].get<std::string>(),
+      s["student_float_mean"].get<double>(), s["student_rtl_mean"].get<double>(), gap,
       s["rtl_equals_fixed"].get<bool>() ? "exactly" : "NOT exactly", dsp,
-      s["logic_cells"].is_null() ? 0.0 : s["logic_cells"].get<double>(), fmax, s["latency_cycles"].get<int>());
+      s["logic_cells"].is_null() ? 0.0 : s["logic_cells"].get<double>(), fmax,
+      s["latency_cycles"].get<int>());
 }
 
 Facts runReport(const StageContext& c) {

@@ -20,11 +20,11 @@ struct ReportInputs {
   Recipe recipe;
   std::string runDir;
   Json train, candidates, design, verify, synth, cosim, fixed, teacher, studentFloat, sweep;
-  std::string law;                 ///< the student's .law text
-  std::string trajectoryCsv;       ///< teacher, float and RTL, seed reportSeeds.first
-  std::vector<std::string> ports;  ///< the law's inputs then outputs
-  double controlPeriod = 0;        ///< seconds; 0 when the plant has no time scale
-  Json stageSeconds;               ///< stage -> wall time when it ran
+  std::string law;                ///< the student's .law text
+  std::string trajectoryCsv;      ///< teacher, float and RTL, seed reportSeeds.first
+  std::vector<std::string> ports; ///< the law's inputs then outputs
+  double controlPeriod = 0;       ///< seconds; 0 when the plant has no time scale
+  Json stageSeconds;              ///< stage -> wall time when it ran
 };
 
 ReportInputs loadReportInputs(const Recipe& recipe, const std::string& runDir);

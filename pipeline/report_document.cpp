@@ -43,8 +43,8 @@ void controllers(Document& doc, const ReportInputs& in) {
   t.numeric = std::vector<bool>(t.header.size(), true);
   t.numeric[0] = false;
   auto row = [&](const std::string& name, const Json& j) {
-    std::vector<Text> r{name, num(j["mean"]), num(j["std"]), num(j["median"]), num(j["min"]),
-                        num(j["max"])};
+    std::vector<Text> r{name,          num(j["mean"]), num(j["std"]), num(j["median"]),
+                        num(j["min"]), num(j["max"])};
     if (delfly) {
       r.push_back(j.contains("success_rate")
                       ? fmt::format("{:.1f} %", 100 * j["success_rate"].get<double>())
@@ -80,8 +80,8 @@ void lawSection(Document& doc, const ReportInputs& in) {
     double v = term["implemented"].get<double>();
     if (v == 0) continue;
     t.rows.push_back({term["output"].get<std::string>(),
-                      "`" + term["monomial"].get<std::string>() + "`",
-                      fmt::format("{:g}", v), "`" + signedDigitForm(v) + "`",
+                      "`" + term["monomial"].get<std::string>() + "`", fmt::format("{:g}", v),
+                      "`" + signedDigitForm(v) + "`",
                       std::to_string(term.value("signed_digits", 0))});
   }
   t.caption = "Each coefficient as the compiler implements it (report.json's terms).";
@@ -104,8 +104,8 @@ void distillSection(Document& doc, const ReportInputs& in,
       cs.size(), in.recipe.grid, in.recipe.refineTop, in.recipe.refineSeeds.text(), failed,
       in.recipe.rankSeeds.text()));
   Table t;
-  t.header = {"rank",  "library",    "threshold", "normalised", "QAT",
-              "refined", "terms", "multiplies", "fit MSE", "return (ranking seeds)"};
+  t.header = {"rank",    "library", "threshold",  "normalised", "QAT",
+              "refined", "terms",   "multiplies", "fit MSE",    "return (ranking seeds)"};
   t.numeric = {true, false, true, false, false, false, true, true, true, true};
   size_t shown = std::min<size_t>(cs.size(), 15);
   for (size_t i = 0; i < shown; ++i) {
@@ -119,8 +119,8 @@ void distillSection(Document& doc, const ReportInputs& in,
                       fmt::format("{:.4g}", c["mse"].get<double>()),
                       ok ? num(c["return"]) : c["error"].get<std::string>().substr(0, 40)});
   }
-  t.caption = fmt::format("The {} best of {} (all of them: distill/candidates.md).", shown,
-                          cs.size());
+  t.caption =
+      fmt::format("The {} best of {} (all of them: distill/candidates.md).", shown, cs.size());
   doc.table(t);
   const Json& w = cs.at(0);
   std::string why = fmt::format(
@@ -129,9 +129,9 @@ void distillSection(Document& doc, const ReportInputs& in,
       w["terms"].get<int>(), w["multiplies"].get<int>(),
       w["refined"].get<bool>() ? ", refined in closed loop" : "", w["return"].get<double>());
   if (cs.size() > 1 && cs[1]["ok"].get<bool>())
-    why += fmt::format(" The runner-up ({} terms{}) scores {:.1f}.", cs[1]["terms"].get<int>(),
-                       cs[1]["refined"].get<bool>() ? ", refined" : "",
-                       cs[1]["return"].get<double>());
+    why +=
+        fmt::format(" The runner-up ({} terms{}) scores {:.1f}.", cs[1]["terms"].get<int>(),
+                    cs[1]["refined"].get<bool>() ? ", refined" : "", cs[1]["return"].get<double>());
   doc.paragraph(why);
   if (figs.count("coefficients"))
     doc.image(figs.at("coefficients").file, figs.at("coefficients").caption);
@@ -145,19 +145,19 @@ void sweepSection(Document& doc, const ReportInputs& in,
       "The winner's recipe ({}, threshold {:.3g}{}) fitted again at other SBQ exponent ranges, "
       "post-training (PTQ: fit, then quantise) and quantisation-aware (QAT: quantise, freeze, "
       "refit the rest), and the winner compiled at other port precisions. Returns in bit-exact "
-      "fixed point over seeds {}; the same recipe unquantised scores {:.1f} in floating point.",
+      "fixed point over seeds {}; the same recipe unquantised scores {} in floating point.",
       s["library"].get<std::string>(), s["threshold"].get<double>(),
       s["refined"].get<bool>()
           ? fmt::format(", refined with {} evaluations", s["refine_evaluations"].get<int>())
           : "",
-      s["seeds"].get<std::string>(), s["float_return"].get<double>()));
+      s["seeds"].get<std::string>(), num(s["float_return"])));
   Table t;
   t.header = {"SBQ exponents", "PTQ terms", "PTQ return", "QAT terms", "QAT return"};
   t.numeric = {false, true, true, true, true};
   for (const auto& row : s["sbq_ranges"])
-    t.rows.push_back({"[" + row["range"].get<std::string>() + "]",
-                      std::to_string(row["ptq"]["terms"].get<int>()), num(row["ptq"]["return"]),
-                      std::to_string(row["qat"]["terms"].get<int>()), num(row["qat"]["return"])});
+    t.rows.push_back({"[" + row["range"].get<std::string>() + "]", num(row["ptq"]["terms"], 0),
+                      num(row["ptq"]["return"]), num(row["qat"]["terms"], 0),
+                      num(row["qat"]["return"])});
   doc.table(t);
   if (figs.count("sweep_sbq")) doc.image(figs.at("sweep_sbq").file, figs.at("sweep_sbq").caption);
   Table b;
@@ -193,12 +193,14 @@ void hardwareSection(Document& doc, const ReportInputs& in, const Json& s,
   t.rows.push_back({"logic cells (placed)", num(s["logic_cells"], 0),
                     s["baseline"]["logic_cells"].is_null() ? "not placed"
                                                            : num(s["baseline"]["logic_cells"], 0)});
-  t.rows.push_back({"LUTs", std::to_string(syn["luts"].get<int>()),
-                    std::to_string(base["luts"].get<int>())});
+  t.rows.push_back(
+      {"LUTs", std::to_string(syn["luts"].get<int>()), std::to_string(base["luts"].get<int>())});
   t.rows.push_back({"flip-flops", std::to_string(syn["ffs"].get<int>()),
                     std::to_string(base["ffs"].get<int>())});
   t.rows.push_back({"carry cells", cells(syn, "SB_CARRY"), cells(base, "SB_CARRY")});
-  t.rows.push_back({"fits the device", "yes", base.value("fits", true) ? "yes" : "no"});
+  bool fits = s["dsp_available"].is_null() || s["dsp"].get<int>() <= s["dsp_available"].get<int>();
+  t.rows.push_back(
+      {"fits the device", fits ? "yes" : "no", base.value("fits", true) ? "yes" : "no"});
   t.rows.push_back({"Fmax [MHz]", num(s["fmax_mhz"]), num(base.value("fmax_mhz", Json()))});
   t.rows.push_back({"latency [cycles]", std::to_string(s["latency_cycles"].get<int>()), "-"});
   t.rows.push_back({"latency at Fmax [us]", num(s["latency_us_at_fmax"], 3), "-"});
@@ -214,8 +216,7 @@ void hardwareSection(Document& doc, const ReportInputs& in, const Json& s,
                           "RTL == C model == interpreter, and every error within error_bound.",
                           in.verify["vectors"].get<long>());
   doc.table(t);
-  if (figs.count("resources"))
-    doc.image(figs.at("resources").file, figs.at("resources").caption);
+  if (figs.count("resources")) doc.image(figs.at("resources").file, figs.at("resources").caption);
 }
 
 void teacherSection(Document& doc, const ReportInputs& in,
@@ -245,17 +246,16 @@ void timingSection(Document& doc, const ReportInputs& in) {
   t.header = {"stage", "seconds", "share"};
   t.numeric = {false, true, true};
   for (const auto& [stage, seconds] : in.stageSeconds.items())
-    t.rows.push_back({stage, num(seconds, seconds.get<double>() < 1 ? 2 : 1), fmt::format("{:.0f} %",
-                                                       100 * seconds.get<double>() /
-                                                           std::max(total, 1e-9))});
+    t.rows.push_back(
+        {stage, num(seconds, seconds.get<double>() < 1 ? 2 : 1),
+         fmt::format("{:.0f} %", 100 * seconds.get<double>() / std::max(total, 1e-9))});
   t.caption = "Wall time of each stage when it last ran (this machine); cached stages keep "
               "their time.";
   doc.table(t);
   doc.paragraph("The same results again, or any stage redone (docs/tutorial.md):");
   doc.code(fmt::format("shiftlaw run --env {} --preset {} --target {} --out {}\n"
                        "shiftlaw run ... --force distill    # redo one stage and what follows\n",
-                       sim::envName(in.recipe.env), in.recipe.preset, in.recipe.target,
-                       in.runDir));
+                       sim::envName(in.recipe.env), in.recipe.preset, in.recipe.target, in.runDir));
 }
 
 } // namespace

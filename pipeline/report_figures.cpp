@@ -1,7 +1,7 @@
 // The report's figures, drawn with sim/plot.h from the stages' files (pipeline/report.h).
 #include "pipeline/report.h"
-#include "sim/plot.h"
 #include "sim/plants/registry.h"
+#include "sim/plot.h"
 
 #include <fmt/format.h>
 
@@ -52,14 +52,14 @@ double orNan(const Json& v) {
 }
 
 sim::Figure histogram(const ReportInputs& in) {
-  return sim::histogramFigure(
-      fmt::format("{}: returns over reset seeds {}", sim::envName(in.recipe.env),
-                  in.recipe.reportSeeds.text()),
-      "episode return [-]",
-      {{"teacher", returns(in.teacher)},
-       {"student, float", returns(in.studentFloat)},
-       {"student, fixed point", returns(in.fixed)},
-       {"student, RTL", returns(in.cosim)}});
+  return sim::histogramFigure(fmt::format("{}: returns over reset seeds {}",
+                                          sim::envName(in.recipe.env),
+                                          in.recipe.reportSeeds.text()),
+                              "episode return [-]",
+                              {{"teacher", returns(in.teacher)},
+                               {"student, float", returns(in.studentFloat)},
+                               {"student, fixed point", returns(in.fixed)},
+                               {"student, RTL", returns(in.cosim)}});
 }
 
 sim::Figure coefficients(const ReportInputs& in) {
@@ -80,7 +80,7 @@ sim::Figure sweepSbq(const ReportInputs& in) {
     ranges.push_back("[" + row["range"].get<std::string>() + "]");
     ptq.values.push_back(orNan(row["ptq"]["return"]));
     qat.values.push_back(orNan(row["qat"]["return"]));
-    plain.values.push_back(in.sweep["float_return"].get<double>());
+    plain.values.push_back(orNan(in.sweep["float_return"]));
   }
   return sim::categoryFigure("closed-loop return against the SBQ exponent range",
                              "SBQ exponents [min, max]", "mean return, fixed point [-]", ranges,
@@ -105,12 +105,10 @@ sim::Figure resources(const ReportInputs& in) {
     return std::vector<double>{j["dsps"].get<double>(), j["luts"].get<double>(),
                                j["ffs"].get<double>(), j["carries"].get<double>()};
   };
-  return sim::barFigure(fmt::format("resources after synthesis for {} (log scale)",
-                                    in.recipe.target),
-                        "cells [-]", {"DSP blocks", "LUTs", "flip-flops", "carry cells"},
-                        {{"this design", counts(in.synth)},
-                         {"naive baseline", counts(in.synth["baseline"])}},
-                        true);
+  return sim::barFigure(
+      fmt::format("resources after synthesis for {} (log scale)", in.recipe.target), "cells [-]",
+      {"DSP blocks", "LUTs", "flip-flops", "carry cells"},
+      {{"this design", counts(in.synth)}, {"naive baseline", counts(in.synth["baseline"])}}, true);
 }
 
 } // namespace
@@ -140,8 +138,7 @@ std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
        "ranges.");
   draw("sweep_bits", sweepBits(in),
        "The winner at other port precisions (fraction bits of the inputs and the output).");
-  draw("resources", resources(in),
-       "The design's resources beside the naive baseline's.");
+  draw("resources", resources(in), "The design's resources beside the naive baseline's.");
   draw("trajectory", trajectoryFigure(in),
        "One episode from the same reset: the teacher, the student in floating point (dashed) and "
        "the student's Verilog (RTL), states and actions.");

@@ -61,13 +61,12 @@ void prepareRunDir(const std::string& dir) {
     userError(nullptr, {}, "E-io", fmt::format("--out '{}' is a file, not a directory", dir));
   fs::create_directories(dir, ec);
   if (ec)
-    userError(nullptr, {}, "E-io", fmt::format("--out '{}': cannot create it: {}", dir,
-                                               ec.message()));
+    userError(nullptr, {}, "E-io",
+              fmt::format("--out '{}': cannot create it: {}", dir, ec.message()));
   fs::path probe = fs::path(dir) / fmt::format(".write-test-{}", ::getpid());
   {
     std::ofstream test(probe);
-    if (!test)
-      userError(nullptr, {}, "E-io", fmt::format("--out '{}' is not writable", dir));
+    if (!test) userError(nullptr, {}, "E-io", fmt::format("--out '{}' is not writable", dir));
   }
   fs::remove(probe, ec);
 }
@@ -128,8 +127,11 @@ std::string factsLine(const std::string& stage, const Facts& f) {
     return fmt::format("PASSED {} vectors, worst error {:.3g} <= bound {:.3g}", i("vectors"),
                        d("max_observed_error"), d("error_bound"));
   if (stage == "synth")
-    return fmt::format("{} DSPs, {} LUTs, {} FFs, Fmax {:.1f} MHz (baseline {} DSPs)", i("dsps"),
-                       i("luts"), i("ffs"), d("fmax_mhz"), i("baseline_dsps"));
+    return fmt::format("{} DSPs, {} LUTs, {} FFs, {} (baseline {} DSPs)", i("dsps"), i("luts"),
+                       i("ffs"),
+                       d("fmax_mhz") > 0 ? fmt::format("Fmax {:.1f} MHz", d("fmax_mhz"))
+                                         : std::string("not placed"),
+                       i("baseline_dsps"));
   if (stage == "cosim")
     return fmt::format("RTL == fixed point on {} episodes, mean {:.1f}", i("episodes"),
                        d("rtl_mean"));
@@ -137,7 +139,10 @@ std::string factsLine(const std::string& stage, const Facts& f) {
     return fmt::format("teacher {:.1f}, float student {:.1f}", d("teacher_mean"),
                        d("student_float_mean"));
   if (stage == "sweep")
-    return fmt::format("{} points; unquantised {:.1f}", i("points"), d("float_return"));
+    return fmt::format("{} points; unquantised {}", i("points"),
+                       f.value("float_return", Facts()).is_number()
+                           ? fmt::format("{:.1f}", d("float_return"))
+                           : std::string("n/a"));
   if (stage == "report") return fmt::format("{} figures", i("figures"));
   return "";
 }

@@ -22,10 +22,10 @@ struct RunOptions {
 };
 
 struct RunResult {
-  int status = 0;             ///< 0 done, 1 a check failed
-  std::string verdict;        ///< the closing paragraph
+  int status = 0;      ///< 0 done, 1 a check failed
+  std::string verdict; ///< the closing paragraph
   std::vector<std::string> ran, cached;
-  double seconds = 0;         ///< this invocation's wall time
+  double seconds = 0; ///< this invocation's wall time
 };
 
 /// Runs the pipeline. Throws UserError for bad input (exit status 2); a failed check is a

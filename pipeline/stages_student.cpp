@@ -63,10 +63,9 @@ double fixedReturn(const Recipe& r, const std::string& law, const CompileOptions
   try {
     CompiledDesign d = compileLawText("sweep.law", law, co);
     return sim::withPlant(r.env, r.plant, [&](auto prototype) {
-      return sim::summarize(
-                 sim::evaluate(
-                     prototype, [&] { return std::make_unique<sim::FixedLaw>(d.tape); }, seeds,
-                     threads))
+      return sim::summarize(sim::evaluate(
+                                prototype, [&] { return std::make_unique<sim::FixedLaw>(d.tape); },
+                                seeds, threads))
           .mean;
     });
   } catch (const UserError&) {
@@ -140,9 +139,16 @@ Facts runSweep(const StageContext& c) {
       sindy::DistillOptions q = d;
       q.quant = Quantizer::parse("sbq:" + range, Quantizer::Flag::Quant);
       q.qat = qat;
-      sindy::DistillResult fit = sindy::distill(q);
-      double ret = fixedReturn(r, fit.lawText, CompileOptions{}, seeds, c.threads);
-      row[qat ? "qat" : "ptq"] = {{"terms", fit.nonzeros}, {"return", number(ret)}};
+      // A point that cannot be fitted or compiled is a gap in the sweep, not a failed run.
+      Facts point = {{"terms", Facts()}, {"return", Facts()}};
+      try {
+        sindy::DistillResult fit = sindy::distill(q);
+        point["terms"] = fit.nonzeros;
+        point["return"] = number(fixedReturn(r, fit.lawText, CompileOptions{}, seeds, c.threads));
+      } catch (const UserError& e) {
+        c.log << fmt::format("sweep: sbq:{} {}: {}\n", range, qat ? "QAT" : "PTQ", e.what());
+      }
+      row[qat ? "qat" : "ptq"] = point;
       tick(fmt::format("sbq:{} {}", range, qat ? "QAT" : "PTQ"));
     }
     ranges.push_back(row);
@@ -152,24 +158,35 @@ Facts runSweep(const StageContext& c) {
   for (int f : r.sweepFracBits) {
     CompileOptions co;
     co.fracBits = f;
-    bits.push_back({{"frac_bits", f}, {"return", number(fixedReturn(r, law, co, seeds, c.threads))}});
+    bits.push_back(
+        {{"frac_bits", f}, {"return", number(fixedReturn(r, law, co, seeds, c.threads))}});
     tick(fmt::format("{} fraction bits", f));
   }
   // The same recipe unquantised, in floating point: what quantisation is measured against.
   sindy::DistillOptions plain = d;
   plain.quant = Quantizer{};
-  sindy::DistillResult fit = sindy::distill(plain);
-  CompiledDesign floatLaw = compileLawText("float.law", fit.lawText, CompileOptions{});
-  double floatReturn = sim::withPlant(r.env, r.plant, [&](auto prototype) {
-    return sim::summarize(sim::evaluate(
-                              prototype,
-                              [&] {
-                                return std::make_unique<sim::FloatLaw>(
-                                    sim::FloatLaw::fromLawImpl(floatLaw.law, false));
-                              },
-                              seeds, c.threads))
-        .mean;
-  });
+  double floatReturn = std::numeric_limits<double>::quiet_NaN();
+  int floatTerms = 0;
+  try {
+    sindy::DistillResult fit = sindy::distill(plain);
+    floatTerms = fit.nonzeros;
+    // Only the exact law is needed (the float controller): any error target will do.
+    CompileOptions loose;
+    loose.maxError = 1e6;
+    CompiledDesign floatLaw = compileLawText("float.law", fit.lawText, loose);
+    floatReturn = sim::withPlant(r.env, r.plant, [&](auto prototype) {
+      return sim::summarize(sim::evaluate(
+                                prototype,
+                                [&] {
+                                  return std::make_unique<sim::FloatLaw>(
+                                      sim::FloatLaw::fromLawImpl(floatLaw.law, false));
+                                },
+                                seeds, c.threads))
+          .mean;
+    });
+  } catch (const UserError& e) {
+    c.log << "sweep: unquantised: " << e.what() << "\n";
+  }
   tick("unquantised");
   Facts doc;
   doc["seeds"] = r.reportSeeds.text();
@@ -177,14 +194,14 @@ Facts runSweep(const StageContext& c) {
   doc["threshold"] = d.fit.threshold;
   doc["refined"] = !d.refineSeeds.empty();
   doc["refine_evaluations"] = d.refineEvaluations;
-  doc["float_return"] = floatReturn;
-  doc["float_terms"] = fit.nonzeros;
+  doc["float_return"] = number(floatReturn);
+  doc["float_terms"] = floatTerms;
   doc["sbq_ranges"] = ranges;
   doc["port_bits"] = bits;
   writeFileAtomic((fs::path(c.work) / "sweep.json").string(), doc.dump(2) + "\n");
   Facts f;
   f["points"] = static_cast<int>(total);
-  f["float_return"] = floatReturn;
+  f["float_return"] = number(floatReturn);
   return f;
 }
 

@@ -53,8 +53,8 @@ Facts runTrain(const StageContext& c) {
   o.onProgress = c.progress;
   rl::ExperimentResult result = rl::runExperiment(o);
   if (result.teacher.empty())
-    throw CheckFailed(fmt::format("train: every run diverged (see {}/results.json)",
-                                  c.input("train")));
+    throw CheckFailed(
+        fmt::format("train: every run diverged (see {}/results.json)", c.input("train")));
   auto results = nlohmann::json::parse(result.resultsJson);
   Facts f;
   f["teacher"] = result.teacher;

@@ -38,8 +38,7 @@ private:
 /// Where a long library call reports how far it is: `done` of `total` units (steps, candidates,
 /// episodes) and a short detail for a status line ("R -152"). It may be called from worker
 /// threads at once, so it must be thread-safe; an empty one is never called.
-using ProgressCallback =
-    std::function<void(double done, double total, const std::string& detail)>;
+using ProgressCallback = std::function<void(double done, double total, const std::string& detail)>;
 
 /// "12 s", "3 min 20 s", "1 h 05 min": what a person reads in a progress line.
 std::string formatDuration(double seconds);

@@ -11,8 +11,8 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <ostream>
 #include <sstream>
 

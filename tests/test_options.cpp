@@ -404,7 +404,7 @@ TEST(Options, EveryDocumentedCommandParses) {
   }
   fs::current_path(cwd);
   fs::remove_all(scratch);
-  EXPECT_GT(checked, 30); // the README's and reproduce.md's commands at least
+  EXPECT_GT(checked, 30);      // the README's and reproduce.md's commands at least
   EXPECT_GE(inlineChecked, 9); // a command per stage but the sweep and the report
 }
 

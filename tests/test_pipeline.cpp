@@ -64,8 +64,8 @@ TEST(StageCache, AFinishedStageIsReusedOnlyWithTheSameKey) {
   ASSERT_TRUE(again);
   EXPECT_EQ(again->digest(), m.digest());
   EXPECT_EQ(again->facts["fact"], 1);
-  EXPECT_FALSE(cache.reusable(key("train", 2)));                     // an option changed
-  EXPECT_FALSE(cache.reusable(key("train", 1, {{"up", "0123"}})));    // an input changed
+  EXPECT_FALSE(cache.reusable(key("train", 2)));                   // an option changed
+  EXPECT_FALSE(cache.reusable(key("train", 1, {{"up", "0123"}}))); // an input changed
   // The key compares by content, not by the order its fields were written in.
   StageKey reordered = key("train", 1);
   reordered.options = {{"name", "x"}, {"option", 1}};
@@ -121,7 +121,8 @@ TEST(StageCache, AManifestThatDoesNotParseIsALocatedError) {
   int calls = 0;
   cache.run(key("verify", 1), body(calls));
   fs::path manifest = dir / "verify" / "manifest.json";
-  std::ofstream(manifest) << "{\n  \"format\": \"shiftlaw-stage-manifest\",\n  \"stage\": verify\n}\n";
+  std::ofstream(manifest)
+      << "{\n  \"format\": \"shiftlaw-stage-manifest\",\n  \"stage\": verify\n}\n";
   std::string e = errorOf([&] { cache.reusable(key("verify", 1)); });
   // Line 3, column 12: the unquoted word.
   EXPECT_NE(e.find(manifest.string() + ":3:12: error: invalid JSON"), std::string::npos) << e;

@@ -262,8 +262,8 @@ TEST(RunInterrupted, AKilledRunResumesToTheSameSummary) {
   // Each pass kills the run (SIGKILL: no handler runs) this long after the stage started; the
   // stages before it are cached by then. Short stages are killed as soon as they start.
   std::vector<std::pair<std::string, double>> kills{
-      {"train", 4},  {"rollout", 0}, {"distill", 15}, {"compile", 0}, {"verify", 4},
-      {"synth", 6},  {"cosim", 5},   {"eval", 0},     {"sweep", 8},   {"report", 0}};
+      {"train", 4}, {"rollout", 0}, {"distill", 15}, {"compile", 0}, {"verify", 4},
+      {"synth", 6}, {"cosim", 5},   {"eval", 0},     {"sweep", 8},   {"report", 0}};
   std::string log;
   for (const auto& [stage, delay] : kills) {
     Child child(argv);
@@ -272,8 +272,12 @@ TEST(RunInterrupted, AKilledRunResumesToTheSameSummary) {
     ASSERT_TRUE(started) << "the run ended before " << stage << " started:\n" << log;
     std::this_thread::sleep_for(std::chrono::duration<double>(delay));
     child.kill();
-    // Whatever the kill interrupted, no stage directory is half-written: every one that exists
-    // has a manifest that checks, which the next run verifies before it trusts it.
+    // The long stages are caught half-way: their work directory exists and the stage does not
+    // look done. (Whatever a kill interrupts, the next run checks every manifest it trusts.)
+    if (delay > 0) {
+      EXPECT_TRUE(fs::exists(dir / ".work" / stage)) << stage << " was not running:\n" << log;
+      EXPECT_FALSE(fs::exists(dir / stage)) << stage << " looks done after its kill";
+    }
   }
   RunResult r = run(binary() + " run --out " + dir.string());
   ASSERT_EQ(r.status, 0) << log << r.out;

@@ -17,7 +17,6 @@
 
 namespace shiftlaw::tools {
 
-
 Command registerRollout(CLI::App& app) {
   struct Flags {
     std::string policy, env, out, drive;
@@ -62,10 +61,10 @@ Command registerRollout(CLI::App& app) {
     }
     rl::RolloutData data = rl::recordRollout(policy, ro);
     writeFileAtomic(f->out, data.csv);
-    std::cout << fmt::format(
-        "rollout: {} (seeds {}..{}), mean return {:.3f}{} -> {}\n", plural(f->episodes, "episode"),
-        f->firstSeed, f->firstSeed + f->episodes - 1, data.meanReturn,
-        driver ? " (driven by " + f->drive + ")" : "", f->out);
+    std::cout << fmt::format("rollout: {} (seeds {}..{}), mean return {:.3f}{} -> {}\n",
+                             plural(f->episodes, "episode"), f->firstSeed,
+                             f->firstSeed + f->episodes - 1, data.meanReturn,
+                             driver ? " (driven by " + f->drive + ")" : "", f->out);
     return 0;
   };
 }

@@ -1,9 +1,9 @@
 // shiftlaw train: grid x seeds in parallel, selection, results (trainer/rl/experiment.h).
 #include "trainer/rl/experiment.h"
 
+#include "sim/plot.h"
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
-#include "sim/plot.h"
 #include "support/progress.h"
 #include "trainer/rl/evaluate.h"
 #include "trainer/rl/presets.h"
@@ -125,8 +125,8 @@ std::string seedsText(const std::vector<uint64_t>& s) {
 class ProgressBoard {
 public:
   ProgressBoard(const std::vector<Job>& jobs, std::ostream* log, ProgressCallback onProgress)
-      : log_(log), onProgress_(std::move(onProgress)), tty_(isatty(2) != 0), current_(jobs.size()), totals_(jobs.size()),
-        names_(jobs.size()), rates_(jobs.size()) {
+      : log_(log), onProgress_(std::move(onProgress)), tty_(isatty(2) != 0), current_(jobs.size()),
+        totals_(jobs.size()), names_(jobs.size()), rates_(jobs.size()) {
     for (size_t i = 0; i < jobs.size(); ++i) {
       totals_[i] = plannedSteps(jobs[i].run);
       names_[i] = jobs[i].name;
@@ -138,7 +138,8 @@ public:
     if (!log_ && !onProgress_) return;
     std::lock_guard<std::mutex> lock(mutex_);
     current_[job] = p;
-    if (onProgress_) onProgress_(stepsDone(), stepsTotal(), fmt::format("R {:.0f}", p.recentReturn));
+    if (onProgress_)
+      onProgress_(stepsDone(), stepsTotal(), fmt::format("R {:.0f}", p.recentReturn));
     if (!log_) return;
     if (p.step > p.warmup) rates_[job].add(p.seconds, static_cast<double>(p.step));
     overall_.add(elapsed(), learningDone());
