@@ -10,7 +10,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <string_view>
+
+#include <elf.h>
 #include <filesystem>
+#include <link.h>
 
 namespace shiftlaw::pipeline {
 
@@ -81,6 +85,51 @@ std::string hashText(const std::string& text) {
     h *= 1099511628211ULL;
   }
   return fmt::format("{:016x}", h);
+}
+
+/// The running program's GNU build ID (the linker's hash of its output), as hex; "" without.
+std::string gnuBuildId() {
+  std::string id;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* out) {
+        for (int i = 0; i < info->dlpi_phnum; ++i) {
+          const ElfW(Phdr)& ph = info->dlpi_phdr[i];
+          if (ph.p_type != PT_NOTE) continue;
+          const char* p = reinterpret_cast<const char*>(info->dlpi_addr + ph.p_vaddr);
+          const char* end = p + ph.p_memsz;
+          while (p + sizeof(ElfW(Nhdr)) <= end) {
+            const auto* note = reinterpret_cast<const ElfW(Nhdr)*>(p);
+            const char* desc = p + sizeof(ElfW(Nhdr)) + ((note->n_namesz + 3) & ~3u);
+            if (note->n_type == NT_GNU_BUILD_ID && note->n_namesz == 4 &&
+                std::string_view(p + sizeof(ElfW(Nhdr)), 3) == "GNU") {
+              auto& hex = *static_cast<std::string*>(out);
+              for (unsigned k = 0; k < note->n_descsz; ++k)
+                hex += fmt::format("{:02x}", static_cast<unsigned char>(desc[k]));
+              return 1;
+            }
+            p = desc + ((note->n_descsz + 3) & ~3u);
+          }
+        }
+        return 1; // the first object is the program itself
+      },
+      &id);
+  return id;
+}
+
+const std::string& buildIdentity() {
+  static const std::string identity = [] {
+    std::string id = gnuBuildId();
+    if (id.empty()) {
+      // A linker without build IDs: the executable's content, read once.
+      try {
+        id = hashText(readFile(std::string("/proc/self/exe")));
+      } catch (const UserError&) {
+        // No procfs either: the version alone (a rebuild then needs --force all).
+      }
+    }
+    return std::string(SHIFTLAW_VERSION) + "+" + id;
+  }();
+  return identity;
 }
 
 std::string Manifest::digest() const {
@@ -177,7 +226,7 @@ std::optional<Manifest> StageCache::load(const std::string& stage) const {
 
 std::optional<Manifest> StageCache::reusable(const StageKey& key) const {
   std::optional<Manifest> m = load(key.stage);
-  if (!m || m->version != SHIFTLAW_VERSION || canonical(m->key.options) != canonical(key.options) ||
+  if (!m || m->version != buildIdentity() || canonical(m->key.options) != canonical(key.options) ||
       m->key.inputs != key.inputs)
     return std::nullopt;
   return m;
@@ -191,7 +240,7 @@ Manifest StageCache::run(const StageKey& key,
   auto start = std::chrono::steady_clock::now();
   Manifest m;
   m.key = key;
-  m.version = SHIFTLAW_VERSION;
+  m.version = buildIdentity();
   m.facts = body(work.string());
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const std::string& rel : listOutputs(work.string()))

@@ -1,5 +1,5 @@
 // The cache of `shiftlaw run`: every stage writes DIR/<stage>/ and in it a manifest that says
-// what the stage was computed from (its options, the shiftlaw version, the content digest of
+// what the stage was computed from (its options, the shiftlaw build, the content digest of
 // each upstream stage's outputs) and what it wrote (each file's content hash).
 //
 // A stage is done when its manifest matches what it would be computed from now; then it is
@@ -36,7 +36,7 @@ struct StageKey {
 /// DIR/<stage>/manifest.json.
 struct Manifest {
   StageKey key;
-  std::string version;                        ///< shiftlaw's
+  std::string version;                        ///< buildIdentity() of the shiftlaw that wrote it
   std::map<std::string, std::string> outputs; ///< path relative to the stage dir -> content hash
   double seconds = 0;                         ///< wall time of the stage when it ran
   Json facts;                                 ///< the stage's headline results, for the display
@@ -46,6 +46,10 @@ struct Manifest {
 
 /// 16 hex digits of the 64-bit FNV-1a hash of `text`.
 std::string hashText(const std::string& text);
+
+/// What a manifest records as the version: SHIFTLAW_VERSION and the content hash of the running
+/// executable, so that a rebuilt shiftlaw whose code changed never trusts an older one's stages.
+const std::string& buildIdentity();
 
 class StageCache {
 public:
@@ -64,7 +68,7 @@ public:
   /// how to recover (--force STAGE).
   std::optional<Manifest> load(const std::string& stage) const;
 
-  /// The stage's manifest when it matches `key` and this version; nothing otherwise.
+  /// The stage's manifest when it matches `key` and this build; nothing otherwise.
   std::optional<Manifest> reusable(const StageKey& key) const;
 
   /// Runs `body(workDir)` in DIR/.work/<stage>/ (fresh and empty), then writes the manifest

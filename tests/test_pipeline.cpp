@@ -72,6 +72,24 @@ TEST(StageCache, AFinishedStageIsReusedOnlyWithTheSameKey) {
   EXPECT_TRUE(cache.reusable(reordered));
 }
 
+TEST(StageCache, AStageWrittenByAnotherBuildIsRedone) {
+  fs::path dir = testing::scratchDir("cache-build");
+  StageCache cache(dir.string());
+  int calls = 0;
+  cache.run(key("train", 1), body(calls));
+  EXPECT_EQ(cache.load("train")->version, buildIdentity());
+  EXPECT_TRUE(buildIdentity().starts_with(std::string(SHIFTLAW_VERSION) + "+"));
+  // Rewrite the manifest as another build would have (with a consistent self hash): the
+  // stage is not reused, though nothing else differs.
+  fs::path manifest = dir / "train" / "manifest.json";
+  nlohmann::json j = nlohmann::json::parse(testing::readFile(manifest));
+  j["version"] = std::string(SHIFTLAW_VERSION) + "+0000000000000000";
+  j.erase("self");
+  j["self"] = hashText(j.dump());
+  std::ofstream(manifest) << j.dump(2);
+  EXPECT_FALSE(cache.reusable(key("train", 1)));
+}
+
 TEST(StageCache, TheDigestFollowsTheOutputsContent) {
   fs::path dir = testing::scratchDir("cache-digest");
   StageCache cache(dir.string());
