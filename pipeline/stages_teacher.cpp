@@ -53,9 +53,7 @@ Facts runTrain(const StageContext& c) {
   o.onProgress = c.progress;
   rl::ExperimentResult result = rl::runExperiment(o);
   if (result.teacher.empty())
-    throw CheckFailed(
-        fmt::format("train: every run diverged (see {}/results.json)", c.input("train")));
-  auto results = nlohmann::json::parse(result.resultsJson);
+    throw CheckFailed(fmt::format("train: every run diverged (see {}/results.json)", c.work));
   Facts f;
   f["teacher"] = result.teacher;
   f["runs"] = result.runs.size();
