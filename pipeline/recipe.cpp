@@ -2,6 +2,7 @@
 #include "pipeline/recipe.h"
 
 #include "support/diagnostics.h"
+#include "trainer/sindy/search.h"
 
 #include <fmt/format.h>
 
@@ -23,8 +24,9 @@ std::string SeedRange::text() const {
 }
 
 const std::vector<std::string>& stageNames() {
-  static const std::vector<std::string> names{"train", "rollout", "distill", "compile", "verify",
-                                              "synth", "cosim",   "eval",    "sweep",   "report"};
+  static const std::vector<std::string> names{"train",  "rollout", "distill", "compile",
+                                              "verify", "synth",   "cosim",   "eval",
+                                              "sweep",  "thesis",  "report"};
   return names;
 }
 
@@ -39,7 +41,9 @@ const std::vector<std::string>& upstreamOf(const std::string& stage) {
       {"cosim", {"compile"}},
       {"eval", {"train", "distill"}},
       {"sweep", {"rollout", "distill"}},
-      {"report", {"train", "distill", "compile", "verify", "synth", "cosim", "eval", "sweep"}}};
+      {"thesis", {"train", "rollout"}},
+      {"report",
+       {"train", "distill", "compile", "verify", "synth", "cosim", "eval", "sweep", "thesis"}}};
   return up.at(stage);
 }
 
@@ -99,6 +103,12 @@ Recipe recipeFor(sim::EnvId env, const std::string& preset) {
         discrete ? std::vector<std::string>{"ppo"} : std::vector<std::string>{"ppo", "sac", "td3"};
     r.trainPreset = "thesis", r.net.reset();
     r.grid = "thesis", r.maxTerms = 0, r.refineTop = 8;
+    // Table 4: STLSQ threshold 1e-5..1e2 (10), ConstrainedSR3 constraint 1e1..1e10 (5), alpha
+    // 1e-5..1e5 (10); its degree-5 polynomial and (A+B)*C+D libraries.
+    r.thesisTables = env != sim::EnvId::DelFly; // the thesis has no DelFly tables
+    r.thesisThresholds = sindy::logspace(1e-5, 1e2, 10);
+    r.thesisBounds = sindy::logspace(1e1, 1e10, 5);
+    r.thesisAlphas = sindy::logspace(1e-5, 1e5, 10);
     return r;
   }
   userError(nullptr, {}, "E-usage",
@@ -146,6 +156,20 @@ Json stageOptions(const Recipe& r, const std::string& stage) {
     j["refine_seeds"] = r.refineSeeds.text();
     j["refine_evaluations"] = r.refineEvaluations;
     j["report_seeds"] = r.reportSeeds.text();
+  } else if (stage == "thesis") {
+    j["tables"] = r.thesisTables;
+    if (r.thesisTables) {
+      j["teacher_trials"] = r.thesisTeacherTrials.text();
+      j["trials"] = r.thesisTrials.text();
+      j["quant"] = r.thesisQuant;
+      j["libraries"] = r.thesisLibraries;
+      j["thresholds"] = r.thesisThresholds;
+      j["alphas"] = r.thesisAlphas;
+      j["bounds"] = r.thesisBounds;
+      j["rank_seeds"] = r.rankSeeds.text();
+      j["report_seeds"] = r.reportSeeds.text();
+      j["rollout"] = {r.rolloutEpisodes, r.rolloutFirstSeed};
+    }
   } else if (stage == "report") {
     j["preset"] = r.preset;
     j["target"] = r.target;

@@ -65,6 +65,15 @@ struct Recipe {
 
   // eval, cosim, sweep: every reported number is over these
   SeedRange reportSeeds{0, 999};
+
+  // thesis (preset thesis only): the seed thesis's Tables 3, 5 and 6 by its own method beside
+  // the corrected one, over its Table 4 grids (pipeline/stage_thesis.cpp)
+  bool thesisTables = false;
+  SeedRange thesisTeacherTrials{1000, 1009}; ///< its Table 3: 10 episodes
+  SeedRange thesisTrials{0, 9};              ///< its Table 6: 10 rollouts
+  std::string thesisQuant = "sbq:-6:3";      ///< its 4 integer and 6 fractional bits
+  std::vector<std::string> thesisLibraries{"poly:5", "hw:1"};
+  std::vector<double> thesisThresholds, thesisAlphas, thesisBounds; ///< Table 4
 };
 
 /// The stages, in the order they run.

@@ -45,6 +45,7 @@ const std::vector<StageInfo>& stageTable() {
       {"cosim", runCosim, "co-simulating the Verilog in closed loop"},
       {"eval", runEval, "evaluating the teacher and the float student"},
       {"sweep", runSweep, "sweeping the SBQ range and the port precision"},
+      {"thesis", runThesis, "the thesis's Tables 3, 5 and 6, its method and the corrected one"},
       {"report", runReport, "writing the report"}};
   return table;
 }
@@ -143,6 +144,18 @@ std::string factsLine(const std::string& stage, const Facts& f) {
                        f.value("float_return", Facts()).is_number()
                            ? fmt::format("{:.1f}", d("float_return"))
                            : std::string("n/a"));
+  if (stage == "thesis") {
+    if (!f.value("tables", false)) return "not in this preset (--preset thesis)";
+    auto best = [&](const char* k) {
+      const Facts& b = f.at(k);
+      return b.at("mean").is_number() ? fmt::format("{} {:.1f}", b.at("variant").get<std::string>(),
+                                                    b.at("mean").get<double>())
+                                      : std::string("none");
+    };
+    return fmt::format("teacher {} (10 episodes) vs {}; best student {} vs {}",
+                       f.value("thesis_teacher", ""), f.value("corrected_teacher", ""),
+                       best("thesis_best"), best("corrected_best"));
+  }
   if (stage == "report") return fmt::format("{} figures", i("figures"));
   return "";
 }

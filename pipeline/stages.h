@@ -10,6 +10,8 @@
 //   cosim/    design/ (a copy, verilated), cosim.json, fixed.json, trajectory.csv
 //   eval/     teacher.json, student_float.json, teacher_trajectory.csv
 //   sweep/    sweep.json: closed-loop return against the SBQ range (PTQ, QAT) and port bits
+//   thesis/   thesis.json: Tables 3, 5, 6 both ways (preset thesis; else only "tables": false),
+//             laws/<variant>.law (each variant's corrected pick)
 // A stage returns its headline facts (manifest.json "facts"), which the display prints.
 #pragma once
 
@@ -52,6 +54,7 @@ Facts runSynth(const StageContext& c);
 Facts runCosim(const StageContext& c);
 Facts runEval(const StageContext& c);
 Facts runSweep(const StageContext& c);
+Facts runThesis(const StageContext& c); ///< pipeline/stage_thesis.cpp
 Facts runReport(const StageContext& c); ///< pipeline/report.cpp
 
 /// Copies the files of a design directory (not its tools' caches) into `to`.

@@ -55,6 +55,17 @@ add_test(NAME run.bad_input COMMAND test_run --gtest_filter=RunBadInput.*)
 set_tests_properties(run.fresh PROPERTIES FIXTURES_SETUP pendulum_run TIMEOUT 900)
 set_tests_properties(run.cached run.interrupted PROPERTIES FIXTURES_REQUIRED pendulum_run TIMEOUT 900)
 
+# The thesis stage on run.fresh's finished run, with small grids.
+add_executable(test_thesis test_thesis.cpp)
+target_link_libraries(test_thesis PRIVATE shiftlaw_pipeline GTest::gtest_main)
+target_compile_definitions(test_thesis PRIVATE
+  SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  SHIFTLAW_BINARY="$<TARGET_FILE:shiftlaw>"
+  SHIFTLAW_RUN_DIR="${CMAKE_BINARY_DIR}/test-run")
+add_dependencies(test_thesis shiftlaw)
+add_test(NAME run.thesis COMMAND test_thesis)
+set_tests_properties(run.thesis PROPERTIES FIXTURES_REQUIRED pendulum_run TIMEOUT 900)
+
 shiftlaw_test(test_distill_checks)
 target_link_libraries(test_distill_checks PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_readers)

@@ -16,14 +16,16 @@
 
 namespace shiftlaw::sindy {
 
-namespace {
-
 std::vector<double> logspace(double lo, double hi, int n) {
   std::vector<double> v;
   for (int i = 0; i < n; ++i)
-    v.push_back(std::pow(10, std::log10(lo) + (std::log10(hi) - std::log10(lo)) * i / (n - 1)));
+    v.push_back(
+        n == 1 ? lo
+               : std::pow(10, std::log10(lo) + (std::log10(hi) - std::log10(lo)) * i / (n - 1)));
   return v;
 }
+
+namespace {
 
 Candidate point(std::string library, double threshold, double alpha, bool normalize, bool qat) {
   Candidate c;
@@ -69,7 +71,7 @@ double closedLoop(sim::EnvId env, const sim::PlantSetup& plant, const runtime::T
 std::vector<Candidate> searchStudents(const SearchOptions& o) {
   if (!o.base.env)
     userError(nullptr, {}, "E-usage", "--grid ranks students in closed loop: give --env");
-  std::vector<Candidate> candidates = gridPoints(o.grid, o.base);
+  std::vector<Candidate> candidates = o.points.empty() ? gridPoints(o.grid, o.base) : o.points;
   Dataset data = readCsv(o.base.data); // once for every candidate
   // Bad columns fail every candidate alike: say so once, before the grid.
   checkColumns(data, o.base.data, o.base.inputs, o.base.targets, o.base.env);
@@ -77,8 +79,10 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
     DistillOptions d = o.base;
     d.dataset = &data;
     d.library = c.library;
+    d.fit.optimizer = c.optimizer;
     d.fit.threshold = c.threshold;
     d.fit.alpha = c.alpha;
+    if (c.bound > 0) d.bounds.push_back({"*", -c.bound, c.bound});
     d.fit.normalizeColumns = c.normalizeColumns;
     d.qat = c.qat && d.quant.enabled();
     if (!refine) d.refineSeeds.clear();

@@ -15,7 +15,9 @@ namespace shiftlaw::sindy {
 
 struct Candidate {
   std::string library;
+  std::string optimizer = "stlsq"; ///< stlsq | csr3 (FitOptions::optimizer)
   double threshold = 0, alpha = 0;
+  double bound = 0; ///< > 0: every coefficient within [-bound, bound] (csr3)
   bool normalizeColumns = false, qat = false;
   bool refined = false; ///< tuned in closed loop (refine.h) after the first ranking
   int terms = 0, multiplies = 0;
@@ -28,6 +30,7 @@ struct Candidate {
 struct SearchOptions {
   DistillOptions base;             ///< data, inputs, targets, quantiser, env (required)
   std::string grid = "thesis";     ///< thesis | students
+  std::vector<Candidate> points;   ///< non-empty: these candidates instead of `grid`
   std::vector<uint64_t> evalSeeds; ///< closed-loop episodes (default 0..199)
   int maxTerms = 0;                ///< > 0: skip larger laws
   /// > 0: refine the best `refineTop` candidates in closed loop on `base.refineSeeds` (kept
@@ -37,6 +40,9 @@ struct SearchOptions {
   /// Candidates fitted and run (the refined ones count again), with the best return so far.
   ProgressCallback onProgress;
 };
+
+/// n values from lo to hi evenly spaced in log10, both ends included (numpy.logspace).
+std::vector<double> logspace(double lo, double hi, int n);
 
 /// Every candidate, best first (failed ones last).
 std::vector<Candidate> searchStudents(const SearchOptions& options);
