@@ -59,6 +59,7 @@ ReportInputs loadReportInputs(const Recipe& recipe, const std::string& runDir) {
   in.teacher = readJson(d / "eval" / "teacher.json");
   in.studentFloat = readJson(d / "eval" / "student_float.json");
   in.sweep = readJson(d / "sweep" / "sweep.json");
+  in.thesis = readJson(d / "thesis" / "thesis.json");
   in.law = readFile(d / "distill" / "student.law");
   in.trajectoryCsv = joinCsv(readFile(d / "eval" / "teacher_trajectory.csv"),
                              readFile(d / "cosim" / "trajectory.csv"));

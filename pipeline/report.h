@@ -20,6 +20,7 @@ struct ReportInputs {
   Recipe recipe;
   std::string runDir;
   Json train, candidates, design, verify, synth, cosim, fixed, teacher, studentFloat, sweep;
+  Json thesis;                    ///< thesis/thesis.json: {"tables": false} unless preset thesis
   std::string law;                ///< the student's .law text
   std::string trajectoryCsv;      ///< teacher, float and RTL, seed reportSeeds.first
   std::vector<std::string> ports; ///< the law's inputs then outputs
@@ -41,6 +42,11 @@ std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
 Json buildSummary(const ReportInputs& in);
 Document buildReport(const ReportInputs& in, const Json& summary,
                      const std::map<std::string, ReportFigure>& figures);
+
+/// The thesis's Tables 3, 5 and 6 both ways (pipeline/report_thesis.cpp); nothing unless
+/// `thesis` has them.
+void thesisSection(Document& doc, const Json& thesis, const Json& summary,
+                   const std::map<std::string, ReportFigure>& figures);
 
 /// The one-paragraph verdict (also the end of `shiftlaw run`'s output).
 std::string verdictText(const Json& summary);

@@ -275,6 +275,7 @@ Document buildReport(const ReportInputs& in, const Json& s,
   sweepSection(doc, in, figs);
   hardwareSection(doc, in, s, figs);
   teacherSection(doc, in, figs);
+  thesisSection(doc, in.thesis, s, figs);
   timingSection(doc, in);
   return doc;
 }

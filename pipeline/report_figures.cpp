@@ -111,6 +111,31 @@ sim::Figure resources(const ReportInputs& in) {
       {{"this design", counts(in.synth)}, {"naive baseline", counts(in.synth["baseline"])}}, true);
 }
 
+/// Table 6 both ways: each variant's return by the thesis's method (float, its PTQ) and by the
+/// corrected one (fixed point).
+sim::Figure thesisReturns(const ReportInputs& in) {
+  const Json &a = in.thesis["table6"]["thesis"], &b = in.thesis["table6"]["corrected"];
+  std::vector<std::string> names;
+  sim::Series fl{"its pick, float, seeds " + in.thesis["table6"]["trials"].get<std::string>(), {}},
+      ptq{"its pick, PTQ", {}},
+      fx{"corrected pick, fixed point, seeds " +
+             in.thesis["table6"]["report_seeds"].get<std::string>(),
+         {}};
+  for (size_t i = 1; i < a.size() && i < b.size(); ++i) {
+    // poly_regular_STLSQ -> poly STLSQ, poly_hardware_STLSQ -> poly STLSQ+QAT
+    std::string n = a[i]["policy"], lib = n.substr(0, n.find('_'));
+    bool qat = n.find("_hardware_") != std::string::npos;
+    bool csr3 = n.find("ConstrainedSR3") != std::string::npos;
+    names.push_back(fmt::format("{} {}{}", lib, csr3 ? "CSR3" : "STLSQ", qat ? "+QAT" : ""));
+    fl.values.push_back(orNan(a[i]["mean"]));
+    ptq.values.push_back(orNan(a[i].value("ptq_mean", Json())));
+    fx.values.push_back(orNan(b[i]["mean"]));
+  }
+  return sim::categoryFigure("Table 6: closed-loop return of each variant's pick, both methods",
+                             "variant (library, optimizer, QAT)", "mean return [-]", names,
+                             {fl, ptq, fx});
+}
+
 } // namespace
 
 std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
@@ -142,6 +167,10 @@ std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
   draw("trajectory", trajectoryFigure(in),
        "One episode from the same reset: the teacher, the student in floating point (dashed) and "
        "the student's Verilog (RTL), states and actions.");
+  if (in.thesis.value("tables", false))
+    draw("thesis", thesisReturns(in),
+         "The thesis's Table 6 both ways: its picks as it ran them (unquantised) and rounded to "
+         "SBQ, and the corrected picks in fixed point (the RTL's numbers).");
   return figs;
 }
 

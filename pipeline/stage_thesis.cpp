@@ -367,12 +367,19 @@ Facts runThesis(const StageContext& c) {
       fits[key] = thesisFit(r, regular, theta, y, q, [&] { tick("Table 5: " + key); });
     }
     const ThesisFit& f = fits.at(key);
-    Facts row{{"variant", v.name()},       {"library", v.library},
-              {"optimizer", v.optimizer},  {"qat", v.qat},
-              {"qat_ran", false},          {"features", lib.size()},
-              {"points", f.points},        {"failed", f.failed},
-              {"mse", number(f.best.mse)}, {"ptq_mse", number(f.ptqMse)},
-              {"nonzeros", f.nonzeros},    {"params", paramsText(f.best)}};
+    Facts row{{"variant", v.name()},
+              {"library", v.library},
+              {"optimizer", v.optimizer},
+              {"qat", v.qat},
+              {"qat_ran", false},
+              {"features", lib.size()},
+              {"points", f.points},
+              {"failed", f.failed},
+              {"mse", number(f.best.mse)},
+              {"ptq_mse", number(f.ptqMse)},
+              {"nonzeros", f.nonzeros},
+              {"params", paramsText(f.best)},
+              {"first_failure", f.firstFailure}};
     table5.push_back(row);
     if (f.coef.size() == 0) {
       table6.push_back(
@@ -380,7 +387,16 @@ Facts runThesis(const StageContext& c) {
     } else {
       Rollouts run = rollouts(
           r, trials, [&] { return std::make_unique<NormalizedModel>(thesisTeacher, lib, f.coef); });
-      table6.push_back(rowOf(v.name(), run, &thesisTeacherRuns));
+      // What it would have done quantised, as its hardware was to run it (never measured).
+      MatrixXd rounded = sindy::quantizeAll(f.coef, q);
+      Rollouts ptq = rollouts(r, trials, [&] {
+        return std::make_unique<NormalizedModel>(thesisTeacher, lib, rounded);
+      });
+      Facts row6 = rowOf(v.name(), run, &thesisTeacherRuns);
+      sim::Summary ps = sim::summarize(ptq.episodes);
+      row6["ptq_mean"] = number(ps.mean);
+      row6["ptq_std"] = number(ps.std);
+      table6.push_back(row6);
     }
     tick("Table 6: " + v.name());
   }

@@ -187,6 +187,31 @@ TEST_F(ThesisStage, TeacherRowsAndStateErrors) {
   EXPECT_TRUE(facts_->at("tables").get<bool>());
 }
 
+TEST_F(ThesisStage, TheReportShowsTheThreeTablesBothWays) {
+  fs::path dir = scratchDir("thesis-report");
+  fs::copy(kRunDir, dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  fs::remove_all(dir / "thesis");
+  fs::copy(*work_, dir / "thesis", fs::copy_options::recursive);
+  fs::path work = dir / ".work" / "report";
+  fs::create_directories(work);
+  std::ostringstream log;
+  pipeline::StageContext c{*recipe_, dir.string(), work.string(), {}, log, 1};
+  pipeline::runReport(c);
+  std::string md = readFile(work / "report.md");
+  for (const char* heading :
+       {"## The thesis, side by side", "### Table 3: choosing the teacher",
+        "### Table 5: the eight SINDy variants", "### Table 6: the students in closed loop"})
+    EXPECT_NE(md.find(heading), std::string::npos) << heading;
+  // Every variant in Table 6, and the thesis's own numbers quoted beside ours.
+  const json& t6 = doc_->at("table6").at("thesis");
+  for (size_t i = 1; i < t6.size(); ++i)
+    EXPECT_NE(md.find("| " + t6[i].at("policy").get<std::string>()), std::string::npos);
+  EXPECT_NE(md.find("-119.46"), std::string::npos);
+  EXPECT_NE(md.find("-168.62"), std::string::npos);
+  EXPECT_TRUE(fs::exists(work / "figures" / "thesis.png"));
+  EXPECT_NE(md.find("report/figures/thesis.png"), std::string::npos);
+}
+
 TEST(ThesisStageOff, OtherPresetsWriteOnlyTheFlag) {
   pipeline::Recipe r = pipeline::recipeFor(sim::EnvId::Pendulum, "fast");
   fs::path work = scratchDir("thesis-off");

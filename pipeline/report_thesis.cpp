@@ -1,0 +1,177 @@
+// The report's thesis section (preset thesis): its Tables 3, 5 and 6 by its own method beside
+// the corrected method's, from thesis/thesis.json (pipeline/stage_thesis.cpp).
+#include "pipeline/report.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace shiftlaw::pipeline {
+
+namespace {
+
+std::string fixed(const Json& v, int digits) {
+  return v.is_number() ? fmt::format("{:.{}f}", v.get<double>(), digits) : "-";
+}
+
+std::string plusMinus(const Json& mean, const Json& std) {
+  return mean.is_number() ? fmt::format("{:.2f} ± {:.2f}", mean.get<double>(), std.get<double>())
+                          : "-";
+}
+
+std::string general(const Json& v) {
+  return v.is_number() ? fmt::format("{:.4g}", v.get<double>()) : "-";
+}
+
+std::string yesNo(const Json& v) {
+  return v.get<bool>() ? "yes" : "no";
+}
+
+std::string optimizerName(const Json& v) {
+  return v.get<std::string>() == "csr3" ? "ConstrainedSR3" : "STLSQ";
+}
+
+std::string libraryName(const Json& v) {
+  return v.get<std::string>().rfind("poly", 0) == 0 ? "Poly" : "HW";
+}
+
+void table3(Document& doc, const Json& t3) {
+  doc.heading(3, "Table 3: choosing the teacher");
+  Table t;
+  t.header = {"algorithm",
+              "its pick (10 episodes)",
+              fmt::format("mean ± std, seeds {}", t3["trials"].get<std::string>()),
+              "its pick on seeds " + t3["report_seeds"].get<std::string>(),
+              "corrected pick (200 episodes)",
+              fmt::format("mean ± std, seeds {}", t3["select_seeds"].get<std::string>()),
+              "corrected pick on seeds " + t3["report_seeds"].get<std::string>()};
+  t.numeric = {false, false, true, true, false, true, true};
+  for (const Json& a : t3["thesis"]) {
+    const Json* c = nullptr;
+    for (const Json& b : t3["corrected"])
+      if (b["algo"] == a["algo"]) c = &b;
+    t.rows.push_back({a["algo"].get<std::string>(), a["run"].get<std::string>(),
+                      plusMinus(a["mean"], a["std"]), plusMinus(a["report_mean"], a["report_std"]),
+                      c ? (*c)["run"].get<std::string>() : "-",
+                      c ? plusMinus((*c)["mean"], (*c)["std"]) : "-",
+                      c ? plusMinus((*c)["report_mean"], (*c)["report_std"]) : "-"});
+  }
+  t.caption = fmt::format(
+      "Each algorithm's best run of its grid, then the teacher: by the mean of 10 episodes (the "
+      "thesis's Algorithm 1) the teacher is **{}**; by 200 selection episodes, kept apart from "
+      "the evaluation seeds, it is **{}**. The thesis's own Table 3: PPO -119.46 ± 74.52, SAC "
+      "-155.84 ± 50.14, TD3 -155.39 ± 50.22.",
+      t3["thesis_teacher"].get<std::string>(), t3["corrected_teacher"].get<std::string>());
+  doc.table(t);
+}
+
+void table5(Document& doc, const Json& t5) {
+  doc.heading(3, "Table 5: the eight SINDy variants");
+  Table t;
+  t.header = {"library", "QAT", "optimizer", "MSE", "PTQ-MSE", "nonzero", "params (lowest MSE)"};
+  t.numeric = {false, false, false, true, true, true, false};
+  for (const Json& r : t5["thesis"])
+    t.rows.push_back(
+        {libraryName(r["library"]), yesNo(r["qat"]), optimizerName(r["optimizer"]),
+         general(r["mse"]), general(r["ptq_mse"]), std::to_string(r["nonzeros"].get<int>()),
+         r["mse"].is_number() ? r["params"].get<std::string>()
+                              : fmt::format("no point fitted ({} of {} failed)",
+                                            r["failed"].get<int>(), r["points"].get<int>())});
+  t.caption = fmt::format(
+      "The thesis's method: fitted on the teacher's normalised observations, every row of the "
+      "data (no held-out episodes), each variant the lowest MSE over its Table 4 grid; PTQ-MSE "
+      "rounds that fit to SBQ `{}` (4 integer, 6 fraction bits). Its QAT never ran, so its QAT "
+      "rows are its PTQ rows, as in its own table.",
+      t5["quant"].get<std::string>());
+  doc.table(t);
+
+  Table c;
+  c.header = {"library",
+              "QAT",
+              "optimizer",
+              "terms",
+              "multiplies",
+              "quantised MSE",
+              "closed-loop return (fixed point)",
+              "params (best return)"};
+  c.numeric = {false, false, false, true, true, true, true, false};
+  for (const Json& r : t5["corrected"])
+    c.rows.push_back({libraryName(r["library"]), yesNo(r["qat"]), optimizerName(r["optimizer"]),
+                      std::to_string(r["terms"].get<int>()),
+                      r["ok"].get<bool>() ? std::to_string(r["multiplies"].get<int>()) : "-",
+                      general(r["quantized_mse"]), fixed(r["rank_return"], 1),
+                      r["ok"].get<bool>() ? r["params"].get<std::string>()
+                                          : r["error"].get<std::string>().substr(0, 60)});
+  c.caption = fmt::format(
+      "The corrected method on the same grids: fitted on the raw observations the hardware "
+      "sees, episodes held out, QAT that runs, and each variant's pick the best closed-loop "
+      "return of its quantised law in bit-exact fixed point over seeds {}. ConstrainedSR3 reads "
+      "Table 4's constraint as a bound on every coefficient and alpha as its l0 penalty.",
+      t5["rank_seeds"].get<std::string>());
+  doc.table(c);
+}
+
+void table6(Document& doc, const Json& t6, const Json& t3, const Json& summary) {
+  doc.heading(3, "Table 6: the students in closed loop");
+  Table t;
+  t.header = {"policy",
+              "its method: reward (float)",
+              "its method: state MSE",
+              "its pick quantised (PTQ)",
+              "corrected: reward (fixed point)",
+              "corrected: state MSE"};
+  t.numeric = {false, true, true, true, true, true};
+  const Json &a = t6["thesis"], &b = t6["corrected"];
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    bool teacher = i == 0;
+    auto mse = [&](const Json& r) {
+      return teacher ? std::string("-")
+                     : plusMinus(r.value("state_mse", Json()), r.value("state_mse_std", Json()));
+    };
+    t.rows.push_back(
+        {teacher ? fmt::format("teacher (its {}, corrected {})",
+                               t3["thesis_teacher"].get<std::string>(),
+                               t3["corrected_teacher"].get<std::string>())
+                 : a[i]["policy"].get<std::string>(),
+         plusMinus(a[i]["mean"], a[i].value("std", Json())), mse(a[i]),
+         teacher ? std::string("-")
+                 : plusMinus(a[i].value("ptq_mean", Json()), a[i].value("ptq_std", Json())),
+         plusMinus(b[i]["mean"], b[i].value("std", Json())), mse(b[i])});
+  }
+  t.caption = fmt::format(
+      "Its method: its teacher and its picks, unquantised (as its code ran them), over the "
+      "rollouts of seeds {}; the PTQ column is the same pick rounded to SBQ, which its "
+      "hardware would have run and it never measured. Corrected: the corrected teacher and "
+      "picks, quantised, in bit-exact fixed point over seeds {}. State MSE: the mean squared "
+      "difference of the observations from the teacher's on the same seed. The thesis's own "
+      "Table 6: teacher -168.62 ± 109.42; poly -212.42 (STLSQ) and -182.40 (ConstrainedSR3); "
+      "HW -1071.93 and -1117.74.",
+      t6["trials"].get<std::string>(), t6["report_seeds"].get<std::string>());
+  doc.table(t);
+  if (summary.contains("student_rtl_mean") && summary["student_rtl_mean"].is_number())
+    doc.paragraph(fmt::format(
+        "The pipeline's own student (distill stage: the corrected method over the thesis's STLSQ "
+        "grid, with closed-loop refinement) returns {:.1f} as RTL in Verilator co-simulation over "
+        "the report's seeds, bit for bit its fixed-point return (see Closed loop).",
+        summary["student_rtl_mean"].get<double>()));
+}
+
+} // namespace
+
+void thesisSection(Document& doc, const Json& thesis, const Json& summary,
+                   const std::map<std::string, ReportFigure>& figs) {
+  if (!thesis.value("tables", false)) return;
+  doc.heading(2, "The thesis, side by side");
+  doc.paragraph(
+      "The seed thesis's Tables 3, 5 and 6 made again from this run's trained grid: first by its "
+      "own method (10-episode selection, lowest fit MSE on normalised observations, QAT that "
+      "never ran, unquantised closed loop), then by the corrected one (200-episode selection, "
+      "held-out episodes, QAT that runs, closed-loop selection of the quantised law, fixed point "
+      "equal to the RTL).");
+  table3(doc, thesis["table3"]);
+  table5(doc, thesis["table5"]);
+  table6(doc, thesis["table6"], thesis["table3"], summary);
+  if (figs.count("thesis")) doc.image(figs.at("thesis").file, figs.at("thesis").caption);
+}
+
+} // namespace shiftlaw::pipeline
