@@ -169,6 +169,7 @@ Json stageOptions(const Recipe& r, const std::string& stage) {
       j["rank_seeds"] = r.rankSeeds.text();
       j["report_seeds"] = r.reportSeeds.text();
       j["rollout"] = {r.rolloutEpisodes, r.rolloutFirstSeed};
+      j["shape_reward"] = r.shapeReward;
     }
   } else if (stage == "report") {
     j["preset"] = r.preset;

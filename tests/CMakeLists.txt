@@ -66,6 +66,19 @@ add_dependencies(test_thesis shiftlaw)
 add_test(NAME run.thesis COMMAND test_thesis)
 set_tests_properties(run.thesis PROPERTIES FIXTURES_REQUIRED pendulum_run TIMEOUT 900)
 
+# Every documented command, run (tests/test_docs.cpp says how they are shortened); the
+# pendulum runs start from run.fresh's.
+add_executable(test_docs test_docs.cpp)
+target_link_libraries(test_docs PRIVATE fmt::fmt GTest::gtest_main)
+target_include_directories(test_docs PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(test_docs PRIVATE
+  SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  SHIFTLAW_BINARY="$<TARGET_FILE:shiftlaw>"
+  SHIFTLAW_RUN_DIR="${CMAKE_BINARY_DIR}/test-run")
+add_dependencies(test_docs shiftlaw)
+gtest_discover_tests(test_docs TEST_PREFIX docs. DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED pendulum_run)
+
 shiftlaw_test(test_distill_checks)
 target_link_libraries(test_distill_checks PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_readers)

@@ -4,6 +4,7 @@
 // choices, seed ranges and output paths are checked at parse time, before any work.
 #include "compiler/driver/compile.h"
 #include "compiler/targets/targets.h"
+#include "tests/support/doc_commands.h"
 #include "tools/app.h"
 #include "tools/options.h"
 
@@ -288,66 +289,9 @@ TEST(Options, EveryDiagnosticCodeIsDocumented) {
 
 namespace {
 
-/// The `build/shiftlaw ...` command lines of a Markdown file's indented code (continuation
-/// lines joined, comments cut, `a && b` split), with the file:line they start on.
-std::vector<std::pair<std::string, std::string>> documentedCommands(const fs::path& file) {
-  std::ifstream in(file);
-  std::vector<std::pair<std::string, std::string>> out;
-  std::string line, pending, where;
-  int n = 0;
-  auto finish = [&] {
-    std::string text = pending;
-    pending.clear();
-    size_t hash = text.find(" #");
-    if (hash != std::string::npos) text = text.substr(0, hash);
-    size_t start = 0;
-    while (start < text.size()) {
-      size_t amp = text.find("&&", start);
-      std::string part = text.substr(start, amp == std::string::npos ? amp : amp - start);
-      part.erase(0, part.find_first_not_of(" "));
-      if (part.rfind("build/shiftlaw ", 0) == 0) out.push_back({where, part});
-      if (amp == std::string::npos) break;
-      start = amp + 2;
-    }
-  };
-  while (std::getline(in, line)) {
-    ++n;
-    std::string body = line;
-    body.erase(0, body.find_first_not_of(" "));
-    if (pending.empty()) {
-      if (line.rfind("    ", 0) != 0 || body.rfind("build/shiftlaw ", 0) != 0) continue;
-      where = fmt::format("{}:{}", file.filename().string(), n);
-    }
-    bool more = !body.empty() && body.back() == '\\';
-    pending += (pending.empty() ? "" : " ") + (more ? body.substr(0, body.size() - 1) : body);
-    if (!more) finish();
-  }
-  return out;
-}
-
-/// Shell words: spaces split, single and double quotes group (no escapes inside).
-std::vector<std::string> shellWords(const std::string& text) {
-  std::vector<std::string> words;
-  std::string word;
-  char quote = 0;
-  bool inWord = false;
-  for (char c : text) {
-    if (quote) {
-      if (c == quote)
-        quote = 0;
-      else
-        word += c;
-    } else if (c == '"' || c == '\'') {
-      quote = c, inWord = true;
-    } else if (c == ' ') {
-      if (inWord) words.push_back(word), word.clear(), inWord = false;
-    } else {
-      word += c, inWord = true;
-    }
-  }
-  if (inWord) words.push_back(word);
-  return words;
-}
+using shiftlaw::testing::documentedCommands;
+using shiftlaw::testing::shellWords;
+using shiftlaw::testing::tutorialCommands;
 
 // Every command the README and docs/ show is one the command line accepts: its subcommand,
 // every flag, every value's range and choice, every output directory's parent (from a scratch
@@ -380,18 +324,12 @@ TEST(Options, EveryDocumentedCommandParses) {
     }
   // The tutorial's table gives each stage's single command inline, DIR standing for the run's
   // directory.
-  std::ifstream tutorial(fs::path(SHIFTLAW_SOURCE_DIR) / "docs" / "tutorial.md");
-  std::stringstream text;
-  text << tutorial.rdbuf();
-  std::string t = text.str();
-  std::regex inline_command("`shiftlaw ([a-z]+ [^`]+)`");
   int inlineChecked = 0;
   for (const char* stage : {"rollout", "distill"}) // as the tutorial says to make them
     fs::create_directories(scratch / "out" / stage);
-  for (auto it = std::sregex_iterator(t.begin(), t.end(), inline_command);
-       it != std::sregex_iterator(); ++it) {
-    std::string command = std::regex_replace((*it)[1].str(), std::regex("DIR"), "out");
-    if (command.find("...") != std::string::npos) continue; // "shiftlaw run ... --force"
+  for (const std::string& inlineCommand :
+       tutorialCommands(fs::path(SHIFTLAW_SOURCE_DIR) / "docs" / "tutorial.md")) {
+    std::string command = std::regex_replace(inlineCommand, std::regex("DIR"), "out");
     std::vector<std::string> words = shellWords(command);
     std::reverse(words.begin(), words.end());
     shiftlaw::tools::CliApp cli = buildCli();

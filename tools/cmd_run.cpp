@@ -1,5 +1,6 @@
 // shiftlaw run: the whole pipeline (pipeline/run.h does the work).
 #include "compiler/targets/targets.h"
+#include "pipeline/recipe.h"
 #include "pipeline/run.h"
 #include "support/progress.h"
 #include "tools/commands.h"
@@ -27,16 +28,16 @@ Command registerRun(CLI::App& app) {
   addOutputPath(app, "--out", f->out, "the run's directory (default: out/<env>)", true);
   addChoice(app, "--preset", f->preset,
             "fast (minutes), zoo (every algorithm, three seeds) or thesis (the seed thesis's "
-            "grids; hours)",
+            "grids and its Tables 3, 5 and 6 both ways; about an hour)",
             {"fast", "zoo", "thesis"})
       ->capture_default_str();
   addChoice(app, "--target", f->target, "the FPGA the student is compiled and placed for",
             targetNames())
       ->capture_default_str();
   app.add_option("--force", f->force,
-                 "redo these stages whatever the cache says (train, rollout, distill, compile, "
-                 "verify, synth, cosim, eval, sweep, report, or all); what reads their "
-                 "results follows")
+                 fmt::format("redo these stages whatever the cache says ({}, or all); what "
+                             "reads their results follows",
+                             fmt::join(pipeline::stageNames(), ", ")))
       ->delimiter(',');
   app.add_option("--until", f->until, "stop after this stage (one of --force's names)");
   addNumber(app, "--threads", f->threads, "worker threads", 1u, 256u);

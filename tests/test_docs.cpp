@@ -1,0 +1,131 @@
+// Every shiftlaw command the README and docs/ show, run as a reader would run it: in the order
+// the page gives them, from a scratch directory laid out like the source tree (build/shiftlaw,
+// examples/), each file in its own directory. Each must exit 0. (test_options parses the same
+// commands flag by flag.)
+//
+// So the suite stays minutes long, the episodes are cut, the same way for every command:
+// a seed range of more than 10 seeds keeps its first 10, --episodes more than 10 becomes 10,
+// training runs 4096 steps, a shell loop's body runs with its first value, and a pendulum
+// `run` with the default recipe starts from run.fresh's finished run (so it redoes only what its
+// flags change). Other runs (`run --env mountaincar`) run whole.
+//
+// Not run here: benchmarks, fuzzers and scripts with their own time budgets (reproduce.md says
+// how long), `ctest` lines (the suite itself), `bash scripts/main.sh` (CI's fresh clone runs
+// it), and git checkouts.
+#include "tests/support/doc_commands.h"
+#include "tests/support/run.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <regex>
+
+namespace shiftlaw::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kRunDir = fs::path(SHIFTLAW_RUN_DIR) / "pendulum";
+
+/// The command with the cuts of the file comment.
+std::string shortened(std::string command) {
+  command = std::regex_replace(command, std::regex(R"(\$\{?n\}?)"), "1");
+  std::smatch m;
+  std::regex seeds(
+      R"((--(?:seeds|report-seeds|eval-seeds|select-seeds|refine-seeds) )(\d+)\.\.(\d+))");
+  std::string out;
+  auto begin = command.cbegin();
+  while (std::regex_search(begin, command.cend(), m, seeds)) {
+    unsigned long a = std::stoul(m[2]), b = std::stoul(m[3]);
+    out += std::string(begin, m[0].first) + m[1].str() +
+           fmt::format("{}..{}", a, b - a + 1 > 10 ? a + 9 : b);
+    begin = m[0].second;
+  }
+  out += std::string(begin, command.cend());
+  std::regex episodes(R"(--episodes (\d+))");
+  if (std::regex_search(out, m, episodes) && std::stoul(m[1]) > 10)
+    out = std::regex_replace(out, episodes, "--episodes 10");
+  if (out.find(" train ") != std::string::npos && out.find("--steps") == std::string::npos &&
+      out.find("--merge") == std::string::npos)
+    out += " --steps 4096";
+  return out;
+}
+
+/// A scratch tree for one page: build/shiftlaw, examples/, out/.
+fs::path readerTree(const std::string& name) {
+  fs::path dir = scratchDir("docs-" + name);
+  fs::create_directories(dir / "build");
+  fs::create_symlink(binary(), dir / "build" / "shiftlaw");
+  fs::create_symlink(fs::path(SHIFTLAW_SOURCE_DIR) / "examples", dir / "examples");
+  fs::create_directories(dir / "out");
+  return dir;
+}
+
+/// The --out of a `run` command, when it is the pendulum default recipe (no --env or
+/// --env pendulum, no --preset): run.fresh's run is copied there first.
+void seedPendulumRun(const fs::path& tree, const std::string& command) {
+  if (command.find(" run ") == std::string::npos) return;
+  if (command.find("--preset") != std::string::npos) return;
+  if (command.find("--env") != std::string::npos &&
+      command.find("--env pendulum") == std::string::npos)
+    return;
+  std::smatch m;
+  if (!std::regex_search(command, m, std::regex(R"(--out (\S+))"))) return;
+  fs::path out = tree / m[1].str();
+  if (fs::exists(out / "summary.json")) return;
+  ASSERT_TRUE(fs::exists(kRunDir / "summary.json")) << "run.fresh makes " << kRunDir;
+  fs::create_directories(out.parent_path());
+  fs::copy(kRunDir, out, fs::copy_options::recursive);
+}
+
+int runIn(const fs::path& tree, const std::string& command) {
+  auto start = std::chrono::steady_clock::now();
+  RunResult r = run(fmt::format("cd '{}' && PATH='{}':\"$PATH\" {}", tree.string(),
+                                fs::path(binary()).parent_path().string(), command));
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("%6.1f s  %s\n", seconds, command.c_str()); // where the suite's time goes
+  EXPECT_EQ(r.status, 0) << "`" << command << "`:\n" << r.out.substr(0, 4000);
+  return r.status;
+}
+
+class DocCommands : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DocCommands, EveryShiftlawCommandRuns) {
+  fs::path page = fs::path(SHIFTLAW_SOURCE_DIR) / GetParam();
+  fs::path tree = readerTree(page.stem().string());
+  int ran = 0;
+  for (const auto& [where, command] : documentedCommands(page)) {
+    SCOPED_TRACE(where);
+    std::string c = shortened(command);
+    seedPendulumRun(tree, c);
+    if (runIn(tree, c) != 0) return; // later commands read this one's output
+    ++ran;
+  }
+  EXPECT_GT(ran, 0) << page << " shows no command";
+}
+
+INSTANTIATE_TEST_SUITE_P(Pages, DocCommands, ::testing::Values("README.md", "docs/reproduce.md"),
+                         [](const auto& info) { return fs::path(info.param).stem().string(); });
+
+// The tutorial's single-stage commands, DIR a fresh directory: each stage's equivalent of what
+// `run` does, in order.
+TEST(DocCommands, TheTutorialsStageCommandsRun) {
+  fs::path tree = readerTree("tutorial");
+  for (const char* stage : {"rollout", "distill"}) // the tutorial says to make these first
+    fs::create_directories(tree / "out" / stage);
+  int ran = 0;
+  for (const std::string& command :
+       tutorialCommands(fs::path(SHIFTLAW_SOURCE_DIR) / "docs" / "tutorial.md")) {
+    std::string c = shortened("shiftlaw " + std::regex_replace(command, std::regex("DIR"), "out"));
+    SCOPED_TRACE(c);
+    if (runIn(tree, c) != 0) return;
+    ++ran;
+  }
+  EXPECT_GE(ran, 9);
+}
+
+} // namespace
+} // namespace shiftlaw::testing
