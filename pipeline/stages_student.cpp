@@ -62,12 +62,8 @@ double fixedReturn(const Recipe& r, const std::string& law, const CompileOptions
                    const std::vector<uint64_t>& seeds, unsigned threads) {
   try {
     CompiledDesign d = compileLawText("sweep.law", law, co);
-    return sim::withPlant(r.env, r.plant, [&](auto prototype) {
-      return sim::summarize(sim::evaluate(
-                                prototype, [&] { return std::make_unique<sim::FixedLaw>(d.tape); },
-                                seeds, threads))
-          .mean;
-    });
+    return sim::meanReturn(
+        r.env, r.plant, [&] { return std::make_unique<sim::FixedLaw>(d.tape); }, seeds, threads);
   } catch (const UserError&) {
     return std::numeric_limits<double>::quiet_NaN();
   }
@@ -174,16 +170,12 @@ Facts runSweep(const StageContext& c) {
     CompileOptions loose;
     loose.maxError = 1e6;
     CompiledDesign floatLaw = compileLawText("float.law", fit.lawText, loose);
-    floatReturn = sim::withPlant(r.env, r.plant, [&](auto prototype) {
-      return sim::summarize(sim::evaluate(
-                                prototype,
-                                [&] {
-                                  return std::make_unique<sim::FloatLaw>(
-                                      sim::FloatLaw::fromLawImpl(floatLaw.law, false));
-                                },
-                                seeds, c.threads))
-          .mean;
-    });
+    floatReturn = sim::meanReturn(
+        r.env, r.plant,
+        [&] {
+          return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(floatLaw.law, false));
+        },
+        seeds, c.threads);
   } catch (const UserError& e) {
     c.log << "sweep: unquantised: " << e.what() << "\n";
   }

@@ -6,6 +6,7 @@
 // rest at zero. Episodes run until the plant terminates or truncates.
 #pragma once
 
+#include "sim/plant_setup.h"
 #include "sim/plants/registry.h"
 #include "support/progress.h"
 
@@ -154,6 +155,23 @@ struct Summary {
   double mean = 0, std = 0, median = 0, min = 0, max = 0;
 };
 Summary summarize(const std::vector<EpisodeRecord>& episodes);
+
+/// evaluate() on the plant `env` set up as `setup`, for callers that hold the plant by name.
+template <typename MakePolicy>
+std::vector<EpisodeRecord> evaluateOn(EnvId env, const PlantSetup& setup, MakePolicy&& makePolicy,
+                                      const std::vector<uint64_t>& seeds, unsigned threads,
+                                      const ProgressCallback& progress = {}) {
+  return withPlant(env, setup, [&](auto prototype) {
+    return evaluate(prototype, makePolicy, seeds, threads, progress);
+  });
+}
+
+/// The mean return of evaluateOn (a search's score for one controller).
+template <typename MakePolicy>
+double meanReturn(EnvId env, const PlantSetup& setup, MakePolicy&& makePolicy,
+                  const std::vector<uint64_t>& seeds, unsigned threads) {
+  return summarize(evaluateOn(env, setup, makePolicy, seeds, threads)).mean;
+}
 
 /// Parses "A..B" (inclusive) or a single seed.
 std::vector<uint64_t> parseSeeds(const std::string& text, const std::string& flag = "--seeds");

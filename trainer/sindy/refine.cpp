@@ -35,11 +35,8 @@ double polynomialReturn(sim::EnvId env, const Library& library, const MatrixXd& 
                         const std::vector<uint64_t>& seeds, unsigned threads,
                         const sim::PlantSetup& plant) {
   const sim::FloatLaw law = studentLaw(library, coef, inputRanges, targetRanges);
-  std::vector<sim::EpisodeRecord> e = sim::withPlant(env, plant, [&](auto prototype) {
-    return sim::evaluate(
-        prototype, [&] { return std::make_unique<sim::FloatLaw>(law); }, seeds, threads);
-  });
-  return sim::summarize(e).mean;
+  return sim::meanReturn(
+      env, plant, [&] { return std::make_unique<sim::FloatLaw>(law); }, seeds, threads);
 }
 
 namespace {

@@ -59,11 +59,8 @@ std::vector<Candidate> gridPoints(const std::string& grid, const DistillOptions&
 
 double closedLoop(sim::EnvId env, const sim::PlantSetup& plant, const runtime::Tape& tape,
                   const std::vector<uint64_t>& seeds, unsigned threads) {
-  std::vector<sim::EpisodeRecord> e = sim::withPlant(env, plant, [&](auto prototype) {
-    return sim::evaluate(
-        prototype, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
-  });
-  return sim::summarize(e).mean;
+  return sim::meanReturn(
+      env, plant, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
 }
 
 } // namespace
