@@ -98,11 +98,13 @@ Recipe recipeFor(sim::EnvId env, const std::string& preset) {
   }
   if (preset == "thesis") {
     // The thesis's Table 1 grids (200k steps, [64, 64] ReLU, VecNormalize) for every
-    // algorithm, and its Table 4 STLSQ grid for the student.
+    // algorithm. The student that goes to hardware is this project's search (its Table 4 grids
+    // are the thesis stage's, both ways: on raw observations they give laws that do not fit
+    // the part).
     r.algos =
         discrete ? std::vector<std::string>{"ppo"} : std::vector<std::string>{"ppo", "sac", "td3"};
     r.trainPreset = "thesis", r.net.reset();
-    r.grid = "thesis", r.maxTerms = 0, r.refineTop = 8;
+    r.refineTop = 8;
     // Table 4: STLSQ threshold 1e-5..1e2 (10), ConstrainedSR3 constraint 1e1..1e10 (5), alpha
     // 1e-5..1e5 (10); its degree-5 polynomial and (A+B)*C+D libraries.
     r.thesisTables = env != sim::EnvId::DelFly; // the thesis has no DelFly tables

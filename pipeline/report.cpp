@@ -140,6 +140,10 @@ Json buildSummary(const ReportInputs& in) {
                    {"fits", base.value("fits", true)}};
   for (const char* metric : {"success_rate", "settling_time_median"})
     if (in.cosim.contains(metric)) s[std::string("student_rtl_") + metric] = in.cosim[metric];
+  if (in.thesis.value("tables", false))
+    s["thesis"] = {{"tables", "thesis/thesis.json"},
+                   {"thesis_teacher", in.thesis["table3"]["thesis_teacher"]},
+                   {"corrected_teacher", in.thesis["table3"]["corrected_teacher"]}};
   double wall = 0;
   for (const auto& [stage, seconds] : in.stageSeconds.items())
     wall += seconds.get<double>();

@@ -39,12 +39,12 @@ void table3(Document& doc, const Json& t3) {
   doc.heading(3, "Table 3: choosing the teacher");
   Table t;
   t.header = {"algorithm",
-              "its pick (10 episodes)",
-              fmt::format("mean ± std, seeds {}", t3["trials"].get<std::string>()),
-              "its pick on seeds " + t3["report_seeds"].get<std::string>(),
-              "corrected pick (200 episodes)",
-              fmt::format("mean ± std, seeds {}", t3["select_seeds"].get<std::string>()),
-              "corrected pick on seeds " + t3["report_seeds"].get<std::string>()};
+              "its pick",
+              "on its 10 episodes",
+              "on " + t3["report_seeds"].get<std::string>(),
+              "corrected pick",
+              "on 200 episodes",
+              "on " + t3["report_seeds"].get<std::string>()};
   t.numeric = {false, false, true, true, false, true, true};
   for (const Json& a : t3["thesis"]) {
     const Json* c = nullptr;
@@ -57,11 +57,12 @@ void table3(Document& doc, const Json& t3) {
                       c ? plusMinus((*c)["report_mean"], (*c)["report_std"]) : "-"});
   }
   t.caption = fmt::format(
-      "Each algorithm's best run of its grid, then the teacher: by the mean of 10 episodes (the "
-      "thesis's Algorithm 1) the teacher is **{}**; by 200 selection episodes, kept apart from "
-      "the evaluation seeds, it is **{}**. The thesis's own Table 3: PPO -119.46 ± 74.52, SAC "
-      "-155.84 ± 50.14, TD3 -155.39 ± 50.22.",
-      t3["thesis_teacher"].get<std::string>(), t3["corrected_teacher"].get<std::string>());
+      "Each algorithm's best run of its grid (mean ± std), then the teacher: by the mean of 10 "
+      "episodes (seeds {}, the thesis's Algorithm 1) the teacher is **{}**; by 200 selection "
+      "episodes (seeds {}), kept apart from the evaluation seeds, it is **{}**. The thesis's "
+      "own Table 3: PPO -119.46 ± 74.52, SAC -155.84 ± 50.14, TD3 -155.39 ± 50.22.",
+      t3["trials"].get<std::string>(), t3["thesis_teacher"].get<std::string>(),
+      t3["select_seeds"].get<std::string>(), t3["corrected_teacher"].get<std::string>());
   doc.table(t);
 }
 
@@ -105,8 +106,9 @@ void table5(Document& doc, const Json& t5) {
   c.caption = fmt::format(
       "The corrected method on the same grids: fitted on the raw observations the hardware "
       "sees, episodes held out, QAT that runs, and each variant's pick the best closed-loop "
-      "return of its quantised law in bit-exact fixed point over seeds {}. ConstrainedSR3 reads "
-      "Table 4's constraint as a bound on every coefficient and alpha as its l0 penalty.",
+      "return of its quantised law in bit-exact fixed point over seeds {}, with no limit on "
+      "terms (the thesis had none). ConstrainedSR3 reads Table 4's constraint as a bound on "
+      "every coefficient and alpha as its l0 penalty.",
       t5["rank_seeds"].get<std::string>());
   doc.table(c);
 }
@@ -115,10 +117,10 @@ void table6(Document& doc, const Json& t6, const Json& t3, const Json& summary) 
   doc.heading(3, "Table 6: the students in closed loop");
   Table t;
   t.header = {"policy",
-              "its method: reward (float)",
-              "its method: state MSE",
-              "its pick quantised (PTQ)",
-              "corrected: reward (fixed point)",
+              "its: float",
+              "its: state MSE",
+              "its: PTQ",
+              "corrected: fixed point",
               "corrected: state MSE"};
   t.numeric = {false, true, true, true, true, true};
   const Json &a = t6["thesis"], &b = t6["corrected"];
@@ -150,10 +152,35 @@ void table6(Document& doc, const Json& t6, const Json& t3, const Json& summary) 
   doc.table(t);
   if (summary.contains("student_rtl_mean") && summary["student_rtl_mean"].is_number())
     doc.paragraph(fmt::format(
-        "The pipeline's own student (distill stage: the corrected method over the thesis's STLSQ "
-        "grid, with closed-loop refinement) returns {:.1f} as RTL in Verilator co-simulation over "
-        "the report's seeds, bit for bit its fixed-point return (see Closed loop).",
+        "The student this run compiled (this project's search with closed-loop refinement, "
+        "within the part's DSPs) returns {:.1f} as RTL in Verilator co-simulation over the "
+        "report's seeds, bit for bit its fixed-point return (see Closed loop).",
         summary["student_rtl_mean"].get<double>()));
+}
+
+/// The best student of each method and what its own method would not have shown: the same
+/// pick quantised.
+void findings(Document& doc, const Json& t6) {
+  const Json &a = t6["thesis"], &b = t6["corrected"];
+  auto best = [](const Json& rows, const char* key) -> const Json* {
+    const Json* top = nullptr;
+    for (size_t i = 1; i < rows.size(); ++i)
+      if (rows[i].value(key, Json()).is_number() &&
+          (!top || rows[i][key].get<double>() > (*top)[key].get<double>()))
+        top = &rows[i];
+    return top;
+  };
+  const Json *its = best(a, "mean"), *ours = best(b, "mean");
+  if (!its || !ours) return;
+  doc.paragraph(fmt::format(
+      "By its method the best student is {}: {:.1f} unquantised over seeds {}, but {} once "
+      "its coefficients are rounded to SBQ as its hardware would run them. By the corrected "
+      "method the best is {}: {:.1f} quantised, in fixed point, over seeds {} (the teacher: "
+      "{:.1f}).",
+      (*its)["policy"].get<std::string>(), (*its)["mean"].get<double>(),
+      t6["trials"].get<std::string>(), fixed((*its).value("ptq_mean", Json()), 1),
+      (*ours)["policy"].get<std::string>(), (*ours)["mean"].get<double>(),
+      t6["report_seeds"].get<std::string>(), b[0]["mean"].get<double>()));
 }
 
 } // namespace
@@ -168,6 +195,7 @@ void thesisSection(Document& doc, const Json& thesis, const Json& summary,
       "never ran, unquantised closed loop), then by the corrected one (200-episode selection, "
       "held-out episodes, QAT that runs, closed-loop selection of the quantised law, fixed point "
       "equal to the RTL).");
+  findings(doc, thesis["table6"]);
   table3(doc, thesis["table3"]);
   table5(doc, thesis["table5"]);
   table6(doc, thesis["table6"], thesis["table3"], summary);

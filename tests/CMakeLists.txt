@@ -42,7 +42,7 @@ target_link_libraries(test_pipeline PRIVATE shiftlaw_pipeline)
 # (cache, damage, a target change) require it as a fixture and work on copies of it.
 # run.interrupted kills a run in every stage and checks it resumes to the same summary.
 add_executable(test_run test_run.cpp)
-target_link_libraries(test_run PRIVATE shiftlaw_support GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(test_run PRIVATE shiftlaw_pipeline GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(test_run PRIVATE
   SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SHIFTLAW_BINARY="$<TARGET_FILE:shiftlaw>"

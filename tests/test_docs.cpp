@@ -9,7 +9,8 @@
 // `run` with the default recipe starts from run.fresh's finished run (so it redoes only what its
 // flags change). Other runs (`run --env mountaincar`) run whole.
 //
-// Not run here: benchmarks, fuzzers and scripts with their own time budgets (reproduce.md says
+// Not run here: `run --preset thesis` (about an hour; docs/tutorial.md gives its numbers),
+// benchmarks, fuzzers and scripts with their own time budgets (reproduce.md says
 // how long), `ctest` lines (the suite itself), `bash scripts/main.sh` (CI's fresh clone runs
 // it), and git checkouts.
 #include "tests/support/doc_commands.h"
@@ -18,6 +19,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -99,6 +101,7 @@ TEST_P(DocCommands, EveryShiftlawCommandRuns) {
   int ran = 0;
   for (const auto& [where, command] : documentedCommands(page)) {
     SCOPED_TRACE(where);
+    if (command.find("--preset thesis") != std::string::npos) continue; // about an hour
     std::string c = shortened(command);
     seedPendulumRun(tree, c);
     if (runIn(tree, c) != 0) return; // later commands read this one's output
@@ -107,7 +110,19 @@ TEST_P(DocCommands, EveryShiftlawCommandRuns) {
   EXPECT_GT(ran, 0) << page << " shows no command";
 }
 
-INSTANTIATE_TEST_SUITE_P(Pages, DocCommands, ::testing::Values("README.md", "docs/reproduce.md"),
+/// README.md and every page of docs/ that shows a build/shiftlaw command.
+std::vector<std::string> pagesWithCommands() {
+  std::vector<std::string> pages{"README.md"};
+  std::vector<std::string> docs;
+  for (const auto& e : fs::directory_iterator(fs::path(SHIFTLAW_SOURCE_DIR) / "docs"))
+    if (e.path().extension() == ".md" && !documentedCommands(e.path()).empty())
+      docs.push_back("docs/" + e.path().filename().string());
+  std::sort(docs.begin(), docs.end());
+  pages.insert(pages.end(), docs.begin(), docs.end());
+  return pages;
+}
+
+INSTANTIATE_TEST_SUITE_P(Pages, DocCommands, ::testing::ValuesIn(pagesWithCommands()),
                          [](const auto& info) { return fs::path(info.param).stem().string(); });
 
 // The tutorial's single-stage commands, DIR a fresh directory: each stage's equivalent of what

@@ -3,6 +3,7 @@
 // a second run changes nothing, a target change redoes compile onward only, damage and bad
 // input are clear errors with exit status 2, and a run killed in any stage resumes to the same
 // summary.
+#include "pipeline/recipe.h"
 #include "tests/support/browser.h"
 #include "tests/support/run.h"
 
@@ -115,7 +116,7 @@ TEST(RunCached, ASecondRunChangesNothing) {
   ASSERT_EQ(r.status, 0) << r.out;
   auto [ran, cached] = ranAndCached(r.out);
   EXPECT_TRUE(ran.empty()) << r.out;
-  EXPECT_EQ(cached.size(), 10u) << r.out;
+  EXPECT_EQ(cached.size(), pipeline::stageNames().size()) << r.out;
   EXPECT_EQ(snapshot(kRunDir), before);
   RecordProperty("second_run_seconds", std::to_string(seconds));
 }
@@ -127,7 +128,8 @@ TEST(RunCached, ChangingTheTargetRedoesCompileOnward) {
   auto [ran, cached] = ranAndCached(r.out);
   EXPECT_EQ(ran, (std::vector<std::string>{"compile", "verify", "synth", "cosim", "report"}))
       << r.out;
-  EXPECT_EQ(cached, (std::vector<std::string>{"train", "rollout", "distill", "eval", "sweep"}))
+  EXPECT_EQ(cached,
+            (std::vector<std::string>{"train", "rollout", "distill", "eval", "sweep", "thesis"}))
       << r.out;
   json s = json::parse(readFile(dir / "summary.json"));
   EXPECT_EQ(s["target"], "xc7");
