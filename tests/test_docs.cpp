@@ -56,6 +56,11 @@ std::string shortened(std::string command) {
   return out;
 }
 
+/// False for the commands the file comment leaves out: the thesis preset takes about an hour.
+bool runsHere(const std::string& command) {
+  return command.find("--preset thesis") == std::string::npos;
+}
+
 /// A scratch tree for one page: build/shiftlaw, examples/, out/.
 fs::path readerTree(const std::string& name) {
   fs::path dir = scratchDir("docs-" + name);
@@ -101,7 +106,7 @@ TEST_P(DocCommands, EveryShiftlawCommandRuns) {
   int ran = 0;
   for (const auto& [where, command] : documentedCommands(page)) {
     SCOPED_TRACE(where);
-    if (command.find("--preset thesis") != std::string::npos) continue; // about an hour
+    if (!runsHere(command)) continue;
     std::string c = shortened(command);
     seedPendulumRun(tree, c);
     if (runIn(tree, c) != 0) return; // later commands read this one's output
@@ -110,13 +115,17 @@ TEST_P(DocCommands, EveryShiftlawCommandRuns) {
   EXPECT_GT(ran, 0) << page << " shows no command";
 }
 
-/// README.md and every page of docs/ that shows a build/shiftlaw command.
+/// README.md and every page of docs/ that shows a build/shiftlaw command run here.
 std::vector<std::string> pagesWithCommands() {
   std::vector<std::string> pages{"README.md"};
   std::vector<std::string> docs;
   for (const auto& e : fs::directory_iterator(fs::path(SHIFTLAW_SOURCE_DIR) / "docs"))
-    if (e.path().extension() == ".md" && !documentedCommands(e.path()).empty())
-      docs.push_back("docs/" + e.path().filename().string());
+    if (e.path().extension() == ".md")
+      for (const auto& [where, command] : documentedCommands(e.path()))
+        if (runsHere(command)) {
+          docs.push_back("docs/" + e.path().filename().string());
+          break;
+        }
   std::sort(docs.begin(), docs.end());
   pages.insert(pages.end(), docs.begin(), docs.end());
   return pages;
