@@ -48,6 +48,10 @@ Document buildReport(const ReportInputs& in, const Json& summary,
 void thesisSection(Document& doc, const Json& thesis, const Json& summary,
                    const std::map<std::string, ReportFigure>& figures);
 
+/// A thesis variant's short label: poly_regular_STLSQ -> "poly STLSQ",
+/// hw_hardware_ConstrainedSR3 -> "hw CSR3+QAT" (its "hardware" variants are the QAT ones).
+std::string thesisVariantLabel(const std::string& variant);
+
 /// The one-paragraph verdict (also the end of `shiftlaw run`'s output).
 std::string verdictText(const Json& summary);
 

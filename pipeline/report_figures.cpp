@@ -122,11 +122,7 @@ sim::Figure thesisReturns(const ReportInputs& in) {
              in.thesis["table6"]["report_seeds"].get<std::string>(),
          {}};
   for (size_t i = 1; i < a.size() && i < b.size(); ++i) {
-    // poly_regular_STLSQ -> poly STLSQ, poly_hardware_STLSQ -> poly STLSQ+QAT
-    std::string n = a[i]["policy"], lib = n.substr(0, n.find('_'));
-    bool qat = n.find("_hardware_") != std::string::npos;
-    bool csr3 = n.find("ConstrainedSR3") != std::string::npos;
-    names.push_back(fmt::format("{} {}{}", lib, csr3 ? "CSR3" : "STLSQ", qat ? "+QAT" : ""));
+    names.push_back(thesisVariantLabel(a[i]["policy"]));
     fl.values.push_back(orNan(a[i]["mean"]));
     ptq.values.push_back(orNan(a[i].value("ptq_mean", Json())));
     fx.values.push_back(orNan(b[i]["mean"]));

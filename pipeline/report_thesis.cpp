@@ -131,10 +131,9 @@ void table6(Document& doc, const Json& t6, const Json& t3, const Json& summary) 
                      : plusMinus(r.value("state_mse", Json()), r.value("state_mse_std", Json()));
     };
     t.rows.push_back(
-        {teacher ? fmt::format("teacher (its {}, corrected {})",
-                               t3["thesis_teacher"].get<std::string>(),
+        {teacher ? fmt::format("teacher ({} / {})", t3["thesis_teacher"].get<std::string>(),
                                t3["corrected_teacher"].get<std::string>())
-                 : a[i]["policy"].get<std::string>(),
+                 : thesisVariantLabel(a[i]["policy"]),
          plusMinus(a[i]["mean"], a[i].value("std", Json())), mse(a[i]),
          teacher ? std::string("-")
                  : plusMinus(a[i].value("ptq_mean", Json()), a[i].value("ptq_std", Json())),
@@ -145,7 +144,8 @@ void table6(Document& doc, const Json& t6, const Json& t3, const Json& summary) 
       "rollouts of seeds {}; the PTQ column is the same pick rounded to SBQ, which its "
       "hardware would have run and it never measured. Corrected: the corrected teacher and "
       "picks, quantised, in bit-exact fixed point over seeds {}. State MSE: the mean squared "
-      "difference of the observations from the teacher's on the same seed. The thesis's own "
+      "difference of the observations from the teacher's on the same seed. +QAT marks the "
+      "thesis's \"hardware\" variants (poly_hardware_STLSQ is poly STLSQ+QAT). The thesis's own "
       "Table 6: teacher -168.62 ± 109.42; poly -212.42 (STLSQ) and -182.40 (ConstrainedSR3); "
       "HW -1071.93 and -1117.74.",
       t6["trials"].get<std::string>(), t6["report_seeds"].get<std::string>());
@@ -173,17 +173,25 @@ void findings(Document& doc, const Json& t6) {
   const Json *its = best(a, "mean"), *ours = best(b, "mean");
   if (!its || !ours) return;
   doc.paragraph(fmt::format(
-      "By its method the best student is {}: {:.1f} unquantised over seeds {}, but {} once "
+      "By its method the best student is {} ({}): {:.1f} unquantised over seeds {}, but {} once "
       "its coefficients are rounded to SBQ as its hardware would run them. By the corrected "
-      "method the best is {}: {:.1f} quantised, in fixed point, over seeds {} (the teacher: "
+      "method the best is {} ({}): {:.1f} quantised, in fixed point, over seeds {} (the teacher: "
       "{:.1f}).",
-      (*its)["policy"].get<std::string>(), (*its)["mean"].get<double>(),
-      t6["trials"].get<std::string>(), fixed((*its).value("ptq_mean", Json()), 1),
+      thesisVariantLabel((*its)["policy"]), (*its)["policy"].get<std::string>(),
+      (*its)["mean"].get<double>(), t6["trials"].get<std::string>(),
+      fixed((*its).value("ptq_mean", Json()), 1), thesisVariantLabel((*ours)["policy"]),
       (*ours)["policy"].get<std::string>(), (*ours)["mean"].get<double>(),
       t6["report_seeds"].get<std::string>(), b[0]["mean"].get<double>()));
 }
 
 } // namespace
+
+std::string thesisVariantLabel(const std::string& variant) {
+  std::string lib = variant.substr(0, variant.find('_'));
+  bool qat = variant.find("_hardware_") != std::string::npos;
+  bool csr3 = variant.find("ConstrainedSR3") != std::string::npos;
+  return fmt::format("{} {}{}", lib, csr3 ? "CSR3" : "STLSQ", qat ? "+QAT" : "");
+}
 
 void thesisSection(Document& doc, const Json& thesis, const Json& summary,
                    const std::map<std::string, ReportFigure>& figs) {

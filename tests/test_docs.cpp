@@ -9,7 +9,7 @@
 // `run` with the default recipe starts from run.fresh's finished run (so it redoes only what its
 // flags change). Other runs (`run --env mountaincar`) run whole.
 //
-// Not run here: `run --preset thesis` (about an hour; docs/tutorial.md gives its numbers),
+// Not run here: `run --preset thesis` (half an hour; docs/tutorial.md gives its numbers),
 // benchmarks, fuzzers and scripts with their own time budgets (reproduce.md says
 // how long), `ctest` lines (the suite itself), `bash scripts/main.sh` (CI's fresh clone runs
 // it), and git checkouts.
@@ -56,7 +56,7 @@ std::string shortened(std::string command) {
   return out;
 }
 
-/// False for the commands the file comment leaves out: the thesis preset takes about an hour.
+/// False for the commands the file comment leaves out: the thesis preset takes half an hour.
 bool runsHere(const std::string& command) {
   return command.find("--preset thesis") == std::string::npos;
 }

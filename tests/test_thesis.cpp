@@ -2,6 +2,7 @@
 // small grids: each table's selection is what its method says (the thesis's lowest MSE and
 // 10-episode pick, the corrected closed-loop pick), its QAT rows repeat its PTQ rows, and every
 // corrected number is what `shiftlaw eval` measures for the law the stage wrote.
+#include "pipeline/report.h"
 #include "pipeline/stages.h"
 #include "tests/support/run.h"
 #include "trainer/rl/evaluate.h"
@@ -205,7 +206,10 @@ TEST_F(ThesisStage, TheReportShowsTheThreeTablesBothWays) {
   // Every variant in Table 6, and the thesis's own numbers quoted beside ours.
   const json& t6 = doc_->at("table6").at("thesis");
   for (size_t i = 1; i < t6.size(); ++i)
-    EXPECT_NE(md.find("| " + t6[i].at("policy").get<std::string>()), std::string::npos);
+    EXPECT_NE(md.find("| " + pipeline::thesisVariantLabel(t6[i].at("policy")) + " |"),
+              std::string::npos);
+  EXPECT_EQ(pipeline::thesisVariantLabel("poly_hardware_ConstrainedSR3"), "poly CSR3+QAT");
+  EXPECT_EQ(pipeline::thesisVariantLabel("hw_regular_STLSQ"), "hw STLSQ");
   EXPECT_NE(md.find("-119.46"), std::string::npos);
   EXPECT_NE(md.find("-168.62"), std::string::npos);
   EXPECT_TRUE(fs::exists(work / "figures" / "thesis.png"));

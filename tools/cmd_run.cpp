@@ -28,7 +28,7 @@ Command registerRun(CLI::App& app) {
   addOutputPath(app, "--out", f->out, "the run's directory (default: out/<env>)", true);
   addChoice(app, "--preset", f->preset,
             "fast (minutes), zoo (every algorithm, three seeds) or thesis (the seed thesis's "
-            "grids and its Tables 3, 5 and 6 both ways; about an hour)",
+            "grids and its Tables 3, 5 and 6 both ways; half an hour)",
             {"fast", "zoo", "thesis"})
       ->capture_default_str();
   addChoice(app, "--target", f->target, "the FPGA the student is compiled and placed for",
