@@ -148,9 +148,12 @@ std::string factsLine(const std::string& stage, const Facts& f) {
     if (!f.value("tables", false)) return "not in this preset (--preset thesis)";
     auto best = [&](const char* k) {
       const Facts& b = f.at(k);
-      return b.at("mean").is_number() ? fmt::format("{} {:.1f}", b.at("variant").get<std::string>(),
-                                                    b.at("mean").get<double>())
-                                      : std::string("none");
+      if (!b.at("mean").is_number()) return std::string("none");
+      std::string text =
+          fmt::format("{} {:.1f}", b.at("variant").get<std::string>(), b.at("mean").get<double>());
+      if (b.contains("ptq_mean"))
+        text += fmt::format(" ({:.1f} quantised)", b.at("ptq_mean").get<double>());
+      return text;
     };
     return fmt::format("teacher {} (10 episodes) vs {}; best student {} vs {}",
                        f.value("thesis_teacher", ""), f.value("corrected_teacher", ""),

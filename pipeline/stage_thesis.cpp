@@ -471,10 +471,14 @@ Facts runThesis(const StageContext& c) {
   auto bestOf = [](const Facts& rows) {
     double b = -std::numeric_limits<double>::infinity();
     std::string name;
+    Facts ptq;
     for (size_t i = 1; i < rows.size(); ++i)
       if (rows[i].at("mean").is_number() && rows[i].at("mean").get<double>() > b)
-        b = rows[i].at("mean"), name = rows[i].at("policy");
-    return Facts{{"variant", name}, {"mean", number(b)}};
+        b = rows[i].at("mean"), name = rows[i].at("policy"),
+        ptq = rows[i].value("ptq_mean", Facts());
+    Facts best{{"variant", name}, {"mean", number(b)}};
+    if (!ptq.is_null()) best["ptq_mean"] = ptq;
+    return best;
   };
   f["thesis_best"] = bestOf(table6);
   f["corrected_best"] = bestOf(corrected6);
