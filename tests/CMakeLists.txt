@@ -52,8 +52,10 @@ add_test(NAME run.fresh COMMAND test_run --gtest_filter=RunFresh.*)
 add_test(NAME run.cached COMMAND test_run --gtest_filter=RunCached.*)
 add_test(NAME run.interrupted COMMAND test_run --gtest_filter=RunInterrupted.*)
 add_test(NAME run.bad_input COMMAND test_run --gtest_filter=RunBadInput.*)
-set_tests_properties(run.fresh PROPERTIES FIXTURES_SETUP pendulum_run TIMEOUT 900)
+# COST: the longest entries start first, so with -j2 they do not end the suite alone.
+set_tests_properties(run.fresh PROPERTIES FIXTURES_SETUP pendulum_run TIMEOUT 900 COST 1000)
 set_tests_properties(run.cached run.interrupted PROPERTIES FIXTURES_REQUIRED pendulum_run TIMEOUT 900)
+set_tests_properties(run.interrupted PROPERTIES COST 900)
 
 # The thesis stage on run.fresh's finished run, with small grids.
 add_executable(test_thesis test_thesis.cpp)
@@ -77,7 +79,7 @@ target_compile_definitions(test_docs PRIVATE
   SHIFTLAW_RUN_DIR="${CMAKE_BINARY_DIR}/test-run")
 add_dependencies(test_docs shiftlaw)
 gtest_discover_tests(test_docs TEST_PREFIX docs. DISCOVERY_TIMEOUT 60
-  PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED pendulum_run)
+  PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED pendulum_run COST 800)
 
 shiftlaw_test(test_distill_checks)
 target_link_libraries(test_distill_checks PRIVATE shiftlaw_trainer)

@@ -9,7 +9,8 @@
 // `run` with the default recipe starts from run.fresh's finished run (so it redoes only what its
 // flags change). Other runs (`run --env mountaincar`) run whole.
 //
-// Not run here: `run --preset thesis` (half an hour; docs/tutorial.md gives its numbers),
+// Not run here: `run --preset thesis` (half an hour; docs/tutorial.md gives its numbers), the
+// commands another test runs exactly (kRunElsewhere names the test),
 // benchmarks, fuzzers and scripts with their own time budgets (reproduce.md says
 // how long), `ctest` lines (the suite itself), `bash scripts/main.sh` (CI's fresh clone runs
 // it), and git checkouts.
@@ -56,9 +57,25 @@ std::string shortened(std::string command) {
   return out;
 }
 
+/// Commands another test runs exactly as written (on a copy of the same finished run), with
+/// that test: the suite runs each once.
+const std::vector<std::pair<std::string, std::string>> kRunElsewhere{
+    {"run --out out/pendulum --target xc7", "RunCached, ChangingTheTargetRedoesCompileOnward"}};
+
 /// False for the commands the file comment leaves out: the thesis preset takes half an hour.
 bool runsHere(const std::string& command) {
+  for (const auto& [text, test] : kRunElsewhere)
+    if (command.find(text) != std::string::npos) return false;
   return command.find("--preset thesis") == std::string::npos;
+}
+
+TEST(DocCommands, TheCommandsRunElsewhereAreRunThere) {
+  std::string tests = readFile(fs::path(SHIFTLAW_SOURCE_DIR) / "tests" / "test_run.cpp");
+  for (const auto& [text, test] : kRunElsewhere) {
+    EXPECT_NE(tests.find("TEST(" + test + ")"), std::string::npos) << test;
+    std::string flags = text.substr(text.find(" --target"));
+    EXPECT_NE(tests.find("\"" + flags + "\""), std::string::npos) << test << " runs " << flags;
+  }
 }
 
 /// A scratch tree for one page: build/shiftlaw, examples/, out/.
