@@ -27,6 +27,13 @@ find_program(VERILATOR_EXECUTABLE verilator REQUIRED)
 find_program(YOSYS_EXECUTABLE yosys REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+# Eigen's GEMM packs its operands into buffers it allocates per product, on the heap above this
+# many bytes (128 KiB by default). A [256, 256] layer's buffers are just above it, and glibc
+# hands such blocks back to the kernel when freed, so every product paid page faults and
+# zeroing: SAC at [256, 256] ran at 33 steps/s instead of 240. 1 MiB keeps every buffer of a
+# [400, 300] network at batch 256 on the stack. Defined for every target, so that all
+# translation units see one definition of Eigen's templates.
+add_compile_definitions(EIGEN_STACK_ALLOCATION_LIMIT=1048576)
 if(SHIFTLAW_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -110,7 +117,7 @@ target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}
 # trainer: RL teachers (PPO, SAC, TD3) and SINDy students, on Eigen.
 add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp
   trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/policy_json.cpp trainer/rl/ppo.cpp
-  trainer/rl/sac.cpp trainer/rl/td3.cpp trainer/rl/train.cpp trainer/rl/presets.cpp
+  trainer/rl/sac.cpp trainer/rl/td3.cpp trainer/rl/twin_critics.cpp trainer/rl/fork_join.cpp trainer/rl/train.cpp trainer/rl/presets.cpp
   trainer/rl/evaluate.cpp trainer/rl/experiment.cpp trainer/rl/rollout.cpp
   trainer/sindy/dataset.cpp trainer/sindy/columns.cpp trainer/sindy/library.cpp
   trainer/sindy/optimizers.cpp trainer/sindy/quantize.cpp
@@ -124,6 +131,9 @@ target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim Eig
 # PUBLIC: Eigen's object layout depends on the vector width, so every translation unit that
 # sees the trainer's types must agree (else: heap corruption). No FP contraction, so code
 # that mirrors numpy (plants, metrics) keeps its exact rounding even where FMA exists.
+# No errno from sqrt and friends (nothing reads it), so loops such as Adam's vectorise with the
+# exact square-root instruction; results are unchanged.
+target_compile_options(shiftlaw_trainer PRIVATE -fno-math-errno)
 option(SHIFTLAW_NATIVE_ARCH "Compile the trainer for this machine's CPU (-march=native)" ON)
 if(SHIFTLAW_NATIVE_ARCH)
   target_compile_options(shiftlaw_trainer PUBLIC -march=native -ffp-contract=off)

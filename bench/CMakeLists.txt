@@ -13,3 +13,7 @@ target_link_libraries(factor_gap PRIVATE shiftlaw_compiler fmt::fmt)
 
 add_executable(bench_sindy bench_sindy.cpp)
 target_link_libraries(bench_sindy PRIVATE shiftlaw_trainer benchmark::benchmark)
+
+# Teacher training throughput (issue 13): steps/s, GFLOP/s and the fraction of peak.
+add_executable(bench_train bench_train.cpp)
+target_link_libraries(bench_train PRIVATE shiftlaw_trainer benchmark::benchmark fmt::fmt)

@@ -64,6 +64,7 @@ Command registerTrain(CLI::App& app) {
     std::vector<std::string> merge;
     PlantFlags plant;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+    std::optional<unsigned> threadsPerRun;
   };
   auto f = std::make_shared<Flags>();
   addChoice(app, "--env", f->env, "the plant", envChoices())->required();
@@ -96,6 +97,10 @@ Command registerTrain(CLI::App& app) {
   app.add_option("--merge", f->merge, "combine these shard directories into --out and select")
       ->expected(1, -1);
   addNumber(app, "--threads", f->threads, "runs trained at once", 1u, 256u);
+  addNumber(app, "--threads-per-run", f->threadsPerRun,
+            "threads inside each SAC or TD3 run, 1 or 2 (default: 2 when --threads leaves a "
+            "second one per run); the results are the same either way",
+            1u, 2u);
   app.add_flag("--no-plot", f->noPlot, "skip curves.png");
   addOutputPath(app, "--out", f->out, "output directory", true)->required();
   addPlantFlags(app, f->plant);
@@ -117,6 +122,7 @@ Command registerTrain(CLI::App& app) {
     o.reportSeeds = sim::parseSeeds(f->reportSeeds, "--report-seeds");
     if (!f->shard.empty()) std::tie(o.shardIndex, o.shardCount) = rl::parseShard(f->shard);
     o.threads = f->threads;
+    if (f->threadsPerRun) o.threadsPerRun = *f->threadsPerRun;
     o.out = f->out;
     o.plot = !f->noPlot;
     o.log = &std::cerr;

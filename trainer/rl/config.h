@@ -49,6 +49,9 @@ struct RunConfig {
   NormalizerSettings normalize; ///< gamma is taken from the algorithm
   long steps = 20000;
   uint64_t seed = 0;
+  /// Threads inside the run (1 or 2): SAC and TD3 run their twin critics, and each layer's two
+  /// backward products, side by side. The results are the same bits for either.
+  int threadsPerRun = 1;
   std::string label; ///< the grid point, for reports ("lr=1e-3,tau=0.005")
 };
 

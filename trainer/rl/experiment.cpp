@@ -322,6 +322,7 @@ RunRecord runJob(const Job& job, const ExperimentOptions& o, const fs::path& dir
   j["select_seeds"] = seedsText(o.selectSeeds);
   j["env"] = sim::envName(o.env);
   j["config"] = configJson(job.run);
+  j["threads"] = job.run.threadsPerRun; // what steps_per_second was measured with
   writeFileAtomic((dir / "run.json").string(), j.dump(2) + "\n"); // last: marks the run done
   return r;
 }
@@ -422,6 +423,12 @@ std::pair<int, int> parseShard(const std::string& text) {
   return {i, n};
 }
 
+int threadsPerRun(const ExperimentOptions& o, size_t runsToTrain) {
+  if (o.threadsPerRun > 0) return static_cast<int>(o.threadsPerRun);
+  size_t atOnce = std::max<size_t>(1, std::min<size_t>(o.threads, runsToTrain));
+  return static_cast<int>(std::clamp<size_t>(o.threads / atOnce, 1, 2));
+}
+
 ExperimentResult runExperiment(const ExperimentOptions& o) {
   std::vector<Job> all = buildJobs(o), jobs;
   for (size_t k = 0; k < all.size(); ++k)
@@ -438,6 +445,9 @@ ExperimentResult runExperiment(const ExperimentOptions& o) {
     have[k] = true;
     if (o.log) *o.log << fmt::format("train: {} already done (resumed)\n", jobs[k].name);
   }
+  const int perRun = threadsPerRun(o, static_cast<size_t>(std::count(have.begin(), have.end(), false)));
+  for (Job& job : jobs)
+    job.run.threadsPerRun = perRun;
   ProgressBoard board(jobs, o.log, o.onProgress);
   std::atomic<size_t> next{0};
   std::mutex errorMutex;

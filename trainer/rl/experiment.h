@@ -33,7 +33,11 @@ struct ExperimentOptions {
   std::vector<uint64_t> selectSeeds; ///< ranking episodes (default 1000..1199)
   std::vector<uint64_t> reportSeeds; ///< the winners' evaluation (default 0..999)
   int shardIndex = 0, shardCount = 1;
-  unsigned threads = 1;
+  unsigned threads = 1; ///< runs trained at once
+  /// Threads inside each SAC or TD3 run, 1 or 2 (RunConfig::threadsPerRun); 0: 2 when
+  /// `threads` leaves a second one per run (a single run on two cores), else 1. Either way
+  /// the results are the same bits.
+  unsigned threadsPerRun = 0;
   std::string out;
   bool plot = true;
   std::ostream* log = nullptr; ///< progress and summary lines
@@ -56,6 +60,9 @@ struct ExperimentResult {
   std::string teacher; ///< run name, empty when no run finished
   std::string resultsJson;
 };
+
+/// The threads each run gets when `runsToTrain` runs are left to train.
+int threadsPerRun(const ExperimentOptions& options, size_t runsToTrain);
 
 /// Trains (or resumes) this shard of the grid; selects only when it is the whole grid.
 ExperimentResult runExperiment(const ExperimentOptions& options);

@@ -1,9 +1,11 @@
 #include "trainer/rl/mlp.h"
 
 #include "support/diagnostics.h"
+#include "trainer/rl/fork_join.h"
 
 #include <fmt/format.h>
 
+#include <atomic>
 #include <cmath>
 
 namespace shiftlaw::rl {
@@ -40,8 +42,8 @@ Mlp::Mlp(MlpShape shape) : shape_(std::move(shape)) {
   }
   params = Vector::Zero(n);
   grads = Vector::Zero(n);
-  pre_.resize(layers());
-  post_.resize(layers() + 1);
+  act_.resize(static_cast<size_t>(layers() + 1));
+  delta_.resize(static_cast<size_t>(layers()));
 }
 
 Eigen::Map<const Matrix> Mlp::weight(int l) const {
@@ -93,69 +95,136 @@ void Mlp::initOrthogonal(Rng& rng, float hiddenGain, float outputGain) {
 
 namespace {
 
-void activate(Activation a, Matrix& m) {
-  switch (a) {
-  case Activation::Tanh:
-    m = m.array().tanh();
-    break;
-  case Activation::ReLU:
-    m = m.cwiseMax(0.0f);
-    break;
-  case Activation::Identity:
-    break;
+/// out = activation(out + bias), in one pass over out, a column at a time (Eigen's colwise
+/// broadcast does not vectorise the fused expression).
+void addBiasAndActivate(Activation a, bool hidden, Eigen::Map<const Vector> bias, Matrix& out) {
+  const Activation f = hidden ? a : Activation::Identity;
+  for (Eigen::Index j = 0; j < out.cols(); ++j) {
+    auto z = out.col(j).array() + bias.array();
+    switch (f) {
+    case Activation::Identity:
+      out.col(j) = z;
+      break;
+    case Activation::ReLU:
+      out.col(j) = z.max(0.0f);
+      break;
+    case Activation::Tanh:
+      out.col(j) = z.tanh();
+      break;
+    }
   }
 }
 
-/// dLoss/dpre from dLoss/dpost, given pre and post.
-void activateBackward(Activation a, const Matrix& pre, const Matrix& post, Matrix& d) {
+/// dLoss/dpre from dLoss/dpost, given post (ReLU's mask post > 0 is pre > 0).
+void activationBackward(Activation a, const Matrix& post, Matrix& d) {
   switch (a) {
   case Activation::Tanh:
     d.array() *= 1.0f - post.array().square();
     break;
   case Activation::ReLU:
-    d.array() *= (pre.array() > 0.0f).cast<float>();
+    d.array() *= (post.array() > 0.0f).cast<float>();
     break;
   case Activation::Identity:
     break;
   }
 }
 
-} // namespace
+std::atomic<uint64_t> flopsDone{0};
 
-const Matrix& Mlp::forward(const Matrix& x) {
-  post_[0] = x;
-  for (int l = 0; l < layers(); ++l) {
-    pre_[l].noalias() = weight(l) * post_[l];
-    pre_[l].colwise() += bias(l);
-    post_[l + 1] = pre_[l];
-    if (l < layers() - 1) activate(shape_.activation, post_[l + 1]);
-  }
-  return post_[layers()];
+/// Counts the product out(rows x cols) += lhs(rows x depth) * rhs(depth x cols).
+void countProduct(long rows, long depth, long cols) {
+  flopsDone.fetch_add(2 * static_cast<uint64_t>(rows) * static_cast<uint64_t>(depth) *
+                          static_cast<uint64_t>(cols),
+                      std::memory_order_relaxed);
 }
 
-Matrix Mlp::backward(const Matrix& dOut) {
-  Matrix d = dOut;
-  for (int l = layers() - 1; l >= 0; --l) {
-    if (l < layers() - 1) activateBackward(shape_.activation, pre_[l], post_[l + 1], d);
-    weightMut(l, grads).noalias() += d * post_[l].transpose();
-    biasMut(l, grads) += d.rowwise().sum();
-    Matrix prev;
-    prev.noalias() = weight(l).transpose() * d;
-    d.swap(prev);
+/// Below this many multiply-adds, handing one of two products to the helper costs more than
+/// it saves.
+constexpr long kForkMacs = 1L << 20;
+
+} // namespace
+
+uint64_t Mlp::productFlops() {
+  return flopsDone.load(std::memory_order_relaxed);
+}
+
+long Mlp::macsPerSample() const {
+  long macs = 0;
+  for (int l = 0; l < layers(); ++l)
+    macs += static_cast<long>(dims_[l]) * dims_[l + 1];
+  return macs;
+}
+
+const Matrix& Mlp::forward(const Matrix& x) {
+  act_[0] = x;
+  for (int l = 0; l < layers(); ++l) {
+    Matrix& out = act_[static_cast<size_t>(l + 1)];
+    out.noalias() = weight(l) * act_[static_cast<size_t>(l)];
+    countProduct(dims_[l + 1], dims_[l], x.cols());
+    addBiasAndActivate(shape_.activation, l < layers() - 1, bias(l), out);
   }
-  return d;
+  return act_.back();
+}
+
+void Mlp::backwardImpl(const Matrix& dOut, bool params, bool input, ForkJoin* fj) {
+  const int top = layers() - 1;
+  delta_[static_cast<size_t>(top)] = dOut;
+  for (int l = top; l >= 0; --l) {
+    const Matrix& d = delta_[static_cast<size_t>(l)];
+    const Matrix& in = act_[static_cast<size_t>(l)];
+    auto weightGradient = [&] {
+      weightMut(l, grads).noalias() += d * in.transpose();
+      countProduct(dims_[l + 1], d.cols(), dims_[l]);
+      biasMut(l, grads) += d.rowwise().sum();
+    };
+    // What layer l passes down: to layer l - 1's pre-activation, or to the input.
+    auto passDown = [&] {
+      Matrix& below = l > 0 ? delta_[static_cast<size_t>(l - 1)] : inputGrad_;
+      below.noalias() = weight(l).transpose() * d;
+      countProduct(dims_[l], dims_[l + 1], d.cols());
+      if (l > 0) activationBackward(shape_.activation, in, below);
+    };
+    const bool down = l > 0 || input;
+    const long macs = static_cast<long>(dims_[l]) * dims_[l + 1] * d.cols();
+    if (params && down && fj && macs >= kForkMacs) {
+      fj->both(weightGradient, passDown);
+    } else {
+      if (params) weightGradient();
+      if (down) passDown();
+    }
+  }
+}
+
+const Matrix& Mlp::backward(const Matrix& dOut, ForkJoin* fj) {
+  backwardImpl(dOut, true, true, fj);
+  return inputGrad_;
+}
+
+void Mlp::backwardParams(const Matrix& dOut, ForkJoin* fj) {
+  backwardImpl(dOut, true, false, fj);
+}
+
+const Matrix& Mlp::inputGradient(const Matrix& dOut) {
+  backwardImpl(dOut, false, true, nullptr);
+  return inputGrad_;
+}
+
+const Matrix& Mlp::predict(const Matrix& x, Scratch& s) const {
+  s.layer.resize(static_cast<size_t>(layers()));
+  const Matrix* in = &x;
+  for (int l = 0; l < layers(); ++l) {
+    Matrix& out = s.layer[static_cast<size_t>(l)];
+    out.noalias() = weight(l) * *in;
+    countProduct(dims_[l + 1], dims_[l], x.cols());
+    addBiasAndActivate(shape_.activation, l < layers() - 1, bias(l), out);
+    in = &out;
+  }
+  return s.layer.back();
 }
 
 Matrix Mlp::predict(const Matrix& x) const {
-  Matrix h = x;
-  for (int l = 0; l < layers(); ++l) {
-    Matrix z;
-    z.noalias() = weight(l) * h;
-    z.colwise() += bias(l);
-    if (l < layers() - 1) activate(shape_.activation, z);
-    h.swap(z);
-  }
-  return h;
+  Scratch s;
+  return predict(x, s);
 }
 
 } // namespace shiftlaw::rl

@@ -2,13 +2,16 @@
 //
 // All parameters live in one contiguous vector (layer by layer: W column-major, then b), and so
 // do their gradients: Adam, gradient clipping, Polyak averaging and saving work on plain
-// vectors. Initialisations follow PyTorch (SAC, TD3) and SB3's orthogonal scheme (PPO).
+// vectors. The large products are Eigen's GEMM on column-major maps, which the project builds
+// with EIGEN_STACK_ALLOCATION_LIMIT raised so that its packing buffers live on the stack
+// (CMakeLists.txt says why). Initialisations follow PyTorch (SAC, TD3) and SB3's orthogonal scheme (PPO).
 #pragma once
 
 #include "trainer/rl/rng.h"
 
 #include <Eigen/Dense>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,6 +31,8 @@ struct MlpShape {
   Activation activation = Activation::ReLU; ///< after every hidden layer; the output is linear
 };
 
+class ForkJoin;
+
 class Mlp {
 public:
   Mlp() = default;
@@ -44,13 +49,43 @@ public:
 
   /// Forward pass that keeps what backward needs. Returns outputs x batch.
   const Matrix& forward(const Matrix& x);
-  /// Adds dLoss/dparams to grads for the batch of the last forward; returns dLoss/dinput.
-  Matrix backward(const Matrix& dOut);
-  /// Forward pass without caching (const, for acting and targets).
+
+  /// The backward passes of the last forward, for dLoss/doutput `dOut`. Each reuses buffers
+  /// that keep their size from step to step, so a training step allocates nothing. With a
+  /// two-thread `fj`, each layer's weight gradient and the gradient it passes down run at
+  /// once (the same operations either way, so the same bits).
+  ///
+  /// Adds dLoss/dparams to grads and returns dLoss/dinput.
+  const Matrix& backward(const Matrix& dOut, ForkJoin* fj = nullptr);
+  /// Adds dLoss/dparams to grads only (a network trained on its loss).
+  void backwardParams(const Matrix& dOut, ForkJoin* fj = nullptr);
+  /// dLoss/dinput only, grads untouched (a loss through a network held fixed, as the actor's
+  /// loss sees the critics).
+  const Matrix& inputGradient(const Matrix& dOut);
+
+  /// Buffers for predict, so a const network can be evaluated again and again (and from two
+  /// threads, each with its own Scratch) without allocating.
+  struct Scratch {
+    std::vector<Matrix> layer;
+  };
+  /// Forward pass without caching: the network's outputs, in `s`.
+  const Matrix& predict(const Matrix& x, Scratch& s) const;
+  /// The same, allocating (acting, evaluation, tests).
   Matrix predict(const Matrix& x) const;
 
+  /// The last forward's outputs, and the last backward's dLoss/dinput.
+  const Matrix& output() const { return act_.back(); }
+  const Matrix& lastInputGradient() const { return inputGrad_; }
+
   /// The last hidden layer's activation from the last forward (gSDE's features).
-  const Matrix& lastHidden() const { return post_[static_cast<size_t>(layers() - 1)]; }
+  const Matrix& lastHidden() const { return act_[static_cast<size_t>(layers() - 1)]; }
+
+  /// Multiply-adds of one forward pass per sample: sum over layers of fan_in x fan_out.
+  long macsPerSample() const;
+
+  /// Floating-point operations (2 per multiply-add) of the matrix products every network of
+  /// this process has done, for throughput reports; one relaxed atomic add per product.
+  static uint64_t productFlops();
 
   Vector params, grads;
   void zeroGrad() { grads.setZero(); }
@@ -61,11 +96,18 @@ public:
 private:
   Eigen::Map<Matrix> weightMut(int layer, Vector& store);
   Eigen::Map<Vector> biasMut(int layer, Vector& store);
+  void backwardImpl(const Matrix& dOut, bool params, bool input, ForkJoin* fj);
 
   MlpShape shape_;
-  std::vector<int> dims_;          ///< inputs, hidden..., outputs
-  std::vector<long> offset_;       ///< start of layer l's W in params
-  std::vector<Matrix> pre_, post_; ///< per layer: pre-activation and activation (post_[0] = x)
+  std::vector<int> dims_;    ///< inputs, hidden..., outputs
+  std::vector<long> offset_; ///< start of layer l's W in params
+  /// act_[0] is the input, act_[l + 1] layer l's output after its activation: ReLU's and
+  /// tanh's derivatives need only that, so the pre-activations are not kept.
+  std::vector<Matrix> act_;
+  /// delta_[l] = dLoss/d(layer l's pre-activation); delta_[0]'s predecessor is the input
+  /// gradient, inputGrad_.
+  std::vector<Matrix> delta_;
+  Matrix inputGrad_;
 };
 
 } // namespace shiftlaw::rl

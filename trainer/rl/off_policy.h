@@ -1,6 +1,7 @@
 // What SAC and TD3 share around their updates: one plant stepped by the actor, a replay buffer
 // of raw observations (normalised when sampled, as SB3 does under VecNormalize), the running
-// statistics, episode bookkeeping, and the saved squashed policy.
+// statistics, episode bookkeeping, and the saved squashed policy. The twin critics are in
+// twin_critics.h.
 #pragma once
 
 #include "support/diagnostics.h"
@@ -8,62 +9,13 @@
 #include "trainer/rl/config.h"
 #include "trainer/rl/episode_stats.h"
 #include "trainer/rl/replay_buffer.h"
+#include "trainer/rl/twin_critics.h"
 
 #include <fmt/format.h>
 
 #include <cmath>
 
 namespace shiftlaw::rl {
-
-/// [obs; actions]: a critic's input.
-inline Matrix criticInput(const Matrix& obs, const Matrix& actions) {
-  Matrix x(obs.rows() + actions.rows(), obs.cols());
-  x << obs, actions;
-  return x;
-}
-
-/// SAC's and TD3's twin Q networks on [obs; action] with their Polyak targets and optimisers.
-struct TwinCritics {
-  /// PyTorch initialisation, q1 then q2 from `rng`.
-  TwinCritics(int nObs, int nAct, const std::vector<int>& net, double learningRate, Rng& rng)
-      : q1({nObs + nAct, net, 1, Activation::ReLU}), q2(q1.shape()) {
-    q1.initPyTorch(rng);
-    q2.initPyTorch(rng);
-    q1Target = q1;
-    q2Target = q2;
-    opt1 = Adam(q1.params.size(), learningRate);
-    opt2 = Adam(q2.params.size(), learningRate);
-  }
-
-  /// min(Q1', Q2') of the targets, per sample.
-  Vector targetMin(const Matrix& obs, const Matrix& actions) const {
-    Matrix x = criticInput(obs, actions);
-    return q1Target.predict(x).row(0).cwiseMin(q2Target.predict(x).row(0)).transpose();
-  }
-
-  /// One Adam step of each critic on scale * mean((Q_i - y)^2); returns the summed loss.
-  double step(const Matrix& obs, const Matrix& actions, const Vector& y, float scale) {
-    Matrix x = criticInput(obs, actions);
-    const float invB = 1.0f / static_cast<float>(x.cols());
-    double loss = 0;
-    for (auto [q, opt] : {std::pair{&q1, &opt1}, std::pair{&q2, &opt2}}) {
-      q->zeroGrad();
-      Matrix err = q->forward(x) - y.transpose();
-      loss += scale * err.squaredNorm() * invB;
-      q->backward(2.0f * scale * err * invB);
-      opt->step(q->params, q->grads);
-    }
-    return loss;
-  }
-
-  void updateTargets(double tau) {
-    polyak(q1Target.params, q1.params, tau);
-    polyak(q2Target.params, q2.params, tau);
-  }
-
-  Mlp q1, q2, q1Target, q2Target;
-  Adam opt1, opt2;
-};
 
 /// A non-finite or exploding critic loss: the run stops, and says why.
 inline bool criticDiverged(double loss, long step, TrainResult& result) {

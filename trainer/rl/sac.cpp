@@ -27,7 +27,9 @@ TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
   Rng rng(run.seed);
   Mlp actor({nObs, c.net, 2 * nAct, Activation::ReLU});
   actor.initPyTorch(rng);
-  TwinCritics critics(nObs, nAct, c.net, c.learningRate, rng);
+  ForkJoin fj(run.threadsPerRun);
+  TwinCritics critics(nObs, nAct, c.net, c.learningRate, rng, fj);
+  Mlp::Scratch nextScratch;
   Adam actorOpt(actor.params.size(), c.learningRate);
   Vector logAlpha = Vector::Constant(1, static_cast<float>(std::log(c.initEntCoef)));
   Vector logAlphaGrad(1);
@@ -56,31 +58,27 @@ TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
         const long batch = c.batchSize;
         const float invB = 1.0f / static_cast<float>(batch);
 
+        // The noise in SB3's order: the batch's sample, then the next states'.
+        Matrix eps = standardNormal(nAct, batch, rng), nextEps = standardNormal(nAct, batch, rng);
         actor.zeroGrad();
-        SquashedSample pi = sampleSquashed(actor.forward(b.obs), nAct, rng);
+        fj.both([&] { actor.forward(b.obs); }, [&] { actor.predict(b.next, nextScratch); });
+        SquashedSample pi = squashedFromNoise(actor.output(), nAct, eps);
+        SquashedSample nextPi = squashedFromNoise(nextScratch.layer.back(), nAct, nextEps);
         float alpha = std::exp(logAlpha(0));
         logAlphaGrad(0) = -(pi.logp.array() + targetEntropy).mean();
         alphaOpt.step(logAlpha, logAlphaGrad);
 
         // Soft targets from the next states.
-        SquashedSample nextPi = sampleSquashed(actor.predict(b.next), nAct, rng);
-        Vector qNext = critics.targetMin(b.next, nextPi.a);
+        const Vector& qNext = critics.targetMin(b.next, nextPi.a);
         Vector y = b.rewards.array() + (1.0f - b.dones.array()) * static_cast<float>(c.gamma) *
                                            (qNext.array() - alpha * nextPi.logp.array());
         // SB3: 0.5 * the sum of the two critics' MSEs.
         if (criticDiverged(critics.step(b.obs, b.actions, y, 0.5f), step, result)) break;
 
         // Actor: alpha log p - min(Q1, Q2) at the sampled actions, with the updated critics.
-        Matrix xa = criticInput(b.obs, pi.a);
-        Mlp &q1 = critics.q1, &q2 = critics.q2;
-        q1.zeroGrad();
-        q2.zeroGrad();
-        Matrix qa1 = q1.forward(xa), qa2 = q2.forward(xa);
-        Matrix pick1 = (qa1.array() <= qa2.array()).cast<float>();
-        Matrix dX =
-            q1.backward(-pick1 * invB) + q2.backward(-(1.0f - pick1.array()).matrix() * invB);
+        const Matrix& dA = critics.minQActionGradient(b.obs, pi.a);
         Vector dLogp = Vector::Constant(batch, alpha * invB);
-        actor.backward(squashedBackward(pi, dX.bottomRows(nAct), dLogp));
+        actor.backwardParams(squashedBackward(pi, dA, dLogp), &fj);
         actorOpt.step(actor.params, actor.grads);
         critics.updateTargets(c.tau);
       }

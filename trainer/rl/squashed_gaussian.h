@@ -37,12 +37,17 @@ inline SquashedSample squashedFromNoise(const Matrix& out, int nAct, const Matri
   return s;
 }
 
-inline SquashedSample sampleSquashed(const Matrix& out, int nAct, Rng& rng) {
-  Matrix eps(nAct, out.cols());
-  for (long j = 0; j < eps.cols(); ++j)
-    for (int i = 0; i < nAct; ++i)
+/// rows x cols standard-normal draws, column by column.
+inline Matrix standardNormal(long rows, long cols, Rng& rng) {
+  Matrix eps(rows, cols);
+  for (long j = 0; j < cols; ++j)
+    for (long i = 0; i < rows; ++i)
       eps(i, j) = static_cast<float>(rng.normal());
-  return squashedFromNoise(out, nAct, eps);
+  return eps;
+}
+
+inline SquashedSample sampleSquashed(const Matrix& out, int nAct, Rng& rng) {
+  return squashedFromNoise(out, nAct, standardNormal(nAct, out.cols(), rng));
 }
 
 /// dLoss/d[mean; log_std] for a loss that depends on the sample through dLoss/da and on

@@ -22,13 +22,14 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
   Rng rng(run.seed);
   Mlp actor({nObs, c.net, nAct, Activation::ReLU});
   actor.initPyTorch(rng);
-  TwinCritics critics(nObs, nAct, c.net, c.learningRate, rng);
+  ForkJoin fj(run.threadsPerRun);
+  TwinCritics critics(nObs, nAct, c.net, c.learningRate, rng, fj);
   Mlp actorTarget = actor;
+  Mlp::Scratch targetScratch;
   Adam actorOpt(actor.params.size(), c.learningRate);
 
   TrainResult result;
   std::vector<float> u(static_cast<size_t>(nAct));
-  auto squash = [](Matrix m) -> Matrix { return m.array().tanh(); };
 
   Batch b;
   long updates = 0;
@@ -39,7 +40,7 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
         u[static_cast<size_t>(i)] = static_cast<float>(rng.uniform(-1, 1));
     } else {
       Matrix x = collector.policyInput();
-      Matrix a = squash(actor.predict(x));
+      Matrix a = actor.predict(x).array().tanh();
       for (int i = 0; i < nAct; ++i)
         u[static_cast<size_t>(i)] =
             std::clamp(a(i, 0) + static_cast<float>(c.actionNoise * rng.normal()), -1.0f, 1.0f);
@@ -51,10 +52,9 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
         ++updates;
         collector.sample(c.batchSize, rng, b);
         const long batch = c.batchSize;
-        const float invB = 1.0f / static_cast<float>(batch);
 
         // Target policy smoothing.
-        Matrix nextA = squash(actorTarget.predict(b.next));
+        Matrix nextA = actorTarget.predict(b.next, targetScratch).array().tanh();
         for (long j = 0; j < batch; ++j)
           for (int i = 0; i < nAct; ++i) {
             float noise = std::clamp(static_cast<float>(c.targetPolicyNoise * rng.normal()),
@@ -62,7 +62,7 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
                                      static_cast<float>(c.targetNoiseClip));
             nextA(i, j) = std::clamp(nextA(i, j) + noise, -1.0f, 1.0f);
           }
-        Vector qNext = critics.targetMin(b.next, nextA);
+        const Vector& qNext = critics.targetMin(b.next, nextA);
         Vector y = b.rewards.array() +
                    (1.0f - b.dones.array()) * static_cast<float>(c.gamma) * qNext.array();
         // SB3: the sum of the two critics' MSEs.
@@ -71,15 +71,10 @@ TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
         if (updates % c.policyDelay == 0) {
           // Actor: -Q1(s, actor(s)).
           actor.zeroGrad();
-          Matrix pre = actor.forward(b.obs);
-          Matrix a = squash(pre);
-          Matrix xa = criticInput(b.obs, a);
-          Mlp& q1 = critics.q1;
-          q1.zeroGrad();
-          q1.forward(xa);
-          Matrix dX = q1.backward(Matrix::Constant(1, batch, -invB));
-          Matrix dPre = dX.bottomRows(nAct).array() * (1.0f - a.array().square());
-          actor.backward(dPre);
+          Matrix a = actor.forward(b.obs).array().tanh();
+          const Matrix& dA = critics.q1ActionGradient(b.obs, a);
+          Matrix dPre = dA.array() * (1.0f - a.array().square());
+          actor.backwardParams(dPre, &fj);
           actorOpt.step(actor.params, actor.grads);
           critics.updateTargets(c.tau);
           polyak(actorTarget.params, actor.params, c.tau);
