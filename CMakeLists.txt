@@ -131,9 +131,6 @@ target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim Eig
 # PUBLIC: Eigen's object layout depends on the vector width, so every translation unit that
 # sees the trainer's types must agree (else: heap corruption). No FP contraction, so code
 # that mirrors numpy (plants, metrics) keeps its exact rounding even where FMA exists.
-# No errno from sqrt and friends (nothing reads it), so loops such as Adam's vectorise with the
-# exact square-root instruction; results are unchanged.
-target_compile_options(shiftlaw_trainer PRIVATE -fno-math-errno)
 option(SHIFTLAW_NATIVE_ARCH "Compile the trainer for this machine's CPU (-march=native)" ON)
 if(SHIFTLAW_NATIVE_ARCH)
   target_compile_options(shiftlaw_trainer PUBLIC -march=native -ffp-contract=off)

@@ -54,8 +54,7 @@ inline Peak measurePeak() {
 #else
   return p;
 #endif
-  double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   volatile float keep = sink; // the loop's result is used, so it is not removed
   (void)keep;
   p.gflops = 2.0 * p.lanes * kChains * static_cast<double>(kIterations) / seconds / 1e9;

@@ -6,23 +6,14 @@ namespace shiftlaw::rl {
 
 void Adam::step(Vector& params, const Vector& grads) {
   ++t_;
-  const float b1 = static_cast<float>(beta1_), b2 = static_cast<float>(beta2_);
+  float b1 = static_cast<float>(beta1_), b2 = static_cast<float>(beta2_);
+  m_ = b1 * m_ + (1 - b1) * grads;
+  v_ = b2 * v_ + (1 - b2) * grads.cwiseProduct(grads);
   double c1 = 1 - std::pow(beta1_, static_cast<double>(t_));
   double c2 = 1 - std::pow(beta2_, static_cast<double>(t_));
-  const float stepSize = static_cast<float>(lr_ / c1);
-  const float root2 = static_cast<float>(std::sqrt(c2));
-  const float eps = static_cast<float>(eps_), a1 = 1 - b1, a2 = 1 - b2;
-  // One pass over the four vectors, with an exact square root (as torch.optim.Adam; Eigen's
-  // array sqrt is an approximation under its default EIGEN_FAST_MATH).
-  float* __restrict p = params.data();
-  float* __restrict m = m_.data();
-  float* __restrict v = v_.data();
-  const float* __restrict g = grads.data();
-  for (Eigen::Index i = 0; i < params.size(); ++i) {
-    m[i] = b1 * m[i] + a1 * g[i];
-    v[i] = b2 * v[i] + a2 * (g[i] * g[i]);
-    p[i] -= stepSize * m[i] / (std::sqrt(v[i]) / root2 + eps);
-  }
+  float stepSize = static_cast<float>(lr_ / c1);
+  float root2 = static_cast<float>(std::sqrt(c2));
+  params.array() -= stepSize * m_.array() / (v_.array().sqrt() / root2 + static_cast<float>(eps_));
 }
 
 double clipGradNorm(std::initializer_list<Vector*> grads, double maxNorm) {

@@ -445,9 +445,16 @@ ExperimentResult runExperiment(const ExperimentOptions& o) {
     have[k] = true;
     if (o.log) *o.log << fmt::format("train: {} already done (resumed)\n", jobs[k].name);
   }
-  const int perRun = threadsPerRun(o, static_cast<size_t>(std::count(have.begin(), have.end(), false)));
+  const size_t toTrain = static_cast<size_t>(std::count(have.begin(), have.end(), false));
+  const int perRun = threadsPerRun(o, toTrain);
   for (Job& job : jobs)
     job.run.threadsPerRun = perRun;
+  const unsigned atOnce = static_cast<unsigned>(std::min<size_t>(o.threads, toTrain));
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  if (o.log && perRun > 1 && atOnce * static_cast<unsigned>(perRun) > cores)
+    *o.log << fmt::format("train: warning: {} runs at once x {} threads each on {} cores: the "
+                          "runs will slow each other down (try --threads {})\n",
+                          atOnce, perRun, cores, std::max(1u, cores / 2));
   ProgressBoard board(jobs, o.log, o.onProgress);
   std::atomic<size_t> next{0};
   std::mutex errorMutex;

@@ -4,7 +4,8 @@
 // do their gradients: Adam, gradient clipping, Polyak averaging and saving work on plain
 // vectors. The large products are Eigen's GEMM on column-major maps, which the project builds
 // with EIGEN_STACK_ALLOCATION_LIMIT raised so that its packing buffers live on the stack
-// (CMakeLists.txt says why). Initialisations follow PyTorch (SAC, TD3) and SB3's orthogonal scheme (PPO).
+// (CMakeLists.txt says why). Initialisations follow PyTorch (SAC, TD3) and SB3's orthogonal scheme
+// (PPO).
 #pragma once
 
 #include "trainer/rl/rng.h"

@@ -8,8 +8,8 @@
 // "epsilon"}} (docs/training.md). Floats are written with round-trip precision.
 #pragma once
 
-#include "support/diagnostics.h"
 #include "sim/plants/registry.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/mlp.h"
 #include "trainer/rl/normalizer.h"
 
