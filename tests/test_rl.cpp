@@ -69,6 +69,15 @@ TEST_P(MlpGradient, ParametersAndInputsMatchFiniteDifferences) {
   expectGradient(loss, net.params.data(), net.params.size(), analytic.data(), 1e-3, 2e-2,
                  "dparams");
   expectGradient(loss, x.data(), x.size(), dx.data(), 1e-3, 2e-2, "dinput");
+
+  // The partial passes give the same numbers as the full one, and only theirs.
+  net.zeroGrad();
+  net.forward(x);
+  net.backwardParams(w);
+  EXPECT_TRUE(net.grads == analytic);
+  net.zeroGrad();
+  EXPECT_TRUE(net.inputGradient(w) == dx);
+  EXPECT_EQ(net.grads.squaredNorm(), 0.0f);
 }
 
 INSTANTIATE_TEST_SUITE_P(Activations, MlpGradient,

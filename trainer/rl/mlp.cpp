@@ -148,13 +148,6 @@ uint64_t Mlp::productFlops() {
   return flopsDone.load(std::memory_order_relaxed);
 }
 
-long Mlp::macsPerSample() const {
-  long macs = 0;
-  for (int l = 0; l < layers(); ++l)
-    macs += static_cast<long>(dims_[l]) * dims_[l + 1];
-  return macs;
-}
-
 const Matrix& Mlp::forward(const Matrix& x) {
   act_[0] = x;
   for (int l = 0; l < layers(); ++l) {
@@ -195,8 +188,8 @@ void Mlp::backwardImpl(const Matrix& dOut, bool params, bool input, ForkJoin* fj
   }
 }
 
-const Matrix& Mlp::backward(const Matrix& dOut, ForkJoin* fj) {
-  backwardImpl(dOut, true, true, fj);
+const Matrix& Mlp::backward(const Matrix& dOut) {
+  backwardImpl(dOut, true, true, nullptr);
   return inputGrad_;
 }
 

@@ -53,11 +53,11 @@ public:
 
   /// The backward passes of the last forward, for dLoss/doutput `dOut`. Each reuses buffers
   /// that keep their size from step to step, so a training step allocates nothing. With a
-  /// two-thread `fj`, each layer's weight gradient and the gradient it passes down run at
-  /// once (the same operations either way, so the same bits).
+  /// two-thread `fj`, backwardParams runs each layer's weight gradient and the gradient it
+  /// passes down at once (the same operations either way, so the same bits).
   ///
   /// Adds dLoss/dparams to grads and returns dLoss/dinput.
-  const Matrix& backward(const Matrix& dOut, ForkJoin* fj = nullptr);
+  const Matrix& backward(const Matrix& dOut);
   /// Adds dLoss/dparams to grads only (a network trained on its loss).
   void backwardParams(const Matrix& dOut, ForkJoin* fj = nullptr);
   /// dLoss/dinput only, grads untouched (a loss through a network held fixed, as the actor's
@@ -80,9 +80,6 @@ public:
 
   /// The last hidden layer's activation from the last forward (gSDE's features).
   const Matrix& lastHidden() const { return act_[static_cast<size_t>(layers() - 1)]; }
-
-  /// Multiply-adds of one forward pass per sample: sum over layers of fan_in x fan_out.
-  long macsPerSample() const;
 
   /// Floating-point operations (2 per multiply-add) of the matrix products every network of
   /// this process has done, for throughput reports; one relaxed atomic add per product.

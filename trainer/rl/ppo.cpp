@@ -194,10 +194,10 @@ TrainResult trainPpo(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
         Vector dEntropy = Vector::Constant(n, static_cast<float>(-c.entCoef) * invN);
         Matrix dOut;
         head.backward(out, logStd, a, dLogp, dEntropy, dOut, logStdGrad, &features);
-        actor.backward(dOut);
+        actor.backwardParams(dOut);
         Matrix values = critic.forward(x);
         Matrix dV = (values - ret.transpose()) * static_cast<float>(2 * c.vfCoef) * invN;
-        critic.backward(dV);
+        critic.backwardParams(dV);
         double valueLoss = (values - ret.transpose()).squaredNorm() * invN;
         if (!std::isfinite(policyLoss) || !std::isfinite(valueLoss)) {
           result.diverged = true;

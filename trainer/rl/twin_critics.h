@@ -36,9 +36,6 @@ public:
   /// target <- tau * online + (1 - tau) * target, for both.
   void updateTargets(double tau);
 
-  /// Multiply-adds of one critic's forward pass per sample.
-  long macsPerSample() const { return critic_[0].net.macsPerSample(); }
-
 private:
   struct Critic {
     Mlp net, target;
