@@ -116,7 +116,7 @@ target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}
 
 # trainer: RL teachers (PPO, SAC, TD3) and SINDy students, on Eigen.
 add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp
-  trainer/rl/env.cpp trainer/rl/policy.cpp trainer/rl/policy_json.cpp trainer/rl/ppo.cpp
+  trainer/rl/env.cpp trainer/rl/prior.cpp trainer/rl/policy.cpp trainer/rl/policy_json.cpp trainer/rl/ppo.cpp
   trainer/rl/sac.cpp trainer/rl/td3.cpp trainer/rl/twin_critics.cpp trainer/rl/fork_join.cpp trainer/rl/train.cpp trainer/rl/presets.cpp
   trainer/rl/evaluate.cpp trainer/rl/experiment.cpp trainer/rl/rollout.cpp
   trainer/sindy/dataset.cpp trainer/sindy/columns.cpp trainer/sindy/library.cpp

@@ -69,6 +69,7 @@ set_tests_properties(fuzz_cli_short PROPERTIES TIMEOUT 120 LABELS fuzz)
 # need, instrumented alike. No -march=native: every file here that sees Eigen types must agree.
 set(reader_sources trainer/sindy/dataset.cpp trainer/sindy/columns.cpp trainer/rl/policy.cpp
   trainer/rl/policy_json.cpp trainer/rl/mlp.cpp trainer/rl/fork_join.cpp trainer/rl/normalizer.cpp trainer/rl/env.cpp
+  trainer/rl/prior.cpp sim/controllers.cpp
   sim/summary.cpp sim/rng.cpp sim/plants/gym.cpp sim/plants/delfly.cpp)
 list(TRANSFORM reader_sources PREPEND ${CMAKE_SOURCE_DIR}/)
 add_library(shiftlaw_readers_fuzz STATIC ${reader_sources})

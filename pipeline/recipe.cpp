@@ -117,12 +117,19 @@ Recipe recipeFor(sim::EnvId env, const std::string& preset) {
             fmt::format("unknown --preset '{}' (fast, zoo or thesis)", preset));
 }
 
+Json plantJson(const sim::PlantSetup& p) {
+  const sim::DelFlyScenario& sc = p.delflyScenario;
+  return {{"task", sim::taskName(p.delflyTask)},
+          {"control_hz", p.delflyControlHz},
+          {"perturb", sc.perturb},
+          {"obs_noise_scale", sc.obsNoiseScale},
+          {"delay", sc.delay}};
+}
+
 Json stageOptions(const Recipe& r, const std::string& stage) {
   Json j;
   j["env"] = sim::envName(r.env);
-  if (r.env == sim::EnvId::DelFly)
-    j["plant"] = {{"task", r.plant.delflyTask == sim::DelFly::Task::A ? "A" : "B"},
-                  {"control_hz", r.plant.delflyControlHz}};
+  if (r.env == sim::EnvId::DelFly) j["plant"] = plantJson(r.plant);
   if (stage == "train") {
     j["algos"] = r.algos;
     j["preset"] = r.trainPreset;

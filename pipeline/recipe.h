@@ -82,6 +82,9 @@ const std::vector<std::string>& stageNames();
 /// The recipe of `preset` (fast, zoo or thesis) for `env`; a UserError (E-usage) otherwise.
 Recipe recipeFor(sim::EnvId env, const std::string& preset);
 
+/// The DelFly's set-up as the cache keys and run.json write it (task, rate, scenario).
+nlohmann::ordered_json plantJson(const sim::PlantSetup& plant);
+
 /// The settings `stage` reads, as JSON: its cache key's options.
 nlohmann::ordered_json stageOptions(const Recipe& recipe, const std::string& stage);
 

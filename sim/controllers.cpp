@@ -66,6 +66,24 @@ void FloatLaw::act(const float* obs, double* action) {
   }
 }
 
+void FloatLaw::evaluate(const float* obs, double* action) const {
+  for (size_t k = 0; k < outputs_.size(); ++k) {
+    double sum = 0;
+    for (const auto& t : outputs_[k].terms) {
+      double term = t.coefficient;
+      for (size_t i = 0; i < t.exponents.size(); ++i) {
+        double x = std::clamp(static_cast<double>(obs[i]), ranges_[i].first, ranges_[i].second);
+        double power = 1; // built as act()'s table is: 1, x, x x, ...
+        for (int d = 0; d < t.exponents[i]; ++d)
+          power *= x;
+        term *= power;
+      }
+      sum += term;
+    }
+    action[k] = std::clamp(sum, outputs_[k].lo, outputs_[k].hi);
+  }
+}
+
 int inputsOutside(const std::vector<runtime::PortFormat>& ports, const float* obs) {
   int n = 0;
   for (size_t i = 0; i < ports.size(); ++i)

@@ -36,6 +36,8 @@ public:
   /// Reads law_impl.json's "requested" (L as written) or "polynomials" (L_impl).
   static FloatLaw fromLawImpl(const runtime::ExpandedLaw& law, bool implemented);
   void act(const float* obs, double* action);
+  /// act() without the scratch table, for a law shared between threads (the same bits).
+  void evaluate(const float* obs, double* action) const;
   size_t numInputs() const { return ranges_.size(); }
   size_t numOutputs() const { return outputs_.size(); }
   int clampedInputs(const float* obs) const;

@@ -263,7 +263,7 @@ TEST(DelFly, OpenLoopDivergence) {
 } // namespace
 
 // The one plant set-up (sim/plant_setup.h): the DelFly takes --task and --control-hz, checked;
-// other plants ignore them.
+// other plants ignore them (test_delfly_scenarios checks the scenario flags).
 TEST(PlantSetup, ConfiguresTheDelFlyOnly) {
   PlantSetup a = plantSetup(EnvId::DelFly, "A", 500);
   DelFly d;
@@ -275,7 +275,7 @@ TEST(PlantSetup, ConfiguresTheDelFlyOnly) {
   configurePlant(configured, plantSetup(EnvId::DelFly, "B", 200));
   EXPECT_EQ(configured.substeps, byDefault.substeps);
   EXPECT_EQ(configured.task, byDefault.task);
-  EXPECT_THROW(plantSetup(EnvId::DelFly, "C", 200), shiftlaw::UserError);
+  EXPECT_THROW(plantSetup(EnvId::DelFly, "D", 200), shiftlaw::UserError);
   EXPECT_THROW(plantSetup(EnvId::DelFly, "A", 300), shiftlaw::UserError);
   EXPECT_NO_THROW(plantSetup(EnvId::Pendulum, "C", 300));
   int substeps = withPlant(EnvId::DelFly, a, [](auto plant) {

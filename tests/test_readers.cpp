@@ -109,7 +109,7 @@ struct BadField {
 
 TEST(PolicyReader, RejectsEveryInconsistentField) {
   const BadField cases[] = {
-      {"version", "2", "version 2"},
+      {"version", "3", "version 3"},
       {"env", "\"acrobot\"", "unknown env 'acrobot'"},
       {"head", "\"beta\"", "unknown head 'beta'"}, // once read as squashed
       {"head", "\"categorical\"", "actions are continuous"},

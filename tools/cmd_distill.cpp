@@ -6,6 +6,7 @@
 #include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"
+#include "tools/plant_options.h"
 #include "trainer/sindy/dagger.h"
 #include "trainer/sindy/distill.h"
 #include "trainer/sindy/search.h"
@@ -52,6 +53,7 @@ Command registerDistill(CLI::App& app) {
     bool normalizeColumns = false, unbias = false, noUnbias = false, qat = false,
          keepRedundant = false, saturationAware = false;
     std::vector<std::string> fix, bounds;
+    PlantFlags plant; ///< how --env runs in closed loop (refinement, search, DAgger)
   };
   auto f = std::make_shared<Flags>();
   app.add_option("--data", f->data, "teacher data: a CSV with a header (shiftlaw rollout)")
@@ -97,6 +99,7 @@ Command registerDistill(CLI::App& app) {
   app.add_flag("--keep-redundant", f->keepRedundant,
                "fit the whole library (PySINDy parity): no identity or collinearity filter");
   addChoice(app, "--env", f->env, "the plant, for the law's input and output ranges", envChoices());
+  addPlantFlags(app, f->plant);
   addNumber(app, "--test-fraction", f->testFraction, "episodes held out for the test MSE", 0.0,
             0.9);
   addNumber(app, "--folds", f->folds,
@@ -159,6 +162,7 @@ Command registerDistill(CLI::App& app) {
       userError(nullptr, {}, "E-usage", "--qat needs a quantiser (--quant sbq, csd:K or fixed:F)");
     o.qat = f->qat;
     if (!f->env.empty()) o.env = sim::parseEnv(f->env);
+    if (o.env) o.plant = f->plant.setup(*o.env);
     o.testFraction = f->testFraction;
     o.folds = f->folds;
     o.dropRedundant = !f->keepRedundant;

@@ -62,6 +62,8 @@ Command registerTrain(CLI::App& app) {
     std::optional<long> steps;
     bool normalize = false, noNormalize = false, noShaping = false, noPlot = false;
     std::vector<std::string> merge;
+    std::string residual;
+    double residualFraction = rl::Prior::kDefaultResidualFraction;
     PlantFlags plant;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
     std::optional<unsigned> threadsPerRun;
@@ -88,7 +90,7 @@ Command registerTrain(CLI::App& app) {
   app.add_flag("--normalize", f->normalize, "normalise observations (VecNormalize)");
   app.add_flag("--no-normalize", f->noNormalize, "do not normalise observations");
   app.add_flag("--no-shaping", f->noShaping,
-               "mountaincar: learn from the plain reward (shaping is on by default)");
+               "mountaincar, delfly: learn from the plain reward (shaping is on by default)");
   addSeeds(app, "--select-seeds", f->selectSeeds, "episodes that rank the runs");
   addSeeds(app, "--report-seeds", f->reportSeeds, "episodes that evaluate the winners");
   app.add_option("--shard", f->shard,
@@ -101,14 +103,24 @@ Command registerTrain(CLI::App& app) {
             "threads inside each SAC or TD3 run, 1 or 2 (default: 2 when --threads leaves a "
             "second one per run); the results are the same either way",
             1u, 2u);
+  app.add_option("--residual", f->residual,
+                 "learn a correction to this law: the plant gets the law's action plus the "
+                 "policy's (e.g. examples/delfly_pd.law)")
+      ->check(CLI::ExistingFile);
+  addNumber(app, "--residual-range", f->residualFraction,
+            "the residual's span, as a fraction of each action's half range", 0.001, 1.0);
   app.add_flag("--no-plot", f->noPlot, "skip curves.png");
   addOutputPath(app, "--out", f->out, "output directory", true)->required();
   addPlantFlags(app, f->plant);
   return [f] {
     rl::ExperimentOptions o;
     o.env = sim::parseEnv(f->env);
-    o.envOptions.shapeReward = o.env == sim::EnvId::MountainCar && !f->noShaping;
+    o.envOptions.shapeReward =
+        (o.env == sim::EnvId::MountainCar || o.env == sim::EnvId::DelFly) && !f->noShaping;
     o.envOptions.plant = f->plant.setup(o.env);
+    if (!f->residual.empty())
+      o.envOptions.prior =
+          rl::Prior::fromLaw(f->residual, readFile(f->residual), o.env, f->residualFraction);
     o.algos = f->algo == "all" ? rl::allAlgorithms(o.env) : std::vector<std::string>{f->algo};
     o.preset = f->preset;
     o.seeds = parseSeedList(f->seeds);

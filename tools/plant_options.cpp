@@ -10,6 +10,22 @@
 
 namespace shiftlaw::tools {
 
+void addPlantFlags(CLI::App& app, PlantFlags& f) {
+  addChoice(app, "--task", f.task,
+            "delfly: A (pitch tracking), B (recovery) or C (aggressive recovery)", {"A", "B", "C"});
+  addNumber(app, "--control-hz", f.controlHz, "delfly: control rate, a divisor of 1000", 1.0,
+            1000.0);
+  addNumber(app, "--perturb", f.scenario.perturb,
+            "delfly: scale each physical parameter by its own U(1-P, 1+P) per episode", 0.0, 0.5);
+  app.add_flag("--obs-noise", f.scenario.obsNoise,
+               "delfly: IMU-like Gaussian noise on the observation (pitch 1 deg, rate 0.1 rad/s, "
+               "u and w 0.05 m/s, altitude 0.02 m)");
+  addNumber(app, "--obs-noise-scale", f.scenario.obsNoiseScale,
+            "delfly: multiply those deviations by S (implies --obs-noise)", 0.0, 100.0);
+  addNumber(app, "--delay", f.scenario.delay, "delfly: apply each command K control steps late", 0,
+            sim::DelFlyScenario::kMaxDelay);
+}
+
 void warnPositional(sim::EnvId env, const std::vector<std::string>& names) {
   std::cerr << fmt::format("warning: the law's inputs ({}) are not {}'s observation names ({}); "
                            "they take the observation by position [W-positional-inputs]\n",

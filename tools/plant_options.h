@@ -16,18 +16,18 @@
 
 namespace shiftlaw::tools {
 
-/// --task and --control-hz as given; sim::plantSetup checks and applies them.
+/// --task, --control-hz and the scenario as given; sim::plantSetup checks and applies them.
 struct PlantFlags {
-  std::string task = "B"; ///< DelFly task A or B
+  std::string task = "B"; ///< DelFly task A, B or C
   double controlHz = 200; ///< DelFly control rate
-  sim::PlantSetup setup(sim::EnvId env) const { return sim::plantSetup(env, task, controlHz); }
+  sim::ScenarioRequest scenario;
+  sim::PlantSetup setup(sim::EnvId env) const {
+    return sim::plantSetup(env, task, controlHz, scenario);
+  }
 };
 
-inline void addPlantFlags(CLI::App& app, PlantFlags& f) {
-  addChoice(app, "--task", f.task, "delfly: A (pitch tracking) or B (recovery)", {"A", "B"});
-  addNumber(app, "--control-hz", f.controlHz, "delfly: control rate, a divisor of 1000", 1.0,
-            1000.0);
-}
+/// The DelFly's flags (docs/simulation.md, "Scenarios"), for every command that runs a plant.
+void addPlantFlags(CLI::App& app, PlantFlags& f);
 
 /// The warning for a law whose input names are its own (they bind by position).
 void warnPositional(sim::EnvId env, const std::vector<std::string>& names);

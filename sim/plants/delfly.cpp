@@ -12,27 +12,64 @@ constexpr double kDeg = 3.14159265358979323846 / 180;
 }
 
 void DelFly::reset(uint64_t seed) {
-  Pcg64 rng(seed);
+  rng_ = Pcg64(seed);
   s = {};
-  s[Freq] = params.hoverFrequency();
-  fCmd = s[Freq];
-  gammaCmd = 0;
   steps = 0;
   zRef = 0;
   if (task == Task::A) {
-    thetaRef = rng.uniform(-20 * kDeg, 20 * kDeg);
+    thetaRef = rng_.uniform(-20 * kDeg, 20 * kDeg);
     maxSteps = static_cast<int>(3.0 / controlDt() + 0.5);
   } else {
-    s[Theta] = rng.uniform(-30 * kDeg, 30 * kDeg);
-    s[Q] = rng.uniform(-3, 3);
-    s[U] = rng.uniform(-0.5, 0.5);
-    s[W] = rng.uniform(-0.5, 0.5);
+    bool aggressive = task == Task::C;
+    double theta = aggressive ? 80 * kDeg : 30 * kDeg, q = aggressive ? 10 : 3,
+           v = aggressive ? 1.5 : 0.5;
+    s[Theta] = rng_.uniform(-theta, theta);
+    s[Q] = rng_.uniform(-q, q);
+    s[U] = rng_.uniform(-v, v);
+    s[W] = rng_.uniform(-v, v);
     thetaRef = 0;
     maxSteps = static_cast<int>(5.0 / controlDt() + 0.5);
+  }
+  drawParams();
+  s[Freq] = params.hoverFrequency();
+  fCmd = s[Freq];
+  gammaCmd = 0;
+  pending_ = {};
+  pendingHead_ = 0;
+  drawNoise();
+}
+
+void DelFly::drawParams() {
+  params = nominal;
+  perturbDraws = 0;
+  const double P = scenario.perturb;
+  if (P == 0) return;
+  // A vehicle that needs more than 90 % of the motor to hover has no altitude authority left:
+  // it is not a variant of the DelFly but a different (failing) design, so draw again.
+  do {
+    ++perturbDraws;
+    params = nominal;
+    for (double* v : {&params.m, &params.I, &params.c1, &params.c2, &params.bxNominal,
+                      &params.bzNominal, &params.lz, &params.lw, &params.servoOmega,
+                      &params.servoZeta, &params.motorRate, &params.speedCorrection})
+      *v *= rng_.uniform(1 - P, 1 + P);
+  } while (params.hoverFrequency() > DelFlyScenario::kMaxHoverFraction * params.maxFrequency);
+}
+
+void DelFly::drawNoise() {
+  if (scenario.obsNoiseScale == 0) return;
+  // Box-Muller on the episode's stream: one pair of uniforms per channel (the cosine branch).
+  for (int i = 0; i < kObs; ++i) {
+    double u1 = 1 - rng_.nextDouble(), u2 = rng_.nextDouble();
+    double z = std::sqrt(-2 * std::log(u1)) * std::cos(2 * 3.14159265358979323846 * u2);
+    noise_[static_cast<size_t>(i)] = scenario.obsNoiseScale * DelFlyScenario::kNoiseStd[i] * z;
   }
 }
 
 void DelFly::resetHover(double theta0, double thetaRefIn) {
+  pending_ = {};
+  pendingHead_ = 0;
+  noise_ = {};
   s = {};
   s[Theta] = theta0;
   s[Freq] = params.hoverFrequency();
@@ -44,18 +81,18 @@ void DelFly::resetHover(double theta0, double thetaRefIn) {
 }
 
 void DelFly::observe(float* obs) const {
-  obs[0] = static_cast<float>(s[Theta] - thetaRef);
-  obs[1] = static_cast<float>(s[Q]);
-  obs[2] = static_cast<float>(s[U]);
-  obs[3] = static_cast<float>(s[W]);
-  obs[4] = static_cast<float>(s[Z] - zRef);
+  obs[0] = static_cast<float>(s[Theta] - thetaRef + noise_[0]);
+  obs[1] = static_cast<float>(s[Q] + noise_[1]);
+  obs[2] = static_cast<float>(s[U] + noise_[2]);
+  obs[3] = static_cast<float>(s[W] + noise_[3]);
+  obs[4] = static_cast<float>(s[Z] - zRef + noise_[4]);
 }
 
 DelFly::State DelFly::derivative(const State& x) const {
   const DelFlyParams& p = params;
-  double f0 = p.hoverFrequency();
   double f = std::clamp(x[Freq], 0.0, p.maxFrequency);
-  double bx = 2 * p.bxNominal * f / f0, bz = 2 * p.bzNominal * f / f0;
+  double bx = 2 * p.bxNominal * f / p.dampingFrequency,
+         bz = 2 * p.bzNominal * f / p.dampingFrequency;
   double thrust = std::max(0.0, 2 * (p.c1 * f + p.c2));
   double u = x[U], w = x[W], th = x[Theta], q = x[Q];
   double gammaEff = x[Servo] - p.speedCorrection * u;
@@ -96,8 +133,15 @@ void DelFly::integrate() {
 
 StepResult DelFly::step(const double* action) {
   const DelFlyParams& p = params;
-  gammaCmd = std::clamp(action[0], -p.maxDihedral, p.maxDihedral);
-  double df = task == Task::A ? 0.0 : action[1];
+  double applied[kAct] = {action[0], action[1]};
+  if (int k = scenario.delay; k > 0) {
+    auto& slot = pending_[static_cast<size_t>(pendingHead_)];
+    std::swap(applied[0], slot[0]);
+    std::swap(applied[1], slot[1]);
+    pendingHead_ = (pendingHead_ + 1) % k;
+  }
+  gammaCmd = std::clamp(applied[0], -p.maxDihedral, p.maxDihedral);
+  double df = task == Task::A ? 0.0 : applied[1];
   fCmd = std::clamp(p.hoverFrequency() + df, 0.0, p.maxFrequency);
   for (int k = 0; k < substeps; ++k)
     integrate();
@@ -106,8 +150,9 @@ StepResult DelFly::step(const double* action) {
   double dt = controlDt();
   double cost = eTheta * eTheta + 0.05 * s[Q] * s[Q] + 2 * eZ * eZ +
                 0.1 * (s[U] * s[U] + s[W] * s[W]) + 0.1 * gammaCmd * gammaCmd + 0.001 * df * df;
-  bool failed = std::fabs(s[Theta]) > 90 * kDeg || (task == Task::B && std::fabs(eZ) > 1.0) ||
+  bool failed = std::fabs(s[Theta]) > 90 * kDeg || (task != Task::A && std::fabs(eZ) > 1.0) ||
                 !std::isfinite(s[Theta]);
+  drawNoise();
   double reward = -cost * dt - (failed ? 100.0 : 0.0);
   return {reward, failed, !failed && steps >= maxSteps};
 }

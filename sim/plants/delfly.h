@@ -18,12 +18,26 @@
 //   A, pitch tracking at hover: theta_ref ~ U(-20, 20) deg, start at hover; f held at f0; 3 s.
 //   B, recovery: theta0 ~ U(-30, 30) deg, q0 ~ U(-3, 3), u0 ~ U(-0.5, 0.5), w0 ~ U(-0.5, 0.5);
 //      theta_ref = 0, hold the start altitude; both actuators; 5 s.
-// Failure (terminated): |theta| > 90 deg, or |z - z_ref| > 1 m (task B).
+//   C, aggressive recovery: as B with theta0 ~ U(-80, 80) deg, q0 ~ U(-10, 10) rad/s,
+//      u0, w0 ~ U(-1.5, 1.5) m/s.
+// Failure (terminated): |theta| > 90 deg, or |z - z_ref| > 1 m (tasks B and C).
 // Reward per control step: -(e_theta^2 + 0.05 q^2 + 2 e_z^2 + 0.1 (u^2 + w^2)
 //   + 0.1 Gamma_cmd^2 + 0.001 delta_f^2) * dt, and -100 on failure.
+//
+// Scenarios (DelFlyScenario; docs/simulation.md), drawn from the same Pcg64(seed) after the
+// start, so a seed gives the same start with or without them and the same draws for every
+// controller:
+//   perturb P: each physical parameter (m, I, c1, c2, b_x, b_z, l_z, l_w, servo omega_n and
+//     zeta, motor rate, k_c) times its own U(1 - P, 1 + P), in that order; a draw whose hover
+//     frequency exceeds 90 % of the motor's maximum is drawn again (whole).
+//   obs noise S: additive Gaussian noise on each observation, S times (pitch 1 deg, rate
+//     0.1 rad/s, u and w 0.05 m/s, altitude 0.02 m), drawn afresh every control step.
+//   delay K: the command takes effect K control steps after it is given (the hover command
+//     before that).
 #pragma once
 
 #include "sim/plants/plant.h"
+#include "sim/rng.h"
 
 #include <array>
 
@@ -35,8 +49,25 @@ struct DelFlyParams {
   double servoOmega = 40, servoZeta = 0.634, motorRate = 12.56;
   double maxDihedral = 18 * 3.14159265358979323846 / 180, maxFrequency = 22;
   double speedCorrection = 10 * 3.14159265358979323846 / 180; ///< k_c, rad per m/s; 0 = off
+  /// The frequency the damping coefficients were identified at (the nominal vehicle's hover):
+  /// B_x = 2 b_x f / fDamping. A perturbed vehicle keeps it, so its damping per Hz is the
+  /// perturbed b_x's, not renormalised to its own hover.
+  double dampingFrequency = (m * g / 2 - c2) / c1;
   /// Hover frequency: T(f0) = m g.
   double hoverFrequency() const { return (m * g / 2 - c2) / c1; }
+};
+
+/// Per-episode variation of the plant and its sensing (the header comment gives the draws).
+struct DelFlyScenario {
+  double perturb = 0;       ///< P: parameters scaled by U(1 - P, 1 + P); 0 = the nominal vehicle
+  double obsNoiseScale = 0; ///< S: observation noise in units of the IMU-like deviations; 0 = off
+  int delay = 0;            ///< K control steps of command latency, 0..kMaxDelay
+  static constexpr int kMaxDelay = 8;
+  /// The noise standard deviations at S = 1, per observation (rad, rad/s, m/s, m/s, m).
+  static constexpr double kNoiseStd[5] = {3.14159265358979323846 / 180, 0.1, 0.05, 0.05, 0.02};
+  /// Redraw a perturbed vehicle whose hover frequency exceeds this fraction of the maximum.
+  static constexpr double kMaxHoverFraction = 0.9;
+  bool nominal() const { return perturb == 0 && obsNoiseScale == 0 && delay == 0; }
 };
 
 struct DelFly {
@@ -44,17 +75,20 @@ struct DelFly {
   static constexpr int kObs = 5, kAct = 2;
   static constexpr double kDt = 0.001; ///< RK4 step
 
-  enum class Task { A, B };
+  enum class Task { A, B, C };
   enum : int { U, W, Theta, Q, X, Z, Servo, ServoRate, Freq, kStates };
   using State = std::array<double, kStates>;
 
-  DelFlyParams params;
+  DelFlyParams nominal; ///< the vehicle; reset() draws each episode's params from it
+  DelFlyParams params;  ///< this episode's (nominal unless the scenario perturbs it)
   Task task = Task::B;
+  DelFlyScenario scenario;
   int substeps = 5; ///< RK4 steps per control step (200 Hz by default)
   State s{};
   double thetaRef = 0, zRef = 0;
-  double gammaCmd = 0, fCmd = 0;
+  double gammaCmd = 0, fCmd = 0; ///< the commands the actuators follow now
   int steps = 0, maxSteps = 1000;
+  int perturbDraws = 0; ///< how many parameter sets reset() drew (1 unless some were redrawn)
 
   /// Control at `hz` (must divide 1000).
   void setControlRate(double hz) { substeps = static_cast<int>(1000 / hz + 0.5); }
@@ -64,11 +98,22 @@ struct DelFly {
   void resetHover(double theta0, double thetaRefIn);
   void observe(float* obs) const;
   StepResult step(const double* action);
+  /// This step's observation noise (zero when the scenario has none).
+  const std::array<double, kObs>& observationNoise() const { return noise_; }
 
   /// The right-hand side, exposed for the linearisation tests.
   State derivative(const State& x) const;
   /// One RK4 step of kDt with the current commands.
   void integrate();
+
+private:
+  void drawParams();
+  void drawNoise();
+  /// The commands given but not yet applied (a ring of scenario.delay entries).
+  std::array<std::array<double, kAct>, DelFlyScenario::kMaxDelay> pending_{};
+  int pendingHead_ = 0;
+  std::array<double, kObs> noise_{};
+  Pcg64 rng_{0}; ///< the episode's stream: start, then parameters, then noise
 };
 
 } // namespace shiftlaw::sim

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace shiftlaw::rl {
 
@@ -9,6 +10,21 @@ namespace {
 
 /// The DelFly policy's flapping-frequency offset range (Hz) around hover.
 constexpr double kDelFlyFreqOffset = 5;
+
+} // namespace
+
+double delflyShapedReward(const sim::DelFly& p) {
+  using D = sim::DelFly;
+  double eTheta = p.s[D::Theta] - p.thetaRef, eZ = p.s[D::Z] - p.zRef;
+  double df = p.fCmd - p.params.hoverFrequency();
+  double cost =
+      std::abs(eTheta) / 0.2 + std::abs(p.s[D::Q]) / 5 + std::abs(eZ) / 0.3 +
+      (std::abs(p.s[D::U]) + std::abs(p.s[D::W])) / 2 +
+      0.1 * (std::abs(p.gammaCmd) / p.params.maxDihedral + std::abs(df) / kDelFlyFreqOffset);
+  return std::exp(-cost);
+}
+
+namespace {
 
 template <typename Plant> class PlantEnv final : public Env {
 public:
@@ -24,6 +40,7 @@ public:
   void reset(uint64_t seed, float* obs) override {
     plant_.reset(seed);
     plant_.observe(obs);
+    std::copy(obs, obs + Plant::kObs, lastObs_.begin());
   }
 
   EnvStep step(const float* action, float* obs) override {
@@ -32,19 +49,27 @@ public:
       r = plant_.stepDiscrete(static_cast<int>(action[0]));
     } else {
       std::array<double, Plant::kAct> a{};
-      for (int i = 0; i < Plant::kAct; ++i) {
-        double u = std::clamp(static_cast<double>(action[i]), -1.0, 1.0);
-        a[static_cast<size_t>(i)] = lo(i) + (u + 1) * 0.5 * (hi(i) - lo(i));
+      if (!options_.prior.empty()) {
+        options_.prior.plantAction(lastObs_.data(), action, a.data());
+      } else {
+        for (int i = 0; i < Plant::kAct; ++i) {
+          double u = std::clamp(static_cast<double>(action[i]), -1.0, 1.0);
+          a[static_cast<size_t>(i)] = lo(i) + (u + 1) * 0.5 * (hi(i) - lo(i));
+        }
       }
       r = plant_.step(a.data());
     }
     plant_.observe(obs);
+    std::copy(obs, obs + Plant::kObs, lastObs_.begin());
     EnvStep s{r.reward, r.reward, r.terminated, r.truncated};
     if constexpr (std::is_same_v<Plant, sim::MountainCar>) {
       if (options_.shapeReward) {
         s.reward += 5 * std::abs(plant_.velocity) - 1;
         if (plant_.position >= 0.45) s.reward += 10;
       }
+    }
+    if constexpr (std::is_same_v<Plant, sim::DelFly>) {
+      if (options_.shapeReward) s.reward = r.terminated ? 0.0 : delflyShapedReward(plant_);
     }
     return s;
   }
@@ -64,6 +89,7 @@ private:
 
   Plant plant_;
   EnvOptions options_;
+  std::array<float, Plant::kObs> lastObs_{}; ///< what the policy acted on (the prior's input)
 };
 
 } // namespace

@@ -10,6 +10,7 @@
 #include "sim/plant_setup.h"
 #include "sim/plants/plant.h"
 #include "sim/plants/registry.h"
+#include "trainer/rl/prior.h"
 
 #include <memory>
 #include <string>
@@ -36,11 +37,21 @@ public:
 };
 
 struct EnvOptions {
-  bool shapeReward = false; ///< MountainCar: + 5 |v| - 1, + 10 at the goal
-  sim::PlantSetup plant;    ///< the DelFly's task and control rate
+  /// MountainCar: + 5 |v| - 1, + 10 at the goal. DelFly: delflyShapedReward instead of the
+  /// plant's reward, 0 on failure.
+  bool shapeReward = false;
+  sim::PlantSetup plant; ///< the DelFly's task, control rate and scenario
+  Prior prior;           ///< when set, the action is a correction to this law's (prior.h)
 };
 
 std::unique_ptr<Env> makeEnv(sim::EnvId id, const EnvOptions& options = {});
+
+/// The DelFly's learning signal (docs/training.md, "The DelFly"): exp(-c) per step, with c an
+/// L1 cost over the same errors as the plant's reward (|e_theta|/0.2 rad + |q|/5 rad/s
+/// + |e_z|/0.3 m + (|u| + |w|)/2 m/s + 0.1 (|Gamma_cmd|/18 deg + |delta_f|/5 Hz)). Every step
+/// alive earns a reward in (0, 1], so failing (which ends the rewards) always costs, and the
+/// L1 form still pays for the last degree of pitch error.
+double delflyShapedReward(const sim::DelFly& plant);
 
 } // namespace shiftlaw::rl
 

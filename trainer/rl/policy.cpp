@@ -38,7 +38,10 @@ void Policy::act(const float* obs, float* u) const {
 void Policy::plantAction(const float* obs, double* action) const {
   float u[8] = {};
   act(obs, u);
-  toPlantAction(env, u, action);
+  if (!prior.empty())
+    prior.plantAction(obs, u, action);
+  else
+    toPlantAction(env, u, action);
 }
 
 } // namespace shiftlaw::rl

@@ -5,13 +5,15 @@
 // On disk: DIR/policy.json, {"format": "shiftlaw-policy", "version": 1, "algo", "env",
 // "head", "obs_size", "act_size", "action_scale", "actor": {"inputs", "hidden", "outputs",
 // "activation", "params"}, "normalizer": {"observations", "mean", "var", "count", "clip",
-// "epsilon"}} (docs/training.md). Floats are written with round-trip precision.
+// "epsilon"}} (docs/training.md), and in version 2 "prior": {"law", "residual_scale"} for a
+// residual policy. Floats are written with round-trip precision.
 #pragma once
 
 #include "sim/plants/registry.h"
 #include "support/diagnostics.h"
 #include "trainer/rl/mlp.h"
 #include "trainer/rl/normalizer.h"
+#include "trainer/rl/prior.h"
 
 #include <string>
 
@@ -31,6 +33,7 @@ struct Policy {
   std::vector<double> actionScale; ///< Gaussian: plant units per policy unit
   Mlp actor;
   Normalizer normalizer;
+  Prior prior; ///< residual learning: the action is a correction to this law's (prior.h)
 
   /// The policy-space action ([-1, 1] per dimension, or the index in u[0]) for a raw
   /// observation.

@@ -125,7 +125,8 @@ Policy parsePolicy(const SourceFile& file) {
   if (!format.is_string() || format.get<std::string>() != "shiftlaw-policy")
     in.fail("not a shiftlaw policy (\"format\" is not \"shiftlaw-policy\")");
   long version = in.integer(in.field(j, "version", ""), "version", 0, 1L << 30);
-  if (version != 1) in.fail(fmt::format("policy format version {} (this build reads 1)", version));
+  if (version != 1 && version != 2)
+    in.fail(fmt::format("policy format version {} (this build reads 1 and 2)", version));
 
   Policy p;
   p.algo = in.text(in.field(j, "algo", ""), "algo");
@@ -228,6 +229,27 @@ Policy parsePolicy(const SourceFile& file) {
   p.normalizer.obs.mean = Eigen::Map<Eigen::VectorXd>(mean.data(), p.obsSize);
   p.normalizer.obs.var = Eigen::Map<Eigen::VectorXd>(var.data(), p.obsSize);
   p.normalizer.obs.count = count;
+
+  // Version 2: a residual policy's law. Version 1 has none (a reader that ignored it would act
+  // without the law, hence the version).
+  if (version >= 2) {
+    const Json& prior = in.field(j, "prior", "");
+    std::string law = in.text(in.field(prior, "law", "prior"), "prior.law");
+    try {
+      p.prior = Prior::fromLaw(file.path() + " (prior.law)", law, p.env);
+    } catch (const UserError& e) {
+      in.fail(fmt::format("prior.law does not compile for {}: {}", env, e.what()));
+    }
+    std::vector<double> scale =
+        in.numbers(in.field(prior, "residual_scale", "prior"), "prior.residual_scale", p.actSize);
+    for (size_t i = 0; i < scale.size(); ++i) {
+      double half = actionHalfRange(p.env, static_cast<int>(i));
+      if (!(scale[i] > 0 && scale[i] <= half))
+        in.fail(fmt::format("prior.residual_scale[{}] is {}, expected in (0, {}] ({}'s half range)",
+                            i, scale[i], half, env));
+    }
+    p.prior.setResidualScale(std::move(scale));
+  }
   return p;
 }
 
@@ -236,7 +258,7 @@ Policy parsePolicy(const SourceFile& file) {
 void Policy::save(const std::string& dir) const {
   nlohmann::ordered_json j;
   j["format"] = "shiftlaw-policy";
-  j["version"] = 1;
+  j["version"] = prior.empty() ? 1 : 2;
   j["algo"] = algo;
   j["env"] = sim::envName(env);
   j["head"] = headName(head);
@@ -249,6 +271,8 @@ void Policy::save(const std::string& dir) const {
                 {"outputs", s.outputs},
                 {"activation", activationName(s.activation)},
                 {"params", toList(actor.params)}};
+  if (!prior.empty())
+    j["prior"] = {{"law", prior.lawText()}, {"residual_scale", prior.residualScale()}};
   j["normalizer"] = {{"observations", normalizer.settings.observations},
                      {"mean", toList(normalizer.obs.mean)},
                      {"var", toList(normalizer.obs.var)},

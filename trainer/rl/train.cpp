@@ -13,11 +13,18 @@ long plannedSteps(const RunConfig& run) {
 
 TrainResult train(sim::EnvId env, const EnvOptions& envOptions, const RunConfig& run,
                   const ProgressFn& progress) {
-  if (run.algo == "ppo") return trainPpo(env, envOptions, run, progress);
-  if (run.algo == "sac") return trainSac(env, envOptions, run, progress);
-  if (run.algo == "td3") return trainTd3(env, envOptions, run, progress);
-  userError(nullptr, {}, "E-usage",
-            fmt::format("unknown algorithm '{}' (ppo, sac or td3)", run.algo));
+  TrainResult r;
+  if (run.algo == "ppo")
+    r = trainPpo(env, envOptions, run, progress);
+  else if (run.algo == "sac")
+    r = trainSac(env, envOptions, run, progress);
+  else if (run.algo == "td3")
+    r = trainTd3(env, envOptions, run, progress);
+  else
+    userError(nullptr, {}, "E-usage",
+              fmt::format("unknown algorithm '{}' (ppo, sac or td3)", run.algo));
+  r.policy.prior = envOptions.prior; // the policy acts as it learnt: on top of the prior
+  return r;
 }
 
 } // namespace shiftlaw::rl
