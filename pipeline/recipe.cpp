@@ -1,6 +1,8 @@
 // The presets of `shiftlaw run` and each stage's slice of them (pipeline/recipe.h).
 #include "pipeline/recipe.h"
 
+#include "sim/baselines.h"
+
 #include "support/diagnostics.h"
 #include "trainer/sindy/search.h"
 
@@ -24,9 +26,9 @@ std::string SeedRange::text() const {
 }
 
 const std::vector<std::string>& stageNames() {
-  static const std::vector<std::string> names{"train",  "rollout", "distill", "compile",
-                                              "verify", "synth",   "cosim",   "eval",
-                                              "sweep",  "thesis",  "report"};
+  static const std::vector<std::string> names{"train",     "rollout", "distill", "compile",
+                                              "verify",    "synth",   "cosim",   "eval",
+                                              "scenarios", "sweep",   "thesis",  "report"};
   return names;
 }
 
@@ -40,10 +42,12 @@ const std::vector<std::string>& upstreamOf(const std::string& stage) {
       {"synth", {"compile"}},
       {"cosim", {"compile"}},
       {"eval", {"train", "distill"}},
+      {"scenarios", {"train", "compile"}},
       {"sweep", {"rollout", "distill"}},
       {"thesis", {"train", "rollout"}},
       {"report",
-       {"train", "distill", "compile", "verify", "synth", "cosim", "eval", "sweep", "thesis"}}};
+       {"train", "distill", "compile", "verify", "synth", "cosim", "eval", "scenarios", "sweep",
+        "thesis"}}};
   return up.at(stage);
 }
 
@@ -70,13 +74,30 @@ void fastFor(Recipe& r) {
     r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
     r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 12;
     break;
-  case sim::EnvId::DelFly:
-    // Eight observations: the sparsest fits of the grid have about 23 terms.
-    r.algos = {"sac"}, r.trainPreset = "zoo";
+  case sim::EnvId::DelFly: {
+    // docs/training.md, "The DelFly": SAC learns a quarter-range correction to the flight PD
+    // from the shaped signal, on task C with every scenario at once (the hardest of the
+    // acceptance's: --perturb 0.3 --obs-noise --delay 1). The student is quadratic (a cubic of
+    // five inputs has 56 terms an output) and is ranked and refined there too, for the score
+    // that counts an unsettled episode as a fall (sim::searchScore).
+    r.algos = {"sac"}, r.trainPreset = "zoo", r.net = std::vector<int>{64, 64};
+    r.shapeReward = true;
+    r.residualLaw = sim::kDelFlyFlightPd, r.residualName = "the flight PD (examples/delfly_pd.law)";
+    r.learningScenario = Recipe::LearningScenario{sim::DelFly::Task::C, {0.3, 1.0, 1}};
+    // The acceptance table; task C nominal also gets success against the start.
+    r.scenarios = {
+        {"task B", sim::DelFly::Task::B, {}, false},
+        {"task C", sim::DelFly::Task::C, {}, true},
+        {"task B, perturb 0.3, noise, delay 1", sim::DelFly::Task::B, {0.3, 1.0, 1}, false},
+        {"task C, perturb 0.2, noise", sim::DelFly::Task::C, {0.2, 1.0, 0}, false}};
+    r.baselineLaw = sim::kDelFlyFlightPd, r.baselineName = "flight PD";
+    r.grid = "quadratic";
     r.rolloutEpisodes = 20;
-    r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1019};
-    r.refineTop = 2, r.refineEvaluations = 200, r.maxTerms = 32;
+    r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1049};
+    r.refineTop = 2, r.refineEvaluations = 1500, r.maxTerms = 32;
+    r.maxDsps = 8; // the UP5K's SB_MAC16s, both outputs, at II = 1
     break;
+  }
   }
 }
 
@@ -117,6 +138,22 @@ Recipe recipeFor(sim::EnvId env, const std::string& preset) {
             fmt::format("unknown --preset '{}' (fast, zoo or thesis)", preset));
 }
 
+sim::PlantSetup Recipe::scenarioPlant(const Scenario& s) const {
+  sim::PlantSetup p = plant;
+  p.delflyTask = s.task;
+  p.delflyScenario = s.scenario;
+  return p;
+}
+
+sim::PlantSetup Recipe::learningPlant() const {
+  sim::PlantSetup p = plant;
+  if (learningScenario) {
+    p.delflyTask = learningScenario->task;
+    p.delflyScenario = learningScenario->scenario;
+  }
+  return p;
+}
+
 Json plantJson(const sim::PlantSetup& p) {
   const sim::DelFlyScenario& sc = p.delflyScenario;
   return {{"task", sim::taskName(p.delflyTask)},
@@ -130,7 +167,13 @@ Json stageOptions(const Recipe& r, const std::string& stage) {
   Json j;
   j["env"] = sim::envName(r.env);
   if (r.env == sim::EnvId::DelFly) j["plant"] = plantJson(r.plant);
+  // The stages that learn on the learning scenario say which.
+  if (r.learningScenario &&
+      (stage == "train" || stage == "rollout" || stage == "distill" || stage == "sweep"))
+    j["learning_plant"] = plantJson(r.learningPlant());
   if (stage == "train") {
+    j["residual"] = r.residualLaw;
+    j["residual_range"] = r.residualRange;
     j["algos"] = r.algos;
     j["preset"] = r.trainPreset;
     j["seeds"] = r.trainSeeds;
@@ -146,6 +189,7 @@ Json stageOptions(const Recipe& r, const std::string& stage) {
     j["grid"] = r.grid;
     j["quant"] = r.quant;
     j["max_terms"] = r.maxTerms;
+    if (r.maxDsps > 0) j["max_dsps"] = r.maxDsps, j["target"] = r.target;
     j["saturation_aware"] = r.saturationAware;
     j["rank_seeds"] = r.rankSeeds.text();
     j["refine_seeds"] = r.refineSeeds.text();
@@ -157,6 +201,13 @@ Json stageOptions(const Recipe& r, const std::string& stage) {
     j["seeds"] = r.synthSeeds;
   } else if (stage == "cosim" || stage == "eval") {
     j["report_seeds"] = r.reportSeeds.text();
+  } else if (stage == "scenarios") {
+    j["report_seeds"] = r.reportSeeds.text();
+    j["baseline"] = r.baselineLaw;
+    Json rows = Json::array();
+    for (const auto& s : r.scenarios)
+      rows.push_back({{"name", s.name}, {"plant", plantJson(r.scenarioPlant(s))}});
+    j["scenarios"] = rows;
   } else if (stage == "sweep") {
     j["ranges"] = r.sweepRanges;
     j["frac_bits"] = r.sweepFracBits;

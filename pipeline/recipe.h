@@ -31,7 +31,28 @@ struct SeedRange {
 struct Recipe {
   sim::EnvId env = sim::EnvId::Pendulum;
   std::string preset = "fast";
-  sim::PlantSetup plant;
+  sim::PlantSetup plant; ///< every reported number is on this plant (the --task, --perturb, ...)
+  /// The DelFly's learning scenario, when it is not `plant`'s: the teacher trains on it, its
+  /// rollout runs on it, and the student is ranked and refined on it (at `plant`'s control rate).
+  struct LearningScenario {
+    sim::DelFly::Task task = sim::DelFly::Task::C;
+    sim::DelFlyScenario scenario;
+  };
+  std::optional<LearningScenario> learningScenario;
+  /// `plant`, or `plant` with the learning scenario.
+  sim::PlantSetup learningPlant() const;
+
+  // scenarios: every controller on each of these (at `plant`'s control rate), beside the
+  // baseline law (its text); none for most plants.
+  struct Scenario {
+    std::string name;
+    sim::DelFly::Task task = sim::DelFly::Task::B;
+    sim::DelFlyScenario scenario;
+    bool successByStart = false; ///< also tabulate success against |theta0| and |q0|
+  };
+  std::vector<Scenario> scenarios;
+  std::string baselineLaw, baselineName;
+  sim::PlantSetup scenarioPlant(const Scenario& s) const;
 
   // train: rl::runExperiment
   std::vector<std::string> algos{"sac"};
@@ -39,7 +60,11 @@ struct Recipe {
   std::vector<uint64_t> trainSeeds{0};
   std::optional<std::vector<int>> net;
   std::optional<long> steps;
-  bool shapeReward = false; ///< mountaincar: the thesis's shaping (the true reward is reported)
+  bool shapeReward = false; ///< mountaincar, delfly: shaping (the true reward is reported)
+  /// Residual learning (trainer/rl/prior.h): the teacher learns a correction to this law (its
+  /// text, named residualName); empty: the teacher is the whole controller.
+  std::string residualLaw, residualName;
+  double residualRange = 0.25;
   SeedRange selectSeeds{1000, 1199};
 
   // rollout: the teacher's episodes as the distiller's data
@@ -50,6 +75,7 @@ struct Recipe {
   std::string grid = "students";
   std::string quant = "sbq:-6:7";
   int maxTerms = 16;
+  int maxDsps = 0; ///< > 0: the search skips students that need more DSP blocks
   bool saturationAware = true;
   SeedRange rankSeeds{2000, 2199};   ///< ranks the candidates
   SeedRange refineSeeds{1000, 1099}; ///< closed-loop refinement trains on these

@@ -60,6 +60,7 @@ ReportInputs loadReportInputs(const Recipe& recipe, const std::string& runDir) {
   in.studentFloat = readJson(d / "eval" / "student_float.json");
   in.sweep = readJson(d / "sweep" / "sweep.json");
   in.thesis = readJson(d / "thesis" / "thesis.json");
+  in.scenarios = readJson(d / "scenarios" / "scenarios.json");
   in.law = readFile(d / "distill" / "student.law");
   in.trajectoryCsv = joinCsv(readFile(d / "eval" / "teacher_trajectory.csv"),
                              readFile(d / "cosim" / "trajectory.csv"));

@@ -21,6 +21,7 @@ struct ReportInputs {
   std::string runDir;
   Json train, candidates, design, verify, synth, cosim, fixed, teacher, studentFloat, sweep;
   Json thesis;                    ///< thesis/thesis.json: {"tables": false} unless preset thesis
+  Json scenarios;                 ///< scenarios/scenarios.json: {"scenarios": []} for most plants
   std::string law;                ///< the student's .law text
   std::string trajectoryCsv;      ///< teacher, float and RTL, seed reportSeeds.first
   std::vector<std::string> ports; ///< the law's inputs then outputs
@@ -47,6 +48,11 @@ Document buildReport(const ReportInputs& in, const Json& summary,
 /// `thesis` has them.
 void thesisSection(Document& doc, const Json& thesis, const Json& summary,
                    const std::map<std::string, ReportFigure>& figures);
+
+/// Every controller on every scenario, and success against the start (pipeline/
+/// report_scenarios.cpp); nothing when the run has no scenarios.
+void scenariosSection(Document& doc, const Json& scenarios,
+                      const std::map<std::string, ReportFigure>& figures);
 
 /// A thesis variant's short label: poly_regular_STLSQ -> "poly STLSQ",
 /// hw_hardware_ConstrainedSR3 -> "hw CSR3+QAT" (its "hardware" variants are the QAT ones).

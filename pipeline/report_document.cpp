@@ -270,6 +270,7 @@ Document buildReport(const ReportInputs& in, const Json& s,
   controllers(doc, in);
   for (const char* key : {"histogram", "trajectory"})
     if (figs.count(key)) doc.image(figs.at(key).file, figs.at(key).caption);
+  scenariosSection(doc, in.scenarios, figs);
   lawSection(doc, in);
   distillSection(doc, in, figs);
   sweepSection(doc, in, figs);

@@ -2,6 +2,7 @@
 #include "pipeline/report.h"
 #include "sim/plants/registry.h"
 #include "sim/plot.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 
@@ -35,6 +36,40 @@ sim::Figure trajectoryFigure(const ReportInputs& in) {
     panel.curves.push_back({"$trajectory", x, y, "teacher", "teacher", "#000000", false});
     panel.curves.push_back({"$trajectory", x, y, "student, float", "float", "#D55E00", true});
     panel.curves.push_back({"$trajectory", x, y, "student, RTL", "rtl", "#0072B2", false});
+    fig.panels.push_back(panel);
+  }
+  return fig;
+}
+
+/// The scenarios stage's hard recovery: pitch, rate, altitude and both actuators for the
+/// teacher, the student (float and RTL) and the baseline, from one start.
+sim::Figure recoveryFigure(const ReportInputs& in, const std::string& csv) {
+  const Json& rec = in.scenarios["recovery"];
+  sim::EnvId env = in.recipe.env;
+  std::vector<std::string> names = sim::observationNames(env), units = sim::observationUnits(env);
+  for (const auto& n : sim::actionNames(env))
+    names.push_back(n);
+  for (const auto& u : sim::actionUnits(env))
+    units.push_back(u);
+  sim::Figure fig;
+  fig.title = fmt::format(
+      "a hard recovery, {} (seed {}): theta0 {:.1f} deg, q0 {:.2f} rad/s, u0 {:.2f}, w0 {:.2f} m/s",
+      rec["scenario"].get<std::string>(), rec["seed"].get<uint64_t>(),
+      rec["theta0_deg"].get<double>(), rec["q0"].get<double>(), rec["u0"].get<double>(),
+      rec["w0"].get<double>());
+  fig.xlabel = "time [s]";
+  fig.data["$recovery"] = csv;
+  std::string x = fmt::format("$2*{}", in.controlPeriod);
+  std::string baseline = in.scenarios.value("baseline", "baseline");
+  // Pitch error, rate, altitude error, dihedral, flapping-frequency offset (the velocities are
+  // in the episode table; they are not what the recovery is about).
+  for (size_t c : {size_t{0}, size_t{1}, size_t{4}, size_t{5}, size_t{6}}) {
+    std::string y = std::to_string(c + 3);
+    sim::PlotPanel panel{sim::quantityLabel(names[c], units[c]), {}};
+    panel.curves.push_back({"$recovery", x, y, "teacher", "teacher", "#000000", false});
+    panel.curves.push_back({"$recovery", x, y, "student, float", "float", "#D55E00", true});
+    panel.curves.push_back({"$recovery", x, y, "student, RTL", "rtl", "#0072B2", false});
+    panel.curves.push_back({"$recovery", x, y, baseline, "baseline", "#009E73", false});
     fig.panels.push_back(panel);
   }
   return fig;
@@ -163,6 +198,16 @@ std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
   draw("trajectory", trajectoryFigure(in),
        "One episode from the same reset: the teacher, the student in floating point (dashed) and "
        "the student's Verilog (RTL), states and actions.");
+  fs::path recovery = fs::path(in.runDir) / "scenarios" / "recovery.csv";
+  if (in.scenarios.contains("recovery") && fs::exists(recovery) && in.controlPeriod > 0)
+    draw("recovery", recoveryFigure(in, readFile(recovery)),
+         fmt::format("A hard start of {}: the teacher, the student as written (dashed) and as "
+                     "Verilog (RTL), and the {}{}.",
+                     in.scenarios["recovery"]["scenario"].get<std::string>(),
+                     in.scenarios.value("baseline", "baseline"),
+                     in.scenarios["recovery"]["baseline_success"].get<bool>()
+                         ? ""
+                         : ", which loses the vehicle from this start"));
   if (in.thesis.value("tables", false))
     draw("thesis", thesisReturns(in),
          "The thesis's Table 6 both ways: its picks as it ran them (unquantised) and rounded to "

@@ -44,6 +44,7 @@ const std::vector<StageInfo>& stageTable() {
       {"synth", runSynth, "yosys and nextpnr, the design and the naive baseline"},
       {"cosim", runCosim, "co-simulating the Verilog in closed loop"},
       {"eval", runEval, "evaluating the teacher and the float student"},
+      {"scenarios", runScenarios, "every controller on every scenario (RTL checked in the loop)"},
       {"sweep", runSweep, "sweeping the SBQ range and the port precision"},
       {"thesis", runThesis, "the thesis's Tables 3, 5 and 6, its method and the corrected one"},
       {"report", runReport, "writing the report"}};
@@ -139,6 +140,17 @@ std::string factsLine(const std::string& stage, const Facts& f) {
   if (stage == "eval")
     return fmt::format("teacher {:.1f}, float student {:.1f}", d("teacher_mean"),
                        d("student_float_mean"));
+  if (stage == "scenarios") {
+    if (i("scenarios") == 0) return "none for this plant";
+    std::string text;
+    for (const auto& [name, row] : f.items()) {
+      if (name == "scenarios") continue;
+      text += fmt::format("{}{}: RTL {:.1f} % vs baseline {:.1f} %", text.empty() ? "" : "; ", name,
+                          100 * row.value("rtl_success", 0.0),
+                          100 * row.value("baseline_success", 0.0));
+    }
+    return text;
+  }
   if (stage == "sweep")
     return fmt::format("{} points; unquantised {}", i("points"),
                        f.value("float_return", Facts()).is_number()

@@ -9,6 +9,7 @@
 //   synth/    design/ (a copy, synthesised), synth.json
 //   cosim/    design/ (a copy, verilated), cosim.json, fixed.json, trajectory.csv
 //   eval/     teacher.json, student_float.json, teacher_trajectory.csv
+//   scenarios/ scenarios.json: every controller on every scenario of the recipe (the DelFly's)
 //   sweep/    sweep.json: closed-loop return against the SBQ range (PTQ, QAT) and port bits
 //   thesis/   thesis.json: Tables 3, 5, 6 both ways (preset thesis; else only "tables": false),
 //             laws/<variant>.law (each variant's corrected pick)
@@ -53,6 +54,7 @@ Facts runVerify(const StageContext& c);
 Facts runSynth(const StageContext& c);
 Facts runCosim(const StageContext& c);
 Facts runEval(const StageContext& c);
+Facts runScenarios(const StageContext& c); ///< pipeline/stage_scenarios.cpp
 Facts runSweep(const StageContext& c);
 Facts runThesis(const StageContext& c); ///< pipeline/stage_thesis.cpp
 Facts runReport(const StageContext& c); ///< pipeline/report.cpp

@@ -30,7 +30,7 @@ sindy::DistillOptions baseOptions(const StageContext& c) {
   d.targets = sim::actionNames(r.env);
   d.quant = Quantizer::parse(r.quant, Quantizer::Flag::Quant);
   d.env = r.env;
-  d.plant = r.plant;
+  d.plant = r.learningPlant(); // refinement, ranking; the sweep's returns are on r.plant
   d.saturationAware = r.saturationAware;
   d.refineSeeds = r.refineSeeds.seeds();
   d.refineEvaluations = r.refineEvaluations;
@@ -82,6 +82,8 @@ Facts runDistill(const StageContext& c) {
   so.grid = r.grid;
   so.evalSeeds = r.rankSeeds.seeds();
   so.maxTerms = r.maxTerms;
+  so.maxDsps = r.maxDsps;
+  if (r.maxDsps > 0) so.target = r.target; // else the generic target, as before
   so.refineTop = r.refineTop;
   so.threads = c.threads;
   so.onProgress = c.progress;

@@ -1,6 +1,7 @@
 // The teacher's stages: train, rollout, and eval (the teacher and the float student on the
 // report seeds).
 #include "compiler/driver/compile.h"
+#include "pipeline/prior_law.h"
 #include "pipeline/stages.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
@@ -26,10 +27,14 @@ std::string StageContext::input(const std::string& stage, const std::string& fil
 
 namespace {
 
-rl::EnvOptions envOptions(const Recipe& r) {
+/// The teacher's plant: for training (the learning scenario, the shaping and the residual's
+/// law) or for the report's numbers (the recipe's plant; a residual policy carries its law).
+rl::EnvOptions envOptions(const Recipe& r, bool training) {
   rl::EnvOptions eo;
   eo.shapeReward = r.shapeReward;
-  eo.plant = r.plant;
+  eo.plant = training ? r.learningPlant() : r.plant;
+  if (training && !r.residualLaw.empty())
+    eo.prior = priorFromLaw(r.residualName, r.residualLaw, r.env, r.residualRange);
   return eo;
 }
 
@@ -39,7 +44,7 @@ Facts runTrain(const StageContext& c) {
   const Recipe& r = c.recipe;
   rl::ExperimentOptions o;
   o.env = r.env;
-  o.envOptions = envOptions(r);
+  o.envOptions = envOptions(r, true);
   o.algos = r.algos;
   o.preset = r.trainPreset;
   o.seeds = r.trainSeeds;
@@ -67,7 +72,7 @@ Facts runRollout(const StageContext& c) {
   rl::RolloutOptions o;
   o.episodes = c.recipe.rolloutEpisodes;
   o.firstSeed = c.recipe.rolloutFirstSeed;
-  o.plant = c.recipe.plant;
+  o.plant = c.recipe.learningPlant();
   rl::RolloutData data = rl::recordRollout(teacher, o);
   writeFileAtomic((fs::path(c.work) / "rollout.csv").string(), data.csv);
   Facts f;
@@ -81,7 +86,8 @@ Facts runEval(const StageContext& c) {
   const Recipe& r = c.recipe;
   std::vector<uint64_t> seeds = r.reportSeeds.seeds();
   rl::Policy teacher = rl::Policy::load(c.input("train", "best"));
-  std::vector<sim::EpisodeRecord> t = rl::evaluatePolicy(teacher, seeds, envOptions(r), c.threads);
+  std::vector<sim::EpisodeRecord> t =
+      rl::evaluatePolicy(teacher, seeds, envOptions(r, false), c.threads);
   if (c.progress) c.progress(1, 2, "teacher");
   CompiledDesign student = compileLaw(c.input("distill", "student.law"), CompileOptions{});
   std::string trajectory;

@@ -39,6 +39,8 @@ public:
   /// act() without the scratch table, for a law shared between threads (the same bits).
   void evaluate(const float* obs, double* action) const;
   size_t numInputs() const { return ranges_.size(); }
+  const std::vector<FloatPolynomial>& outputs() const { return outputs_; }
+  const std::vector<std::pair<double, double>>& inputRanges() const { return ranges_; }
   size_t numOutputs() const { return outputs_.size(); }
   int clampedInputs(const float* obs) const;
 

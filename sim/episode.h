@@ -166,11 +166,28 @@ std::vector<EpisodeRecord> evaluateOn(EnvId env, const PlantSetup& setup, MakePo
   });
 }
 
-/// The mean return of evaluateOn (a search's score for one controller).
+/// The mean return of evaluateOn.
 template <typename MakePolicy>
 double meanReturn(EnvId env, const PlantSetup& setup, MakePolicy&& makePolicy,
                   const std::vector<uint64_t>& seeds, unsigned threads) {
   return summarize(evaluateOn(env, setup, makePolicy, seeds, threads)).mean;
+}
+
+/// What the student search and closed-loop refinement maximise for one episode: its return,
+/// except that a DelFly episode that stays up but does not settle (not within 2 deg over the
+/// last 0.5 s) scores as a fall would (-100 more). The DelFly's acceptance is a success rate,
+/// and its return alone pays little for the last degrees (a 3 deg offset costs 0.014 over 5 s).
+double searchScore(EnvId env, const EpisodeRecord& episode);
+
+/// The mean searchScore of evaluateOn (a search's score for one controller).
+template <typename MakePolicy>
+double meanScore(EnvId env, const PlantSetup& setup, MakePolicy&& makePolicy,
+                 const std::vector<uint64_t>& seeds, unsigned threads) {
+  std::vector<EpisodeRecord> episodes = evaluateOn(env, setup, makePolicy, seeds, threads);
+  double total = 0;
+  for (const auto& e : episodes)
+    total += searchScore(env, e);
+  return episodes.empty() ? 0 : total / static_cast<double>(episodes.size());
 }
 
 /// Parses "A..B" (inclusive) or a single seed.

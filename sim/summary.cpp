@@ -132,6 +132,13 @@ double median(std::vector<double> v) {
 }
 } // namespace
 
+double searchScore(EnvId env, const EpisodeRecord& e) {
+  if (env != EnvId::DelFly || e.terminated) return e.ret;
+  auto success = e.metrics.find("success");
+  bool settled = success != e.metrics.end() && success->second > 0;
+  return settled ? e.ret : e.ret - 100;
+}
+
 Summary summarize(const std::vector<EpisodeRecord>& episodes) {
   Summary s;
   if (episodes.empty()) return s;

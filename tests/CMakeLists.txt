@@ -30,7 +30,7 @@ target_compile_definitions(test_rtl_templates PRIVATE SHIFTLAW_VERILATOR_ROOT="$
 shiftlaw_test(test_rl)
 target_link_libraries(test_rl PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_rl_delfly)
-target_link_libraries(test_rl_delfly PRIVATE shiftlaw_trainer)
+target_link_libraries(test_rl_delfly PRIVATE shiftlaw_pipeline)
 shiftlaw_test(test_rl_parallel)
 target_link_libraries(test_rl_parallel PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_train)

@@ -253,4 +253,35 @@ TEST(DelFlyScenario, PlantSetupChecksAndAppliesTheFlags) {
   EXPECT_NO_THROW(plantSetup(EnvId::Pendulum, "B", 200));
 }
 
+// The search score counts a DelFly episode that stays up but never settles as a fall; it is the
+// plain return everywhere else.
+TEST(SearchScore, AnUnsettledDelFlyEpisodeScoresAsAFall) {
+  EpisodeRecord settled, unsettled, fell;
+  settled.ret = unsettled.ret = -0.05;
+  settled.metrics["success"] = 1;
+  unsettled.metrics["success"] = 0;
+  fell.ret = -100.2;
+  fell.terminated = true;
+  fell.metrics["success"] = 0;
+  EXPECT_EQ(searchScore(EnvId::DelFly, settled), -0.05);
+  EXPECT_EQ(searchScore(EnvId::DelFly, unsettled), -100.05);
+  EXPECT_EQ(searchScore(EnvId::DelFly, fell), -100.2);
+  // MountainCar's "success" (reaching the goal) is not a settling test: its score is its return.
+  EXPECT_EQ(searchScore(EnvId::MountainCar, unsettled), -0.05);
+  EXPECT_EQ(searchScore(EnvId::Pendulum, unsettled), -0.05);
+  // And from real episodes: a law that holds a 5 deg pitch offset stays up but scores as a fall.
+  struct Offset {
+    void act(const float* obs, double* action) {
+      action[0] = -0.5105 * (obs[0] - 5 * kDeg) - 0.0654 * obs[1];
+      action[1] = 4 * obs[4] + 3 * obs[3];
+    }
+  };
+  DelFly d;
+  Offset law;
+  EpisodeRecord e = runEpisode(d, law, 3);
+  EXPECT_FALSE(e.terminated);
+  EXPECT_EQ(e.metrics["success"], 0);
+  EXPECT_EQ(searchScore(EnvId::DelFly, e), e.ret - 100);
+}
+
 } // namespace

@@ -190,7 +190,7 @@ TEST(Options, TargetChoicesAreTheTargetTable) {
     for (const auto& name : table)
       EXPECT_EQ(parseError(sub->get_name(), {"--target", name}), "") << name;
   }
-  EXPECT_EQ(commands, 3); // compile, synth, run
+  EXPECT_EQ(commands, 4); // compile, synth, run, distill (--grid with --max-dsps)
   for (const auto& t : shiftlaw::allTargets())
     EXPECT_EQ(&shiftlaw::targetCaps(t.name), &t);
   EXPECT_THROW(shiftlaw::targetCaps("ice40lp1k"), shiftlaw::UserError);

@@ -1,6 +1,7 @@
 // Teaching the DelFly (docs/training.md, "The DelFly"): the shaped learning signal, residual
 // learning over a fixed law (trainer/rl/prior.h) in the environment, the policy file and the
 // controller, and a short run that has to learn.
+#include "pipeline/prior_law.h"
 #include "sim/baselines.h"
 #include "sim/episode.h"
 #include "support/diagnostics.h"
@@ -45,7 +46,7 @@ TEST(DelFlyBaseline, BuiltInPdIsTheExampleLaw) {
 }
 
 TEST(Prior, AddsTheScaledResidualToTheLaw) {
-  Prior p = Prior::fromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly, 1.0);
+  Prior p = pipeline::priorFromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly, 1.0);
   ASSERT_EQ(p.residualScale().size(), 2u);
   EXPECT_DOUBLE_EQ(p.residualScale()[0], 18 * kDeg);
   EXPECT_DOUBLE_EQ(p.residualScale()[1], 5);
@@ -65,19 +66,23 @@ TEST(Prior, AddsTheScaledResidualToTheLaw) {
 
 TEST(Prior, RejectsALawThatDoesNotFitThePlant) {
   const char* oneOutput = "input a in [-1, 1]\noutput y in [-1, 1]\ny = a\n";
-  EXPECT_THROW(Prior::fromLaw("one.law", oneOutput, sim::EnvId::DelFly), UserError);
-  EXPECT_THROW(Prior::fromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::Pendulum), UserError);
-  EXPECT_THROW(Prior::fromLaw("bad.law", "output y in [0, 1\n", sim::EnvId::DelFly), UserError);
-  EXPECT_THROW(Prior::fromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly, 0), UserError);
-  EXPECT_EQ(Prior::fromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly).residualScale()[1],
-            Prior::kDefaultResidualFraction * 5);
+  EXPECT_THROW(pipeline::priorFromLaw("one.law", oneOutput, sim::EnvId::DelFly), UserError);
+  EXPECT_THROW(pipeline::priorFromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::Pendulum),
+               UserError);
+  EXPECT_THROW(pipeline::priorFromLaw("bad.law", "output y in [0, 1\n", sim::EnvId::DelFly),
+               UserError);
+  EXPECT_THROW(pipeline::priorFromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly, 0),
+               UserError);
+  EXPECT_EQ(
+      pipeline::priorFromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly).residualScale()[1],
+      Prior::kDefaultResidualFraction * 5);
 }
 
 // The environment steps the plant with law(obs) + residual: the same bits as stepping the
 // plant by hand.
 TEST(Prior, EnvironmentAppliesTheLawPlusTheResidual) {
   EnvOptions o;
-  o.prior = Prior::fromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly);
+  o.prior = pipeline::priorFromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly);
   std::unique_ptr<Env> env = makeEnv(sim::EnvId::DelFly, o);
   sim::DelFly plant;
   float obs[5], mine[5];
@@ -139,7 +144,7 @@ TEST(DelFlyShaping, RewardIsOneAtHoverAndFallsWithTheErrors) {
 TEST(Prior, PolicyFileRoundTrip) {
   namespace fs = std::filesystem;
   EnvOptions o;
-  o.prior = Prior::fromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly);
+  o.prior = pipeline::priorFromLaw("pd.law", sim::kDelFlyFlightPd, sim::EnvId::DelFly);
   RunConfig r;
   r.algo = "sac";
   r.sac.net = {16, 16};

@@ -559,7 +559,7 @@ TEST(SindyRefine, ObjectiveIsThePlantsReturn) {
   for (uint64_t s = 0; s < 1000; ++s)
     seeds.push_back(s);
   std::vector<std::pair<double, double>> in{{-1, 1}, {-1, 1}, {-8, 8}}, out{{-2, 2}};
-  EXPECT_NEAR(polynomialReturn(sim::EnvId::Pendulum, l, MatrixXd::Zero(1, 1), in, out, seeds, 2),
+  EXPECT_NEAR(polynomialScore(sim::EnvId::Pendulum, l, MatrixXd::Zero(1, 1), in, out, seeds, 2),
               -1210.1, 0.05);
 }
 

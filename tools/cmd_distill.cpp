@@ -1,5 +1,6 @@
 // shiftlaw distill: a SINDy student from teacher data (trainer/sindy/distill.h does the work).
 #include "compiler/driver/compile.h"
+#include "compiler/targets/targets.h"
 #include "sim/episode.h"
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
@@ -45,7 +46,8 @@ Command registerDistill(CLI::App& app) {
                                        quant = "none", out, json, env, grid, evalSeeds = "0..199",
                                        table, refineSeeds;
     int refineEvals = 2000;
-    int maxTerms = 0, refineTop = 0, folds = 0, dagger = 0, daggerEpisodes = 50;
+    std::string target = "generic";
+    int maxTerms = 0, maxDsps = 0, refineTop = 0, folds = 0, dagger = 0, daggerEpisodes = 50;
     std::string teacher;
     double threshold = 0.1, nu = 1, testFraction = 0.2, costWeight = 0, saturationMargin = 0.005;
     std::optional<double> alpha;
@@ -111,12 +113,17 @@ Command registerDistill(CLI::App& app) {
   app.add_option("--teacher", f->teacher, "--dagger: the teacher policy (train's DIR/best)");
   addNumber(app, "--dagger-episodes", f->daggerEpisodes, "--dagger: episodes per round", 1, 100000);
   addChoice(app, "--grid", f->grid,
-            "search: thesis (Table 4 STLSQ grid) or students; candidates ranked by the "
-            "closed-loop return of the quantised law in bit-exact fixed point (needs --env)",
-            {"thesis", "students"});
+            "search: thesis (Table 4 STLSQ grid), students (cubic to quintic) or quadratic; "
+            "candidates ranked by the closed-loop return of the quantised law in bit-exact "
+            "fixed point (needs --env)",
+            {"thesis", "students", "quadratic"});
   addSeeds(app, "--eval-seeds", f->evalSeeds, "--grid: closed-loop episodes");
   addNumber(app, "--max-terms", f->maxTerms, "--grid: skip laws with more terms (0: no limit)", 0,
             100000);
+  addNumber(app, "--max-dsps", f->maxDsps,
+            "--grid: skip laws that need more DSP blocks (0: no limit)", 0, 100000);
+  addChoice(app, "--target", f->target, "--grid: compile the candidates for this FPGA family",
+            targetNames());
   addNumber(app, "--refine-top", f->refineTop,
             "--grid: refine the best K candidates in closed loop (--refine-seeds) and rank "
             "them with the rest",
@@ -178,6 +185,8 @@ Command registerDistill(CLI::App& app) {
       so.grid = f->grid;
       so.evalSeeds = sim::parseSeeds(f->evalSeeds, "--eval-seeds");
       so.maxTerms = f->maxTerms;
+      so.maxDsps = f->maxDsps;
+      so.target = f->target;
       so.refineTop = f->refineTop;
       so.threads = std::max(1u, std::thread::hardware_concurrency());
       std::vector<sindy::Candidate> cs = sindy::searchStudents(so);

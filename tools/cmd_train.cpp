@@ -1,4 +1,5 @@
 // shiftlaw train: RL teachers (trainer/rl/experiment.h does the work).
+#include "pipeline/prior_law.h"
 #include "sim/episode.h"
 #include "support/diagnostics.h"
 #include "support/text.h"
@@ -120,7 +121,7 @@ Command registerTrain(CLI::App& app) {
     o.envOptions.plant = f->plant.setup(o.env);
     if (!f->residual.empty())
       o.envOptions.prior =
-          rl::Prior::fromLaw(f->residual, readFile(f->residual), o.env, f->residualFraction);
+          pipeline::priorFromLaw(f->residual, readFile(f->residual), o.env, f->residualFraction);
     o.algos = f->algo == "all" ? rl::allAlgorithms(o.env) : std::vector<std::string>{f->algo};
     o.preset = f->preset;
     o.seeds = parseSeedList(f->seeds);

@@ -117,6 +117,49 @@ std::optional<sim::EnvId> envByName(const std::string& name) {
   return std::nullopt;
 }
 
+/// prior.inputs ([lo, hi] per observation) and prior.outputs ({"lo", "hi", "terms":
+/// [[coefficient, [exponent per input]], ...]} per action): the law as written, in double.
+sim::FloatLaw readPriorLaw(const Reader& in, const Json& prior, int obsSize, int actSize) {
+  std::vector<std::pair<double, double>> ranges;
+  const Json& inputs = in.field(prior, "inputs", "prior");
+  if (!inputs.is_array() || static_cast<int>(inputs.size()) != obsSize)
+    in.fail(fmt::format("\"prior.inputs\" must be {} [lo, hi] ranges", obsSize));
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    std::vector<double> r = in.numbers(inputs[i], fmt::format("prior.inputs[{}]", i), 2);
+    if (!(r[0] <= r[1])) in.fail(fmt::format("prior.inputs[{}] is empty", i));
+    ranges.push_back({r[0], r[1]});
+  }
+  std::vector<sim::FloatPolynomial> polys;
+  const Json& outputs = in.field(prior, "outputs", "prior");
+  if (!outputs.is_array() || static_cast<int>(outputs.size()) != actSize)
+    in.fail(fmt::format("\"prior.outputs\" must be {} polynomials", actSize));
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    std::string where = fmt::format("prior.outputs[{}]", k);
+    sim::FloatPolynomial poly;
+    poly.lo = in.number(in.field(outputs[k], "lo", where), where + ".lo");
+    poly.hi = in.number(in.field(outputs[k], "hi", where), where + ".hi");
+    if (!(poly.lo <= poly.hi)) in.fail(where + " has lo > hi");
+    const Json& terms = in.field(outputs[k], "terms", where);
+    if (!terms.is_array() || terms.size() > 100000) in.fail(where + ".terms must be an array");
+    for (size_t t = 0; t < terms.size(); ++t) {
+      std::string w = fmt::format("{}.terms[{}]", where, t);
+      if (!terms[t].is_array() || terms[t].size() != 2)
+        in.fail(w + " must be [coefficient, [exponents]]");
+      sim::FloatPolynomial::Term term;
+      term.coefficient = in.number(terms[t][0], w + "[0]");
+      const Json& exps = terms[t][1];
+      if (!exps.is_array() || static_cast<int>(exps.size()) != obsSize)
+        in.fail(fmt::format("{}[1] must hold {} exponents", w, obsSize));
+      for (size_t i = 0; i < exps.size(); ++i)
+        term.exponents.push_back(
+            static_cast<int>(in.integer(exps[i], fmt::format("{}[1][{}]", w, i), 0, 64)));
+      poly.terms.push_back(std::move(term));
+    }
+    polys.push_back(std::move(poly));
+  }
+  return sim::FloatLaw(std::move(polys), std::move(ranges));
+}
+
 Policy parsePolicy(const SourceFile& file) {
   Reader in(file);
   Json j = parseJsonFile(file);
@@ -235,11 +278,7 @@ Policy parsePolicy(const SourceFile& file) {
   if (version >= 2) {
     const Json& prior = in.field(j, "prior", "");
     std::string law = in.text(in.field(prior, "law", "prior"), "prior.law");
-    try {
-      p.prior = Prior::fromLaw(file.path() + " (prior.law)", law, p.env);
-    } catch (const UserError& e) {
-      in.fail(fmt::format("prior.law does not compile for {}: {}", env, e.what()));
-    }
+    p.prior = Prior(file.path(), law, readPriorLaw(in, prior, p.obsSize, p.actSize), p.env);
     std::vector<double> scale =
         in.numbers(in.field(prior, "residual_scale", "prior"), "prior.residual_scale", p.actSize);
     for (size_t i = 0; i < scale.size(); ++i) {
@@ -271,8 +310,22 @@ void Policy::save(const std::string& dir) const {
                 {"outputs", s.outputs},
                 {"activation", activationName(s.activation)},
                 {"params", toList(actor.params)}};
-  if (!prior.empty())
-    j["prior"] = {{"law", prior.lawText()}, {"residual_scale", prior.residualScale()}};
+  if (!prior.empty()) {
+    nlohmann::ordered_json inputs = nlohmann::ordered_json::array(),
+                           outputs = nlohmann::ordered_json::array();
+    for (const auto& [lo, hi] : prior.law().inputRanges())
+      inputs.push_back({lo, hi});
+    for (const auto& poly : prior.law().outputs()) {
+      nlohmann::ordered_json terms = nlohmann::ordered_json::array();
+      for (const auto& t : poly.terms)
+        terms.push_back({t.coefficient, t.exponents});
+      outputs.push_back({{"lo", poly.lo}, {"hi", poly.hi}, {"terms", terms}});
+    }
+    j["prior"] = {{"law", prior.lawText()},
+                  {"inputs", inputs},
+                  {"outputs", outputs},
+                  {"residual_scale", prior.residualScale()}};
+  }
   j["normalizer"] = {{"observations", normalizer.settings.observations},
                      {"mean", toList(normalizer.obs.mean)},
                      {"var", toList(normalizer.obs.var)},

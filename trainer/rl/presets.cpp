@@ -62,8 +62,9 @@ RunConfig zoo(sim::EnvId env, const std::string& algo) {
       r.ppo.nEnvs = 4, r.ppo.nSteps = 1024, r.ppo.gamma = 0.99, r.ppo.learningRate = 3e-4;
       r.steps = 200000;
     } else if (algo == "sac") {
+      // 200k steps: where the residual teacher of docs/training.md ("The DelFly") stops gaining.
       r.sac.learningRate = 1e-3, r.sac.net = {64, 64};
-      r.steps = 50000;
+      r.steps = 200000;
     } else {
       r.td3.learningRate = 1e-3, r.td3.net = {64, 64}, r.td3.learningStarts = 1000;
       r.steps = 50000;

@@ -4,8 +4,9 @@
 // law(obs) + u * residual_scale with u the policy's action in [-1, 1]; the plant saturates the
 // sum as it saturates any command.
 //
-// The law travels with the policy (policy.json keeps its text), so a saved teacher acts the
-// same everywhere: eval, rollout, DAgger's labels.
+// The law travels with the policy (policy.json keeps its text and its polynomials), so a saved
+// teacher acts the same everywhere: eval, rollout, DAgger's labels. The trainer does not
+// compile laws (docs/architecture.md's layers): its callers do (pipeline/prior_law.h).
 #pragma once
 
 #include "sim/controllers.h"
@@ -19,24 +20,25 @@ namespace shiftlaw::rl {
 
 class Prior {
 public:
-  Prior() = default;
   /// The residual's default span, as a fraction of each action's half range: measured on the
   /// DelFly (docs/training.md), a full-range residual learnt to override the law and lost its
   /// precision under sensor noise.
   static constexpr double kDefaultResidualFraction = 0.25;
 
-  /// Compiles `text` (a law file, named `name` in messages) for `env`: a UserError when it does
-  /// not compile or its inputs and outputs are not the plant's observation and actions. The
-  /// residual spans `residualFraction` (in (0, 1]) of each action's half range
-  /// (actionHalfRange).
-  static Prior fromLaw(const std::string& name, const std::string& text, sim::EnvId env,
-                       double residualFraction = kDefaultResidualFraction);
-  /// As a policy file stores it (plant units per policy unit, one per action).
-  void setResidualScale(std::vector<double> scale);
+  Prior() = default;
+  /// `law` (the law as written, from `text`) for `env`: a UserError (E-usage, naming `name`)
+  /// when its outputs are not the plant's actions, its inputs not the plant's observations, or
+  /// the plant's actions are discrete. The residual spans `residualFraction` (in (0, 1]) of
+  /// each action's half range (actionHalfRange).
+  Prior(const std::string& name, std::string text, sim::FloatLaw law, sim::EnvId env,
+        double residualFraction = kDefaultResidualFraction);
 
   bool empty() const { return !law_; }
   const std::string& lawText() const { return text_; }
+  const sim::FloatLaw& law() const { return *law_; }
   const std::vector<double>& residualScale() const { return scale_; }
+  /// As a policy file stores it (plant units per policy unit, one per action).
+  void setResidualScale(std::vector<double> scale);
   /// The plant's action for observation `obs` and policy action `u` (one per action).
   void plantAction(const float* obs, const float* u, double* action) const;
 

@@ -29,13 +29,13 @@ sim::FloatLaw studentLaw(const Library& library, const MatrixXd& coef,
   return sim::FloatLaw(std::move(outputs), inputRanges);
 }
 
-double polynomialReturn(sim::EnvId env, const Library& library, const MatrixXd& coef,
-                        const std::vector<std::pair<double, double>>& inputRanges,
-                        const std::vector<std::pair<double, double>>& targetRanges,
-                        const std::vector<uint64_t>& seeds, unsigned threads,
-                        const sim::PlantSetup& plant) {
+double polynomialScore(sim::EnvId env, const Library& library, const MatrixXd& coef,
+                       const std::vector<std::pair<double, double>>& inputRanges,
+                       const std::vector<std::pair<double, double>>& targetRanges,
+                       const std::vector<uint64_t>& seeds, unsigned threads,
+                       const sim::PlantSetup& plant) {
   const sim::FloatLaw law = studentLaw(library, coef, inputRanges, targetRanges);
-  return sim::meanReturn(
+  return sim::meanScore(
       env, plant, [&] { return std::make_unique<sim::FloatLaw>(law); }, seeds, threads);
 }
 
@@ -77,8 +77,8 @@ struct Objective {
   double value(const std::vector<double>& x) {
     apply(x);
     ++evaluations;
-    return polynomialReturn(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
-                            o.plant);
+    return polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
+                           o.plant);
   }
 };
 
@@ -102,8 +102,8 @@ double tune(Objective& obj, int globalBudget, int localBudget, std::optional<dou
   obj.apply(x);
   double best = known && !moved
                     ? *known
-                    : polynomialReturn(obj.o.env, obj.library, obj.coef, obj.inputRanges,
-                                       obj.targetRanges, obj.o.seeds, obj.o.threads, obj.o.plant);
+                    : polynomialScore(obj.o.env, obj.library, obj.coef, obj.inputRanges,
+                                      obj.targetRanges, obj.o.seeds, obj.o.threads, obj.o.plant);
   if (x.empty()) return best;
   auto run = [&](nlopt::algorithm algorithm, int budget, const std::vector<double>& step) {
     if (budget <= 0) return;
@@ -152,14 +152,14 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
   double reach = o.bound > 0 ? o.bound : 128.0;
   if (o.quant.enabled()) reach = o.bound > 0 ? std::min(o.bound, o.quant(1e12)) : o.quant(1e12);
   Objective obj{library, coef, free, inputRanges, targetRanges, o, reach};
-  r.before = polynomialReturn(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
-                              o.plant);
+  r.before =
+      polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads, o.plant);
   r.afterFloat = tune(obj, o.globalEvaluations, o.localEvaluations, r.before);
   r.after = r.afterFloat;
   if (o.quant.enabled() && !o.qat) { // post-training: round the refined coefficients
     obj.coef = quantizeAll(obj.coef, o.quant);
-    r.after = polynomialReturn(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
-                               o.threads, o.plant);
+    r.after = polynomialScore(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
+                              o.threads, o.plant);
   } else if (o.quant.enabled()) {
     // Closed-loop QAT: freeze the largest (scaled) coefficient at its quantised value, retune
     // the rest, repeat.
@@ -183,8 +183,8 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
         double v = o.quant(c * (1 + nudge));
         if (!tried.insert(v).second) continue;
         obj.coef(t, f) = v;
-        double ret = polynomialReturn(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
-                                      o.threads, o.plant);
+        double ret = polynomialScore(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
+                                     o.threads, o.plant);
         ++obj.evaluations;
         if (ret > bestReturn) bestReturn = ret, bestValue = v;
       }

@@ -3,8 +3,8 @@
 // Action-matching is a proxy: a polynomial that is off by a little everywhere can still fail
 // to swing a pendulum up, because small errors compound in closed loop. Here the support
 // stays fixed and NLopt (derivative free; the return is piecewise smooth in the
-// coefficients) maximises the mean return over training seeds, disjoint from the seeds
-// results are reported on: a global search (CRS2) inside the coefficient box, then a local
+// coefficients) maximises the mean return (sim::searchScore) over training seeds, disjoint from the
+// seeds results are reported on: a global search (CRS2) inside the coefficient box, then a local
 // polish (Subplex).
 //
 // With a quantiser the refinement is quantisation-aware in closed loop: the largest free
@@ -50,13 +50,14 @@ sim::FloatLaw studentLaw(const Library& library, const Eigen::MatrixXd& coef,
                          const std::vector<std::pair<double, double>>& inputRanges,
                          const std::vector<std::pair<double, double>>& targetRanges);
 
-/// The mean closed-loop return of the polynomial (clamped inputs, clipped outputs, in
+/// The mean closed-loop search score (sim::searchScore: the return, and for the DelFly an
+/// unsettled episode counted as a fall) of the polynomial (clamped inputs, clipped outputs, in
 /// double) over `seeds`.
-double polynomialReturn(sim::EnvId env, const Library& library, const Eigen::MatrixXd& coef,
-                        const std::vector<std::pair<double, double>>& inputRanges,
-                        const std::vector<std::pair<double, double>>& targetRanges,
-                        const std::vector<uint64_t>& seeds, unsigned threads,
-                        const sim::PlantSetup& plant = {});
+double polynomialScore(sim::EnvId env, const Library& library, const Eigen::MatrixXd& coef,
+                       const std::vector<std::pair<double, double>>& inputRanges,
+                       const std::vector<std::pair<double, double>>& targetRanges,
+                       const std::vector<uint64_t>& seeds, unsigned threads,
+                       const sim::PlantSetup& plant = {});
 
 RefineResult refineClosedLoop(const Library& library, const Eigen::MatrixXd& coef,
                               const std::vector<std::pair<double, double>>& inputRanges,

@@ -54,12 +54,20 @@ std::vector<Candidate> gridPoints(const std::string& grid, const DistillOptions&
           out.push_back(point(lib, t, 0.05, true, qat));
     return out;
   }
-  userError(nullptr, {}, "E-usage", fmt::format("unknown --grid '{}' (thesis or students)", grid));
+  if (grid == "quadratic") {
+    // For plants with many inputs (the DelFly's five): a cubic has C(n + 3, 3) terms an output.
+    for (double t : logspace(0.05, 20, 12))
+      for (bool qat : {false, true})
+        out.push_back(point("poly:2", t, 0.05, true, qat));
+    return out;
+  }
+  userError(nullptr, {}, "E-usage",
+            fmt::format("unknown --grid '{}' (thesis, students or quadratic)", grid));
 }
 
 double closedLoop(sim::EnvId env, const sim::PlantSetup& plant, const runtime::Tape& tape,
                   const std::vector<uint64_t>& seeds, unsigned threads) {
-  return sim::meanReturn(
+  return sim::meanScore(
       env, plant, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
 }
 
@@ -94,8 +102,14 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
         c.error = fmt::format("{} terms > --max-terms {}", c.terms, o.maxTerms);
         return;
       }
-      CompiledDesign design = compileLawText("student.law", r.lawText, CompileOptions{});
+      CompileOptions co;
+      co.target = o.target;
+      CompiledDesign design = compileLawText("student.law", r.lawText, co);
       c.multiplies = design.dspMultiplies;
+      if (o.maxDsps > 0 && c.multiplies > o.maxDsps) {
+        c.error = fmt::format("{} DSP multiplies > --max-dsps {}", c.multiplies, o.maxDsps);
+        return;
+      }
       c.ret = closedLoop(*o.base.env, o.base.plant, design.tape, o.evalSeeds, o.threads);
       c.ok = std::isfinite(c.ret);
     } catch (const UserError& e) {

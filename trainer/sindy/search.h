@@ -33,6 +33,8 @@ struct SearchOptions {
   std::vector<Candidate> points;   ///< non-empty: these candidates instead of `grid`
   std::vector<uint64_t> evalSeeds; ///< closed-loop episodes (default 0..199)
   int maxTerms = 0;                ///< > 0: skip larger laws
+  int maxDsps = 0; ///< > 0: skip laws that need more DSP blocks than this on `target`
+  std::string target = "generic"; ///< the candidates compile for it (its DSP port widths)
   /// > 0: refine the best `refineTop` candidates in closed loop on `base.refineSeeds` (kept
   /// apart from evalSeeds) and rank them with the rest.
   int refineTop = 0;
