@@ -84,6 +84,7 @@ void fastFor(Recipe& r) {
     r.shapeReward = true;
     r.residualLaw = sim::kDelFlyFlightPd, r.residualName = "the flight PD (examples/delfly_pd.law)";
     r.learningScenario = Recipe::LearningScenario{sim::DelFly::Task::C, {0.3, 1.0, 1}};
+    r.marginScenarios = {{sim::DelFly::Task::B, {0.4, 1.0, 3}}};
     // The acceptance table; task C nominal also gets success against the start.
     r.scenarios = {
         {"task B", sim::DelFly::Task::B, {}, false},
@@ -95,6 +96,9 @@ void fastFor(Recipe& r) {
     r.rolloutEpisodes = 20;
     r.rankSeeds = {2000, 2049}, r.refineSeeds = {1000, 1049};
     r.refineTop = 2, r.refineEvaluations = 1500, r.maxTerms = 32;
+    // Eleven refits, each refined on two scenarios, would take the sweep alone ten minutes at
+    // the least budget that still quantises every coefficient in closed loop.
+    r.sweepRefines = false;
     r.maxDsps = 8; // the UP5K's SB_MAC16s, both outputs, at II = 1
     break;
   }
@@ -154,6 +158,17 @@ sim::PlantSetup Recipe::learningPlant() const {
   return p;
 }
 
+std::vector<sim::PlantSetup> Recipe::marginPlants() const {
+  std::vector<sim::PlantSetup> out;
+  for (const LearningScenario& m : marginScenarios) {
+    sim::PlantSetup p = plant;
+    p.delflyTask = m.task;
+    p.delflyScenario = m.scenario;
+    out.push_back(p);
+  }
+  return out;
+}
+
 Json plantJson(const sim::PlantSetup& p) {
   const sim::DelFlyScenario& sc = p.delflyScenario;
   return {{"task", sim::taskName(p.delflyTask)},
@@ -171,6 +186,12 @@ Json stageOptions(const Recipe& r, const std::string& stage) {
   if (r.learningScenario &&
       (stage == "train" || stage == "rollout" || stage == "distill" || stage == "sweep"))
     j["learning_plant"] = plantJson(r.learningPlant());
+  if (!r.marginScenarios.empty() && (stage == "distill" || stage == "sweep")) {
+    Json margins = Json::array();
+    for (const sim::PlantSetup& p : r.marginPlants())
+      margins.push_back(plantJson(p));
+    j["margin_plants"] = margins;
+  }
   if (stage == "train") {
     j["residual"] = r.residualLaw;
     j["residual_range"] = r.residualRange;
@@ -215,6 +236,7 @@ Json stageOptions(const Recipe& r, const std::string& stage) {
     j["saturation_aware"] = r.saturationAware;
     j["refine_seeds"] = r.refineSeeds.text();
     j["refine_evaluations"] = r.refineEvaluations;
+    j["refines"] = r.sweepRefines;
     j["report_seeds"] = r.reportSeeds.text();
   } else if (stage == "thesis") {
     j["tables"] = r.thesisTables;

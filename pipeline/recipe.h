@@ -41,6 +41,10 @@ struct Recipe {
   std::optional<LearningScenario> learningScenario;
   /// `plant`, or `plant` with the learning scenario.
   sim::PlantSetup learningPlant() const;
+  /// Harder scenarios the student's ranking and refinement also score on, beside the learning
+  /// one (sindy::DistillOptions::marginPlants): a stability margin.
+  std::vector<LearningScenario> marginScenarios;
+  std::vector<sim::PlantSetup> marginPlants() const;
 
   // scenarios: every controller on each of these (at `plant`'s control rate), beside the
   // baseline law (its text); none for most plants.
@@ -88,6 +92,9 @@ struct Recipe {
   // sweep: the winner refitted at other SBQ ranges (PTQ and QAT) and port precisions
   std::vector<std::string> sweepRanges{"-8:7", "-6:7", "-6:3", "-3:3", "-2:2"};
   std::vector<int> sweepFracBits{3, 4, 6, 8, 10, 12};
+  /// A refined winner's refits are refined too; false where that takes too long (the DelFly's,
+  /// a minute a point): the refits are then the fit alone, and the report says so.
+  bool sweepRefines = true;
 
   // eval, cosim, sweep: every reported number is over these
   SeedRange reportSeeds{0, 999};

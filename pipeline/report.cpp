@@ -141,6 +141,22 @@ Json buildSummary(const ReportInputs& in) {
                    {"fits", base.value("fits", true)}};
   for (const char* metric : {"success_rate", "settling_time_median"})
     if (in.cosim.contains(metric)) s[std::string("student_rtl_") + metric] = in.cosim[metric];
+  // The acceptance scenarios (the DelFly's): each one's success for the RTL student and the
+  // baseline law, the numbers the verdict quotes.
+  if (!in.scenarios.value("scenarios", Json::array()).empty()) {
+    Json rows = Json::array();
+    for (const auto& sc : in.scenarios["scenarios"]) {
+      const Json& rtl = sc["controllers"]["rtl"];
+      const Json& base = sc["controllers"]["baseline"];
+      rows.push_back({{"name", sc["name"]},
+                      {"rtl_success_rate", rtl["success_rate"]},
+                      {"rtl_settling_time_median", rtl["settling_time_median"]},
+                      {"baseline_success_rate", base["success_rate"]},
+                      {"baseline_settling_time_median", base["settling_time_median"]},
+                      {"rtl_equals_fixed", sc["rtl_equals_fixed"]}});
+    }
+    s["scenarios"] = {{"baseline", in.scenarios.value("baseline", "")}, {"rows", rows}};
+  }
   if (in.thesis.value("tables", false))
     s["thesis"] = {{"tables", "thesis/thesis.json"},
                    {"thesis_teacher", in.thesis["table3"]["thesis_teacher"]},
@@ -164,6 +180,28 @@ std::string verdictText(const Json& s) {
   std::string dsp = s["dsp_available"].is_null() ? fmt::format("{} DSPs", s["dsp"].get<int>())
                                                  : fmt::format("{} of {} DSPs", s["dsp"].get<int>(),
                                                                s["dsp_available"].get<int>());
+  if (s.contains("scenarios")) {
+    // A success-rate task (the DelFly): its returns are tiny and say little; quote the success
+    // on each acceptance scenario against the baseline's.
+    std::string rows, baseline = s["scenarios"]["baseline"].get<std::string>();
+    bool exact = s["rtl_equals_fixed"].get<bool>();
+    for (const auto& row : s["scenarios"]["rows"]) {
+      rows +=
+          fmt::format("{}{:.1f} % of {} ({} {:.1f} %)", rows.empty() ? "" : ", ",
+                      100 * row["rtl_success_rate"].get<double>(), row["name"].get<std::string>(),
+                      baseline, 100 * row["baseline_success_rate"].get<double>());
+      exact = exact && row["rtl_equals_fixed"].get<bool>();
+    }
+    return fmt::format(
+        "{} ({} preset, {}): the {}-term {} student of the {} teacher, as RTL, succeeds in {} "
+        "over seeds {}; the RTL equals the fixed-point model {}, on {}, {:.0f} logic cells, {}, "
+        "{} cycles of latency.",
+        s["env"].get<std::string>(), s["preset"].get<std::string>(), s["target"].get<std::string>(),
+        s["terms"].get<int>(), s["coefficients"].get<std::string>(), algo, rows,
+        s["report_seeds"].get<std::string>(), exact ? "on every step" : "NOT on every step", dsp,
+        s["logic_cells"].is_null() ? 0.0 : s["logic_cells"].get<double>(), fmax,
+        s["latency_cycles"].get<int>());
+  }
   return fmt::format(
       "{} ({} preset, {}): the {} teacher scores {:.1f} over seeds {}; its {}-term {} student "
       "scores {:.1f} in floating point and {:.1f} as RTL ({:+.1f} against the teacher; the RTL "

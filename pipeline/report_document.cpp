@@ -149,22 +149,39 @@ void sweepSection(Document& doc, const ReportInputs& in,
       s["library"].get<std::string>(), s["threshold"].get<double>(),
       s["refined"].get<bool>()
           ? fmt::format(", refined with {} evaluations", s["refine_evaluations"].get<int>())
+      : s.value("winner_refined", false)
+          ? "; the refits are the fit alone, not refined in closed loop as the winner was"
           : "",
       s["seeds"].get<std::string>(), num(s["float_return"])));
+  // A plant with a success rate (the DelFly) gets it beside each return.
+  bool success = s.contains("float_success") && !s["float_success"].is_null();
   Table t;
   t.header = {"SBQ exponents", "PTQ terms", "PTQ return", "QAT terms", "QAT return"};
-  t.numeric = {false, true, true, true, true};
-  for (const auto& row : s["sbq_ranges"])
-    t.rows.push_back({"[" + row["range"].get<std::string>() + "]", num(row["ptq"]["terms"], 0),
-                      num(row["ptq"]["return"]), num(row["qat"]["terms"], 0),
-                      num(row["qat"]["return"])});
+  if (success)
+    t.header = {"SBQ exponents", "PTQ terms",  "PTQ return", "PTQ success",
+                "QAT terms",     "QAT return", "QAT success"};
+  t.numeric = std::vector<bool>(t.header.size(), true);
+  t.numeric[0] = false;
+  for (const auto& row : s["sbq_ranges"]) {
+    std::vector<std::string> cells{"[" + row["range"].get<std::string>() + "]"};
+    for (const char* kind : {"ptq", "qat"}) {
+      const Json& p = row[kind];
+      cells.push_back(num(p["terms"], 0));
+      cells.push_back(num(p["return"]));
+      if (success) cells.push_back(percent(p.value("success", Json())));
+    }
+    t.rows.push_back(cells);
+  }
   doc.table(t);
   if (figs.count("sweep_sbq")) doc.image(figs.at("sweep_sbq").file, figs.at("sweep_sbq").caption);
   Table b;
   b.header = {"port fraction bits", "return"};
-  b.numeric = {true, true};
-  for (const auto& row : s["port_bits"])
+  if (success) b.header.push_back("success");
+  b.numeric = std::vector<bool>(b.header.size(), true);
+  for (const auto& row : s["port_bits"]) {
     b.rows.push_back({std::to_string(row["frac_bits"].get<int>()), num(row["return"])});
+    if (success) b.rows.back().push_back(percent(row.value("success", Json())));
+  }
   b.caption = "'-': the port cannot hold the input range at that precision in 16 bits.";
   doc.table(b);
   if (figs.count("sweep_bits"))
@@ -204,11 +221,18 @@ void hardwareSection(Document& doc, const ReportInputs& in, const Json& s,
   t.rows.push_back({"Fmax [MHz]", num(s["fmax_mhz"]), num(base.value("fmax_mhz", Json()))});
   t.rows.push_back({"latency [cycles]", std::to_string(s["latency_cycles"].get<int>()), "-"});
   t.rows.push_back({"latency at Fmax [us]", num(s["latency_us_at_fmax"], 3), "-"});
-  if (!s["control_period_s"].is_null() && !s["latency_us_at_fmax"].is_null())
-    t.rows.push_back({"latency / control period",
-                      fmt::format("{:.2g}", s["latency_us_at_fmax"].get<double>() * 1e-6 /
-                                                s["control_period_s"].get<double>()),
-                      "-"});
+  if (!s["control_period_s"].is_null() && !s["latency_us_at_fmax"].is_null()) {
+    // The run's control rate; the DelFly's flight code also runs at 500 Hz, so both are shown.
+    double latency = s["latency_us_at_fmax"].get<double>() * 1e-6;
+    double hz = 1 / s["control_period_s"].get<double>();
+    std::vector<double> rates{hz};
+    if (in.recipe.env == sim::EnvId::DelFly)
+      for (double other : {200.0, 500.0})
+        if (std::abs(other - hz) > 1e-9) rates.push_back(other);
+    for (double rate : rates)
+      t.rows.push_back({fmt::format("latency / control period at {:g} Hz", rate),
+                        fmt::format("{:.2g} %", 100 * latency * rate), "-"});
+  }
   t.rows.push_back({"error_bound (proven)", sci(s["error_bound"]), "-"});
   t.rows.push_back({"worst error seen by verify", sci(s["max_observed_error"]), "-"});
   t.rows.push_back({"coeff_error (proven)", sci(in.design["coeff_error"]), "-"});

@@ -15,29 +15,45 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// The trajectory tables' quantities after mode and step: the observations, then the actions.
+struct Quantities {
+  std::vector<std::string> names, units;
+};
+
+Quantities trajectoryQuantities(sim::EnvId env) {
+  Quantities q{sim::observationNames(env), sim::observationUnits(env)};
+  for (const auto& n : sim::actionNames(env))
+    q.names.push_back(n);
+  for (const auto& u : sim::actionUnits(env))
+    q.units.push_back(u);
+  return q;
+}
+
+/// Quantity `c` of `table` (a trajectory table: mode, step, quantities) against `x`, for the
+/// teacher and the student in float and as RTL.
+sim::PlotPanel controllersPanel(const std::string& table, const std::string& x, const Quantities& q,
+                                size_t c) {
+  std::string y = std::to_string(c + 3);
+  sim::PlotPanel panel{sim::quantityLabel(q.names[c], q.units[c]), {}};
+  panel.curves.push_back({table, x, y, "teacher", "teacher", "#000000", false});
+  panel.curves.push_back({table, x, y, "student, float", "float", "#D55E00", true});
+  panel.curves.push_back({table, x, y, "student, RTL", "rtl", "#0072B2", false});
+  return panel;
+}
+
 /// One episode of the teacher, the float student and the RTL student: a panel per observation
 /// and action, from the joined trajectory table (mode, step, observations, actions, reward).
 sim::Figure trajectoryFigure(const ReportInputs& in) {
   sim::EnvId env = in.recipe.env;
-  std::vector<std::string> names = sim::observationNames(env), units = sim::observationUnits(env);
-  for (const auto& n : sim::actionNames(env))
-    names.push_back(n);
-  for (const auto& u : sim::actionUnits(env))
-    units.push_back(u);
+  Quantities q = trajectoryQuantities(env);
   sim::Figure fig;
   fig.title = fmt::format("{}: one episode (reset seed {})", sim::envName(env),
                           in.recipe.reportSeeds.first);
   fig.xlabel = in.controlPeriod > 0 ? "time [s]" : "control step [-]";
   fig.data["$trajectory"] = in.trajectoryCsv;
   std::string x = in.controlPeriod > 0 ? fmt::format("$2*{}", in.controlPeriod) : "2";
-  for (size_t c = 0; c < names.size(); ++c) {
-    std::string y = std::to_string(c + 3);
-    sim::PlotPanel panel{sim::quantityLabel(names[c], units[c]), {}};
-    panel.curves.push_back({"$trajectory", x, y, "teacher", "teacher", "#000000", false});
-    panel.curves.push_back({"$trajectory", x, y, "student, float", "float", "#D55E00", true});
-    panel.curves.push_back({"$trajectory", x, y, "student, RTL", "rtl", "#0072B2", false});
-    fig.panels.push_back(panel);
-  }
+  for (size_t c = 0; c < q.names.size(); ++c)
+    fig.panels.push_back(controllersPanel("$trajectory", x, q, c));
   return fig;
 }
 
@@ -45,12 +61,7 @@ sim::Figure trajectoryFigure(const ReportInputs& in) {
 /// teacher, the student (float and RTL) and the baseline, from one start.
 sim::Figure recoveryFigure(const ReportInputs& in, const std::string& csv) {
   const Json& rec = in.scenarios["recovery"];
-  sim::EnvId env = in.recipe.env;
-  std::vector<std::string> names = sim::observationNames(env), units = sim::observationUnits(env);
-  for (const auto& n : sim::actionNames(env))
-    names.push_back(n);
-  for (const auto& u : sim::actionUnits(env))
-    units.push_back(u);
+  Quantities q = trajectoryQuantities(in.recipe.env);
   sim::Figure fig;
   fig.title = fmt::format(
       "a hard recovery, {} (seed {}): theta0 {:.1f} deg, q0 {:.2f} rad/s, u0 {:.2f}, w0 {:.2f} m/s",
@@ -64,12 +75,9 @@ sim::Figure recoveryFigure(const ReportInputs& in, const std::string& csv) {
   // Pitch error, rate, altitude error, dihedral, flapping-frequency offset (the velocities are
   // in the episode table; they are not what the recovery is about).
   for (size_t c : {size_t{0}, size_t{1}, size_t{4}, size_t{5}, size_t{6}}) {
-    std::string y = std::to_string(c + 3);
-    sim::PlotPanel panel{sim::quantityLabel(names[c], units[c]), {}};
-    panel.curves.push_back({"$recovery", x, y, "teacher", "teacher", "#000000", false});
-    panel.curves.push_back({"$recovery", x, y, "student, float", "float", "#D55E00", true});
-    panel.curves.push_back({"$recovery", x, y, "student, RTL", "rtl", "#0072B2", false});
-    panel.curves.push_back({"$recovery", x, y, baseline, "baseline", "#009E73", false});
+    sim::PlotPanel panel = controllersPanel("$recovery", x, q, c);
+    panel.curves.push_back(
+        {"$recovery", x, std::to_string(c + 3), baseline, "baseline", "#009E73", false});
     fig.panels.push_back(panel);
   }
   return fig;

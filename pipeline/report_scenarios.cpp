@@ -7,11 +7,11 @@
 
 namespace shiftlaw::pipeline {
 
-namespace {
-
 std::string percent(const Json& v) {
   return v.is_number() ? fmt::format("{:.1f} %", 100 * v.get<double>()) : "-";
 }
+
+namespace {
 
 std::string fixed(const Json& v, int digits) {
   return v.is_number() ? fmt::format("{:.{}f}", v.get<double>(), digits) : "-";

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -111,17 +112,28 @@ void publish(const StageCache& cache) {
 
 } // namespace
 
+namespace {
+
+/// A return for a progress line: one decimal when it is large (the pendulum's -142.7), three
+/// significant digits when it is small (the DelFly's -0.0426, which one decimal shows as -0.0).
+std::string returnText(double v) {
+  return std::abs(v) >= 10 ? fmt::format("{:.1f}", v) : fmt::format("{:.3g}", v);
+}
+
+} // namespace
+
 std::string factsLine(const std::string& stage, const Facts& f) {
   auto d = [&](const char* key) { return f.value(key, 0.0); };
+  auto ret = [&](const char* key) { return returnText(d(key)); };
   auto i = [&](const char* key) { return f.value(key, 0); };
   if (stage == "train")
-    return fmt::format("teacher {} (selection mean {:.1f})", f.value("teacher", ""),
-                       d("select_mean"));
+    return fmt::format("teacher {} (selection mean {})", f.value("teacher", ""),
+                       ret("select_mean"));
   if (stage == "rollout")
-    return fmt::format("{} episodes, mean return {:.1f}", i("episodes"), d("mean_return"));
+    return fmt::format("{} episodes, mean return {}", i("episodes"), ret("mean_return"));
   if (stage == "distill")
-    return fmt::format("{} candidates; the best has {} terms, return {:.1f}", i("candidates"),
-                       i("terms"), d("rank_return"));
+    return fmt::format("{} candidates; the best has {} terms, return {}", i("candidates"),
+                       i("terms"), ret("rank_return"));
   if (stage == "compile")
     return fmt::format("{} DSP multiplies, latency {} cycles, error_bound {:.3g}", i("dsp_mults"),
                        i("latency_cycles"), d("error_bound"));
@@ -135,11 +147,11 @@ std::string factsLine(const std::string& stage, const Facts& f) {
                                          : std::string("not placed"),
                        i("baseline_dsps"));
   if (stage == "cosim")
-    return fmt::format("RTL == fixed point on {} episodes, mean {:.1f}", i("episodes"),
-                       d("rtl_mean"));
+    return fmt::format("RTL == fixed point on {} episodes, mean {}", i("episodes"),
+                       ret("rtl_mean"));
   if (stage == "eval")
-    return fmt::format("teacher {:.1f}, float student {:.1f}", d("teacher_mean"),
-                       d("student_float_mean"));
+    return fmt::format("teacher {}, float student {}", ret("teacher_mean"),
+                       ret("student_float_mean"));
   if (stage == "scenarios") {
     if (i("scenarios") == 0) return "none for this plant";
     std::string text;
@@ -153,9 +165,8 @@ std::string factsLine(const std::string& stage, const Facts& f) {
   }
   if (stage == "sweep")
     return fmt::format("{} points; unquantised {}", i("points"),
-                       f.value("float_return", Facts()).is_number()
-                           ? fmt::format("{:.1f}", d("float_return"))
-                           : std::string("n/a"));
+                       f.value("float_return", Facts()).is_number() ? ret("float_return")
+                                                                    : std::string("n/a"));
   if (stage == "thesis") {
     if (!f.value("tables", false)) return "not in this preset (--preset thesis)";
     auto best = [&](const char* k) {

@@ -31,6 +31,7 @@ sindy::DistillOptions baseOptions(const StageContext& c) {
   d.quant = Quantizer::parse(r.quant, Quantizer::Flag::Quant);
   d.env = r.env;
   d.plant = r.learningPlant(); // refinement, ranking; the sweep's returns are on r.plant
+  d.marginPlants = r.marginPlants();
   d.saturationAware = r.saturationAware;
   d.refineSeeds = r.refineSeeds.seeds();
   d.refineEvaluations = r.refineEvaluations;
@@ -56,16 +57,35 @@ Facts candidateJson(const sindy::Candidate& k) {
   return j;
 }
 
-/// Mean closed-loop return of a law text in bit-exact fixed point over `seeds`, or NaN when it
-/// does not compile (a port too narrow for its range).
-double fixedReturn(const Recipe& r, const std::string& law, const CompileOptions& co,
-                   const std::vector<uint64_t>& seeds, unsigned threads) {
+/// A law's closed-loop result over the report seeds: the mean return, and the success rate
+/// where the plant has one (the DelFly), else NaN.
+struct LoopResult {
+  double mean = std::numeric_limits<double>::quiet_NaN();
+  double success = std::numeric_limits<double>::quiet_NaN();
+};
+
+LoopResult loopResult(const std::vector<sim::EpisodeRecord>& episodes) {
+  LoopResult out;
+  out.mean = sim::summarize(episodes).mean;
+  if (!episodes.empty() && episodes.front().metrics.count("success")) {
+    double n = 0;
+    for (const auto& e : episodes)
+      n += e.metrics.at("success") > 0;
+    out.success = n / static_cast<double>(episodes.size());
+  }
+  return out;
+}
+
+/// A law text in bit-exact fixed point on `r.plant` over `seeds`; NaNs when it does not compile
+/// (a port too narrow for its range).
+LoopResult fixedResult(const Recipe& r, const std::string& law, const CompileOptions& co,
+                       const std::vector<uint64_t>& seeds, unsigned threads) {
   try {
     CompiledDesign d = compileLawText("sweep.law", law, co);
-    return sim::meanReturn(
-        r.env, r.plant, [&] { return std::make_unique<sim::FixedLaw>(d.tape); }, seeds, threads);
+    return loopResult(sim::evaluateOn(
+        r.env, r.plant, [&] { return std::make_unique<sim::FixedLaw>(d.tape); }, seeds, threads));
   } catch (const UserError&) {
-    return std::numeric_limits<double>::quiet_NaN();
+    return {};
   }
 }
 
@@ -123,7 +143,8 @@ Facts runSweep(const StageContext& c) {
   d.fit.threshold = w["threshold"].get<double>();
   d.fit.alpha = w["alpha"].get<double>();
   d.fit.normalizeColumns = w["normalize_columns"].get<bool>();
-  if (!w["refined"].get<bool>()) d.refineSeeds.clear();
+  bool winnerRefined = w["refined"].get<bool>();
+  if (!winnerRefined || !r.sweepRefines) d.refineSeeds.clear();
   double total = static_cast<double>(2 * r.sweepRanges.size() + r.sweepFracBits.size() + 1);
   double done = 0;
   auto tick = [&](const std::string& what) {
@@ -138,11 +159,13 @@ Facts runSweep(const StageContext& c) {
       q.quant = Quantizer::parse("sbq:" + range, Quantizer::Flag::Quant);
       q.qat = qat;
       // A point that cannot be fitted or compiled is a gap in the sweep, not a failed run.
-      Facts point = {{"terms", Facts()}, {"return", Facts()}};
+      Facts point = {{"terms", Facts()}, {"return", Facts()}, {"success", Facts()}};
       try {
         sindy::DistillResult fit = sindy::distill(q);
         point["terms"] = fit.nonzeros;
-        point["return"] = number(fixedReturn(r, fit.lawText, CompileOptions{}, seeds, c.threads));
+        LoopResult loop = fixedResult(r, fit.lawText, CompileOptions{}, seeds, c.threads);
+        point["return"] = number(loop.mean);
+        point["success"] = number(loop.success);
       } catch (const UserError& e) {
         c.log << fmt::format("sweep: sbq:{} {}: {}\n", range, qat ? "QAT" : "PTQ", e.what());
       }
@@ -156,14 +179,15 @@ Facts runSweep(const StageContext& c) {
   for (int f : r.sweepFracBits) {
     CompileOptions co;
     co.fracBits = f;
+    LoopResult loop = fixedResult(r, law, co, seeds, c.threads);
     bits.push_back(
-        {{"frac_bits", f}, {"return", number(fixedReturn(r, law, co, seeds, c.threads))}});
+        {{"frac_bits", f}, {"return", number(loop.mean)}, {"success", number(loop.success)}});
     tick(fmt::format("{} fraction bits", f));
   }
   // The same recipe unquantised, in floating point: what quantisation is measured against.
   sindy::DistillOptions plain = d;
   plain.quant = Quantizer{};
-  double floatReturn = std::numeric_limits<double>::quiet_NaN();
+  LoopResult floatLoop;
   int floatTerms = 0;
   try {
     sindy::DistillResult fit = sindy::distill(plain);
@@ -172,12 +196,12 @@ Facts runSweep(const StageContext& c) {
     CompileOptions loose;
     loose.maxError = 1e6;
     CompiledDesign floatLaw = compileLawText("float.law", fit.lawText, loose);
-    floatReturn = sim::meanReturn(
+    floatLoop = loopResult(sim::evaluateOn(
         r.env, r.plant,
         [&] {
           return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(floatLaw.law, false));
         },
-        seeds, c.threads);
+        seeds, c.threads));
   } catch (const UserError& e) {
     c.log << "sweep: unquantised: " << e.what() << "\n";
   }
@@ -187,15 +211,17 @@ Facts runSweep(const StageContext& c) {
   doc["library"] = d.library;
   doc["threshold"] = d.fit.threshold;
   doc["refined"] = !d.refineSeeds.empty();
+  doc["winner_refined"] = winnerRefined;
   doc["refine_evaluations"] = d.refineEvaluations;
-  doc["float_return"] = number(floatReturn);
+  doc["float_return"] = number(floatLoop.mean);
+  doc["float_success"] = number(floatLoop.success);
   doc["float_terms"] = floatTerms;
   doc["sbq_ranges"] = ranges;
   doc["port_bits"] = bits;
   writeFileAtomic((fs::path(c.work) / "sweep.json").string(), doc.dump(2) + "\n");
   Facts f;
   f["points"] = static_cast<int>(total);
-  f["float_return"] = number(floatReturn);
+  f["float_return"] = number(floatLoop.mean);
   return f;
 }
 

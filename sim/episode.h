@@ -190,6 +190,17 @@ double meanScore(EnvId env, const PlantSetup& setup, MakePolicy&& makePolicy,
   return episodes.empty() ? 0 : total / static_cast<double>(episodes.size());
 }
 
+/// meanScore averaged over several set-ups of one plant, each on the same `seeds` (a search's
+/// objective that weighs a learning scenario and a harder margin scenario alike).
+template <typename MakePolicy>
+double meanScore(EnvId env, const std::vector<PlantSetup>& setups, MakePolicy&& makePolicy,
+                 const std::vector<uint64_t>& seeds, unsigned threads) {
+  double total = 0;
+  for (const PlantSetup& setup : setups)
+    total += meanScore(env, setup, makePolicy, seeds, threads);
+  return setups.empty() ? 0 : total / static_cast<double>(setups.size());
+}
+
 /// Parses "A..B" (inclusive) or a single seed.
 std::vector<uint64_t> parseSeeds(const std::string& text, const std::string& flag = "--seeds");
 

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 using namespace shiftlaw::sim;
@@ -282,6 +283,30 @@ TEST(SearchScore, AnUnsettledDelFlyEpisodeScoresAsAFall) {
   EXPECT_FALSE(e.terminated);
   EXPECT_EQ(e.metrics["success"], 0);
   EXPECT_EQ(searchScore(EnvId::DelFly, e), e.ret - 100);
+}
+
+// A score over several set-ups weighs each alike: the mean of the single set-ups' scores, each
+// on the same seeds (so a margin scenario counts as much as the learning one).
+TEST(SearchScore, SeveralSetUpsAverageTheirScores) {
+  struct Pd {
+    void act(const float* obs, double* action) {
+      action[0] = -0.5105 * obs[0] - 0.0654 * obs[1];
+      action[1] = 4 * obs[4] + 3 * obs[3];
+    }
+  };
+  auto make = [] { return std::make_unique<Pd>(); };
+  std::vector<uint64_t> seeds;
+  for (uint64_t s = 0; s < 40; ++s)
+    seeds.push_back(s);
+  PlantSetup b, c;
+  c.delflyTask = DelFly::Task::C;
+  c.delflyScenario = {0.3, 1.0, 2};
+  double onB = meanScore(EnvId::DelFly, b, make, seeds, 2);
+  double onC = meanScore(EnvId::DelFly, c, make, seeds, 2);
+  EXPECT_LT(onC, onB - 1); // C loses episodes that B does not: the two differ
+  EXPECT_DOUBLE_EQ(meanScore(EnvId::DelFly, std::vector<PlantSetup>{b, c}, make, seeds, 2),
+                   (onB + onC) / 2);
+  EXPECT_DOUBLE_EQ(meanScore(EnvId::DelFly, std::vector<PlantSetup>{c}, make, seeds, 1), onC);
 }
 
 } // namespace

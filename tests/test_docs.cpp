@@ -9,7 +9,8 @@
 // `run` with the default recipe starts from run.fresh's finished run (so it redoes only what its
 // flags change). Other runs (`run --env mountaincar`) run whole.
 //
-// Not run here: `run --preset thesis` (half an hour; docs/tutorial.md gives its numbers), the
+// Not run here: `run --preset thesis` (half an hour) and `run --env delfly` (6 minutes; both
+// have their numbers in docs/tutorial.md, and their stages are tested one by one), the
 // commands another test runs exactly (kRunElsewhere names the test),
 // benchmarks, fuzzers and scripts with their own time budgets (reproduce.md says
 // how long), `ctest` lines (the suite itself), `bash scripts/main.sh` (CI's fresh clone runs
@@ -62,11 +63,14 @@ std::string shortened(std::string command) {
 const std::vector<std::pair<std::string, std::string>> kRunElsewhere{
     {"run --out out/pendulum --target xc7", "RunCached, ChangingTheTargetRedoesCompileOnward"}};
 
-/// False for the commands the file comment leaves out: the thesis preset takes half an hour.
+/// False for the commands the file comment leaves out: the thesis preset takes half an hour,
+/// the DelFly's run 6 minutes.
 bool runsHere(const std::string& command) {
   for (const auto& [text, test] : kRunElsewhere)
     if (command.find(text) != std::string::npos) return false;
-  return command.find("--preset thesis") == std::string::npos;
+  bool delflyRun = command.find(" run ") != std::string::npos &&
+                   command.find("--env delfly") != std::string::npos;
+  return command.find("--preset thesis") == std::string::npos && !delflyRun;
 }
 
 TEST(DocCommands, TheCommandsRunElsewhereAreRunThere) {

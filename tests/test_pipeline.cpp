@@ -182,6 +182,22 @@ TEST(Recipe, ATargetChangesOnlyTheKeysOfCompileAndTheReport) {
     EXPECT_EQ(upstreamOf(stage), std::vector<std::string>{"compile"}) << stage;
 }
 
+// The DelFly's student is scored on a margin scenario beside the learning one; changing it redoes
+// the student's stages and nothing upstream of them.
+TEST(Recipe, TheDelFlysMarginScenarioKeysOnlyTheStudentsStages) {
+  Recipe a = recipeFor(sim::EnvId::DelFly, "fast"), b = a;
+  ASSERT_EQ(a.marginPlants().size(), 1u);
+  sim::PlantSetup m = a.marginPlants()[0];
+  EXPECT_GT(m.delflyScenario.delay, a.learningPlant().delflyScenario.delay);
+  EXPECT_EQ(m.delflyControlHz, a.plant.delflyControlHz); // at the run's control rate
+  b.marginScenarios.clear();
+  for (const std::string& stage : stageNames()) {
+    bool differs = stageOptions(a, stage) != stageOptions(b, stage);
+    EXPECT_EQ(differs, stage == "distill" || stage == "sweep") << stage;
+  }
+  EXPECT_TRUE(recipeFor(sim::EnvId::Pendulum, "fast").marginPlants().empty());
+}
+
 TEST(Recipe, UnknownPresetsAreUserErrors) {
   EXPECT_THROW(recipeFor(sim::EnvId::Pendulum, "quick"), UserError);
   for (const char* preset : {"fast", "zoo", "thesis"})
@@ -212,6 +228,37 @@ TEST(Report, CoefficientsAsSignedPowersOfTwo) {
   EXPECT_EQ(signedDigitForm(0.75), "2^0 - 2^-2");
   EXPECT_EQ(signedDigitForm(5), "2^2 + 2^0");
   EXPECT_EQ(signedDigitForm(0), "0");
+}
+
+// A run with acceptance scenarios (the DelFly's) says how often the RTL student succeeds on each,
+// beside the baseline; one scenario whose RTL left the fixed-point model says so.
+TEST(Report, TheVerdictOfARunWithScenariosQuotesSuccessRates) {
+  Json s = {{"env", "delfly"},           {"preset", "fast"},
+            {"target", "ice40up5k"},     {"teacher_algo", "sac"},
+            {"report_seeds", "0..999"},  {"terms", 13},
+            {"coefficients", "sbq"},     {"rtl_equals_fixed", true},
+            {"rtl_minus_teacher", 0.01}, {"dsp", 5},
+            {"dsp_available", 8},        {"logic_cells", 900.0},
+            {"fmax_mhz", 38.25},         {"latency_cycles", 10}};
+  Json rows = Json::array();
+  rows.push_back({{"name", "task B"},
+                  {"rtl_success_rate", 1.0},
+                  {"baseline_success_rate", 0.995},
+                  {"rtl_equals_fixed", true}});
+  rows.push_back({{"name", "task C"},
+                  {"rtl_success_rate", 0.916},
+                  {"baseline_success_rate", 0.898},
+                  {"rtl_equals_fixed", true}});
+  s["scenarios"] = {{"baseline", "flight PD"}, {"rows", rows}};
+  std::string v = verdictText(s);
+  EXPECT_NE(v.find("100.0 % of task B (flight PD 99.5 %), 91.6 % of task C (flight PD 89.8 %)"),
+            std::string::npos)
+      << v;
+  EXPECT_NE(v.find("13-term sbq student of the SAC teacher"), std::string::npos) << v;
+  EXPECT_NE(v.find("equals the fixed-point model on every step, on 5 of 8 DSPs"), std::string::npos)
+      << v;
+  s["scenarios"]["rows"][1]["rtl_equals_fixed"] = false;
+  EXPECT_NE(verdictText(s).find("NOT on every step"), std::string::npos);
 }
 
 } // namespace

@@ -389,12 +389,22 @@ void crossValidate(const DistillOptions& o, const Dataset& data, const MatrixXd&
   }
 }
 
+} // namespace
+
+std::vector<sim::PlantSetup> DistillOptions::scoredPlants() const {
+  std::vector<sim::PlantSetup> all{plant};
+  all.insert(all.end(), marginPlants.begin(), marginPlants.end());
+  return all;
+}
+
+namespace {
+
 /// The closed-loop refinement of the fitted support (refine.h); what the law holds after.
 void refine(const DistillOptions& o, DistillResult& r) {
   if (!o.env) userError(nullptr, {}, "E-usage", "--refine-seeds tunes in closed loop: give --env");
   RefineOptions ro;
   ro.env = *o.env;
-  ro.plant = o.plant;
+  ro.plants = o.scoredPlants();
   ro.seeds = o.refineSeeds;
   ro.globalEvaluations = o.refineEvaluations;
   ro.quant = o.quant;

@@ -37,7 +37,13 @@ struct DistillOptions {
   bool qat = false;
   std::optional<sim::EnvId> env; ///< for the law's input and output ranges
   sim::PlantSetup plant;         ///< how `env` runs in closed loop (refine, search, DAgger)
-  double testFraction = 0.2;     ///< the last episodes, held out
+  /// More set-ups the closed-loop score (the search's ranking, the refinement) averages over
+  /// beside `plant`: harder ones (a longer delay), so the student keeps a stability margin that
+  /// `plant` on a few dozen training seeds would not show.
+  std::vector<sim::PlantSetup> marginPlants;
+  /// `plant`, then `marginPlants`.
+  std::vector<sim::PlantSetup> scoredPlants() const;
+  double testFraction = 0.2; ///< the last episodes, held out
   /// > 1: K-fold cross-validation over the fitting episodes (contiguous groups of episodes;
   /// each fold refitted on the others with the same settings, no refinement).
   int folds = 0;

@@ -33,10 +33,10 @@ double polynomialScore(sim::EnvId env, const Library& library, const MatrixXd& c
                        const std::vector<std::pair<double, double>>& inputRanges,
                        const std::vector<std::pair<double, double>>& targetRanges,
                        const std::vector<uint64_t>& seeds, unsigned threads,
-                       const sim::PlantSetup& plant) {
+                       const std::vector<sim::PlantSetup>& plants) {
   const sim::FloatLaw law = studentLaw(library, coef, inputRanges, targetRanges);
   return sim::meanScore(
-      env, plant, [&] { return std::make_unique<sim::FloatLaw>(law); }, seeds, threads);
+      env, plants, [&] { return std::make_unique<sim::FloatLaw>(law); }, seeds, threads);
 }
 
 namespace {
@@ -78,7 +78,7 @@ struct Objective {
     apply(x);
     ++evaluations;
     return polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
-                           o.plant);
+                           o.plants);
   }
 };
 
@@ -103,7 +103,7 @@ double tune(Objective& obj, int globalBudget, int localBudget, std::optional<dou
   double best = known && !moved
                     ? *known
                     : polynomialScore(obj.o.env, obj.library, obj.coef, obj.inputRanges,
-                                      obj.targetRanges, obj.o.seeds, obj.o.threads, obj.o.plant);
+                                      obj.targetRanges, obj.o.seeds, obj.o.threads, obj.o.plants);
   if (x.empty()) return best;
   auto run = [&](nlopt::algorithm algorithm, int budget, const std::vector<double>& step) {
     if (budget <= 0) return;
@@ -152,14 +152,14 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
   double reach = o.bound > 0 ? o.bound : 128.0;
   if (o.quant.enabled()) reach = o.bound > 0 ? std::min(o.bound, o.quant(1e12)) : o.quant(1e12);
   Objective obj{library, coef, free, inputRanges, targetRanges, o, reach};
-  r.before =
-      polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads, o.plant);
+  r.before = polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
+                             o.plants);
   r.afterFloat = tune(obj, o.globalEvaluations, o.localEvaluations, r.before);
   r.after = r.afterFloat;
   if (o.quant.enabled() && !o.qat) { // post-training: round the refined coefficients
     obj.coef = quantizeAll(obj.coef, o.quant);
     r.after = polynomialScore(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
-                              o.threads, o.plant);
+                              o.threads, o.plants);
   } else if (o.quant.enabled()) {
     // Closed-loop QAT: freeze the largest (scaled) coefficient at its quantised value, retune
     // the rest, repeat.
@@ -184,7 +184,7 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
         if (!tried.insert(v).second) continue;
         obj.coef(t, f) = v;
         double ret = polynomialScore(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
-                                     o.threads, o.plant);
+                                     o.threads, o.plants);
         ++obj.evaluations;
         if (ret > bestReturn) bestReturn = ret, bestValue = v;
       }

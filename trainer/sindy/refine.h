@@ -25,7 +25,8 @@ namespace shiftlaw::sindy {
 
 struct RefineOptions {
   sim::EnvId env = sim::EnvId::Pendulum;
-  sim::PlantSetup plant;
+  /// The set-ups the score averages over, each on `seeds` (sim::meanScore).
+  std::vector<sim::PlantSetup> plants{sim::PlantSetup{}};
   std::vector<uint64_t> seeds;  ///< training episodes (keep them apart from the report seeds)
   int globalEvaluations = 2000; ///< global search (CRS2) of the float coefficients
   int localEvaluations = 400;   ///< local polish (Subplex)
@@ -52,12 +53,12 @@ sim::FloatLaw studentLaw(const Library& library, const Eigen::MatrixXd& coef,
 
 /// The mean closed-loop search score (sim::searchScore: the return, and for the DelFly an
 /// unsettled episode counted as a fall) of the polynomial (clamped inputs, clipped outputs, in
-/// double) over `seeds`.
+/// double) over `seeds`, averaged over `plants`.
 double polynomialScore(sim::EnvId env, const Library& library, const Eigen::MatrixXd& coef,
                        const std::vector<std::pair<double, double>>& inputRanges,
                        const std::vector<std::pair<double, double>>& targetRanges,
                        const std::vector<uint64_t>& seeds, unsigned threads,
-                       const sim::PlantSetup& plant = {});
+                       const std::vector<sim::PlantSetup>& plants = {sim::PlantSetup{}});
 
 RefineResult refineClosedLoop(const Library& library, const Eigen::MatrixXd& coef,
                               const std::vector<std::pair<double, double>>& inputRanges,

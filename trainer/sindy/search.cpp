@@ -6,6 +6,7 @@
 #include "sim/episode.h"
 #include "support/diagnostics.h"
 #include "trainer/sindy/columns.h"
+#include "trainer/sindy/refine.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -65,10 +66,10 @@ std::vector<Candidate> gridPoints(const std::string& grid, const DistillOptions&
             fmt::format("unknown --grid '{}' (thesis, students or quadratic)", grid));
 }
 
-double closedLoop(sim::EnvId env, const sim::PlantSetup& plant, const runtime::Tape& tape,
-                  const std::vector<uint64_t>& seeds, unsigned threads) {
+double closedLoop(sim::EnvId env, const std::vector<sim::PlantSetup>& plants,
+                  const runtime::Tape& tape, const std::vector<uint64_t>& seeds, unsigned threads) {
   return sim::meanScore(
-      env, plant, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
+      env, plants, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
 }
 
 } // namespace
@@ -110,7 +111,7 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
         c.error = fmt::format("{} DSP multiplies > --max-dsps {}", c.multiplies, o.maxDsps);
         return;
       }
-      c.ret = closedLoop(*o.base.env, o.base.plant, design.tape, o.evalSeeds, o.threads);
+      c.ret = closedLoop(*o.base.env, o.base.scoredPlants(), design.tape, o.evalSeeds, o.threads);
       c.ok = std::isfinite(c.ret);
     } catch (const UserError& e) {
       c.error = e.what();
@@ -124,16 +125,21 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
       return a.multiplies < b.multiplies;
     });
   };
-  double done = 0, total = static_cast<double>(candidates.size() + std::max(0, o.refineTop));
+  // Progress counts closed-loop evaluations, so the ETA holds through the refinements: a
+  // candidate is one, a refinement its global and local budgets.
+  const double refineUnits = o.base.refineEvaluations + RefineOptions{}.localEvaluations;
+  double done = 0,
+         total = static_cast<double>(candidates.size()) + std::max(0, o.refineTop) * refineUnits;
   double best = -std::numeric_limits<double>::infinity();
-  auto report = [&](const Candidate& c) {
+  auto bestText = [&] { return std::isfinite(best) ? fmt::format("best {:.1f}", best) : ""; };
+  auto report = [&](const Candidate& c, double units) {
     if (c.ok) best = std::max(best, c.ret);
-    if (o.onProgress)
-      o.onProgress(++done, total, std::isfinite(best) ? fmt::format("best {:.1f}", best) : "");
+    done += units;
+    if (o.onProgress) o.onProgress(done, total, bestText());
   };
   for (Candidate& c : candidates) {
     evaluate(c, false);
-    report(c);
+    report(c, 1);
   }
   rank(candidates);
   if (o.refineTop > 0) {
@@ -144,8 +150,12 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
          ++i) {
       if (!candidates[i].ok) break;
       Candidate c = candidates[i];
+      if (o.onProgress)
+        o.onProgress(
+            done, total,
+            fmt::format("refining {} of {}; {}", refined.size() + 1, o.refineTop, bestText()));
       evaluate(c, true);
-      report(c);
+      report(c, refineUnits);
       refined.push_back(std::move(c));
     }
     candidates.insert(candidates.end(), refined.begin(), refined.end());
