@@ -173,13 +173,19 @@ std::string verdictText(const Json& s) {
   std::string algo = s.value("teacher_algo", "");
   std::transform(algo.begin(), algo.end(), algo.begin(),
                  [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
-  double gap = s["rtl_minus_teacher"].get<double>();
+  std::string run = fmt::format("{} ({} preset, {})", s["env"].get<std::string>(),
+                                s["preset"].get<std::string>(), s["target"].get<std::string>());
   std::string fmax = s["fmax_mhz"].is_null()
                          ? "no Fmax (not placed)"
                          : fmt::format("Fmax {:.1f} MHz", s["fmax_mhz"].get<double>());
   std::string dsp = s["dsp_available"].is_null() ? fmt::format("{} DSPs", s["dsp"].get<int>())
                                                  : fmt::format("{} of {} DSPs", s["dsp"].get<int>(),
                                                                s["dsp_available"].get<int>());
+  // What every verdict ends with: the hardware.
+  std::string hardware =
+      fmt::format("on {}, {:.0f} logic cells, {}, {} cycles of latency.", dsp,
+                  s["logic_cells"].is_null() ? 0.0 : s["logic_cells"].get<double>(), fmax,
+                  s["latency_cycles"].get<int>());
   if (s.contains("scenarios")) {
     // A success-rate task (the DelFly): its returns are tiny and say little; quote the success
     // on each acceptance scenario against the baseline's.
@@ -192,28 +198,21 @@ std::string verdictText(const Json& s) {
                       baseline, 100 * row["baseline_success_rate"].get<double>());
       exact = exact && row["rtl_equals_fixed"].get<bool>();
     }
-    return fmt::format(
-        "{} ({} preset, {}): the {}-term {} student of the {} teacher, as RTL, succeeds in {} "
-        "over seeds {}; the RTL equals the fixed-point model {}, on {}, {:.0f} logic cells, {}, "
-        "{} cycles of latency.",
-        s["env"].get<std::string>(), s["preset"].get<std::string>(), s["target"].get<std::string>(),
-        s["terms"].get<int>(), s["coefficients"].get<std::string>(), algo, rows,
-        s["report_seeds"].get<std::string>(), exact ? "on every step" : "NOT on every step", dsp,
-        s["logic_cells"].is_null() ? 0.0 : s["logic_cells"].get<double>(), fmax,
-        s["latency_cycles"].get<int>());
+    return fmt::format("{}: the {}-term {} student of the {} teacher, as RTL, succeeds in {} over "
+                       "seeds {}; the RTL equals the fixed-point model {}, {}",
+                       run, s["terms"].get<int>(), s["coefficients"].get<std::string>(), algo, rows,
+                       s["report_seeds"].get<std::string>(),
+                       exact ? "on every step" : "NOT on every step", hardware);
   }
   return fmt::format(
-      "{} ({} preset, {}): the {} teacher scores {:.1f} over seeds {}; its {}-term {} student "
-      "scores {:.1f} in floating point and {:.1f} as RTL ({:+.1f} against the teacher; the RTL "
-      "returns equal the fixed-point model's {}), on {}, {:.0f} logic cells, {}, {} cycles of "
-      "latency.",
-      s["env"].get<std::string>(), s["preset"].get<std::string>(), s["target"].get<std::string>(),
-      algo, s["teacher_mean"].get<double>(), s["report_seeds"].get<std::string>(),
+      "{}: the {} teacher scores {:.1f} over seeds {}; its {}-term {} student scores {:.1f} in "
+      "floating point and {:.1f} as RTL ({:+.1f} against the teacher; the RTL returns equal the "
+      "fixed-point model's {}), {}",
+      run, algo, s["teacher_mean"].get<double>(), s["report_seeds"].get<std::string>(),
       s["terms"].get<int>(), s["coefficients"].get<std::string>(),
-      s["student_float_mean"].get<double>(), s["student_rtl_mean"].get<double>(), gap,
-      s["rtl_equals_fixed"].get<bool>() ? "exactly" : "NOT exactly", dsp,
-      s["logic_cells"].is_null() ? 0.0 : s["logic_cells"].get<double>(), fmax,
-      s["latency_cycles"].get<int>());
+      s["student_float_mean"].get<double>(), s["student_rtl_mean"].get<double>(),
+      s["rtl_minus_teacher"].get<double>(),
+      s["rtl_equals_fixed"].get<bool>() ? "exactly" : "NOT exactly", hardware);
 }
 
 Facts runReport(const StageContext& c) {

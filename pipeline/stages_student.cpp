@@ -57,35 +57,18 @@ Facts candidateJson(const sindy::Candidate& k) {
   return j;
 }
 
-/// A law's closed-loop result over the report seeds: the mean return, and the success rate
-/// where the plant has one (the DelFly), else NaN.
-struct LoopResult {
-  double mean = std::numeric_limits<double>::quiet_NaN();
-  double success = std::numeric_limits<double>::quiet_NaN();
-};
-
-LoopResult loopResult(const std::vector<sim::EpisodeRecord>& episodes) {
-  LoopResult out;
-  out.mean = sim::summarize(episodes).mean;
-  if (!episodes.empty() && episodes.front().metrics.count("success")) {
-    double n = 0;
-    for (const auto& e : episodes)
-      n += e.metrics.at("success") > 0;
-    out.success = n / static_cast<double>(episodes.size());
-  }
-  return out;
-}
-
-/// A law text in bit-exact fixed point on `r.plant` over `seeds`; NaNs when it does not compile
-/// (a port too narrow for its range).
-LoopResult fixedResult(const Recipe& r, const std::string& law, const CompileOptions& co,
-                       const std::vector<uint64_t>& seeds, unsigned threads) {
+/// A law text in bit-exact fixed point on `r.plant` over `seeds`; NaN mean and success when it
+/// does not compile (a port too narrow for its range).
+sim::Summary fixedResult(const Recipe& r, const std::string& law, const CompileOptions& co,
+                         const std::vector<uint64_t>& seeds, unsigned threads) {
   try {
     CompiledDesign d = compileLawText("sweep.law", law, co);
-    return loopResult(sim::evaluateOn(
+    return sim::summarize(sim::evaluateOn(
         r.env, r.plant, [&] { return std::make_unique<sim::FixedLaw>(d.tape); }, seeds, threads));
   } catch (const UserError&) {
-    return {};
+    sim::Summary none;
+    none.mean = std::numeric_limits<double>::quiet_NaN();
+    return none;
   }
 }
 
@@ -163,9 +146,9 @@ Facts runSweep(const StageContext& c) {
       try {
         sindy::DistillResult fit = sindy::distill(q);
         point["terms"] = fit.nonzeros;
-        LoopResult loop = fixedResult(r, fit.lawText, CompileOptions{}, seeds, c.threads);
+        sim::Summary loop = fixedResult(r, fit.lawText, CompileOptions{}, seeds, c.threads);
         point["return"] = number(loop.mean);
-        point["success"] = number(loop.success);
+        point["success"] = number(loop.successRate);
       } catch (const UserError& e) {
         c.log << fmt::format("sweep: sbq:{} {}: {}\n", range, qat ? "QAT" : "PTQ", e.what());
       }
@@ -179,15 +162,16 @@ Facts runSweep(const StageContext& c) {
   for (int f : r.sweepFracBits) {
     CompileOptions co;
     co.fracBits = f;
-    LoopResult loop = fixedResult(r, law, co, seeds, c.threads);
+    sim::Summary loop = fixedResult(r, law, co, seeds, c.threads);
     bits.push_back(
-        {{"frac_bits", f}, {"return", number(loop.mean)}, {"success", number(loop.success)}});
+        {{"frac_bits", f}, {"return", number(loop.mean)}, {"success", number(loop.successRate)}});
     tick(fmt::format("{} fraction bits", f));
   }
   // The same recipe unquantised, in floating point: what quantisation is measured against.
   sindy::DistillOptions plain = d;
   plain.quant = Quantizer{};
-  LoopResult floatLoop;
+  sim::Summary floatLoop;
+  floatLoop.mean = std::numeric_limits<double>::quiet_NaN();
   int floatTerms = 0;
   try {
     sindy::DistillResult fit = sindy::distill(plain);
@@ -196,7 +180,7 @@ Facts runSweep(const StageContext& c) {
     CompileOptions loose;
     loose.maxError = 1e6;
     CompiledDesign floatLaw = compileLawText("float.law", fit.lawText, loose);
-    floatLoop = loopResult(sim::evaluateOn(
+    floatLoop = sim::summarize(sim::evaluateOn(
         r.env, r.plant,
         [&] {
           return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(floatLaw.law, false));
@@ -214,7 +198,7 @@ Facts runSweep(const StageContext& c) {
   doc["winner_refined"] = winnerRefined;
   doc["refine_evaluations"] = d.refineEvaluations;
   doc["float_return"] = number(floatLoop.mean);
-  doc["float_success"] = number(floatLoop.success);
+  doc["float_success"] = number(floatLoop.successRate);
   doc["float_terms"] = floatTerms;
   doc["sbq_ranges"] = ranges;
   doc["port_bits"] = bits;

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 #include <thread>
@@ -153,6 +154,9 @@ std::string summaryJson(const std::string& env, const std::string& mode,
                         const std::vector<EpisodeRecord>& episodes);
 struct Summary {
   double mean = 0, std = 0, median = 0, min = 0, max = 0;
+  /// The share of episodes with a "success" metric above 0 (the DelFly's settling, MountainCar's
+  /// goal); NaN for plants without one.
+  double successRate = std::numeric_limits<double>::quiet_NaN();
 };
 Summary summarize(const std::vector<EpisodeRecord>& episodes);
 

@@ -156,6 +156,12 @@ Summary summarize(const std::vector<EpisodeRecord>& episodes) {
   s.median = median(r);
   s.min = *std::min_element(r.begin(), r.end());
   s.max = *std::max_element(r.begin(), r.end());
+  if (episodes.front().metrics.count("success")) {
+    double settled = 0;
+    for (const auto& e : episodes)
+      settled += e.metrics.at("success") > 0;
+    s.successRate = settled / static_cast<double>(episodes.size());
+  }
   return s;
 }
 

@@ -285,6 +285,17 @@ TEST(SearchScore, AnUnsettledDelFlyEpisodeScoresAsAFall) {
   EXPECT_EQ(searchScore(EnvId::DelFly, e), e.ret - 100);
 }
 
+// The success rate is the share of episodes whose "success" metric is set, and absent (NaN) for
+// episodes that have none.
+TEST(SearchScore, TheSummaryCountsSuccessfulEpisodes) {
+  std::vector<EpisodeRecord> episodes(4);
+  for (size_t i = 0; i < episodes.size(); ++i)
+    episodes[i].metrics["success"] = i == 1 ? 0 : 1;
+  EXPECT_DOUBLE_EQ(summarize(episodes).successRate, 0.75);
+  std::vector<EpisodeRecord> plain(3);
+  EXPECT_TRUE(std::isnan(summarize(plain).successRate));
+}
+
 // A score over several set-ups weighs each alike: the mean of the single set-ups' scores, each
 // on the same seeds (so a margin scenario counts as much as the learning one).
 TEST(SearchScore, SeveralSetUpsAverageTheirScores) {
