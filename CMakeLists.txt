@@ -14,6 +14,8 @@ option(SHIFTLAW_WERROR "Treat warnings as errors" OFF)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp)
+# MPFR: correctly rounded sin, cos and tanh for the function tables and verify's reference.
+pkg_check_modules(MPFR REQUIRED IMPORTED_TARGET mpfr)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -70,6 +72,7 @@ add_library(shiftlaw_compiler
   compiler/law/quantizer.cpp
   compiler/law/implement.cpp
   compiler/law/identifiers.cpp
+  compiler/law/functions.cpp
   compiler/ir/ir.cpp
   compiler/ir/verifier.cpp
   compiler/ir/parser.cpp
@@ -81,7 +84,7 @@ add_library(shiftlaw_compiler
   compiler/driver/report.cpp
   compiler/driver/compile.cpp)
 target_include_directories(shiftlaw_compiler PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt
   nlohmann_json::nlohmann_json)
 
 # rtl_templates: the hand-written Verilog and Verilator C++ (the harness shared by verify and
@@ -110,7 +113,7 @@ add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.c
   sim/native_model.cpp sim/rtl_template.cpp sim/verilator_harness.cpp ${RTL_TEMPLATES_CPP}
   synth/synthesize.cpp synth/serial_wrapper.cpp synth/naive_baseline.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
+target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt
   nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
 

@@ -19,7 +19,7 @@ endforeach()
 add_library(shiftlaw_compiler_fuzz STATIC ${all_sources})
 target_include_directories(shiftlaw_compiler_fuzz PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_options(shiftlaw_compiler_fuzz PRIVATE ${sanitize})
-target_link_libraries(shiftlaw_compiler_fuzz PUBLIC PkgConfig::GMPXX fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(shiftlaw_compiler_fuzz PUBLIC PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt nlohmann_json::nlohmann_json)
 
 foreach(dialect Native PySindy Seed)
   string(TOLOWER ${dialect} name)

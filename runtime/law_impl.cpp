@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <stdexcept>
 
 namespace shiftlaw::runtime {
@@ -52,7 +53,39 @@ std::vector<LawPolynomial> polynomialsFrom(const nlohmann::json& j, const char* 
   return polys;
 }
 
+ordered_json functionsJson(const std::vector<LawFunction>& functions) {
+  ordered_json all = ordered_json::array();
+  for (const auto& f : functions)
+    all.push_back({{"function", f.function}, {"argument", polynomialsJson({f.argument})[0]}});
+  return all;
+}
+
+std::vector<LawFunction> functionsFrom(const nlohmann::json& j, const char* key, size_t inputs) {
+  std::vector<LawFunction> out;
+  if (!j.contains(key)) return out; // a polynomial law has none
+  size_t numVars = inputs + j.at(key).size();
+  for (const auto& f : j.at(key)) {
+    LawFunction fn{f.at("function").get<std::string>(), {}};
+    if (fn.function != "sin" && fn.function != "cos" && fn.function != "tanh")
+      throw std::runtime_error("law_impl.json: unknown function '" + fn.function + "'");
+    nlohmann::json wrapped = {{"p", nlohmann::json::array({f.at("argument")})}};
+    fn.argument = polynomialsFrom(wrapped, "p", 1, numVars)[0];
+    // An argument reads only the functions before it.
+    for (const auto& t : fn.argument)
+      for (size_t v = inputs + out.size(); v < t.exponents.size(); ++v)
+        if (t.exponents[v]) throw std::runtime_error("law_impl.json: a function reads a later one");
+    out.push_back(std::move(fn));
+  }
+  return out;
+}
+
 } // namespace
+
+double lawFunctionValue(const std::string& function, double x) {
+  if (function == "sin") return std::sin(x);
+  if (function == "cos") return std::cos(x);
+  return std::tanh(x);
+}
 
 std::string lawImplToJson(const ExpandedLaw& law) {
   ordered_json j;
@@ -64,6 +97,10 @@ std::string lawImplToJson(const ExpandedLaw& law) {
     j["outputs"].push_back({{"name", out.name}, {"lo", out.lo}, {"hi", out.hi}});
   j["polynomials"] = polynomialsJson(law.implemented); // L_impl: what the hardware approximates
   j["requested"] = polynomialsJson(law.requested);     // L: the law as written
+  if (!law.implementedFunctions.empty()) {
+    j["functions"] = functionsJson(law.implementedFunctions);
+    j["requested_functions"] = functionsJson(law.requestedFunctions);
+  }
   return j.dump(1) + "\n";
 }
 
@@ -75,8 +112,12 @@ ExpandedLaw lawImplFromJson(const std::string& text) {
     ExpandedLaw law;
     law.inputs = signalsFrom(j, "inputs");
     law.outputs = signalsFrom(j, "outputs");
-    law.implemented = polynomialsFrom(j, "polynomials", law.outputs.size(), law.inputs.size());
-    law.requested = polynomialsFrom(j, "requested", law.outputs.size(), law.inputs.size());
+    law.implementedFunctions = functionsFrom(j, "functions", law.inputs.size());
+    law.requestedFunctions = functionsFrom(j, "requested_functions", law.inputs.size());
+    if (law.implementedFunctions.size() != law.requestedFunctions.size())
+      throw std::runtime_error("law_impl.json: \"functions\" and \"requested_functions\" differ");
+    law.implemented = polynomialsFrom(j, "polynomials", law.outputs.size(), law.numVars());
+    law.requested = polynomialsFrom(j, "requested", law.outputs.size(), law.numVars());
     return law;
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("law_impl.json: ") + e.what());

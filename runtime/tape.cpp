@@ -58,6 +58,12 @@ void Tape::run(const int64_t* in, int64_t* out, int64_t* s) const {
     case TapeOp::InputSat:
       s[i.dst] = std::clamp(in[i.b], i.imm0, i.imm1);
       break;
+    case TapeOp::Lookup:
+      s[i.dst] = tables[static_cast<size_t>(i.imm0)][static_cast<size_t>(s[i.a] & i.imm1)];
+      break;
+    case TapeOp::LowBits:
+      s[i.dst] = s[i.a] & i.imm0;
+      break;
     }
   }
   for (size_t k = 0; k < outputSlots.size(); ++k)
@@ -65,8 +71,8 @@ void Tape::run(const int64_t* in, int64_t* out, int64_t* s) const {
 }
 
 namespace {
-const char* kOpNames[] = {"input", "const", "add",    "sub",    "neg",     "mul",
-                          "trunc", "sat",   "mulshr", "addimm", "rsubimm", "inputsat"};
+const char* kOpNames[] = {"input", "const",  "add",    "sub",     "neg",      "mul",    "trunc",
+                          "sat",   "mulshr", "addimm", "rsubimm", "inputsat", "lookup", "lowbits"};
 
 nlohmann::json portJson(const PortFormat& p) {
   return {{"name", p.name}, {"width", p.width}, {"frac", p.frac}, {"lo", p.lo},
@@ -100,6 +106,7 @@ std::string tapeToJson(const Tape& tape) {
   for (const auto& i : tape.code)
     code.push_back({kOpNames[static_cast<int>(i.op)], i.dst, i.a, i.b, i.sa, i.sb, i.imm0, i.imm1});
   j["code"] = code;
+  if (!tape.tables.empty()) j["tables"] = tape.tables;
   return j.dump(1) + "\n";
 }
 
@@ -114,6 +121,10 @@ Tape tapeFromJson(const std::string& text) {
     t.outputs.push_back(portFrom(p));
   t.numSlots = j.at("slots").get<uint32_t>();
   t.outputSlots = j.at("output_slots").get<std::vector<uint32_t>>();
+  if (j.contains("tables")) t.tables = j.at("tables").get<std::vector<std::vector<int64_t>>>();
+  for (const auto& table : t.tables)
+    if (table.empty() || (table.size() & (table.size() - 1)) != 0)
+      throw std::runtime_error("a tape table's size is not a power of two");
   for (const auto& row : j.at("code")) {
     TapeInstr i;
     std::string name = row.at(0).get<std::string>();
@@ -137,6 +148,12 @@ Tape tapeFromJson(const std::string& text) {
     if ((i.op == TapeOp::Trunc && (i.imm0 > 63 || i.imm0 < -63)) ||
         (i.op == TapeOp::MulShr && (i.imm0 < 0 || i.imm0 > 63)))
       throw std::runtime_error("tape shift out of range");
+    if (i.op == TapeOp::Lookup &&
+        (i.imm0 < 0 || static_cast<size_t>(i.imm0) >= t.tables.size() ||
+         static_cast<uint64_t>(i.imm1) + 1 != t.tables[static_cast<size_t>(i.imm0)].size()))
+      throw std::runtime_error("tape lookup of a missing table or with the wrong mask");
+    if (i.op == TapeOp::LowBits && (i.imm0 < 0 || (i.imm0 & (i.imm0 + 1)) != 0))
+      throw std::runtime_error("tape lowbits mask is not 2^k - 1");
     t.code.push_back(i);
   }
   if (t.outputSlots.size() != t.outputs.size()) throw std::runtime_error("output count mismatch");

@@ -22,10 +22,13 @@ enum class TapeOp : uint8_t {
   Trunc, ///< imm0 > 0: slot = floor((a + imm1) / 2^imm0); imm0 < 0: slot = a << -imm0
   Sat,   ///< slot = clamp(a, imm0, imm1)
   // Fused forms, emitted by the compiler to save dispatches:
-  MulShr,  ///< slot = floor(a * b / 2^imm0)
-  AddImm,  ///< slot = (a << sa) + imm0
-  RSubImm, ///< slot = imm0 - (a << sa)
-  InputSat ///< slot = clamp(in[b], imm0, imm1)
+  MulShr,   ///< slot = floor(a * b / 2^imm0)
+  AddImm,   ///< slot = (a << sa) + imm0
+  RSubImm,  ///< slot = imm0 - (a << sa)
+  InputSat, ///< slot = clamp(in[b], imm0, imm1)
+  // Function tables (sin, cos, tanh):
+  Lookup, ///< slot = tables[imm0][a & imm1]  (imm1 = the table's size - 1)
+  LowBits ///< slot = a & imm0                 (imm0 = 2^k - 1)
 };
 
 struct TapeInstr {
@@ -45,6 +48,7 @@ struct PortFormat {
 struct Tape {
   std::vector<PortFormat> inputs, outputs;
   std::vector<TapeInstr> code;
+  std::vector<std::vector<int64_t>> tables; ///< read by lookup; each 2^k entries
   std::vector<uint32_t> outputSlots;
   uint32_t numSlots = 0;
 

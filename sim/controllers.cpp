@@ -43,10 +43,44 @@ FloatLaw FloatLaw::fromLawImpl(const runtime::ExpandedLaw& law, bool implemented
     }
     outs.push_back(std::move(p));
   }
-  return FloatLaw(std::move(outs), std::move(ranges));
+  FloatLaw out(std::move(outs), std::move(ranges));
+  std::vector<FloatFunction> functions;
+  for (const auto& f : implemented ? law.implementedFunctions : law.requestedFunctions) {
+    FloatFunction fn{f.function, {}};
+    for (const auto& t : f.argument) {
+      mpq_class c(t.coefficient);
+      c.canonicalize();
+      fn.argument.push_back({c.get_d(), t.exponents});
+    }
+    functions.push_back(std::move(fn));
+  }
+  out.setFunctions(std::move(functions));
+  return out;
+}
+
+void FloatLaw::evaluateWithFunctions(const float* obs, double* action) const {
+  std::vector<double> vars;
+  for (size_t i = 0; i < ranges_.size(); ++i)
+    vars.push_back(std::clamp(static_cast<double>(obs[i]), ranges_[i].first, ranges_[i].second));
+  auto polynomial = [&](const std::vector<FloatPolynomial::Term>& terms) {
+    double sum = 0;
+    for (const auto& t : terms) {
+      double term = t.coefficient;
+      for (size_t v = 0; v < t.exponents.size(); ++v)
+        for (int d = 0; d < t.exponents[v]; ++d)
+          term *= vars[v];
+      sum += term;
+    }
+    return sum;
+  };
+  for (const auto& f : functions_)
+    vars.push_back(runtime::lawFunctionValue(f.function, polynomial(f.argument)));
+  for (size_t k = 0; k < outputs_.size(); ++k)
+    action[k] = std::clamp(polynomial(outputs_[k].terms), outputs_[k].lo, outputs_[k].hi);
 }
 
 void FloatLaw::act(const float* obs, double* action) {
+  if (!functions_.empty()) return evaluateWithFunctions(obs, action);
   size_t stride = static_cast<size_t>(maxDegree_ + 1);
   for (size_t i = 0; i < ranges_.size(); ++i) {
     double x = std::clamp(static_cast<double>(obs[i]), ranges_[i].first, ranges_[i].second);
@@ -67,6 +101,7 @@ void FloatLaw::act(const float* obs, double* action) {
 }
 
 void FloatLaw::evaluate(const float* obs, double* action) const {
+  if (!functions_.empty()) return evaluateWithFunctions(obs, action);
   for (size_t k = 0; k < outputs_.size(); ++k) {
     double sum = 0;
     for (const auto& t : outputs_[k].terms) {

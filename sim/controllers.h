@@ -44,7 +44,19 @@ public:
   size_t numOutputs() const { return outputs_.size(); }
   int clampedInputs(const float* obs) const;
 
+  /// sin/cos/tanh of a polynomial over the inputs and earlier functions (law_impl.json's).
+  struct FloatFunction {
+    std::string function;
+    std::vector<FloatPolynomial::Term> argument;
+  };
+  void setFunctions(std::vector<FloatFunction> functions) { functions_ = std::move(functions); }
+
 private:
+  /// A law with functions: the variables (clamped inputs, then function values), then each
+  /// output over them, the same arithmetic in act() and evaluate().
+  void evaluateWithFunctions(const float* obs, double* action) const;
+
+  std::vector<FloatFunction> functions_;
   std::vector<FloatPolynomial> outputs_;
   std::vector<std::pair<double, double>> ranges_;
   int maxDegree_ = 0;

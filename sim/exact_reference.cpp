@@ -1,12 +1,55 @@
 #include "sim/exact_reference.h"
 
+#include <mpfr.h>
+
 #include <cmath>
 #include <stdexcept>
 
 namespace shiftlaw::sim {
 
+namespace {
+
+constexpr int kRealBits = 512;
+
+/// One MPFR variable, for the evaluation of a law with functions.
+struct Real {
+  mpfr_t v;
+  Real() { mpfr_init2(v, kRealBits); }
+  ~Real() { mpfr_clear(v); }
+  Real(const Real&) = delete;
+  Real& operator=(const Real&) = delete;
+};
+
+} // namespace
+
 ExactReference::ExactReference(const runtime::ExpandedLaw& law,
                                const std::vector<int>& inputFracs) {
+  if (!law.implementedFunctions.empty()) {
+    inputFracs_ = inputFracs;
+    auto terms = [&](const runtime::LawPolynomial& p) {
+      std::vector<RealTerm> out;
+      for (const auto& t : p) {
+        if (t.exponents.size() != law.numVars())
+          throw std::runtime_error("law_impl.json: exponent vector of the wrong length");
+        mpq_class c(t.coefficient);
+        c.canonicalize();
+        out.push_back({t.exponents, c});
+      }
+      return out;
+    };
+    for (const auto& f : law.implementedFunctions)
+      functions_.push_back({f.function, terms(f.argument)});
+    for (size_t k = 0; k < law.outputs.size(); ++k) {
+      realOutputs_.push_back(terms(law.implemented[k]));
+      Output o;
+      o.lo = mpq_class(law.outputs[k].lo);
+      o.hi = mpq_class(law.outputs[k].hi);
+      o.lo.canonicalize();
+      o.hi.canonicalize();
+      outputs_.push_back(std::move(o));
+    }
+    return;
+  }
   for (size_t k = 0; k < law.outputs.size(); ++k) {
     Output o;
     o.lo = mpq_class(law.outputs[k].lo);
@@ -42,7 +85,49 @@ ExactReference::ExactReference(const runtime::ExpandedLaw& law,
   }
 }
 
+double ExactReference::realError(size_t k, const int64_t* xq, int64_t fixedOut, int outFrac) const {
+  size_t n = inputFracs_.size();
+  std::vector<Real> vars(n + functions_.size());
+  for (size_t i = 0; i < n; ++i)
+    mpfr_set_si_2exp(vars[i].v, static_cast<long>(xq[i]), -inputFracs_[i], MPFR_RNDN); // exact
+  Real term, power, sum, c;
+  auto evaluate = [&](const std::vector<RealTerm>& poly, mpfr_t out) {
+    mpfr_set_zero(out, 1);
+    for (const RealTerm& t : poly) {
+      mpfr_set_q(term.v, t.coefficient.get_mpq_t(), MPFR_RNDN);
+      for (size_t v = 0; v < t.exponents.size(); ++v) {
+        if (t.exponents[v] == 0) continue;
+        mpfr_pow_ui(power.v, vars[v].v, static_cast<unsigned long>(t.exponents[v]), MPFR_RNDN);
+        mpfr_mul(term.v, term.v, power.v, MPFR_RNDN);
+      }
+      mpfr_add(out, out, term.v, MPFR_RNDN);
+    }
+  };
+  for (size_t j = 0; j < functions_.size(); ++j) {
+    Real& value = vars[n + j];
+    evaluate(functions_[j].argument, sum.v);
+    if (functions_[j].function == "sin")
+      mpfr_sin(value.v, sum.v, MPFR_RNDN);
+    else if (functions_[j].function == "cos")
+      mpfr_cos(value.v, sum.v, MPFR_RNDN);
+    else
+      mpfr_tanh(value.v, sum.v, MPFR_RNDN);
+  }
+  evaluate(realOutputs_[k], sum.v);
+  const Output& o = outputs_[k];
+  mpfr_set_q(c.v, o.lo.get_mpq_t(), MPFR_RNDD);
+  if (mpfr_less_p(sum.v, c.v)) mpfr_set_q(sum.v, o.lo.get_mpq_t(), MPFR_RNDN);
+  mpfr_set_q(c.v, o.hi.get_mpq_t(), MPFR_RNDU);
+  if (mpfr_greater_p(sum.v, c.v)) mpfr_set_q(sum.v, o.hi.get_mpq_t(), MPFR_RNDN);
+  mpfr_set_si_2exp(c.v, static_cast<long>(fixedOut), -outFrac, MPFR_RNDN); // exact
+  mpfr_sub(c.v, c.v, sum.v, MPFR_RNDN);
+  mpfr_abs(c.v, c.v, MPFR_RNDN);
+  // A few hundred roundings at 512 bits of values below 2^64: far under 2^-400.
+  return std::nextafter(mpfr_get_d(c.v, MPFR_RNDU) + std::ldexp(1.0, -400), INFINITY);
+}
+
 double ExactReference::error(size_t k, const int64_t* xq, int64_t fixedOut, int outFrac) const {
+  if (!functions_.empty()) return realError(k, xq, fixedOut, outFrac);
   const Output& o = outputs_[k];
   mpz_class sum = 0, term, power;
   for (const Term& t : o.terms) {

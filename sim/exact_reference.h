@@ -2,7 +2,9 @@
 //
 // law_impl.json holds each output of L_impl expanded over the raw inputs with dyadic
 // coefficients. At a representable input vector every term is an integer over a power of two,
-// so the whole sum is computed exactly in GMP integers at one common scale.
+// so the whole sum is computed exactly in GMP integers at one common scale. A law with sin,
+// cos or tanh is evaluated in MPFR at 512 bits instead (each function correctly rounded): its
+// reference is then within 2^-400 of exact, and error() adds that much.
 #pragma once
 
 #include "runtime/law_impl.h"
@@ -37,6 +39,20 @@ private:
     mpq_class lo, hi;
   };
   std::vector<Output> outputs_;
+
+  // Laws with functions: every polynomial over (inputs, functions), evaluated in MPFR.
+  struct RealTerm {
+    std::vector<int> exponents;
+    mpq_class coefficient;
+  };
+  struct RealFunction {
+    std::string function;
+    std::vector<RealTerm> argument;
+  };
+  std::vector<RealFunction> functions_;
+  std::vector<std::vector<RealTerm>> realOutputs_;
+  std::vector<int> inputFracs_;
+  double realError(size_t k, const int64_t* xq, int64_t fixedOut, int outFrac) const;
 };
 
 } // namespace shiftlaw::sim

@@ -37,6 +37,7 @@ namespace {
 struct Netlist {
   nlohmann::json cells;
   int dsps = 0, luts = 0, ffs = 0, carries = 0;
+  int brams = 0;               ///< block RAMs: the function tables (iCE40 EBR, xc7 RAMB)
   std::vector<double> fmax;    ///< nextpnr's, sorted
   std::vector<double> icetime; ///< icetime's estimate of the same placements, sorted
   int preAdders = -1;          ///< DSP48E1 cells using the pre-adder (xc7 only)
@@ -92,6 +93,7 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
   n.luts = countCells(n.cells, {"SB_LUT4", "LUT", "$lut", "TRELLIS_SLICE", "LUT4"});
   n.ffs = countCells(n.cells, {"SB_DFF", "FD", "TRELLIS_FF", "$dff", "$_DFF"});
   n.carries = countCells(n.cells, {"SB_CARRY", "CARRY", "CCU2C"});
+  n.brams = countCells(n.cells, {"SB_RAM40_4K", "RAMB18", "RAMB36", "DP16KD", "$mem"});
   if (target.preAdder) n.preAdders = countPreAdderCells(netlist);
   if (!place || n.dsps > target.dspBlocks) return n;
   for (int seed = 1; seed <= seeds; ++seed) {
@@ -132,6 +134,7 @@ nlohmann::ordered_json describe(const Netlist& n) {
   j["luts"] = n.luts;
   j["ffs"] = n.ffs;
   j["carries"] = n.carries;
+  j["brams"] = n.brams;
   if (!n.fmax.empty()) {
     j["fmax_mhz"] = n.fmax[n.fmax.size() / 2];
     j["fmax_mhz_per_seed"] = n.fmax;
@@ -159,13 +162,16 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   fs::path work = dir / ".synth" / target;
   fs::create_directories(work);
   std::string core = (dir / (top + ".v")).string();
-  std::ofstream(work / "naive.v") << naiveBaseline(top, reportText, design.law);
+  // The baseline writes every term as a product of inputs: a law with sin/cos/tanh has none.
+  bool baseline = design.law.implementedFunctions.empty();
+  if (baseline) std::ofstream(work / "naive.v") << naiveBaseline(top, reportText, design.law);
   std::string designSources = core, designTop = top, naiveSources = (work / "naive.v").string(),
               naiveTop = top + "_naive";
   if (ice40) {
     // Both designs inside the same serial wrapper, so they place on the SG48 package.
     std::ofstream(work / "wrapper.v") << serialWrapper(top, top, reportText);
-    std::ofstream(work / "naive_wrapper.v") << serialWrapper(top, top + "_naive", reportText);
+    if (baseline)
+      std::ofstream(work / "naive_wrapper.v") << serialWrapper(top, top + "_naive", reportText);
     std::ofstream(work / "pins.pcf") << up5kPins();
     designSources += " " + (work / "wrapper.v").string();
     designTop = top + "_serial";
@@ -173,12 +179,13 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
     naiveTop = top + "_naive_serial";
   }
   // Progress counts tool runs: yosys, then nextpnr per seed, for the design and the baseline.
-  double done = 0, total = caps.places() ? 2.0 * (1 + o.seeds) : 2.0;
+  double done = 0, total = (caps.places() ? 1.0 + o.seeds : 1.0) * (baseline ? 2 : 1);
   auto tick = [&](const std::string& what) {
     if (o.onProgress) o.onProgress(++done, total, what);
   };
   Netlist ours = build(work, "design", designSources, designTop, caps, o.seeds, o.log, tick);
-  Netlist naive = build(work, "naive", naiveSources, naiveTop, caps, o.seeds, o.log, tick);
+  Netlist naive;
+  if (baseline) naive = build(work, "naive", naiveSources, naiveTop, caps, o.seeds, o.log, tick);
   if (o.onProgress) o.onProgress(total, total, "done"); // a baseline too large to place
   SynthResult r;
   r.dsps = ours.dsps;
@@ -195,6 +202,13 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   out["predicted_dsps"] = report["ops"]["dsp_mults"];
   if (caps.preAdder) out["predicted_pre_adders"] = report["ops"].value("pre_adders", 0);
   if (ice40) out["wrapper"] = "serial (shift registers, 7 pins on UP5K SG48)";
+  if (!baseline) {
+    out["baseline"] = {{"skipped", "the law applies sin, cos or tanh; the naive baseline writes "
+                                   "polynomials only"}};
+    r.json = out.dump(2) + "\n";
+    writeFileAtomic((dir / "synth.json").string(), r.json);
+    return r;
+  }
   nlohmann::ordered_json base = describe(naive);
   base["style"] = "a * for every product and every constant, one flat sum";
   if (caps.places() && naive.dsps > caps.dspBlocks) base["fits"] = false;

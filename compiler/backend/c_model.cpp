@@ -21,6 +21,15 @@ std::string c64(int64_t v) {
   if (v == INT64_MIN) return "INT64_MIN";
   return fmt::format("INT64_C({})", v);
 }
+/// A long initialiser list, four entries a line.
+std::string wrapList(const std::vector<std::string>& items) {
+  std::string out;
+  for (size_t k = 0; k < items.size(); ++k) {
+    out += items[k];
+    if (k + 1 < items.size()) out += (k % 4 == 3) ? ",\n  " : ", ";
+  }
+  return out + "\n";
+}
 } // namespace
 
 std::string emitCHeader(const Module& m, const HeaderInfo& h) {
@@ -56,6 +65,15 @@ std::string emitCSource(const Module& m, const std::vector<std::string>& names,
   out += fmt::format("#include \"{}.h\"\n\n", m.top);
   out += "#define SL_SHL(x, s) ((int64_t)((uint64_t)(x) << (s)))\n";
   out += "#define SL_ASR(x, s) ((x) < 0 ? ~(~(x) >> (s)) : (x) >> (s))\n\n";
+  for (size_t t = 0; t < m.tables.size(); ++t) {
+    std::vector<std::string> values;
+    for (int64_t v : m.tables[t].values)
+      values.push_back(c64(v));
+    out += fmt::format("/* {}: a function table (the low {} bits of the index address it). */\n"
+                       "static const int64_t sl_rom{}[{}] = {{\n  {}}};\n\n",
+                       m.tables[t].name, m.tables[t].addrBits, t, m.tables[t].values.size(),
+                       wrapList(values));
+  }
   out += fmt::format("void {}_eval(const int64_t in[], int64_t out[]) {{\n", m.top);
   // A constant operand is written as a literal, aligned here once (infer-widths proved the
   // aligned value fits 64 bits); constants get no variable of their own.
@@ -117,6 +135,17 @@ std::string emitCSource(const Module& m, const std::vector<std::string>& names,
       expr = fmt::format("{0} > {1} ? {1} : {0} < {2} ? {2} : {0}", a, c64(o.imm1), c64(o.imm0));
       break;
     }
+    case OpKind::Lookup: {
+      const RomTable& t = m.tables[static_cast<size_t>(o.imm0)];
+      expr = fmt::format("sl_rom{}[(uint64_t){} & {}u]", o.imm0, ref(o.a), t.values.size() - 1);
+      break;
+    }
+    case OpKind::LowBits:
+      expr = fmt::format("(int64_t)((uint64_t){} & {})", ref(o.a), c64((int64_t(1) << o.imm0) - 1));
+      break;
+    case OpKind::Approx:
+      expr = ref(o.b);
+      break;
     case OpKind::CMul:
       SHIFTLAW_ASSERT(false, "cmul reached the C backend");
     case OpKind::Output:
@@ -192,6 +221,10 @@ runtime::Tape emitTape(const Module& m) {
     if (skip[i]) continue;
     if (o.kind == OpKind::Shift || o.kind == OpKind::Reg) {
       slot[i] = slot[o.a.index];
+      continue;
+    }
+    if (o.kind == OpKind::Approx) {
+      slot[i] = slot[o.b.index];
       continue;
     }
     if (o.kind == OpKind::Output) {
@@ -273,12 +306,23 @@ runtime::Tape emitTape(const Module& m) {
       in.imm0 = o.imm0;
       in.imm1 = o.imm1;
       break;
+    case OpKind::Lookup:
+      in.op = runtime::TapeOp::Lookup;
+      in.imm0 = o.imm0;
+      in.imm1 = static_cast<int64_t>(m.tables[static_cast<size_t>(o.imm0)].values.size()) - 1;
+      break;
+    case OpKind::LowBits:
+      in.op = runtime::TapeOp::LowBits;
+      in.imm0 = (int64_t(1) << o.imm0) - 1;
+      break;
     default:
       SHIFTLAW_ASSERT(false, "unexpected op in tape emission");
     }
     t.code.push_back(in);
   }
   t.numSlots = next;
+  for (const auto& table : m.tables)
+    t.tables.push_back(table.values);
   return t;
 }
 

@@ -34,6 +34,7 @@ std::vector<std::string> prepareNames(const Module& m) {
     taken.insert(p.name);
   auto isFree = [&](const std::string& n) {
     if (isReservedIdentifier(n) || taken.count(n) || taken.count(n + "_sum")) return false;
+    if (n.rfind("sl_rom", 0) == 0) return false; // the function tables' memories
     auto pp = taken.lower_bound(n + "_pp");
     if (pp != taken.end() && pp->rfind(n + "_pp", 0) == 0) return false;
     // n itself must not be a derived name of a name already taken.

@@ -47,6 +47,7 @@ public:
   std::string run() {
     header();
     ports();
+    roms();
     for (uint32_t i = 0; i < m_.size(); ++i)
       emitOp(i);
     if (shared()) sharedUnits();
@@ -176,6 +177,26 @@ private:
       if (o.kind == OpKind::Input) used[static_cast<size_t>(o.imm0)] = true;
     for (size_t i = 0; i < used.size(); ++i)
       if (!used[i]) unused_.push_back(m_.inputs[i].name);
+  }
+
+  /// The function tables, as initialised memories: read through a register (pipelined) they
+  /// become block RAM (iCE40 SB_RAM40_4K, xc7 RAMB18), read directly (--dsp) logic.
+  void roms() {
+    for (size_t t = 0; t < m_.tables.size(); ++t) {
+      const RomTable& table = m_.tables[t];
+      int w = 2;
+      for (const Op& o : m_.ops)
+        if (o.kind == OpKind::Lookup && static_cast<size_t>(o.imm0) == t)
+          w = std::max(w, o.type.width);
+      romWidth_.push_back(w);
+      decls_ += fmt::format("  // {}: {} entries, addressed by the index's low {} bits\n"
+                            "  reg signed {}sl_rom{} [0:{}];\n  initial begin\n",
+                            table.name, table.values.size(), table.addrBits, decl(w), t,
+                            table.values.size() - 1);
+      for (size_t k = 0; k < table.values.size(); ++k)
+        decls_ += fmt::format("    sl_rom{}[{}] = {};\n", t, k, literal(w, table.values[k]));
+      decls_ += "  end\n";
+    }
   }
 
   int countMuls() const {
@@ -348,6 +369,25 @@ private:
                       literal(w, o.imm1), a, literal(wc, o.imm0), literal(w, o.imm0), value));
       break;
     }
+    case OpKind::Lookup: {
+      size_t t = static_cast<size_t>(o.imm0);
+      std::string addr = slice(names_[o.a.index], width(o.a), 0, m_.tables[t].addrBits);
+      std::string read = fmt::format("sl_rom{}[{}]", t, addr);
+      put(romWidth_[t] == w ? read : fmt::format("{}[{}:0]", read, w - 1));
+      break;
+    }
+    case OpKind::LowBits: {
+      int k = static_cast<int>(o.imm0);
+      put(fmt::format("$signed({{{}'d0, {}}})", w - k, slice(names_[o.a.index], width(o.a), 0, k)));
+      break;
+    }
+    case OpKind::Approx:
+      // A label on its implementation (b); its argument (a) is for the error analysis.
+      if (width(o.b) == w)
+        names_[i] = names_[o.b.index];
+      else
+        put(ext(o.b, w));
+      break;
     case OpKind::CMul:
       SHIFTLAW_ASSERT(false, "cmul reached the Verilog backend");
     case OpKind::Output:
@@ -423,6 +463,7 @@ private:
   const HeaderInfo& h_;
   std::string head_, decls_, body_, regs_;
   std::vector<std::string> unused_;
+  std::vector<int> romWidth_; ///< each table's declared width
 };
 
 } // namespace

@@ -187,16 +187,17 @@ double boundRatio(const ir::Module& m, const std::vector<double>& targets) {
 /// The coarsest grid for `keep` coefficients whose rounding moves the outputs by <= budget.
 int chooseKeepFrac(const Law& law, const CoeffPolicy& policy, double budget) {
   ImplementedLaw exactStages = implementCoefficients(law, policy, 4096); // effectively exact
-  if (law.stages.empty()) {
-    // No stages: the expanded outputs are the outputs, so each grid's error is a sum over the
-    // terms, with no polynomial built: the same numbers, linear in the law's size.
+  if (law.stages.empty() && law.functions.empty()) {
+    // No stages or functions: the expanded outputs are the outputs, so each grid's error is a sum
+    // over the terms, with no polynomial built: the same numbers, linear in the law's size.
     struct Term {
       mpq_class requested, exact, magnitude;
     };
     std::vector<std::vector<Term>> terms(law.outputs.size());
+    std::vector<mpq_class> magnitudes = law.baseMagnitudes();
     for (size_t o = 0; o < law.outputs.size(); ++o)
       for (const auto& [m, c] : law.outputs[o].poly.terms())
-        terms[o].push_back({c, implementOne(c, policy, 4096), monomialBound(m, law.inputs)});
+        terms[o].push_back({c, implementOne(c, policy, 4096), monomialBound(m, magnitudes)});
     for (int p = 4; p <= 60; ++p) {
       double worst = 0;
       for (size_t o = 0; o < terms.size(); ++o) {

@@ -6,9 +6,82 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 namespace shiftlaw {
 
 using nlohmann::ordered_json;
+
+namespace {
+
+/// iCE40 SB_RAM40_4K blocks a depth x width ROM takes (256 x 16, 512 x 8, 1024 x 4, 2048 x 2).
+int ebrBlocks(size_t depth, int width) {
+  int perBlock = depth <= 256 ? 16 : depth <= 512 ? 8 : depth <= 1024 ? 4 : 2;
+  int deep = depth <= 2048 ? 1 : static_cast<int>((depth + 2047) / 2048);
+  return deep * ((width + perBlock - 1) / perBlock);
+}
+
+/// How each sin/cos/tanh was implemented: found from its approx op, whose implementation is
+/// everything between it and its argument (the lookups and the lowbits among them).
+ordered_json functionsJson(const ir::Module& m, const Law& law, const ImplementedLaw& impl,
+                           const TargetCaps& caps) {
+  ordered_json all = ordered_json::array();
+  for (uint32_t i = 0; i < m.size(); ++i) {
+    const ir::Op& op = m.ops[i];
+    if (op.kind != ir::OpKind::Approx) continue;
+    std::vector<uint32_t> work{op.b.index}, tables;
+    std::vector<bool> seen(m.size(), false);
+    int segmentBits = 0, multiplies = 0;
+    while (!work.empty()) {
+      uint32_t v = work.back();
+      work.pop_back();
+      if (v <= op.a.index || seen[v]) continue;
+      seen[v] = true;
+      const ir::Op& o = m.ops[v];
+      if (o.kind == ir::OpKind::Lookup) tables.push_back(v);
+      if (o.kind == ir::OpKind::LowBits) segmentBits = static_cast<int>(o.imm0);
+      if (o.kind == ir::OpKind::Mul) ++multiplies;
+      for (ir::ValueId x : {o.a, o.b})
+        if (x.valid()) work.push_back(x.index);
+    }
+    ordered_json j;
+    auto f = std::find_if(law.functions.begin(), law.functions.end(),
+                          [&](const FunctionUse& u) { return u.ident == op.name; });
+    j["name"] = f != law.functions.end() ? f->name : op.name;
+    if (f != law.functions.end()) {
+      size_t k = static_cast<size_t>(f - law.functions.begin());
+      std::vector<std::string> names = law.varNames();
+      names.resize(law.numBaseVars());
+      ordered_json terms = ordered_json::array();
+      for (const auto& [mono, c] : impl.law.functions[k].argument.terms())
+        terms.push_back({{"monomial", monomialName(mono, names)},
+                         {"coefficient", toDouble(f->argument.coefficient(mono))},
+                         {"implemented", toDouble(c)}});
+      j["argument"] = terms;
+    }
+    j["implementation"] = "table";
+    j["argument_frac"] = m.op(op.a).type.frac;
+    j["segment_bits"] = segmentBits;
+    j["interpolation"] = segmentBits > 0 ? "linear" : "none";
+    j["multiplies"] = multiplies;
+    ordered_json ts = ordered_json::array();
+    int blocks = 0;
+    for (uint32_t t : tables) {
+      const ir::RomTable& table = m.tables[static_cast<size_t>(m.ops[t].imm0)];
+      int w = m.ops[t].type.width;
+      ts.push_back({{"name", table.name}, {"entries", table.values.size()}, {"bits", w}});
+      blocks += ebrBlocks(table.values.size(), w);
+    }
+    j["tables"] = ts;
+    if (caps.family == "ice40") j["ebr_blocks"] = blocks;
+    j["bound"] = std::ldexp(static_cast<double>(op.imm1), -(op.type.frac + ir::kApproxGuardBits));
+    all.push_back(j);
+  }
+  return all;
+}
+
+} // namespace
 
 nlohmann::ordered_json reportJson(const ReportInputs& r) {
   const ir::Module& m = *r.module;
@@ -95,11 +168,11 @@ nlohmann::ordered_json reportJson(const ReportInputs& r) {
     terms.push_back(e);
   }
   j["terms"] = terms;
+  j["functions"] = functionsJson(m, *r.law, *r.impl, caps);
   ordered_json stages = ordered_json::array();
   for (size_t s = 0; s < r.impl->law.stages.size(); ++s) {
-    std::vector<std::string> names;
-    for (const auto& in : r.law->inputs)
-      names.push_back(in.name);
+    std::vector<std::string> names = r.law->varNames();
+    names.resize(r.law->numBaseVars());
     ordered_json coeffs = ordered_json::array();
     for (const auto& [mono, c] : r.impl->law.stages[s].affine.terms())
       coeffs.push_back({{"monomial", monomialName(mono, names)},
@@ -158,6 +231,18 @@ runtime::ExpandedLaw expandedLaw(const Law& requested, const Law& implemented) {
   };
   e.implemented = polynomials(implemented);
   e.requested = polynomials(requested);
+  auto functions = [](const Law& law) {
+    std::vector<runtime::LawFunction> all;
+    for (const auto& f : law.functions) {
+      runtime::LawFunction fn{functionName(f.function), {}};
+      for (const auto& [m, c] : f.argument.terms())
+        fn.argument.push_back({std::vector<int>(m.begin(), m.end()), c.get_str()});
+      all.push_back(std::move(fn));
+    }
+    return all;
+  };
+  e.implementedFunctions = functions(implemented);
+  e.requestedFunctions = functions(requested);
   return e;
 }
 

@@ -18,12 +18,12 @@ namespace shiftlaw {
 using ExprId = uint32_t;
 
 struct Expr {
-  enum class Kind { Number, Name, Sum, Product, Power };
+  enum class Kind { Number, Name, Sum, Product, Power, Call };
   Kind kind;
   SourceLoc loc;
   mpq_class value;            ///< Number
-  std::string name;           ///< Name
-  std::vector<ExprId> args;   ///< Sum, Product: operands; Power: {base}
+  std::string name;           ///< Name; Call: the function ("sin")
+  std::vector<ExprId> args;   ///< Sum, Product: operands; Power: {base}; Call: {argument}
   std::vector<bool> inverted; ///< Sum: operand is subtracted; Product: operand is a divisor
   int exponent = 0;           ///< Power
   SourceLoc exponentLoc;      ///< Power: where the exponent was written

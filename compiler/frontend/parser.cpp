@@ -1,5 +1,6 @@
 #include "compiler/frontend/parser.h"
 
+#include "compiler/law/functions.h"
 #include "compiler/law/polynomial.h"
 
 #include <fmt/format.h>
@@ -180,9 +181,7 @@ ExprId ExprParser::parsePrimary() {
   }
   case Tok::Ident: {
     next();
-    if (peek().kind == Tok::LParen)
-      fail(t, "E-function",
-           fmt::format("'{}(...)' is not supported: laws are polynomials (no functions)", t.text));
+    if (peek().kind == Tok::LParen) return parseCall(t);
     Expr e = Expr::make(Expr::Kind::Name, t.loc);
     e.name = t.text;
     return ast_.add(std::move(e));
@@ -212,6 +211,29 @@ ExprId ExprParser::parsePrimary() {
          fmt::format("expected a number, a name or '(', found {}",
                      t.kind == Tok::Ident ? t.text : tokName(t.kind)));
   }
+}
+
+ExprId ExprParser::parseCall(const Token& name) {
+  if (!functionByName(name.text))
+    fail(name, "E-function",
+         fmt::format("'{}(...)' is not a function a law can use (it can use {})", name.text,
+                     functionNameList()));
+  const Token& open = peek();
+  enter(open);
+  DepthGuard guard{depth_};
+  next(); // '('
+  Expr call = Expr::make(Expr::Kind::Call, name.loc);
+  call.name = name.text;
+  if (peek().kind == Tok::RParen)
+    fail(peek(), "E-syntax", fmt::format("{}() needs an argument", name.text));
+  call.args.push_back(parseExpr());
+  if (peek().kind == Tok::Comma)
+    fail(peek(), "E-syntax", fmt::format("{}(...) takes one argument", name.text));
+  if (peek().kind != Tok::RParen)
+    fail(open, "E-paren",
+         fmt::format("unbalanced parentheses: this '(' of {}( is never closed", name.text));
+  next();
+  return ast_.add(std::move(call));
 }
 
 namespace {

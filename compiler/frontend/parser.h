@@ -9,7 +9,8 @@
 //   term    := unary (('*' | '/') unary)*     (juxtaposition multiplies in the pysindy dialect)
 //   unary   := ('-' | '+') unary | power
 //   power   := primary (('^' | '**') ['-' | '+'] INT)?
-//   primary := NUMBER | NAME | '(' expr ')'
+//   primary := NUMBER | NAME | FUNC '(' expr ')' | '(' expr ')'
+//   FUNC    := 'sin' | 'cos' | 'tanh'              (radians; any other NAME '(' is an error)
 // Nesting deeper than kMaxNesting is rejected, so no input can exhaust the stack.
 #pragma once
 
@@ -48,6 +49,7 @@ private:
   ExprId parseUnary();
   ExprId parsePower();
   ExprId parsePrimary();
+  ExprId parseCall(const Token& name);
   bool startsPrimary(Tok t) const;
   void enter(const Token& at);
 

@@ -20,13 +20,22 @@ std::vector<std::string> Law::varNames() const {
   std::vector<std::string> names;
   for (const auto& in : inputs)
     names.push_back(in.name);
+  for (const auto& f : functions)
+    names.push_back(f.name);
   for (const auto& st : stages)
     names.push_back(st.name);
   return names;
 }
 
+std::vector<std::string> Law::varIdents() const {
+  std::vector<std::string> names = varNames();
+  for (size_t j = 0; j < functions.size(); ++j)
+    names[inputs.size() + j] = functions[j].ident;
+  return names;
+}
+
 std::vector<Polynomial> Law::expandedOutputs() const {
-  size_t n = inputs.size();
+  size_t n = numBaseVars();
   std::vector<Polynomial> values;
   for (size_t i = 0; i < n; ++i)
     values.push_back(Polynomial::variable(n, i));
@@ -35,6 +44,15 @@ std::vector<Polynomial> Law::expandedOutputs() const {
   std::vector<Polynomial> out;
   for (const auto& o : outputs)
     out.push_back(o.poly.substitute(values));
+  return out;
+}
+
+std::vector<mpq_class> Law::baseMagnitudes() const {
+  std::vector<mpq_class> out;
+  for (const auto& in : inputs)
+    out.push_back(std::max(abs(in.lo), abs(in.hi)));
+  for (size_t j = 0; j < functions.size(); ++j)
+    out.push_back(1); // |sin|, |cos|, |tanh| <= 1
   return out;
 }
 
@@ -64,11 +82,18 @@ public:
   Law run() {
     collectDeclarations();
     numInputs_ = law_.inputs.size();
+    // Every function call written gets a base variable slot of its own while folding; the
+    // slots are merged (equal calls) and compacted (unused ones) once everything is folded.
+    for (ExprId id = 0; id < ast_.exprs.size(); ++id)
+      if (ast_.exprs[id].kind == Expr::Kind::Call)
+        callSlot_[id] = calls_.size(), calls_.emplace_back();
+    baseVars_ = numInputs_ + calls_.size();
     for (size_t i = 0; i < lets_.size(); ++i)
       foldLet(i, {}); // declaration order: no deep chains
     markUsedLets();
     chooseStages();
     foldOutputs();
+    finishFunctions();
     law_.source = p_.file->path();
     for (const auto& st : ast_.statements)
       if (!st.origin) law_.statements.push_back(st.text);
@@ -246,8 +271,38 @@ private:
       }
       return r;
     }
+    case Expr::Kind::Call:
+      return call(st, id, numVars, scope);
     }
     SHIFTLAW_ASSERT(false, "unknown expression kind");
+  }
+
+  /// f(argument): a constant for a constant argument, else the call's base variable slot.
+  Polynomial call(const Statement& st, ExprId id, size_t numVars, Scope scope) {
+    const Expr& e = ast_.exprs[id];
+    MathFunction f = *functionByName(e.name); // the parser admits known functions only
+    Polynomial arg = scope == Scope::Constants ? fold(st, e.args[0], 0, scope)
+                                               : fold(st, e.args[0], baseVars_, Scope::Inputs);
+    if (arg.isConstant()) {
+      // Folded here to the nearest multiple of 2^-60: the constant is then an ordinary
+      // coefficient (dyadic, so `keep` takes it as it is), 2^-61 from f's true value.
+      mpq_class v = functionValue(f, arg.constantTerm()) * pow2(60);
+      mpz_class r;
+      mpz_fdiv_q(r.get_mpz_t(), mpq_class(v + mpq_class(1, 2)).get_num_mpz_t(),
+                 mpq_class(v + mpq_class(1, 2)).get_den_mpz_t());
+      return Polynomial::constant(numVars, mpq_class(r) * pow2(-60));
+    }
+    if (scope == Scope::Constants) fail(st, e.loc, "E-range", "a range bound must be a constant");
+    if (arg.degree() > limits_.maxDegree)
+      fail(st, e.loc, "E-degree",
+           fmt::format("degree {} exceeds the limit of {}", arg.degree(), limits_.maxDegree));
+    size_t slot = callSlot_.at(id);
+    CallUse& use = calls_[slot];
+    if (!use.folded) {
+      use = {f, std::move(arg), fileOf(st), e.loc, true};
+      callOrder_.push_back(slot); // post-order: every call inside the argument came first
+    }
+    return Polynomial::variable(numVars, numInputs_ + slot);
   }
 
   void checkProduct(const Statement& st, ExprId at, const Polynomial& a, const Polynomial& b) {
@@ -285,7 +340,7 @@ private:
         }
         return value;
       }
-      if (let.stage >= 0) return Polynomial::variable(numVars, numInputs_ + let.stage);
+      if (let.stage >= 0) return Polynomial::variable(numVars, baseVars_ + let.stage);
       return lift(let.value, numVars);
     }
     if (outputIndex_.count(e.name))
@@ -312,7 +367,8 @@ private:
                       : fmt::format("unknown name '{}'; did you mean '{}'?{}", e.name, best, hint));
   }
 
-  /// Re-expresses a polynomial over the inputs as one over all variables (stages unused).
+  /// Re-expresses a polynomial over the base variables as one over all variables (stages
+  /// unused).
   Polynomial lift(const Polynomial& overInputs, size_t numVars) {
     Polynomial out(numVars);
     for (const auto& [m, c] : overInputs.terms()) {
@@ -329,7 +385,7 @@ private:
   struct Let {
     const Statement* st;
     enum class State { Pending, Active, Done } state = State::Pending;
-    Polynomial value; ///< over the inputs
+    Polynomial value; ///< over the base variables
     int stage = -1;
     int depth = 1;
     bool used = false; ///< some output reaches it
@@ -349,7 +405,7 @@ private:
     }
     let.state = Let::State::Active;
     active_.push_back(index);
-    Polynomial value = fold(*let.st, let.st->expr, numInputs_, Scope::Inputs);
+    Polynomial value = fold(*let.st, let.st->expr, baseVars_, Scope::Inputs);
     active_.pop_back();
     Let& done = lets_[index]; // reference stays valid: lets_ is not resized here
     if (done.depth > kMaxLetDepth)
@@ -410,7 +466,7 @@ private:
   }
 
   void foldOutputs() {
-    size_t numVars = numInputs_ + law_.stages.size();
+    size_t numVars = baseVars_ + law_.stages.size();
     std::vector<bool> defined(law_.outputs.size(), false);
     for (const auto& st : ast_.statements) {
       if (st.kind != Statement::Kind::Assign) continue;
@@ -450,12 +506,143 @@ private:
                 "'NAME = EXPR')");
   }
 
+  /// The text of a polynomial for a function's name: "th", "2 th - 0.3", "x y + 1".
+  static std::string polynomialText(const Polynomial& p, const std::vector<std::string>& names) {
+    std::string out;
+    for (const auto& [m, c] : p.terms()) {
+      bool negative = c < 0;
+      mpq_class mag = abs(c);
+      std::string mono = degree(m) == 0 ? "" : monomialName(m, names);
+      std::string term = mono.empty() ? exactText(mag)
+                         : mag == 1   ? mono
+                                      : exactText(mag) + " " + mono;
+      if (out.empty())
+        out = negative ? "-" + term : term;
+      else
+        out += (negative ? " - " : " + ") + term;
+    }
+    return out;
+  }
+
+  /// Merges equal calls (same function of the same argument), drops those no output reaches,
+  /// and renumbers every polynomial onto inputs, functions, stages.
+  void finishFunctions() {
+    size_t numCalls = calls_.size();
+    if (numCalls == 0) return;
+    std::vector<bool> needed(numCalls, false);
+    auto mark = [&](const Polynomial& p) {
+      for (const auto& [m, c] : p.terms())
+        for (size_t j = 0; j < numCalls; ++j)
+          if (m[numInputs_ + j]) needed[j] = true;
+    };
+    for (const auto& out : law_.outputs)
+      mark(out.poly);
+    for (const auto& stage : law_.stages)
+      mark(stage.affine);
+    for (auto it = callOrder_.rbegin(); it != callOrder_.rend(); ++it) // users before uses
+      if (needed[*it]) mark(calls_[*it].argument);
+    // Canonical functions in post-order, so each argument's own functions are numbered first.
+    std::vector<size_t> canonical(numCalls, SIZE_MAX);
+    std::map<std::string, size_t> byKey;
+    std::vector<size_t> kept;
+    for (size_t slot : callOrder_) {
+      if (!needed[slot]) continue;
+      Polynomial arg = remap(calls_[slot].argument, canonical, numCalls);
+      std::string key = std::string(functionName(calls_[slot].function)) + "|";
+      for (const auto& [m, c] : arg.terms())
+        key += fmt::format("{}:{};", fmt::join(m, ","), c.get_str());
+      if (auto found = byKey.find(key); found != byKey.end()) {
+        canonical[slot] = found->second;
+        continue;
+      }
+      canonical[slot] = kept.size();
+      byKey[key] = kept.size();
+      kept.push_back(slot);
+    }
+    // Names need the final variable list: inputs, then the functions in order.
+    std::vector<std::string> names, idents;
+    for (const auto& in : law_.inputs)
+      names.push_back(in.name), idents.push_back(in.name);
+    for (size_t j = 0; j < kept.size(); ++j) {
+      const CallUse& use = calls_[kept[j]];
+      FunctionUse f;
+      f.function = use.function;
+      f.argument = remap(use.argument, canonical, kept.size());
+      f.loc = use.loc;
+      f.file = use.file;
+      // Names see the functions numbered so far (an argument uses earlier ones only).
+      std::vector<std::string> argNames = names, argIdents = idents;
+      argNames.resize(numInputs_ + kept.size(), "?");
+      argIdents.resize(numInputs_ + kept.size(), "f");
+      f.name =
+          fmt::format("{}({})", functionName(f.function), polynomialText(f.argument, argNames));
+      std::string ident = functionName(f.function);
+      for (size_t v = 0; v < numInputs_ + j; ++v)
+        for (const auto& [m, c] : f.argument.terms())
+          if (m[v]) {
+            ident += "_" + argIdents[v];
+            break;
+          }
+      // Unique, so reports and hardware names tell sin(th) from sin(2 th).
+      std::string base = ident;
+      for (int k = 2; std::find(idents.begin(), idents.end(), ident) != idents.end(); ++k)
+        ident = fmt::format("{}_{}", base, k);
+      f.ident = ident;
+      names.push_back(f.name);
+      idents.push_back(f.ident);
+      law_.functions.push_back(std::move(f));
+    }
+    for (auto& stage : law_.stages)
+      stage.affine = remap(stage.affine, canonical, kept.size());
+    for (auto& out : law_.outputs)
+      out.poly = remap(out.poly, canonical, kept.size());
+  }
+
+  /// A polynomial over (inputs, call slots, stages) renumbered onto (inputs, the first
+  /// `numFunctions` canonical functions, stages).
+  Polynomial remap(const Polynomial& p, const std::vector<size_t>& canonical,
+                   size_t numFunctions) const {
+    size_t extra = p.numVars() - baseVars_;
+    size_t newVars = numInputs_ + numFunctions + extra;
+    Polynomial out(newVars);
+    for (const auto& [m, c] : p.terms()) {
+      Monomial w(newVars, 0);
+      for (size_t v = 0; v < m.size(); ++v) {
+        if (!m[v]) continue;
+        size_t to;
+        if (v < numInputs_)
+          to = v;
+        else if (v < baseVars_) {
+          size_t k = canonical[v - numInputs_];
+          SHIFTLAW_ASSERT(k != SIZE_MAX, "a polynomial uses a call that was not numbered");
+          to = numInputs_ + k;
+        } else
+          to = numInputs_ + numFunctions + (v - baseVars_);
+        w[to] = static_cast<uint16_t>(w[to] + m[v]);
+      }
+      out.addTerm(w, c);
+    }
+    return out;
+  }
+
+  struct CallUse {
+    MathFunction function = MathFunction::Sin;
+    Polynomial argument; ///< over the base variables (inputs, call slots)
+    const SourceFile* file = nullptr;
+    SourceLoc loc;
+    bool folded = false;
+  };
+
   const ParsedLaw& p_;
   const LawAst& ast_;
   bool inlineLets_;
   LawLimits limits_;
   Law law_;
   size_t numInputs_ = 0;
+  size_t baseVars_ = 0; ///< inputs and call slots: the space lets and arguments are folded over
+  std::map<ExprId, size_t> callSlot_;
+  std::vector<CallUse> calls_;
+  std::vector<size_t> callOrder_; ///< call slots in the order their folding finished
   std::map<std::string, size_t> inputIndex_, outputIndex_, letIndex_;
   std::vector<const Statement*> outputStatement_;
   std::vector<Let> lets_;

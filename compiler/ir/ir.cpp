@@ -47,6 +47,7 @@ bool producesRegister(const Op& op) {
   case OpKind::Mul:
   case OpKind::Sat:
   case OpKind::Reg:
+  case OpKind::Lookup: // a registered read is what maps a table to block RAM
     return true;
   case OpKind::Trunc:
     return op.imm1 != 0;
@@ -136,6 +137,16 @@ ValueId Builder::reg(ValueId a, std::string name) {
   m_.ops.push_back(std::move(r));
   return id;
 }
+ValueId Builder::lookup(ValueId index, int table, int frac, std::string name) {
+  return create({OpKind::Lookup, index, {}, table, frac, {0, frac}, std::move(name)});
+}
+ValueId Builder::lowBits(ValueId a, int bits, std::string name) {
+  return create({OpKind::LowBits, a, {}, bits, 0, {}, std::move(name)});
+}
+ValueId Builder::approx(ValueId argument, ValueId value, int function, int64_t boundUnits,
+                        std::string name) {
+  return create({OpKind::Approx, argument, value, function, boundUnits, {}, std::move(name)});
+}
 void Builder::output(int port, ValueId a) {
   create({OpKind::Output, a, {}, port, 0, {}, ""});
 }
@@ -152,7 +163,12 @@ int resultFrac(const Module& m, const Op& op) {
   case OpKind::Neg:
   case OpKind::Sat:
   case OpKind::Reg:
+  case OpKind::LowBits:
     return fa();
+  case OpKind::Lookup:
+    return static_cast<int>(op.imm1);
+  case OpKind::Approx:
+    return m.op(op.b).type.frac;
   case OpKind::Mul:
     return fa() + m.op(op.b).type.frac;
   case OpKind::CMul:
@@ -193,6 +209,9 @@ std::string print(const Module& m) {
   if (m.stage.dspShared) flags.push_back("dsp-shared");
   if (m.stage.productsSplit) flags.push_back("products-split");
   if (!flags.empty()) out += fmt::format("  stage {}\n", fmt::join(flags, " "));
+  for (size_t t = 0; t < m.tables.size(); ++t)
+    out += fmt::format("  table t{} \"{}\" addr {} = [{}]\n", t, m.tables[t].name,
+                       m.tables[t].addrBits, fmt::join(m.tables[t].values, ", "));
   for (uint32_t i = 0; i < m.ops.size(); ++i) {
     const Op& op = m.ops[i];
     const OpInfo& info = opInfo(op.kind);
@@ -221,6 +240,19 @@ std::string print(const Module& m) {
       break;
     case OpKind::Sat:
       args = fmt::format(" %{}, {}, {}", op.a.index, op.imm0, op.imm1);
+      break;
+    case OpKind::Lookup:
+      args = fmt::format(" %{}, t{}", op.a.index, op.imm0);
+      break;
+    case OpKind::LowBits:
+      args = fmt::format(" %{}, {}", op.a.index, op.imm0);
+      break;
+    case OpKind::Approx:
+      args = fmt::format(" %{}, %{}, {}, {}", op.a.index, op.b.index,
+                         op.imm0 >= 0 && op.imm0 < kNumMathFunctions
+                             ? functionName(static_cast<MathFunction>(op.imm0))
+                             : "?",
+                         op.imm1);
       break;
     default:
       args = info.numOperands == 2 ? fmt::format(" %{}, %{}", op.a.index, op.b.index)

@@ -61,6 +61,19 @@ struct Op {
   MulBinding binding = {};
 };
 
+/// A read-only table (a ROM) that lookup ops read. Entry k answers every index whose low
+/// `addrBits` bits are k, so an index spanning at most 2^addrBits consecutive integers needs no
+/// offset adder in front of the memory.
+struct RomTable {
+  std::string name;
+  int addrBits = 1;
+  std::vector<int64_t> values; ///< exactly 2^addrBits entries
+  bool operator==(const RomTable&) const = default;
+};
+
+/// An approx op's bound is imm1 units of 2^-(frac + kApproxGuardBits) of its result.
+inline constexpr int kApproxGuardBits = 24;
+
 struct Port {
   std::string name;
   FixFormat format;
@@ -81,6 +94,7 @@ struct Module {
   std::string top;
   std::vector<Op> ops;
   std::vector<Port> inputs, outputs;
+  std::vector<RomTable> tables; ///< read by lookup ops (imm0)
   ModuleStage stage;
 
   const Op& op(ValueId v) const { return ops[v.index]; }
@@ -114,6 +128,10 @@ public:
   ValueId trunc(ValueId a, int frac, int64_t offset = 0, std::string name = {});
   ValueId sat(ValueId a, int64_t lo, int64_t hi, int width, std::string name = {});
   ValueId reg(ValueId a, std::string name = {});
+  ValueId lookup(ValueId index, int table, int frac, std::string name = {});
+  ValueId lowBits(ValueId a, int bits, std::string name = {});
+  ValueId approx(ValueId argument, ValueId value, int function, int64_t boundUnits,
+                 std::string name = {});
   void output(int port, ValueId a);
 
   Module& module() { return m_; }

@@ -4,6 +4,7 @@
 //     port input "x" : fix<16,13> in [-31/10, 1/2]
 //     port output "u" : fix<11,8> in [-2, 2]
 //     stage const-muls-lowered widths-inferred pipelined
+//     table t0 "sin_th_value" addr 2 = [0, 16384, 23170, 16384]
 //     %N = MNEMONIC OPERANDS : fix<W|?,F>  [// name]
 //     output "u" %N
 //   }
@@ -54,6 +55,8 @@ public:
           stageLine();
         else if (word == "output")
           outputLine();
+        else if (word == "table")
+          tableLine();
         else
           fail(fmt::format("unexpected '{}'", word));
       }
@@ -194,6 +197,33 @@ private:
     }
   }
 
+  /// table tN "name" addr B = [v0, v1, ...]
+  void tableLine() {
+    skipSpace();
+    if (peekChar() != 't') fail("expected a table number 'tN'");
+    ++pos_;
+    if (integer() != static_cast<int64_t>(m_.tables.size()))
+      fail(fmt::format("expected t{} (tables are numbered in order)", m_.tables.size()));
+    RomTable t;
+    t.name = quoted();
+    keyword("addr");
+    int64_t bits = integer();
+    if (bits < 1 || bits > 16) fail("a table's address bits must be 1..16");
+    t.addrBits = static_cast<int>(bits);
+    expectChar('=');
+    expectChar('[');
+    if (!acceptChar(']')) {
+      do {
+        t.values.push_back(integer());
+      } while (acceptChar(','));
+      expectChar(']');
+    }
+    if (t.values.size() != (size_t(1) << t.addrBits))
+      fail(fmt::format("table has {} entries; 'addr {}' needs {}", t.values.size(), t.addrBits,
+                       size_t(1) << t.addrBits));
+    m_.tables.push_back(std::move(t));
+  }
+
   void outputLine() {
     std::string name = quoted();
     size_t port = portIndex(m_.outputs, name);
@@ -261,6 +291,33 @@ private:
       expectChar(',');
       op.imm1 = integer();
       break;
+    case OpKind::Lookup: {
+      op.a = value();
+      expectChar(',');
+      expectChar('t');
+      op.imm0 = integer();
+      if (op.imm0 < 0 || static_cast<size_t>(op.imm0) >= m_.tables.size())
+        fail(fmt::format("no table t{}", op.imm0));
+      break;
+    }
+    case OpKind::LowBits:
+      op.a = value();
+      expectChar(',');
+      op.imm0 = integer();
+      break;
+    case OpKind::Approx: {
+      op.a = value();
+      expectChar(',');
+      op.b = value();
+      expectChar(',');
+      std::string fn = ident();
+      auto f = functionByName(fn);
+      if (!f) fail(fmt::format("unknown function '{}' ({})", fn, functionNameList()));
+      op.imm0 = static_cast<int64_t>(*f);
+      expectChar(',');
+      op.imm1 = integer();
+      break;
+    }
     default:
       op.a = value();
       if (opInfo(op.kind).numOperands == 2) {
@@ -270,6 +327,7 @@ private:
     }
     op.type = type();
     if (op.kind == OpKind::Trunc) op.imm0 = op.type.frac;
+    if (op.kind == OpKind::Lookup) op.imm1 = op.type.frac;
     if (acceptChar('{')) op.binding = binding();
     skipSpace();
     if (text_.compare(pos_, 2, "//") == 0) {

@@ -9,6 +9,8 @@
 //   5. Trunc offsets are >= 0; Sat bounds are ordered; Shift amounts are within +-128.
 //   6. After lower-const-mul: no CMul. After infer-widths: every width is in [1, 64].
 //   7. Before pipeline: no Reg.
+//   7a. Lookups read existing tables; every table has 2^addrBits entries (addrBits 1..16);
+//   lowbits keeps 1..62 bits; approx names a known function and a bound >= 0.
 //   8. Bindings only on muls, only in a dsp-shared (step, dsp) or products-split (split)
 //      module. Dsp-shared: not pipelined; every mul has a step >= 1 and a unit >= 0, no two
 //      share a (step, unit), and a mul's operands depend only on muls of earlier steps.
@@ -116,6 +118,17 @@ void verify(const Module& m, const std::string& afterPass) {
     case OpKind::Reg:
       if (!m.stage.pipelined) broken(i, "register before the pipeline pass");
       break;
+    case OpKind::Lookup:
+      if (op.imm0 < 0 || static_cast<size_t>(op.imm0) >= m.tables.size())
+        broken(i, "lookup of a table that does not exist");
+      break;
+    case OpKind::LowBits:
+      if (op.imm0 < 1 || op.imm0 > 62) broken(i, "lowbits count outside [1, 62]");
+      break;
+    case OpKind::Approx:
+      if (op.imm0 < 0 || op.imm0 >= kNumMathFunctions) broken(i, "approx of an unknown function");
+      if (op.imm1 < 0) broken(i, "negative approx bound");
+      break;
     default:
       break;
     }
@@ -125,6 +138,10 @@ void verify(const Module& m, const std::string& afterPass) {
       broken(i, fmt::format("width {} outside [1, 64]", op.type.width));
   }
   verifySchedule(m, broken);
+  for (size_t t = 0; t < m.tables.size(); ++t)
+    if (m.tables[t].addrBits < 1 || m.tables[t].addrBits > 16 ||
+        m.tables[t].values.size() != (size_t(1) << m.tables[t].addrBits))
+      broken(0, fmt::format("table t{} does not have 2^addrBits entries", t));
   for (size_t p = 0; p < inputSeen.size(); ++p)
     if (inputSeen[p] > 1) broken(0, fmt::format("input port {} defined {} times", p, inputSeen[p]));
   for (size_t p = 0; p < outputSeen.size(); ++p)

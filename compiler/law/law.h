@@ -1,13 +1,17 @@
 // The law as a mathematical object: what is computed, independent of how (Halide's split).
 //
-// Inputs are the raw signals. Stages are affine normalisation lets kept as their own values
-// (e.g. x = (cos th - 0.73484) / 0.57159), because implementing them once is cheaper and more
-// exact than expanding their non-dyadic coefficients into every term. Each output is a sparse
-// polynomial over "variables": the inputs followed by the stages.
+// Inputs are the raw signals. Functions are the sin/cos/tanh applications the law makes, each
+// once however often it is written (sin(th) in two outputs is one variable). Stages are affine
+// normalisation lets kept as their own values (e.g. x = (cos th - 0.73484) / 0.57159), because
+// implementing them once is cheaper and more exact than expanding their non-dyadic
+// coefficients into every term. Each output is a sparse polynomial over "variables": the
+// inputs, then the functions, then the stages. The inputs and functions are the "base"
+// variables; stages and function arguments are polynomials over them.
 #pragma once
 
-#include "support/diagnostics.h"
+#include "compiler/law/functions.h"
 #include "compiler/law/polynomial.h"
+#include "support/diagnostics.h"
 
 #include <optional>
 #include <string>
@@ -31,9 +35,19 @@ struct Signal {
   const SourceFile* file = nullptr;
 };
 
+/// f(argument), one base variable of the law.
+struct FunctionUse {
+  MathFunction function;
+  Polynomial argument; ///< over the base variables; only those before this one appear
+  std::string name;    ///< PySINDy-style, for reports and law files: "sin(th)", "cos(2 th + -0.3)"
+  std::string ident;   ///< for hardware names: "sin_th"
+  SourceLoc loc;
+  const SourceFile* file = nullptr;
+};
+
 struct Stage {
   std::string name;
-  Polynomial affine; ///< over the inputs, degree <= 1
+  Polynomial affine; ///< over the base variables, degree <= 1
   SourceLoc loc;
 };
 
@@ -46,15 +60,21 @@ struct LawOutput {
 struct Law {
   std::string source; ///< file name, for headers and reports
   std::vector<Signal> inputs;
+  std::vector<FunctionUse> functions;
   std::vector<Stage> stages;
   std::vector<LawOutput> outputs;
   std::vector<std::string> statements; ///< the law's source statements, for the Verilog header
   std::vector<std::string> warnings;   ///< formatted (formatWarning), in source order
 
-  size_t numVars() const { return inputs.size() + stages.size(); }
+  size_t numBaseVars() const { return inputs.size() + functions.size(); }
+  size_t numVars() const { return numBaseVars() + stages.size(); }
+  /// Readable names (functions as "sin(th)"), and identifier-safe ones (functions as "sin_th").
   std::vector<std::string> varNames() const;
-  /// Each output as a polynomial over the raw inputs (stages substituted).
+  std::vector<std::string> varIdents() const;
+  /// Each output as a polynomial over the base variables (stages substituted).
   std::vector<Polynomial> expandedOutputs() const;
+  /// max |v| over the input box for every base variable (|f| <= 1 for the three functions).
+  std::vector<mpq_class> baseMagnitudes() const;
 };
 
 /// Limits that keep absurd input from exhausting time or memory.

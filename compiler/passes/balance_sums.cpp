@@ -91,6 +91,7 @@ Module balanceSums(const Module& m, bool preAddIntoMul) {
   out.top = m.top;
   out.inputs = m.inputs;
   out.outputs = m.outputs;
+  out.tables = m.tables;
   out.stage = m.stage;
   Builder b(out);
   std::vector<int> depth; // of values in `out`, by the pipeline's rule

@@ -7,6 +7,8 @@
 //
 // Transformations:
 //   input i        -> sat(input_i, ceil(lo 2^F), floor(hi 2^F))
+//   function f(a)  -> approx(a', V[i] + trunc(D[i] * t)) with a' = trunc(a, G), i = a's segment,
+//                     t its offset (lookup, lowbits; function_table.h has the bound)
 //   stage s        -> trunc(sum_j cmul(x_j, a_j) + const a_0, G)
 //   monomial m     -> trunc(mul(m1, m2), G) with m = m1 m2, memoised
 //   Horner step    -> trunc(mul(v, trunc(Q, G)), G) for v * Q with Q not constant; cmul(v, c) else
@@ -14,6 +16,7 @@
 // The factoring (planFactoring: the exhaustive optimum for small laws, else flat products or
 // greedy multivariate Horner) is chosen for the whole law by its multiply count, then depth.
 #include "compiler/passes/factor.h"
+#include "compiler/passes/function_table.h"
 #include "compiler/passes/passes.h"
 
 #include <fmt/format.h>
@@ -65,7 +68,7 @@ int64_t floorScaled(const mpq_class& v, int frac) {
 class DataflowBuilder {
 public:
   DataflowBuilder(const Law& law, const BuildOptions& options)
-      : law_(law), opt_(options), b_(m_), names_(law.varNames()) {}
+      : law_(law), opt_(options), b_(m_), names_(law.varIdents()) {}
 
   Module run() {
     m_.top = opt_.top;
@@ -73,16 +76,19 @@ public:
       m_.inputs.push_back(port(law_.inputs[i], opt_.inputFormats[i]));
     for (size_t o = 0; o < law_.outputs.size(); ++o)
       m_.outputs.push_back(port(law_.outputs[o].signal, opt_.outputFormats[o]));
-    for (size_t i = 0; i < law_.inputs.size(); ++i)
-      vars_.push_back(input(i));
-    for (const auto& stage : law_.stages)
-      vars_.push_back(buildStage(stage));
     // Every variable is a product of degree one that already exists.
-    for (size_t v = 0; v < vars_.size(); ++v) {
-      Monomial m(vars_.size(), 0);
-      m[v] = 1;
-      products_[m] = {vars_[v], 0};
-    }
+    auto addVar = [&](ValueId v) {
+      Monomial m(law_.numVars(), 0);
+      m[vars_.size()] = 1;
+      products_[m] = {v, 0};
+      vars_.push_back(v);
+    };
+    for (size_t i = 0; i < law_.inputs.size(); ++i)
+      addVar(input(i));
+    for (const auto& f : law_.functions)
+      addVar(buildFunction(f));
+    for (const auto& stage : law_.stages)
+      addVar(buildStage(stage));
     plan_ = opt_.plan ? opt_.plan
                       : std::make_shared<const FactoringPlan>(
                             planFactoring(law_, opt_.factoring, opt_.exactBudget));
@@ -145,10 +151,53 @@ private:
         continue;
       }
       size_t var = static_cast<size_t>(std::find(m.begin(), m.end(), 1) - m.begin());
-      terms.push_back(scaled(vars_[var], c, stage.name + "_" + law_.inputs[var].name));
+      terms.push_back(scaled(vars_[var], c, stage.name + "_" + names_[var]));
     }
     ValueId s = sum(terms, stage.name + "_acc");
     return roundInternal(s, stage.name);
+  }
+
+  /// f(argument) by the table of planFunctionTable, labelled by an approx op that carries the
+  /// table's proven bound. The table spans exactly the codes the argument can take (the range
+  /// analysis of the datapath built so far), so no reachable argument falls outside it.
+  ValueId buildFunction(const FunctionUse& f) {
+    const std::string& id = f.ident;
+    std::vector<ValueId> terms;
+    for (const auto& [m, c] : f.argument.terms()) {
+      if (degree(m) == 0) {
+        terms.push_back(constant(c, id + "_offset"));
+        continue;
+      }
+      Monomial wide(law_.numVars(), 0);
+      std::copy(m.begin(), m.end(), wide.begin());
+      terms.push_back(scaled(product(wide).value, c, id + "_" + productName(wide)));
+    }
+    ValueId arg = roundInternal(sum(terms, id + "_acc"), id + "_arg");
+    IntRange r = rangeAnalysis(m_)[arg.index];
+    int argFrac = b_.op(arg).type.frac, outFrac = std::max(opt_.internalFrac, 1);
+    FunctionTablePlan plan =
+        planFunctionTable(f.function, static_cast<int64_t>(r.lo), static_cast<int64_t>(r.hi),
+                          argFrac, outFrac, opt_.maxTableAddrBits);
+    int s = plan.segmentBits;
+    ValueId segment = b_.trunc(arg, argFrac - s, 0, id + "_seg");
+    ValueId value =
+        b_.lookup(segment, table(id + "_value", plan.addrBits, plan.value), outFrac, id + "_v");
+    ValueId result = value;
+    if (s > 0) {
+      ValueId offset = b_.lowBits(arg, s, id + "_t");
+      ValueId slope =
+          b_.lookup(segment, table(id + "_slope", plan.addrBits, plan.slope), outFrac, id + "_d");
+      ValueId step = b_.shift(b_.mul(slope, offset, id + "_dt"), argFrac - s, id + "_dt_s");
+      ValueId rounded = b_.trunc(step, outFrac, int64_t(1) << (s - 1), id + "_step");
+      result = b_.add(value, rounded, id + "_interp");
+    }
+    double units = std::ceil(std::ldexp(plan.bound, outFrac + kApproxGuardBits));
+    return b_.approx(arg, result, static_cast<int>(f.function), static_cast<int64_t>(units), id);
+  }
+
+  int table(std::string name, int addrBits, std::vector<int64_t> values) {
+    m_.tables.push_back({std::move(name), addrBits, std::move(values)});
+    return static_cast<int>(m_.tables.size() - 1);
   }
 
   ValueId roundInternal(ValueId v, const std::string& name) {

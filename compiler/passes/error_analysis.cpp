@@ -7,11 +7,14 @@
 //   mul: E = X(a) E(b) + X(b) E(a) + E(a) E(b)     (for a square: 2 X(a) E(a) + E(a)^2)
 //   trunc to d fewer bits with offset k: E += [k - (2^d - 1), k] ulp(a)   (floor)
 //   sat on an input: exact (in-range samples pass unchanged)
+//   approx of f(a): X = f(X(a)) (enclosed), E = +-(the implementation's bound + L max|E(a)|),
+//     L = sup |f'|; the lookups and lowbits inside the implementation carry no error of their own
 //   sat on an output: E = hull(E(a), 0) + [-(hi - qhi), qlo - lo]   (clamping is monotone
 //     and 1-Lipschitz; qlo/qhi are the representable bounds, lo/hi the declared ones),
 //     intersected with [qlo - hi, qhi - lo] (both sides lie in their ranges)
 // Double operations round outward only when inexact (TwoSum / FMA residuals), so exact
 // designs prove exactly 0.
+#include "compiler/law/functions.h"
 #include "compiler/passes/passes.h"
 
 #include <algorithm>
@@ -182,6 +185,32 @@ ErrorInfo errorAnalysis(const Module& m) {
       X[i] = X[op.a.index];
       E[i] = E[op.a.index];
       break;
+    case OpKind::Lookup: {
+      // Inside a function's implementation: exact integer maps, judged as a whole at its approx.
+      const auto& values = m.tables[static_cast<size_t>(op.imm0)].values;
+      auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+      X[i] = {std::ldexp(static_cast<double>(*lo), -op.type.frac),
+              std::ldexp(static_cast<double>(*hi), -op.type.frac)};
+      if (static_cast<int64_t>(static_cast<double>(*lo)) != *lo) X[i].lo = down(X[i].lo);
+      if (static_cast<int64_t>(static_cast<double>(*hi)) != *hi) X[i].hi = up(X[i].hi);
+      break;
+    }
+    case OpKind::LowBits:
+      X[i] = {0, std::ldexp(std::ldexp(1.0, static_cast<int>(op.imm0)) - 1, -op.type.frac)};
+      break;
+    case OpKind::Approx: {
+      // fixed - exact = (F(fixed a) - f(fixed a)) + (f(fixed a) - f(exact a)): the
+      // implementation's own bound for the first, |f'| <= L times |E(a)| for the second.
+      auto f = static_cast<MathFunction>(op.imm0);
+      RealInterval xa = X[op.a.index], ea = E[op.a.index];
+      FunctionRange image = functionImage(f, xa.lo, xa.hi);
+      X[i] = {image.lo, image.hi};
+      double own = std::ldexp(static_cast<double>(op.imm1), -(op.type.frac + kApproxGuardBits));
+      double carried = upper(product(maxFirstDerivative(f), std::max(-ea.lo, ea.hi)));
+      double total = upper(sum(own, carried));
+      E[i] = {-total, total};
+      break;
+    }
     case OpKind::Output: {
       RealInterval e = E[op.a.index];
       info.outputBound[static_cast<size_t>(op.imm0)] = std::max(std::fabs(e.lo), std::fabs(e.hi));

@@ -7,11 +7,14 @@
 // (operands are at most 64 bits, so products cannot overflow it):
 //   add/sub: [a.lo 2^sa +- b.., ...] with sa = f - fa;   mul: the four corner products
 //   (the square of one value: [0, max^2] or [min^2, max^2]);   shift: unchanged integers;
-//   trunc to d fewer bits: floor((x + offset) / 2^d);   sat: the clamped endpoints.
+//   trunc to d fewer bits: floor((x + offset) / 2^d);   sat: the clamped endpoints;
+//   lookup: the table's extremes;   lowbits k: [0, 2^k - 1];   approx: its implementation's.
 #include "compiler/passes/passes.h"
 #include "compiler/passes/rewrite.h"
 
 #include <fmt/format.h>
+
+#include <algorithm>
 
 namespace shiftlaw::passes {
 
@@ -124,6 +127,18 @@ std::vector<IntRange> rangeAnalysis(const Module& m) {
       r[i] = {clamp(a.lo), clamp(a.hi)};
       break;
     }
+    case OpKind::Lookup: {
+      const auto& values = m.tables[static_cast<size_t>(op.imm0)].values;
+      auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+      r[i] = {*lo, *hi};
+      break;
+    }
+    case OpKind::LowBits:
+      r[i] = {0, (i128(1) << op.imm0) - 1};
+      break;
+    case OpKind::Approx:
+      r[i] = r[op.b.index];
+      break;
     case OpKind::Output:
       break;
     }

@@ -34,7 +34,13 @@ Module narrowMulOperands(const Module& m, int widthA, int widthB, int* narrowed)
   uint32_t index = 0;
   Module out = rebuild(m, [&](Builder& b, Op op) -> ValueId {
     const Op& old = m.ops[index++];
-    if (op.kind != OpKind::Mul) return keep(b, op);
+    // A function table's interpolation multiply is exact by design: its bound (the approx op)
+    // counts no floor, so it is never narrowed; split-wide-products or the synthesiser take it.
+    auto inTable = [&](ValueId v) {
+      OpKind k = m.op(v).kind;
+      return k == OpKind::Lookup || k == OpKind::LowBits;
+    };
+    if (op.kind != OpKind::Mul || inTable(old.a) || inTable(old.b)) return keep(b, op);
     int wa = width[old.a.index], wb = width[old.b.index];
     auto excess = [](int w, int limit) { return std::max(0, w - limit); };
     int straight = excess(wa, widthA) + excess(wb, widthB),

@@ -30,6 +30,9 @@ struct BuildOptions {
   /// Work (factor trees, option combinations, DAG checks) the exhaustive tiling search may do
   /// before the greedy forms are used instead: a few milliseconds at most.
   long exactBudget = 30'000;
+  /// A function table's segments fit 2^maxTableAddrBits entries (1024: four iCE40 EBRs at
+  /// 1024 x 4 hold a value table of up to 16 bits); fewer widen the segments.
+  int maxTableAddrBits = 10;
   /// The tiling, when already planned (the precision search builds the same law many times).
   std::shared_ptr<const FactoringPlan> plan;
 };

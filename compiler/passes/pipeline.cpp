@@ -7,7 +7,8 @@
 // on entry (level 1). Ops that cost logic (mul, add, sub, neg, sat, trunc with an offset) are
 // registered: level = 1 + the latest operand level, and earlier operands are delayed through
 // reg chains (shared by all consumers). Wiring ops (shift, plain trunc) take their operand's
-// level; constants have none. Outputs are all delayed to the latest output level: the latency.
+// level; constants have none; an approx takes its implementation's. Outputs are all delayed to
+// the latest output level: the latency.
 #include "compiler/passes/passes.h"
 #include "compiler/passes/rewrite.h"
 
@@ -22,6 +23,7 @@ Module pipeline(const Module& m, PipelineInfo& info) {
   out.top = m.top;
   out.inputs = m.inputs;
   out.outputs = m.outputs;
+  out.tables = m.tables;
   out.stage = m.stage;
   out.stage.pipelined = true;
   Builder b(out);
@@ -61,6 +63,14 @@ Module pipeline(const Module& m, PipelineInfo& info) {
     if (op.b.valid()) op.b = map[op.b.index];
     if (op.kind == OpKind::Output) {
       outputs.push_back({static_cast<int>(op.imm0), op.a});
+      continue;
+    }
+    if (op.kind == OpKind::Approx) {
+      // A label on its implementation: valid when that is; its argument is read by the
+      // error analysis only, so it is never delayed to meet it.
+      ValueId v = b.create(op);
+      setLevel(v, levelOf(op.b));
+      map[i] = v;
       continue;
     }
     int operandLevel = 0;

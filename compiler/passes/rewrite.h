@@ -12,6 +12,7 @@ template <typename RewriteOp> ir::Module rebuild(const ir::Module& m, RewriteOp&
   out.top = m.top;
   out.inputs = m.inputs;
   out.outputs = m.outputs;
+  out.tables = m.tables;
   out.stage = m.stage;
   ir::Builder b(out);
   std::vector<ir::ValueId> map(m.size());

@@ -66,6 +66,21 @@ inline std::vector<i128> interpret(const ir::Module& m, const std::vector<int64_
       v[i] = x < op.imm0 ? op.imm0 : x > op.imm1 ? op.imm1 : x;
       break;
     }
+    case OpKind::Lookup: {
+      const auto& table = m.tables[static_cast<size_t>(op.imm0)].values;
+      i128 size = static_cast<i128>(table.size());
+      i128 at = ((v[op.a.index] % size) + size) % size; // the index's low address bits
+      v[i] = table[static_cast<size_t>(at)];
+      break;
+    }
+    case OpKind::LowBits: {
+      i128 p = i128(1) << op.imm0;
+      v[i] = ((v[op.a.index] % p) + p) % p;
+      break;
+    }
+    case OpKind::Approx:
+      v[i] = v[op.b.index];
+      break;
     case OpKind::Output:
       out[static_cast<size_t>(op.imm0)] = v[op.a.index];
       break;

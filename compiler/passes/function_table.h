@@ -1,0 +1,34 @@
+// The table a function is implemented by: build-dataflow's helper for sin, cos and tanh.
+//
+// An argument code x (an integer at `argFrac` fraction bits) splits into a segment i = floor(x /
+// 2^s) and an offset t = x mod 2^s. Two tables indexed by i hold the function at the segment's
+// start and the step to the next one, both rounded to `outFrac` bits:
+//   V[i] = round(f(i 2^s 2^-argFrac) 2^outFrac),   D[i] = V[i+1] - V[i],
+//   F(x) = V[i] + floor((D[i] t + 2^(s-1)) / 2^s)          (s = 0: F(x) = V[x], no multiply)
+// |F(x) - f(x)| <= max|f''| h^2 / 8 (linear interpolation over h = 2^(s - argFrac))
+//               + 1/2 ulp (V rounded; interpolating rounded values keeps that)
+//               + 1/2 ulp (the product rounded half up)        (s = 0: 1/2 ulp in all)
+// The segment width is the widest keeping the interpolation within half an ulp, widened until
+// the segments fit 2^maxAddrBits entries. Entries sit at the segment's low address bits.
+#pragma once
+
+#include "compiler/law/functions.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace shiftlaw::passes {
+
+struct FunctionTablePlan {
+  int segmentBits = 0; ///< s
+  int addrBits = 1;
+  int64_t segments = 0;              ///< how many segments the argument's codes span
+  std::vector<int64_t> value, slope; ///< 2^addrBits entries each (slope empty when s = 0)
+  double interpolationBound = 0;     ///< max|f''| h^2 / 8
+  double bound = 0;                  ///< sound, for every code in [lo, hi], rounded up
+};
+
+FunctionTablePlan planFunctionTable(MathFunction f, int64_t lo, int64_t hi, int argFrac,
+                                    int outFrac, int maxAddrBits);
+
+} // namespace shiftlaw::passes
