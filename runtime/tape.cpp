@@ -59,10 +59,11 @@ void Tape::run(const int64_t* in, int64_t* out, int64_t* s) const {
       s[i.dst] = std::clamp(in[i.b], i.imm0, i.imm1);
       break;
     case TapeOp::Lookup:
-      s[i.dst] = tables[static_cast<size_t>(i.imm0)][static_cast<size_t>(s[i.a] & i.imm1)];
+      s[i.dst] =
+          tables[static_cast<size_t>(i.imm0)][static_cast<size_t>(shl(s[i.a], i.sa) & i.imm1)];
       break;
     case TapeOp::LowBits:
-      s[i.dst] = s[i.a] & i.imm0;
+      s[i.dst] = shl(s[i.a], i.sa) & i.imm0;
       break;
     }
   }

@@ -192,6 +192,8 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   r.luts = ours.luts;
   r.ffs = ours.ffs;
   r.carries = ours.carries;
+  r.brams = ours.brams;
+  r.hasBaseline = baseline;
   r.fmaxMhz = ours.fmax.empty() ? 0 : ours.fmax[ours.fmax.size() / 2];
   nlohmann::ordered_json out;
   out["top"] = top;

@@ -25,8 +25,9 @@ struct SynthOptions {
 
 struct SynthResult {
   std::string json; ///< synth.json
-  int dsps = 0, luts = 0, ffs = 0, carries = 0;
+  int dsps = 0, luts = 0, ffs = 0, carries = 0, brams = 0;
   double fmaxMhz = 0;
+  bool hasBaseline = true; ///< false for a law with functions (the baseline is polynomial)
   int baselineDsps = 0, baselineLuts = 0;
 };
 

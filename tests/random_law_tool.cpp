@@ -7,6 +7,8 @@
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;
-  std::fputs(shiftlaw::testing::randomLaw(std::strtoull(argv[1], nullptr, 10), {4, 2, 30, 4, true}).c_str(), stdout);
+  std::fputs(shiftlaw::testing::randomLaw(std::strtoull(argv[1], nullptr, 10), {4, 2, 30, 4, true})
+                 .c_str(),
+             stdout);
   return 0;
 }

@@ -136,6 +136,24 @@ TEST(Cosim, ThesisLawOverRawObservationsMatchesBitForBit) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 5);
 }
 
+// A law over the raw pitch error with sin and cos: its tables run in the loop, RTL equal to
+// the bit-exact model on every step.
+TEST(Cosim, DelFlyLawWithSinAndCosInTheLoop) {
+  fs::path dir = scratchDir("cosim-delfly-trig");
+  ASSERT_EQ(run(binary() + " compile " + examplePath("delfly_trig.law") + " --out " +
+                (dir / "d").string())
+                .status,
+            0);
+  RunResult r = run(binary() + " cosim " + (dir / "d").string() +
+                    " --env delfly --seeds 0..49 --json " + (dir / "c.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  auto j = nlohmann::json::parse(readFile(dir / "c.json"));
+  EXPECT_TRUE(j["rtl_equals_fixed"].get<bool>());
+  EXPECT_EQ(j["mean"], j["fixed_mean"]);
+  EXPECT_EQ(j["success_rate"], 1.0);
+  EXPECT_NEAR(j["mean"].get<double>(), j["float_mean"].get<double>(), 1e-3);
+}
+
 TEST(Cosim, DelFlyPdInTheLoop) {
   fs::path dir = scratchDir("cosim-delfly");
   ASSERT_EQ(

@@ -78,8 +78,8 @@ Built build(const std::string& text, int internalFrac, int width) {
   for (size_t k = 0; k < b.law.outputs.size(); ++k)
     o.outputFormats.push_back({16, 12});
   o.internalFrac = internalFrac;
-  b.module = passes::inferWidths(passes::centerRounding(passes::dce(
-      passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(b.impl, o))))));
+  b.module = passes::inferWidths(passes::centerRounding(
+      passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(b.impl, o))))));
   ir::verify(b.module, "test");
   b.errors = passes::errorAnalysis(b.module);
   return b;
@@ -128,8 +128,7 @@ TEST(Functions, EveryDialectCallsThem) {
   py.outputs = "u=[-4,4]";
   // PySINDy's CustomLibrary and FourierLibrary prints, a product written by juxtaposition.
   Law pysindy = analyze("(u)' = 0.512 sin(x0) + -1.030 cos(1 x1) x2 + 0.250 sin(2 x0)\n", py);
-  EXPECT_EQ(functionNames(pysindy),
-            (std::vector<std::string>{"sin(x0)", "cos(x1)", "sin(2 x0)"}));
+  EXPECT_EQ(functionNames(pysindy), (std::vector<std::string>{"sin(x0)", "cos(x1)", "sin(2 x0)"}));
   EXPECT_EQ(pysindy.outputs[0].poly.terms().size(), 3u);
   FrontendOptions seed;
   seed.dialect = Dialect::Seed;
@@ -137,8 +136,8 @@ TEST(Functions, EveryDialectCallsThem) {
   seed.outputs = "u0=[-2,2]";
   seed.section = "pre-quantized";
   Law thesis = analyze("Variant: custom\n  ── Pre-Quantized Equations ──\n"
-                   "    Eq 0: (0.50000 * sin(th)) - (0.25000 * cos(th) * thd)\n",
-                   seed);
+                       "    Eq 0: (0.50000 * sin(th)) - (0.25000 * cos(th) * thd)\n",
+                       seed);
   EXPECT_EQ(functionNames(thesis), (std::vector<std::string>{"sin(th)", "cos(th)"}));
 }
 
@@ -202,7 +201,8 @@ TEST(Functions, ErrorBoundIsSoundOverEveryInput) {
         // Inputs saturate to the representable part of their declared range.
         const Port& port = b.module.inputs[i];
         long double ulp = ldexpl(1.0L, -port.format.frac);
-        long double lo = ceill(port.qlo.get_d() / ulp) * ulp, hi = floorl(port.qhi.get_d() / ulp) * ulp;
+        long double lo = ceill(port.qlo.get_d() / ulp) * ulp,
+                    hi = floorl(port.qhi.get_d() / ulp) * ulp;
         vars.push_back(std::clamp<long double>(v[i] * ulp, lo, hi));
       }
       for (const auto& f : b.impl.functions)
@@ -210,8 +210,8 @@ TEST(Functions, ErrorBoundIsSoundOverEveryInput) {
       std::vector<Polynomial> outputs = b.impl.expandedOutputs();
       for (size_t k = 0; k < outputs.size(); ++k) {
         const Signal& s = b.law.outputs[k].signal;
-        long double want = std::clamp<long double>(evaluate(outputs[k], vars), s.lo.get_d(),
-                                                   s.hi.get_d());
+        long double want =
+            std::clamp<long double>(evaluate(outputs[k], vars), s.lo.get_d(), s.hi.get_d());
         long double got = ldexpl(static_cast<long double>(out[k]), -12);
         double err = static_cast<double>(fabsl(got - want));
         ASSERT_LE(err, b.errors.outputBound[k] + 1e-15) << text;

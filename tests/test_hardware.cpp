@@ -28,6 +28,10 @@ std::vector<Case> cases() {
           {"pendulum", "pendulum.law", ""},
           {"two_output", "two_output.law", ""},
           {"delfly_pd", "delfly_pd.law", ""}, // reads 3 of its 5 inputs
+          // sin, cos and tanh: tables (block RAM) with interpolation, pipelined and shared.
+          {"functions", "functions.law", ""},
+          {"functions_dsp2", "functions.law", "--target ice40up5k --dsp 2 --max-error 0.001"},
+          {"delfly_trig", "delfly_trig.law", ""},
           {"seed", "thesis.seed", "--dialect seed " + seedRanges},
           {"seed_pre_sbq", "thesis.seed",
            "--dialect seed --section pre-quantized --coeffs sbq " + seedRanges},

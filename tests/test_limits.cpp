@@ -1,9 +1,9 @@
 // The documented limits are the real ones: every row of docs/law-format.md's limits table is
 // checked at its value (accepted) and one past it (rejected with the documented code), so the
 // docs and the code cannot drift apart again.
-#include "support/diagnostics.h"
 #include "compiler/frontend/dialects.h"
 #include "compiler/law/law.h"
+#include "support/diagnostics.h"
 #include "support/run.h"
 
 #include <gtest/gtest.h>

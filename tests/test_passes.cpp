@@ -175,7 +175,8 @@ TEST(Passes, ProductsAreShared) {
 TEST(Passes, HornerFactoringSavesMultiplies) {
   // x^2 y + x^3 + 0.5 x^2 = x (x (y + x + 0.5)): two multiplies instead of three.
   Lowered small = prepare("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\n"
-                          "u = x^2*y + x^3 + 0.5*x^2\n", 10);
+                          "u = x^2*y + x^3 + 0.5*x^2\n",
+                          10);
   EXPECT_EQ(count(passes::buildDataflow(small.impl, small.build), OpKind::Mul), 2u);
   // The thesis law: x (P1 + x (P2 + x P3)) + P0 with the y^2, y^3, y^2 z, z^2, z^3 products needs
   // 8 (the count); the greedy factoring with look-ahead finds 7.
@@ -187,7 +188,8 @@ TEST(Passes, HornerFactoringSavesMultiplies) {
   // at high precision.
   Lowered flat = prepare(kThesis, 40, 8, passes::BuildOptions::Factoring::Products);
   Lowered horner = prepare(kThesis, 40, 8, passes::BuildOptions::Factoring::Horner);
-  Module a = passes::buildDataflow(flat.impl, flat.build), b = passes::buildDataflow(horner.impl, horner.build);
+  Module a = passes::buildDataflow(flat.impl, flat.build),
+         b = passes::buildDataflow(horner.impl, horner.build);
   expectEquivalent(a, b, "factoring");
 }
 

@@ -126,8 +126,8 @@ TEST(RunCached, ChangingTheTargetRedoesCompileOnward) {
   RunResult r = run(binary() + " run --out " + dir.string() + " --target xc7");
   ASSERT_EQ(r.status, 0) << r.out;
   auto [ran, cached] = ranAndCached(r.out);
-  EXPECT_EQ(ran, (std::vector<std::string>{"compile", "verify", "synth", "cosim", "scenarios",
-                                           "report"}))
+  EXPECT_EQ(
+      ran, (std::vector<std::string>{"compile", "verify", "synth", "cosim", "scenarios", "report"}))
       << r.out;
   EXPECT_EQ(cached,
             (std::vector<std::string>{"train", "rollout", "distill", "eval", "sweep", "thesis"}))

@@ -100,6 +100,89 @@ TEST(SindyGolden, ConstrainedSr3Equality) {
   expectCoef(r.coef, {{0.98370712469096, -1, 0}, {0, -1, 1.0414073873122336}}, 1e-10);
 }
 
+namespace {
+
+/// Exact dyadic inputs over 128 samples, and a target with sin(th), cos(th) and a term the
+/// library lacks (thd^2): the golden data of the custom and Fourier cases below.
+void customData(MatrixXd& x, VectorXd& y, VectorXd& y2) {
+  x.resize(128, 3);
+  y.resize(128);
+  y2.resize(128);
+  for (int k = 0; k < 128; ++k) {
+    double th = -3 + 6.0 * k / 128, thd = 2.0 * ((k * 37) % 128) / 128 - 1,
+           u = ((k * 91) % 128) / 64.0 - 1;
+    x(k, 0) = th, x(k, 1) = thd, x(k, 2) = u;
+    y(k) = 0.3 - 0.7 * th + 1.5 * std::sin(th) - 0.9 * std::cos(th) + 0.04 * u + 0.2 * thd * thd;
+    y2(k) = 0.5 * std::sin(th) - 0.3 * std::cos(2 * thd) + 0.25 * th + 0.02 * u;
+  }
+}
+
+} // namespace
+
+// Golden values: PySINDy 1.7.5 itself, on the data of customData (numpy computes the same
+// dyadic inputs). The custom library there is
+//   GeneralizedLibrary([PolynomialLibrary(degree=1), CustomLibrary([sin, cos])],
+//                      inputs_per_library=[[0, 1, 2], [0, 0, 0]])
+// whose features are 1, th, thd, u, sin(th), cos(th); fit with SINDy(optimizer=STLSQ(0.1,
+// alpha=0.05)).fit(x, x_dot=y, unbias=...).
+TEST(SindyGolden, StlsqOnACustomLibraryWithSinAndCos) {
+  MatrixXd x;
+  VectorXd y, y2;
+  customData(x, y, y2);
+  Library lib = Library::parse({"th", "thd", "u"}, "terms:1,th,thd,u,sin(th),cos(th)");
+  EXPECT_EQ(lib.names(), (std::vector<std::string>{"1", "th", "thd", "u", "sin(th)", "cos(th)"}));
+  MatrixXd theta = lib.evaluate(x);
+  FitResult unbiased = fit(theta, y, FitOptions{});
+  expectCoef(
+      unbiased.coef,
+      {{0.3662591712039123, -0.7031999913435613, 0, 0, 1.505725851808691, -0.8992675861989354}},
+      1e-8);
+  FitOptions bare;
+  bare.unbias = false;
+  expectCoef(
+      fit(theta, y, bare).coef,
+      {{0.36611449610207036, -0.7016998332087897, 0, 0, 1.5016305523344282, -0.8985806722934943}},
+      1e-8);
+}
+
+// PySINDy 1.7.5: FourierLibrary(n_frequencies=2) on (th, thd), STLSQ(0.1, alpha=0.05), unbias.
+TEST(SindyGolden, FourierLibraryOrderNamesAndFit) {
+  MatrixXd x;
+  VectorXd y, y2;
+  customData(x, y, y2);
+  MatrixXd angles = x.leftCols(2);
+  Library lib = Library::parse({"th", "thd"}, "fourier:2");
+  EXPECT_EQ(lib.names(),
+            (std::vector<std::string>{"sin(1 th)", "cos(1 th)", "sin(1 thd)", "cos(1 thd)",
+                                      "sin(2 th)", "cos(2 th)", "sin(2 thd)", "cos(2 thd)"}));
+  EXPECT_EQ(lib.lawNames()[2 + 4], "sin(2*th)");
+  FitResult r = fit(lib.evaluate(angles), y2, FitOptions{});
+  expectCoef(r.coef,
+             {{0.9948027989585646, 0, 0.2462849205700245, 0, -0.24154098765768212, 0,
+               -0.15889964875185128, -0.29542974275537076}},
+             1e-8);
+}
+
+TEST(SindyLibrary, FunctionTermsParseAndJoinOtherLibraries) {
+  Library lib = Library::parse({"th", "w"}, "terms:sin(th)*w,cos(2*th),tanh(0.5 w)^2,th");
+  EXPECT_EQ(lib.names(),
+            (std::vector<std::string>{"w sin(th)", "cos(2 th)", "tanh(0.5 w)^2", "th"}));
+  ASSERT_EQ(lib.functions().size(), 3u);
+  MatrixXd x(1, 2);
+  x << 0.5, -1.5;
+  MatrixXd theta = lib.evaluate(x);
+  EXPECT_DOUBLE_EQ(theta(0, 0), std::sin(0.5) * -1.5);
+  EXPECT_DOUBLE_EQ(theta(0, 1), std::cos(1.0));
+  EXPECT_DOUBLE_EQ(theta(0, 2), std::tanh(-0.75) * std::tanh(-0.75));
+  // Joined with a library of other functions, each function is one variable.
+  Library both = Library::parse({"th", "w"}, "fourier:1+terms:1,sin(th)*w");
+  EXPECT_EQ(both.functions().size(), 4u); // sin th, cos th, sin w, cos w
+  EXPECT_EQ(both.size(), 6u);
+  EXPECT_THROW(Library::parse({"th"}, "terms:exp(th)"), UserError);
+  EXPECT_THROW(Library::parse({"th"}, "terms:sin(q)"), UserError);
+  EXPECT_THROW(Library::parse({"th"}, "terms:sin(th),sin(1*th)"), UserError); // listed twice
+}
+
 TEST(SindyLibrary, PolynomialOrderAndNames) {
   Library l2 = Library::polynomial({"x0", "x1", "x2"}, 2);
   EXPECT_EQ(l2.names(), (std::vector<std::string>{"1", "x0", "x1", "x2", "x0^2", "x0 x1", "x0 x2",
@@ -302,6 +385,37 @@ TEST(SindyDistill, RecoversAKnownLawAndWritesIt) {
   EXPECT_LT(j["test_mse"].get<double>(), 1e-20);
   RunResult c = run(binary() + " compile " + (dir / "s.law").string() + " --out " +
                     (dir / "design").string());
+  EXPECT_EQ(c.status, 0) << c.out;
+}
+
+TEST(SindyDistill, ReproducesPySindyOnACustomLibraryAndTheLawCompiles) {
+  fs::path dir = scratchDir("distill-custom");
+  fs::create_directories(dir);
+  MatrixXd x;
+  VectorXd y, y2;
+  customData(x, y, y2);
+  {
+    std::ofstream csv(dir / "data.csv"); // no episode column: every row is fitted
+    csv << "th,thd,u,y\n";
+    for (long k = 0; k < x.rows(); ++k)
+      csv << fmt::format("{},{},{},{}\n", x(k, 0), x(k, 1), x(k, 2), y(k));
+  }
+  RunResult r = run(binary() + " distill --data " + (dir / "data.csv").string() +
+                    " --inputs th,thd,u --targets y --keep-redundant --threshold 0.1"
+                    " --library 'terms:1,th,thd,u,sin(th),cos(th)' --out " +
+                    (dir / "s.law").string() + " --json " + (dir / "s.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  auto j = nlohmann::json::parse(shiftlaw::testing::readFile(dir / "s.json"));
+  std::vector<double> want = {0.3662591712039123, -0.7031999913435613, 0, 0,
+                              1.505725851808691,  -0.8992675861989354};
+  auto got = j["float_coefficients"][0].get<std::vector<double>>();
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t f = 0; f < want.size(); ++f)
+    EXPECT_NEAR(got[f], want[f], 1e-8) << j["features"][f];
+  std::string law = shiftlaw::testing::readFile(dir / "s.law");
+  EXPECT_NE(law.find("sin(th)"), std::string::npos) << law;
+  RunResult c =
+      run(binary() + " compile " + (dir / "s.law").string() + " --out " + (dir / "d").string());
   EXPECT_EQ(c.status, 0) << c.out;
 }
 
@@ -599,7 +713,7 @@ namespace {
 // sin_th): on the circle they equal libm's values; order and names follow PySINDy's
 // FourierLibrary (frequency-major, sin before cos).
 TEST(SindyLibrary, FourierFeaturesAreTheAnglesMultiples) {
-  Library l = Library::fourier({"cos_th", "sin_th", "w"}, 5);
+  Library l = Library::angles({"cos_th", "sin_th", "w"}, 5);
   ASSERT_EQ(l.size(), 10u);
   EXPECT_EQ(l.names()[0], "sin(1 th)");
   EXPECT_EQ(l.names()[1], "cos(1 th)");
@@ -617,9 +731,9 @@ TEST(SindyLibrary, FourierFeaturesAreTheAnglesMultiples) {
       EXPECT_NEAR(theta(i, 2 * (k - 1) + 1), std::cos(k * th), 1e-12) << k;
     }
   }
-  EXPECT_THROW(Library::fourier({"x", "y"}, 2), UserError); // no (cos_X, sin_X) pair
+  EXPECT_THROW(Library::angles({"x", "y"}, 2), UserError); // no (cos_X, sin_X) pair
   // Concatenation keeps each polynomial once: poly:1's cos_th and sin_th are sin/cos(1 th).
-  Library both = Library::parse({"cos_th", "sin_th", "w"}, "fourier:1+poly:1");
+  Library both = Library::parse({"cos_th", "sin_th", "w"}, "angles:1+poly:1");
   EXPECT_EQ(both.names(), (std::vector<std::string>{"sin(1 th)", "cos(1 th)", "1", "w"}));
 }
 
@@ -648,7 +762,7 @@ TEST(SindyLibrary, HardwareLibrarySpansTheQuadratics) {
 
 // A polynomial feature reaches the law as one group under its coefficient, and compiles.
 TEST(SindyLibrary, PolynomialFeaturesBecomeGroupsInTheLaw) {
-  Library l = Library::fourier({"cos_th", "sin_th"}, 2);
+  Library l = Library::angles({"cos_th", "sin_th"}, 2);
   MatrixXd coef = MatrixXd::Zero(1, 4);
   coef(0, 3) = 0.5; // cos(2 th)
   std::string law = lawText(l, coef, {"u"}, {{-1, 1}, {-1, 1}}, {{-2, 2}}, "");

@@ -11,12 +11,14 @@ namespace fs = std::filesystem;
 namespace {
 
 nlohmann::json synth(const std::string& law, const std::string& name,
-                     const std::string& compileFlags, const std::string& synthFlags) {
+                     const std::string& compileFlags, const std::string& synthFlags,
+                     nlohmann::json* report = nullptr) {
   fs::path dir = scratchDir("synth-" + name) / "d";
   RunResult c = run(binary() + " compile " + law + " --out " + dir.string() + " " + compileFlags);
   EXPECT_EQ(c.status, 0) << c.out;
   RunResult s = run(binary() + " synth " + dir.string() + " " + synthFlags);
   EXPECT_EQ(s.status, 0) << s.out;
+  if (report) *report = nlohmann::json::parse(readFile(dir / "report.json"));
   return nlohmann::json::parse(readFile(dir / "synth.json"));
 }
 
@@ -54,6 +56,28 @@ TEST(Synth, XilinxPreAddersTakeTheHornerSums) {
   EXPECT_EQ(j["dsps"], j["predicted_dsps"]);
   EXPECT_EQ(j["pre_adders"], j["predicted_pre_adders"]);
   EXPECT_EQ(j["pre_adders"].get<int>(), 3);
+}
+
+// sin, cos and tanh tables are read through a register, so yosys maps each to block RAM: as
+// many SB_RAM40_4K as the compiler's report predicts, and the design still places on the UP5K.
+TEST(Synth, FunctionTablesBecomeBlockRam) {
+  nlohmann::json report;
+  auto j =
+      synth(examplePath("functions.law"), "functions", "--target ice40up5k", "--seeds 1", &report);
+  int predicted = 0;
+  for (const auto& f : report["functions"])
+    predicted += f["ebr_blocks"].get<int>();
+  EXPECT_EQ(report["functions"].size(), 3u);
+  EXPECT_GT(predicted, 0);
+  EXPECT_EQ(j["brams"].get<int>(), predicted);
+  EXPECT_EQ(j["cells"]["SB_RAM40_4K"].get<int>(), predicted);
+  EXPECT_LE(predicted, 30); // the UP5K's EBRs
+  EXPECT_EQ(j["dsps"], j["predicted_dsps"]);
+  EXPECT_GT(j["fmax_mhz"].get<double>(), 12.0);
+  EXPECT_TRUE(j["baseline"].contains("skipped")); // the naive baseline is polynomial-only
+  auto x = synth(examplePath("functions.law"), "functions-xc7", "--target xc7", "");
+  EXPECT_GT(x["brams"].get<int>(), 0); // RAMB18E1 / RAMB36E1
+  EXPECT_EQ(x["dsps"], x["predicted_dsps"]);
 }
 
 } // namespace

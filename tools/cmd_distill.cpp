@@ -63,7 +63,8 @@ Command registerDistill(CLI::App& app) {
   app.add_option("--inputs", f->inputs, "input columns, comma-separated")->required();
   app.add_option("--targets", f->targets, "target columns, comma-separated")->required();
   app.add_option("--library", f->library,
-                 "poly:D, poly:D:nointeraction, terms:\"1,c,s*w\", fourier:K (cos_X/sin_X pairs), "
+                 "poly:D, poly:D:nointeraction, terms:\"1,c,s*w,sin(th),cos(2*th)\", fourier:K "
+                 "(PySINDy), angles:K (cos_X/sin_X pairs), "
                  "hw:D (the thesis's (A+B)*C+D library), or several joined by +")
       ->capture_default_str();
   addChoice(app, "--optimizer", f->optimizer, "the sparse regression",

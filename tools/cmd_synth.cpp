@@ -27,12 +27,15 @@ Command registerSynth(CLI::App& app) {
     o.seeds = f->seeds;
     o.log = &std::cerr;
     synth::SynthResult r = synth::synthesize(f->dir, o);
+    std::string baseline = r.hasBaseline ? fmt::format("naive baseline: {} DSPs, {} LUTs",
+                                                       r.baselineDsps, r.baselineLuts)
+                                         : "no naive baseline: the law applies sin, cos or tanh";
     std::cout << fmt::format(
-        "synth: {} DSPs, {} LUTs, {} FFs, {} carries{} (naive baseline: {} DSPs, {} LUTs); "
-        "wrote {}/synth.json\n",
+        "synth: {} DSPs, {} LUTs, {} FFs, {} carries{}{} ({}); wrote "
+        "{}/synth.json\n",
         r.dsps, r.luts, r.ffs, r.carries,
-        r.fmaxMhz > 0 ? fmt::format(", median Fmax {:.1f} MHz", r.fmaxMhz) : "", r.baselineDsps,
-        r.baselineLuts, f->dir);
+        r.brams > 0 ? fmt::format(", {} block RAMs", r.brams) : "",
+        r.fmaxMhz > 0 ? fmt::format(", median Fmax {:.1f} MHz", r.fmaxMhz) : "", baseline, f->dir);
     return 0;
   };
 }

@@ -137,11 +137,14 @@ std::string emitCSource(const Module& m, const std::vector<std::string>& names,
     }
     case OpKind::Lookup: {
       const RomTable& t = m.tables[static_cast<size_t>(o.imm0)];
-      expr = fmt::format("sl_rom{}[(uint64_t){} & {}u]", o.imm0, ref(o.a), t.values.size() - 1);
+      expr = fmt::format("sl_rom{}[(uint64_t){} & {}u]", o.imm0,
+                         ref(o.a, t.indexFrac - m.op(o.a).type.frac), t.values.size() - 1);
       break;
     }
     case OpKind::LowBits:
-      expr = fmt::format("(int64_t)((uint64_t){} & {})", ref(o.a), c64((int64_t(1) << o.imm0) - 1));
+      expr =
+          fmt::format("(int64_t)((uint64_t){} & {})", ref(o.a, o.type.frac - m.op(o.a).type.frac),
+                      c64((int64_t(1) << o.imm0) - 1));
       break;
     case OpKind::Approx:
       expr = ref(o.b);
@@ -310,10 +313,13 @@ runtime::Tape emitTape(const Module& m) {
       in.op = runtime::TapeOp::Lookup;
       in.imm0 = o.imm0;
       in.imm1 = static_cast<int64_t>(m.tables[static_cast<size_t>(o.imm0)].values.size()) - 1;
+      in.sa = static_cast<uint8_t>(m.tables[static_cast<size_t>(o.imm0)].indexFrac -
+                                   m.op(o.a).type.frac);
       break;
     case OpKind::LowBits:
       in.op = runtime::TapeOp::LowBits;
       in.imm0 = (int64_t(1) << o.imm0) - 1;
+      in.sa = static_cast<uint8_t>(o.type.frac - m.op(o.a).type.frac);
       break;
     default:
       SHIFTLAW_ASSERT(false, "unexpected op in tape emission");

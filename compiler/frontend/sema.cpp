@@ -508,14 +508,31 @@ private:
 
   /// The text of a polynomial for a function's name: "th", "2 th - 0.3", "x y + 1".
   static std::string polynomialText(const Polynomial& p, const std::vector<std::string>& names) {
+    // A decimal where the value has one (0.3), else the exact fraction (1/3).
+    auto number = [](const mpq_class& q) {
+      mpz_class scale = 1;
+      for (int digits = 0; digits <= 12; ++digits, scale *= 10) {
+        mpq_class scaled = q * scale;
+        if (scaled.get_den() != 1) continue;
+        std::string text = scaled.get_num().get_str();
+        if (digits == 0) return text;
+        text.insert(0, static_cast<size_t>(std::max(0, digits + 1 - static_cast<int>(text.size()))),
+                    '0');
+        text.insert(text.size() - static_cast<size_t>(digits), ".");
+        return text;
+      }
+      return exactText(q);
+    };
+    // The constant last: "2 th - 0.3".
+    std::vector<std::pair<Monomial, mpq_class>> terms(p.terms().begin(), p.terms().end());
+    std::stable_partition(terms.begin(), terms.end(),
+                          [](const auto& t) { return degree(t.first) > 0; });
     std::string out;
-    for (const auto& [m, c] : p.terms()) {
+    for (const auto& [m, c] : terms) {
       bool negative = c < 0;
       mpq_class mag = abs(c);
       std::string mono = degree(m) == 0 ? "" : monomialName(m, names);
-      std::string term = mono.empty() ? exactText(mag)
-                         : mag == 1   ? mono
-                                      : exactText(mag) + " " + mono;
+      std::string term = mono.empty() ? number(mag) : mag == 1 ? mono : number(mag) + " " + mono;
       if (out.empty())
         out = negative ? "-" + term : term;
       else

@@ -140,8 +140,8 @@ ValueId Builder::reg(ValueId a, std::string name) {
 ValueId Builder::lookup(ValueId index, int table, int frac, std::string name) {
   return create({OpKind::Lookup, index, {}, table, frac, {0, frac}, std::move(name)});
 }
-ValueId Builder::lowBits(ValueId a, int bits, std::string name) {
-  return create({OpKind::LowBits, a, {}, bits, 0, {}, std::move(name)});
+ValueId Builder::lowBits(ValueId a, int bits, int frac, std::string name) {
+  return create({OpKind::LowBits, a, {}, bits, frac, {0, frac}, std::move(name)});
 }
 ValueId Builder::approx(ValueId argument, ValueId value, int function, int64_t boundUnits,
                         std::string name) {
@@ -163,9 +163,9 @@ int resultFrac(const Module& m, const Op& op) {
   case OpKind::Neg:
   case OpKind::Sat:
   case OpKind::Reg:
-  case OpKind::LowBits:
     return fa();
   case OpKind::Lookup:
+  case OpKind::LowBits:
     return static_cast<int>(op.imm1);
   case OpKind::Approx:
     return m.op(op.b).type.frac;
@@ -210,8 +210,9 @@ std::string print(const Module& m) {
   if (m.stage.productsSplit) flags.push_back("products-split");
   if (!flags.empty()) out += fmt::format("  stage {}\n", fmt::join(flags, " "));
   for (size_t t = 0; t < m.tables.size(); ++t)
-    out += fmt::format("  table t{} \"{}\" addr {} = [{}]\n", t, m.tables[t].name,
-                       m.tables[t].addrBits, fmt::join(m.tables[t].values, ", "));
+    out += fmt::format("  table t{} \"{}\" addr {} index-frac {} = [{}]\n", t, m.tables[t].name,
+                       m.tables[t].addrBits, m.tables[t].indexFrac,
+                       fmt::join(m.tables[t].values, ", "));
   for (uint32_t i = 0; i < m.ops.size(); ++i) {
     const Op& op = m.ops[i];
     const OpInfo& info = opInfo(op.kind);
@@ -245,7 +246,7 @@ std::string print(const Module& m) {
       args = fmt::format(" %{}, t{}", op.a.index, op.imm0);
       break;
     case OpKind::LowBits:
-      args = fmt::format(" %{}, {}", op.a.index, op.imm0);
+      args = fmt::format(" %{}, {}", op.a.index, op.imm0); // the frac is the type's
       break;
     case OpKind::Approx:
       args = fmt::format(" %{}, %{}, {}, {}", op.a.index, op.b.index,

@@ -61,12 +61,15 @@ struct Op {
   MulBinding binding = {};
 };
 
-/// A read-only table (a ROM) that lookup ops read. Entry k answers every index whose low
-/// `addrBits` bits are k, so an index spanning at most 2^addrBits consecutive integers needs no
-/// offset adder in front of the memory.
+/// A read-only table (a ROM) that lookup ops read. Its index is the lookup operand's value at
+/// `indexFrac` fraction bits (an integer: the operand is no finer), and entry k answers every
+/// index whose low `addrBits` bits are k, so an index spanning at most 2^addrBits consecutive
+/// integers needs no offset adder in front of the memory. Both definitions are by value, so
+/// passes that move an operand's binary point keep them.
 struct RomTable {
   std::string name;
   int addrBits = 1;
+  int indexFrac = 0;
   std::vector<int64_t> values; ///< exactly 2^addrBits entries
   bool operator==(const RomTable&) const = default;
 };
@@ -129,7 +132,7 @@ public:
   ValueId sat(ValueId a, int64_t lo, int64_t hi, int width, std::string name = {});
   ValueId reg(ValueId a, std::string name = {});
   ValueId lookup(ValueId index, int table, int frac, std::string name = {});
-  ValueId lowBits(ValueId a, int bits, std::string name = {});
+  ValueId lowBits(ValueId a, int bits, int frac, std::string name = {});
   ValueId approx(ValueId argument, ValueId value, int function, int64_t boundUnits,
                  std::string name = {});
   void output(int port, ValueId a);

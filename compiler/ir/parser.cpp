@@ -4,7 +4,7 @@
 //     port input "x" : fix<16,13> in [-31/10, 1/2]
 //     port output "u" : fix<11,8> in [-2, 2]
 //     stage const-muls-lowered widths-inferred pipelined
-//     table t0 "sin_th_value" addr 2 = [0, 16384, 23170, 16384]
+//     table t0 "sin_th_value" addr 2 index-frac 1 = [0, 16384, 23170, 16384]
 //     %N = MNEMONIC OPERANDS : fix<W|?,F>  [// name]
 //     output "u" %N
 //   }
@@ -210,6 +210,8 @@ private:
     int64_t bits = integer();
     if (bits < 1 || bits > 16) fail("a table's address bits must be 1..16");
     t.addrBits = static_cast<int>(bits);
+    keyword("index-frac");
+    t.indexFrac = static_cast<int>(integer());
     expectChar('=');
     expectChar('[');
     if (!acceptChar(']')) {
@@ -327,7 +329,7 @@ private:
     }
     op.type = type();
     if (op.kind == OpKind::Trunc) op.imm0 = op.type.frac;
-    if (op.kind == OpKind::Lookup) op.imm1 = op.type.frac;
+    if (op.kind == OpKind::Lookup || op.kind == OpKind::LowBits) op.imm1 = op.type.frac;
     if (acceptChar('{')) op.binding = binding();
     skipSpace();
     if (text_.compare(pos_, 2, "//") == 0) {

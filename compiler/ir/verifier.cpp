@@ -9,8 +9,9 @@
 //   5. Trunc offsets are >= 0; Sat bounds are ordered; Shift amounts are within +-128.
 //   6. After lower-const-mul: no CMul. After infer-widths: every width is in [1, 64].
 //   7. Before pipeline: no Reg.
-//   7a. Lookups read existing tables; every table has 2^addrBits entries (addrBits 1..16);
-//   lowbits keeps 1..62 bits; approx names a known function and a bound >= 0.
+//   7a. Lookups read existing tables, with an index no finer than the table's index frac;
+//   every table has 2^addrBits entries (addrBits 1..16); lowbits keeps 1..62 bits of an
+//   operand no finer than its frac; approx names a known function and a bound >= 0.
 //   8. Bindings only on muls, only in a dsp-shared (step, dsp) or products-split (split)
 //      module. Dsp-shared: not pipelined; every mul has a step >= 1 and a unit >= 0, no two
 //      share a (step, unit), and a mul's operands depend only on muls of earlier steps.
@@ -121,9 +122,12 @@ void verify(const Module& m, const std::string& afterPass) {
     case OpKind::Lookup:
       if (op.imm0 < 0 || static_cast<size_t>(op.imm0) >= m.tables.size())
         broken(i, "lookup of a table that does not exist");
+      else if (m.op(op.a).type.frac > m.tables[static_cast<size_t>(op.imm0)].indexFrac)
+        broken(i, "lookup index finer than its table's index frac");
       break;
     case OpKind::LowBits:
       if (op.imm0 < 1 || op.imm0 > 62) broken(i, "lowbits count outside [1, 62]");
+      if (m.op(op.a).type.frac > op.imm1) broken(i, "lowbits operand finer than its frac");
       break;
     case OpKind::Approx:
       if (op.imm0 < 0 || op.imm0 >= kNumMathFunctions) broken(i, "approx of an unknown function");

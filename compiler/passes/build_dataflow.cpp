@@ -180,13 +180,14 @@ private:
                           argFrac, outFrac, opt_.maxTableAddrBits);
     int s = plan.segmentBits;
     ValueId segment = b_.trunc(arg, argFrac - s, 0, id + "_seg");
-    ValueId value =
-        b_.lookup(segment, table(id + "_value", plan.addrBits, plan.value), outFrac, id + "_v");
+    int indexFrac = argFrac - s;
+    ValueId value = b_.lookup(segment, table(id + "_value", plan.addrBits, indexFrac, plan.value),
+                              outFrac, id + "_v");
     ValueId result = value;
     if (s > 0) {
-      ValueId offset = b_.lowBits(arg, s, id + "_t");
-      ValueId slope =
-          b_.lookup(segment, table(id + "_slope", plan.addrBits, plan.slope), outFrac, id + "_d");
+      ValueId offset = b_.lowBits(arg, s, argFrac, id + "_t");
+      ValueId slope = b_.lookup(segment, table(id + "_slope", plan.addrBits, indexFrac, plan.slope),
+                                outFrac, id + "_d");
       ValueId step = b_.shift(b_.mul(slope, offset, id + "_dt"), argFrac - s, id + "_dt_s");
       ValueId rounded = b_.trunc(step, outFrac, int64_t(1) << (s - 1), id + "_step");
       result = b_.add(value, rounded, id + "_interp");
@@ -195,8 +196,8 @@ private:
     return b_.approx(arg, result, static_cast<int>(f.function), static_cast<int64_t>(units), id);
   }
 
-  int table(std::string name, int addrBits, std::vector<int64_t> values) {
-    m_.tables.push_back({std::move(name), addrBits, std::move(values)});
+  int table(std::string name, int addrBits, int indexFrac, std::vector<int64_t> values) {
+    m_.tables.push_back({std::move(name), addrBits, indexFrac, std::move(values)});
     return static_cast<int>(m_.tables.size() - 1);
   }
 

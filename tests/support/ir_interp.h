@@ -69,13 +69,16 @@ inline std::vector<i128> interpret(const ir::Module& m, const std::vector<int64_
     case OpKind::Lookup: {
       const auto& table = m.tables[static_cast<size_t>(op.imm0)].values;
       i128 size = static_cast<i128>(table.size());
-      i128 at = ((v[op.a.index] % size) + size) % size; // the index's low address bits
+      int indexFrac = m.tables[static_cast<size_t>(op.imm0)].indexFrac;
+      i128 index = align(op.a, indexFrac);
+      i128 at = ((index % size) + size) % size; // the index's low address bits
       v[i] = table[static_cast<size_t>(at)];
       break;
     }
     case OpKind::LowBits: {
       i128 p = i128(1) << op.imm0;
-      v[i] = ((v[op.a.index] % p) + p) % p;
+      i128 x = align(op.a, op.type.frac);
+      v[i] = ((x % p) + p) % p;
       break;
     }
     case OpKind::Approx:

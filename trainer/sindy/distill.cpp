@@ -132,12 +132,13 @@ std::string lawText(const Library& library, const MatrixXd& coef,
   for (size_t t = 0; t < targets.size(); ++t)
     out += fmt::format("output {} in [{}, {}]\n", targets[t], targetRanges[t].first,
                        targetRanges[t].second);
-  // "*x*y^2" for a monomial (empty for 1).
+  // "*x*y^2" for a monomial (empty for 1); functions as "sin(2*th)".
+  std::vector<std::string> names = library.lawNames();
   auto monomialText = [&](const std::vector<int>& e) {
     std::string mono;
     for (size_t i = 0; i < e.size(); ++i) {
       if (e[i] == 0) continue;
-      mono += "*" + library.inputs()[i];
+      mono += "*" + names[i];
       if (e[i] > 1) mono += fmt::format("^{}", e[i]);
     }
     return mono;
@@ -183,7 +184,7 @@ std::vector<int> featureMultiplies(const Library& library) {
       Monomial m(t.exponents.begin(), t.exponents.end());
       if (degree(m) >= 2) products.insert(m);
     }
-    out.push_back(products.empty() ? 0 : passes::productDagSize(products, library.inputs().size()));
+    out.push_back(products.empty() ? 0 : passes::productDagSize(products, library.numVars()));
   }
   return out;
 }

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -55,26 +56,76 @@ Library Library::polynomial(const std::vector<std::string>& inputs, int degree, 
   return lib;
 }
 
+namespace {
+
+/// Splits at `sep` outside parentheses: "sin(2*x)*y" at '*' is {"sin(2*x)", "y"}.
+std::vector<std::string> splitTopLevel(const std::string& text, char sep) {
+  std::vector<std::string> out{""};
+  int depth = 0;
+  for (char c : text) {
+    depth += c == '(' ? 1 : c == ')' ? -1 : 0;
+    if (c == sep && depth == 0)
+      out.emplace_back();
+    else
+      out.back() += c;
+  }
+  return out;
+}
+
+std::string trimmed(std::string s) {
+  s.erase(0, s.find_first_not_of(' '));
+  s.erase(s.find_last_not_of(' ') + 1);
+  return s;
+}
+
+std::string numberText(double v) {
+  return fmt::format("{}", v);
+}
+
+} // namespace
+
+size_t Library::functionIndex(const FunctionVar& f) {
+  for (size_t k = 0; k < functions_.size(); ++k)
+    if (functions_[k] == f) return inputs_.size() + k;
+  functions_.push_back(f);
+  return inputs_.size() + functions_.size() - 1;
+}
+
+std::vector<std::string> Library::lawNames() const {
+  std::vector<std::string> out = inputs_;
+  for (const auto& f : functions_)
+    out.push_back(f.lawText);
+  return out;
+}
+
 Library Library::terms(const std::vector<std::string>& inputs, const std::string& list) {
   Library lib;
   lib.inputs_ = inputs;
-  std::stringstream s(list);
-  std::string term;
-  std::set<std::vector<int>> seen;
-  while (std::getline(s, term, ',')) {
-    std::vector<int> e(inputs.size(), 0);
-    std::stringstream t(term);
-    std::string factor;
+  auto inputIndex = [&](const std::string& name, const std::string& term) {
+    auto it = std::find(inputs.begin(), inputs.end(), name);
+    if (it == inputs.end())
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--library terms: '{}' in '{}' is not an input ({})", name, term,
+                            fmt::join(inputs, ", ")));
+    return static_cast<size_t>(it - inputs.begin());
+  };
+  // Each term as (variable, power) factors; exponent vectors are sized once every function
+  // the list uses is known.
+  std::vector<std::vector<std::pair<size_t, int>>> parsed;
+  std::vector<std::string> written;
+  for (std::string term : splitTopLevel(list, ',')) {
+    term = trimmed(term);
+    std::vector<std::pair<size_t, int>> factors;
     bool any = false;
-    while (std::getline(t, factor, '*')) {
-      factor.erase(0, factor.find_first_not_of(' '));
-      factor.erase(factor.find_last_not_of(' ') + 1);
+    for (std::string factor : splitTopLevel(term, '*')) {
+      factor = trimmed(factor);
       if (factor == "1") {
         any = true;
         continue;
       }
       int power = 1;
-      if (auto caret = factor.find('^'); caret != std::string::npos) {
+      if (auto caret = factor.rfind('^');
+          caret != std::string::npos && factor.find(')', caret) == std::string::npos) {
         try {
           size_t used = 0;
           power = std::stoi(factor.substr(caret + 1), &used);
@@ -83,22 +134,83 @@ Library Library::terms(const std::vector<std::string>& inputs, const std::string
           userError(nullptr, {}, "E-usage",
                     fmt::format("--library terms: bad power in '{}'", factor));
         }
-        factor = factor.substr(0, caret);
+        factor = trimmed(factor.substr(0, caret));
       }
-      auto it = std::find(inputs.begin(), inputs.end(), factor);
-      if (it == inputs.end())
-        userError(nullptr, {}, "E-usage",
-                  fmt::format("--library terms: '{}' is not an input ({})", factor,
-                              fmt::join(inputs, ", ")));
-      e[static_cast<size_t>(it - inputs.begin())] += power;
+      size_t var;
+      if (auto open = factor.find('('); open != std::string::npos) {
+        // sin(x), cos(2*x), tanh(0.5 x): a function of k times one input.
+        std::string fn = factor.substr(0, open);
+        if (fn != "sin" && fn != "cos" && fn != "tanh")
+          userError(nullptr, {}, "E-usage",
+                    fmt::format("--library terms: '{}' is not sin, cos or tanh", fn));
+        if (factor.back() != ')')
+          userError(nullptr, {}, "E-usage",
+                    fmt::format("--library terms: '{}' does not end with ')'", factor));
+        std::string arg = trimmed(factor.substr(open + 1, factor.size() - open - 2));
+        double scale = 1;
+        size_t cut = arg.find_first_of("* ");
+        if (cut != std::string::npos) {
+          try {
+            size_t used = 0;
+            scale = std::stod(arg.substr(0, cut), &used);
+            if (used != cut || !std::isfinite(scale) || scale == 0) throw 0;
+          } catch (...) {
+            userError(nullptr, {}, "E-usage",
+                      fmt::format("--library terms: expected {}(k*input) in '{}'", fn, factor));
+          }
+          arg = trimmed(arg.substr(cut + 1));
+          if (!arg.empty() && arg[0] == '*') arg = trimmed(arg.substr(1));
+        }
+        size_t in = inputIndex(arg, term);
+        std::string k = numberText(scale);
+        FunctionVar f{fn, in, scale,
+                      scale == 1 ? fmt::format("{}({})", fn, inputs[in])
+                                 : fmt::format("{}({} {})", fn, k, inputs[in]),
+                      scale == 1 ? fmt::format("{}({})", fn, inputs[in])
+                                 : fmt::format("{}({}*{})", fn, k, inputs[in])};
+        var = lib.functionIndex(f);
+      } else {
+        var = inputIndex(factor, term);
+      }
+      factors.push_back({var, power});
       any = true;
     }
     if (!any) userError(nullptr, {}, "E-usage", "--library terms: an empty term");
+    parsed.push_back(std::move(factors));
+    written.push_back(term);
+  }
+  std::set<std::vector<int>> seen;
+  std::vector<std::string> names = inputs;
+  for (const auto& f : lib.functions_)
+    names.push_back(f.name);
+  for (size_t t = 0; t < parsed.size(); ++t) {
+    std::vector<int> e(lib.numVars(), 0);
+    for (auto [var, power] : parsed[t])
+      e[var] += power;
     if (!seen.insert(e).second)
-      userError(nullptr, {}, "E-usage", fmt::format("--library terms: '{}' is listed twice", term));
-    lib.features_.push_back(Feature::ofMonomial(e, featureName(e, inputs)));
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--library terms: '{}' is listed twice", written[t]));
+    lib.features_.push_back(Feature::ofMonomial(e, featureName(e, names)));
   }
   if (lib.features_.empty()) userError(nullptr, {}, "E-usage", "--library terms: no terms");
+  return lib;
+}
+
+Library Library::fourier(const std::vector<std::string>& inputs, int frequencies) {
+  Library lib;
+  lib.inputs_ = inputs;
+  for (int k = 1; k <= frequencies; ++k)
+    for (size_t i = 0; i < inputs.size(); ++i)
+      for (const char* fn : {"sin", "cos"})
+        lib.functions_.push_back({fn, i, static_cast<double>(k),
+                                  fmt::format("{}({} {})", fn, k, inputs[i]),
+                                  k == 1 ? fmt::format("{}({})", fn, inputs[i])
+                                         : fmt::format("{}({}*{})", fn, k, inputs[i])});
+  for (size_t f = 0; f < lib.functions_.size(); ++f) {
+    std::vector<int> e(lib.numVars(), 0);
+    e[inputs.size() + f] = 1;
+    lib.features_.push_back(Feature::ofMonomial(e, lib.functions_[f].name));
+  }
   return lib;
 }
 
@@ -161,13 +273,13 @@ Feature Feature::ofMonomial(std::vector<int> exponents, std::string name) {
   return f;
 }
 
-Library Library::fourier(const std::vector<std::string>& inputs, int frequencies) {
+Library Library::angles(const std::vector<std::string>& inputs, int frequencies) {
   Library lib;
   lib.inputs_ = inputs;
   auto pairs = lib.trigPairs();
   if (pairs.empty())
     userError(nullptr, {}, "E-usage",
-              fmt::format("--library fourier: needs a (cos_X, sin_X) input pair (inputs: {})",
+              fmt::format("--library angles: needs a (cos_X, sin_X) input pair (inputs: {})",
                           fmt::join(inputs, ", ")));
   size_t n = inputs.size();
   std::vector<Poly> cosK(pairs.size()), sinK(pairs.size());
@@ -230,6 +342,23 @@ Library Library::hardware(const std::vector<std::string>& inputs, int depth) {
 
 Library Library::concat(const Library& a, const Library& b) {
   Library lib = a;
+  // b's functions join a's (each once); every exponent vector then spans all of them.
+  std::vector<size_t> mapB;
+  for (size_t i = 0; i < b.inputs_.size(); ++i)
+    mapB.push_back(i);
+  for (const auto& f : b.functions_)
+    mapB.push_back(lib.functionIndex(f));
+  auto widen = [&](Feature f, const std::vector<size_t>* map) {
+    for (Term& t : f.terms) {
+      std::vector<int> e(lib.numVars(), 0);
+      for (size_t v = 0; v < t.exponents.size(); ++v)
+        e[map ? (*map)[v] : v] += t.exponents[v];
+      t.exponents = e;
+    }
+    if (f.monomial()) f.exponents = f.terms[0].exponents;
+    return f;
+  };
+  lib.features_.clear();
   std::set<std::vector<std::pair<std::vector<int>, double>>> seen;
   auto key = [](const Feature& f) {
     std::vector<std::pair<std::vector<int>, double>> k;
@@ -238,10 +367,14 @@ Library Library::concat(const Library& a, const Library& b) {
     std::sort(k.begin(), k.end());
     return k;
   };
-  for (const Feature& f : a.features_)
-    seen.insert(key(f));
-  for (const Feature& f : b.features_)
-    if (seen.insert(key(f)).second) lib.features_.push_back(f);
+  for (const Feature& f : a.features_) {
+    Feature w = widen(f, nullptr);
+    if (seen.insert(key(w)).second) lib.features_.push_back(w);
+  }
+  for (const Feature& f : b.features_) {
+    Feature w = widen(f, &mapB);
+    if (seen.insert(key(w)).second) lib.features_.push_back(w);
+  }
   return lib;
 }
 
@@ -250,6 +383,7 @@ Library Library::parse(const std::vector<std::string>& inputs, const std::string
     return concat(parse(inputs, spec.substr(0, plus)), parse(inputs, spec.substr(plus + 1)));
   if (spec.rfind("fourier:", 0) == 0)
     return fourier(inputs, parseCount(spec, spec.substr(8), 1, 12));
+  if (spec.rfind("angles:", 0) == 0) return angles(inputs, parseCount(spec, spec.substr(7), 1, 12));
   if (spec.rfind("hw:", 0) == 0) return hardware(inputs, parseCount(spec, spec.substr(3), 1, 3));
   if (spec.rfind("poly:", 0) == 0) {
     std::string rest = spec.substr(5);
@@ -274,7 +408,7 @@ Library Library::parse(const std::vector<std::string>& inputs, const std::string
   if (spec.rfind("terms:", 0) == 0) return terms(inputs, spec.substr(6));
   userError(nullptr, {}, "E-usage",
             fmt::format("--library '{}': expected poly:D, poly:D:nointeraction, terms:LIST, "
-                        "fourier:K or hw:D (several joined by +)",
+                        "fourier:K, angles:K or hw:D (several joined by +)",
                         spec));
 }
 
@@ -299,6 +433,7 @@ std::vector<std::pair<size_t, size_t>> Library::trigPairs() const {
 Library Library::withoutRedundant(const Eigen::MatrixXd& x, double tol) const {
   Library kept;
   kept.inputs_ = inputs_;
+  kept.functions_ = functions_;
   auto pairs = trigPairs();
   Eigen::MatrixXd theta = evaluate(x);
   Eigen::MatrixXd basis(theta.rows(), 0); // orthonormal columns of the kept features
@@ -321,15 +456,30 @@ Library Library::withoutRedundant(const Eigen::MatrixXd& x, double tol) const {
   return kept;
 }
 
+Eigen::MatrixXd Library::variables(const Eigen::MatrixXd& x) const {
+  Eigen::MatrixXd v(x.rows(), static_cast<long>(numVars()));
+  v.leftCols(x.cols()) = x;
+  for (size_t k = 0; k < functions_.size(); ++k) {
+    const FunctionVar& f = functions_[k];
+    Eigen::ArrayXd arg = f.scale * x.col(static_cast<long>(f.input)).array();
+    Eigen::ArrayXd value = f.function == "sin"   ? Eigen::ArrayXd(arg.sin())
+                           : f.function == "cos" ? Eigen::ArrayXd(arg.cos())
+                                                 : Eigen::ArrayXd(arg.tanh());
+    v.col(static_cast<long>(inputs_.size() + k)) = value.matrix();
+  }
+  return v;
+}
+
 Eigen::MatrixXd Library::evaluate(const Eigen::MatrixXd& x) const {
+  Eigen::MatrixXd vars = functions_.empty() ? x : variables(x);
   Eigen::MatrixXd theta(x.rows(), static_cast<long>(features_.size()));
   for (size_t f = 0; f < features_.size(); ++f) {
     Eigen::VectorXd sum = Eigen::VectorXd::Zero(x.rows());
     for (const Term& t : features_[f].terms) {
       Eigen::VectorXd col = Eigen::VectorXd::Ones(x.rows());
-      for (size_t i = 0; i < inputs_.size(); ++i)
+      for (size_t i = 0; i < numVars(); ++i)
         for (int p = 0; p < t.exponents[i]; ++p)
-          col = col.cwiseProduct(x.col(static_cast<long>(i)));
+          col = col.cwiseProduct(vars.col(static_cast<long>(i)));
       sum += features_[f].monomial() ? col : t.coefficient * col;
     }
     theta.col(static_cast<long>(f)) = sum;

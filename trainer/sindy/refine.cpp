@@ -26,7 +26,15 @@ sim::FloatLaw studentLaw(const Library& library, const MatrixXd& coef,
       p.terms.push_back({term.coefficient, term.exponents});
     outputs.push_back(std::move(p));
   }
-  return sim::FloatLaw(std::move(outputs), inputRanges);
+  sim::FloatLaw law(std::move(outputs), inputRanges);
+  std::vector<sim::FloatLaw::FloatFunction> functions;
+  for (const FunctionVar& f : library.functions()) {
+    std::vector<int> e(library.numVars(), 0);
+    e[f.input] = 1;
+    functions.push_back({f.function, {{f.scale, e}}});
+  }
+  law.setFunctions(std::move(functions));
+  return law;
 }
 
 double polynomialScore(sim::EnvId env, const Library& library, const MatrixXd& coef,
@@ -52,7 +60,7 @@ double featureScale(const Feature& f, const std::vector<std::pair<double, double
   double s = 0; // a bound on |feature| over the box
   for (const Term& t : f.terms) {
     double m = std::abs(t.coefficient);
-    for (size_t i = 0; i < t.exponents.size(); ++i)
+    for (size_t i = 0; i < t.exponents.size() && i < ranges.size(); ++i) // |functions| <= 1
       m *=
           std::pow(std::max(std::abs(ranges[i].first), std::abs(ranges[i].second)), t.exponents[i]);
     s += m;
