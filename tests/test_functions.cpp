@@ -3,6 +3,7 @@
 // datapath's error bound against a long-double evaluation of L_impl done here, independently
 // of the compiler and of MPFR.
 #include "compiler/backend/backend.h"
+#include "compiler/driver/compile.h"
 #include "compiler/frontend/dialects.h"
 #include "compiler/passes/function_table.h"
 #include "compiler/passes/passes.h"
@@ -259,4 +260,24 @@ TEST(Functions, LawImplJsonKeepsThemAndRejectsAnUnknownOne) {
   std::string text = runtime::lawImplToJson(law);
   text.replace(text.find("\"sin\""), 5, "\"exp\"");
   EXPECT_THROW(runtime::lawImplFromJson(text), std::runtime_error);
+}
+
+TEST(Functions, TablesBeyondThePartsBlockRamAreWarnedAbout) {
+  std::string law = "input th in [-3.2, 3.2]\ninput w in [-8, 8]\noutput u in [-4, 4]\n"
+                    "u = sin(th) + cos(th) + tanh(0.5*w) + sin(0.25*w)\n";
+  CompileOptions o;
+  o.target = "ice40up5k";
+  CompiledDesign d = compileLawText("four.law", law, o);
+  int blocks = 0;
+  for (const auto& f : d.report["functions"])
+    blocks += f["ebr_blocks"].get<int>();
+  ASSERT_GT(blocks, 30);
+  ASSERT_FALSE(d.warnings.empty());
+  EXPECT_NE(d.warnings.back().find("W-block-ram"), std::string::npos) << d.warnings.back();
+  EXPECT_NE(d.warnings.back().find("four.law:4:5"), std::string::npos) << d.warnings.back();
+  // A looser target needs fewer entries, and fits.
+  o.maxError = 0.01;
+  CompiledDesign loose = compileLawText("four.law", law, o);
+  for (const auto& w : loose.warnings)
+    EXPECT_EQ(w.find("W-block-ram"), std::string::npos) << w;
 }

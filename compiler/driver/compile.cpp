@@ -383,6 +383,18 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  splitWide ? target.mulWidthB : 0,
                  &d.warnings};
   d.report = reportJson(r);
+  // Tables beyond the part's block RAM would not place: say so while the law is at hand.
+  int blocks = 0;
+  for (const auto& f : d.report["functions"])
+    blocks += f.value("ebr_blocks", 0);
+  if (target.blockRams >= 0 && blocks > target.blockRams) {
+    d.warnings.push_back(formatWarning(
+        law.functions.front().file, law.functions.front().loc, "W-block-ram",
+        fmt::format("the function tables need {} EBRs and {} has {}: use a larger --max-error "
+                    "(fewer table entries) or fewer distinct functions",
+                    blocks, target.name, target.blockRams)));
+    d.report["warnings"].push_back(d.warnings.back().substr(0, d.warnings.back().find('\n')));
+  }
   d.dspMultiplies = d.report["ops"]["dsp_mults"].get<int>();
   clock.done("emission", "Verilog, C, tape, reports");
   d.module = std::move(m);

@@ -362,6 +362,8 @@ private:
     for (auto& [n, i] : letIndex_)
       consider(n);
     std::string hint = p_.portsFromFlags ? " (inputs and their ranges come from --inputs)" : "";
+    if (functionByName(e.name))
+      hint = fmt::format(" ({} is a function: write {}(EXPR))", e.name, e.name);
     fail(st, e.loc, "E-unknown-name",
          best.empty() ? fmt::format("unknown name '{}'{}", e.name, hint)
                       : fmt::format("unknown name '{}'; did you mean '{}'?{}", e.name, best, hint));

@@ -22,6 +22,7 @@ struct TargetCaps {
   /// place this target), and the icetime device for the cross-check.
   std::string nextpnr, nextpnrDevice, package;
   int logicCells; ///< LCs / LUTs on the part (-1: not one part)
+  int blockRams;  ///< 4 Kbit EBRs on the part, for the function tables (-1: not one part)
   std::string summary;
 
   bool places() const { return !nextpnrDevice.empty(); }
