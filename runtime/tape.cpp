@@ -65,6 +65,9 @@ void Tape::run(const int64_t* in, int64_t* out, int64_t* s) const {
     case TapeOp::LowBits:
       s[i.dst] = shl(s[i.a], i.sa) & i.imm0;
       break;
+    case TapeOp::CSign:
+      s[i.dst] = s[i.b] < 0 ? -s[i.a] : s[i.a];
+      break;
     }
   }
   for (size_t k = 0; k < outputSlots.size(); ++k)
@@ -72,8 +75,9 @@ void Tape::run(const int64_t* in, int64_t* out, int64_t* s) const {
 }
 
 namespace {
-const char* kOpNames[] = {"input", "const",  "add",    "sub",     "neg",      "mul",    "trunc",
-                          "sat",   "mulshr", "addimm", "rsubimm", "inputsat", "lookup", "lowbits"};
+const char* kOpNames[] = {"input",   "const",    "add",    "sub",     "neg",
+                          "mul",     "trunc",    "sat",    "mulshr",  "addimm",
+                          "rsubimm", "inputsat", "lookup", "lowbits", "csign"};
 
 nlohmann::json portJson(const PortFormat& p) {
   return {{"name", p.name}, {"width", p.width}, {"frac", p.frac}, {"lo", p.lo},

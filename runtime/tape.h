@@ -27,8 +27,10 @@ enum class TapeOp : uint8_t {
   RSubImm,  ///< slot = imm0 - (a << sa)
   InputSat, ///< slot = clamp(in[b], imm0, imm1)
   // Function tables (sin, cos, tanh):
-  Lookup, ///< slot = tables[imm0][(a << sa) & imm1]  (imm1 = the table's size - 1)
-  LowBits ///< slot = (a << sa) & imm0                 (imm0 = 2^k - 1)
+  Lookup,  ///< slot = tables[imm0][(a << sa) & imm1]  (imm1 = the table's size - 1)
+  LowBits, ///< slot = (a << sa) & imm0                 (imm0 = 2^k - 1)
+  // CORDIC (sin, cos):
+  CSign ///< slot = b < 0 ? -a : a
 };
 
 struct TapeInstr {

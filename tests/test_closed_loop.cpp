@@ -136,34 +136,35 @@ TEST(Cosim, ThesisLawOverRawObservationsMatchesBitForBit) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 5);
 }
 
-// A law over the raw pitch error with sin and cos: its tables run in the loop, RTL equal to
-// the bit-exact model on every step.
-TEST(Cosim, DelFlyLawWithSinAndCosInTheLoop) {
-  fs::path dir = scratchDir("cosim-delfly-trig");
-  ASSERT_EQ(run(binary() + " compile " + examplePath("delfly_trig.law") + " --out " +
-                (dir / "d").string())
-                .status,
-            0);
+/// Compiles a DelFly law with `flags` and runs it in closed-loop cosim on seeds 0..49.
+nlohmann::json delflyCosim(const std::string& law, const std::string& name,
+                           const std::string& flags = "") {
+  fs::path dir = scratchDir("cosim-" + name);
+  RunResult c = run(binary() + " compile " + examplePath(law) + " --out " + (dir / "d").string() +
+                    " " + flags);
+  EXPECT_EQ(c.status, 0) << c.out;
   RunResult r = run(binary() + " cosim " + (dir / "d").string() +
                     " --env delfly --seeds 0..49 --json " + (dir / "c.json").string());
-  ASSERT_EQ(r.status, 0) << r.out;
-  auto j = nlohmann::json::parse(readFile(dir / "c.json"));
-  EXPECT_TRUE(j["rtl_equals_fixed"].get<bool>());
-  EXPECT_EQ(j["mean"], j["fixed_mean"]);
-  EXPECT_EQ(j["success_rate"], 1.0);
-  EXPECT_NEAR(j["mean"].get<double>(), j["float_mean"].get<double>(), 1e-3);
+  EXPECT_EQ(r.status, 0) << r.out;
+  return nlohmann::json::parse(readFile(dir / "c.json"));
+}
+
+// A law over the raw pitch error with sin and cos: its tables, then its CORDIC, run in the
+// loop, RTL equal to the bit-exact model on every step.
+TEST(Cosim, DelFlyLawWithSinAndCosInTheLoop) {
+  for (const char* functions : {"table", "cordic"}) {
+    SCOPED_TRACE(functions);
+    auto j = delflyCosim("delfly_trig.law", std::string("delfly-trig-") + functions,
+                         std::string("--functions ") + functions);
+    EXPECT_TRUE(j["rtl_equals_fixed"].get<bool>());
+    EXPECT_EQ(j["mean"], j["fixed_mean"]);
+    EXPECT_EQ(j["success_rate"], 1.0);
+    EXPECT_NEAR(j["mean"].get<double>(), j["float_mean"].get<double>(), 1e-3);
+  }
 }
 
 TEST(Cosim, DelFlyPdInTheLoop) {
-  fs::path dir = scratchDir("cosim-delfly");
-  ASSERT_EQ(
-      run(binary() + " compile " + examplePath("delfly_pd.law") + " --out " + (dir / "d").string())
-          .status,
-      0);
-  RunResult r = run(binary() + " cosim " + (dir / "d").string() +
-                    " --env delfly --seeds 0..49 --json " + (dir / "c.json").string());
-  ASSERT_EQ(r.status, 0) << r.out;
-  auto j = nlohmann::json::parse(readFile(dir / "c.json"));
+  auto j = delflyCosim("delfly_pd.law", "delfly");
   EXPECT_EQ(j["success_rate"], 1.0);
   EXPECT_EQ(j["mean"], j["fixed_mean"]);
 }

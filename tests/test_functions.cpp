@@ -1,10 +1,11 @@
 // sin, cos and tanh from the law language to the tape: parsing in every dialect, one variable
-// per distinct call, the table's analytic bound against every argument code, and the whole
-// datapath's error bound against a long-double evaluation of L_impl done here, independently
-// of the compiler and of MPFR.
+// per distinct call, the table's and the CORDIC's analytic bounds against every argument code,
+// and the whole datapath's error bound against a long-double evaluation of L_impl done here,
+// independently of the compiler and of MPFR.
 #include "compiler/backend/backend.h"
 #include "compiler/driver/compile.h"
 #include "compiler/frontend/dialects.h"
+#include "compiler/passes/cordic.h"
 #include "compiler/passes/function_table.h"
 #include "compiler/passes/passes.h"
 #include "runtime/law_impl.h"
@@ -63,8 +64,11 @@ struct Built {
   passes::ErrorInfo errors;
 };
 
+using Functions = passes::BuildOptions::Functions;
+
 /// The Phase::Lower passes by hand, inputs as `width`-bit ports.
-Built build(const std::string& text, int internalFrac, int width) {
+Built build(const std::string& text, int internalFrac, int width,
+            Functions functions = Functions::Table) {
   Built b;
   b.law = analyze(text);
   b.impl = implementCoefficients(b.law, CoeffPolicy{}, 24).law;
@@ -79,6 +83,7 @@ Built build(const std::string& text, int internalFrac, int width) {
   for (size_t k = 0; k < b.law.outputs.size(); ++k)
     o.outputFormats.push_back({16, 12});
   o.internalFrac = internalFrac;
+  o.functions = functions;
   b.module = passes::inferWidths(passes::centerRounding(
       passes::dce(passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(b.impl, o))))));
   ir::verify(b.module, "test");
@@ -188,60 +193,103 @@ TEST(Functions, TheTablesBoundHoldsForEveryArgumentCode) {
     }
 }
 
-TEST(Functions, ErrorBoundIsSoundOverEveryInput) {
-  // Exhaustive over 7-bit inputs: |fixed - clip(L_impl(x))| <= the proven bound, with L_impl
-  // evaluated here in long double (its own error is below 1e-17).
-  for (const char* text : kCorpus) {
-    Built b = build(text, 12, 7);
-    ASSERT_FALSE(b.impl.functions.empty());
-    double worst = 0;
-    for (const auto& v : allVectors(b.module)) {
-      std::vector<i128> out = shiftlaw::testing::interpret(b.module, v);
-      std::vector<long double> vars;
-      for (size_t i = 0; i < v.size(); ++i) {
-        // Inputs saturate to the representable part of their declared range.
-        const Port& port = b.module.inputs[i];
-        long double ulp = ldexpl(1.0L, -port.format.frac);
-        long double lo = ceill(port.qlo.get_d() / ulp) * ulp,
-                    hi = floorl(port.qhi.get_d() / ulp) * ulp;
-        vars.push_back(std::clamp<long double>(v[i] * ulp, lo, hi));
+TEST(Functions, TheCordicBoundHoldsForEveryArgumentCode) {
+  // The rotation of cordic.h written out here from its comment, on the plan's constants, for
+  // every code of arguments that need 0, 1 and 3 quarter turns: |cos - x|, |sin - y| <= bound.
+  struct Range {
+    int64_t lo, hi;
+    int argFrac, outFrac, quarterTurns;
+  };
+  for (Range r : {Range{-1600, 1600, 10, 12, 0}, Range{-3300, 3217, 10, 12, 1},
+                  Range{-13000, 9000, 11, 14, 3}, Range{0, 3000, 8, 16, 7}}) {
+    passes::CordicPlan p = passes::planCordic(r.lo, r.hi, r.argFrac, r.outFrac);
+    EXPECT_EQ(p.quarterTurns, r.quarterTurns) << r.lo << ".." << r.hi;
+    EXPECT_EQ(p.angles.size(), static_cast<size_t>(r.outFrac + 2));
+    int shift = p.workFrac - r.outFrac;
+    auto floorDiv = [](int64_t v, int s) { return v >> s; }; // arithmetic: floor
+    long double worst = 0;
+    for (int64_t code = r.lo; code <= r.hi; ++code) {
+      int64_t x = p.gain, y = 0, z = code * (int64_t(1) << (p.angleFrac - r.argFrac));
+      for (int k = 0; k < p.quarterTurns; ++k) {
+        int64_t d = z >= 0 ? 1 : -1, nx = -d * y, ny = d * x;
+        x = nx, y = ny, z -= d * p.quarter;
       }
-      for (const auto& f : b.impl.functions)
-        vars.push_back(reference(f.function, evaluate(f.argument, vars)));
-      std::vector<Polynomial> outputs = b.impl.expandedOutputs();
-      for (size_t k = 0; k < outputs.size(); ++k) {
-        const Signal& s = b.law.outputs[k].signal;
-        long double want =
-            std::clamp<long double>(evaluate(outputs[k], vars), s.lo.get_d(), s.hi.get_d());
-        long double got = ldexpl(static_cast<long double>(out[k]), -12);
-        double err = static_cast<double>(fabsl(got - want));
-        ASSERT_LE(err, b.errors.outputBound[k] + 1e-15) << text;
-        worst = std::max(worst, err / b.errors.outputBound[k]);
+      for (size_t i = 0; i < p.angles.size(); ++i) {
+        int64_t d = z >= 0 ? 1 : -1, tx = floorDiv(y, static_cast<int>(i)),
+                ty = floorDiv(x, static_cast<int>(i));
+        x -= d * tx, y += d * ty, z -= d * p.angles[i];
       }
+      int64_t half = int64_t(1) << (shift - 1);
+      long double theta = ldexpl(static_cast<long double>(code), -r.argFrac);
+      long double c = ldexpl(static_cast<long double>(floorDiv(x + half, shift)), -r.outFrac),
+                  s = ldexpl(static_cast<long double>(floorDiv(y + half, shift)), -r.outFrac);
+      long double err = std::max(fabsl(c - cosl(theta)), fabsl(s - sinl(theta)));
+      worst = std::max(worst, err);
+      ASSERT_LE(err, p.bound) << "code " << code << " of " << r.lo << ".." << r.hi;
     }
-    EXPECT_GT(worst, 0.3) << "sound but loose: " << text;
+    // About 1.5 ulp proven; the floors and the residual angle do not all line up at once.
+    EXPECT_LT(p.bound, 1.6 * std::ldexp(1.0, -r.outFrac));
+    EXPECT_GT(worst, 0.45L * p.bound) << r.lo << ".." << r.hi;
   }
 }
 
-TEST(Functions, TapeTextAndJsonCarryTheTables) {
-  for (const char* text : kCorpus) {
-    Built b = build(text, 12, 8);
-    passes::PipelineInfo info;
-    Module m = passes::pipeline(b.module, info);
-    ir::verify(m, "pipeline");
-    // The IR text round-trips with its tables.
-    EXPECT_EQ(print(parseModule(print(m))), print(m));
-    EXPECT_EQ(parseModule(print(m)).tables, m.tables);
-    runtime::Tape tape = runtime::tapeFromJson(runtime::tapeToJson(backend::emitTape(m)));
-    ASSERT_EQ(tape.tables.size(), m.tables.size());
-    std::vector<int64_t> scratch(tape.numSlots), out(m.outputs.size());
-    for (const auto& v : allVectors(m)) {
-      tape.run(v.data(), out.data(), scratch.data());
-      std::vector<i128> want = shiftlaw::testing::interpret(m, v);
-      for (size_t k = 0; k < out.size(); ++k)
-        ASSERT_TRUE(want[k] == out[k]) << text;
+TEST(Functions, ErrorBoundIsSoundOverEveryInput) {
+  // Exhaustive over 7-bit inputs: |fixed - clip(L_impl(x))| <= the proven bound, with L_impl
+  // evaluated here in long double (its own error is below 1e-17); sin and cos as tables, then
+  // as CORDICs.
+  for (Functions functions : {Functions::Table, Functions::Cordic})
+    for (const char* text : kCorpus) {
+      Built b = build(text, 12, 7, functions);
+      ASSERT_FALSE(b.impl.functions.empty());
+      double worst = 0;
+      for (const auto& v : allVectors(b.module)) {
+        std::vector<i128> out = shiftlaw::testing::interpret(b.module, v);
+        std::vector<long double> vars;
+        for (size_t i = 0; i < v.size(); ++i) {
+          // Inputs saturate to the representable part of their declared range.
+          const Port& port = b.module.inputs[i];
+          long double ulp = ldexpl(1.0L, -port.format.frac);
+          long double lo = ceill(port.qlo.get_d() / ulp) * ulp,
+                      hi = floorl(port.qhi.get_d() / ulp) * ulp;
+          vars.push_back(std::clamp<long double>(v[i] * ulp, lo, hi));
+        }
+        for (const auto& f : b.impl.functions)
+          vars.push_back(reference(f.function, evaluate(f.argument, vars)));
+        std::vector<Polynomial> outputs = b.impl.expandedOutputs();
+        for (size_t k = 0; k < outputs.size(); ++k) {
+          const Signal& s = b.law.outputs[k].signal;
+          long double want =
+              std::clamp<long double>(evaluate(outputs[k], vars), s.lo.get_d(), s.hi.get_d());
+          long double got = ldexpl(static_cast<long double>(out[k]), -12);
+          double err = static_cast<double>(fabsl(got - want));
+          ASSERT_LE(err, b.errors.outputBound[k] + 1e-15) << text;
+          worst = std::max(worst, err / b.errors.outputBound[k]);
+        }
+      }
+      EXPECT_GT(worst, 0.3) << "sound but loose: " << text;
     }
-  }
+}
+
+TEST(Functions, TapeTextAndJsonCarryTheTablesAndTheCordics) {
+  for (Functions functions : {Functions::Table, Functions::Cordic})
+    for (const char* text : kCorpus) {
+      Built b = build(text, 12, 8, functions);
+      passes::PipelineInfo info;
+      Module m = passes::pipeline(b.module, info);
+      ir::verify(m, "pipeline");
+      // The IR text round-trips with its tables.
+      EXPECT_EQ(print(parseModule(print(m))), print(m));
+      EXPECT_EQ(parseModule(print(m)).tables, m.tables);
+      runtime::Tape tape = runtime::tapeFromJson(runtime::tapeToJson(backend::emitTape(m)));
+      ASSERT_EQ(tape.tables.size(), m.tables.size());
+      std::vector<int64_t> scratch(tape.numSlots), out(m.outputs.size());
+      for (const auto& v : allVectors(m)) {
+        tape.run(v.data(), out.data(), scratch.data());
+        std::vector<i128> want = shiftlaw::testing::interpret(m, v);
+        for (size_t k = 0; k < out.size(); ++k)
+          ASSERT_TRUE(want[k] == out[k]) << text;
+      }
+    }
 }
 
 TEST(Functions, LawImplJsonKeepsThemAndRejectsAnUnknownOne) {
@@ -267,6 +315,7 @@ TEST(Functions, TablesBeyondThePartsBlockRamAreWarnedAbout) {
                     "u = sin(th) + cos(th) + tanh(0.5*w) + sin(0.25*w)\n";
   CompileOptions o;
   o.target = "ice40up5k";
+  o.functions = Functions::Table;
   CompiledDesign d = compileLawText("four.law", law, o);
   int blocks = 0;
   for (const auto& f : d.report["functions"])
@@ -280,4 +329,46 @@ TEST(Functions, TablesBeyondThePartsBlockRamAreWarnedAbout) {
   CompiledDesign loose = compileLawText("four.law", law, o);
   for (const auto& w : loose.warnings)
     EXPECT_EQ(w.find("W-block-ram"), std::string::npos) << w;
+}
+
+TEST(Functions, AutoMovesSinAndCosToCordicWhenTheTablesWouldNotFit) {
+  // The law above: as tables it needs more than the UP5K's 30 EBRs. Auto keeps tables while
+  // they fit and gives the rest of the sin/cos a CORDIC (tanh has none); nothing is warned.
+  std::string law = "input th in [-3.2, 3.2]\ninput w in [-8, 8]\noutput u in [-4, 4]\n"
+                    "u = sin(th) + cos(th) + tanh(0.5*w) + sin(0.25*w)\n";
+  CompileOptions o;
+  o.target = "ice40up5k";
+  CompiledDesign d = compileLawText("four.law", law, o);
+  int blocks = 0, cordics = 0;
+  for (const auto& f : d.report["functions"]) {
+    blocks += f["ebr_blocks"].get<int>();
+    if (f["implementation"] == "cordic") {
+      ++cordics;
+      EXPECT_NE(f["name"], "tanh(0.5 w)");
+      EXPECT_EQ(f["multiplies"], 0);
+      EXPECT_EQ(f["ebr_blocks"], 0);
+      EXPECT_EQ(f["steps"].get<int>(), d.internalFrac + 2);
+    } else {
+      EXPECT_EQ(f["implementation"], "table");
+    }
+  }
+  EXPECT_GT(cordics, 0);
+  EXPECT_LE(blocks, 30);
+  for (const auto& w : d.warnings)
+    EXPECT_EQ(w.find("W-block-ram"), std::string::npos) << w;
+  // Forced, every sin and cos is a CORDIC, and sin(th) and cos(th) share theirs.
+  o.functions = Functions::Cordic;
+  CompiledDesign c = compileLawText("four.law", law, o);
+  std::vector<int> adders;
+  for (const auto& f : c.report["functions"])
+    if (f["name"] != "tanh(0.5 w)") {
+      EXPECT_EQ(f["implementation"], "cordic");
+      adders.push_back(f["adders"].get<int>());
+    }
+  ASSERT_EQ(adders.size(), 3u);
+  auto csigns = std::count_if(c.module.ops.begin(), c.module.ops.end(),
+                              [](const Op& op) { return op.kind == OpKind::CSign; });
+  EXPECT_GT(csigns, 0);
+  // Two CORDICs (th, 0.25 w), each steering x, y and z in every step.
+  EXPECT_LE(csigns, 2 * 3 * (c.internalFrac + 2 + 2));
 }

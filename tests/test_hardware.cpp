@@ -32,6 +32,12 @@ std::vector<Case> cases() {
           {"functions", "functions.law", ""},
           {"functions_dsp2", "functions.law", "--target ice40up5k --dsp 2 --max-error 0.001"},
           {"delfly_trig", "delfly_trig.law", ""},
+          // sin and cos as shift-add CORDICs: no DSP and no block RAM for them.
+          {"functions_cordic", "functions.law",
+           "--target ice40up5k --functions cordic --max-error 0.001"},
+          {"functions_cordic_dsp2", "functions.law",
+           "--target ice40up5k --functions cordic --dsp 2 --max-error 0.001"},
+          {"delfly_trig_cordic", "delfly_trig.law", "--functions cordic"},
           {"seed", "thesis.seed", "--dialect seed " + seedRanges},
           {"seed_pre_sbq", "thesis.seed",
            "--dialect seed --section pre-quantized --coeffs sbq " + seedRanges},

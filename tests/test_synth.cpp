@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <fstream>
+
 using namespace shiftlaw::testing;
 namespace fs = std::filesystem;
 
@@ -78,6 +80,31 @@ TEST(Synth, FunctionTablesBecomeBlockRam) {
   auto x = synth(examplePath("functions.law"), "functions-xc7", "--target xc7", "");
   EXPECT_GT(x["brams"].get<int>(), 0); // RAMB18E1 / RAMB36E1
   EXPECT_EQ(x["dsps"], x["predicted_dsps"]);
+}
+
+// A CORDIC is adders only: a law of sin(th) and cos(th) with constant coefficients places with
+// no SB_MAC16 and no SB_RAM40_4K, where its tables take block RAM and an interpolation DSP each.
+TEST(Synth, CordicNeedsNoDspAndNoBlockRam) {
+  std::string law = (scratchDir("synth-cordic-law") / "trig.law").string();
+  std::ofstream(law) << "input th in [-3.2, 3.2]\noutput u in [-2, 2]\n"
+                        "u = 0.75 * sin(th) - 0.5 * cos(th)\n";
+  nlohmann::json report;
+  auto c = synth(law, "cordic", "--target ice40up5k --functions cordic --max-error 0.001",
+                 "--seeds 1", &report);
+  ASSERT_EQ(report["functions"].size(), 2u);
+  for (const auto& f : report["functions"])
+    EXPECT_EQ(f["implementation"], "cordic");
+  EXPECT_EQ(c["dsps"].get<int>(), 0);
+  EXPECT_EQ(c["brams"].get<int>(), 0);
+  EXPECT_FALSE(c["cells"].contains("SB_MAC16"));
+  EXPECT_FALSE(c["cells"].contains("SB_RAM40_4K"));
+  EXPECT_GT(c["fmax_mhz"].get<double>(), 12.0);
+  auto t = synth(law, "cordic-table", "--target ice40up5k --functions table --max-error 0.001",
+                 "--seeds 1");
+  EXPECT_GT(t["brams"].get<int>(), 0);
+  EXPECT_EQ(t["dsps"].get<int>(), 2);
+  // The trade: logic for memory and multipliers.
+  EXPECT_GT(c["luts"].get<int>(), t["luts"].get<int>());
 }
 
 } // namespace

@@ -13,7 +13,7 @@ namespace shiftlaw::tools {
 Command registerCompile(CLI::App& app) {
   struct Flags {
     std::string law, out, dialect = "law", variant, section = "quantized", inputs, outputs;
-    std::string coeffs = "keep", target = "generic", top, emit, sbqRange;
+    std::string coeffs = "keep", target = "generic", top, emit, sbqRange, functions = "auto";
     std::optional<double> maxError;
     std::optional<int> fracBits, dsp;
     std::vector<std::string> printAfter;
@@ -31,6 +31,10 @@ Command registerCompile(CLI::App& app) {
   app.add_option("--sbq-range", f->sbqRange, "exponent range for sbq/csd, e.g. -6:3");
   addChoice(app, "--target", f->target, "the FPGA family whose DSP ports the design fits",
             targetNames());
+  addChoice(app, "--functions", f->functions,
+            "sin and cos as tables, as a shift-add CORDIC (no DSP, no block RAM), or auto: "
+            "tables while the part's block RAM holds them",
+            {"auto", "table", "cordic"});
   addNumber(app, "--dsp", f->dsp, "DSP budget (time-multiplexed schedule)", 1, 1024);
   addNumber(app, "--max-error", f->maxError, "choose widths so that error_bound <= E", 1e-30, 1e6);
   addNumber(app, "--frac-bits", f->fracBits, "fraction bits of ports without a declared format",
@@ -53,6 +57,10 @@ Command registerCompile(CLI::App& app) {
     o.coeffs = Quantizer::parse(f->coeffs, Quantizer::Flag::Coeffs, f->sbqRange);
     o.target = f->target;
     o.dsp = f->dsp;
+    using Functions = passes::BuildOptions::Functions;
+    o.functions = f->functions == "table"    ? Functions::Table
+                  : f->functions == "cordic" ? Functions::Cordic
+                                             : Functions::Auto;
     o.maxError = f->maxError;
     o.fracBits = f->fracBits;
     o.top = f->top;

@@ -116,6 +116,9 @@ std::string emitCSource(const Module& m, const std::vector<std::string>& names,
     case OpKind::Neg:
       expr = fmt::format("-{}", ref(o.a));
       break;
+    case OpKind::CSign:
+      expr = fmt::format("{} < 0 ? -{} : {}", ref(o.b), ref(o.a), ref(o.a));
+      break;
     case OpKind::Mul:
       expr = fmt::format("{} * {}", ref(o.a), ref(o.b));
       break;
@@ -281,6 +284,9 @@ runtime::Tape emitTape(const Module& m) {
     }
     case OpKind::Neg:
       in.op = runtime::TapeOp::Neg;
+      break;
+    case OpKind::CSign:
+      in.op = runtime::TapeOp::CSign;
       break;
     case OpKind::Mul:
       in.op = runtime::TapeOp::Mul;

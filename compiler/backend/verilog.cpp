@@ -42,7 +42,7 @@ std::string formatRange(const Port& p) {
 class VerilogEmitter {
 public:
   VerilogEmitter(const Module& m, const std::vector<std::string>& names, const HeaderInfo& h)
-      : m_(m), names_(names), h_(h) {}
+      : m_(m), names_(names), h_(h), signOnly_(m.size(), false) {}
 
   std::string run() {
     header();
@@ -114,6 +114,38 @@ private:
     std::string bits =
         have == 1 ? fmt::format("{}[{}]", n, lo) : fmt::format("{}[{}:{}]", n, wn - 1, lo);
     return fmt::format("{{{{{}{{{}[{}]}}}}, {}}}", w - have, n, wn - 1, bits);
+  }
+
+  /// Whether add/sub `user` takes csign operand v into its own adder (x - csign(t, s) as
+  /// "s ? x + t : x - t"): a sub's second operand, or either of an add's (the second first).
+  bool fusesCSign(const Op& user, uint32_t v) const {
+    if (m_.ops[v].kind != OpKind::CSign || user.a.index == user.b.index) return false;
+    if (user.kind == OpKind::Sub) return user.b.index == v;
+    if (user.kind != OpKind::Add) return false;
+    return user.b.index == v || (user.a.index == v && m_.op(user.b).kind != OpKind::CSign);
+  }
+
+  /// Whether every op reading csign v takes it into its own adder.
+  bool allReadersFuse(uint32_t v) const {
+    for (uint32_t u = v + 1; u < m_.size(); ++u)
+      if ((m_.ops[u].a.index == v || m_.ops[u].b.index == v) && !fusesCSign(m_.ops[u], v))
+        return false;
+    return true;
+  }
+
+  /// The sign bit of v (a csign's select); when nothing else reads v, its other bits are
+  /// marked unused.
+  std::string signBit(ValueId v) {
+    const std::string& n = names_[v.index];
+    int wv = width(v);
+    bool onlySign = true;
+    for (const Op& o : m_.ops)
+      if (o.a == v || (o.b == v && o.kind != OpKind::CSign)) onlySign = false;
+    if (onlySign && wv > 1 && !signOnly_[v.index]) {
+      signOnly_[v.index] = true;
+      unused_.push_back(wv == 2 ? fmt::format("{}[0]", n) : fmt::format("{}[{}:0]", n, wv - 2));
+    }
+    return wv == 1 ? n : fmt::format("{}[{}]", n, wv - 1);
   }
 
   /// The low k bits of value v times 2^sh (sh >= 0: the binary point moved right).
@@ -312,17 +344,53 @@ private:
       }
       put(m_.inputs[static_cast<size_t>(o.imm0)].name);
       break;
-    case OpKind::Const:
-      wire(i, literal(w, o.imm0));
+    case OpKind::Const: {
+      // A constant only fused csigns read is a literal in their adders.
+      bool named = false;
+      for (uint32_t u = i + 1; u < m_.size(); ++u) {
+        const Op& user = m_.ops[u];
+        if ((user.a.index == i || user.b.index == i) &&
+            !(user.kind == OpKind::CSign && user.a.index == i && user.b.index != i &&
+              allReadersFuse(u)))
+          named = true;
+      }
+      if (named) wire(i, literal(w, o.imm0));
       break;
+    }
     case OpKind::Add:
-      put(fmt::format("{} + {}", alignedOperand(o.a), alignedOperand(o.b)));
+    case OpKind::Sub: {
+      // x +- csign(t, s) is one add/sub steered by s's sign bit: no negation in front of it.
+      bool sub = o.kind == OpKind::Sub;
+      ValueId x = o.a, t = o.b;
+      if (fusesCSign(o, o.a.index)) std::swap(x, t);
+      if (fusesCSign(o, t.index)) {
+        // x + csign(t, s) adds t, or -t = ~t + 1 when s < 0; x - csign(t, s) the other way
+        // round. One carry chain: t's bits XOR the direction, which also is the carry in (on
+        // iCE40 two LCs a bit, against four for two adders and a mux). A constant t is a
+        // choice of two constants instead.
+        const Op& c = op(t);
+        std::string xs = alignedOperand(x), s = signBit(c.b);
+        if (op(c.a).kind == OpKind::Const) {
+          int64_t k = op(c.a).imm0 * (int64_t(1) << (o.type.frac - op(c.a).type.frac));
+          int64_t whenNegative = sub ? k : -k;
+          put(fmt::format("{} + ({} ? {} : {})", xs, s, literal(w, whenNegative),
+                          literal(w, -whenNegative)));
+          break;
+        }
+        std::string ts = alignedOperand(c.a), flip = sub ? "~" + s : s;
+        put(fmt::format("{} + ({} ^ {{{}{{{}}}}}) + {{{}'d0, {}}}", xs, ts, w, flip, w - 1, flip));
+        break;
+      }
+      put(fmt::format("{} {} {}", alignedOperand(o.a), sub ? '-' : '+', alignedOperand(o.b)));
       break;
-    case OpKind::Sub:
-      put(fmt::format("{} - {}", alignedOperand(o.a), alignedOperand(o.b)));
-      break;
+    }
     case OpKind::Neg:
       put(fmt::format("-{}", ext(o.a, w)));
+      break;
+    case OpKind::CSign:
+      // Unless every reader steers its own adder by the select: then no signal of its own.
+      if (!allReadersFuse(i))
+        put(fmt::format("{} ? -{} : {}", signBit(o.b), ext(o.a, w), ext(o.a, w)));
       break;
     case OpKind::Mul:
       if (o.binding.portA > 0) { // split-wide-products bound it to narrower DSP ports
@@ -475,7 +543,8 @@ private:
   const HeaderInfo& h_;
   std::string head_, decls_, body_, regs_;
   std::vector<std::string> unused_;
-  std::vector<int> romWidth_; ///< each table's declared width
+  std::vector<bool> signOnly_; ///< values read only for their sign bit, already marked
+  std::vector<int> romWidth_;  ///< each table's declared width
 };
 
 } // namespace

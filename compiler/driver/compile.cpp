@@ -258,6 +258,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   build.inputFormats = plan.inputFormats;
   build.outputFormats = plan.outputFormats;
   build.roundMulOperands = !target.preAdder;
+  build.functions = o.functions;
+  build.blockRams = target.blockRams;
   passOptions.balanceSums.preAddIntoMul = target.preAdder;
   passOptions.narrowMulOperands.widthA = target.mulWidthA;
   passOptions.narrowMulOperands.widthB = target.mulWidthB;

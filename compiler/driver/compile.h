@@ -31,6 +31,9 @@ struct CompileOptions {
   std::optional<int> dsp; ///< share the multiplies among this many DSPs (II > 1); else pipeline
   std::optional<double> maxError;
   std::optional<int> fracBits;
+  /// sin and cos: tables, the shift-add CORDIC, or auto (tables while the part's block RAM
+  /// holds them).
+  passes::BuildOptions::Functions functions = passes::BuildOptions::Functions::Auto;
   int defaultWidth = 16; ///< port width when neither a format nor --frac-bits is given
   std::string top;       ///< module name; default: from the law file's name
   bool inlineLets = false;

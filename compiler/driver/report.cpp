@@ -1,6 +1,7 @@
 #include "compiler/driver/report.h"
 
 #include "compiler/backend/backend.h"
+#include "compiler/passes/function_table.h"
 #include "compiler/passes/passes.h"
 #include "compiler/targets/targets.h"
 
@@ -15,13 +16,6 @@ using nlohmann::ordered_json;
 
 namespace {
 
-/// iCE40 SB_RAM40_4K blocks a depth x width ROM takes (256 x 16, 512 x 8, 1024 x 4, 2048 x 2).
-int ebrBlocks(size_t depth, int width) {
-  int perBlock = depth <= 256 ? 16 : depth <= 512 ? 8 : depth <= 1024 ? 4 : 2;
-  int deep = depth <= 2048 ? 1 : static_cast<int>((depth + 2047) / 2048);
-  return deep * ((width + perBlock - 1) / perBlock);
-}
-
 /// How each sin/cos/tanh was implemented: found from its approx op, whose implementation is
 /// everything between it and its argument (the lookups and the lowbits among them).
 ordered_json functionsJson(const ir::Module& m, const Law& law, const ImplementedLaw& impl,
@@ -32,7 +26,7 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
     if (op.kind != ir::OpKind::Approx) continue;
     std::vector<uint32_t> work{op.b.index}, tables;
     std::vector<bool> seen(m.size(), false);
-    int segmentBits = 0, multiplies = 0;
+    int segmentBits = 0, multiplies = 0, adders = 0, csigns = 0, lastShift = 0, angleSteps = 0;
     while (!work.empty()) {
       uint32_t v = work.back();
       work.pop_back();
@@ -42,6 +36,17 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
       if (o.kind == ir::OpKind::Lookup) tables.push_back(v);
       if (o.kind == ir::OpKind::LowBits) segmentBits = static_cast<int>(o.imm0);
       if (o.kind == ir::OpKind::Mul) ++multiplies;
+      if (o.kind == ir::OpKind::CSign) ++csigns;
+      if (o.kind == ir::OpKind::Add || o.kind == ir::OpKind::Sub || o.kind == ir::OpKind::Neg ||
+          (o.kind == ir::OpKind::Trunc && o.imm1 != 0))
+        ++adders;
+      // CORDIC step i >= 1 floors x / 2^i and y / 2^i; every turn but the last steps the
+      // angle: z - csign(c, z).
+      if (o.kind == ir::OpKind::Trunc && m.op(o.a).kind == ir::OpKind::Shift)
+        lastShift = std::max(lastShift, static_cast<int>(-m.op(o.a).imm0));
+      if (o.kind == ir::OpKind::Sub && m.op(o.b).kind == ir::OpKind::CSign && m.op(o.b).b == o.a &&
+          m.op(m.op(o.b).a).kind == ir::OpKind::Const)
+        ++angleSteps;
       for (ir::ValueId x : {o.a, o.b})
         if (x.valid()) work.push_back(x.index);
     }
@@ -60,8 +65,19 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
                          {"implemented", toDouble(c)}});
       j["argument"] = terms;
     }
-    j["implementation"] = "table";
     j["argument_frac"] = m.op(op.a).type.frac;
+    if (csigns > 0) { // the shift-add CORDIC (cordic.h), shared with the other of sin/cos
+      j["implementation"] = "cordic";
+      j["steps"] = lastShift + 1;
+      j["quarter_turns"] = angleSteps - lastShift;
+      j["adders"] = adders;
+      j["multiplies"] = multiplies;
+      if (caps.family == "ice40") j["ebr_blocks"] = 0;
+      j["bound"] = std::ldexp(static_cast<double>(op.imm1), -(op.type.frac + ir::kApproxGuardBits));
+      all.push_back(j);
+      continue;
+    }
+    j["implementation"] = "table";
     j["segment_bits"] = segmentBits;
     j["interpolation"] = segmentBits > 0 ? "linear" : "none";
     j["multiplies"] = multiplies;
@@ -71,7 +87,7 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
       const ir::RomTable& table = m.tables[static_cast<size_t>(m.ops[t].imm0)];
       int w = m.ops[t].type.width;
       ts.push_back({{"name", table.name}, {"entries", table.values.size()}, {"bits", w}});
-      blocks += ebrBlocks(table.values.size(), w);
+      blocks += passes::romBlocks4K(table.values.size(), w);
     }
     j["tables"] = ts;
     if (caps.family == "ice40") j["ebr_blocks"] = blocks;

@@ -113,6 +113,9 @@ ValueId Builder::sub(ValueId a, ValueId b, std::string name) {
 ValueId Builder::neg(ValueId a, std::string name) {
   return create({OpKind::Neg, a, {}, 0, 0, {}, std::move(name)});
 }
+ValueId Builder::csign(ValueId a, ValueId select, std::string name) {
+  return create({OpKind::CSign, a, select, 0, 0, {}, std::move(name)});
+}
 ValueId Builder::mul(ValueId a, ValueId b, std::string name) {
   if (b.index < a.index) std::swap(a, b);
   return create({OpKind::Mul, a, b, 0, 0, {}, std::move(name)});
@@ -161,6 +164,7 @@ int resultFrac(const Module& m, const Op& op) {
   case OpKind::Sub:
     return std::max(fa(), m.op(op.b).type.frac);
   case OpKind::Neg:
+  case OpKind::CSign:
   case OpKind::Sat:
   case OpKind::Reg:
     return fa();

@@ -125,6 +125,8 @@ public:
   ValueId add(ValueId a, ValueId b, std::string name = {});
   ValueId sub(ValueId a, ValueId b, std::string name = {});
   ValueId neg(ValueId a, std::string name = {});
+  /// a if select >= 0, else -a.
+  ValueId csign(ValueId a, ValueId select, std::string name = {});
   ValueId mul(ValueId a, ValueId b, std::string name = {});
   ValueId cmul(ValueId a, int64_t mantissa, int exponent, std::string name = {});
   ValueId shift(ValueId a, int k, std::string name = {});

@@ -9,12 +9,15 @@
 //   input i        -> sat(input_i, ceil(lo 2^F), floor(hi 2^F))
 //   function f(a)  -> approx(a', V[i] + trunc(D[i] * t)) with a' = trunc(a, G), i = a's segment,
 //                     t its offset (lookup, lowbits; function_table.h has the bound)
+//   sin/cos(a)     -> or approx(a', trunc(y_n or x_n)) of the shift-add CORDIC (cordic.h), one
+//                     for both functions of one argument: csign, add/sub, shift, trunc
 //   stage s        -> trunc(sum_j cmul(x_j, a_j) + const a_0, G)
 //   monomial m     -> trunc(mul(m1, m2), G) with m = m1 m2, memoised
 //   Horner step    -> trunc(mul(v, trunc(Q, G)), G) for v * Q with Q not constant; cmul(v, c) else
 //   output o       -> sat(trunc(sum_t cmul(m_t, c_t) + sum_j steps_j, F_o), qlo, qhi)
 // The factoring (planFactoring: the exhaustive optimum for small laws, else flat products or
 // greedy multivariate Horner) is chosen for the whole law by its multiply count, then depth.
+#include "compiler/passes/cordic.h"
 #include "compiler/passes/factor.h"
 #include "compiler/passes/function_table.h"
 #include "compiler/passes/passes.h"
@@ -175,9 +178,18 @@ private:
     ValueId arg = roundInternal(sum(terms, id + "_acc"), id + "_arg");
     IntRange r = rangeAnalysis(m_)[arg.index];
     int argFrac = b_.op(arg).type.frac, outFrac = std::max(opt_.internalFrac, 1);
+    auto lo = static_cast<int64_t>(r.lo), hi = static_cast<int64_t>(r.hi);
     FunctionTablePlan plan =
-        planFunctionTable(f.function, static_cast<int64_t>(r.lo), static_cast<int64_t>(r.hi),
-                          argFrac, outFrac, opt_.maxTableAddrBits);
+        planFunctionTable(f.function, lo, hi, argFrac, outFrac, opt_.maxTableAddrBits);
+    bool trig = f.function != MathFunction::Tanh;
+    int blocks = romBlocks4K(plan.value.size(), bitsFor(plan.value));
+    if (!plan.slope.empty()) blocks += romBlocks4K(plan.slope.size(), bitsFor(plan.slope));
+    if (trig && useCordic(arg, blocks)) {
+      const Cordic& c = cordic(arg, lo, hi, argFrac, outFrac);
+      return b_.approx(arg, f.function == MathFunction::Sin ? c.sin : c.cos,
+                       static_cast<int>(f.function), c.boundUnits, id);
+    }
+    blockRamsUsed_ += blocks;
     int s = plan.segmentBits;
     ValueId segment = b_.trunc(arg, argFrac - s, 0, id + "_seg");
     int indexFrac = argFrac - s;
@@ -194,6 +206,90 @@ private:
     }
     double units = std::ceil(std::ldexp(plan.bound, outFrac + kApproxGuardBits));
     return b_.approx(arg, result, static_cast<int>(f.function), static_cast<int64_t>(units), id);
+  }
+
+  /// Whether sin/cos of `arg` is a CORDIC: forced, or (auto) when the table would take the
+  /// block RAM past the part's (tables already placed keep theirs; the CORDIC of an argument
+  /// serves its sin and its cos).
+  bool useCordic(ValueId arg, int tableBlocks) const {
+    if (cordics_.count(arg.index)) return true;
+    switch (opt_.functions) {
+    case BuildOptions::Functions::Cordic:
+      return true;
+    case BuildOptions::Functions::Table:
+      return false;
+    case BuildOptions::Functions::Auto:
+      break;
+    }
+    return opt_.blockRams >= 0 && blockRamsUsed_ + tableBlocks > opt_.blockRams;
+  }
+
+  static int bitsFor(const std::vector<int64_t>& values) {
+    auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+    int bits = 1;
+    while (bits < 64 && (*lo < -(int64_t(1) << (bits - 1)) || *hi >= (int64_t(1) << (bits - 1))))
+      ++bits;
+    return bits;
+  }
+
+  struct Cordic {
+    ValueId cos, sin;
+    int64_t boundUnits;
+  };
+
+  /// The CORDIC of cordic.h for sin and cos of `arg`, memoised. A component that is known to
+  /// be zero is an invalid ValueId, so the start vector and the quarter turns cost no adders.
+  const Cordic& cordic(ValueId arg, int64_t lo, int64_t hi, int argFrac, int outFrac) {
+    if (auto it = cordics_.find(arg.index); it != cordics_.end()) return it->second;
+    CordicPlan p = planCordic(lo, hi, argFrac, outFrac);
+    const std::string id = "cordic_" + (b_.op(arg).name.empty() ? "arg" : b_.op(arg).name);
+    int work = p.workFrac;
+    ValueId z = arg, x = b_.constant(p.gain, work, id + "_gain"), y;
+    auto turn = [&](ValueId zNow, int64_t c, const std::string& name) {
+      return b_.sub(zNow, b_.csign(b_.constant(c, p.angleFrac, name + "_c"), zNow, name + "_dz"),
+                    name);
+    };
+    // A quarter turn: (x, y) <- (-d y, d x). Negation folds into constants and selects.
+    for (int k = 0; k < p.quarterTurns; ++k) {
+      std::string name = fmt::format("{}_q{}", id, k);
+      ValueId nx = y.valid() ? negated(b_.csign(y, z, name + "_x")) : ValueId{};
+      ValueId ny = x.valid() ? b_.csign(x, z, name + "_y") : ValueId{};
+      x = nx, y = ny;
+      z = turn(z, p.quarter, name + "_z");
+    }
+    size_t n = p.angles.size();
+    for (size_t i = 0; i < n; ++i) {
+      std::string name = fmt::format("{}_r{}", id, i);
+      auto shifted = [&](ValueId v, const char* what) {
+        if (!v.valid() || i == 0) return v;
+        return b_.trunc(b_.shift(v, -static_cast<int>(i)), work, 0, name + what);
+      };
+      ValueId dy = shifted(y, "_ys"), dx = shifted(x, "_xs");
+      ValueId nx = x, ny = y;
+      if (dy.valid()) {
+        ValueId t = b_.csign(dy, z, name + "_dx");
+        nx = x.valid() ? b_.sub(x, t, name + "_x") : negated(t);
+      }
+      if (dx.valid()) {
+        ValueId t = b_.csign(dx, z, name + "_dy");
+        ny = y.valid() ? b_.add(y, t, name + "_y") : t;
+      }
+      x = nx, y = ny;
+      if (i + 1 < n) z = turn(z, p.angles[i], name + "_z");
+    }
+    SHIFTLAW_ASSERT(x.valid() && y.valid(), "a CORDIC component stayed zero");
+    int64_t half = int64_t(1) << (work - outFrac - 1);
+    Cordic c{b_.trunc(x, outFrac, half, id + "_cos"), b_.trunc(y, outFrac, half, id + "_sin"),
+             static_cast<int64_t>(std::ceil(std::ldexp(p.bound, outFrac + kApproxGuardBits)))};
+    return cordics_.emplace(arg.index, c).first->second;
+  }
+
+  /// -v, by the constant's sign or a csign's operand when v is one of those (no adder).
+  ValueId negated(ValueId v) {
+    const Op& o = b_.op(v);
+    if (o.kind == OpKind::Const) return b_.constant(-o.imm0, o.type.frac, o.name);
+    if (o.kind == OpKind::CSign) return b_.csign(negated(o.a), o.b, o.name);
+    return b_.neg(v);
   }
 
   int table(std::string name, int addrBits, int indexFrac, std::vector<int64_t> values) {
@@ -296,6 +392,8 @@ private:
   std::vector<std::string> names_;
   std::vector<ValueId> vars_;
   std::map<Monomial, Built> products_;
+  std::map<uint32_t, Cordic> cordics_; ///< by argument
+  int blockRamsUsed_ = 0;              ///< by the tables built so far (auto)
   std::shared_ptr<const FactoringPlan> plan_;
 };
 

@@ -123,6 +123,16 @@ ErrorInfo errorAnalysis(const Module& m) {
       X[i] = neg(X[op.a.index]);
       E[i] = neg(E[op.a.index]);
       break;
+    case OpKind::CSign: {
+      // With an exact select both sides negate alike: E(a) or -E(a). An inexact select may pick
+      // the other sign, and then fixed - exact = +-(fixed a + exact a).
+      RealInterval xa = X[op.a.index], ea = E[op.a.index], es = E[op.b.index];
+      X[i] = {std::min(xa.lo, -xa.hi), std::max(xa.hi, -xa.lo)};
+      double e = std::max(-ea.lo, ea.hi);
+      if (es.lo != 0 || es.hi != 0) e = upper(sum(e, 2 * std::max(-xa.lo, xa.hi))); // *2 is exact
+      E[i] = {-e, e};
+      break;
+    }
     case OpKind::Mul: {
       RealInterval xa = X[op.a.index], ea = E[op.a.index];
       if (op.a == op.b) {

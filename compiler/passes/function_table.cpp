@@ -20,6 +20,12 @@ double sumUp(double a, double b) {
 
 } // namespace
 
+int romBlocks4K(size_t depth, int width) {
+  int perBlock = depth <= 256 ? 16 : depth <= 512 ? 8 : depth <= 1024 ? 4 : 2;
+  int deep = depth <= 2048 ? 1 : static_cast<int>((depth + 2047) / 2048);
+  return deep * ((width + perBlock - 1) / perBlock);
+}
+
 FunctionTablePlan planFunctionTable(MathFunction f, int64_t lo, int64_t hi, int argFrac,
                                     int outFrac, int maxAddrBits) {
   SHIFTLAW_ASSERT(lo <= hi, "empty function argument range");

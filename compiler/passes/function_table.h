@@ -28,6 +28,10 @@ struct FunctionTablePlan {
   double bound = 0;                  ///< sound, for every code in [lo, hi], rounded up
 };
 
+/// 4-Kbit block RAMs (iCE40 SB_RAM40_4K: 256 x 16, 512 x 8, 1024 x 4, 2048 x 2) a depth x width
+/// ROM takes.
+int romBlocks4K(size_t depth, int width);
+
 FunctionTablePlan planFunctionTable(MathFunction f, int64_t lo, int64_t hi, int argFrac,
                                     int outFrac, int maxAddrBits);
 

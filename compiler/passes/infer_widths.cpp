@@ -8,7 +8,9 @@
 //   add/sub: [a.lo 2^sa +- b.., ...] with sa = f - fa;   mul: the four corner products
 //   (the square of one value: [0, max^2] or [min^2, max^2]);   shift: unchanged integers;
 //   trunc to d fewer bits: floor((x + offset) / 2^d);   sat: the clamped endpoints;
-//   lookup: the table's extremes;   lowbits k: [0, 2^k - 1];   approx: its implementation's.
+//   lookup: the table's extremes;   lowbits k: [0, 2^k - 1];   approx: its implementation's;
+//   csign: [min(lo, -hi), max(hi, -lo)];   z - csign(c, z) (a CORDIC angle step): z - c over
+//   z's non-negative part joined with z + c over its negative part.
 #include "compiler/passes/passes.h"
 #include "compiler/passes/rewrite.h"
 
@@ -84,11 +86,26 @@ std::vector<IntRange> rangeAnalysis(const Module& m) {
     case OpKind::Sub: {
       IntRange a = aligned(op.a, op.type.frac), b = aligned(op.b, op.type.frac);
       r[i] = checked({a.lo - b.hi, a.hi - b.lo});
+      const Op& t = m.op(op.b);
+      if (t.kind == OpKind::CSign && t.b == op.a && m.op(t.a).kind == OpKind::Const) {
+        // A CORDIC angle step z - sign(z) c moves z towards zero: its two halves apart.
+        i128 c = aligned(t.a, op.type.frac).lo;
+        IntRange step{INT64_MAX, INT64_MIN};
+        if (a.hi >= 0) step = {std::max<i128>(a.lo, 0) - c, a.hi - c};
+        if (a.lo < 0)
+          step = {std::min(step.lo, a.lo + c), std::max(step.hi, std::min<i128>(a.hi, -1) + c)};
+        r[i] = checked(step);
+      }
       break;
     }
     case OpKind::Neg:
       r[i] = checked({-r[op.a.index].hi, -r[op.a.index].lo});
       break;
+    case OpKind::CSign: {
+      IntRange a = r[op.a.index];
+      r[i] = checked({std::min(a.lo, -a.hi), std::max(a.hi, -a.lo)});
+      break;
+    }
     case OpKind::Mul: {
       IntRange a = r[op.a.index], b = r[op.b.index];
       if (op.a == op.b) {

@@ -33,6 +33,11 @@ struct BuildOptions {
   /// A function table's segments fit 2^maxTableAddrBits entries (1024: four iCE40 EBRs at
   /// 1024 x 4 hold a value table of up to 16 bits); fewer widen the segments.
   int maxTableAddrBits = 10;
+  /// sin and cos as tables, as the shift-add CORDIC (cordic.h: no DSP, no block RAM; tanh stays
+  /// a table), or auto: tables while they fit `blockRams` iCE40-sized 4-Kbit blocks, and a
+  /// CORDIC for each sin/cos whose table would not.
+  enum class Functions { Auto, Table, Cordic } functions = Functions::Auto;
+  int blockRams = -1; ///< the part's (-1: no limit)
   /// The tiling, when already planned (the precision search builds the same law many times).
   std::shared_ptr<const FactoringPlan> plan;
 };

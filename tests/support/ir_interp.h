@@ -44,6 +44,9 @@ inline std::vector<i128> interpret(const ir::Module& m, const std::vector<int64_
     case OpKind::Neg:
       v[i] = -v[op.a.index];
       break;
+    case OpKind::CSign:
+      v[i] = v[op.b.index] < 0 ? -v[op.a.index] : v[op.a.index];
+      break;
     case OpKind::Mul:
       v[i] = v[op.a.index] * v[op.b.index];
       break;
