@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 using namespace shiftlaw;
 using namespace shiftlaw::ir;
@@ -233,10 +234,23 @@ TEST(Functions, TheCordicBoundHoldsForEveryArgumentCode) {
   }
 }
 
+TEST(Functions, RomBlocksFollowYosysCosts) {
+  // Measured with yosys 0.23 synth_ice40 on ROMs of random words: 128 x 8 and 64 x 17 become
+  // logic, 128 x 9 one SB_RAM40_4K; larger ones take their geometry's blocks.
+  EXPECT_EQ(passes::romBlocks4K(128, 8), 0);
+  EXPECT_EQ(passes::romBlocks4K(64, 17), 0);
+  EXPECT_EQ(passes::romBlocks4K(128, 9), 1);
+  EXPECT_EQ(passes::romBlocks4K(256, 5), 1);
+  EXPECT_EQ(passes::romBlocks4K(1024, 2), 1);
+  EXPECT_EQ(passes::romBlocks4K(1024, 20), 5);
+  EXPECT_EQ(passes::romBlocks4K(512, 19), 3);
+}
+
 TEST(Functions, ErrorBoundIsSoundOverEveryInput) {
   // Exhaustive over 7-bit inputs: |fixed - clip(L_impl(x))| <= the proven bound, with L_impl
   // evaluated here in long double (its own error is below 1e-17); sin and cos as tables, then
   // as CORDICs.
+  int folds = 0; // |x| in a table's input: half- and quarter-wave folds
   for (Functions functions : {Functions::Table, Functions::Cordic})
     for (const char* text : kCorpus) {
       Built b = build(text, 12, 7, functions);
@@ -267,7 +281,10 @@ TEST(Functions, ErrorBoundIsSoundOverEveryInput) {
         }
       }
       EXPECT_GT(worst, 0.3) << "sound but loose: " << text;
+      for (const auto& op : b.module.ops)
+        if (op.kind == OpKind::CSign && op.a == op.b && functions == Functions::Table) ++folds;
     }
+  EXPECT_GE(folds, 4) << "the corpus's tables should exercise the symmetry folds";
 }
 
 TEST(Functions, TapeTextAndJsonCarryTheTablesAndTheCordics) {
@@ -310,41 +327,68 @@ TEST(Functions, LawImplJsonKeepsThemAndRejectsAnUnknownOne) {
   EXPECT_THROW(runtime::lawImplFromJson(text), std::runtime_error);
 }
 
-TEST(Functions, TablesBeyondThePartsBlockRamAreWarnedAbout) {
-  std::string law = "input th in [-3.2, 3.2]\ninput w in [-8, 8]\noutput u in [-4, 4]\n"
-                    "u = sin(th) + cos(th) + tanh(0.5*w) + sin(0.25*w)\n";
-  CompileOptions o;
-  o.target = "ice40up5k";
-  o.functions = Functions::Table;
-  CompiledDesign d = compileLawText("four.law", law, o);
+// Seven functions of two raw signals: as tables, more than the UP5K's 30 EBRs at the default
+// precision even with their symmetry folds.
+const char* kSevenFunctions =
+    "input th in [-3.2, 3.2]\ninput w in [-8, 8]\noutput u in [-8, 8]\n"
+    "u = sin(th) + cos(th) + tanh(0.5*w) + sin(w) + cos(w) + tanh(w) + sin(0.25*w)\n";
+
+int blockRams(const CompiledDesign& d) {
   int blocks = 0;
   for (const auto& f : d.report["functions"])
     blocks += f["ebr_blocks"].get<int>();
-  ASSERT_GT(blocks, 30);
+  return blocks;
+}
+
+TEST(Functions, TablesBeyondThePartsBlockRamAreWarnedAbout) {
+  CompileOptions o;
+  o.target = "ice40up5k";
+  o.functions = Functions::Table;
+  CompiledDesign d = compileLawText("seven.law", kSevenFunctions, o);
+  ASSERT_GT(blockRams(d), 30);
   ASSERT_FALSE(d.warnings.empty());
   EXPECT_NE(d.warnings.back().find("W-block-ram"), std::string::npos) << d.warnings.back();
-  EXPECT_NE(d.warnings.back().find("four.law:4:5"), std::string::npos) << d.warnings.back();
+  EXPECT_NE(d.warnings.back().find("seven.law:4:5"), std::string::npos) << d.warnings.back();
   // A looser target needs fewer entries, and fits.
   o.maxError = 0.01;
-  CompiledDesign loose = compileLawText("four.law", law, o);
+  CompiledDesign loose = compileLawText("seven.law", kSevenFunctions, o);
+  EXPECT_LE(blockRams(loose), 30);
   for (const auto& w : loose.warnings)
     EXPECT_EQ(w.find("W-block-ram"), std::string::npos) << w;
 }
 
-TEST(Functions, AutoMovesSinAndCosToCordicWhenTheTablesWouldNotFit) {
-  // The law above: as tables it needs more than the UP5K's 30 EBRs. Auto keeps tables while
-  // they fit and gives the rest of the sin/cos a CORDIC (tanh has none); nothing is warned.
-  std::string law = "input th in [-3.2, 3.2]\ninput w in [-8, 8]\noutput u in [-4, 4]\n"
-                    "u = sin(th) + cos(th) + tanh(0.5*w) + sin(0.25*w)\n";
+TEST(Functions, TablesFoldByTheirSymmetry) {
+  // Over [-3.2, 3.2] sin and cos fold about 0 and pi/2 (a table over [0, pi/2]); tanh over
+  // [-4, 4] about 0; sin(0.25 w) over [-2, 2] about 0 and pi/2 as well.
   CompileOptions o;
   o.target = "ice40up5k";
-  CompiledDesign d = compileLawText("four.law", law, o);
-  int blocks = 0, cordics = 0;
+  o.functions = Functions::Table;
+  CompiledDesign d = compileLawText("seven.law", kSevenFunctions, o);
+  std::map<std::string, std::string> symmetry;
+  for (const auto& f : d.report["functions"])
+    symmetry[f["name"]] = f["symmetry"];
+  EXPECT_EQ(symmetry["sin(th)"], "quarter-wave");
+  EXPECT_EQ(symmetry["cos(th)"], "quarter-wave");
+  EXPECT_EQ(symmetry["tanh(0.5 w)"], "half-wave");
+  EXPECT_EQ(symmetry["sin(0.25 w)"], "quarter-wave");
+  // A range on one side of zero has no magnitude to fold, and one within pi/2 no quarter.
+  CompiledDesign one = compileLawText(
+      "one.law", "input x in [0.1, 1.5]\noutput u in [-2, 2]\nu = sin(x) + tanh(x)\n", o);
+  for (const auto& f : one.report["functions"])
+    EXPECT_EQ(f["symmetry"], "none") << f["name"];
+}
+
+TEST(Functions, AutoMovesSinAndCosToCordicWhenTheTablesWouldNotFit) {
+  // Auto keeps tables while they fit and gives the sin/cos with the largest tables a CORDIC
+  // (tanh has none) until the rest fit; nothing is warned.
+  CompileOptions o;
+  o.target = "ice40up5k";
+  CompiledDesign d = compileLawText("seven.law", kSevenFunctions, o);
+  int cordics = 0;
   for (const auto& f : d.report["functions"]) {
-    blocks += f["ebr_blocks"].get<int>();
     if (f["implementation"] == "cordic") {
       ++cordics;
-      EXPECT_NE(f["name"], "tanh(0.5 w)");
+      EXPECT_EQ(f["name"].get<std::string>().substr(0, 4) == "tanh", false);
       EXPECT_EQ(f["multiplies"], 0);
       EXPECT_EQ(f["ebr_blocks"], 0);
       EXPECT_EQ(f["steps"].get<int>(), d.internalFrac + 2);
@@ -353,22 +397,23 @@ TEST(Functions, AutoMovesSinAndCosToCordicWhenTheTablesWouldNotFit) {
     }
   }
   EXPECT_GT(cordics, 0);
-  EXPECT_LE(blocks, 30);
+  EXPECT_LE(blockRams(d), 30);
   for (const auto& w : d.warnings)
     EXPECT_EQ(w.find("W-block-ram"), std::string::npos) << w;
-  // Forced, every sin and cos is a CORDIC, and sin(th) and cos(th) share theirs.
+  // Forced, every sin and cos is a CORDIC, one for each argument: th, w and 0.25 w.
   o.functions = Functions::Cordic;
-  CompiledDesign c = compileLawText("four.law", law, o);
-  std::vector<int> adders;
+  CompiledDesign c = compileLawText("seven.law", kSevenFunctions, o);
+  int trig = 0;
   for (const auto& f : c.report["functions"])
-    if (f["name"] != "tanh(0.5 w)") {
+    if (f["name"].get<std::string>().substr(0, 4) != "tanh") {
       EXPECT_EQ(f["implementation"], "cordic");
-      adders.push_back(f["adders"].get<int>());
+      ++trig;
     }
-  ASSERT_EQ(adders.size(), 3u);
+  EXPECT_EQ(trig, 5);
   auto csigns = std::count_if(c.module.ops.begin(), c.module.ops.end(),
                               [](const Op& op) { return op.kind == OpKind::CSign; });
-  EXPECT_GT(csigns, 0);
-  // Two CORDICs (th, 0.25 w), each steering x, y and z in every step.
-  EXPECT_LE(csigns, 2 * 3 * (c.internalFrac + 2 + 2));
+  // Each step of each CORDIC steers x, y and z; the tanh tables' folds add a few.
+  int steps = c.internalFrac + 2;
+  EXPECT_GE(csigns, 3 * 3 * (steps - 1));
+  EXPECT_LE(csigns, 3 * 3 * (steps + 4) + 4);
 }

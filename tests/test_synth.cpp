@@ -99,10 +99,25 @@ TEST(Synth, CordicNeedsNoDspAndNoBlockRam) {
   EXPECT_FALSE(c["cells"].contains("SB_MAC16"));
   EXPECT_FALSE(c["cells"].contains("SB_RAM40_4K"));
   EXPECT_GT(c["fmax_mhz"].get<double>(), 12.0);
+  // As tables: one interpolation multiply each. These are small (quarter-wave, 64 entries),
+  // so yosys makes them logic, as the report predicts; at the default (tighter) target they are
+  // larger and take EBRs, again as predicted.
+  nlohmann::json tr, dr;
   auto t = synth(law, "cordic-table", "--target ice40up5k --functions table --max-error 0.001",
-                 "--seeds 1");
-  EXPECT_GT(t["brams"].get<int>(), 0);
+                 "--seeds 1", &tr);
+  auto d =
+      synth(law, "cordic-table-tight", "--target ice40up5k --functions table", "--seeds 1", &dr);
+  auto predicted = [](const nlohmann::json& r) {
+    int blocks = 0;
+    for (const auto& f : r["functions"])
+      blocks += f["ebr_blocks"].get<int>();
+    return blocks;
+  };
   EXPECT_EQ(t["dsps"].get<int>(), 2);
+  EXPECT_EQ(t["brams"].get<int>(), predicted(tr));
+  EXPECT_EQ(predicted(tr), 0);
+  EXPECT_EQ(d["brams"].get<int>(), predicted(dr));
+  EXPECT_GT(predicted(dr), 0);
   // The trade: logic for memory and multipliers.
   EXPECT_GT(c["luts"].get<int>(), t["luts"].get<int>());
 }

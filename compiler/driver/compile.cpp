@@ -393,8 +393,11 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
     d.warnings.push_back(formatWarning(
         law.functions.front().file, law.functions.front().loc, "W-block-ram",
         fmt::format("the function tables need {} EBRs and {} has {}: use a larger --max-error "
-                    "(fewer table entries) or fewer distinct functions",
-                    blocks, target.name, target.blockRams)));
+                    "(fewer table entries), fewer distinct functions{}",
+                    blocks, target.name, target.blockRams,
+                    o.functions == passes::BuildOptions::Functions::Table
+                        ? ", or --functions auto (CORDICs for sin and cos where tables do not fit)"
+                        : "")));
     d.report["warnings"].push_back(d.warnings.back().substr(0, d.warnings.back().find('\n')));
   }
   d.dspMultiplies = d.report["ops"]["dsp_mults"].get<int>();

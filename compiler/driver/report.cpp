@@ -27,6 +27,7 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
     std::vector<uint32_t> work{op.b.index}, tables;
     std::vector<bool> seen(m.size(), false);
     int segmentBits = 0, multiplies = 0, adders = 0, csigns = 0, lastShift = 0, angleSteps = 0;
+    bool magnitude = false, quarterFold = false; // a table's symmetry folds
     while (!work.empty()) {
       uint32_t v = work.back();
       work.pop_back();
@@ -37,6 +38,11 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
       if (o.kind == ir::OpKind::LowBits) segmentBits = static_cast<int>(o.imm0);
       if (o.kind == ir::OpKind::Mul) ++multiplies;
       if (o.kind == ir::OpKind::CSign) ++csigns;
+      // |x| (csign(x, x)) folds by odd/even symmetry; H - |H - |x|| also about pi/2.
+      if (o.kind == ir::OpKind::CSign && o.a == o.b) magnitude = true;
+      if (o.kind == ir::OpKind::Sub && m.op(o.a).kind == ir::OpKind::Const &&
+          m.op(o.b).kind == ir::OpKind::CSign && m.op(o.b).a == m.op(o.b).b)
+        quarterFold = true;
       if (o.kind == ir::OpKind::Add || o.kind == ir::OpKind::Sub || o.kind == ir::OpKind::Neg ||
           (o.kind == ir::OpKind::Trunc && o.imm1 != 0))
         ++adders;
@@ -66,7 +72,7 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
       j["argument"] = terms;
     }
     j["argument_frac"] = m.op(op.a).type.frac;
-    if (csigns > 0) { // the shift-add CORDIC (cordic.h), shared with the other of sin/cos
+    if (csigns > 0 && tables.empty()) { // the shift-add CORDIC (cordic.h), shared by sin/cos
       j["implementation"] = "cordic";
       j["steps"] = lastShift + 1;
       j["quarter_turns"] = angleSteps - lastShift;
@@ -78,6 +84,7 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
       continue;
     }
     j["implementation"] = "table";
+    j["symmetry"] = quarterFold ? "quarter-wave" : magnitude ? "half-wave" : "none";
     j["segment_bits"] = segmentBits;
     j["interpolation"] = segmentBits > 0 ? "linear" : "none";
     j["multiplies"] = multiplies;
@@ -86,8 +93,10 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
     for (uint32_t t : tables) {
       const ir::RomTable& table = m.tables[static_cast<size_t>(m.ops[t].imm0)];
       int w = m.ops[t].type.width;
+      int ebrs = passes::romBlocks4K(table.values.size(), w);
       ts.push_back({{"name", table.name}, {"entries", table.values.size()}, {"bits", w}});
-      blocks += passes::romBlocks4K(table.values.size(), w);
+      if (caps.family == "ice40") ts.back()["memory"] = ebrs > 0 ? "ebr" : "logic";
+      blocks += ebrs;
     }
     j["tables"] = ts;
     if (caps.family == "ice40") j["ebr_blocks"] = blocks;

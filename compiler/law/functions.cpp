@@ -69,6 +69,15 @@ std::string functionNameList() {
   return "sin, cos and tanh";
 }
 
+int64_t roundedHalfPi(int frac) {
+  SHIFTLAW_ASSERT(frac >= 0 && frac <= 61, "pi/2 at a frac outside [0, 61]");
+  Mpfr v(256);
+  mpfr_const_pi(v.v, MPFR_RNDN);
+  mpfr_mul_2si(v.v, v.v, frac - 1, MPFR_RNDN); // exact
+  mpfr_round(v.v, v.v);
+  return static_cast<int64_t>(mpfr_get_sj(v.v, MPFR_RNDN));
+}
+
 mpq_class functionValue(MathFunction f, const mpq_class& x, int bits) {
   // The argument is rounded to `bits` first; at 256 bits that moves f(x) by less than 2^-250
   // relative, far below anything a datapath of at most 64 bits can see.

@@ -9,6 +9,7 @@
 //   input i        -> sat(input_i, ceil(lo 2^F), floor(hi 2^F))
 //   function f(a)  -> approx(a', V[i] + trunc(D[i] * t)) with a' = trunc(a, G), i = a's segment,
 //                     t its offset (lookup, lowbits; function_table.h has the bound)
+//                     (the table may read |a'| or |a'| folded about pi/2: tableInput)
 //   sin/cos(a)     -> or approx(a', trunc(y_n or x_n)) of the shift-add CORDIC (cordic.h), one
 //                     for both functions of one argument: csign, add/sub, shift, trunc
 //   stage s        -> trunc(sum_j cmul(x_j, a_j) + const a_0, G)
@@ -25,8 +26,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
+#include <numbers>
 
 namespace shiftlaw::passes {
 
@@ -70,8 +73,13 @@ int64_t floorScaled(const mpq_class& v, int frac) {
 
 class DataflowBuilder {
 public:
-  DataflowBuilder(const Law& law, const BuildOptions& options)
-      : law_(law), opt_(options), b_(m_), names_(law.varIdents()) {}
+  /// `cordicFor` (auto): which functions are CORDICs; empty: none.
+  DataflowBuilder(const Law& law, const BuildOptions& options, std::vector<bool> cordicFor = {})
+      : law_(law), opt_(options), b_(m_), names_(law.varIdents()), cordicFor_(std::move(cordicFor)),
+        tableBlocks_(law.functions.size(), 0) {}
+
+  /// The 4-Kbit blocks each function's tables take (0 for a CORDIC), after run().
+  const std::vector<int>& tableBlocks() const { return tableBlocks_; }
 
   Module run() {
     m_.top = opt_.top;
@@ -88,8 +96,8 @@ public:
     };
     for (size_t i = 0; i < law_.inputs.size(); ++i)
       addVar(input(i));
-    for (const auto& f : law_.functions)
-      addVar(buildFunction(f));
+    for (size_t k = 0; k < law_.functions.size(); ++k)
+      addVar(buildFunction(k));
     for (const auto& stage : law_.stages)
       addVar(buildStage(stage));
     plan_ = opt_.plan ? opt_.plan
@@ -163,7 +171,8 @@ private:
   /// f(argument) by the table of planFunctionTable, labelled by an approx op that carries the
   /// table's proven bound. The table spans exactly the codes the argument can take (the range
   /// analysis of the datapath built so far), so no reachable argument falls outside it.
-  ValueId buildFunction(const FunctionUse& f) {
+  ValueId buildFunction(size_t k) {
+    const FunctionUse& f = law_.functions[k];
     const std::string& id = f.ident;
     std::vector<ValueId> terms;
     for (const auto& [m, c] : f.argument.terms()) {
@@ -179,40 +188,95 @@ private:
     IntRange r = rangeAnalysis(m_)[arg.index];
     int argFrac = b_.op(arg).type.frac, outFrac = std::max(opt_.internalFrac, 1);
     auto lo = static_cast<int64_t>(r.lo), hi = static_cast<int64_t>(r.hi);
-    FunctionTablePlan plan =
-        planFunctionTable(f.function, lo, hi, argFrac, outFrac, opt_.maxTableAddrBits);
+    TableInput in = tableInput(f, arg, lo, hi, argFrac, outFrac);
+    const FunctionTablePlan& plan = in.plan;
     bool trig = f.function != MathFunction::Tanh;
     int blocks = romBlocks4K(plan.value.size(), bitsFor(plan.value));
     if (!plan.slope.empty()) blocks += romBlocks4K(plan.slope.size(), bitsFor(plan.slope));
-    if (trig && useCordic(arg, blocks)) {
+    if (trig && useCordic(arg, k)) {
       const Cordic& c = cordic(arg, lo, hi, argFrac, outFrac);
       return b_.approx(arg, f.function == MathFunction::Sin ? c.sin : c.cos,
                        static_cast<int>(f.function), c.boundUnits, id);
     }
-    blockRamsUsed_ += blocks;
-    int s = plan.segmentBits;
-    ValueId segment = b_.trunc(arg, argFrac - s, 0, id + "_seg");
-    int indexFrac = argFrac - s;
+    tableBlocks_[k] = blocks;
+    int s = plan.segmentBits, frac = in.frac;
+    ValueId segment = b_.trunc(in.index, frac - s, 0, id + "_seg");
+    int indexFrac = frac - s;
     ValueId value = b_.lookup(segment, table(id + "_value", plan.addrBits, indexFrac, plan.value),
                               outFrac, id + "_v");
     ValueId result = value;
     if (s > 0) {
-      ValueId offset = b_.lowBits(arg, s, argFrac, id + "_t");
+      ValueId offset = b_.lowBits(in.index, s, frac, id + "_t");
       ValueId slope = b_.lookup(segment, table(id + "_slope", plan.addrBits, indexFrac, plan.slope),
                                 outFrac, id + "_d");
-      ValueId step = b_.shift(b_.mul(slope, offset, id + "_dt"), argFrac - s, id + "_dt_s");
+      ValueId step = b_.shift(b_.mul(slope, offset, id + "_dt"), frac - s, id + "_dt_s");
       ValueId rounded = b_.trunc(step, outFrac, int64_t(1) << (s - 1), id + "_step");
       result = b_.add(value, rounded, id + "_interp");
     }
-    double units = std::ceil(std::ldexp(plan.bound, outFrac + kApproxGuardBits));
+    if (in.sign.valid()) result = b_.csign(result, in.sign, id + "_signed");
+    double bound = plan.bound + in.foldError;
+    double units = std::ceil(std::nextafter(std::ldexp(bound, outFrac + kApproxGuardBits), 1e300));
     return b_.approx(arg, result, static_cast<int>(f.function), static_cast<int64_t>(units), id);
   }
 
-  /// Whether sin/cos of `arg` is a CORDIC: forced, or (auto) when the table would take the
-  /// block RAM past the part's (tables already placed keep theirs; the CORDIC of an argument
-  /// serves its sin and its cos).
-  bool useCordic(ValueId arg, int tableBlocks) const {
-    if (cordics_.count(arg.index)) return true;
+  /// What a table reads: the argument, or a fold of it by the function's symmetry, and the
+  /// value whose sign the table's result takes (invalid: none).
+  struct TableInput {
+    ValueId index;
+    int frac;
+    ValueId sign;
+    double foldError; ///< added to the table's bound
+    FunctionTablePlan plan;
+  };
+
+  /// The smallest table (fewest entries, then the smallest bound) among: the argument as it is;
+  /// its magnitude |x| (half-wave: sin and tanh are odd, cos is even); and for sin and cos, the
+  /// magnitude folded about pi/2, r = H - |H - |x|| (quarter-wave: sin(x) = sin(pi - x), cos(x)
+  /// = -cos(pi - x)). H is pi/2 rounded at frac F' = max(argFrac, outFrac + 5) bits, so the fold
+  /// is exact integer arithmetic and 2H misses pi by at most 2^-F' (sup|f'| = 1: f moves as
+  /// much). Ops of a fold not chosen are left for dce.
+  TableInput tableInput(const FunctionUse& f, ValueId arg, int64_t lo, int64_t hi, int argFrac,
+                        int outFrac) {
+    const std::string& id = f.ident;
+    auto plan = [&](ValueId v, int frac) {
+      IntRange r = rangeAnalysis(m_)[v.index];
+      return planFunctionTable(f.function, static_cast<int64_t>(r.lo), static_cast<int64_t>(r.hi),
+                               frac, outFrac, opt_.maxTableAddrBits);
+    };
+    TableInput best{arg,
+                    argFrac,
+                    {},
+                    0,
+                    planFunctionTable(f.function, lo, hi, argFrac, outFrac, opt_.maxTableAddrBits)};
+    auto better = [&](const TableInput& c) {
+      if (c.plan.value.size() != best.plan.value.size())
+        return c.plan.value.size() < best.plan.value.size();
+      return c.plan.bound + c.foldError < best.plan.bound + best.foldError;
+    };
+    bool odd = f.function != MathFunction::Cos;
+    ValueId magnitude = arg, oddSign;
+    if (lo < 0 && hi > 0) {
+      magnitude = b_.csign(arg, arg, id + "_abs");
+      if (odd) oddSign = arg;
+      TableInput half{magnitude, argFrac, oddSign, 0, plan(magnitude, argFrac)};
+      if (better(half)) best = std::move(half);
+    }
+    double widest = std::ldexp(static_cast<double>(std::max(-lo, hi)), -argFrac);
+    int frac = std::max(argFrac, outFrac + 5);
+    if (f.function != MathFunction::Tanh && widest > std::numbers::pi / 2 && frac <= 56) {
+      ValueId h = b_.constant(roundedHalfPi(frac), frac, id + "_half_pi");
+      ValueId fromTop = b_.sub(h, magnitude, id + "_from_top"); // H - |x|: < 0 past pi/2
+      ValueId folded = b_.sub(h, b_.csign(fromTop, fromTop, id + "_beyond"), id + "_folded");
+      ValueId sign = odd ? oddSign : fromTop;
+      TableInput quarter{folded, frac, sign, std::ldexp(1.0, -frac), plan(folded, frac)};
+      if (better(quarter)) best = std::move(quarter);
+    }
+    return best;
+  }
+
+  /// Whether sin/cos number k (of argument `arg`) is a CORDIC: forced, or chosen by
+  /// buildDataflow (auto); a CORDIC built for an argument serves its sin and its cos.
+  bool useCordic(ValueId arg, size_t k) const {
     switch (opt_.functions) {
     case BuildOptions::Functions::Cordic:
       return true;
@@ -221,7 +285,7 @@ private:
     case BuildOptions::Functions::Auto:
       break;
     }
-    return opt_.blockRams >= 0 && blockRamsUsed_ + tableBlocks > opt_.blockRams;
+    return cordics_.count(arg.index) || (k < cordicFor_.size() && cordicFor_[k]);
   }
 
   static int bitsFor(const std::vector<int64_t>& values) {
@@ -393,14 +457,42 @@ private:
   std::vector<ValueId> vars_;
   std::map<Monomial, Built> products_;
   std::map<uint32_t, Cordic> cordics_; ///< by argument
-  int blockRamsUsed_ = 0;              ///< by the tables built so far (auto)
+  std::vector<bool> cordicFor_;
+  std::vector<int> tableBlocks_;
   std::shared_ptr<const FactoringPlan> plan_;
 };
 
 } // namespace
 
 Module buildDataflow(const Law& implemented, const BuildOptions& options) {
-  return DataflowBuilder(implemented, options).run();
+  const auto& functions = implemented.functions;
+  DataflowBuilder tables(implemented, options);
+  Module m = tables.run();
+  if (options.functions != BuildOptions::Functions::Auto || options.blockRams < 0) return m;
+  // Auto: all tables if they fit the part's block RAM. Else sin and cos move to CORDICs, the
+  // largest tables first (tanh has no CORDIC), each CORDIC taking every sin and cos of its
+  // argument, until the rest fit.
+  std::vector<int> blocks = tables.tableBlocks();
+  int total = 0;
+  for (int b : blocks)
+    total += b;
+  if (total <= options.blockRams) return m;
+  std::vector<size_t> order;
+  for (size_t k = 0; k < functions.size(); ++k)
+    if (functions[k].function != MathFunction::Tanh) order.push_back(k);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return blocks[a] > blocks[b]; });
+  std::vector<bool> cordic(functions.size(), false);
+  for (size_t k : order) {
+    if (total <= options.blockRams) break;
+    if (cordic[k]) continue;
+    for (size_t j : order)
+      if (!cordic[j] && functions[j].argument.terms() == functions[k].argument.terms()) {
+        cordic[j] = true;
+        total -= blocks[j];
+      }
+  }
+  return DataflowBuilder(implemented, options, std::move(cordic)).run();
 }
 
 } // namespace shiftlaw::passes

@@ -23,7 +23,8 @@ double sumUp(double a, double b) {
 int romBlocks4K(size_t depth, int width) {
   int perBlock = depth <= 256 ? 16 : depth <= 512 ? 8 : depth <= 1024 ? 4 : 2;
   int deep = depth <= 2048 ? 1 : static_cast<int>((depth + 2047) / 2048);
-  return deep * ((width + perBlock - 1) / perBlock);
+  int blocks = deep * ((width + perBlock - 1) / perBlock);
+  return depth * static_cast<size_t>(width) > 1024 * static_cast<size_t>(blocks) ? blocks : 0;
 }
 
 FunctionTablePlan planFunctionTable(MathFunction f, int64_t lo, int64_t hi, int argFrac,

@@ -29,7 +29,9 @@ struct FunctionTablePlan {
 };
 
 /// 4-Kbit block RAMs (iCE40 SB_RAM40_4K: 256 x 16, 512 x 8, 1024 x 4, 2048 x 2) a depth x width
-/// ROM takes.
+/// ROM takes; 0 when yosys makes it logic instead, as yosys 0.23's memory_libmap does when the
+/// ROM's bits at 1/16 each cost no more than the blocks at 64 each (measured: 128 x 8 is logic,
+/// 128 x 9 one EBR, 64 x 17 logic).
 int romBlocks4K(size_t depth, int width);
 
 FunctionTablePlan planFunctionTable(MathFunction f, int64_t lo, int64_t hi, int argFrac,

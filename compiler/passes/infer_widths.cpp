@@ -9,8 +9,8 @@
 //   (the square of one value: [0, max^2] or [min^2, max^2]);   shift: unchanged integers;
 //   trunc to d fewer bits: floor((x + offset) / 2^d);   sat: the clamped endpoints;
 //   lookup: the table's extremes;   lowbits k: [0, 2^k - 1];   approx: its implementation's;
-//   csign: [min(lo, -hi), max(hi, -lo)];   z - csign(c, z) (a CORDIC angle step): z - c over
-//   z's non-negative part joined with z + c over its negative part.
+//   csign: [min(lo, -hi), max(hi, -lo)] (csign(a, a) = |a|: its magnitudes);   z - csign(c, z) (a
+//   CORDIC angle step): z - c over z's non-negative part joined with z + c over its negative part.
 #include "compiler/passes/passes.h"
 #include "compiler/passes/rewrite.h"
 
@@ -104,6 +104,10 @@ std::vector<IntRange> rangeAnalysis(const Module& m) {
     case OpKind::CSign: {
       IntRange a = r[op.a.index];
       r[i] = checked({std::min(a.lo, -a.hi), std::max(a.hi, -a.lo)});
+      if (op.a == op.b) // |a|
+        r[i] = a.lo >= 0  ? a
+               : a.hi < 0 ? IntRange{-a.hi, -a.lo}
+                          : IntRange{0, std::max(a.hi, -a.lo)};
       break;
     }
     case OpKind::Mul: {
