@@ -23,12 +23,13 @@ bool always(const PassOptions&) {
 std::vector<PassInfo> makeRegistry() {
   return {
       {"build-dataflow",
-       "build_dataflow.cpp, factor.cpp",
+       "build_dataflow.cpp, factor.cpp, function_table.cpp, cordic.cpp",
        false,
        Phase::Lower,
        "the IR of L_impl: input saturation, stage and product rounding to the internal "
        "precision, output rounding and saturation; every monomial built once, as flat products "
-       "or multivariate Horner, whichever needs fewer multiplies",
+       "or multivariate Horner, whichever needs fewer multiplies; sin, cos and tanh as tables "
+       "(folded by their symmetry) or CORDICs",
        always,
        [](const Module&, const PassOptions& o, PassStats&) {
          SHIFTLAW_ASSERT(o.law != nullptr, "build-dataflow needs the implemented law");
