@@ -95,8 +95,15 @@ set(RTL_TEMPLATES
   harness/ports.h.in
   harness/verify_main.cpp
   harness/cosim_lib.cpp
+  harness/spi_master.h
+  harness/cosim_spi_lib.cpp
   serial_wrapper.v.in
-  up5k_sg48.pcf)
+  up5k_sg48.pcf
+  shiftlaw_spi.v
+  spi_wrapper.v.in
+  board_top.v.in
+  boards/upduino3.pcf
+  boards/icebreaker.pcf)
 set(RTL_TEMPLATES_CPP ${CMAKE_BINARY_DIR}/rtl_templates_embedded.cpp)
 list(TRANSFORM RTL_TEMPLATES PREPEND ${CMAKE_SOURCE_DIR}/rtl_templates/ OUTPUT_VARIABLE RTL_TEMPLATE_FILES)
 string(JOIN "," RTL_TEMPLATE_LIST ${RTL_TEMPLATES})
@@ -111,7 +118,8 @@ add_custom_command(OUTPUT ${RTL_TEMPLATES_CPP}
 add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp sim/plant_setup.cpp sim/cosim.cpp sim/rollout_csv.cpp
   sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp sim/plot_figures.cpp sim/rtl_model.cpp
   sim/native_model.cpp sim/rtl_template.cpp sim/verilator_harness.cpp ${RTL_TEMPLATES_CPP}
-  synth/synthesize.cpp synth/serial_wrapper.cpp synth/naive_baseline.cpp)
+  sim/spi_frame.cpp sim/spi_wrapper.cpp synth/synthesize.cpp synth/serial_wrapper.cpp synth/boards.cpp
+  synth/naive_baseline.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt
   nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)

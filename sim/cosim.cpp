@@ -15,13 +15,20 @@ std::string rtlFixedMismatch(const std::vector<uint64_t>& seeds,
   return "";
 }
 
-std::string cosimJson(EnvId env, const CosimRun& run, int latency, double clockMhz) {
+std::string cosimJson(EnvId env, const CosimRun& run, int coreLatency, double clockMhz,
+                      const SpiStep* spi) {
+  double latency = spi ? static_cast<double>(spi->transferCycles) : coreLatency;
   auto out = nlohmann::ordered_json::parse(summaryJson(envName(env), "rtl", run.rtl));
   Summary sf = summarize(run.flt);
   out["fixed_mean"] = summarize(run.fixed).mean;
   out["float_mean"] = sf.mean;
   out["float_std"] = sf.std;
   out["rtl_equals_fixed"] = run.failure.empty();
+  out["interface"] = spi ? "spi" : "parallel";
+  if (spi)
+    out["spi"] = {{"frame_bytes", spi->frameBytes},
+                  {"sclk_mhz", spi->sclkMhz},
+                  {"core_latency_cycles", coreLatency}};
   out["latency_cycles"] = latency;
   out["latency_us"] = latency / clockMhz;
   if (run.controlDt > 0)

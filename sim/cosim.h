@@ -39,8 +39,10 @@ std::string rtlFixedMismatch(const std::vector<uint64_t>& seeds,
                              const std::vector<EpisodeRecord>& fixed);
 
 /// cosim's JSON record: the RTL summary, the fixed and float means, the latency (cycles, us,
-/// and as a fraction of the control period when the plant has one), the episodes last.
-std::string cosimJson(EnvId env, const CosimRun& run, int latencyCycles, double clockMhz);
+/// and as a fraction of the control period when the plant has one), the episodes last. With
+/// `spi`, the latency is the transaction's: first sclk edge to the command read back.
+std::string cosimJson(EnvId env, const CosimRun& run, int latencyCycles, double clockMhz,
+                      const SpiStep* spi = nullptr);
 
 /// Runs the RTL, fixed-point and float episodes of `options.seeds` on `prototype` (set up).
 /// A step where the RTL differs from the interpreter, or an episode where it differs from the

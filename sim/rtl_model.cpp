@@ -3,6 +3,8 @@
 #include "sim/design_dir.h"
 
 #include "sim/controllers.h"
+#include "sim/spi_frame.h"
+#include "sim/spi_wrapper.h"
 #include "sim/verilator_harness.h"
 #include "support/diagnostics.h"
 #include "support/subprocess.h"
@@ -26,13 +28,26 @@ std::mutex buildMutex;
 
 } // namespace
 
-std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool trace) {
+std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool trace,
+                                             RtlInterface interface) {
   std::lock_guard<std::mutex> lock(buildMutex);
   fs::path dir(dirName);
   DesignFiles design = readDesignDir(dirName);
   std::string top = design.top;
-  std::string verilog = readFile(dir / (top + ".v"));
-  std::vector<HarnessFile> harness = harnessFiles(design, HarnessFrontEnd::Cosim);
+  bool spi = interface == RtlInterface::Spi;
+  // With SPI the model is the controller <top>_spi: the peripheral, the wrapper, the core.
+  std::vector<std::pair<std::string, std::string>> sources = {
+      {top + ".v", readFile(dir / (top + ".v"))}};
+  if (spi) {
+    sources.push_back({"shiftlaw_spi.v", spiPeripheral()});
+    sources.push_back({top + "_spi.v", spiWrapper(top, top, design)});
+  }
+  std::string verilog;
+  for (const auto& [name, text] : sources)
+    verilog += name + '\x01' + text + '\x01';
+  std::string model = spi ? top + "_spi" : top;
+  std::vector<HarnessFile> harness =
+      harnessFiles(design, spi ? HarnessFrontEnd::CosimSpi : HarnessFrontEnd::Cosim);
   // The trace flag changes how the library is built, not its sources.
   fs::path build =
       fs::absolute(dir / ".cosim" /
@@ -42,7 +57,8 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
   if (!fs::exists(so)) {
     fs::create_directories(build);
     writeHarness(build, harness);
-    std::ofstream(build / (top + ".v")) << verilog;
+    for (const auto& [name, text] : sources)
+      std::ofstream(build / name) << text;
     std::string log = (build / "build.log").string();
     std::vector<std::string> vl = {"verilator",
                                    "--cc",
@@ -50,7 +66,7 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
                                    "-O3",
                                    "-Wno-fatal",
                                    "--top-module",
-                                   top,
+                                   model,
                                    "-Mdir",
                                    (build / "obj").string(),
                                    "-CFLAGS",
@@ -58,7 +74,8 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
                                    "-MAKEFLAGS",
                                    "OPT_FAST=-O2 OPT_SLOW=-O1"};
     if (trace) vl.push_back("--trace");
-    vl.push_back((build / (top + ".v")).string());
+    for (const auto& source : sources)
+      vl.push_back((build / source.first).string());
     if (runCommand(vl, log) != 0)
       userError(nullptr, {}, "E-build",
                 fmt::format("verilator failed on '{}' (see {})", dirName, log));
@@ -81,7 +98,7 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
       cc.push_back(arg);
     cc.push_back((build / "model.so.tmp").string());
     cc.insert(cc.begin() + static_cast<long>(cc.size()) - 2,
-              (build / "obj" / ("V" + top + "__ALL.a")).string());
+              (build / "obj" / ("V" + model + "__ALL.a")).string());
     if (runCommand(cc, log) != 0)
       userError(nullptr, {}, "E-build",
                 fmt::format("building the RTL model of '{}' failed (see {})", dirName, log));
@@ -102,15 +119,46 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
       reinterpret_cast<int (*)(void*, const int64_t*, int64_t*, int, uint64_t*)>(sym("sl_run"));
   lib->api_.openVcd = reinterpret_cast<int (*)(void*, const char*)>(sym("sl_open_vcd"));
   lib->api_.latency = reinterpret_cast<int (*)()>(sym("sl_latency"));
+  if (spi) {
+    SpiApi& s = lib->spi_;
+    s.frameBytes = reinterpret_cast<int (*)()>(sym("sl_spi_frame_bytes"));
+    s.statusByte = reinterpret_cast<int (*)()>(sym("sl_spi_status_byte"));
+    s.pack = reinterpret_cast<void (*)(const int64_t*, uint8_t*)>(sym("sl_spi_pack"));
+    s.unpack = reinterpret_cast<int (*)(const uint8_t*, int64_t*)>(sym("sl_spi_unpack"));
+    s.transfer = reinterpret_cast<int (*)(void*, const uint8_t*, uint8_t*, int, int, int, int)>(
+        sym("sl_spi_transfer"));
+    s.idle = reinterpret_cast<void (*)(void*, uint64_t)>(sym("sl_spi_idle"));
+    s.transferCycles = reinterpret_cast<uint64_t (*)(void*)>(sym("sl_spi_transfer_cycles"));
+    s.fresh = reinterpret_cast<int (*)(void*)>(sym("sl_spi_fresh"));
+    lib->interface_ = RtlInterface::Spi;
+  }
   return lib;
+}
+
+SpiStep measureSpiStep(const RtlLibrary& lib, const runtime::Tape& tape, double clockMhz) {
+  SHIFTLAW_ASSERT(lib.interface() == RtlInterface::Spi, "an SPI step of a parallel model");
+  const RtlLibrary::SpiApi& spi = lib.spi();
+  void* model = lib.api().create();
+  std::vector<int64_t> in(tape.inputs.size(), 0);
+  std::vector<uint8_t> mosi(static_cast<size_t>(spi.frameBytes())), miso(mosi.size());
+  spi.pack(in.data(), mosi.data());
+  int rc = spi.transfer(model, mosi.data(), miso.data(), spi.frameBytes(), kMinClocksPerSclk, 0,
+                        -1);
+  SpiStep step;
+  step.transferCycles = spi.transferCycles(model);
+  step.frameBytes = spi.frameBytes();
+  step.sclkMhz = clockMhz / kMinClocksPerSclk;
+  lib.api().destroy(model);
+  if (rc != 0) throw RtlMismatch("SPI controller failure: the peripheral misdrove MISO");
+  return step;
 }
 
 RtlLibrary::~RtlLibrary() {
   if (handle_) dlclose(handle_);
 }
 
-RtlLaw::RtlLaw(const std::string& dir, runtime::Tape tape, bool trace)
-    : RtlLaw(RtlLibrary::load(dir, trace), std::move(tape)) {}
+RtlLaw::RtlLaw(const std::string& dir, runtime::Tape tape, bool trace, RtlInterface interface)
+    : RtlLaw(RtlLibrary::load(dir, trace, interface), std::move(tape)) {}
 
 RtlLaw::RtlLaw(std::shared_ptr<RtlLibrary> lib, runtime::Tape tape)
     : lib_(std::move(lib)), tape_(std::move(tape)), in_(tape_.inputs.size()),
@@ -128,11 +176,22 @@ void RtlLaw::openVcd(const std::string& path) {
 }
 
 void RtlLaw::runBatch(const int64_t* in, int64_t* out, int n) {
-  if (lib_->api().run(model_, in, out, n, &cycles_) != 0)
-    throw RtlMismatch(
-        fmt::format("RTL timing violation: an output did not appear exactly {} after its "
-                    "input (step {})",
-                    plural(lib_->api().latency(), "cycle"), steps_));
+  int rc = lib_->api().run(model_, in, out, n, &cycles_);
+  if (rc == 0) {
+    if (lib_->interface() == RtlInterface::Spi)
+      spiCycles_ = std::max(spiCycles_, lib_->spi().transferCycles(model_));
+    return;
+  }
+  if (lib_->interface() == RtlInterface::Spi)
+    throw RtlMismatch(fmt::format(
+        "SPI controller failure at step {}: {}", steps_,
+        rc == 1   ? "the peripheral misdrove MISO"
+        : rc == 2 ? "the status byte was not fresh or skipped a sequence number"
+                  : "an output's sign extension was wrong"));
+  throw RtlMismatch(
+      fmt::format("RTL timing violation: an output did not appear exactly {} after its "
+                  "input (step {})",
+                  plural(lib_->api().latency(), "cycle"), steps_));
 }
 
 void RtlLaw::act(const float* obs, double* action) {

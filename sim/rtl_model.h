@@ -28,12 +28,17 @@ struct RtlMismatch : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// How the model talks to the core: its parallel ports (one vector per cycle), or a control
+/// step per SPI transaction through the controller <top>_spi (rtl_templates/shiftlaw_spi.v).
+enum class RtlInterface { Parallel, Spi };
+
 /// The shared library of one design (built on first use, thread-safe to instantiate from).
 class RtlLibrary {
 public:
   /// Builds (or reuses) the library for design directory `dir`; `trace` adds VCD support.
   /// Throws UserError when verilator or the compiler fails.
-  static std::shared_ptr<RtlLibrary> load(const std::string& dir, bool trace = false);
+  static std::shared_ptr<RtlLibrary> load(const std::string& dir, bool trace = false,
+                                          RtlInterface interface = RtlInterface::Parallel);
   ~RtlLibrary();
 
   struct Api {
@@ -45,15 +50,32 @@ public:
   };
   const Api& api() const { return api_; }
 
+  /// The transaction-level calls of harness/cosim_spi_lib.cpp (RtlInterface::Spi only).
+  struct SpiApi {
+    int (*frameBytes)();
+    int (*statusByte)();
+    void (*pack)(const int64_t*, uint8_t*);
+    int (*unpack)(const uint8_t*, int64_t*);
+    int (*transfer)(void*, const uint8_t*, uint8_t*, int, int, int, int);
+    void (*idle)(void*, uint64_t);
+    uint64_t (*transferCycles)(void*);
+    int (*fresh)(void*);
+  };
+  const SpiApi& spi() const { return spi_; }
+  RtlInterface interface() const { return interface_; }
+
 private:
   void* handle_ = nullptr;
   Api api_{};
+  SpiApi spi_{};
+  RtlInterface interface_ = RtlInterface::Parallel;
 };
 
 /// One instance of the design, one per thread.
 class RtlLaw {
 public:
-  RtlLaw(const std::string& dir, runtime::Tape tape, bool trace = false);
+  RtlLaw(const std::string& dir, runtime::Tape tape, bool trace = false,
+         RtlInterface interface = RtlInterface::Parallel);
   RtlLaw(std::shared_ptr<RtlLibrary> lib, runtime::Tape tape);
   ~RtlLaw();
   RtlLaw(const RtlLaw&) = delete;
@@ -68,6 +90,8 @@ public:
   void runBatch(const int64_t* in, int64_t* out, int n);
   void openVcd(const std::string& path);
   uint64_t cycles() const { return cycles_; }
+  /// With SPI: the longest transaction so far, first to last sclk edge, in core cycles.
+  uint64_t spiTransferCycles() const { return spiCycles_; }
   uint64_t steps() const { return steps_; }
   int clampedInputs(const float* obs) const { return inputsOutside(tape_.inputs, obs); }
 
@@ -76,7 +100,18 @@ private:
   void* model_ = nullptr;
   runtime::Tape tape_;
   std::vector<int64_t> in_, rtl_, ref_, scratch_;
-  uint64_t cycles_ = 0, steps_ = 0, seed_ = 0, episodeStep_ = 0;
+  uint64_t cycles_ = 0, steps_ = 0, seed_ = 0, episodeStep_ = 0, spiCycles_ = 0;
 };
+
+/// A control step over SPI (cosim --interface spi): one transaction at the fastest SPI clock.
+struct SpiStep {
+  uint64_t transferCycles = 0; ///< core cycles from the first sclk edge to the last one
+  int frameBytes = 0;
+  double sclkMhz = 0;
+};
+
+/// One control step's SPI transaction on a fresh instance of `lib` (RtlInterface::Spi): the
+/// core cycles from its first sclk edge to its last, at the fastest SPI clock.
+SpiStep measureSpiStep(const RtlLibrary& lib, const runtime::Tape& tape, double clockMhz);
 
 } // namespace shiftlaw::sim

@@ -1,6 +1,7 @@
 #include "sim/verilator_harness.h"
 
 #include "sim/rtl_template.h"
+#include "sim/spi_wrapper.h"
 
 #include <fmt/format.h>
 
@@ -20,8 +21,11 @@ std::string portList(const std::vector<runtime::PortFormat>& ports) {
 
 } // namespace
 
-std::string harnessPorts(const DesignFiles& design) {
+std::string harnessPorts(const DesignFiles& design, bool spi) {
   return instantiate("harness/ports.h.in", {{"TOP", design.top},
+                                            {"DUT", spi ? design.top + "_spi" : design.top},
+                                            {"SPI_GAP_BYTES",
+                                             std::to_string(spi ? spiFrameOf(design).gapBytes : 0)},
                                             {"LATENCY", std::to_string(design.latency)},
                                             {"INTERVAL", std::to_string(design.initiationInterval)},
                                             {"INPUTS", portList(design.tape.inputs)},
@@ -29,8 +33,12 @@ std::string harnessPorts(const DesignFiles& design) {
 }
 
 std::vector<HarnessFile> harnessFiles(const DesignFiles& design, HarnessFrontEnd frontEnd) {
+  if (frontEnd == HarnessFrontEnd::CosimSpi)
+    return {{"ports.h", harnessPorts(design, true)},
+            {"spi_master.h", std::string(rtlTemplate("harness/spi_master.h"))},
+            {"cosim_spi_lib.cpp", std::string(rtlTemplate("harness/cosim_spi_lib.cpp"))}};
   std::string main = frontEnd == HarnessFrontEnd::Verify ? "verify_main.cpp" : "cosim_lib.cpp";
-  return {{"ports.h", harnessPorts(design)},
+  return {{"ports.h", harnessPorts(design, false)},
           {"harness.h", std::string(rtlTemplate("harness/harness.h"))},
           {main, std::string(rtlTemplate("harness/" + main))}};
 }

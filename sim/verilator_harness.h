@@ -15,6 +15,7 @@ namespace shiftlaw::sim {
 enum class HarnessFrontEnd {
   Verify, ///< verify_main.cpp: an executable reading vector files, beside the C model
   Cosim,  ///< cosim_lib.cpp: a shared library with a C ABI (RtlLibrary)
+  CosimSpi, ///< cosim_spi_lib.cpp: the same ABI through the SPI controller <top>_spi
 };
 
 struct HarnessFile {
@@ -22,8 +23,9 @@ struct HarnessFile {
   std::string text;
 };
 
-/// The ports of `design` as rtl_templates/harness/ports.h.in expects them.
-std::string harnessPorts(const DesignFiles& design);
+/// The ports of `design` as rtl_templates/harness/ports.h.in expects them; `spi`: for the SPI
+/// controller <top>_spi around it.
+std::string harnessPorts(const DesignFiles& design, bool spi = false);
 
 /// ports.h, harness.h and the front end's source (last), ready for a build directory.
 std::vector<HarnessFile> harnessFiles(const DesignFiles& design, HarnessFrontEnd frontEnd);

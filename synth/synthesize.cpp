@@ -1,5 +1,8 @@
 #include "synth/synthesize.h"
 
+#include "synth/boards.h"
+#include "sim/spi_wrapper.h"
+
 #include "compiler/targets/targets.h"
 #include "sim/design_dir.h"
 #include "support/atomic_file.h"
@@ -34,6 +37,12 @@ int countCells(const nlohmann::json& cells, const std::vector<std::string>& pref
 
 namespace {
 
+/// Where and how fast nextpnr places: the pin constraints and the clock it aims for.
+struct Placement {
+  fs::path pcf;
+  int clockMhz = 12;
+};
+
 struct Netlist {
   nlohmann::json cells;
   int dsps = 0, luts = 0, ffs = 0, carries = 0;
@@ -42,6 +51,7 @@ struct Netlist {
   std::vector<double> icetime; ///< icetime's estimate of the same placements, sorted
   int preAdders = -1;          ///< DSP48E1 cells using the pre-adder (xc7 only)
   nlohmann::json utilisation;
+  nlohmann::ordered_json criticalPath; ///< the median placement's, from nextpnr's report
 };
 
 /// icetime's "Timing estimate: T ns (F MHz)" for a placed and routed .asc.
@@ -69,13 +79,52 @@ int countPreAdderCells(const fs::path& netlist) {
   return n;
 }
 
+/// What limits a placement's Fmax: the slowest clock's critical path in nextpnr's --report,
+/// summarised (its ends, its length, the carry cells and logic levels on it).
+nlohmann::ordered_json criticalPath(const nlohmann::json& pnr) {
+  nlohmann::ordered_json out;
+  if (!pnr.contains("critical_paths")) return out;
+  const nlohmann::json* worst = nullptr;
+  double worstNs = -1;
+  for (const auto& p : pnr["critical_paths"]) {
+    double ns = 0;
+    for (const auto& step : p["path"])
+      ns += step.value("delay", 0.0);
+    if (p.value("from", "").find("posedge") != std::string::npos &&
+        p.value("to", "").find("posedge") != std::string::npos && ns > worstNs) {
+      worst = &p;
+      worstNs = ns;
+    }
+  }
+  if (!worst) return out;
+  int carries = 0, luts = 0;
+  double routing = 0;
+  std::string from, to;
+  for (const auto& step : (*worst)["path"]) {
+    std::string type = step.value("type", ""), cell = step["to"].value("cell", "");
+    if (from.empty()) from = step["from"].value("cell", "");
+    to = cell;
+    if (type == "routing") routing += step.value("delay", 0.0);
+    if (type == "logic") (cell.find("CARRY") != std::string::npos ? carries : luts) += 1;
+  }
+  out["delay_ns"] = worstNs;
+  out["routing_ns"] = routing;
+  out["from"] = from;
+  out["to"] = to;
+  out["carry_cells"] = carries;
+  out["logic_cells"] = luts;
+  return out;
+}
+
 /// yosys on `sources` with top `top`; for a target the table places (the UP5K) also nextpnr
 /// over `seeds` placements when the design fits the part's DSPs.
 /// `tick` hears of each tool run that finishes (yosys once, then nextpnr per seed).
 Netlist build(const fs::path& work, const std::string& tag, const std::string& sources,
-              const std::string& top, const TargetCaps& target, int seeds, std::ostream* log,
+              const std::string& top, const TargetCaps& target, const Placement& placement,
+              int seeds, std::ostream* log,
               const std::function<void(const std::string&)>& tick) {
   Netlist n;
+  std::vector<std::pair<double, nlohmann::ordered_json>> paths; // per seed
   std::string ylog = (work / (tag + "-yosys.log")).string();
   fs::remove(ylog);
   bool place = target.places();
@@ -106,9 +155,11 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
       *log << fmt::format("synth: {} {} --package {} ({}), seed {}\n", target.nextpnr, device,
                           target.package, tag, seed);
     int rc = runCommand({target.nextpnr, device, "--package", target.package, "--json",
-                         (work / (tag + "-netlist.json")).string(), "--pcf",
-                         (work / "pins.pcf").string(), "--freq", "12", "--seed",
-                         std::to_string(seed), "--report", rep.string(), "--asc", asc.string()},
+                         (work / (tag + "-netlist.json")).string(), "--pcf", placement.pcf.string(),
+                         "--freq", std::to_string(placement.clockMhz), "--seed",
+                         std::to_string(seed), "--report", rep.string(), "--asc", asc.string(),
+                         // synth reports Fmax against the clock itself (SynthResult::timingMet)
+                         "--timing-allow-fail"},
                         pnrLog);
     if (rc != 0)
       userError(nullptr, {}, "E-tool", fmt::format("{} failed (see {})", target.nextpnr, pnrLog));
@@ -118,12 +169,16 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
       achieved = std::min(achieved, v["achieved"].get<double>());
     n.fmax.push_back(achieved);
     n.utilisation = pnr["utilization"];
+    paths.push_back({achieved, criticalPath(pnr)});
     n.icetime.push_back(
         icetimeMhz(target.nextpnrDevice, asc, work, fmt::format("{}-{}", tag, seed)));
     tick(fmt::format("{}: nextpnr seed {}", tag, seed));
   }
   std::sort(n.fmax.begin(), n.fmax.end());
   std::sort(n.icetime.begin(), n.icetime.end());
+  std::sort(paths.begin(), paths.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  if (!paths.empty()) n.criticalPath = paths[paths.size() / 2].second;
   return n;
 }
 
@@ -144,6 +199,7 @@ nlohmann::ordered_json describe(const Netlist& n) {
     j["icetime_mhz_per_seed"] = n.icetime;
   }
   if (n.preAdders >= 0) j["pre_adders"] = n.preAdders;
+  if (!n.criticalPath.empty()) j["critical_path"] = n.criticalPath;
   return j;
 }
 
@@ -155,11 +211,13 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   std::string reportText = design.reportText;
   nlohmann::json report = design.report;
   std::string top = design.top;
+  const Board* board = o.board.empty() ? nullptr : &boardByName(o.board);
+  std::string targetName = board ? board->target : o.target;
   const TargetCaps& caps =
-      targetCaps(o.target.empty() ? report.value("target", "generic") : o.target);
+      targetCaps(targetName.empty() ? report.value("target", "generic") : targetName);
   const std::string& target = caps.name;
   bool ice40 = caps.family == "ice40";
-  fs::path work = dir / ".synth" / target;
+  fs::path work = dir / ".synth" / (board ? board->name : target);
   fs::create_directories(work);
   std::string core = (dir / (top + ".v")).string();
   // The baseline writes every term as a product of inputs: a law with sin/cos/tanh has none.
@@ -167,7 +225,31 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   if (baseline) std::ofstream(work / "naive.v") << naiveBaseline(top, reportText, design.law);
   std::string designSources = core, designTop = top, naiveSources = (work / "naive.v").string(),
               naiveTop = top + "_naive";
-  if (ice40) {
+  Placement placement{work / "pins.pcf", 12};
+  std::vector<std::string> written; // files for the user, in DIR
+  if (board) {
+    // The deliverable: the SPI controller and the board's top and pins, beside the core.
+    placement = {dir / (board->name + ".pcf"), o.clockMhz};
+    auto put = [&](const std::string& name, const std::string& text) {
+      writeFileAtomic((dir / name).string(), text);
+      written.push_back(name);
+    };
+    put("shiftlaw_spi.v", sim::spiPeripheral());
+    put(top + "_spi.v", sim::spiWrapper(top, top, design));
+    put(top + "_" + board->name + ".v", boardTop(*board, top, top, o.clockMhz));
+    put(board->name + ".pcf", boardPins(*board));
+    std::string spi = (dir / "shiftlaw_spi.v").string();
+    designSources += fmt::format(" {} {} {}", spi, (dir / (top + "_spi.v")).string(),
+                                 (dir / (top + "_" + board->name + ".v")).string());
+    designTop = top + "_" + board->name;
+    if (baseline) {
+      std::ofstream(work / "naive_spi.v") << sim::spiWrapper(top, top + "_naive", design);
+      std::ofstream(work / "naive_board.v") << boardTop(*board, top, top + "_naive", o.clockMhz);
+      naiveSources += fmt::format(" {} {} {}", spi, (work / "naive_spi.v").string(),
+                                  (work / "naive_board.v").string());
+      naiveTop = top + "_naive_" + board->name;
+    }
+  } else if (ice40) {
     // Both designs inside the same serial wrapper, so they place on the SG48 package.
     std::ofstream(work / "wrapper.v") << serialWrapper(top, top, reportText);
     if (baseline)
@@ -183,9 +265,11 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   auto tick = [&](const std::string& what) {
     if (o.onProgress) o.onProgress(++done, total, what);
   };
-  Netlist ours = build(work, "design", designSources, designTop, caps, o.seeds, o.log, tick);
+  Netlist ours =
+      build(work, "design", designSources, designTop, caps, placement, o.seeds, o.log, tick);
   Netlist naive;
-  if (baseline) naive = build(work, "naive", naiveSources, naiveTop, caps, o.seeds, o.log, tick);
+  if (baseline)
+    naive = build(work, "naive", naiveSources, naiveTop, caps, placement, o.seeds, o.log, tick);
   if (o.onProgress) o.onProgress(total, total, "done"); // a baseline too large to place
   SynthResult r;
   r.dsps = ours.dsps;
@@ -198,12 +282,41 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   nlohmann::ordered_json out;
   out["top"] = top;
   out["target"] = target;
+  if (board) {
+    sim::SpiFrame frame = sim::spiFrameOf(design);
+    r.board = board->name;
+    r.clockMhz = o.clockMhz;
+    r.maxSclkMhz = static_cast<double>(o.clockMhz) / sim::kMinClocksPerSclk;
+    r.timingMet = r.fmaxMhz >= o.clockMhz;
+    out["board"] = board->name;
+    out["board_top"] = designTop;
+    out["clock"] = {{"source", "SB_HFOSC"}, {"mhz", o.clockMhz}, {"met", r.timingMet}};
+    nlohmann::ordered_json fields = nlohmann::ordered_json::array();
+    for (const auto* list : {&frame.inputs, &frame.outputs})
+      for (const auto& f : *list)
+        fields.push_back({{"name", f.name},
+                          {"direction", list == &frame.inputs ? "mosi" : "miso"},
+                          {"offset", f.offset},
+                          {"bytes", f.bytes},
+                          {"width", f.width}});
+    out["spi"] = {{"mode", 0},
+                  {"max_sclk_mhz", r.maxSclkMhz},
+                  {"clocks_per_sclk_min", sim::kMinClocksPerSclk},
+                  {"frame_bytes", frame.totalBytes()},
+                  {"gap_bytes", frame.gapBytes},
+                  {"status_byte", frame.statusByte},
+                  {"fields", fields}};
+    out["files"] = written;
+  }
   nlohmann::ordered_json mine = describe(ours);
   for (auto& [k, v] : mine.items())
     out[k] = v;
   out["predicted_dsps"] = report["ops"]["dsp_mults"];
   if (caps.preAdder) out["predicted_pre_adders"] = report["ops"].value("pre_adders", 0);
-  if (ice40) out["wrapper"] = "serial (shift registers, 7 pins on UP5K SG48)";
+  if (board)
+    out["wrapper"] = "SPI peripheral (mode 0, oversampled), SB_HFOSC, power-on reset";
+  else if (ice40)
+    out["wrapper"] = "serial (shift registers, 7 pins on UP5K SG48)";
   if (!baseline) {
     out["baseline"] = {{"skipped", "the law applies sin, cos or tanh; the naive baseline writes "
                                    "polynomials only"}};

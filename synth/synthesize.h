@@ -1,9 +1,11 @@
 // shiftlaw synth: yosys synthesis and, for iCE40, nextpnr place and route, as subprocesses.
 //
 // The UP5K's SG48 package has about 39 user IOs, too few for a core's parallel ports (three
-// 16-bit inputs and an output are 65), so iCE40 designs are placed inside a generated serial
-// wrapper (shift registers on clk, 7 pins), which is also how a flight computer would talk to
-// the controller. Fmax is nextpnr's, the median over --seeds placements.
+// 16-bit inputs and an output are 65). With --board, the core goes behind the SPI peripheral
+// (synth/spi_wrapper.h) in a board top clocked by SB_HFOSC, and those files and the board's
+// .pcf are written into DIR: what a board designer flashes. Without it, iCE40 designs are
+// measured inside a serial wrapper (shift registers on clk, 7 pins; clk at 12 MHz), which
+// compares cores without the peripheral. Fmax is nextpnr's, the median over --seeds placements.
 #pragma once
 
 #include "runtime/law_impl.h"
@@ -17,6 +19,8 @@ namespace shiftlaw::synth {
 
 struct SynthOptions {
   std::string target; ///< empty: the target the design was compiled for
+  std::string board;  ///< empty, or a name of boards(): the SPI controller on that board
+  int clockMhz = 48;  ///< with a board: SB_HFOSC's 48 MHz, or divided to 24, 12 or 6
   int seeds = 3;
   std::ostream* log = nullptr;
   /// Tool runs finished (yosys and each nextpnr seed, for the design and the baseline).
@@ -29,6 +33,10 @@ struct SynthResult {
   double fmaxMhz = 0;
   bool hasBaseline = true; ///< false for a law with functions (the baseline is polynomial)
   int baselineDsps = 0, baselineLuts = 0;
+  std::string board; ///< with --board: its name, the clock and whether it closes timing
+  int clockMhz = 0;
+  double maxSclkMhz = 0;
+  bool timingMet = true;
 };
 
 /// Writes DIR/synth.json. Throws UserError when a tool fails (with its log's path).

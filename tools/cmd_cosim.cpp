@@ -10,6 +10,7 @@
 
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <thread>
 
 namespace shiftlaw::tools {
@@ -19,6 +20,7 @@ Command registerCosim(CLI::App& app) {
     std::string dir, env, seeds = "0..999", json, csv, vcd, plot;
     PlantFlags plant;
     double clockMhz = 12;
+    std::string interface = "parallel";
     size_t batch = 64;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   };
@@ -32,10 +34,17 @@ Command registerCosim(CLI::App& app) {
   addOutputPath(app, "--plot", f->plot, "a PNG of the first seed's trajectories (gnuplot)");
   addNumber(app, "--batch", f->batch, "episodes streamed through one RTL instance in lockstep",
             size_t{1}, size_t{4096});
-  addNumber(app, "--clock-mhz", f->clockMhz, "FPGA clock, for the latency report", 0.001, 10000.0);
+  auto* clock = addNumber(app, "--clock-mhz", f->clockMhz,
+                          "FPGA clock, for the latency report (default 12; 48 with spi, the "
+                          "UP5K's oscillator)",
+                          0.001, 10000.0);
+  addChoice(app, "--interface", f->interface,
+            "parallel: the core's ports, a vector per cycle; spi: every step one SPI "
+            "transaction through the controller synth --board places",
+            {"parallel", "spi"});
   addNumber(app, "--threads", f->threads, "worker threads", 1u, 256u);
   addPlantFlags(app, f->plant);
-  return [f]() -> int {
+  return [f, clock]() -> int {
     sim::EnvId env = sim::parseEnv(f->env);
     sim::PlantSetup setup = f->plant.setup(env);
     sim::CosimOptions co;
@@ -44,7 +53,10 @@ Command registerCosim(CLI::App& app) {
     co.vcd = f->vcd;
     co.trajectories = !f->csv.empty() || !f->plot.empty();
     LoadedDesign design = loadDesign("", f->dir, "law", "", "", true);
-    auto lib = sim::RtlLibrary::load(design.dir, !f->vcd.empty());
+    bool spi = f->interface == "spi";
+    if (spi && clock->count() == 0) f->clockMhz = 48;
+    auto lib = sim::RtlLibrary::load(design.dir, !f->vcd.empty(),
+                                     spi ? sim::RtlInterface::Spi : sim::RtlInterface::Parallel);
     sim::CosimRun run = sim::withPlant(env, setup, [&](auto prototype) {
       checkShape<decltype(prototype)>(env, design.tape);
       return sim::cosimulate(prototype, env, lib, design.tape, design.law, co);
@@ -56,13 +68,29 @@ Command registerCosim(CLI::App& app) {
     warnIfClamped(run.rtl);
     int latency = lib->api().latency();
     sim::Summary sr = sim::summarize(run.rtl), sf = sim::summarize(run.flt);
+    std::optional<sim::SpiStep> step;
+    std::string latencyText = fmt::format("latency {} = {:.2f} us at {} MHz",
+                                          plural(latency, "cycle"), latency / f->clockMhz,
+                                          f->clockMhz);
+    if (spi) {
+      step = sim::measureSpiStep(*lib, design.tape, f->clockMhz);
+      double us = static_cast<double>(step->transferCycles) / f->clockMhz;
+      latencyText = fmt::format(
+          "over SPI: {}-byte frames at {:g} MHz sclk, {:.2f} us from the first sclk edge to the "
+          "command read back ({} at {} MHz){}",
+          step->frameBytes, step->sclkMhz, us, plural(latency, "core cycle"), f->clockMhz,
+          run.controlDt > 0 ? fmt::format(", {:.3f} % of the {:g} ms control period",
+                                          100 * us * 1e-6 / run.controlDt, run.controlDt * 1e3)
+                            : "");
+    }
     std::cout << fmt::format(
         "cosim {} over {}: RTL == interpreter on every step; RTL mean {:.3f} "
-        "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); latency {} "
-        "= {:.2f} us at {} MHz\n",
+        "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); {}\n",
         sim::envName(env), plural(static_cast<long long>(co.seeds.size()), "episode"), sr.mean,
-        sr.std, sf.mean, sf.std, plural(latency, "cycle"), latency / f->clockMhz, f->clockMhz);
-    if (!f->json.empty()) writeFileAtomic(f->json, sim::cosimJson(env, run, latency, f->clockMhz));
+        sr.std, sf.mean, sf.std, latencyText);
+    if (!f->json.empty())
+      writeFileAtomic(f->json, sim::cosimJson(env, run, latency, f->clockMhz,
+                                              step ? &*step : nullptr));
     if (!f->csv.empty()) writeFileAtomic(f->csv, run.csv);
     if (!f->plot.empty()) {
       std::vector<std::string> ports;

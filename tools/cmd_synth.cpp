@@ -1,4 +1,6 @@
 #include "compiler/targets/targets.h"
+#include "synth/boards.h"
+#include "sim/spi_wrapper.h"
 #include "synth/synthesize.h"
 #include "tools/commands.h"
 #include "tools/options.h"
@@ -12,18 +14,31 @@ namespace shiftlaw::tools {
 
 Command registerSynth(CLI::App& app) {
   struct Flags {
-    std::string dir, target;
+    std::string dir, target, board, clock = "48";
     int seeds = 3;
   };
   auto f = std::make_shared<Flags>();
   app.add_option("dir", f->dir, "a compiled design directory")->required();
   std::vector<std::string> targets = targetNames();
-  addChoice(app, "--target", f->target, "the target (default: the design's)", targets);
+  auto* target =
+      addChoice(app, "--target", f->target, "the target (default: the design's)", targets);
+  std::vector<std::string> boards;
+  for (const auto& b : synth::boards())
+    boards.push_back(b.name);
+  addChoice(app, "--board", f->board,
+            "write the SPI controller for this UP5K board (top, wrapper, .pcf) into DIR and "
+            "place it, clocked by SB_HFOSC",
+            boards)
+      ->excludes(target);
+  addChoice(app, "--clock", f->clock,
+            "with --board: SB_HFOSC's frequency in MHz (48, or divided)", {"48", "24", "12", "6"});
   addNumber(app, "--seeds", f->seeds, "nextpnr placements (iCE40 UP5K); Fmax is their median", 1,
             50);
   return [f] {
     synth::SynthOptions o;
     o.target = f->target;
+    o.board = f->board;
+    o.clockMhz = std::stoi(f->clock);
     o.seeds = f->seeds;
     o.log = &std::cerr;
     synth::SynthResult r = synth::synthesize(f->dir, o);
@@ -36,7 +51,15 @@ Command registerSynth(CLI::App& app) {
         r.dsps, r.luts, r.ffs, r.carries,
         r.brams > 0 ? fmt::format(", {} block RAMs", r.brams) : "",
         r.fmaxMhz > 0 ? fmt::format(", median Fmax {:.1f} MHz", r.fmaxMhz) : "", baseline, f->dir);
-    return 0;
+    if (r.board.empty()) return 0;
+    std::cout << fmt::format("synth: {} board files in {}; SPI mode 0 up to {:g} MHz sclk\n",
+                             r.board, f->dir, r.maxSclkMhz);
+    if (r.timingMet) return 0;
+    std::cerr << fmt::format(
+        "synth: timing not met: median Fmax {:.1f} MHz is below the {} MHz clock; --clock {} "
+        "halves the oscillator\n",
+        r.fmaxMhz, r.clockMhz, r.clockMhz / 2);
+    return 1;
   };
 }
 

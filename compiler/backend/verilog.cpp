@@ -18,6 +18,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
+#include <utility>
 
 namespace shiftlaw::backend {
 
@@ -308,6 +310,53 @@ private:
     }
   }
 
+  /// Bits a signed literal of value v needs.
+  static int literalBits(int64_t v) {
+    int b = 1;
+    while (b < 64 && (v < -(int64_t(1) << (b - 1)) || v > (int64_t(1) << (b - 1)) - 1))
+      ++b;
+    return b;
+  }
+
+  /// "v > k" or "v < k", signed, at a width holding v and k ($signed: a sign extension is a
+  /// concatenation, which Verilog treats as unsigned).
+  std::string compare(ValueId v, char relation, int64_t k) {
+    int wc = std::max(width(v), literalBits(k));
+    std::string a = wc == width(v) ? names_[v.index] : fmt::format("$signed({})", ext(v, wc));
+    return fmt::format("{} {} {}", a, relation, literal(wc, k));
+  }
+
+  /// sat's two compares ("above hi", "below lo") on what its operand's register loads, so they
+  /// can be registered beside it: an input port, or a trunc's operand with the bounds moved
+  /// through the rounding (floor((x + c) / 2^d) > hi iff x > (hi + 1) 2^d - c - 1, and < lo iff
+  /// x < lo 2^d - c). None where the operand is not a register of its own.
+  std::optional<std::pair<std::string, std::string>> earlyCompares(const Op& sat) {
+    const Op& a = op(sat.a);
+    if (!producesRegister(a)) return std::nullopt;
+    if (a.kind == OpKind::Input) {
+      const Port& p = m_.inputs[static_cast<size_t>(a.imm0)];
+      if (p.format.width != width(sat.a)) return std::nullopt;
+      auto cmp = [&](char relation, int64_t k) {
+        int wc = std::max(p.format.width, literalBits(k));
+        std::string x = wc == p.format.width
+                            ? p.name
+                            : fmt::format("$signed({{{{{}{{{}[{}]}}}}, {}}})", wc - p.format.width,
+                                          p.name, p.format.width - 1, p.name);
+        return fmt::format("{} {} {}", x, relation, literal(wc, k));
+      };
+      return std::pair{cmp('>', sat.imm1), cmp('<', sat.imm0)};
+    }
+    if (a.kind != OpKind::Trunc) return std::nullopt;
+    int d = op(a.a).type.frac - static_cast<int>(a.imm0);
+    if (d < 0 || d > 40) return std::nullopt;
+    __int128 scale = __int128(1) << d, c = a.imm1;
+    __int128 hi = (__int128(sat.imm1) + 1) * scale - c - 1, lo = __int128(sat.imm0) * scale - c;
+    const __int128 limit = __int128(1) << 62;
+    if (hi >= limit || hi <= -limit || lo >= limit || lo <= -limit) return std::nullopt;
+    return std::pair{compare(a.a, '>', static_cast<int64_t>(hi)),
+                     compare(a.a, '<', static_cast<int64_t>(lo))};
+  }
+
   void reg(uint32_t i, const std::string& expr) {
     const Op& o = m_.ops[i];
     decls_ +=
@@ -431,20 +480,23 @@ private:
       break;
     }
     case OpKind::Sat: {
-      // Compare at a width holding the operand and both bounds; $signed because a
-      // concatenation (a sign extension) is unsigned in Verilog.
-      auto bits = [](int64_t v) {
-        int b = 1;
-        while (b < 64 && (v < -(int64_t(1) << (b - 1)) || v > (int64_t(1) << (b - 1)) - 1))
-          ++b;
-        return b;
-      };
-      int wc = std::max({width(o.a), bits(o.imm0), bits(o.imm1)});
-      std::string a =
-          wc == width(o.a) ? names_[o.a.index] : fmt::format("$signed({})", ext(o.a, wc));
       std::string value = ext(o.a, w);
-      put(fmt::format("({} > {}) ? {} : ({} < {}) ? {} : {}", a, literal(wc, o.imm1),
-                      literal(w, o.imm1), a, literal(wc, o.imm0), literal(w, o.imm0), value));
+      if (registered) {
+        if (auto early = earlyCompares(o)) {
+          // The compares ran a stage early, beside the operand's own register: this stage
+          // is a mux (on iCE40 the FFs' set/reset), not a carry chain in front of one.
+          std::string hi = names_[i] + "_hi", lo = names_[i] + "_lo";
+          decls_ += fmt::format("  reg  {}, {};  // {}'s bounds, compared a stage early\n", hi,
+                                lo, names_[i]);
+          regs_ += fmt::format("    {} <= {};\n    {} <= {};\n", hi, early->first, lo,
+                               early->second);
+          put(fmt::format("{} ? {} : {} ? {} : {}", hi, literal(w, o.imm1), lo,
+                          literal(w, o.imm0), value));
+          break;
+        }
+      }
+      put(fmt::format("({}) ? {} : ({}) ? {} : {}", compare(o.a, '>', o.imm1), literal(w, o.imm1),
+                      compare(o.a, '<', o.imm0), literal(w, o.imm0), value));
       break;
     }
     case OpKind::Lookup: {
