@@ -142,8 +142,8 @@ SpiStep measureSpiStep(const RtlLibrary& lib, const runtime::Tape& tape, double 
   std::vector<int64_t> in(tape.inputs.size(), 0);
   std::vector<uint8_t> mosi(static_cast<size_t>(spi.frameBytes())), miso(mosi.size());
   spi.pack(in.data(), mosi.data());
-  int rc = spi.transfer(model, mosi.data(), miso.data(), spi.frameBytes(), kMinClocksPerSclk, 0,
-                        -1);
+  int rc =
+      spi.transfer(model, mosi.data(), miso.data(), spi.frameBytes(), kMinClocksPerSclk, 0, -1);
   SpiStep step;
   step.transferCycles = spi.transferCycles(model);
   step.frameBytes = spi.frameBytes();
@@ -183,11 +183,11 @@ void RtlLaw::runBatch(const int64_t* in, int64_t* out, int n) {
     return;
   }
   if (lib_->interface() == RtlInterface::Spi)
-    throw RtlMismatch(fmt::format(
-        "SPI controller failure at step {}: {}", steps_,
-        rc == 1   ? "the peripheral misdrove MISO"
-        : rc == 2 ? "the status byte was not fresh or skipped a sequence number"
-                  : "an output's sign extension was wrong"));
+    throw RtlMismatch(fmt::format("SPI controller failure at step {}: {}", steps_,
+                                  rc == 1 ? "the peripheral misdrove MISO"
+                                  : rc == 2
+                                      ? "the status byte was not fresh or skipped a sequence number"
+                                      : "an output's sign extension was wrong"));
   throw RtlMismatch(
       fmt::format("RTL timing violation: an output did not appear exactly {} after its "
                   "input (step {})",

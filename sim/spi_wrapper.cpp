@@ -27,8 +27,7 @@ std::string fieldDoc(const char* what, const sim::SpiField& f) {
 
 } // namespace
 
-std::string spiWrapper(const std::string& top, const std::string& core,
-                       const DesignFiles& design) {
+std::string spiWrapper(const std::string& top, const std::string& core, const DesignFiles& design) {
   SpiFrame frame = spiFrameOf(design);
   const auto& outs = design.tape.outputs;
   int frameBits = 8 * frame.inBytes;
@@ -70,32 +69,33 @@ std::string spiWrapper(const std::string& top, const std::string& core,
     size_t bit = std::min<size_t>(k, 3);
     sat[bit] = sat[bit] == "1'b0" ? "(" + flags[k] + ")" : sat[bit] + " || (" + flags[k] + ")";
   }
-  std::string resultBits = result.size() == 1 ? result[0] : "{" + fmt::format("{}", fmt::join(result, ", ")) + "}";
+  std::string resultBits =
+      result.size() == 1 ? result[0] : "{" + fmt::format("{}", fmt::join(result, ", ")) + "}";
   if (!dropped.empty())
-    unused = fmt::format("  // The inputs' sign-extension bits.\n  wire _unused_ok = &{{1'b0, {}}};\n",
-                         fmt::join(dropped, ", "));
-  return instantiate(
-      "spi_wrapper.v.in",
-      {{"TOP", top},
-       {"WRAPPER", core + "_spi"},
-       {"CORE", core},
-       {"TOTAL_BYTES", std::to_string(frame.totalBytes())},
-       {"FRAME_DOC", doc},
-       {"FRAME_MSB", std::to_string(frameBits - 1)},
-       {"IN_BYTES", std::to_string(frame.inBytes)},
-       {"GAP_BYTES", std::to_string(frame.gapBytes)},
-       {"OUT_BYTES", std::to_string(frame.outBytes)},
-       {"OUT_WIRES", outWires},
-       {"RESULT", resultBits},
-       {"SATURATED", fmt::format("{{{}, {}, {}, {}}}", sat[3], sat[2], sat[1], sat[0])},
-       {"IN_PORTS", inPorts},
-       {"OUT_PORTS", outPorts},
-       {"UNUSED", unused}});
+    unused =
+        fmt::format("  // The inputs' sign-extension bits.\n  wire _unused_ok = &{{1'b0, {}}};\n",
+                    fmt::join(dropped, ", "));
+  return instantiate("spi_wrapper.v.in", {{"TOP", top},
+                                          {"WRAPPER", core + "_spi"},
+                                          {"CORE", core},
+                                          {"TOTAL_BYTES", std::to_string(frame.totalBytes())},
+                                          {"FRAME_DOC", doc},
+                                          {"FRAME_MSB", std::to_string(frameBits - 1)},
+                                          {"IN_BYTES", std::to_string(frame.inBytes)},
+                                          {"GAP_BYTES", std::to_string(frame.gapBytes)},
+                                          {"OUT_BYTES", std::to_string(frame.outBytes)},
+                                          {"OUT_WIRES", outWires},
+                                          {"RESULT", resultBits},
+                                          {"SATURATED", fmt::format("{{{}, {}, {}, {}}}", sat[3],
+                                                                    sat[2], sat[1], sat[0])},
+                                          {"IN_PORTS", inPorts},
+                                          {"OUT_PORTS", outPorts},
+                                          {"UNUSED", unused}});
 }
 
 SpiFrame spiFrameOf(const DesignFiles& design) {
   return spiFrame(design.tape.inputs, design.tape.outputs, design.latency,
-                       design.initiationInterval);
+                  design.initiationInterval);
 }
 
 std::string spiPeripheral() {

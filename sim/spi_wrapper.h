@@ -16,8 +16,7 @@ SpiFrame spiFrameOf(const DesignFiles& design);
 
 /// Module <core>_spi: the peripheral (module shiftlaw_spi, spiPeripheral()) around module
 /// `core` (the design `top` or its naive baseline), with the ports of `design`.
-std::string spiWrapper(const std::string& top, const std::string& core,
-                       const DesignFiles& design);
+std::string spiWrapper(const std::string& top, const std::string& core, const DesignFiles& design);
 /// rtl_templates/shiftlaw_spi.v, as written.
 std::string spiPeripheral();
 

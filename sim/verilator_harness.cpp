@@ -22,14 +22,14 @@ std::string portList(const std::vector<runtime::PortFormat>& ports) {
 } // namespace
 
 std::string harnessPorts(const DesignFiles& design, bool spi) {
-  return instantiate("harness/ports.h.in", {{"TOP", design.top},
-                                            {"DUT", spi ? design.top + "_spi" : design.top},
-                                            {"SPI_GAP_BYTES",
-                                             std::to_string(spi ? spiFrameOf(design).gapBytes : 0)},
-                                            {"LATENCY", std::to_string(design.latency)},
-                                            {"INTERVAL", std::to_string(design.initiationInterval)},
-                                            {"INPUTS", portList(design.tape.inputs)},
-                                            {"OUTPUTS", portList(design.tape.outputs)}});
+  return instantiate("harness/ports.h.in",
+                     {{"TOP", design.top},
+                      {"DUT", spi ? design.top + "_spi" : design.top},
+                      {"SPI_GAP_BYTES", std::to_string(spi ? spiFrameOf(design).gapBytes : 0)},
+                      {"LATENCY", std::to_string(design.latency)},
+                      {"INTERVAL", std::to_string(design.initiationInterval)},
+                      {"INPUTS", portList(design.tape.inputs)},
+                      {"OUTPUTS", portList(design.tape.outputs)}});
 }
 
 std::vector<HarnessFile> harnessFiles(const DesignFiles& design, HarnessFrontEnd frontEnd) {

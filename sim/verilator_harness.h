@@ -13,8 +13,8 @@ namespace shiftlaw::sim {
 
 /// Which program the harness becomes.
 enum class HarnessFrontEnd {
-  Verify, ///< verify_main.cpp: an executable reading vector files, beside the C model
-  Cosim,  ///< cosim_lib.cpp: a shared library with a C ABI (RtlLibrary)
+  Verify,   ///< verify_main.cpp: an executable reading vector files, beside the C model
+  Cosim,    ///< cosim_lib.cpp: a shared library with a C ABI (RtlLibrary)
   CosimSpi, ///< cosim_spi_lib.cpp: the same ABI through the SPI controller <top>_spi
 };
 

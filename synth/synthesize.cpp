@@ -1,7 +1,7 @@
 #include "synth/synthesize.h"
 
-#include "synth/boards.h"
 #include "sim/spi_wrapper.h"
+#include "synth/boards.h"
 
 #include "compiler/targets/targets.h"
 #include "sim/design_dir.h"
@@ -121,8 +121,7 @@ nlohmann::ordered_json criticalPath(const nlohmann::json& pnr) {
 /// `tick` hears of each tool run that finishes (yosys once, then nextpnr per seed).
 Netlist build(const fs::path& work, const std::string& tag, const std::string& sources,
               const std::string& top, const TargetCaps& target, const Placement& placement,
-              int seeds, std::ostream* log,
-              const std::function<void(const std::string&)>& tick) {
+              int seeds, std::ostream* log, const std::function<void(const std::string&)>& tick) {
   Netlist n;
   std::vector<std::pair<double, nlohmann::ordered_json>> paths; // per seed
   std::string ylog = (work / (tag + "-yosys.log")).string();

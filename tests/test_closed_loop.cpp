@@ -169,4 +169,30 @@ TEST(Cosim, DelFlyPdInTheLoop) {
   EXPECT_EQ(j["mean"], j["fixed_mean"]);
 }
 
+// The SPI controller in the loop: every control step one transaction by the harness's master,
+// the command read back from MISO; the returns equal the fixed-point model's on every seed.
+TEST(Cosim, OverSpiTheStudentEqualsTheFixedPointOnPendulumSeeds0To999) {
+  fs::path dir = scratchDir("cosim-spi");
+  RunResult c = run(binary() + " compile " + examplePath("pendulum_student.law") + " --out " +
+                    (dir / "d").string() + " --target ice40up5k");
+  ASSERT_EQ(c.status, 0) << c.out;
+  RunResult r =
+      run(binary() + " cosim " + (dir / "d").string() +
+          " --env pendulum --seeds 0..999 --interface spi --json " + (dir / "c.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("from the first sclk edge to the command read back"), std::string::npos)
+      << r.out;
+  auto j = nlohmann::json::parse(readFile(dir / "c.json"));
+  EXPECT_EQ(j["count"], 1000);
+  EXPECT_EQ(j["interface"], "spi");
+  EXPECT_TRUE(j["rtl_equals_fixed"].get<bool>());
+  EXPECT_EQ(j["mean"], j["fixed_mean"]);
+  // Three 16-bit inputs, one gap byte, the status and a 16-bit output: 10 bytes, 80 sclk
+  // periods of 8 core cycles; first to last sampling edge is 79 periods.
+  EXPECT_EQ(j["spi"]["frame_bytes"], 10);
+  EXPECT_EQ(j["latency_cycles"], 79 * 8);
+  EXPECT_NEAR(j["latency_us"].get<double>(), 79 * 8 / 48.0, 1e-9);
+  EXPECT_LT(j["latency_fraction_of_control_period"].get<double>(), 0.001);
+}
+
 } // namespace

@@ -7,8 +7,10 @@
 
 #include "sim/design_dir.h"
 #include "sim/rtl_template.h"
+#include "sim/spi_wrapper.h"
 #include "sim/verilator_harness.h"
 #include "support/diagnostics.h"
+#include "synth/boards.h"
 #include "synth/synthesize.h"
 
 #include <gtest/gtest.h>
@@ -25,10 +27,13 @@ using shiftlaw::InternalError;
 namespace {
 
 /// The templates each test below checks; a template missing here fails EveryTemplateIsChecked.
-const std::set<std::string> kVerilogTemplates = {"serial_wrapper.v.in"};
-const std::set<std::string> kPinTemplates = {"up5k_sg48.pcf"};
+const std::set<std::string> kVerilogTemplates = {"serial_wrapper.v.in", "shiftlaw_spi.v",
+                                                 "spi_wrapper.v.in", "board_top.v.in"};
+const std::set<std::string> kPinTemplates = {"up5k_sg48.pcf", "boards/upduino3.pcf",
+                                             "boards/icebreaker.pcf"};
 const std::set<std::string> kHarnessTemplates = {
-    "harness/harness.h", "harness/ports.h.in", "harness/verify_main.cpp", "harness/cosim_lib.cpp"};
+    "harness/harness.h",     "harness/ports.h.in",   "harness/verify_main.cpp",
+    "harness/cosim_lib.cpp", "harness/spi_master.h", "harness/cosim_spi_lib.cpp"};
 
 TEST(TemplateEngine, FillsNamedPlaceholdersAndLeavesOtherBracesAlone) {
   // Verilog's replications and nested concatenations are not placeholders.
@@ -119,29 +124,102 @@ TEST(RtlTemplates, SerialWrapperLintsAroundACompiledDesign) {
   EXPECT_EQ(lint(d.top + "_serial", {design / (d.top + ".v"), wrapper}), "");
 }
 
-TEST(RtlTemplates, PinsAreTheWrapperPorts) {
-  std::set<std::string> pins, ports;
-  std::istringstream pcf(synth::up5kPins());
-  for (std::string line; std::getline(pcf, line);) {
+/// The pins a .pcf constrains.
+std::set<std::string> pcfPins(const std::string& pcf) {
+  std::set<std::string> pins;
+  std::istringstream in(pcf);
+  for (std::string line; std::getline(in, line);) {
     std::istringstream words(line);
     std::string command, pin;
     if (words >> command >> pin && command == "set_io") pins.insert(pin);
   }
-  // The wrapper's port list: "  input  wire clk," ... up to ");".
-  std::istringstream wrapper(synth::serialWrapper("stub", "stub", kStubReport));
+  return pins;
+}
+
+/// A module's port names: the lines from "module ..." up to ");", each "... name," or
+/// "... name  // comment".
+std::set<std::string> modulePorts(const std::string& verilog) {
+  std::set<std::string> ports;
+  std::istringstream in(verilog);
   bool inPorts = false;
-  for (std::string line; std::getline(wrapper, line);) {
+  for (std::string line; std::getline(in, line);) {
+    line = line.substr(0, line.find("//"));
+    while (!line.empty() && line.back() == ' ')
+      line.pop_back();
     if (line.rfind("module ", 0) == 0)
       inPorts = true;
     else if (line == ");")
       inPorts = false;
-    else if (inPorts) {
+    else if (inPorts && !line.empty()) {
       std::string name = line.substr(line.find_last_of(' ') + 1);
       if (name.back() == ',') name.pop_back();
       ports.insert(name);
     }
   }
-  EXPECT_EQ(pins, ports);
+  return ports;
+}
+
+TEST(RtlTemplates, PinsAreTheWrapperPorts) {
+  EXPECT_EQ(pcfPins(synth::up5kPins()),
+            modulePorts(synth::serialWrapper("stub", "stub", kStubReport)));
+}
+
+TEST(RtlTemplates, SpiPeripheralLintsOnItsOwn) {
+  fs::path dir = scratchDir("rtl-templates-spi");
+  std::ofstream(dir / "shiftlaw_spi.v") << sim::spiPeripheral();
+  EXPECT_EQ(lint("shiftlaw_spi", {dir / "shiftlaw_spi.v"}), "");
+}
+
+/// The SPI controller <top>_spi of a compiled example, linted with its peripheral and core.
+void lintSpiWrapper(const std::string& name, const std::string& law, const std::string& flags) {
+  fs::path design = compileExample(name, law, flags);
+  sim::DesignFiles d = sim::readDesignDir(design.string());
+  std::ofstream(design / "shiftlaw_spi.v") << sim::spiPeripheral();
+  std::ofstream(design / (d.top + "_spi.v")) << sim::spiWrapper(d.top, d.top, d);
+  EXPECT_EQ(lint(d.top + "_spi",
+                 {design / (d.top + ".v"), design / "shiftlaw_spi.v", design / (d.top + "_spi.v")}),
+            "")
+      << law;
+}
+
+TEST(RtlTemplates, SpiWrapperLintsAroundCompiledDesigns) {
+  lintSpiWrapper("spi-two", "two_output.law", "--target ice40up5k");
+  // Five inputs and two outputs whose widths are not whole bytes (sign-extension bits unused).
+  lintSpiWrapper("spi-delfly", "delfly_pd.law", "--target ice40up5k --max-error 0.01");
+  lintSpiWrapper("spi-shared", "thesis_xyz.law", "--target ice40up5k --max-error 0.02 --dsp 2");
+}
+
+/// SB_HFOSC as far as verilator needs to know it (yosys has the primitive); the divider is
+/// the board top's business, not this model's.
+const char* kOscillatorModel = R"(`default_nettype none
+/* verilator lint_off UNUSEDPARAM */
+module SB_HFOSC #(parameter CLKHF_DIV = "0b00") (
+  input  wire CLKHFPU,
+  input  wire CLKHFEN,
+  output wire CLKHF
+);
+  assign CLKHF = CLKHFPU & CLKHFEN;
+endmodule
+`default_nettype wire
+)";
+
+TEST(RtlTemplates, BoardTopsLintAndTheirPinsAreTheirPorts) {
+  fs::path design = compileExample("board", "two_output.law", "--target ice40up5k");
+  sim::DesignFiles d = sim::readDesignDir(design.string());
+  std::ofstream(design / "shiftlaw_spi.v") << sim::spiPeripheral();
+  std::ofstream(design / (d.top + "_spi.v")) << sim::spiWrapper(d.top, d.top, d);
+  std::ofstream(design / "SB_HFOSC.v") << kOscillatorModel;
+  for (const auto& board : synth::boards()) {
+    std::string top = synth::boardTop(board, d.top, d.top, 48);
+    fs::path file = design / (d.top + "_" + board.name + ".v");
+    std::ofstream(file) << top;
+    EXPECT_EQ(
+        lint(d.top + "_" + board.name, {design / (d.top + ".v"), design / "shiftlaw_spi.v",
+                                        design / (d.top + "_spi.v"), design / "SB_HFOSC.v", file}),
+        "")
+        << board.name;
+    EXPECT_EQ(pcfPins(synth::boardPins(board)), modulePorts(top)) << board.name;
+  }
 }
 
 /// Compiles `source` in `dir` warning-free against the verilated model in dir/obj.
@@ -178,6 +256,24 @@ TEST(RtlTemplates, HarnessCompilesForAPipelinedDesign) {
 
 TEST(RtlTemplates, HarnessCompilesForADspSharedDesign) {
   checkHarness("shared", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k --dsp 2");
+}
+
+TEST(RtlTemplates, SpiHarnessCompilesAroundTheController) {
+  fs::path design = compileExample("spi-harness", "delfly_pd.law", "--target ice40up5k");
+  sim::DesignFiles d = sim::readDesignDir(design.string());
+  fs::path dir = design.parent_path() / "harness";
+  fs::create_directories(dir);
+  std::ofstream(dir / "shiftlaw_spi.v") << sim::spiPeripheral();
+  std::ofstream(dir / (d.top + "_spi.v")) << sim::spiWrapper(d.top, d.top, d);
+  RunResult v = run("verilator --cc --trace --top-module " + d.top + "_spi -Mdir " +
+                    (dir / "obj").string() + " " + (design / (d.top + ".v")).string() + " " +
+                    (dir / "shiftlaw_spi.v").string() + " " + (dir / (d.top + "_spi.v")).string());
+  ASSERT_EQ(v.status, 0) << v.out;
+  std::vector<sim::HarnessFile> files = sim::harnessFiles(d, sim::HarnessFrontEnd::CosimSpi);
+  sim::writeHarness(dir, files);
+  for (bool trace : {false, true})
+    EXPECT_EQ(compileHarness(dir, files.back().name, trace), "")
+        << (trace ? "with" : "without") << " tracing";
 }
 
 // The latency check lives once, in harness.h: a design whose report claims one cycle more

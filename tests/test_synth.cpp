@@ -122,4 +122,36 @@ TEST(Synth, CordicNeedsNoDspAndNoBlockRam) {
   EXPECT_GT(c["luts"].get<int>(), t["luts"].get<int>());
 }
 
+// synth --board: the SPI controller on both UP5K boards, clocked by SB_HFOSC (at 24 MHz here,
+// which every example closes; 48 MHz is measured in docs/spi.md), with the files a board
+// designer flashes written into DIR.
+TEST(Synth, TheStudentOnBothBoards) {
+  for (const char* board : {"upduino3", "icebreaker"}) {
+    SCOPED_TRACE(board);
+    fs::path dir = scratchDir(std::string("synth-board-") + board) / "d";
+    RunResult c = run(binary() + " compile " + examplePath("pendulum_student.law") + " --out " +
+                      dir.string() + " --target ice40up5k");
+    ASSERT_EQ(c.status, 0) << c.out;
+    RunResult s =
+        run(binary() + " synth " + dir.string() + " --board " + board + " --clock 24 --seeds 1");
+    ASSERT_EQ(s.status, 0) << s.out;
+    for (const std::string& file : std::vector<std::string>{
+             "shiftlaw_spi.v", "pendulum_student_spi.v",
+             "pendulum_student_" + std::string(board) + ".v", std::string(board) + ".pcf"})
+      EXPECT_TRUE(fs::exists(dir / file)) << file;
+    auto j = nlohmann::json::parse(readFile(dir / "synth.json"));
+    EXPECT_EQ(j["board"], board);
+    EXPECT_EQ(j["clock"]["source"], "SB_HFOSC");
+    EXPECT_EQ(j["clock"]["mhz"], 24);
+    EXPECT_TRUE(j["clock"]["met"].get<bool>());
+    EXPECT_GE(j["fmax_mhz"].get<double>(), 24.0);
+    EXPECT_EQ(j["spi"]["max_sclk_mhz"], 3.0); // f_clk / 8
+    EXPECT_EQ(j["spi"]["frame_bytes"], 10);
+    EXPECT_EQ(j["utilization"]["ICESTORM_HFOSC"]["used"], 1);
+    EXPECT_EQ(j["utilization"]["SB_IO"]["used"], 5); // sclk, cs_n, mosi, miso, rdy
+    EXPECT_LE(j["dsps"].get<int>(), 8);
+    EXPECT_GT(j["critical_path"]["delay_ns"].get<double>(), 0.0);
+  }
+}
+
 } // namespace

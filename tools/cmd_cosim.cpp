@@ -69,9 +69,9 @@ Command registerCosim(CLI::App& app) {
     int latency = lib->api().latency();
     sim::Summary sr = sim::summarize(run.rtl), sf = sim::summarize(run.flt);
     std::optional<sim::SpiStep> step;
-    std::string latencyText = fmt::format("latency {} = {:.2f} us at {} MHz",
-                                          plural(latency, "cycle"), latency / f->clockMhz,
-                                          f->clockMhz);
+    std::string latencyText =
+        fmt::format("latency {} = {:.2f} us at {} MHz", plural(latency, "cycle"),
+                    latency / f->clockMhz, f->clockMhz);
     if (spi) {
       step = sim::measureSpiStep(*lib, design.tape, f->clockMhz);
       double us = static_cast<double>(step->transferCycles) / f->clockMhz;
@@ -83,14 +83,14 @@ Command registerCosim(CLI::App& app) {
                                           100 * us * 1e-6 / run.controlDt, run.controlDt * 1e3)
                             : "");
     }
-    std::cout << fmt::format(
-        "cosim {} over {}: RTL == interpreter on every step; RTL mean {:.3f} "
-        "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); {}\n",
-        sim::envName(env), plural(static_cast<long long>(co.seeds.size()), "episode"), sr.mean,
-        sr.std, sf.mean, sf.std, latencyText);
+    std::cout << fmt::format("cosim {} over {}: RTL == interpreter on every step; RTL mean {:.3f} "
+                             "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); {}\n",
+                             sim::envName(env),
+                             plural(static_cast<long long>(co.seeds.size()), "episode"), sr.mean,
+                             sr.std, sf.mean, sf.std, latencyText);
     if (!f->json.empty())
-      writeFileAtomic(f->json, sim::cosimJson(env, run, latency, f->clockMhz,
-                                              step ? &*step : nullptr));
+      writeFileAtomic(f->json,
+                      sim::cosimJson(env, run, latency, f->clockMhz, step ? &*step : nullptr));
     if (!f->csv.empty()) writeFileAtomic(f->csv, run.csv);
     if (!f->plot.empty()) {
       std::vector<std::string> ports;

@@ -1,6 +1,6 @@
 #include "compiler/targets/targets.h"
-#include "synth/boards.h"
 #include "sim/spi_wrapper.h"
+#include "synth/boards.h"
 #include "synth/synthesize.h"
 #include "tools/commands.h"
 #include "tools/options.h"
@@ -30,8 +30,8 @@ Command registerSynth(CLI::App& app) {
             "place it, clocked by SB_HFOSC",
             boards)
       ->excludes(target);
-  addChoice(app, "--clock", f->clock,
-            "with --board: SB_HFOSC's frequency in MHz (48, or divided)", {"48", "24", "12", "6"});
+  addChoice(app, "--clock", f->clock, "with --board: SB_HFOSC's frequency in MHz (48, or divided)",
+            {"48", "24", "12", "6"});
   addNumber(app, "--seeds", f->seeds, "nextpnr placements (iCE40 UP5K); Fmax is their median", 1,
             50);
   return [f] {

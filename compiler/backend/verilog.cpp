@@ -486,12 +486,12 @@ private:
           // The compares ran a stage early, beside the operand's own register: this stage
           // is a mux (on iCE40 the FFs' set/reset), not a carry chain in front of one.
           std::string hi = names_[i] + "_hi", lo = names_[i] + "_lo";
-          decls_ += fmt::format("  reg  {}, {};  // {}'s bounds, compared a stage early\n", hi,
-                                lo, names_[i]);
-          regs_ += fmt::format("    {} <= {};\n    {} <= {};\n", hi, early->first, lo,
-                               early->second);
-          put(fmt::format("{} ? {} : {} ? {} : {}", hi, literal(w, o.imm1), lo,
-                          literal(w, o.imm0), value));
+          decls_ += fmt::format("  reg  {}, {};  // {}'s bounds, compared a stage early\n", hi, lo,
+                                names_[i]);
+          regs_ +=
+              fmt::format("    {} <= {};\n    {} <= {};\n", hi, early->first, lo, early->second);
+          put(fmt::format("{} ? {} : {} ? {} : {}", hi, literal(w, o.imm1), lo, literal(w, o.imm0),
+                          value));
           break;
         }
       }

@@ -64,11 +64,10 @@ int sl_spi_unpack(const uint8_t* frame, int64_t* out) {
   return harness::unpackFrame(frame, out) ? 0 : 1;
 }
 /// One transaction; 0, or 1 when the bus misbehaved.
-int sl_spi_transfer(void* design, const uint8_t* mosi, uint8_t* miso, int bytes,
-                    int clocksPerSclk, int jitter, int abortAfterBits) {
+int sl_spi_transfer(void* design, const uint8_t* mosi, uint8_t* miso, int bytes, int clocksPerSclk,
+                    int jitter, int abortAfterBits) {
   harness::SpiTiming t{clocksPerSclk, jitter, abortAfterBits};
-  return static_cast<harness::SpiDesign*>(design)->transfer(mosi, miso, bytes, t).empty() ? 0
-                                                                                          : 1;
+  return static_cast<harness::SpiDesign*>(design)->transfer(mosi, miso, bytes, t).empty() ? 0 : 1;
 }
 void sl_spi_idle(void* design, uint64_t cycles) {
   static_cast<harness::SpiDesign*>(design)->idle(cycles);

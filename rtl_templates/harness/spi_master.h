@@ -34,8 +34,8 @@ constexpr int kFrameBytes = kStatusByte + 1 + kOutBytes;
 
 /// How the master clocks one transaction.
 struct SpiTiming {
-  int clocksPerSclk = 8; ///< core cycles per sclk period (even; 8 is the fastest allowed)
-  int jitter = 0;        ///< up to this many extra cycles on every half period
+  int clocksPerSclk = 8;   ///< core cycles per sclk period (even; 8 is the fastest allowed)
+  int jitter = 0;          ///< up to this many extra cycles on every half period
   int abortAfterBits = -1; ///< raise CS after this many bits (-1: the whole frame)
 };
 
@@ -95,12 +95,22 @@ public:
   }
 
   /// Cycles from the first rising sclk edge of the last transaction to its last.
-  uint64_t lastTransferCycles() const { return lastEdge_ - firstEdge_; }
-  uint64_t cycles() const { return cycles_; }
-  bool fresh() const { return dut_.fresh; }
+  uint64_t lastTransferCycles() const {
+    return lastEdge_ - firstEdge_;
+  }
+  uint64_t cycles() const {
+    return cycles_;
+  }
+  bool fresh() const {
+    return dut_.fresh;
+  }
   /// The status byte cosim read last (sequence 0 after reset).
-  uint8_t lastStatus() const { return lastStatus_; }
-  void setLastStatus(uint8_t s) { lastStatus_ = s; }
+  uint8_t lastStatus() const {
+    return lastStatus_;
+  }
+  void setLastStatus(uint8_t s) {
+    lastStatus_ = s;
+  }
 
 private:
   void reset() {
@@ -180,10 +190,10 @@ inline bool unpackFrame(const uint8_t* frame, int64_t* out) {
       v = v << 8 | frame[at++];                                                                    \
     int64_t full = bytes == 8 ? static_cast<int64_t>(v)                                            \
                               : static_cast<int64_t>(v << (64 - 8 * bytes)) >> (64 - 8 * bytes);   \
-    int64_t narrow = (width) == 64 ? full                                                          \
-                                   : static_cast<int64_t>(static_cast<uint64_t>(full)              \
-                                                          << (64 - (width))) >>                    \
-                                         (64 - (width));                                          \
+    int64_t narrow = (width) == 64                                                                 \
+                         ? full                                                                    \
+                         : static_cast<int64_t>(static_cast<uint64_t>(full) << (64 - (width))) >>  \
+                               (64 - (width));                                                     \
     ok = ok && narrow == full;                                                                     \
     out[k++] = full;                                                                               \
   }
