@@ -64,7 +64,11 @@ std::vector<Case> cases() {
           // Keywords as the file's name and as let names, and lets named like the backend's
           // derived signals (u_r is an output register under --dsp).
           {"keyword_names", "text:wire.law", "--max-error 0.01"},
-          {"keyword_names_dsp1", "text:wire.law", "--max-error 0.01 --target ice40up5k --dsp 1"}};
+          {"keyword_names_dsp1", "text:wire.law", "--max-error 0.01 --target ice40up5k --dsp 1"},
+          // An accumulator wide enough that saturation's compares split in two (verilog.cpp,
+          // earlyCompare); verify's 100,000 vectors cover all 4096 codes of the one input, so
+          // both limits are checked at every code around them.
+          {"saturation_split", "text:saturating.law", "--frac-bits 30"}};
 }
 
 /// The inline laws of the "text:" cases.
@@ -72,6 +76,9 @@ std::string inlineLaw(const std::string& file) {
   if (file == "zero.law") return "input x in [-1, 1]\noutput u in [-2, 2]\nu = 0\n";
   if (file == "constant.law") return "input x in [-1, 1]\noutput u in [-2, 2]\nu = 5\n";
   if (file == "identity.law") return "input x in [-1, 1]\noutput u in [-2, 2]\nu = x\n";
+  if (file == "saturating.law")
+    return "input x in [-4, 4] fix(12, 8)\noutput u in [-1.5, 1.25] fix(16, 12)\n"
+           "u = 0.9*x + 0.1 - 0.1*x^2\n";
   if (file == "wire.law")
     return "input x in [-4, 4]\ninput y in [-4, 4]\noutput u in [-8, 8]\noutput v in [-8, 8]\n"
            "let reg = (x - 0.1) / 3\nlet logic = (y + 0.3) / 5\nlet u_r = reg * logic\n"

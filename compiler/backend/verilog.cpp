@@ -326,25 +326,53 @@ private:
     return fmt::format("{} {} {}", a, relation, literal(wc, k));
   }
 
+  /// A compare registered a stage early: the flag registers it needs (name, expression) and
+  /// the expression on them that is the compare's result.
+  struct EarlyCompare {
+    std::vector<std::pair<std::string, std::string>> flags;
+    std::string result;
+  };
+
+  /// "x > k" or "x < k" for signal x of wx bits, as flags named after `flag`. A wide compare
+  /// is split at half its width, x = xh 2^h + xl: x > k iff xh > kh, or xh == kh and the
+  /// unsigned xl > kl (likewise <), so two carry chains of half the length run side by side
+  /// and one LUT level in the next stage joins them.
+  EarlyCompare earlyCompare(const std::string& x, int wx, char relation, int64_t k,
+                            const std::string& flag) {
+    constexpr int kSplitAbove = 12; // bits: shorter chains meet 48 MHz on iCE40 as they are
+    int wc = std::max(wx, literalBits(k));
+    if (wc > wx || wx <= kSplitAbove) {
+      std::string xs =
+          wc == wx ? x : fmt::format("$signed({{{{{}{{{}[{}]}}}}, {}}})", wc - wx, x, wx - 1, x);
+      return {{{flag, fmt::format("{} {} {}", xs, relation, literal(wc, k))}}, flag};
+    }
+    int h = wx / 2;
+    int64_t kh = k >> h, kl = k & ((int64_t(1) << h) - 1);
+    std::string high = fmt::format("$signed({}[{}:{}])", x, wx - 1, h),
+                low = fmt::format("{}[{}:0]", x, h - 1);
+    EarlyCompare c{{{flag + "_h", fmt::format("{} {} {}", high, relation, literal(wx - h, kh))}},
+                   flag + "_h"};
+    // xl < 0 and xl > 2^h - 1 never hold: then the high half decides alone.
+    if ((relation == '<' && kl == 0) || (relation == '>' && kl == (int64_t(1) << h) - 1)) return c;
+    c.flags.push_back({flag + "_e", fmt::format("{} == {}", high, literal(wx - h, kh))});
+    c.flags.push_back({flag + "_l", fmt::format("{} {} {}'d{}", low, relation, h, kl)});
+    c.result = fmt::format("({0}_h | {0}_e & {0}_l)", flag);
+    return c;
+  }
+
   /// sat's two compares ("above hi", "below lo") on what its operand's register loads, so they
   /// can be registered beside it: an input port, or a trunc's operand with the bounds moved
   /// through the rounding (floor((x + c) / 2^d) > hi iff x > (hi + 1) 2^d - c - 1, and < lo iff
   /// x < lo 2^d - c). None where the operand is not a register of its own.
-  std::optional<std::pair<std::string, std::string>> earlyCompares(const Op& sat) {
+  std::optional<std::pair<EarlyCompare, EarlyCompare>> earlyCompares(const Op& sat,
+                                                                     const std::string& name) {
     const Op& a = op(sat.a);
     if (!producesRegister(a)) return std::nullopt;
     if (a.kind == OpKind::Input) {
       const Port& p = m_.inputs[static_cast<size_t>(a.imm0)];
       if (p.format.width != width(sat.a)) return std::nullopt;
-      auto cmp = [&](char relation, int64_t k) {
-        int wc = std::max(p.format.width, literalBits(k));
-        std::string x = wc == p.format.width
-                            ? p.name
-                            : fmt::format("$signed({{{{{}{{{}[{}]}}}}, {}}})", wc - p.format.width,
-                                          p.name, p.format.width - 1, p.name);
-        return fmt::format("{} {} {}", x, relation, literal(wc, k));
-      };
-      return std::pair{cmp('>', sat.imm1), cmp('<', sat.imm0)};
+      return std::pair{earlyCompare(p.name, p.format.width, '>', sat.imm1, name + "_hi"),
+                       earlyCompare(p.name, p.format.width, '<', sat.imm0, name + "_lo")};
     }
     if (a.kind != OpKind::Trunc) return std::nullopt;
     int d = op(a.a).type.frac - static_cast<int>(a.imm0);
@@ -353,8 +381,9 @@ private:
     __int128 hi = (__int128(sat.imm1) + 1) * scale - c - 1, lo = __int128(sat.imm0) * scale - c;
     const __int128 limit = __int128(1) << 62;
     if (hi >= limit || hi <= -limit || lo >= limit || lo <= -limit) return std::nullopt;
-    return std::pair{compare(a.a, '>', static_cast<int64_t>(hi)),
-                     compare(a.a, '<', static_cast<int64_t>(lo))};
+    const std::string& x = names_[a.a.index];
+    return std::pair{earlyCompare(x, width(a.a), '>', static_cast<int64_t>(hi), name + "_hi"),
+                     earlyCompare(x, width(a.a), '<', static_cast<int64_t>(lo), name + "_lo")};
   }
 
   void reg(uint32_t i, const std::string& expr) {
@@ -482,16 +511,16 @@ private:
     case OpKind::Sat: {
       std::string value = ext(o.a, w);
       if (registered) {
-        if (auto early = earlyCompares(o)) {
+        if (auto early = earlyCompares(o, names_[i])) {
           // The compares ran a stage early, beside the operand's own register: this stage
           // is a mux (on iCE40 the FFs' set/reset), not a carry chain in front of one.
-          std::string hi = names_[i] + "_hi", lo = names_[i] + "_lo";
-          decls_ += fmt::format("  reg  {}, {};  // {}'s bounds, compared a stage early\n", hi, lo,
-                                names_[i]);
-          regs_ +=
-              fmt::format("    {} <= {};\n    {} <= {};\n", hi, early->first, lo, early->second);
-          put(fmt::format("{} ? {} : {} ? {} : {}", hi, literal(w, o.imm1), lo, literal(w, o.imm0),
-                          value));
+          for (const EarlyCompare* side : {&early->first, &early->second})
+            for (const auto& [flag, expr] : side->flags) {
+              decls_ += fmt::format("  reg  {};  // {}, compared a stage early\n", flag, names_[i]);
+              regs_ += fmt::format("    {} <= {};\n", flag, expr);
+            }
+          put(fmt::format("{} ? {} : {} ? {} : {}", early->first.result, literal(w, o.imm1),
+                          early->second.result, literal(w, o.imm0), value));
           break;
         }
       }
@@ -562,8 +591,17 @@ private:
             keep == wp ? pp : fmt::format("{{{{{}{{{}[{}]}}}}, {}}}", keep - wp, pp, wp - 1, pp);
         terms.push_back(shift == 0 ? ext : fmt::format("{{{}, {}'d0}}", ext, shift));
       }
-    body_ += fmt::format("  wire signed {}{} = {};{}  ({} partial products)\n", decl(w), names_[i],
-                         fmt::join(terms, " + "), comment(o), split.products());
+    // Pipelined, the sum has a register of its own (pipeline gives a split multiply two
+    // levels): chained into the adder that reads it, yosys would merge the two into one slow
+    // multi-operand sum.
+    if (registered) {
+      decls_ += fmt::format("  reg  signed {}{};{}  ({} partial products)\n", decl(w), names_[i],
+                            comment(o), split.products());
+      regs_ += fmt::format("    {} <= {};\n", names_[i], fmt::join(terms, " + "));
+    } else {
+      body_ += fmt::format("  wire signed {}{} = {};{}  ({} partial products)\n", decl(w),
+                           names_[i], fmt::join(terms, " + "), comment(o), split.products());
+    }
   }
 
   /// Inputs register on acceptance, products when their step runs, outputs at the last state.

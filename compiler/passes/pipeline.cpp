@@ -6,9 +6,11 @@
 // Each op gets a level: the clock edge after which its value is valid. Inputs are registered
 // on entry (level 1). Ops that cost logic (mul, add, sub, neg, sat, trunc with an offset) are
 // registered: level = 1 + the latest operand level, and earlier operands are delayed through
-// reg chains (shared by all consumers). Wiring ops (shift, plain trunc) take their operand's
-// level; constants have none; an approx takes its implementation's. Outputs are all delayed to
-// the latest output level: the latency.
+// reg chains (shared by all consumers). A multiply split into port-sized partial products
+// (split-wide-products, which runs first) costs two levels: its partial products, then their
+// sum, so the sum is not chained into the adder that reads it. Wiring ops (shift, plain trunc) take
+// their operand's level; constants have none; an approx takes its implementation's. Outputs are all
+// delayed to the latest output level: the latency.
 #include "compiler/passes/passes.h"
 #include "compiler/passes/rewrite.h"
 
@@ -76,16 +78,15 @@ Module pipeline(const Module& m, PipelineInfo& info) {
     int operandLevel = 0;
     for (ValueId v : {op.a, op.b})
       if (v.valid()) operandLevel = std::max(operandLevel, levelOf(v));
+    int cost = !producesRegister(op) ? 0 : op.kind == OpKind::Mul && op.binding.portA > 0 ? 2 : 1;
     int l;
     if (op.kind == OpKind::Const)
       l = -1;
     else if (op.kind == OpKind::Input)
       l = 1;
-    else if (producesRegister(op))
-      l = operandLevel + 1;
     else
-      l = operandLevel;
-    int operandsAt = producesRegister(op) ? l - 1 : l;
+      l = operandLevel + cost;
+    int operandsAt = l - cost;
     if (op.a.valid()) op.a = delay(op.a, operandsAt);
     if (op.b.valid()) op.b = delay(op.b, operandsAt);
     ValueId v = b.create(op);

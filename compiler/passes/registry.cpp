@@ -99,6 +99,22 @@ std::vector<PassInfo> makeRegistry() {
        always,
        [](const Module& m, const PassOptions&, PassStats&) { return inferWidths(m); },
        {}},
+      {"split-wide-products",
+       "split_wide_products.cpp",
+       true,
+       Phase::Finish,
+       "every multiply wider than the DSP ports is bound to them: the Verilog writes it as its "
+       "exact sum of port-sized partial products",
+       [](const PassOptions& o) { return o.splitWideProducts.portA > 0; },
+       [](const Module& m, const PassOptions& o, PassStats&) {
+         return splitWideProducts(m, o.splitWideProducts.portA, o.splitWideProducts.portB);
+       },
+       {{"port-a", "the DSP's first port width; 0: never split",
+         [](const PassOptions& o) -> long { return o.splitWideProducts.portA; },
+         [](PassOptions& o, long v) { o.splitWideProducts.portA = static_cast<int>(v); }},
+        {"port-b", "the DSP's second port width",
+         [](const PassOptions& o) -> long { return o.splitWideProducts.portB; },
+         [](PassOptions& o, long v) { o.splitWideProducts.portB = static_cast<int>(v); }}}},
       {"pipeline",
        "pipeline.cpp",
        true,
@@ -128,22 +144,6 @@ std::vector<PassInfo> makeRegistry() {
        {{"budget", "the DSPs the multiplies share; 0: the pipeline pass runs instead",
          [](const PassOptions& o) -> long { return o.scheduleDsp.budget; },
          [](PassOptions& o, long v) { o.scheduleDsp.budget = static_cast<int>(v); }}}},
-      {"split-wide-products",
-       "split_wide_products.cpp",
-       true,
-       Phase::Finish,
-       "every multiply wider than the DSP ports is bound to them: the Verilog writes it as its "
-       "exact sum of port-sized partial products",
-       [](const PassOptions& o) { return o.splitWideProducts.portA > 0; },
-       [](const Module& m, const PassOptions& o, PassStats&) {
-         return splitWideProducts(m, o.splitWideProducts.portA, o.splitWideProducts.portB);
-       },
-       {{"port-a", "the DSP's first port width; 0: never split",
-         [](const PassOptions& o) -> long { return o.splitWideProducts.portA; },
-         [](PassOptions& o, long v) { o.splitWideProducts.portA = static_cast<int>(v); }},
-        {"port-b", "the DSP's second port width",
-         [](const PassOptions& o) -> long { return o.splitWideProducts.portB; },
-         [](PassOptions& o, long v) { o.splitWideProducts.portB = static_cast<int>(v); }}}},
   };
 }
 

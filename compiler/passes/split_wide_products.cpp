@@ -1,6 +1,7 @@
 // split-wide-products: binds each multiply wider than the target's DSP ports to those ports.
 //
-// Requires: widths inferred (pipelined or not; not dsp-shared, whose multipliers are muxed).
+// Requires: widths inferred, not scheduled yet: pipeline then gives a split multiply two levels
+// (its partial products, their sum); never before schedule-dsp, whose multipliers are muxed.
 // Guarantees: a mul whose operands (at the widths the Verilog declares them: a product's is
 // wa + wb) need more than one portA x portB DSP carries split portA x portB; every other op is
 // unchanged, and the module is marked products-split. The numbers do not change: the backend
