@@ -84,6 +84,37 @@ TEST(Compile, WideProductsAreNarrowedOrSplit) {
   EXPECT_THROW(compileLawText("wide_ports.law", example("wide_ports.law"), o), UserError);
 }
 
+// --dsp N on a target with 16 x 16 ports cannot split products, so the default target (one
+// output ulp) may be out of reach: the compile goes on at the best reachable bound and says
+// so; a --max-error it cannot meet fails with the bound and the flag that reaches it.
+TEST(Compile, SharedDspsReachTheBestBoundAtTheDefaultTarget) {
+  for (const char* law : {"two_output.law", "thesis_xyz.law"}) {
+    SCOPED_TRACE(law);
+    CompileOptions o;
+    o.target = "ice40up5k";
+    o.dsp = 2;
+    CompiledDesign d = compileLawText(law, example(law), o);
+    ASSERT_FALSE(d.warnings.empty());
+    EXPECT_NE(d.warnings.back().find("W-precision"), std::string::npos) << d.warnings.back();
+    EXPECT_NE(d.warnings.back().find("drop --dsp"), std::string::npos) << d.warnings.back();
+    EXPECT_GT(d.errorBound, 0.0);
+    // A --max-error far below it fails, naming the reachable bound and the flag reaching it.
+    CompileOptions t = o;
+    t.maxError = d.errorBound / 10;
+    try {
+      compileLawText(law, example(law), t);
+      ADD_FAILURE() << "a bound of " << *t.maxError << " was reachable";
+    } catch (const UserError& e) {
+      std::string what = e.what();
+      EXPECT_NE(what.find("the best reachable bound is"), std::string::npos) << what;
+      size_t at = what.find("--max-error ", what.find("). "));
+      ASSERT_NE(at, std::string::npos) << what;
+      t.maxError = std::stod(what.substr(at + 12));
+      EXPECT_LE(compileLawText(law, example(law), t).errorBound, *t.maxError);
+    }
+  }
+}
+
 TEST(Compile, ReportHasTheContractKeys) {
   CompiledDesign d = compileLawText("pendulum.law", example("pendulum.law"), {});
   auto r = nlohmann::json(d.report);

@@ -54,6 +54,8 @@ std::vector<Case> cases() {
           {"thesis_xyz_dsp2", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k --dsp 2"},
           {"thesis_raw_dsp4", "thesis_raw.law", "--dsp 4"},
           {"two_output_dsp2", "two_output.law", "--dsp 2"},
+          // 16 x 16 ports and --dsp: the default target gives way to the best reachable bound.
+          {"two_output_dsp2_up5k", "two_output.law", "--dsp 2 --target ice40up5k"},
           {"random_4_dsp1", "random:4", "--dsp 1"},
           {"random_5_dsp2", "random:5", "--dsp 2"},
           // Degenerate laws (the class of `u = 0`, whose C model once failed -Werror).

@@ -317,12 +317,46 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
     userError(nullptr, {}, "E-width",
               "some intermediate value needs more than 64 bits at every internal precision: the "
               "input ranges are too wide for the law's degree (narrow the ranges or the formats)");
-  if (boundRatio(*best, plan.targets) > 1)
-    userError(nullptr, {}, "E-precision",
-              fmt::format("no internal precision meets the error target (the best bound is {:.3g} "
-                          "times the target, with {} internal fraction bits); the output format, "
-                          "the target's DSP port widths or --max-error is too tight",
-                          boundRatio(*best, plan.targets), widest));
+  int fallback = widest; // a precision known to meet the targets
+  if (double ratio = boundRatio(*best, plan.targets); ratio > 1) {
+    // The target is out of reach: operands narrowed to the DSP ports floor more than any
+    // internal precision recovers (with --dsp the products cannot split). Name the bound that
+    // is reachable, and the flag that reaches it; the default target (an output ulp) gives
+    // way to it, a --max-error the user asked for does not.
+    // Narrowing makes the bound a poor function of the precision (wider values lose more
+    // bits at the ports), so the best is searched over all of them, not taken at the widest.
+    int bestG = widest;
+    for (int g = -8; g < widest; ++g)
+      if (std::optional<ir::Module> m = candidate(g); m && boundRatio(*m, plan.targets) < ratio) {
+        ratio = boundRatio(*m, plan.targets);
+        bestG = g;
+        best = std::move(m);
+      }
+    fallback = bestG;
+    passes::ErrorInfo e = passes::errorAnalysis(*best);
+    double reachable = *std::max_element(e.outputBound.begin(), e.outputBound.end());
+    std::string why =
+        o.dsp ? fmt::format("with --dsp {} the products are narrowed to the {}x{} DSP ports "
+                            "(they split into partial products only without --dsp)",
+                            *o.dsp, target.mulWidthA, target.mulWidthB)
+              : fmt::format("the {}x{} DSP ports and the output format limit it",
+                            target.mulWidthA, target.mulWidthB);
+    if (o.maxError)
+      userError(nullptr, {}, "E-precision",
+                fmt::format("no internal precision meets --max-error {:g}: the best reachable "
+                            "bound is {:.3g} ({:.3g} times the target); {}. --max-error {:.3g} "
+                            "reaches it{}",
+                            *o.maxError, reachable, ratio, why, reachable * 1.05,
+                            o.dsp ? ", or drop --dsp" : ""));
+    // Each output within 5 % of its best: the leanest precision that still reaches them.
+    for (size_t k = 0; k < plan.targets.size(); ++k)
+      plan.targets[k] = std::max(plan.targets[k], 1.05 * e.outputBound[k]);
+    d.warnings.push_back(formatWarning(
+        nullptr, {}, "W-precision",
+        fmt::format("the default error target (one output ulp) is out of reach: {}; compiled to "
+                    "the best reachable bound, {:.3g} ({:.3g} ulp at worst){}",
+                    why, reachable, ratio, o.dsp ? "; drop --dsp to reach one ulp" : "")));
+  }
   int lo = -8, hi = widest;
   while (lo < hi) {
     int mid = lo + (hi - lo) / 2;
@@ -332,6 +366,10 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
     else
       lo = mid + 1;
   }
+  // The bisection assumes the bound falls as the precision grows; narrowing can break that.
+  if (hi != fallback)
+    if (std::optional<ir::Module> m = candidate(hi); !m || boundRatio(*m, plan.targets) > 1)
+      hi = fallback;
   build.internalFrac = hi;
   d.internalFrac = hi;
   clock.done("precision search", fmt::format("{} internal fraction bits", hi));
