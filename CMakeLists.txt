@@ -115,7 +115,7 @@ add_custom_command(OUTPUT ${RTL_TEMPLATES_CPP}
   COMMENT "Embedding rtl_templates/" VERBATIM)
 
 # sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
-add_library(shiftlaw_sim sim/verify.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp sim/plant_setup.cpp sim/cosim.cpp sim/rollout_csv.cpp
+add_library(shiftlaw_sim sim/verify.cpp sim/worst_input.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp sim/plant_setup.cpp sim/cosim.cpp sim/rollout_csv.cpp
   sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp sim/plot_figures.cpp sim/rtl_model.cpp
   sim/native_model.cpp sim/rtl_template.cpp sim/verilator_harness.cpp ${RTL_TEMPLATES_CPP}
   sim/spi_frame.cpp sim/spi_wrapper.cpp synth/synthesize.cpp synth/serial_wrapper.cpp synth/boards.cpp

@@ -5,6 +5,7 @@
 #include "runtime/tape.h"
 #include "sim/exact_reference.h"
 #include "sim/verilator_harness.h"
+#include "sim/worst_input.h"
 #include "support/diagnostics.h"
 #include "support/subprocess.h"
 
@@ -13,6 +14,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <ostream>
 #include <random>
 #include <unistd.h>
@@ -110,60 +112,110 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
       return result;
     }
   }
-  std::vector<int64_t> vectors = makeVectors(tape, o.vectors, o.seed, result.corners);
   size_t ni = tape.inputs.size(), no = tape.outputs.size();
-  uint64_t n = ni ? vectors.size() / ni : 0;
-  fs::path vecFile = build / fmt::format("vectors-{}.bin", ::getpid());
-  fs::path outFile = build / fmt::format("results-{}.bin", ::getpid());
-  {
-    std::ofstream f(vecFile, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(&n), 8);
-    f.write(reinterpret_cast<const char*>(vectors.data()),
-            static_cast<std::streamsize>(vectors.size() * 8));
-  }
-  std::string runLog = (build / fmt::format("run-{}.log", ::getpid())).string();
-  fs::remove(runLog);
-  int rc = runCommand({exe.string(), vecFile.string(), outFile.string()}, runLog);
-  std::string runText = fs::exists(runLog) ? readFile(runLog) : "";
-  fs::remove(vecFile);
-  fs::remove(runLog);
-  if (rc != 0) {
-    result.failure = fmt::format("RTL simulation failed: {}", runText);
+  // Runs vectors through the RTL and the C model: their outputs (RTL then C), or nothing with
+  // result.failure set.
+  auto simulate = [&](const std::vector<int64_t>& vectors) -> std::optional<std::string> {
+    uint64_t n = ni ? vectors.size() / ni : 0;
+    fs::path vecFile = build / fmt::format("vectors-{}.bin", ::getpid());
+    fs::path outFile = build / fmt::format("results-{}.bin", ::getpid());
+    {
+      std::ofstream f(vecFile, std::ios::binary);
+      f.write(reinterpret_cast<const char*>(&n), 8);
+      f.write(reinterpret_cast<const char*>(vectors.data()),
+              static_cast<std::streamsize>(vectors.size() * 8));
+    }
+    std::string runLog = (build / fmt::format("run-{}.log", ::getpid())).string();
+    fs::remove(runLog);
+    int rc = runCommand({exe.string(), vecFile.string(), outFile.string()}, runLog);
+    std::string runText = fs::exists(runLog) ? readFile(runLog) : "";
+    fs::remove(vecFile);
+    fs::remove(runLog);
+    if (rc != 0) {
+      result.failure = fmt::format("RTL simulation failed: {}", runText);
+      fs::remove(outFile);
+      return std::nullopt;
+    }
+    std::string raw = readFile(outFile);
     fs::remove(outFile);
-    return result;
-  }
-  std::string raw = readFile(outFile);
-  fs::remove(outFile);
-  if (raw.size() != n * 2 * no * 8) {
-    result.failure = "RTL simulation produced a truncated result file";
-    return result;
-  }
-  const int64_t* outs = reinterpret_cast<const int64_t*>(raw.data());
-  std::vector<int64_t> scratch(tape.numSlots), model(no);
-  for (uint64_t i = 0; i < n; ++i) {
-    const int64_t* x = &vectors[i * ni];
-    tape.run(x, model.data(), scratch.data());
-    for (size_t k = 0; k < no; ++k) {
-      int64_t rtl = outs[i * no + k], c = outs[(n + i) * no + k];
-      if (rtl != model[k] || c != model[k]) {
-        result.failure =
-            fmt::format("vector {}: {}\n  output {}: RTL {}, interpreter {}, C {}", i,
-                        describeVector(tape, x), tape.outputs[k].name, rtl, model[k], c);
-        return result;
-      }
-      double err = exact->error(k, x, model[k], tape.outputs[k].frac);
-      result.maxObservedError = std::max(result.maxObservedError, err);
-      if (err > result.errorBound) {
-        result.failure = fmt::format(
-            "vector {}: {}\n  output {} = {} ({:.9g}) is {:.6g} from clip(L_impl(x)), beyond the "
-            "error bound {:.6g}",
-            i, describeVector(tape, x), tape.outputs[k].name, model[k],
-            std::ldexp(static_cast<double>(model[k]), -tape.outputs[k].frac), err,
-            result.errorBound);
-        return result;
+    if (raw.size() != n * 2 * no * 8) {
+      result.failure = "RTL simulation produced a truncated result file";
+      return std::nullopt;
+    }
+    return raw;
+  };
+  // Checks each vector: RTL == interpreter == C, and the error within the bound. Returns the
+  // errors, or nothing with result.failure set.
+  auto check = [&](const std::vector<int64_t>& vectors,
+                   const std::string& raw) -> std::optional<std::vector<double>> {
+    uint64_t n = ni ? vectors.size() / ni : 0;
+    const int64_t* outs = reinterpret_cast<const int64_t*>(raw.data());
+    std::vector<int64_t> scratch(tape.numSlots), model(no);
+    std::vector<double> errors(n, 0);
+    for (uint64_t i = 0; i < n; ++i) {
+      const int64_t* x = &vectors[i * ni];
+      tape.run(x, model.data(), scratch.data());
+      for (size_t k = 0; k < no; ++k) {
+        int64_t rtl = outs[i * no + k], c = outs[(n + i) * no + k];
+        if (rtl != model[k] || c != model[k]) {
+          result.failure =
+              fmt::format("vector {}: {}\n  output {}: RTL {}, interpreter {}, C {}", i,
+                          describeVector(tape, x), tape.outputs[k].name, rtl, model[k], c);
+          return std::nullopt;
+        }
+        double err = exact->error(k, x, model[k], tape.outputs[k].frac);
+        errors[i] = std::max(errors[i], err);
+        if (err > result.errorBound) {
+          result.failure = fmt::format(
+              "vector {}: {}\n  output {} = {} ({:.9g}) is {:.6g} from clip(L_impl(x)), beyond "
+              "the error bound {:.6g}",
+              i, describeVector(tape, x), tape.outputs[k].name, model[k],
+              std::ldexp(static_cast<double>(model[k]), -tape.outputs[k].frac), err,
+              result.errorBound);
+          return std::nullopt;
+        }
       }
     }
-    ++result.vectorsChecked;
+    return errors;
+  };
+
+  std::vector<int64_t> vectors = makeVectors(tape, o.vectors, o.seed, result.corners);
+  std::optional<std::string> raw = simulate(vectors);
+  if (!raw) return result;
+  std::optional<std::vector<double>> errors = check(vectors, *raw);
+  if (!errors) return result;
+  result.vectorsChecked = errors->size();
+  for (double e : *errors)
+    result.maxObservedError = std::max(result.maxObservedError, e);
+
+  if (o.search > 0 && ni > 0 && !errors->empty()) {
+    // Start from the 16 worst vectors seen, most promising first.
+    std::vector<size_t> order(errors->size());
+    for (size_t i = 0; i < order.size(); ++i)
+      order[i] = i;
+    size_t starts = std::min<size_t>(16, order.size());
+    std::partial_sort(order.begin(), order.begin() + static_cast<long>(starts), order.end(),
+                      [&](size_t a, size_t b) { return (*errors)[a] > (*errors)[b]; });
+    std::vector<std::vector<int64_t>> from;
+    // The corners first: polynomial gains peak there, so that is where floors that line up
+    // hurt most. makeVectors put them at the front.
+    for (uint64_t c = 0; c < std::min<uint64_t>(result.corners, 64); ++c)
+      from.emplace_back(vectors.begin() + static_cast<long>(c * ni),
+                        vectors.begin() + static_cast<long>((c + 1) * ni));
+    for (size_t s = 0; s < starts; ++s)
+      from.emplace_back(vectors.begin() + static_cast<long>(order[s] * ni),
+                        vectors.begin() + static_cast<long>((order[s] + 1) * ni));
+    if (o.log) *o.log << "verify: searching for the worst input\n";
+    WorstInput w = searchWorstInput(tape, *exact, from, o.search);
+    result.searchEvaluations = w.evaluations;
+    // The witness through the RTL and C as well: the search ran on the interpreter.
+    std::optional<std::string> wraw = simulate(w.input);
+    if (!wraw) return result;
+    std::optional<std::vector<double>> werr = check(w.input, *wraw);
+    if (!werr) return result;
+    result.searchedError = (*werr)[0];
+    result.witness = fmt::format("{} (output {})", describeVector(tape, w.input.data()),
+                                 tape.outputs[w.output].name);
   }
   result.passed = true;
   return result;

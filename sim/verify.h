@@ -5,9 +5,12 @@
 // DIR/.verify/), compiles <top>.c separately as C99, and drives the corners of the input box
 // plus N seeded random vectors through RTL and C (with in_valid bubbles). Checks, per vector:
 // RTL == tape interpreter == C bit for bit; the RTL output appears exactly latency_cycles edges
-// after the vector was accepted; and |fixed - clip(L_impl(xq))| <= error_bound.
+// after the vector was accepted; and |fixed - clip(L_impl(xq))| <= error_bound. Then a targeted
+// search (sim/worst_input.h) hunts the input with the largest error from the worst random
+// ones; its witness goes through RTL and C as well, and must be within the bound too.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -17,6 +20,9 @@ namespace shiftlaw::sim {
 struct VerifyOptions {
   uint64_t vectors = 100000;
   uint64_t seed = 1;
+  /// Error evaluations for the targeted search of the worst input (sim/worst_input.h), which
+  /// starts from the worst random vectors; 0: random vectors only.
+  uint64_t search = 200000;
   std::ostream* log = nullptr; ///< progress and tool output summaries
 };
 
@@ -24,7 +30,17 @@ struct VerifyResult {
   bool passed = false;
   uint64_t vectorsChecked = 0, corners = 0;
   double errorBound = 0;
-  double maxObservedError = 0;
+  double maxObservedError = 0; ///< over the corners and random vectors
+  /// The targeted search: its worst error (>= maxObservedError), the witness input that has it
+  /// (checked through RTL and C too) and at which output, described.
+  double searchedError = 0;
+  std::string witness;
+  uint64_t searchEvaluations = 0;
+  /// error_bound over the worst error found: how much the proof may overstate.
+  double boundOverWorst() const {
+    double worst = std::max(maxObservedError, searchedError);
+    return worst > 0 ? errorBound / worst : 0;
+  }
   std::string failure; ///< the first failing vector, fully described
 };
 

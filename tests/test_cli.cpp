@@ -102,4 +102,30 @@ TEST(Cli, VerifyCatchesATamperedDesign) {
   EXPECT_NE(cm.out.find("RTL "), std::string::npos) << cm.out;
 }
 
+// verify's targeted search: it starts from the worst random vectors, so what it finds is at
+// least as bad as they are, and never beyond the proven bound; its witness names every input.
+TEST(Cli, VerifySearchesForTheWorstInput) {
+  fs::path dir = scratchDir("search");
+  ASSERT_EQ(run(compileCmd(examplePath("thesis_xyz.law"), dir / "d", "--max-error 0.02")).status,
+            0);
+  RunResult r = run(binary() + " verify " + (dir / "d").string() + " --search 20000");
+  ASSERT_EQ(r.status, 0) << r.out;
+  auto number = [&](const std::string& after) {
+    size_t at = r.out.find(after);
+    EXPECT_NE(at, std::string::npos) << after << " in " << r.out;
+    return at == std::string::npos ? 0.0 : std::stod(r.out.substr(at + after.size()));
+  };
+  double random = number("max |error| "), bound = number("<= error_bound "),
+         searched = number("evaluations): |error| ");
+  EXPECT_GE(searched, random);
+  EXPECT_LE(searched, bound);
+  EXPECT_NE(r.out.find("(20000 evaluations)"), std::string::npos) << r.out;
+  for (const char* input : {"x=", "y=", "z=", "(output u)"})
+    EXPECT_NE(r.out.find(input), std::string::npos) << input << " in " << r.out;
+  EXPECT_NEAR(number("error_bound / worst found = "), bound / searched, 1e-3 * bound / searched);
+  RunResult none = run(binary() + " verify " + (dir / "d").string() + " --search 0");
+  ASSERT_EQ(none.status, 0) << none.out;
+  EXPECT_EQ(none.out.find("worst input found by search"), std::string::npos) << none.out;
+}
+
 } // namespace

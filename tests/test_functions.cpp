@@ -255,6 +255,7 @@ TEST(Functions, ErrorBoundIsSoundOverEveryInput) {
     for (const char* text : kCorpus) {
       Built b = build(text, 12, 7, functions);
       ASSERT_FALSE(b.impl.functions.empty());
+      std::vector<double> sub = passes::subdividedBound(b.module); // what compile reports
       double worst = 0;
       for (const auto& v : allVectors(b.module)) {
         std::vector<i128> out = shiftlaw::testing::interpret(b.module, v);
@@ -277,6 +278,7 @@ TEST(Functions, ErrorBoundIsSoundOverEveryInput) {
           long double got = ldexpl(static_cast<long double>(out[k]), -12);
           double err = static_cast<double>(fabsl(got - want));
           ASSERT_LE(err, b.errors.outputBound[k] + 1e-15) << text;
+          ASSERT_LE(err, sub[k] + 1e-15) << text << ": the subdivided bound is not sound";
           worst = std::max(worst, err / b.errors.outputBound[k]);
         }
       }

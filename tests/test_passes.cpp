@@ -228,6 +228,7 @@ TEST(Passes, WidthsHoldEveryIntermediateValue) {
 TEST(Passes, ErrorBoundIsSoundAndCenteringHelps) {
   // Exhaustive over 6-bit inputs: |fixed - clip(L_impl(xq))| <= error_bound, with L_impl
   // evaluated exactly here from the law, independently of the IR.
+  int tighter = 0; // outputs whose subdivided bound beats the whole box's
   for (const auto& text : corpus()) {
     Lowered l = prepare(text, 7, 6);
     Module base = passes::dce(
@@ -235,9 +236,14 @@ TEST(Passes, ErrorBoundIsSoundAndCenteringHelps) {
     Module centred = passes::centerRounding(base);
     passes::ErrorInfo eBase = passes::errorAnalysis(base),
                       eCentred = passes::errorAnalysis(centred);
+    // The bound compile reports: the analysis over sub-boxes, never looser than on the box.
+    std::vector<double> sub = passes::subdividedBound(centred);
     std::vector<Polynomial> exact = l.impl.expandedOutputs();
-    for (size_t k = 0; k < exact.size(); ++k)
+    for (size_t k = 0; k < exact.size(); ++k) {
       EXPECT_LE(eCentred.outputBound[k], eBase.outputBound[k] + 1e-12);
+      EXPECT_LE(sub[k], eCentred.outputBound[k]);
+      tighter += sub[k] < eCentred.outputBound[k];
+    }
     double worst = 0;
     for (const auto& v : vectors(centred)) {
       std::vector<i128> out = shiftlaw::testing::interpret(centred, v);
@@ -263,10 +269,12 @@ TEST(Passes, ErrorBoundIsSoundAndCenteringHelps) {
         double err = toDoubleUp(abs(got - want));
         worst = std::max(worst, err / eCentred.outputBound[k]);
         ASSERT_LE(err, eCentred.outputBound[k]) << text;
+        ASSERT_LE(err, sub[k]) << text << ": the subdivided bound is not sound";
       }
     }
     EXPECT_GT(worst, 0.2) << "the bound is sound but suspiciously loose";
   }
+  EXPECT_GT(tighter, 0) << "subdivision never tightened a bound of the corpus";
 }
 
 TEST(Passes, TapeMatchesTheReferenceInterpreter) {

@@ -177,10 +177,10 @@ Plan choosePorts(const Law& law, const CompileOptions& o) {
 
 /// How far the worst output is from its target (<= 1 meets every target).
 double boundRatio(const ir::Module& m, const std::vector<double>& targets) {
-  passes::ErrorInfo e = passes::errorAnalysis(m);
+  std::vector<double> bound = passes::subdividedBound(m);
   double worst = 0;
   for (size_t k = 0; k < targets.size(); ++k)
-    worst = std::max(worst, e.outputBound[k] / targets[k]);
+    worst = std::max(worst, bound[k] / targets[k]);
   return worst;
 }
 
@@ -333,14 +333,14 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
         best = std::move(m);
       }
     fallback = bestG;
-    passes::ErrorInfo e = passes::errorAnalysis(*best);
-    double reachable = *std::max_element(e.outputBound.begin(), e.outputBound.end());
+    std::vector<double> bestBound = passes::subdividedBound(*best);
+    double reachable = *std::max_element(bestBound.begin(), bestBound.end());
     std::string why =
         o.dsp ? fmt::format("with --dsp {} the products are narrowed to the {}x{} DSP ports "
                             "(they split into partial products only without --dsp)",
                             *o.dsp, target.mulWidthA, target.mulWidthB)
-              : fmt::format("the {}x{} DSP ports and the output format limit it",
-                            target.mulWidthA, target.mulWidthB);
+              : fmt::format("the {}x{} DSP ports and the output format limit it", target.mulWidthA,
+                            target.mulWidthB);
     if (o.maxError)
       userError(nullptr, {}, "E-precision",
                 fmt::format("no internal precision meets --max-error {:g}: the best reachable "
@@ -350,7 +350,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                             o.dsp ? ", or drop --dsp" : ""));
     // Each output within 5 % of its best: the leanest precision that still reaches them.
     for (size_t k = 0; k < plan.targets.size(); ++k)
-      plan.targets[k] = std::max(plan.targets[k], 1.05 * e.outputBound[k]);
+      plan.targets[k] = std::max(plan.targets[k], 1.05 * bestBound[k]);
     d.warnings.push_back(formatWarning(
         nullptr, {}, "W-precision",
         fmt::format("the default error target (one output ulp) is out of reach: {}; compiled to "
@@ -384,8 +384,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   ir::Module m = passes::runPasses(table, passes::Phase::Lower, {}, passOptions, stats, watch);
   // The proof is taken here: the Phase::Finish passes are bit-exact (registry), so the bound
   // holds for the final module too.
-  passes::ErrorInfo errors = passes::errorAnalysis(m);
-  d.errorBound = *std::max_element(errors.outputBound.begin(), errors.outputBound.end());
+  std::vector<double> bound = passes::subdividedBound(m);
+  d.errorBound = *std::max_element(bound.begin(), bound.end());
   m = passes::runPasses(table, passes::Phase::Finish, std::move(m), passOptions, stats, watch);
   d.latency = stats.latency;
   d.initiationInterval = o.dsp ? d.latency : 1;
@@ -410,7 +410,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  d.errorBound,
                  d.coeffError,
                  coeffErr,
-                 errors.outputBound,
+                 bound,
                  d.latency,
                  d.internalFrac,
                  keepFrac,

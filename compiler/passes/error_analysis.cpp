@@ -84,7 +84,7 @@ RealInterval hullZero(RealInterval a) {
 
 } // namespace
 
-ErrorInfo errorAnalysis(const Module& m) {
+ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
   ErrorInfo info;
   info.exact.assign(m.size(), {0, 0});
   info.error.assign(m.size(), {0, 0});
@@ -174,6 +174,11 @@ ErrorInfo errorAnalysis(const Module& m) {
              qhi = static_cast<double>(op.imm1) * scaleF;
       RealInterval xa = X[op.a.index];
       X[i] = {std::clamp(xa.lo, qlo, qhi), std::clamp(xa.hi, qlo, qhi)};
+      if (box && m.op(op.a).kind == OpKind::Input) {
+        // An input's saturation: its value lies in the box (the caller's sub-box).
+        const RealInterval& b = (*box)[static_cast<size_t>(m.op(op.a).imm0)];
+        X[i] = {std::max(X[i].lo, b.lo), std::min(X[i].hi, b.hi)};
+      }
       if (feedsOutput[i] < 0) {
         E[i] = E[op.a.index];
       } else {
@@ -229,6 +234,50 @@ ErrorInfo errorAnalysis(const Module& m) {
     }
   }
   return info;
+}
+
+std::vector<double> subdividedBound(const Module& m, int maxBoxes) {
+  // The saturated ranges of the inputs, as the analysis sees them.
+  size_t n = m.inputs.size();
+  std::vector<RealInterval> whole(n);
+  std::vector<bool> saturated(n, false);
+  for (const Op& op : m.ops)
+    if (op.kind == OpKind::Sat && m.op(op.a).kind == OpKind::Input) {
+      size_t k = static_cast<size_t>(m.op(op.a).imm0);
+      double scale = std::ldexp(1.0, -op.type.frac);
+      whole[k] = {static_cast<double>(op.imm0) * scale, static_cast<double>(op.imm1) * scale};
+      saturated[k] = true;
+    }
+  std::vector<double> bound = errorAnalysis(m).outputBound;
+  std::vector<size_t> dims; // the inputs the law reads
+  for (size_t k = 0; k < n; ++k)
+    if (saturated[k]) dims.push_back(k);
+  int per = 1;
+  while (!dims.empty() && std::pow(per + 1, static_cast<double>(dims.size())) <= maxBoxes)
+    ++per;
+  if (per < 2) return bound;
+  std::fill(bound.begin(), bound.end(), 0.0);
+  // Sub-boxes overlap at their edges (outward-rounded cuts), so every value is covered.
+  std::vector<int> at(n, 0);
+  std::vector<RealInterval> box(n, RealInterval{-INFINITY, INFINITY});
+  for (bool more = true; more;) {
+    for (size_t k : dims) {
+      double w = (whole[k].hi - whole[k].lo) / per;
+      box[k] = {at[k] == 0 ? whole[k].lo : down(whole[k].lo + w * at[k]),
+                at[k] == per - 1 ? whole[k].hi : up(whole[k].lo + w * (at[k] + 1))};
+    }
+    std::vector<double> b = errorAnalysis(m, &box).outputBound;
+    for (size_t o = 0; o < bound.size(); ++o)
+      bound[o] = std::max(bound[o], b[o]);
+    more = false;
+    for (size_t d = 0; d < dims.size() && !more; ++d) {
+      if (++at[dims[d]] < per)
+        more = true;
+      else
+        at[dims[d]] = 0;
+    }
+  }
+  return bound;
 }
 
 } // namespace shiftlaw::passes

@@ -90,7 +90,15 @@ struct ErrorInfo {
   std::vector<RealInterval> exact, error;
   std::vector<double> outputBound; ///< max |error| at each output
 };
-ErrorInfo errorAnalysis(const ir::Module& m);
+/// With `box` (one interval per law input): only the input vectors whose values, once
+/// saturated to their ranges, lie in the box.
+ErrorInfo errorAnalysis(const ir::Module& m, const std::vector<RealInterval>* box = nullptr);
+
+/// The error bound of each output by subdivision: the input box cut into sub-boxes, the
+/// analysis run on each, the largest bound kept. Sound (every saturated input lies in some
+/// sub-box) and tighter, as each sub-box's ranges are narrower: the interval analysis's
+/// products X(a) E(b) see less of what a could be. At most `maxBoxes` sub-boxes.
+std::vector<double> subdividedBound(const ir::Module& m, int maxBoxes = 512);
 
 /// center-rounding: picks the offset of each output's final trunc so that the accumulated
 /// one-sided floor errors are centred on zero (halving the bound at the cost of one constant).
