@@ -266,6 +266,12 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   };
   Netlist ours =
       build(work, "design", designSources, designTop, caps, placement, o.seeds, o.log, tick);
+  if (board && ours.fmax.empty())
+    userError(nullptr, {}, "E-design",
+              fmt::format("'{}' needs {} DSPs and the {}'s UP5K has {}: compile it with "
+                          "--target ice40up5k and --dsp N (N shared DSPs) or a looser "
+                          "--max-error",
+                          dirName, ours.dsps, board->title, caps.dspBlocks));
   Netlist naive;
   if (baseline)
     naive = build(work, "naive", naiveSources, naiveTop, caps, placement, o.seeds, o.log, tick);

@@ -154,4 +154,23 @@ TEST(Synth, TheStudentOnBothBoards) {
   }
 }
 
+// A board takes what fits its UP5K, and --clock means nothing without a board.
+TEST(Synth, BoardsSayWhatTheyCannotPlace) {
+  fs::path dir = scratchDir("synth-board-errors");
+  std::ofstream(dir / "big.law")
+      << "input x in [-1, 1] fix(24, 22)\ninput y in [-1, 1] fix(24, 22)\n"
+         "output u in [-4, 4]\nu = x*y + x*x*y + y*y*x + x*x*x*y\n";
+  RunResult c = run(binary() + " compile " + (dir / "big.law").string() + " --out " +
+                    (dir / "d").string() + " --max-error 1e-6");
+  ASSERT_EQ(c.status, 0) << c.out;
+  RunResult clock = run(binary() + " synth " + (dir / "d").string() + " --clock 24");
+  EXPECT_EQ(clock.status, 2) << clock.out;
+  EXPECT_NE(clock.out.find("--clock requires --board"), std::string::npos) << clock.out;
+  RunResult big = run(binary() + " synth " + (dir / "d").string() + " --board upduino3 --seeds 1");
+  EXPECT_EQ(big.status, 2) << big.out;
+  EXPECT_NE(big.out.find("UP5K has 8: compile it with --target ice40up5k and --dsp N"),
+            std::string::npos)
+      << big.out;
+}
+
 } // namespace

@@ -25,13 +25,15 @@ Command registerSynth(CLI::App& app) {
   std::vector<std::string> boards;
   for (const auto& b : synth::boards())
     boards.push_back(b.name);
-  addChoice(app, "--board", f->board,
-            "write the SPI controller for this UP5K board (top, wrapper, .pcf) into DIR and "
-            "place it, clocked by SB_HFOSC",
-            boards)
-      ->excludes(target);
+  auto* board =
+      addChoice(app, "--board", f->board,
+                "write the SPI controller for this UP5K board (top, wrapper, .pcf) into DIR and "
+                "place it, clocked by SB_HFOSC",
+                boards)
+          ->excludes(target);
   addChoice(app, "--clock", f->clock, "with --board: SB_HFOSC's frequency in MHz (48, or divided)",
-            {"48", "24", "12", "6"});
+            {"48", "24", "12", "6"})
+      ->needs(board);
   addNumber(app, "--seeds", f->seeds, "nextpnr placements (iCE40 UP5K); Fmax is their median", 1,
             50);
   return [f] {
