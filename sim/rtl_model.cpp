@@ -122,9 +122,7 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
   if (spi) {
     SpiApi& s = lib->spi_;
     s.frameBytes = reinterpret_cast<int (*)()>(sym("sl_spi_frame_bytes"));
-    s.statusByte = reinterpret_cast<int (*)()>(sym("sl_spi_status_byte"));
     s.pack = reinterpret_cast<void (*)(const int64_t*, uint8_t*)>(sym("sl_spi_pack"));
-    s.unpack = reinterpret_cast<int (*)(const uint8_t*, int64_t*)>(sym("sl_spi_unpack"));
     s.transfer = reinterpret_cast<int (*)(void*, const uint8_t*, uint8_t*, int, int, int, int)>(
         sym("sl_spi_transfer"));
     s.idle = reinterpret_cast<void (*)(void*, uint64_t)>(sym("sl_spi_idle"));
@@ -177,11 +175,7 @@ void RtlLaw::openVcd(const std::string& path) {
 
 void RtlLaw::runBatch(const int64_t* in, int64_t* out, int n) {
   int rc = lib_->api().run(model_, in, out, n, &cycles_);
-  if (rc == 0) {
-    if (lib_->interface() == RtlInterface::Spi)
-      spiCycles_ = std::max(spiCycles_, lib_->spi().transferCycles(model_));
-    return;
-  }
+  if (rc == 0) return;
   if (lib_->interface() == RtlInterface::Spi)
     throw RtlMismatch(fmt::format("SPI controller failure at step {}: {}", steps_,
                                   rc == 1 ? "the peripheral misdrove MISO"

@@ -53,9 +53,7 @@ public:
   /// The transaction-level calls of harness/cosim_spi_lib.cpp (RtlInterface::Spi only).
   struct SpiApi {
     int (*frameBytes)();
-    int (*statusByte)();
     void (*pack)(const int64_t*, uint8_t*);
-    int (*unpack)(const uint8_t*, int64_t*);
     int (*transfer)(void*, const uint8_t*, uint8_t*, int, int, int, int);
     void (*idle)(void*, uint64_t);
     uint64_t (*transferCycles)(void*);
@@ -90,8 +88,6 @@ public:
   void runBatch(const int64_t* in, int64_t* out, int n);
   void openVcd(const std::string& path);
   uint64_t cycles() const { return cycles_; }
-  /// With SPI: the longest transaction so far, first to last sclk edge, in core cycles.
-  uint64_t spiTransferCycles() const { return spiCycles_; }
   uint64_t steps() const { return steps_; }
   int clampedInputs(const float* obs) const { return inputsOutside(tape_.inputs, obs); }
 
@@ -100,7 +96,7 @@ private:
   void* model_ = nullptr;
   runtime::Tape tape_;
   std::vector<int64_t> in_, rtl_, ref_, scratch_;
-  uint64_t cycles_ = 0, steps_ = 0, seed_ = 0, episodeStep_ = 0, spiCycles_ = 0;
+  uint64_t cycles_ = 0, steps_ = 0, seed_ = 0, episodeStep_ = 0;
 };
 
 /// A control step over SPI (cosim --interface spi): one transaction at the fastest SPI clock.

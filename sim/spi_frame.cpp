@@ -1,7 +1,5 @@
 #include "sim/spi_frame.h"
 
-#include <algorithm>
-
 namespace shiftlaw::sim {
 
 SpiFrame spiFrame(const std::vector<runtime::PortFormat>& inputs,

@@ -50,18 +50,12 @@ int sl_run(void* design, const int64_t* in, int64_t* out, int n, uint64_t* cycle
   return 0;
 }
 
-// Transaction level, for the SPI tests.
+// Transaction level, for the SPI tests and measureSpiStep (sim/rtl_model.cpp).
 int sl_spi_frame_bytes() {
   return harness::kFrameBytes;
 }
-int sl_spi_status_byte() {
-  return harness::kStatusByte;
-}
 void sl_spi_pack(const int64_t* in, uint8_t* frame) {
   harness::packFrame(in, frame);
-}
-int sl_spi_unpack(const uint8_t* frame, int64_t* out) {
-  return harness::unpackFrame(frame, out) ? 0 : 1;
 }
 /// One transaction; 0, or 1 when the bus misbehaved.
 int sl_spi_transfer(void* design, const uint8_t* mosi, uint8_t* miso, int bytes, int clocksPerSclk,
