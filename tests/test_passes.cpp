@@ -225,6 +225,38 @@ TEST(Passes, WidthsHoldEveryIntermediateValue) {
   }
 }
 
+// The largest |fixed - clip(L_impl(xq))| of each output over vectors(m): L_impl evaluated
+// exactly here from the law, independently of the IR.
+std::vector<double> observedErrors(const Lowered& l, const Module& m) {
+  std::vector<Polynomial> exact = l.impl.expandedOutputs();
+  std::vector<double> worst(exact.size(), 0);
+  for (const auto& v : vectors(m)) {
+    std::vector<i128> out = shiftlaw::testing::interpret(m, v);
+    std::vector<mpq_class> point;
+    for (size_t i = 0; i < v.size(); ++i)
+      point.push_back(mpq_class(static_cast<long>(v[i])) * pow2(-m.inputs[i].format.frac));
+    // Inputs saturate to the representable part of their range before the law sees them.
+    for (size_t i = 0; i < v.size(); ++i) {
+      mpq_class grid = pow2(-m.inputs[i].format.frac);
+      mpq_class lo = l.law.inputs[i].lo / grid, hi = l.law.inputs[i].hi / grid;
+      mpz_class qlo, qhi;
+      mpz_cdiv_q(qlo.get_mpz_t(), lo.get_num().get_mpz_t(), lo.get_den().get_mpz_t());
+      mpz_fdiv_q(qhi.get_mpz_t(), hi.get_num().get_mpz_t(), hi.get_den().get_mpz_t());
+      if (point[i] < qlo * grid) point[i] = qlo * grid;
+      if (point[i] > qhi * grid) point[i] = qhi * grid;
+    }
+    for (size_t k = 0; k < exact.size(); ++k) {
+      mpq_class want = exact[k].evaluate(point);
+      const Signal& s = l.law.outputs[k].signal;
+      if (want < s.lo) want = s.lo;
+      if (want > s.hi) want = s.hi;
+      mpq_class got = mpq_class(static_cast<long>(out[k])) * pow2(-l.build.outputFormats[k].frac);
+      worst[k] = std::max(worst[k], toDoubleUp(abs(got - want)));
+    }
+  }
+  return worst;
+}
+
 TEST(Passes, ErrorBoundIsSoundAndCenteringHelps) {
   // Exhaustive over 6-bit inputs: |fixed - clip(L_impl(xq))| <= error_bound, with L_impl
   // evaluated exactly here from the law, independently of the IR.
@@ -239,42 +271,80 @@ TEST(Passes, ErrorBoundIsSoundAndCenteringHelps) {
     // The bound compile reports: the analysis over sub-boxes, never looser than on the box.
     std::vector<double> sub = passes::subdividedBound(centred);
     std::vector<Polynomial> exact = l.impl.expandedOutputs();
+    // One ulp of each output's accumulator: centring keeps the offset >= 1 (a registered
+    // rounding, center_rounding.cpp), which may cost that where the best offset is 0.
+    std::vector<double> accUlp(exact.size(), 0);
+    for (const Op& op : centred.ops)
+      if (op.kind == OpKind::Output && centred.op(op.a).kind == OpKind::Sat) {
+        const Op& round = centred.op(centred.op(op.a).a);
+        if (round.kind == OpKind::Trunc)
+          accUlp[static_cast<size_t>(op.imm0)] = std::ldexp(1.0, -centred.op(round.a).type.frac);
+      }
     for (size_t k = 0; k < exact.size(); ++k) {
-      EXPECT_LE(eCentred.outputBound[k], eBase.outputBound[k] + 1e-12);
+      EXPECT_LE(eCentred.outputBound[k], eBase.outputBound[k] + accUlp[k] + 1e-12);
       EXPECT_LE(sub[k], eCentred.outputBound[k]);
       tighter += sub[k] < eCentred.outputBound[k];
     }
     double worst = 0;
-    for (const auto& v : vectors(centred)) {
-      std::vector<i128> out = shiftlaw::testing::interpret(centred, v);
-      std::vector<mpq_class> point;
-      for (size_t i = 0; i < v.size(); ++i)
-        point.push_back(mpq_class(static_cast<long>(v[i])) * pow2(-centred.inputs[i].format.frac));
-      // Inputs saturate to the representable part of their range before the law sees them.
-      for (size_t i = 0; i < v.size(); ++i) {
-        mpq_class grid = pow2(-centred.inputs[i].format.frac);
-        mpq_class lo = l.law.inputs[i].lo / grid, hi = l.law.inputs[i].hi / grid;
-        mpz_class qlo, qhi;
-        mpz_cdiv_q(qlo.get_mpz_t(), lo.get_num().get_mpz_t(), lo.get_den().get_mpz_t());
-        mpz_fdiv_q(qhi.get_mpz_t(), hi.get_num().get_mpz_t(), hi.get_den().get_mpz_t());
-        if (point[i] < qlo * grid) point[i] = qlo * grid;
-        if (point[i] > qhi * grid) point[i] = qhi * grid;
-      }
-      for (size_t k = 0; k < exact.size(); ++k) {
-        mpq_class want = exact[k].evaluate(point);
-        const Signal& s = l.law.outputs[k].signal;
-        if (want < s.lo) want = s.lo;
-        if (want > s.hi) want = s.hi;
-        mpq_class got = mpq_class(static_cast<long>(out[k])) * pow2(-l.build.outputFormats[k].frac);
-        double err = toDoubleUp(abs(got - want));
-        worst = std::max(worst, err / eCentred.outputBound[k]);
-        ASSERT_LE(err, eCentred.outputBound[k]) << text;
-        ASSERT_LE(err, sub[k]) << text << ": the subdivided bound is not sound";
-      }
+    std::vector<double> observed = observedErrors(l, centred);
+    for (size_t k = 0; k < exact.size(); ++k) {
+      worst = std::max(worst, observed[k] / eCentred.outputBound[k]);
+      EXPECT_LE(observed[k], eCentred.outputBound[k]) << text;
+      EXPECT_LE(observed[k], sub[k]) << text << ": the subdivided bound is not sound";
     }
     EXPECT_GT(worst, 0.2) << "the bound is sound but suspiciously loose";
   }
   EXPECT_GT(tighter, 0) << "subdivision never tightened a bound of the corpus";
+}
+
+TEST(Passes, PerNodePrecisionMeetsTheTargetWithFewerBitsAndStaysSound) {
+  // From a generous G with a target half again its bound, the allocation must spend the slack:
+  // fewer datapath bits, every bound within target, and no observed error above the bound
+  // (exhaustive over the corpus's narrow inputs).
+  int leaner = 0;
+  for (const auto& text : corpus()) {
+    Lowered l = prepare(text, 9, 7);
+    Module base = passes::centerRounding(passes::dce(
+        passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build)))));
+    std::vector<double> target = passes::subdividedBound(base);
+    for (double& t : target)
+      t *= 1.5;
+    passes::AllocationInfo info;
+    Module m = passes::allocatePrecision(base, target, 0, 0, &info);
+    ir::verify(m, "allocate-precision");
+    std::vector<double> bound = passes::subdividedBound(m), observed = observedErrors(l, m);
+    for (size_t k = 0; k < bound.size(); ++k) {
+      EXPECT_LE(bound[k], target[k]) << text;
+      EXPECT_LE(observed[k], bound[k]) << text << ": the allocated design's bound is not sound";
+    }
+    EXPECT_LE(info.bitsAfter, info.bitsBefore) << text;
+    leaner += info.bitsAfter < info.bitsBefore;
+  }
+  EXPECT_GT(leaner, 0) << "the allocation never saved a bit on the corpus";
+}
+
+TEST(Passes, PipelineScheduleNeedsNoMoreDelayBitsThanAsap) {
+  // The pipelined module's reg bits are exactly what the schedule claims, and never more than
+  // the as-soon-as-possible schedule's; on a law whose linear part (three shifted copies of y,
+  // wider than y) waits for x^4, computing it late must save delay bits.
+  std::vector<std::string> laws = corpus();
+  laws.push_back("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\n"
+                 "u = 0.9*x^4 + 1.75*y\n");
+  bool savedOnTheLinearPart = false;
+  for (const auto& text : laws) {
+    Lowered l = prepare(text, 9, 8);
+    Module sized = passes::inferWidths(passes::centerRounding(passes::dce(
+        passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))))));
+    passes::PipelineInfo info;
+    Module m = passes::pipeline(sized, info);
+    long regBits = 0;
+    for (const Op& op : m.ops)
+      if (op.kind == OpKind::Reg) regBits += op.type.width;
+    EXPECT_EQ(regBits, info.delayBits) << text;
+    EXPECT_LE(info.delayBits, info.asapDelayBits) << text;
+    if (&text == &laws.back()) savedOnTheLinearPart = info.delayBits < info.asapDelayBits;
+  }
+  EXPECT_TRUE(savedOnTheLinearPart);
 }
 
 TEST(Passes, TapeMatchesTheReferenceInterpreter) {

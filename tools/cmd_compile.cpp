@@ -14,6 +14,7 @@ Command registerCompile(CLI::App& app) {
   struct Flags {
     std::string law, out, dialect = "law", variant, section = "quantized", inputs, outputs;
     std::string coeffs = "keep", target = "generic", top, emit, sbqRange, functions = "auto";
+    std::string precision = "per-node";
     std::optional<double> maxError;
     std::optional<int> fracBits, dsp;
     std::vector<std::string> printAfter;
@@ -35,6 +36,10 @@ Command registerCompile(CLI::App& app) {
             "sin and cos as tables, as a shift-add CORDIC (no DSP, no block RAM), or auto: "
             "tables while the part's block RAM holds them",
             {"auto", "table", "cordic"});
+  addChoice(app, "--precision", f->precision,
+            "internal fraction bits chosen per rounding point (the fewest datapath bits that "
+            "meet the target), or one global precision G for every internal rounding",
+            {"per-node", "global"});
   addNumber(app, "--dsp", f->dsp, "DSP budget (time-multiplexed schedule)", 1, 1024);
   addNumber(app, "--max-error", f->maxError, "choose widths so that error_bound <= E", 1e-30, 1e6);
   addNumber(app, "--frac-bits", f->fracBits, "fraction bits of ports without a declared format",
@@ -61,6 +66,7 @@ Command registerCompile(CLI::App& app) {
     o.functions = f->functions == "table"    ? Functions::Table
                   : f->functions == "cordic" ? Functions::Cordic
                                              : Functions::Auto;
+    o.perNodePrecision = f->precision == "per-node";
     o.maxError = f->maxError;
     o.fracBits = f->fracBits;
     o.top = f->top;

@@ -373,6 +373,9 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   build.internalFrac = hi;
   d.internalFrac = hi;
   clock.done("precision search", fmt::format("{} internal fraction bits", hi));
+  // The final compile spends the slack per rounding point (the candidates above kept G).
+  passOptions.allocatePrecision.targets = plan.targets;
+  passOptions.allocatePrecision.enabled = o.perNodePrecision;
 
   passes::PassStats stats;
   passes::PassWatch watch;

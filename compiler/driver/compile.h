@@ -34,6 +34,8 @@ struct CompileOptions {
   /// sin and cos: tables, the shift-add CORDIC, or auto (tables while the part's block RAM
   /// holds them).
   passes::BuildOptions::Functions functions = passes::BuildOptions::Functions::Auto;
+  /// allocate-precision: fraction bits per internal rounding; false: one global G.
+  bool perNodePrecision = true;
   int defaultWidth = 16; ///< port width when neither a format nor --frac-bits is given
   std::string top;       ///< module name; default: from the law file's name
   bool inlineLets = false;

@@ -104,11 +104,24 @@ std::vector<double> subdividedBound(const ir::Module& m, int maxBoxes = 512);
 /// one-sided floor errors are centred on zero (halving the bound at the cost of one constant).
 ir::Module centerRounding(const ir::Module& m);
 
+/// allocate-precision: each plain internal trunc's fraction chosen on its own (see
+/// allocate_precision.cpp) so the datapath needs the fewest bits while every output's
+/// subdividedBound stays within its target. Products wider than portA x portB (0: no split)
+/// are counted by their partial products.
+struct AllocationInfo {
+  long bitsBefore = 0, bitsAfter = 0; ///< the datapath-bit measure at G, and as allocated
+  int roundings = 0;                  ///< the rounding points whose fractions were free
+};
+ir::Module allocatePrecision(const ir::Module& m, const std::vector<double>& targets, int portA,
+                             int portB, AllocationInfo* info = nullptr);
+
 /// pipeline: full pipelining at II = 1. Each mul, add, sub, neg, sat and offset trunc gets a
 /// register after it (ir::producesRegister); operands arriving early are delayed by shared
 /// register chains.
 struct PipelineInfo {
   int latency = 0;
+  /// Delay-register bits of the schedule, and of the as-soon-as-possible one it improves on.
+  long delayBits = 0, asapDelayBits = 0;
 };
 ir::Module pipeline(const ir::Module& m, PipelineInfo& info);
 

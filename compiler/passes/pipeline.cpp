@@ -5,13 +5,15 @@
 //
 // Each op gets a level: the clock edge after which its value is valid. Inputs are registered
 // on entry (level 1). Ops that cost logic (mul, add, sub, neg, sat, trunc with an offset) are
-// registered: level = 1 + the latest operand level, and earlier operands are delayed through
-// reg chains (shared by all consumers). A multiply split into port-sized partial products
-// (split-wide-products, which runs first) costs two levels: its partial products, then their
-// sum, so the sum is not chained into the adder that reads it. Wiring ops (shift, plain trunc) take
-// their operand's level; constants have none; an approx takes its implementation's. Outputs are all
-// delayed to the latest output level: the latency.
+// registered: level >= 1 + the latest operand level; a multiply split into port-sized partial
+// products (split-wide-products, which runs first) costs two levels, its partial products and
+// then their sum, so the sum is not chained into the adder that reads it. Wiring ops (shift,
+// plain trunc) cost none; constants have no level. The latency is the ASAP one; within it the
+// levels are those of schedulePipeline (pipeline_schedule.cpp), which needs the fewest delay
+// bits. Operands arriving early are delayed through register chains shared by all readers, and
+// outputs are all delayed to the latency.
 #include "compiler/passes/passes.h"
+#include "compiler/passes/pipeline_schedule.h"
 #include "compiler/passes/rewrite.h"
 
 #include <map>
@@ -58,6 +60,7 @@ Module pipeline(const Module& m, PipelineInfo& info) {
     }
     return prev;
   };
+  PipelineSchedule schedule = schedulePipeline(m);
   std::vector<std::pair<int, ValueId>> outputs;
   for (uint32_t i = 0; i < m.size(); ++i) {
     Op op = m.ops[i];
@@ -67,35 +70,21 @@ Module pipeline(const Module& m, PipelineInfo& info) {
       outputs.push_back({static_cast<int>(op.imm0), op.a});
       continue;
     }
-    if (op.kind == OpKind::Approx) {
-      // A label on its implementation: valid when that is; its argument is read by the
-      // error analysis only, so it is never delayed to meet it.
-      ValueId v = b.create(op);
-      setLevel(v, levelOf(op.b));
-      map[i] = v;
-      continue;
+    int l = schedule.level[i];
+    if (op.kind != OpKind::Approx) {
+      // An approx is a label on its implementation, valid when that is (the schedule keeps
+      // them together); its argument is read by the error analysis only, never delayed.
+      int operandsAt = l - pipelineCost(op);
+      if (op.a.valid()) op.a = delay(op.a, operandsAt);
+      if (op.b.valid()) op.b = delay(op.b, operandsAt);
     }
-    int operandLevel = 0;
-    for (ValueId v : {op.a, op.b})
-      if (v.valid()) operandLevel = std::max(operandLevel, levelOf(v));
-    int cost = !producesRegister(op) ? 0 : op.kind == OpKind::Mul && op.binding.portA > 0 ? 2 : 1;
-    int l;
-    if (op.kind == OpKind::Const)
-      l = -1;
-    else if (op.kind == OpKind::Input)
-      l = 1;
-    else
-      l = operandLevel + cost;
-    int operandsAt = l - cost;
-    if (op.a.valid()) op.a = delay(op.a, operandsAt);
-    if (op.b.valid()) op.b = delay(op.b, operandsAt);
     ValueId v = b.create(op);
     setLevel(v, l);
     map[i] = v;
   }
-  info.latency = 1;
-  for (auto& [port, v] : outputs)
-    info.latency = std::max(info.latency, levelOf(v));
+  info.latency = schedule.latency;
+  info.delayBits = schedule.delayBits;
+  info.asapDelayBits = schedule.asapDelayBits;
   for (auto& [port, v] : outputs)
     b.output(port, delay(v, info.latency));
   return out;

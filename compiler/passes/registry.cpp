@@ -90,6 +90,20 @@ std::vector<PassInfo> makeRegistry() {
        always,
        [](const Module& m, const PassOptions&, PassStats&) { return centerRounding(m); },
        {}},
+      {"allocate-precision",
+       "allocate_precision.cpp",
+       false,
+       Phase::Lower,
+       "fraction bits per internal trunc: the fewest datapath bits (adders, registers, DSPs) "
+       "whose proven bound still meets every output's target; the outputs re-centred",
+       [](const PassOptions& o) {
+         return o.allocatePrecision.enabled && !o.allocatePrecision.targets.empty();
+       },
+       [](const Module& m, const PassOptions& o, PassStats& s) {
+         return allocatePrecision(m, o.allocatePrecision.targets, o.splitWideProducts.portA,
+                                  o.splitWideProducts.portB, &s.allocation);
+       },
+       {}},
       {"infer-widths",
        "infer_widths.cpp",
        true,
@@ -116,11 +130,12 @@ std::vector<PassInfo> makeRegistry() {
          [](const PassOptions& o) -> long { return o.splitWideProducts.portB; },
          [](PassOptions& o, long v) { o.splitWideProducts.portB = static_cast<int>(v); }}}},
       {"pipeline",
-       "pipeline.cpp",
+       "pipeline.cpp, pipeline_schedule.cpp",
        true,
        Phase::Finish,
        "full pipelining at II = 1: a register after every op that costs logic, every "
-       "input-to-output path through the same number of registers",
+       "input-to-output path through the same number of registers, each op at the level "
+       "needing the fewest delay-register bits",
        [](const PassOptions& o) { return o.scheduleDsp.budget == 0; },
        [](const Module& m, const PassOptions&, PassStats& s) {
          PipelineInfo info;

@@ -29,6 +29,11 @@ struct PassOptions {
     int widthA = 64, widthB = 64; ///< the DSP's signed port widths; 64: nothing to narrow
   } narrowMulOperands;
   struct {
+    /// Each output's error target; empty: off (the precision search's candidates keep G).
+    std::vector<double> targets;
+    bool enabled = true; ///< --precision global turns it off
+  } allocatePrecision;
+  struct {
     int budget = 0; ///< share the muls among this many DSPs; 0: fully pipelined instead
   } scheduleDsp;
   struct {
@@ -38,8 +43,9 @@ struct PassOptions {
 
 /// What passes report back besides the module.
 struct PassStats {
-  int narrowedOperands = 0; ///< narrow-mul-operands
-  int latency = 0;          ///< pipeline, schedule-dsp: cycles from in_valid to out_valid
+  int narrowedOperands = 0;  ///< narrow-mul-operands
+  AllocationInfo allocation; ///< allocate-precision
+  int latency = 0;           ///< pipeline, schedule-dsp: cycles from in_valid to out_valid
 };
 
 enum class Phase {

@@ -1,0 +1,251 @@
+// allocate-precision: fraction bits chosen per rounding point instead of one internal precision.
+//
+// Requires: center-rounding's form (each output sat(trunc(acc)) or sat(acc)). Guarantees: every
+// output's proven bound (subdividedBound) stays within its target; only the fractions of plain
+// internal truncs change (and the output offsets, re-centred); ops downstream take the formats
+// their operands now have.
+//
+// One global precision G spends bits where they buy nothing: a floor whose error is multiplied
+// by 1/8 before it reaches the output needs three bits fewer than one multiplied by 1, and a
+// narrow sum needs a narrower register. Starting from G + kHeadroom everywhere (so bits can
+// also move to where they matter), the pass repeatedly lowers by one bit the trunc that saves
+// the most datapath bits per unit of bound it adds, while every bound stays within target. The
+// saving is measured, not modelled: widths inferred and the pipeline scheduled on the candidate,
+// counting adder bits, register bits (delays included) and DSPs (a split product's partials).
+//
+// Frozen: the output rounding (its format is the port's), and everything feeding a function's
+// implementation (its table or CORDIC was built for those formats, and its bound relies on it).
+#include "compiler/passes/passes.h"
+#include "compiler/passes/pipeline_schedule.h"
+#include "compiler/passes/rewrite.h"
+#include "compiler/targets/mul_split.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace shiftlaw::passes {
+
+using namespace ir;
+
+namespace {
+
+constexpr int kHeadroom = 2; // bits above G a rounding may start from
+constexpr int kLowestFrac = -24;
+constexpr long kBitsPerDsp = 64; // a DSP saved is worth this many fabric bits
+
+/// A rounding point whose fraction is free: an internal trunc, or a floor placed on an operand
+/// of an add, sub or mul (slot 0 or 1), which starts as nothing (at the operand's fraction).
+struct Knob {
+  uint32_t op;
+  int slot; ///< -1: the trunc op itself; 0, 1: a floor on operand a, b of op
+  int highest;
+};
+
+struct Candidate {
+  std::vector<double> bound;
+  long cost = 0;
+};
+
+class Allocator {
+public:
+  Allocator(const Module& m, const std::vector<double>& targets, int portA, int portB)
+      : m_(m), targets_(targets), portA_(portA), portB_(portB) {}
+
+  Module run(AllocationInfo* info) {
+    findKnobs();
+    Module atG = centerRounding(m_);
+    long costAtG = cost(atG, false);
+    if (info) info->bitsBefore = info->bitsAfter = costAtG;
+    if (knobs_.empty()) return atG;
+    std::vector<int> fracs(knobs_.size());
+    for (size_t k = 0; k < knobs_.size(); ++k)
+      fracs[k] = knobs_[k].highest;
+    // The inner loop judges candidates by the one-box analysis (fast, and never below the
+    // subdivided bound); a second descent then spends what subdivision proves on top.
+    if (!within(errorAnalysis(retype(fracs)).outputBound)) return atG;
+    descend(fracs, [](const Module& c) { return errorAnalysis(c).outputBound; });
+    descend(fracs, [](const Module& c) { return subdividedBound(c); });
+    Module out = retype(fracs);
+    if (!within(subdividedBound(out)) || cost(out, false) >= costAtG) return atG;
+    if (info) {
+      info->bitsAfter = cost(out, false);
+      info->roundings = static_cast<int>(knobs_.size());
+    }
+    return out;
+  }
+
+private:
+  // Lowers one rounding by one bit at a time: the one saving the most bits per unit of bound
+  // it adds, while every output stays within target. Lazily: a score stays as last measured
+  // until its rounding is the best candidate again (lowering one rounding rarely makes another
+  // better), and all are measured afresh before giving up.
+  template <typename Bound> void descend(std::vector<int>& fracs, Bound&& boundOf) {
+    struct Step {
+      double score = 0;
+      long cost = 0;
+      double used = 0;
+    };
+    Module base = retype(fracs);
+    double used = worstRatio(boundOf(base));
+    long current = cost(base, true);
+    auto measure = [&](size_t k) {
+      Step s;
+      if (fracs[k] <= kLowestFrac) return s;
+      --fracs[k];
+      Module c = retype(fracs);
+      ++fracs[k];
+      s.cost = cost(c, true);
+      long saved = current - s.cost;
+      if (saved <= 0) return s;
+      s.used = worstRatio(boundOf(c));
+      if (s.used <= 1) s.score = static_cast<double>(saved) / std::max(s.used - used, 1e-12);
+      return s;
+    };
+    std::vector<Step> steps(knobs_.size());
+    auto refresh = [&] {
+      for (size_t k = 0; k < knobs_.size(); ++k)
+        steps[k] = measure(k);
+    };
+    refresh();
+    bool fresh = true;
+    for (;;) {
+      size_t best = 0;
+      for (size_t k = 1; k < steps.size(); ++k)
+        if (steps[k].score > steps[best].score) best = k;
+      if (steps[best].score <= 0) {
+        if (fresh) return;
+        refresh();
+        fresh = true;
+        continue;
+      }
+      if (!fresh) {
+        // Stale: measure again, and take it only if it still leads.
+        double stale = steps[best].score;
+        steps[best] = measure(best);
+        if (steps[best].score < stale) {
+          double next = 0;
+          for (size_t k = 0; k < steps.size(); ++k)
+            if (k != best) next = std::max(next, steps[k].score);
+          if (steps[best].score < next || steps[best].score <= 0) continue;
+        }
+      }
+      --fracs[best];
+      current = steps[best].cost;
+      used = steps[best].used;
+      steps[best] = measure(best);
+      fresh = false;
+    }
+  }
+
+  void findKnobs() {
+    size_t n = m_.size();
+    // Everything an approx's implementation reads, the argument included.
+    std::vector<char> frozen(n, 0);
+    for (uint32_t i = n; i-- > 0;) {
+      const Op& op = m_.ops[i];
+      if (op.kind == OpKind::Approx) frozen[op.b.index] = frozen[op.a.index] = 1;
+      if (frozen[i])
+        for (ValueId v : {op.a, op.b})
+          if (v.valid()) frozen[v.index] = 1;
+    }
+    std::vector<char> roundsOutput(n, 0);
+    for (const Op& op : m_.ops)
+      if (op.kind == OpKind::Output) {
+        roundsOutput[op.a.index] = 1;
+        if (m_.op(op.a).kind == OpKind::Sat) roundsOutput[m_.op(op.a).a.index] = 1;
+      }
+    for (uint32_t i = 0; i < n; ++i) {
+      const Op& op = m_.ops[i];
+      if (frozen[i] || roundsOutput[i]) continue;
+      if (op.kind == OpKind::Trunc && op.imm1 == 0) {
+        // A trunc that narrows a multiplier operand to its port may not widen it.
+        bool feedsMul = false;
+        for (const Op& r : m_.ops)
+          feedsMul |= r.kind == OpKind::Mul && (r.a.index == i || r.b.index == i);
+        int frac = static_cast<int>(op.imm0);
+        knobs_.push_back({i, -1, feedsMul ? frac : frac + kHeadroom});
+      }
+      bool arithmetic = op.kind == OpKind::Add || op.kind == OpKind::Sub || op.kind == OpKind::Mul;
+      if (!arithmetic) continue;
+      for (int slot = 0; slot < 2; ++slot) {
+        ValueId v = slot == 0 ? op.a : op.b;
+        const Op& operand = m_.op(v);
+        // Constants are exact already; a trunc operand is a knob of its own.
+        if (operand.kind == OpKind::Const || operand.kind == OpKind::Trunc) continue;
+        if (slot == 1 && op.a == op.b) continue;
+        knobs_.push_back({i, slot, operand.type.frac});
+      }
+    }
+  }
+
+  // m_ with each knob at its fraction (a floor that would drop nothing is not there),
+  // downstream formats re-derived, and the output roundings centred anew.
+  Module retype(const std::vector<int>& fracs) const {
+    std::vector<int> truncAt(m_.size(), kNone), floorA(m_.size(), kNone), floorB(m_.size(), kNone);
+    for (size_t k = 0; k < knobs_.size(); ++k) {
+      const Knob& knob = knobs_[k];
+      (knob.slot < 0 ? truncAt : knob.slot == 0 ? floorA : floorB)[knob.op] = fracs[k];
+    }
+    uint32_t index = 0;
+    Module out = rebuild(m_, [&](Builder& b, Op op) -> ValueId {
+      uint32_t i = index++;
+      auto floored = [&](ValueId v, int frac) {
+        return frac == kNone || frac >= b.op(v).type.frac ? v : b.trunc(v, frac);
+      };
+      if (op.kind == OpKind::Trunc && truncAt[i] != kNone) {
+        if (truncAt[i] >= b.op(op.a).type.frac) return op.a;
+        op.imm0 = truncAt[i];
+      }
+      if (floorA[i] != kNone || floorB[i] != kNone) {
+        bool square = op.a == op.b;
+        op.a = floored(op.a, floorA[i]);
+        op.b = square ? op.a : floored(op.b, floorB[i]);
+      }
+      return keep(b, op);
+    });
+    return centerRounding(dce(out));
+  }
+  static constexpr int kNone = std::numeric_limits<int>::min();
+
+  bool within(const std::vector<double>& bound) const { return worstRatio(bound) <= 1; }
+  double worstRatio(const std::vector<double>& bound) const {
+    double r = 0;
+    for (size_t k = 0; k < targets_.size(); ++k)
+      r = std::max(r, bound[k] / targets_[k]);
+    return r;
+  }
+
+  // The datapath bits the design would cost: adders, registers (delay chains included) and
+  // DSPs, after widths are inferred and the pipeline is scheduled (`quick`: estimated).
+  long cost(const Module& candidate, bool quick) const {
+    Module sized = inferWidths(candidate);
+    long bits = schedulePipeline(sized, quick).delayBits;
+    for (const Op& op : sized.ops) {
+      if (op.kind == OpKind::Mul) {
+        int wa = sized.op(op.a).type.width, wb = sized.op(op.b).type.width;
+        int dsps = portA_ > 0 ? planMulSplit(wa, wb, portA_, portB_).products() : 1;
+        bits += kBitsPerDsp * dsps;
+        continue;
+      }
+      if (producesRegister(op)) bits += op.type.width;
+      if (op.kind == OpKind::Add || op.kind == OpKind::Sub || op.kind == OpKind::Neg)
+        bits += op.type.width;
+    }
+    return bits;
+  }
+
+  const Module& m_;
+  std::vector<double> targets_;
+  int portA_, portB_;
+  std::vector<Knob> knobs_;
+};
+
+} // namespace
+
+Module allocatePrecision(const Module& m, const std::vector<double>& targets, int portA, int portB,
+                         AllocationInfo* info) {
+  return Allocator(m, targets, portA, portB).run(info);
+}
+
+} // namespace shiftlaw::passes
