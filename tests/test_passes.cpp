@@ -323,6 +323,27 @@ TEST(Passes, PerNodePrecisionMeetsTheTargetWithFewerBitsAndStaysSound) {
   EXPECT_GT(leaner, 0) << "the allocation never saved a bit on the corpus";
 }
 
+TEST(Passes, AnOffsetOnARoundingThatDropsNoBitsIsAnError) {
+  // floor((x + 3 ulp) / 2^0) = x + 3 ulp: exactly 3 ulp of error (allocate-precision once left
+  // such an offset behind, and the analysis counted an offset only where bits were dropped).
+  Module m = parseModule(R"(module @t {
+  port input "x" : fix<8,4> in [-4, 4]
+  port output "u" : fix<10,4> in [-16, 16]
+  stage const-muls-lowered
+  %0 = input "x" : fix<8,4>
+  %1 = sat %0, -64, 64 : fix<8,4>
+  %2 = trunc %1 offset 3 : fix<9,4>
+  %3 = sat %2, -256, 256 : fix<10,4>
+  output "u" %3
+}
+)");
+  ir::verify(m, "test");
+  passes::ErrorInfo e = passes::errorAnalysis(m);
+  EXPECT_EQ(e.outputBound[0], 3.0 / 16);
+  // And centring sets it back to 0: there is nothing to round.
+  EXPECT_EQ(passes::errorAnalysis(passes::centerRounding(m)).outputBound[0], 0.0);
+}
+
 TEST(Passes, PipelineScheduleNeedsNoMoreDelayBitsThanAsap) {
   // The pipelined module's reg bits are exactly what the schedule claims, and never more than
   // the as-soon-as-possible schedule's; on a law whose linear part (three shifted copies of y,

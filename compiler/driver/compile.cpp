@@ -424,7 +424,11 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  tiling.get(),
                  splitWide ? target.mulWidthA : 0,
                  splitWide ? target.mulWidthB : 0,
-                 &d.warnings};
+                 &d.warnings,
+                 o.perNodePrecision,
+                 stats.allocation,
+                 stats.delayBits,
+                 stats.asapDelayBits};
   d.report = reportJson(r);
   // Tables beyond the part's block RAM would not place: say so while the law is at hand.
   int blocks = 0;

@@ -222,8 +222,19 @@ nlohmann::ordered_json reportJson(const ReportInputs& r) {
   j["split_products"] = splitProducts;
   j["internal_frac"] = r.internalFrac;
   j["keep_frac"] = r.keepFrac;
-  j["rounding"] =
-      "floor at every internal trunc; outputs round with a centring offset, then saturate";
+  j["precision"] = {{"mode", r.perNodePrecision ? "per-node" : "global"}};
+  if (r.perNodePrecision) {
+    j["precision"]["free_roundings"] = r.allocation.roundings;
+    j["precision"]["datapath_bits_at_internal_frac"] = r.allocation.bitsBefore;
+    j["precision"]["datapath_bits"] = r.allocation.bitsAfter;
+  }
+  if (r.sharedDsps < 0)
+    j["delay_bits"] = {{"scheduled", r.delayBits}, {"as_soon_as_possible", r.asapDelayBits}};
+  j["rounding"] = r.perNodePrecision
+                      ? "floor at every internal trunc, each at its own fraction bits (precision); "
+                        "outputs round with a centring offset, then saturate"
+                      : "floor at every internal trunc; outputs round with a centring offset, then "
+                        "saturate";
   ordered_json passes = ordered_json::array();
   for (const auto& p : r.passes)
     passes.push_back({{"name", p.name}, {"ops", p.opsAfter}});

@@ -27,6 +27,9 @@ struct ReportInputs {
   const passes::FactoringPlan* tiling = nullptr;
   int splitPortA = 0, splitPortB = 0; ///< > 0: wide products split onto these DSP ports
   const std::vector<std::string>* warnings = nullptr; ///< listed when there are any
+  bool perNodePrecision = false;                      ///< allocate-precision ran
+  passes::AllocationInfo allocation;                  ///< its datapath bits at G and as allocated
+  long delayBits = 0, asapDelayBits = 0;              ///< pipeline: delay-register bits, and ASAP's
 };
 
 /// report.json's document (written with dump(2)).

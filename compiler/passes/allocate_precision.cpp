@@ -63,11 +63,14 @@ public:
       fracs[k] = knobs_[k].highest;
     // The inner loop judges candidates by the one-box analysis (fast, and never below the
     // subdivided bound); a second descent then spends what subdivision proves on top.
-    if (!within(errorAnalysis(retype(fracs)).outputBound)) return atG;
+    if (Module start = retype(fracs);
+        !within(errorAnalysis(start).outputBound) || !roundsEveryOutput(start))
+      return atG;
     descend(fracs, [](const Module& c) { return errorAnalysis(c).outputBound; });
     descend(fracs, [](const Module& c) { return subdividedBound(c); });
     Module out = retype(fracs);
-    if (!within(subdividedBound(out)) || cost(out, false) >= costAtG) return atG;
+    if (!within(subdividedBound(out)) || !roundsEveryOutput(out) || cost(out, false) >= costAtG)
+      return atG;
     if (info) {
       info->bitsAfter = cost(out, false);
       info->roundings = static_cast<int>(knobs_.size());
@@ -98,6 +101,7 @@ private:
       s.cost = cost(c, true);
       long saved = current - s.cost;
       if (saved <= 0) return s;
+      if (!roundsEveryOutput(c)) return s;
       s.used = worstRatio(boundOf(c));
       if (s.used <= 1) s.score = static_cast<double>(saved) / std::max(s.used - used, 1e-12);
       return s;
@@ -209,6 +213,16 @@ private:
   static constexpr int kNone = std::numeric_limits<int>::min();
 
   bool within(const std::vector<double>& bound) const { return worstRatio(bound) <= 1; }
+  // Each output still rounds (its accumulator keeps more fraction bits than the port): that
+  // rounding is a register, beside which the saturation compares are registered.
+  static bool roundsEveryOutput(const Module& c) {
+    for (const Op& op : c.ops) {
+      if (op.kind != OpKind::Output || c.op(op.a).kind != OpKind::Sat) continue;
+      const Op& round = c.op(c.op(op.a).a);
+      if (round.kind == OpKind::Trunc && c.op(round.a).type.frac <= round.imm0) return false;
+    }
+    return true;
+  }
   double worstRatio(const std::vector<double>& bound) const {
     double r = 0;
     for (size_t k = 0; k < targets_.size(); ++k)

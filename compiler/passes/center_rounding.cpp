@@ -29,7 +29,11 @@ Module centerRounding(const Module& m) {
     if (sat.kind != OpKind::Sat || m.op(sat.a).kind != OpKind::Trunc) continue;
     const Op& trunc = m.op(sat.a);
     int d = m.op(trunc.a).type.frac - static_cast<int>(trunc.imm0);
-    if (d <= 0 || d > 60) continue;
+    if (d <= 0) {
+      newOffset[sat.a.index] = 0; // nothing to round: an offset would only add error
+      continue;
+    }
+    if (d > 60) continue;
     double ulp = std::ldexp(1.0, -m.op(trunc.a).type.frac);
     RealInterval e = info.error[trunc.a.index];
     double span = std::ldexp(1.0, d) - 1;

@@ -5,7 +5,7 @@
 // encloses fixed(v) - exact(v), over every input vector in the box. Rules:
 //   add/sub/neg: X and E combine linearly.        shift/cmul: scale by the constant.
 //   mul: E = X(a) E(b) + X(b) E(a) + E(a) E(b)     (for a square: 2 X(a) E(a) + E(a)^2)
-//   trunc to d fewer bits with offset k: E += [k - (2^d - 1), k] ulp(a)   (floor)
+//   trunc to d fewer bits with offset k: E += [k - (2^d - 1), k] ulp(a)   (floor; k ulp if d = 0)
 //   sat on an input: exact (in-range samples pass unchanged)
 //   approx of f(a): X = f(X(a)) (enclosed), E = +-(the implementation's bound + L max|E(a)|),
 //     L = sup |f'|; the lookups and lowbits inside the implementation carry no error of their own
@@ -160,11 +160,13 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
     case OpKind::Trunc: {
       X[i] = X[op.a.index];
       int d = m.op(op.a).type.frac - static_cast<int>(op.imm0);
+      // floor((a + k ulp) / 2^d) 2^d - a lies in [k - (2^d - 1), k] ulp; with d = 0 it is k ulp.
+      double k = static_cast<double>(op.imm1);
       RealInterval delta{0, 0};
-      if (d > 0) {
-        double k = static_cast<double>(op.imm1);
+      if (d > 0)
         delta = {lower(product(k - (std::ldexp(1.0, d) - 1), ulpA)), upper(product(k, ulpA))};
-      }
+      else if (op.imm1 != 0)
+        delta = {lower(product(k, ulpA)), upper(product(k, ulpA))};
       E[i] = add(E[op.a.index], delta);
       break;
     }

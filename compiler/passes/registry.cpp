@@ -141,6 +141,8 @@ std::vector<PassInfo> makeRegistry() {
          PipelineInfo info;
          Module out = pipeline(m, info);
          s.latency = info.latency;
+         s.delayBits = info.delayBits;
+         s.asapDelayBits = info.asapDelayBits;
          return out;
        },
        {}},

@@ -46,6 +46,7 @@ struct PassStats {
   int narrowedOperands = 0;  ///< narrow-mul-operands
   AllocationInfo allocation; ///< allocate-precision
   int latency = 0;           ///< pipeline, schedule-dsp: cycles from in_valid to out_valid
+  long delayBits = 0, asapDelayBits = 0; ///< pipeline: delay-register bits, and ASAP's
 };
 
 enum class Phase {
