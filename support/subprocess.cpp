@@ -1,5 +1,9 @@
 #include "support/subprocess.h"
 
+#include <chrono>
+#include <csignal>
+#include <thread>
+
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -7,7 +11,7 @@
 namespace shiftlaw {
 
 int runCommand(const std::vector<std::string>& argv, const std::string& logPath,
-               const std::string& workDir) {
+               const std::string& workDir, double timeoutSeconds) {
   pid_t pid = fork();
   if (pid < 0) return -1;
   if (pid == 0) {
@@ -28,8 +32,24 @@ int runCommand(const std::vector<std::string>& argv, const std::string& logPath,
     _exit(127);
   }
   int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (timeoutSeconds <= 0) {
+    if (waitpid(pid, &status, 0) < 0) return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  // Polled: a router caught in congestion can loop for hours (nextpnr's own issue tracker has
+  // several); the caller says what it means.
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeoutSeconds);
+  for (;;) {
+    pid_t done = waitpid(pid, &status, WNOHANG);
+    if (done < 0) return -1;
+    if (done == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return kTimedOut;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 }
 
 uint64_t contentHash(const std::string& text) {

@@ -23,6 +23,9 @@ namespace shiftlaw::synth {
 
 namespace fs = std::filesystem;
 
+/// One nextpnr run (seconds; a normal one takes under a minute on these designs).
+constexpr double kPlaceAndRouteSeconds = 600;
+
 namespace {
 
 int countCells(const nlohmann::json& cells, const std::vector<std::string>& prefixes) {
@@ -159,7 +162,16 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
                          std::to_string(seed), "--report", rep.string(), "--asc", asc.string(),
                          // synth reports Fmax against the clock itself (SynthResult::timingMet)
                          "--timing-allow-fail"},
-                        pnrLog);
+                        pnrLog, "", kPlaceAndRouteSeconds);
+    if (rc == kTimedOut)
+      userError(nullptr, {}, "E-tool",
+                fmt::format("{} did not finish placing and routing seed {} in {:g} s (its router "
+                            "can loop on a congested placement; see {}){}",
+                            target.nextpnr, seed, kPlaceAndRouteSeconds, pnrLog,
+                            seed > 1 ? fmt::format(": --seeds {} keeps the placements that "
+                                                   "finished",
+                                                   seed - 1)
+                                     : ""));
     if (rc != 0)
       userError(nullptr, {}, "E-tool", fmt::format("{} failed (see {})", target.nextpnr, pnrLog));
     nlohmann::json pnr = nlohmann::json::parse(readFile(rep));

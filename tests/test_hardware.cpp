@@ -24,6 +24,9 @@ std::vector<Case> cases() {
       "--inputs \"x=[-3.1,0.5],y=[-2.7,2.9],z=[-3.8,3.8]\" --outputs \"u0=[-2,2]\"";
   return {{"thesis_xyz", "thesis_xyz.law", "--max-error 0.02"},
           {"thesis_xyz_default", "thesis_xyz.law", ""},
+          // iCE40: the long delay chains in block RAM (delay_lines.cpp), cycle-exact in verify.
+          {"thesis_xyz_up5k", "thesis_xyz.law", "--max-error 0.02 --target ice40up5k"},
+          {"pendulum_student_up5k", "pendulum_student.law", "--target ice40up5k"},
           {"thesis_raw", "thesis_raw.law", ""},
           {"pendulum", "pendulum.law", ""},
           {"two_output", "two_output.law", ""},
@@ -144,6 +147,9 @@ TEST_P(Hardware, LintVerifyAndSynthesize) {
     EXPECT_FALSE(constantBits(cell["connections"]["B"])) << name << " has a constant operand";
   }
   EXPECT_EQ(muls, report["ops"]["dsp_mults"].get<int>());
+  if (c.name.size() > 5 && c.name.substr(c.name.size() - 5) == "_up5k" &&
+      c.flags.find("--dsp") == std::string::npos)
+    EXPECT_GT(report["ops"]["block_ram_delay_lines"].get<int>(), 0) << "no delay line in block RAM";
 
   RunResult ice =
       run("yosys -q -p \"read_verilog " + v.string() + "; synth_ice40 -dsp -top " + top + "\"");

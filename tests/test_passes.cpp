@@ -4,6 +4,7 @@
 #include "compiler/driver/compile.h"
 #include "compiler/frontend/dialects.h"
 #include "compiler/passes/passes.h"
+#include "compiler/passes/pipeline_schedule.h"
 #include "runtime/tape.h"
 #include "support/ir_interp.h"
 #include "support/random_law.h"
@@ -366,6 +367,59 @@ TEST(Passes, PipelineScheduleNeedsNoMoreDelayBitsThanAsap) {
     if (&text == &laws.back()) savedOnTheLinearPart = info.delayBits < info.asapDelayBits;
   }
   EXPECT_TRUE(savedOnTheLinearPart);
+}
+
+// Each output's level, counting a delay line's cycles: the latency every path must have.
+std::vector<int> outputLevels(const Module& m) {
+  std::vector<int> level(m.size(), 0), out;
+  for (uint32_t i = 0; i < m.size(); ++i) {
+    const Op& op = m.ops[i];
+    int in = 0;
+    for (ValueId v : {op.a, op.b})
+      if (v.valid() && op.kind != OpKind::Approx) in = std::max(in, level[v.index]);
+    if (op.kind == OpKind::Approx) in = level[op.b.index];
+    level[i] = in + (op.kind == OpKind::Reg && op.imm0 >= 2 ? static_cast<int>(op.imm0)
+                                                            : passes::pipelineCost(op));
+    if (op.kind == OpKind::Output) out.push_back(level[op.a.index]);
+  }
+  return out;
+}
+
+TEST(Passes, DelayLinesKeepTheNumbersAndTheTimingWithinTheBlockBudget) {
+  int converted = 0;
+  std::vector<std::string> laws = corpus();
+  // The thesis law: its inputs wait 3 to 6 cycles for the Horner products.
+  laws.push_back("input x in [-3.1, 0.5]\ninput y in [-2.7, 2.9]\ninput z in [-3.8, 3.8]\n"
+                 "output u in [-2, 2]\nu = 0.125 - y - 1.25*z - 2.5*x*y - 3*x*z + 0.625*x^2*y"
+                 " - 1.5*x^2*z + 0.140625*y^2*z - 0.3125*z^3 + 0.46875*x^3*y - 0.21875*x^3*z"
+                 " + 0.25*x*y^3 - 0.09375*x*z^3\n");
+  for (const auto& text : laws) {
+    Lowered l = prepare(text, 9, &text == &laws.back() ? 16 : 8);
+    passes::PipelineInfo info;
+    Module m =
+        passes::pipeline(passes::inferWidths(passes::centerRounding(passes::dce(passes::balanceSums(
+                             passes::lowerConstMul(passes::buildDataflow(l.impl, l.build)))))),
+                         info);
+    for (int blocks : {0, 1, 30}) {
+      int used = -1;
+      Module d = passes::delayLines(m, blocks, &used);
+      ir::verify(d, "delay-lines");
+      EXPECT_LE(used, blocks);
+      int lines = 0;
+      for (const Op& op : d.ops)
+        if (op.kind == OpKind::Reg && op.imm0 >= 2) {
+          ++lines;
+          EXPECT_GE(op.imm0, 3) << "a line shorter than the flip-flops it replaces";
+        }
+      if (blocks == 0) EXPECT_EQ(print(d), print(m));
+      converted += lines;
+      // Every path as long as before, and the same numbers on every vector.
+      EXPECT_EQ(outputLevels(d), outputLevels(m)) << text;
+      for (const auto& v : vectors(m, 300))
+        ASSERT_EQ(shiftlaw::testing::interpret(d, v), shiftlaw::testing::interpret(m, v)) << text;
+    }
+  }
+  EXPECT_GT(converted, 0) << "no chain of the corpus became a delay line";
 }
 
 TEST(Passes, TapeMatchesTheReferenceInterpreter) {

@@ -386,6 +386,29 @@ private:
                      earlyCompare(x, width(a.a), '<', static_cast<int64_t>(lo), name + "_lo")};
   }
 
+  /// A reg of imm0 = k cycles: a ring buffer in block RAM. Each clock writes the operand at the
+  /// shared pointer and reads the word written k - 1 clocks earlier into the (block RAM's own)
+  /// output register: the value k clocks late, like k chained registers. 256 words, so that
+  /// yosys maps every line to SB_RAM40_4K rather than logic.
+  void delayLine(uint32_t i) {
+    const Op& o = m_.ops[i];
+    constexpr int kPointerBits = 8; // 256 words: kMaxDelayLineCycles
+    if (!delayPointer_) {
+      delayPointer_ = true;
+      decls_ += fmt::format("  // The block-RAM delay lines' shared write pointer (any start).\n"
+                            "  reg  [{}:0] delay_wp;\n",
+                            kPointerBits - 1);
+      regs_ += fmt::format("    delay_wp <= delay_wp + {}'d1;\n", kPointerBits);
+    }
+    int w = width(ValueId{i});
+    decls_ += fmt::format("  reg  signed {}{}_ram [0:{}];  // {} cycles\n", decl(w), names_[i],
+                          (1 << kPointerBits) - 1, o.imm0);
+    decls_ += fmt::format("  reg  signed {}{};{}\n", decl(w), names_[i], comment(o));
+    regs_ += fmt::format("    {}_ram[delay_wp] <= {};\n", names_[i], ext(o.a, w));
+    regs_ += fmt::format("    {} <= {}_ram[delay_wp - {}'d{}];\n", names_[i], names_[i],
+                         kPointerBits, o.imm0 - 1);
+  }
+
   void reg(uint32_t i, const std::string& expr) {
     const Op& o = m_.ops[i];
     decls_ +=
@@ -487,6 +510,10 @@ private:
         put(ext(o.a, w));
       break;
     case OpKind::Reg:
+      if (o.imm0 >= 2) {
+        delayLine(i);
+        break;
+      }
       put(ext(o.a, w));
       break;
     case OpKind::Trunc: {
@@ -635,6 +662,7 @@ private:
   std::vector<std::string> unused_;
   std::vector<bool> signOnly_; ///< values read only for their sign bit, already marked
   std::vector<int> romWidth_;  ///< each table's declared width
+  bool delayPointer_ = false;  ///< the delay lines' write pointer is declared
 };
 
 } // namespace

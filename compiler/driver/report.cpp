@@ -133,6 +133,8 @@ nlohmann::ordered_json reportJson(const ReportInputs& r) {
   j["error_bound_per_output"] = r.errorBoundPerOutput;
   j["coeff_error_per_output"] = r.coeffErrorPerOutput;
   int mults = 0, adders = 0, shifts = 0, registers = 0, registerBits = 0, consts = 0;
+  int delayLines = 0, delayLineBlocks = 0;
+  long delayLineBits = 0; // flip-flops the block-RAM delay lines stand in for
   for (const auto& op : m.ops) {
     switch (op.kind) {
     case ir::OpKind::Mul:
@@ -156,7 +158,11 @@ nlohmann::ordered_json reportJson(const ReportInputs& r) {
       break;
     }
     bool shared = r.sharedDsps >= 0 && (op.kind == ir::OpKind::Mul || op.kind == ir::OpKind::Input);
-    if ((m.stage.pipelined && ir::producesRegister(op)) || shared) {
+    if (op.kind == ir::OpKind::Reg && op.imm0 >= 2) {
+      ++delayLines;
+      delayLineBlocks += passes::delayLineBlocks(op.type.width);
+      delayLineBits += static_cast<long>(op.type.width) * op.imm0;
+    } else if ((m.stage.pipelined && ir::producesRegister(op)) || shared) {
       ++registers;
       registerBits += op.type.width;
     }
@@ -181,6 +187,9 @@ nlohmann::ordered_json reportJson(const ReportInputs& r) {
               {"shifts", shifts},
               {"registers", registers},
               {"register_bits", registerBits},
+              {"block_ram_delay_lines", delayLines},
+              {"block_ram_delay_blocks", delayLineBlocks},
+              {"block_ram_delay_bits", delayLineBits},
               {"constants", consts}};
   ordered_json terms = ordered_json::array();
   for (const auto& t : r.impl->terms) {

@@ -246,6 +246,10 @@ std::string print(const Module& m) {
     case OpKind::Sat:
       args = fmt::format(" %{}, {}, {}", op.a.index, op.imm0, op.imm1);
       break;
+    case OpKind::Reg:
+      args = op.imm0 ? fmt::format(" %{} cycles {}", op.a.index, op.imm0)
+                     : fmt::format(" %{}", op.a.index);
+      break;
     case OpKind::Lookup:
       args = fmt::format(" %{}, t{}", op.a.index, op.imm0);
       break;

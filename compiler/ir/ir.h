@@ -112,6 +112,8 @@ struct Module {
 /// Whether an op's value is held in a register in a pipelined module (the pipeline pass, the
 /// Verilog backend and the reports agree through this one rule).
 bool producesRegister(const Op& op);
+/// The longest block-RAM delay line (a reg with imm0 cycles): one iCE40 EBR's 256 words.
+constexpr int64_t kMaxDelayLineCycles = 256;
 
 /// Appends ops to a module, reusing an identical existing op (same kind, operands and
 /// immediates) instead of creating a second one.

@@ -286,6 +286,14 @@ private:
         op.imm1 = integer();
       }
       break;
+    case OpKind::Reg:
+      op.a = value();
+      skipSpace();
+      if (text_.compare(pos_, 6, "cycles") == 0) {
+        keyword("cycles");
+        op.imm0 = integer();
+      }
+      break;
     case OpKind::Sat:
       op.a = value();
       expectChar(',');

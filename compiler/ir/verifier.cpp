@@ -8,7 +8,7 @@
 //   4. Inputs: one Input op per input port. Outputs: one Output op per output port.
 //   5. Trunc offsets are >= 0; Sat bounds are ordered; Shift amounts are within +-128.
 //   6. After lower-const-mul: no CMul. After infer-widths: every width is in [1, 64].
-//   7. Before pipeline: no Reg.
+//   7. Before pipeline: no Reg. A reg's cycles (imm0) are 0 (one register) or in [2, 256].
 //   7a. Lookups read existing tables, with an index no finer than the table's index frac;
 //   every table has 2^addrBits entries (addrBits 1..16); lowbits keeps 1..62 bits of an
 //   operand no finer than its frac; approx names a known function and a bound >= 0.
@@ -118,6 +118,8 @@ void verify(const Module& m, const std::string& afterPass) {
       break;
     case OpKind::Reg:
       if (!m.stage.pipelined) broken(i, "register before the pipeline pass");
+      if (op.imm0 == 1 || op.imm0 < 0 || op.imm0 > kMaxDelayLineCycles)
+        broken(i, "a delay line's cycles outside [2, 256]");
       break;
     case OpKind::Lookup:
       if (op.imm0 < 0 || static_cast<size_t>(op.imm0) >= m.tables.size())

@@ -125,6 +125,14 @@ struct PipelineInfo {
 };
 ir::Module pipeline(const ir::Module& m, PipelineInfo& info);
 
+/// delay-lines: each stretch of >= 3 chained regs without a reader in between, at least 40 bits
+/// of flip-flops, becomes one reg of imm0 cycles (a block-RAM ring buffer in the Verilog), the
+/// most flip-flops per block first, within the part's `blockRams` 4-Kbit blocks less those its
+/// function tables take. `used`: the blocks taken.
+ir::Module delayLines(const ir::Module& m, int blockRams, int* used = nullptr);
+/// The 4-Kbit blocks (256 x 16) one delay line of `width` bits takes.
+int delayLineBlocks(int width);
+
 /// schedule-dsp: the multiplies on at most `budget` shared DSPs, time-multiplexed: each mul's
 /// binding gets its step and DSP (see schedule_dsp.cpp); latency = II = steps + 2.
 ir::Module scheduleDsp(const ir::Module& m, int budget);

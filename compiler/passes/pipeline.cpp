@@ -16,6 +16,7 @@
 #include "compiler/passes/pipeline_schedule.h"
 #include "compiler/passes/rewrite.h"
 
+#include <functional>
 #include <map>
 
 namespace shiftlaw::passes {
@@ -34,15 +35,24 @@ Module pipeline(const Module& m, PipelineInfo& info) {
   std::vector<ValueId> map(m.size());
   std::vector<int> level; // indexed by new value
   std::map<std::pair<uint32_t, int>, ValueId> delayed;
+  std::map<uint32_t, ValueId> chainRoot; // a delay register -> the value its chain delays
   auto levelOf = [&](ValueId v) { return level[v.index]; };
   auto setLevel = [&](ValueId v, int l) {
     if (level.size() <= v.index) level.resize(v.index + 1, -1);
     level[v.index] = l;
   };
-  // The value v, valid at edge `at` (v's own level <= at), through shared register chains.
-  auto delay = [&](ValueId v, int at) {
+  // The value v, valid at edge `at` (v's own level <= at), through shared register chains; a
+  // shift as its delayed operand, shifted (the same bits: the operand's chain is shared).
+  std::function<ValueId(ValueId, int)> delay = [&](ValueId v, int at) -> ValueId {
+    if (auto root = chainRoot.find(v.index); root != chainRoot.end()) v = root->second;
     int l = levelOf(v);
     if (l < 0 || l >= at) return v;
+    if (Op shift = out.ops[v.index]; shift.kind == OpKind::Shift && levelOf(shift.a) >= 0) {
+      shift.a = delay(shift.a, at);
+      ValueId s = b.create(shift);
+      setLevel(s, at);
+      return s;
+    }
     auto it = delayed.find({v.index, at});
     if (it != delayed.end()) return it->second;
     ValueId prev = v;
@@ -56,6 +66,7 @@ Module pipeline(const Module& m, PipelineInfo& info) {
       ValueId r = b.reg(prev, base.empty() ? "" : base + "_d" + std::to_string(k - l));
       setLevel(r, k);
       delayed[{v.index, k}] = r;
+      chainRoot[r.index] = v;
       prev = r;
     }
     return prev;
@@ -87,7 +98,8 @@ Module pipeline(const Module& m, PipelineInfo& info) {
   info.asapDelayBits = schedule.asapDelayBits;
   for (auto& [port, v] : outputs)
     b.output(port, delay(v, info.latency));
-  return out;
+  // A shift whose readers all took it delayed (re-shifted from its operand's chain) is dead.
+  return dce(out);
 }
 
 } // namespace shiftlaw::passes

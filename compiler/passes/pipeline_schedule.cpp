@@ -113,16 +113,30 @@ private:
     return k != OpKind::Input && k != OpKind::Const && k != OpKind::Output && l[i] != kConstant;
   }
 
+  // A shift is delayed as its operand, shifted again at the far end (the same bits, so never
+  // more of them, and the operand's chain is often there already): its readers' demand is
+  // its operand's.
   long bits(const std::vector<int>& l) const {
-    long total = 0;
+    std::vector<int> need(n_, 0);
     for (uint32_t i = 0; i < n_; ++i) {
-      if (l[i] == kConstant || m_.ops[i].kind == OpKind::Output) continue;
-      int need = l[i];
+      need[i] = l[i];
       for (uint32_t r : readers_[i])
-        need = std::max(need, m_.ops[r].kind == OpKind::Output ? latency_ : l[r] - cost_[r]);
-      total += static_cast<long>(m_.ops[i].type.width) * (need - l[i]);
+        need[i] = std::max(need[i], m_.ops[r].kind == OpKind::Output ? latency_ : l[r] - cost_[r]);
+    }
+    long total = 0;
+    for (uint32_t i = n_; i-- > 0;) {
+      const Op& op = m_.ops[i];
+      if (l[i] == kConstant || op.kind == OpKind::Output) continue;
+      if (delaysAsOperand(op, l)) {
+        need[op.a.index] = std::max(need[op.a.index], need[i]);
+        continue;
+      }
+      total += static_cast<long>(op.type.width) * (need[i] - l[i]);
     }
     return total;
+  }
+  bool delaysAsOperand(const Op& op, const std::vector<int>& l) const {
+    return op.kind == OpKind::Shift && l[op.a.index] != kConstant;
   }
 
   // The ops that move with op `start` by `delta` cycles, or nothing if a fixed op would.

@@ -146,6 +146,19 @@ std::vector<PassInfo> makeRegistry() {
          return out;
        },
        {}},
+      {"delay-lines",
+       "delay_lines.cpp",
+       true,
+       Phase::Finish,
+       "every stretch of three or more chained registers with no reader in between (40 bits or "
+       "more) is one block-RAM delay line, while the part's block RAMs last",
+       [](const PassOptions& o) { return o.delayLines.blockRams > 0 && o.scheduleDsp.budget == 0; },
+       [](const Module& m, const PassOptions& o, PassStats& s) {
+         return delayLines(m, o.delayLines.blockRams, &s.delayLineBlocks);
+       },
+       {{"block-rams", "4-Kbit block RAMs left for delay lines; 0: flip-flops only",
+         [](const PassOptions& o) -> long { return o.delayLines.blockRams; },
+         [](PassOptions& o, long v) { o.delayLines.blockRams = static_cast<int>(v); }}}},
       {"schedule-dsp",
        "schedule_dsp.cpp",
        true,

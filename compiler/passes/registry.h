@@ -34,6 +34,9 @@ struct PassOptions {
     bool enabled = true; ///< --precision global turns it off
   } allocatePrecision;
   struct {
+    int blockRams = 0; ///< 4-Kbit block RAMs left for delay lines; 0: none (flip-flops only)
+  } delayLines;
+  struct {
     int budget = 0; ///< share the muls among this many DSPs; 0: fully pipelined instead
   } scheduleDsp;
   struct {
@@ -47,6 +50,7 @@ struct PassStats {
   AllocationInfo allocation; ///< allocate-precision
   int latency = 0;           ///< pipeline, schedule-dsp: cycles from in_valid to out_valid
   long delayBits = 0, asapDelayBits = 0; ///< pipeline: delay-register bits, and ASAP's
+  int delayLineBlocks = 0;               ///< delay-lines: block RAMs taken
 };
 
 enum class Phase {
