@@ -100,6 +100,13 @@ private:
   void keyword(const char* k) {
     if (ident() != k) fail(fmt::format("expected '{}'", k));
   }
+  /// "k N" if the text goes on with keyword k: N into `into` (which keeps its value otherwise).
+  void optionalInteger(const std::string& k, int64_t& into) {
+    skipSpace();
+    if (text_.compare(pos_, k.size(), k) != 0) return;
+    keyword(k.c_str());
+    into = integer();
+  }
   int64_t integer() {
     skipSpace();
     size_t b = pos_;
@@ -280,19 +287,11 @@ private:
       break;
     case OpKind::Trunc:
       op.a = value();
-      skipSpace();
-      if (text_.compare(pos_, 6, "offset") == 0) {
-        keyword("offset");
-        op.imm1 = integer();
-      }
+      optionalInteger("offset", op.imm1);
       break;
     case OpKind::Reg:
       op.a = value();
-      skipSpace();
-      if (text_.compare(pos_, 6, "cycles") == 0) {
-        keyword("cycles");
-        op.imm0 = integer();
-      }
+      optionalInteger("cycles", op.imm0);
       break;
     case OpKind::Sat:
       op.a = value();
