@@ -71,8 +71,13 @@ TEST(Synth, FunctionTablesBecomeBlockRam) {
     predicted += f["ebr_blocks"].get<int>();
   EXPECT_EQ(report["functions"].size(), 3u);
   EXPECT_GT(predicted, 0);
-  EXPECT_EQ(j["brams"].get<int>(), predicted);
-  EXPECT_EQ(j["cells"]["SB_RAM40_4K"].get<int>(), predicted);
+  // And the delay lines: at least one block each, at most one per 16 bits of width (yosys may
+  // narrow a line whose top bits only repeat its sign).
+  int tables = predicted;
+  predicted += report["ops"]["block_ram_delay_blocks"].get<int>();
+  EXPECT_LE(j["brams"].get<int>(), predicted);
+  EXPECT_GE(j["brams"].get<int>(), tables + report["ops"]["block_ram_delay_lines"].get<int>());
+  EXPECT_EQ(j["cells"]["SB_RAM40_4K"].get<int>(), j["brams"].get<int>());
   EXPECT_LE(predicted, 30); // the UP5K's EBRs
   EXPECT_EQ(j["dsps"], j["predicted_dsps"]);
   EXPECT_GT(j["fmax_mhz"].get<double>(), 12.0);
@@ -94,10 +99,13 @@ TEST(Synth, CordicNeedsNoDspAndNoBlockRam) {
   ASSERT_EQ(report["functions"].size(), 2u);
   for (const auto& f : report["functions"])
     EXPECT_EQ(f["implementation"], "cordic");
+  // Block RAM only for the delay lines the report names (delay_lines.cpp), none for sin or cos.
+  int lines = report["ops"]["block_ram_delay_lines"].get<int>();
   EXPECT_EQ(c["dsps"].get<int>(), 0);
-  EXPECT_EQ(c["brams"].get<int>(), 0);
+  EXPECT_GE(c["brams"].get<int>(), lines);
+  EXPECT_LE(c["brams"].get<int>(), report["ops"]["block_ram_delay_blocks"].get<int>());
   EXPECT_FALSE(c["cells"].contains("SB_MAC16"));
-  EXPECT_FALSE(c["cells"].contains("SB_RAM40_4K"));
+  EXPECT_EQ(c["cells"].value("SB_RAM40_4K", 0), c["brams"].get<int>());
   EXPECT_GT(c["fmax_mhz"].get<double>(), 12.0);
   // As tables: one interpolation multiply each. These are small (quarter-wave, 64 entries),
   // so yosys makes them logic, as the report predicts; at the default (tighter) target they are
@@ -107,16 +115,22 @@ TEST(Synth, CordicNeedsNoDspAndNoBlockRam) {
                  "--seeds 1", &tr);
   auto d =
       synth(law, "cordic-table-tight", "--target ice40up5k --functions table", "--seeds 1", &dr);
-  auto predicted = [](const nlohmann::json& r) {
+  auto predicted = [](const nlohmann::json& r) { // the tables' blocks
     int blocks = 0;
     for (const auto& f : r["functions"])
       blocks += f["ebr_blocks"].get<int>();
     return blocks;
   };
   EXPECT_EQ(t["dsps"].get<int>(), 2);
-  EXPECT_EQ(t["brams"].get<int>(), predicted(tr));
+  auto delayLines = [](const nlohmann::json& r) {
+    return std::pair{r["ops"]["block_ram_delay_lines"].get<int>(),
+                     r["ops"]["block_ram_delay_blocks"].get<int>()};
+  };
+  EXPECT_GE(t["brams"].get<int>(), predicted(tr) + delayLines(tr).first);
+  EXPECT_LE(t["brams"].get<int>(), predicted(tr) + delayLines(tr).second);
   EXPECT_EQ(predicted(tr), 0);
-  EXPECT_EQ(d["brams"].get<int>(), predicted(dr));
+  EXPECT_GE(d["brams"].get<int>(), predicted(dr) + delayLines(dr).first);
+  EXPECT_LE(d["brams"].get<int>(), predicted(dr) + delayLines(dr).second);
   EXPECT_GT(predicted(dr), 0);
   // The trade: logic for memory and multipliers.
   EXPECT_GT(c["luts"].get<int>(), t["luts"].get<int>());

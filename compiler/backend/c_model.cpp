@@ -150,6 +150,9 @@ std::string emitCSource(const Module& m, const std::vector<std::string>& names,
                       c64((int64_t(1) << o.imm0) - 1));
       break;
     case OpKind::Approx:
+      // Its argument may have no other reader once the pipeline re-derives what the
+      // implementation reads (a delayed shift): strict C99 rejects the unused variable.
+      out += fmt::format("  (void)({});\n", ref(o.a));
       expr = ref(o.b);
       break;
     case OpKind::CMul:

@@ -103,6 +103,12 @@ private:
 
   /// Bits [lo, lo + w) of an expression `n` that is `wn` bits wide, sign-extended if needed.
   std::string slice(const std::string& n, int wn, int lo, int w) {
+    if (lo >= wn) { // every bit below the sign is dropped: the floor is the sign, extended
+      if (wn > 1)
+        unused_.push_back(wn == 2 ? fmt::format("{}[0]", n) : fmt::format("{}[{}:0]", n, wn - 2));
+      return w == 1 ? fmt::format("{}[{}]", n, wn - 1)
+                    : fmt::format("{{{}{{{}[{}]}}}}", w, n, wn - 1);
+    }
     if (lo > 0)
       unused_.push_back(lo == 1 ? fmt::format("{}[0]", n) : fmt::format("{}[{}:0]", n, lo - 1));
     int top = lo + w - 1;
