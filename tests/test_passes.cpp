@@ -324,6 +324,39 @@ TEST(Passes, PerNodePrecisionMeetsTheTargetWithFewerBitsAndStaysSound) {
   EXPECT_GT(leaner, 0) << "the allocation never saved a bit on the corpus";
 }
 
+TEST(Passes, PerNodePrecisionStopsAtItsWorkBudgetOnALargeLawAndStaysWithinTarget) {
+  // A degree-8 law in four inputs lowers to hundreds of ops: the descents stop at their work
+  // budget (once 12 s of compile, now a fraction of one), and what they leave still meets the
+  // target and costs no more than G. A small law stays well within the budget.
+  auto allocate = [](const std::string& text, passes::AllocationInfo& info) {
+    Lowered l = prepare(text, 14, 12);
+    Module base = passes::centerRounding(passes::dce(
+        passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build)))));
+    std::vector<double> target = passes::subdividedBound(base);
+    for (double& t : target)
+      t *= 1.5;
+    Module m = passes::allocatePrecision(base, target, 0, 0, &info);
+    ir::verify(m, "allocate-precision");
+    std::vector<double> bound = passes::subdividedBound(m);
+    for (size_t k = 0; k < bound.size(); ++k)
+      EXPECT_LE(bound[k], target[k]) << text;
+    EXPECT_LE(info.bitsAfter, info.bitsBefore) << text;
+    return base.size();
+  };
+  passes::AllocationInfo large, small;
+  size_t ops = allocate("input a in [-1, 1]\ninput b in [-1, 1]\ninput c in [-1, 1]\n"
+                        "input d in [-1, 1]\noutput u in [-2, 2]\n"
+                        "u = 2^-12 * (a + b + c + d + 1)^8\n",
+                        large);
+  EXPECT_GT(ops, 300u);
+  EXPECT_TRUE(large.workBudgetReached);
+  allocate("input x in [-1, 1]\ninput y in [-1, 1]\noutput u in [-4, 4]\n"
+           "u = 0.3*x - 1.75*y + 0.6*x*y^2\n",
+           small);
+  EXPECT_FALSE(small.workBudgetReached);
+  EXPECT_LT(small.bitsAfter, small.bitsBefore);
+}
+
 TEST(Passes, AnOffsetOnARoundingThatDropsNoBitsIsAnError) {
   // floor((x + 3 ulp) / 2^0) = x + 3 ulp: exactly 3 ulp of error (allocate-precision once left
   // such an offset behind, and the analysis counted an offset only where bits were dropped).

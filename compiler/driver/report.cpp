@@ -236,6 +236,7 @@ nlohmann::ordered_json reportJson(const ReportInputs& r) {
     j["precision"]["free_roundings"] = r.allocation.roundings;
     j["precision"]["datapath_bits_at_internal_frac"] = r.allocation.bitsBefore;
     j["precision"]["datapath_bits"] = r.allocation.bitsAfter;
+    j["precision"]["work_budget_reached"] = r.allocation.workBudgetReached;
   }
   if (r.sharedDsps < 0)
     j["delay_bits"] = {{"scheduled", r.delayBits}, {"as_soon_as_possible", r.asapDelayBits}};

@@ -32,7 +32,15 @@ namespace {
 
 constexpr int kHeadroom = 2; // bits above G a rounding may start from
 constexpr int kLowestFrac = -24;
+constexpr int kSubdivisionBoxes = 512; // as compile's reported bound
 constexpr long kBitsPerDsp = 64; // a DSP saved is worth this many fabric bits
+// Each descent may spend this much work, counted in ops analysed (a candidate costs its size
+// times the analyses its bound runs, plus a few passes' worth for rebuilding and scheduling):
+// a few tenths of a second. Small laws finish well within it; on a law of hundreds of ops
+// the descent stops early, with every step taken already proven within target. A count, not
+// a clock, so the same law gives the same design on any machine.
+constexpr double kWorkPerDescent = 3e6;
+constexpr double kPassesPerCandidate = 24;// rebuild, centring, dce, widths, schedule, cost
 
 /// A rounding point whose fraction is free: an internal trunc, or a floor placed on an operand
 /// of an add, sub or mul (slot 0 or 1), which starts as nothing (at the operand's fraction).
@@ -52,6 +60,8 @@ public:
   Allocator(const Module& m, const std::vector<double>& targets, int portA, int portB)
       : m_(m), targets_(targets), portA_(portA), portB_(portB) {}
 
+  bool budgetReached() const { return budgetReached_; }
+
   Module run(AllocationInfo* info) {
     findKnobs();
     Module atG = centerRounding(m_);
@@ -66,8 +76,9 @@ public:
     if (Module start = retype(fracs);
         !within(errorAnalysis(start).outputBound) || !roundsEveryOutput(start))
       return atG;
-    descend(fracs, [](const Module& c) { return errorAnalysis(c).outputBound; });
-    descend(fracs, [](const Module& c) { return subdividedBound(c); });
+    descend(fracs, 1, [](const Module& c) { return errorAnalysis(c).outputBound; });
+    descend(fracs, kSubdivisionBoxes,
+            [](const Module& c) { return subdividedBound(c, kSubdivisionBoxes); });
     Module out = retype(fracs);
     if (!within(subdividedBound(out)) || !roundsEveryOutput(out) || cost(out, false) >= costAtG)
       return atG;
@@ -82,8 +93,10 @@ private:
   // Lowers one rounding by one bit at a time: the one saving the most bits per unit of bound
   // it adds, while every output stays within target. Lazily: a score stays as last measured
   // until its rounding is the best candidate again (lowering one rounding rarely makes another
-  // better), and all are measured afresh before giving up.
-  template <typename Bound> void descend(std::vector<int>& fracs, Bound&& boundOf) {
+  // better), and all are measured afresh before giving up. `analyses`: how many error analyses
+  // one call of boundOf runs (for the work budget).
+  template <typename Bound>
+  void descend(std::vector<int>& fracs, int analyses, Bound&& boundOf) {
     struct Step {
       double score = 0;
       long cost = 0;
@@ -92,9 +105,15 @@ private:
     Module base = retype(fracs);
     double used = worstRatio(boundOf(base));
     long current = cost(base, true);
+    double work = 0;
+    auto spent = [&] {
+      budgetReached_ = budgetReached_ || work > kWorkPerDescent;
+      return work > kWorkPerDescent;
+    };
     auto measure = [&](size_t k) {
       Step s;
-      if (fracs[k] <= kLowestFrac) return s;
+      if (fracs[k] <= kLowestFrac || spent()) return s;
+      work += static_cast<double>(m_.size()) * (kPassesPerCandidate + analyses);
       --fracs[k];
       Module c = retype(fracs);
       ++fracs[k];
@@ -117,8 +136,8 @@ private:
       size_t best = 0;
       for (size_t k = 1; k < steps.size(); ++k)
         if (steps[k].score > steps[best].score) best = k;
-      if (steps[best].score <= 0) {
-        if (fresh) return;
+      if (steps[best].score <= 0 || spent()) {
+        if (fresh || spent()) return;
         refresh();
         fresh = true;
         continue;
@@ -253,13 +272,17 @@ private:
   std::vector<double> targets_;
   int portA_, portB_;
   std::vector<Knob> knobs_;
+  bool budgetReached_ = false;
 };
 
 } // namespace
 
 Module allocatePrecision(const Module& m, const std::vector<double>& targets, int portA, int portB,
                          AllocationInfo* info) {
-  return Allocator(m, targets, portA, portB).run(info);
+  Allocator allocator(m, targets, portA, portB);
+  Module out = allocator.run(info);
+  if (info) info->workBudgetReached = allocator.budgetReached();
+  return out;
 }
 
 } // namespace shiftlaw::passes

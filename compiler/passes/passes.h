@@ -111,6 +111,7 @@ ir::Module centerRounding(const ir::Module& m);
 struct AllocationInfo {
   long bitsBefore = 0, bitsAfter = 0; ///< the datapath-bit measure at G, and as allocated
   int roundings = 0;                  ///< the rounding points whose fractions were free
+  bool workBudgetReached = false;     ///< a descent stopped at its work budget (large laws)
 };
 ir::Module allocatePrecision(const ir::Module& m, const std::vector<double>& targets, int portA,
                              int portB, AllocationInfo* info = nullptr);
