@@ -33,14 +33,14 @@ namespace {
 constexpr int kHeadroom = 2; // bits above G a rounding may start from
 constexpr int kLowestFrac = -24;
 constexpr int kSubdivisionBoxes = 512; // as compile's reported bound
-constexpr long kBitsPerDsp = 64; // a DSP saved is worth this many fabric bits
+constexpr long kBitsPerDsp = 64;       // a DSP saved is worth this many fabric bits
 // Each descent may spend this much work, counted in ops analysed (a candidate costs its size
 // times the analyses its bound runs, plus a few passes' worth for rebuilding and scheduling):
 // a few tenths of a second. Small laws finish well within it; on a law of hundreds of ops
 // the descent stops early, with every step taken already proven within target. A count, not
 // a clock, so the same law gives the same design on any machine.
 constexpr double kWorkPerDescent = 3e6;
-constexpr double kPassesPerCandidate = 24;// rebuild, centring, dce, widths, schedule, cost
+constexpr double kPassesPerCandidate = 24; // rebuild, centring, dce, widths, schedule, cost
 
 /// A rounding point whose fraction is free: an internal trunc, or a floor placed on an operand
 /// of an add, sub or mul (slot 0 or 1), which starts as nothing (at the operand's fraction).
@@ -95,8 +95,7 @@ private:
   // until its rounding is the best candidate again (lowering one rounding rarely makes another
   // better), and all are measured afresh before giving up. `analyses`: how many error analyses
   // one call of boundOf runs (for the work budget).
-  template <typename Bound>
-  void descend(std::vector<int>& fracs, int analyses, Bound&& boundOf) {
+  template <typename Bound> void descend(std::vector<int>& fracs, int analyses, Bound&& boundOf) {
     struct Step {
       double score = 0;
       long cost = 0;
