@@ -25,10 +25,35 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// An integer range per input: a sub-box where the compiler's bound is largest.
+using CodeBox = std::vector<std::pair<int64_t, int64_t>>;
+
+/// The worst sub-boxes of the compiler's subdivision (report.json error_bound_boxes), as input
+/// codes; none from a design compiled without them.
+std::vector<CodeBox> worstBoxes(const nlohmann::json& report, const runtime::Tape& t) {
+  std::vector<CodeBox> boxes;
+  for (const auto& b : report.value("error_bound_boxes", nlohmann::json::array())) {
+    CodeBox box;
+    for (const auto& p : t.inputs) {
+      int64_t lo = p.qlo, hi = p.qhi;
+      if (b.contains("inputs") && b["inputs"].contains(p.name)) {
+        const auto& r = b["inputs"][p.name];
+        lo = std::max(lo, static_cast<int64_t>(std::ceil(std::ldexp(r[0].get<double>(), p.frac))));
+        hi = std::min(hi, static_cast<int64_t>(std::floor(std::ldexp(r[1].get<double>(), p.frac))));
+      }
+      if (lo > hi) break;
+      box.push_back({lo, hi});
+    }
+    if (box.size() == t.inputs.size()) boxes.push_back(std::move(box));
+  }
+  return boxes;
+}
+
 /// Corners of the box (all of them up to 2^12, else the first 4096 in Gray order), then
-/// random integers, each input uniform over its representable range.
+/// random integers: half uniform over each input's representable range, half (when the
+/// compiler named them) uniform within the sub-boxes where its bound is largest, in turn.
 std::vector<int64_t> makeVectors(const runtime::Tape& t, uint64_t random, uint64_t seed,
-                                 uint64_t& corners) {
+                                 const std::vector<CodeBox>& boxes, uint64_t& corners) {
   size_t n = t.inputs.size();
   std::vector<int64_t> v;
   uint64_t numCorners = n >= 12 ? 4096 : (uint64_t(1) << n);
@@ -39,11 +64,14 @@ std::vector<int64_t> makeVectors(const runtime::Tape& t, uint64_t random, uint64
   }
   corners = numCorners;
   std::mt19937_64 rng(seed);
-  for (uint64_t k = 0; k < random; ++k)
+  for (uint64_t k = 0; k < random; ++k) {
+    const CodeBox* box = boxes.empty() || k % 2 == 0 ? nullptr : &boxes[(k / 2) % boxes.size()];
     for (size_t i = 0; i < n; ++i) {
-      std::uniform_int_distribution<int64_t> d(t.inputs[i].qlo, t.inputs[i].qhi);
+      std::uniform_int_distribution<int64_t> d(box ? (*box)[i].first : t.inputs[i].qlo,
+                                               box ? (*box)[i].second : t.inputs[i].qhi);
       v.push_back(d(rng));
     }
+  }
   return v;
 }
 
@@ -179,7 +207,8 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
     return errors;
   };
 
-  std::vector<int64_t> vectors = makeVectors(tape, o.vectors, o.seed, result.corners);
+  std::vector<int64_t> vectors =
+      makeVectors(tape, o.vectors, o.seed, worstBoxes(report, tape), result.corners);
   std::optional<std::string> raw = simulate(vectors);
   if (!raw) return result;
   std::optional<std::vector<double>> errors = check(vectors, *raw);

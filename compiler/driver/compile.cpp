@@ -390,7 +390,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   ir::Module m = passes::runPasses(table, passes::Phase::Lower, {}, passOptions, stats, watch);
   // The proof is taken here: the Phase::Finish passes are bit-exact (registry), so the bound
   // holds for the final module too.
-  std::vector<double> bound = passes::subdividedBound(m);
+  std::vector<passes::BoundBox> worstBoxes;
+  std::vector<double> bound = passes::subdividedBound(m, 512, &worstBoxes);
   d.errorBound = *std::max_element(bound.begin(), bound.end());
   m = passes::runPasses(table, passes::Phase::Finish, std::move(m), passOptions, stats, watch);
   d.latency = stats.latency;
@@ -431,7 +432,8 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                  o.perNodePrecision,
                  stats.allocation,
                  stats.delayBits,
-                 stats.asapDelayBits};
+                 stats.asapDelayBits,
+                 &worstBoxes};
   d.report = reportJson(r);
   // Tables beyond the part's block RAM would not place: say so while the law is at hand.
   int blocks = 0;

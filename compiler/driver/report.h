@@ -30,6 +30,7 @@ struct ReportInputs {
   bool perNodePrecision = false;                      ///< allocate-precision ran
   passes::AllocationInfo allocation;                  ///< its datapath bits at G and as allocated
   long delayBits = 0, asapDelayBits = 0;              ///< pipeline: delay-register bits, and ASAP's
+  const std::vector<passes::BoundBox>* worstBoxes = nullptr; ///< the bound's largest sub-boxes
 };
 
 /// report.json's document (written with dump(2)).

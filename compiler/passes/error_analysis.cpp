@@ -11,75 +11,41 @@
 //     L = sup |f'|; the lookups and lowbits inside the implementation carry no error of their own
 //   sat on an output: E = hull(E(a), 0) + [-(hi - qhi), qlo - lo]   (clamping is monotone
 //     and 1-Lipschitz; qlo/qhi are the representable bounds, lo/hi the declared ones),
-//     intersected with [qlo - hi, qhi - lo] (both sides lie in their ranges)
+//     intersected with [qlo - hi, qhi - lo] (both sides lie in their ranges); and where
+//     X(a) and X(a) + E(a) lie wholly beyond one bound, both clamp: E = that bound's gap
 // Double operations round outward only when inexact (TwoSum / FMA residuals), so exact
 // designs prove exactly 0.
+//
+// Alongside E, an affine form A(v) (affine_error.h) tracks which floors an error came from: a
+// floor without offset of d < width bits is minus the low d bits of its source's integer, one
+// 0/1 symbol per bit shared by every floor of that source (and its shifts); any other floor
+// gets a symbol of its own. Products multiply the forms by the other operand's X, and E(a)E(b)
+// joins the remainder. E(v) is the intersection of the interval rule and A(v)'s range: both
+// enclose fixed(v) - exact(v), and A sees errors cancel that intervals can only add.
 #include "compiler/law/functions.h"
+#include "compiler/passes/affine_error.h"
+#include "compiler/passes/interval.h"
 #include "compiler/passes/passes.h"
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace shiftlaw::passes {
 
 using namespace ir;
+using namespace interval;
 
 namespace {
 
-double down(double x) {
-  return std::nextafter(x, -INFINITY);
-}
-double up(double x) {
-  return std::nextafter(x, INFINITY);
-}
+constexpr size_t kMaxAffineTerms = 16; // the smaller join the remainder (more bought nothing)
 
-// A rounded result and the sign of its rounding error, from error-free transformations
-// (TwoSum, and FMA for products): outward rounding steps only where the double operation was
-// inexact, so an exact design's bound is exactly 0 (not a denormal) and no bound is looser
-// than the arithmetic requires.
-struct Rounded {
-  double value;
-  double error; ///< exact result - value; NaN when unknown (overflow)
-};
-Rounded sum(double a, double b) {
-  double s = a + b, bb = s - a;
-  return {s, (a - (s - bb)) + (b - bb)};
-}
-Rounded product(double a, double b) {
-  double p = a * b;
-  return {p, std::fma(a, b, -p)};
-}
-double lower(Rounded r) {
-  return r.error >= 0 ? r.value : down(r.value);
-}
-double upper(Rounded r) {
-  return r.error <= 0 ? r.value : up(r.value);
-}
-
-RealInterval add(RealInterval a, RealInterval b) {
-  return {lower(sum(a.lo, b.lo)), upper(sum(a.hi, b.hi))};
-}
-RealInterval neg(RealInterval a) {
-  return {-a.hi, -a.lo};
-}
-RealInterval mul(RealInterval a, RealInterval b) {
-  Rounded c[4] = {product(a.lo, b.lo), product(a.lo, b.hi), product(a.hi, b.lo),
-                  product(a.hi, b.hi)};
-  double lo = INFINITY, hi = -INFINITY;
-  for (const Rounded& r : c)
-    lo = std::min(lo, lower(r)), hi = std::max(hi, upper(r));
-  return {lo, hi};
-}
-RealInterval square(RealInterval a) {
-  Rounded lo2 = product(a.lo, a.lo), hi2 = product(a.hi, a.hi);
-  double lo = (a.lo <= 0 && a.hi >= 0) ? 0 : std::min(lower(lo2), lower(hi2));
-  return {lo, std::max(upper(lo2), upper(hi2))};
-}
-RealInterval scale(RealInterval a, double c) {
-  return mul(a, {c, c});
-}
-RealInterval hullZero(RealInterval a) {
-  return {std::min(a.lo, 0.0), std::max(a.hi, 0.0)};
+/// The value whose integer a trunc of `v` floors: shifts only move the binary point and
+/// registers only delay, so x2 >> 5 and x2 >> 2 both floor bits of x2.
+ValueId bitSource(const Module& m, ValueId v) {
+  while (m.op(v).kind == OpKind::Shift || m.op(v).kind == OpKind::Reg)
+    v = m.op(v).a;
+  return v;
 }
 
 } // namespace
@@ -94,9 +60,15 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
     if (op.kind == OpKind::Output) feedsOutput[op.a.index] = static_cast<int>(op.imm0);
   auto& X = info.exact;
   auto& E = info.error;
+  std::vector<AffineError> A(m.size());
+  std::map<std::pair<uint32_t, int>, uint32_t> symbols; // (value, bit or -1: a floor's own)
+  auto symbol = [&](uint32_t value, int bit) {
+    return symbols.try_emplace({value, bit}, static_cast<uint32_t>(symbols.size())).first->second;
+  };
   for (uint32_t i = 0; i < m.size(); ++i) {
     const Op& op = m.ops[i];
     double ulpA = op.a.valid() ? std::ldexp(1.0, -m.op(op.a).type.frac) : 0;
+    bool affine = true; // A[i] is a form of its own, to meet E[i] with
     switch (op.kind) {
     case OpKind::Input: {
       const FixFormat& f = m.inputs[static_cast<size_t>(op.imm0)].format;
@@ -114,14 +86,17 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
     case OpKind::Add:
       X[i] = add(X[op.a.index], X[op.b.index]);
       E[i] = add(E[op.a.index], E[op.b.index]);
+      A[i] = A[op.a.index] + A[op.b.index];
       break;
     case OpKind::Sub:
       X[i] = add(X[op.a.index], neg(X[op.b.index]));
       E[i] = add(E[op.a.index], neg(E[op.b.index]));
+      A[i] = A[op.a.index] + -A[op.b.index];
       break;
     case OpKind::Neg:
       X[i] = neg(X[op.a.index]);
       E[i] = neg(E[op.a.index]);
+      A[i] = -A[op.a.index];
       break;
     case OpKind::CSign: {
       // With an exact select both sides negate alike: E(a) or -E(a). An inexact select may pick
@@ -131,6 +106,7 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
       double e = std::max(-ea.lo, ea.hi);
       if (es.lo != 0 || es.hi != 0) e = upper(sum(e, 2 * std::max(-xa.lo, xa.hi))); // *2 is exact
       E[i] = {-e, e};
+      affine = false;
       break;
     }
     case OpKind::Mul: {
@@ -138,10 +114,12 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
       if (op.a == op.b) {
         X[i] = square(xa);
         E[i] = add(scale(mul(xa, ea), 2), square(ea));
+        A[i] = A[op.a.index] * scale(xa, 2) + AffineError::constant(square(ea));
       } else {
         RealInterval xb = X[op.b.index], eb = E[op.b.index];
         X[i] = mul(xa, xb);
         E[i] = add(add(mul(xa, eb), mul(xb, ea)), mul(ea, eb));
+        A[i] = A[op.b.index] * xa + A[op.a.index] * xb + AffineError::constant(mul(ea, eb));
       }
       break;
     }
@@ -149,12 +127,14 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
       double c = std::ldexp(static_cast<double>(op.imm0), static_cast<int>(op.imm1));
       X[i] = scale(X[op.a.index], c);
       E[i] = scale(E[op.a.index], c);
+      A[i] = A[op.a.index] * RealInterval{c, c};
       break;
     }
     case OpKind::Shift: {
       double c = std::ldexp(1.0, static_cast<int>(op.imm0));
       X[i] = scale(X[op.a.index], c);
       E[i] = scale(E[op.a.index], c);
+      A[i] = A[op.a.index] * RealInterval{c, c};
       break;
     }
     case OpKind::Trunc: {
@@ -168,6 +148,26 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
       else if (op.imm1 != 0)
         delta = {lower(product(k, ulpA)), upper(product(k, ulpA))};
       E[i] = add(E[op.a.index], delta);
+      // Without an offset the floor drops the low d bits of its source's integer: a symbol for
+      // each, shared with every other floor of that source. An offset floors a + k instead,
+      // whose bits are not the source's: that floor (and one reaching past the sign bit) gets a
+      // symbol of its own.
+      AffineError drop;
+      ValueId source = bitSource(m, op.a);
+      if (d > 0 && op.imm1 == 0 && d < m.op(source).type.width) {
+        for (int bit = 0; bit < d; ++bit)
+          drop.terms.push_back({symbol(source.index, bit),
+                                {-std::ldexp(ulpA, bit), -std::ldexp(ulpA, bit)}});
+        std::sort(drop.terms.begin(), drop.terms.end(),
+                  [](const auto& x, const auto& y) { return x.symbol < y.symbol; });
+      } else if (d > 0) {
+        double width = lower(sum(delta.lo, -delta.hi));
+        drop.terms.push_back({symbol(i, -1), {width, width}});
+        drop.rest = {delta.hi, delta.hi};
+      } else {
+        drop.rest = delta;
+      }
+      A[i] = A[op.a.index] + drop;
       break;
     }
     case OpKind::Sat: {
@@ -183,7 +183,9 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
       }
       if (feedsOutput[i] < 0) {
         E[i] = E[op.a.index];
+        A[i] = A[op.a.index];
       } else {
+        affine = false;
         const Port& p = m.outputs[static_cast<size_t>(feedsOutput[i])];
         // The representable bounds sit inside the declared ones by less than one ulp.
         double gapHi = toDoubleUp(p.qhi - mpq_class(qhi));
@@ -194,6 +196,13 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
         RealInterval reach{toDoubleDown(mpq_class(qlo) - p.qhi),
                            toDoubleUp(mpq_class(qhi) - p.qlo)};
         E[i] = {std::max(E[i].lo, reach.lo), std::min(E[i].hi, reach.hi)};
+        // Where the exact value and the fixed one both lie beyond a bound, both clamp to it:
+        // the error is the gap between the representable bound and the declared one.
+        RealInterval ea = E[op.a.index];
+        if (mpq_class(xa.lo) >= p.qhi && lower(sum(xa.lo, ea.lo)) >= qhi)
+          E[i] = {-gapHi, 0};
+        else if (mpq_class(xa.hi) <= p.qlo && upper(sum(xa.hi, ea.hi)) <= qlo)
+          E[i] = {0, gapLo};
         X[i] = {std::max(X[i].lo, toDoubleDown(p.qlo)), std::min(X[i].hi, toDoubleUp(p.qhi))};
       }
       break;
@@ -201,6 +210,7 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
     case OpKind::Reg:
       X[i] = X[op.a.index];
       E[i] = E[op.a.index];
+      A[i] = A[op.a.index];
       break;
     case OpKind::Lookup: {
       // Inside a function's implementation: exact integer maps, judged as a whole at its approx.
@@ -226,58 +236,107 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
       double carried = upper(product(maxFirstDerivative(f), std::max(-ea.lo, ea.hi)));
       double total = upper(sum(own, carried));
       E[i] = {-total, total};
+      affine = false;
       break;
     }
     case OpKind::Output: {
       RealInterval e = E[op.a.index];
       info.outputBound[static_cast<size_t>(op.imm0)] = std::max(std::fabs(e.lo), std::fabs(e.hi));
+      affine = false;
       break;
     }
     }
+    if (affine) {
+      A[i].truncateTo(kMaxAffineTerms);
+      E[i] = meet(E[i], A[i].range());
+    }
+    else
+      A[i] = AffineError::constant(E[i]);
   }
   return info;
 }
 
-std::vector<double> subdividedBound(const Module& m, int maxBoxes) {
+std::vector<double> subdividedBound(const Module& m, int maxBoxes, std::vector<BoundBox>* worst,
+                                    size_t keep) {
   // The saturated ranges of the inputs, as the analysis sees them.
   size_t n = m.inputs.size();
-  std::vector<RealInterval> whole(n);
-  std::vector<bool> saturated(n, false);
+  std::vector<RealInterval> whole(n, RealInterval{-INFINITY, INFINITY});
+  std::vector<size_t> dims; // the inputs the law reads
   for (const Op& op : m.ops)
     if (op.kind == OpKind::Sat && m.op(op.a).kind == OpKind::Input) {
       size_t k = static_cast<size_t>(m.op(op.a).imm0);
       double scale = std::ldexp(1.0, -op.type.frac);
       whole[k] = {static_cast<double>(op.imm0) * scale, static_cast<double>(op.imm1) * scale};
-      saturated[k] = true;
+      dims.push_back(k);
     }
-  std::vector<double> bound = errorAnalysis(m).outputBound;
-  std::vector<size_t> dims; // the inputs the law reads
-  for (size_t k = 0; k < n; ++k)
-    if (saturated[k]) dims.push_back(k);
-  int per = 1;
-  while (!dims.empty() && std::pow(per + 1, static_cast<double>(dims.size())) <= maxBoxes)
-    ++per;
-  if (per < 2) return bound;
-  std::fill(bound.begin(), bound.end(), 0.0);
-  // Sub-boxes overlap at their edges (outward-rounded cuts), so every value is covered.
-  std::vector<int> at(n, 0);
-  std::vector<RealInterval> box(n, RealInterval{-INFINITY, INFINITY});
-  for (bool more = true; more;) {
-    for (size_t k : dims) {
-      double w = (whole[k].hi - whole[k].lo) / per;
-      box[k] = {at[k] == 0 ? whole[k].lo : down(whole[k].lo + w * at[k]),
-                at[k] == per - 1 ? whole[k].hi : up(whole[k].lo + w * (at[k] + 1))};
-    }
-    std::vector<double> b = errorAnalysis(m, &box).outputBound;
+  std::vector<double> root = errorAnalysis(m).outputBound;
+  if (worst) *worst = {{whole, root}};
+  if (dims.empty() || maxBoxes < 2) return root;
+  // Branch and bound: the box whose bound is largest (relative to the whole box's, over the
+  // outputs) is halved across its widest input, until maxBoxes analyses are spent. Boxes
+  // where the bound is small are left whole; boxes around the worst inputs get fine.
+  struct Box {
+    std::vector<RealInterval> ranges;
+    std::vector<double> bound;
+    double score = 0;
+  };
+  auto scoreOf = [&](const std::vector<double>& bound) {
+    double s = 0;
     for (size_t o = 0; o < bound.size(); ++o)
-      bound[o] = std::max(bound[o], b[o]);
-    more = false;
-    for (size_t d = 0; d < dims.size() && !more; ++d) {
-      if (++at[dims[d]] < per)
-        more = true;
-      else
-        at[dims[d]] = 0;
+      if (root[o] > 0) s = std::max(s, bound[o] / root[o]);
+    return s;
+  };
+  std::vector<Box> boxes{{whole, root, scoreOf(root)}};
+  auto byScore = [&](size_t a, size_t b) {
+    return boxes[a].score != boxes[b].score ? boxes[a].score < boxes[b].score : a > b;
+  };
+  std::vector<size_t> heap{0};
+  for (int analyses = 1; analyses + 2 <= maxBoxes && !heap.empty();) {
+    std::pop_heap(heap.begin(), heap.end(), byScore);
+    size_t top = heap.back();
+    heap.pop_back();
+    if (boxes[top].score <= 0) {
+      heap.push_back(top); // nothing left to tighten
+      break;
     }
+    size_t widest = dims[0];
+    double widestShare = -1;
+    for (size_t k : dims) {
+      const RealInterval& r = boxes[top].ranges[k];
+      double share = (r.hi - r.lo) / (whole[k].hi - whole[k].lo);
+      if (share > widestShare) widest = k, widestShare = share;
+    }
+    const RealInterval cut = boxes[top].ranges[widest];
+    double mid = cut.lo + (cut.hi - cut.lo) / 2;
+    if (!(mid > cut.lo && mid < cut.hi)) {
+      heap.push_back(top); // a single point: nothing to halve
+      std::push_heap(heap.begin(), heap.end(), byScore);
+      break;
+    }
+    // The halves overlap at the cut (outward-rounded), so every value is covered.
+    for (RealInterval half : {RealInterval{cut.lo, up(mid)}, RealInterval{down(mid), cut.hi}}) {
+      Box child{boxes[top].ranges, {}, 0};
+      child.ranges[widest] = half;
+      child.bound = errorAnalysis(m, &child.ranges).outputBound;
+      // A half is a subset: its bound may be taken no looser than its parent's.
+      for (size_t o = 0; o < child.bound.size(); ++o)
+        child.bound[o] = std::min(child.bound[o], boxes[top].bound[o]);
+      child.score = scoreOf(child.bound);
+      boxes.push_back(std::move(child));
+      heap.push_back(boxes.size() - 1);
+      std::push_heap(heap.begin(), heap.end(), byScore);
+      ++analyses;
+    }
+  }
+  std::vector<double> bound(root.size(), 0.0);
+  for (size_t b : heap)
+    for (size_t o = 0; o < bound.size(); ++o)
+      bound[o] = std::max(bound[o], boxes[b].bound[o]);
+  if (worst) {
+    std::sort(heap.begin(), heap.end(), [&](size_t a, size_t b) { return byScore(b, a); });
+    worst->clear();
+    for (size_t k = 0; k < std::min(keep, heap.size()); ++k)
+      worst->push_back({boxes[heap[k]].ranges, boxes[heap[k]].bound});
   }
   return bound;
 }

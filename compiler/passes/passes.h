@@ -94,11 +94,19 @@ struct ErrorInfo {
 /// saturated to their ranges, lie in the box.
 ErrorInfo errorAnalysis(const ir::Module& m, const std::vector<RealInterval>* box = nullptr);
 
-/// The error bound of each output by subdivision: the input box cut into sub-boxes, the
-/// analysis run on each, the largest bound kept. Sound (every saturated input lies in some
-/// sub-box) and tighter, as each sub-box's ranges are narrower: the interval analysis's
-/// products X(a) E(b) see less of what a could be. At most `maxBoxes` sub-boxes.
-std::vector<double> subdividedBound(const ir::Module& m, int maxBoxes = 512);
+/// The error bound of each output by subdivision: branch and bound, halving the sub-box with
+/// the largest bound across its widest input, the largest bound over the sub-boxes kept.
+/// Sound (every saturated input lies in some sub-box) and tighter, as each sub-box's ranges
+/// are narrower: the products X(a) E(b) see less of what a could be, and boxes where the output
+/// saturates prove only the gap. At most `maxBoxes` analyses.
+struct BoundBox {
+  std::vector<RealInterval> ranges; ///< one per law input (inputs the law ignores: unbounded)
+  std::vector<double> bound;        ///< each output's bound over this sub-box
+};
+/// `worst`: the sub-boxes with the largest bounds, largest first (at most `keep`), where a
+/// search for the worst input should look.
+std::vector<double> subdividedBound(const ir::Module& m, int maxBoxes = 512,
+                                    std::vector<BoundBox>* worst = nullptr, size_t keep = 8);
 
 /// center-rounding: picks the offset of each output's final trunc so that the accumulated
 /// one-sided floor errors are centred on zero (halving the bound at the cost of one constant).
