@@ -32,6 +32,10 @@ const std::vector<std::string>& passNames() {
 
 namespace {
 
+/// The reported bound's subdivision: finer than the 512 analyses the search for G and the
+/// allocation judge candidates by, since it runs once (a tenth of a second on the thesis law).
+constexpr int kProofAnalyses = 8192;
+
 /// The module name from the law file's name: a keyword (wire.law) becomes wire_law.
 std::string defaultTop(const std::string& path) {
   std::string stem = std::filesystem::path(path).stem().string();
@@ -391,7 +395,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   // The proof is taken here: the Phase::Finish passes are bit-exact (registry), so the bound
   // holds for the final module too.
   std::vector<passes::BoundBox> worstBoxes;
-  std::vector<double> bound = passes::subdividedBound(m, 512, &worstBoxes);
+  std::vector<double> bound = passes::subdividedBound(m, kProofAnalyses, &worstBoxes);
   d.errorBound = *std::max_element(bound.begin(), bound.end());
   m = passes::runPasses(table, passes::Phase::Finish, std::move(m), passOptions, stats, watch);
   d.latency = stats.latency;

@@ -35,12 +35,14 @@ constexpr int kLowestFrac = -24;
 constexpr int kSubdivisionBoxes = 512; // as compile's reported bound
 constexpr long kBitsPerDsp = 64;       // a DSP saved is worth this many fabric bits
 // Each descent may spend this much work, counted in ops analysed (a candidate costs its size
-// times the analyses its bound runs, plus a few passes' worth for rebuilding and scheduling):
-// a few tenths of a second. Small laws finish well within it; on a law of hundreds of ops
-// the descent stops early, with every step taken already proven within target. A count, not
-// a clock, so the same law gives the same design on any machine.
-constexpr double kWorkPerDescent = 3e6;
-constexpr double kPassesPerCandidate = 24; // rebuild, centring, dce, widths, schedule, cost
+// times the analyses its bound runs, plus the passes that rebuild and schedule it, whose cost
+// per op grows with the module): about a tenth of a second. The examples finish within it; on
+// a law of hundreds of ops the descent stops early, with every step taken already proven
+// within target. A count, not a clock, so the same law gives the same design on any machine.
+constexpr double kWorkPerDescent = 12e6;
+double passesPerCandidate(size_t ops) {
+  return 24 * (1 + static_cast<double>(ops) / 128); // rebuild, centring, widths, schedule
+}
 
 /// A rounding point whose fraction is free: an internal trunc, or a floor placed on an operand
 /// of an add, sub or mul (slot 0 or 1), which starts as nothing (at the operand's fraction).
@@ -77,7 +79,7 @@ public:
         !within(errorAnalysis(start).outputBound) || !roundsEveryOutput(start))
       return atG;
     descend(fracs, 1, [](const Module& c) { return errorAnalysis(c).outputBound; });
-    descend(fracs, kSubdivisionBoxes,
+    descend(fracs, subdivisionAnalyses(m_, kSubdivisionBoxes),
             [](const Module& c) { return subdividedBound(c, kSubdivisionBoxes); });
     Module out = retype(fracs);
     if (!within(subdividedBound(out)) || !roundsEveryOutput(out) || cost(out, false) >= costAtG)
@@ -105,14 +107,21 @@ private:
     double used = worstRatio(boundOf(base));
     long current = cost(base, true);
     double work = 0;
+    const double perCandidate =
+        static_cast<double>(m_.size()) * (passesPerCandidate(m_.size()) + analyses);
     auto spent = [&] {
       budgetReached_ = budgetReached_ || work > kWorkPerDescent;
       return work > kWorkPerDescent;
     };
+    // A descent that cannot score every rounding once could not choose among them.
+    if (perCandidate * static_cast<double>(knobs_.size()) > kWorkPerDescent) {
+      budgetReached_ = true;
+      return;
+    }
     auto measure = [&](size_t k) {
       Step s;
       if (fracs[k] <= kLowestFrac || spent()) return s;
-      work += static_cast<double>(m_.size()) * (kPassesPerCandidate + analyses);
+      work += perCandidate;
       --fracs[k];
       Module c = retype(fracs);
       ++fracs[k];

@@ -256,6 +256,14 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
   return info;
 }
 
+int subdivisionAnalyses(const Module& m, int maxBoxes) {
+  // As many ops analysed as maxBoxes analyses of a 128-op module.
+  size_t opsAnalysed = 128 * static_cast<size_t>(std::max(maxBoxes, 0));
+  size_t share = opsAnalysed / std::max<size_t>(m.size(), 1);
+  return static_cast<int>(std::min<size_t>(static_cast<size_t>(std::max(maxBoxes, 0)),
+                                           std::max<size_t>(share, 32)));
+}
+
 std::vector<double> subdividedBound(const Module& m, int maxBoxes, std::vector<BoundBox>* worst,
                                     size_t keep) {
   // The saturated ranges of the inputs, as the analysis sees them.
@@ -271,6 +279,7 @@ std::vector<double> subdividedBound(const Module& m, int maxBoxes, std::vector<B
     }
   std::vector<double> root = errorAnalysis(m).outputBound;
   if (worst) *worst = {{whole, root}};
+  maxBoxes = subdivisionAnalyses(m, maxBoxes);
   if (dims.empty() || maxBoxes < 2) return root;
   // Branch and bound: the box whose bound is largest (relative to the whole box's, over the
   // outputs) is halved across its widest input, until maxBoxes analyses are spent. Boxes
