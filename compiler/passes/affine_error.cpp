@@ -3,15 +3,51 @@
 #include "compiler/passes/interval.h"
 
 #include <algorithm>
+#include <array>
 
 namespace shiftlaw::passes {
 
 using namespace interval;
 
-RealInterval AffineError::range() const {
+RealInterval AffineError::range(const SymbolBits* bits) const {
   RealInterval r = rest;
-  for (const Term& t : terms)
+  // The low bits of a value with known patterns, by value (a few; more are taken as free):
+  // their coefficients, summed below over each pattern the value's bits can take.
+  struct Group {
+    uint32_t value;
+    std::array<RealInterval, SymbolBits::kPatternBits> coeffs;
+  };
+  std::array<Group, 4> groups;
+  size_t numGroups = 0;
+  for (const Term& t : terms) {
+    if (bits && t.symbol < bits->of.size() && bits->of[t.symbol].patterned) {
+      const SymbolBits::Bit& b = bits->of[t.symbol];
+      size_t g = 0;
+      while (g < numGroups && groups[g].value != b.value)
+        ++g;
+      if (g == numGroups && numGroups < groups.size()) {
+        groups[g].value = b.value;
+        groups[g].coeffs.fill({0, 0});
+        ++numGroups;
+      }
+      if (g < numGroups) {
+        RealInterval& c = groups[g].coeffs[static_cast<size_t>(b.bit)];
+        c = add(c, t.coeff);
+        continue;
+      }
+    }
     r = add(r, hullZero(t.coeff)); // g b with b in [0, 1]
+  }
+  for (size_t g = 0; g < numGroups; ++g) {
+    RealInterval reach{INFINITY, -INFINITY};
+    for (uint32_t pattern : *bits->patterns.at(groups[g].value)) {
+      RealInterval sum{0, 0};
+      for (int b = 0; b < SymbolBits::kPatternBits; ++b)
+        if (pattern >> b & 1) sum = add(sum, groups[g].coeffs[static_cast<size_t>(b)]);
+      reach = {std::min(reach.lo, sum.lo), std::max(reach.hi, sum.hi)};
+    }
+    r = add(r, reach);
+  }
   return r;
 }
 

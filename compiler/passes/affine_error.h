@@ -12,9 +12,26 @@
 #include "compiler/passes/passes.h"
 
 #include <cstdint>
+#include <map>
 #include <vector>
 
 namespace shiftlaw::passes {
+
+/// What range() may know of the symbols: which are bits of one value, and which patterns that
+/// value's low bits can take. A square's can take few: v^2 mod 8 is 0, 1 or 4, so of the two
+/// floors of x^2 >> 1 and x^2 << 3 that would drop bits 0..2 and 0..1, not every error the
+/// bits allow is one a square has.
+struct SymbolBits {
+  static constexpr int kPatternBits = 8;
+  struct Bit {
+    uint32_t value;
+    int bit;        ///< < 0: the symbol is no bit of a value
+    bool patterned; ///< a bit below kPatternBits of a value in `patterns`
+  };
+  std::vector<Bit> of; ///< by symbol
+  /// value -> the patterns its low kPatternBits bits can take
+  std::map<uint32_t, const std::vector<uint32_t>*> patterns;
+};
 
 struct AffineError {
   struct Term {
@@ -25,8 +42,9 @@ struct AffineError {
   RealInterval rest{0, 0};
 
   static AffineError constant(RealInterval r) { return {{}, r}; }
-  /// The values the form can take with each symbol anywhere in [0, 1] (outward rounded).
-  RealInterval range() const;
+  /// The values the form can take with each symbol anywhere in [0, 1] (outward rounded), and
+  /// the bits of a value in `bits.patterns` only in the patterns listed there.
+  RealInterval range(const SymbolBits* bits = nullptr) const;
   /// Keeps the `most` terms of largest coefficient, the others joining the remainder (sound:
   /// g b lies in hull(g, 0)), so that forms stay short on laws of hundreds of floors.
   void truncateTo(size_t most);

@@ -32,7 +32,7 @@ namespace {
 
 constexpr int kHeadroom = 2; // bits above G a rounding may start from
 constexpr int kLowestFrac = -24;
-constexpr int kSubdivisionBoxes = 512; // as compile's reported bound
+constexpr int kSubdivisionBoxes = 128; // a guide: the final check and the proof use more
 constexpr long kBitsPerDsp = 64;       // a DSP saved is worth this many fabric bits
 // Each descent may spend this much work, counted in ops analysed (a candidate costs its size
 // times the analyses its bound runs, plus the passes that rebuild and schedule it, whose cost
@@ -70,6 +70,11 @@ public:
     long costAtG = cost(atG, false);
     if (info) info->bitsBefore = info->bitsAfter = costAtG;
     if (knobs_.empty()) return atG;
+    // A descent that cannot score every rounding once could not choose among them.
+    if (candidateWork(1) * static_cast<double>(knobs_.size()) > kWorkPerDescent) {
+      budgetReached_ = true;
+      return atG;
+    }
     std::vector<int> fracs(knobs_.size());
     for (size_t k = 0; k < knobs_.size(); ++k)
       fracs[k] = knobs_[k].highest;
@@ -107,8 +112,7 @@ private:
     double used = worstRatio(boundOf(base));
     long current = cost(base, true);
     double work = 0;
-    const double perCandidate =
-        static_cast<double>(m_.size()) * (passesPerCandidate(m_.size()) + analyses);
+    const double perCandidate = candidateWork(analyses);
     auto spent = [&] {
       budgetReached_ = budgetReached_ || work > kWorkPerDescent;
       return work > kWorkPerDescent;
@@ -238,6 +242,10 @@ private:
     return centerRounding(dce(out));
   }
   static constexpr int kNone = std::numeric_limits<int>::min();
+
+  double candidateWork(int analyses) const {
+    return static_cast<double>(m_.size()) * (passesPerCandidate(m_.size()) + analyses);
+  }
 
   bool within(const std::vector<double>& bound) const { return worstRatio(bound) <= 1; }
   // Each output still rounds (its accumulator keeps more fraction bits than the port): that

@@ -17,7 +17,7 @@
 // designs prove exactly 0.
 //
 // Alongside E, an affine form A(v) (affine_error.h) tracks which floors an error came from: a
-// floor without offset of d < width bits is minus the low d bits of its source's integer, one
+// floor without offset of d <= 16 bits is minus the low d bits of its source's integer, one
 // 0/1 symbol per bit shared by every floor of that source (and its shifts); any other floor
 // gets a symbol of its own. Products multiply the forms by the other operand's X, and E(a)E(b)
 // joins the remainder. E(v) is the intersection of the interval rule and A(v)'s range: both
@@ -38,7 +38,23 @@ using namespace interval;
 
 namespace {
 
+constexpr int kMaxBitSymbols = 16;     // a floor of more bits is one symbol
 constexpr size_t kMaxAffineTerms = 16; // the smaller join the remainder (more bought nothing)
+
+/// The patterns of v^2 mod 2^kPatternBits over every integer v.
+const std::vector<uint32_t>& squarePatterns() {
+  static const std::vector<uint32_t> patterns = [] {
+    constexpr uint32_t kModulus = 1u << SymbolBits::kPatternBits;
+    std::vector<char> seen(kModulus, 0);
+    for (uint32_t v = 0; v < kModulus; ++v)
+      seen[v * v % kModulus] = 1;
+    std::vector<uint32_t> p;
+    for (uint32_t r = 0; r < kModulus; ++r)
+      if (seen[r]) p.push_back(r);
+    return p;
+  }();
+  return patterns;
+}
 
 /// The value whose integer a trunc of `v` floors: shifts only move the binary point and
 /// registers only delay, so x2 >> 5 and x2 >> 2 both floor bits of x2.
@@ -58,12 +74,20 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
   std::vector<int> feedsOutput(m.size(), -1);
   for (const auto& op : m.ops)
     if (op.kind == OpKind::Output) feedsOutput[op.a.index] = static_cast<int>(op.imm0);
+  std::vector<char> roundsOutput(m.size(), 0); // what an output's saturation reads
+  for (uint32_t i = 0; i < m.size(); ++i)
+    if (m.ops[i].kind == OpKind::Sat && feedsOutput[i] >= 0) roundsOutput[m.ops[i].a.index] = 1;
   auto& X = info.exact;
   auto& E = info.error;
   std::vector<AffineError> A(m.size());
   std::map<std::pair<uint32_t, int>, uint32_t> symbols; // (value, bit or -1: a floor's own)
+  SymbolBits bits;
   auto symbol = [&](uint32_t value, int bit) {
-    return symbols.try_emplace({value, bit}, static_cast<uint32_t>(symbols.size())).first->second;
+    auto [at, fresh] = symbols.try_emplace({value, bit}, static_cast<uint32_t>(symbols.size()));
+    if (fresh)
+      bits.of.push_back(
+          {value, bit, bit >= 0 && bit < SymbolBits::kPatternBits && bits.patterns.count(value)});
+    return at->second;
   };
   for (uint32_t i = 0; i < m.size(); ++i) {
     const Op& op = m.ops[i];
@@ -115,6 +139,8 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
         X[i] = square(xa);
         E[i] = add(scale(mul(xa, ea), 2), square(ea));
         A[i] = A[op.a.index] * scale(xa, 2) + AffineError::constant(square(ea));
+        // A full square's integer is v^2, whose low bits take few patterns.
+        if (op.type.frac == 2 * m.op(op.a).type.frac) bits.patterns[i] = &squarePatterns();
       } else {
         RealInterval xb = X[op.b.index], eb = E[op.b.index];
         X[i] = mul(xa, xb);
@@ -148,16 +174,16 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
       else if (op.imm1 != 0)
         delta = {lower(product(k, ulpA)), upper(product(k, ulpA))};
       E[i] = add(E[op.a.index], delta);
-      // Without an offset the floor drops the low d bits of its source's integer: a symbol for
-      // each, shared with every other floor of that source. An offset floors a + k instead,
-      // whose bits are not the source's: that floor (and one reaching past the sign bit) gets a
-      // symbol of its own.
+      // Without an offset the floor drops the low d bits of its source's integer (in two's
+      // complement, past the sign bit too): a symbol for each, shared with every other floor
+      // of that source. An offset floors a + k instead, whose bits are not the source's: that
+      // floor (and one of more than kMaxBitSymbols bits) gets a symbol of its own.
       AffineError drop;
       ValueId source = bitSource(m, op.a);
-      if (d > 0 && op.imm1 == 0 && d < m.op(source).type.width) {
+      if (d > 0 && op.imm1 == 0 && d <= kMaxBitSymbols) {
         for (int bit = 0; bit < d; ++bit)
-          drop.terms.push_back({symbol(source.index, bit),
-                                {-std::ldexp(ulpA, bit), -std::ldexp(ulpA, bit)}});
+          drop.terms.push_back(
+              {symbol(source.index, bit), {-std::ldexp(ulpA, bit), -std::ldexp(ulpA, bit)}});
         std::sort(drop.terms.begin(), drop.terms.end(),
                   [](const auto& x, const auto& y) { return x.symbol < y.symbol; });
       } else if (d > 0) {
@@ -248,20 +274,20 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
     }
     if (affine) {
       A[i].truncateTo(kMaxAffineTerms);
-      E[i] = meet(E[i], A[i].range());
-    }
-    else
+      // The bit patterns are worth their cost where the errors have all met: at the output.
+      E[i] = meet(E[i], A[i].range(roundsOutput[i] ? &bits : nullptr));
+    } else
       A[i] = AffineError::constant(E[i]);
   }
   return info;
 }
 
 int subdivisionAnalyses(const Module& m, int maxBoxes) {
-  // As many ops analysed as maxBoxes analyses of a 128-op module.
-  size_t opsAnalysed = 128 * static_cast<size_t>(std::max(maxBoxes, 0));
-  size_t share = opsAnalysed / std::max<size_t>(m.size(), 1);
-  return static_cast<int>(std::min<size_t>(static_cast<size_t>(std::max(maxBoxes, 0)),
-                                           std::max<size_t>(share, 32)));
+  // An analysis costs its ops times their forms' terms, and both grow with the module: past
+  // 128 ops, fewer analyses by the square of the size.
+  double share =
+      std::max(maxBoxes, 0) * std::min(1.0, std::pow(128.0 / std::max<size_t>(m.size(), 1), 2));
+  return std::min(std::max(maxBoxes, 0), std::max(static_cast<int>(share), 32));
 }
 
 std::vector<double> subdividedBound(const Module& m, int maxBoxes, std::vector<BoundBox>* worst,

@@ -103,9 +103,9 @@ struct BoundBox {
   std::vector<RealInterval> ranges; ///< one per law input (inputs the law ignores: unbounded)
   std::vector<double> bound;        ///< each output's bound over this sub-box
 };
-/// On a module of more than 128 ops the analyses are fewer (as many ops analysed as maxBoxes
-/// analyses of 128 ops, at least 32), so large laws compile in a fraction of a second:
-/// subdivisionAnalyses says how many.
+/// On a module of more than 128 ops the analyses are fewer (by the square of the size, at
+/// least 32), so large laws compile in a fraction of a second: subdivisionAnalyses says how
+/// many.
 int subdivisionAnalyses(const ir::Module& m, int maxBoxes = 512);
 /// `worst`: the sub-boxes with the largest bounds, largest first (at most `keep`), where a
 /// search for the worst input should look.
