@@ -357,6 +357,100 @@ TEST(Passes, PerNodePrecisionStopsAtItsWorkBudgetOnALargeLawAndStaysWithinTarget
   EXPECT_LT(small.bitsAfter, small.bitsBefore);
 }
 
+TEST(Passes, FloorsOfOneValueCancelInTheBound) {
+  // u = floor(x/4) - floor(x/8) on the grid 2^-6 (v = 64 x): the floors drop bits 0..1 and
+  // 0..2 of v, so 2^9 (fixed - exact) = 8 floor(v/4) - 8 floor(v/8) - v, which lies in
+  // [-3, 4] (v = 3 and v = 4). Two intervals add to [-6, 7]; the shared bits give 4 exactly.
+  Module m = parseModule(R"(module @t {
+  port input "x" : fix<10,6> in [-8, 8]
+  port output "u" : fix<9,6> in [-2, 2]
+  stage const-muls-lowered
+  %0 = input "x" : fix<10,6>
+  %1 = sat %0, -512, 511 : fix<10,6>
+  %2 = shift %1, -2 : fix<10,8>
+  %3 = trunc %2 : fix<8,6>
+  %4 = shift %1, -3 : fix<10,9>
+  %5 = trunc %4 : fix<7,6>
+  %6 = sub %3, %5 : fix<9,6>
+  %7 = sat %6, -128, 128 : fix<9,6>
+  output "u" %7
+}
+)");
+  ir::verify(m, "test");
+  int64_t worst = 0;
+  for (int64_t v = -512; v <= 511; ++v) {
+    auto floorDiv = [](int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); };
+    worst = std::max(worst, std::abs(8 * floorDiv(v, 4) - 8 * floorDiv(v, 8) - v));
+  }
+  EXPECT_EQ(worst, 4);
+  EXPECT_EQ(passes::errorAnalysis(m).outputBound[0], 4.0 / 512);
+}
+
+TEST(Passes, TheLowBitsOfASquareTakeOnlyTheSquaresPatterns) {
+  // u = floor(x^2 to 2^-5) on the grid 2^-4 (v = 16 x): the floor drops bits 0..2 of v^2, and
+  // v^2 mod 8 is 0, 1 or 4, never 7: the error is at most 4 of 2^-8, not 7.
+  Module m = parseModule(R"(module @t {
+  port input "x" : fix<8,4> in [-8, 8]
+  port output "u" : fix<13,5> in [0, 64]
+  stage const-muls-lowered
+  %0 = input "x" : fix<8,4>
+  %1 = sat %0, -128, 127 : fix<8,4>
+  %2 = mul %1, %1 : fix<16,8>
+  %3 = trunc %2 : fix<13,5>
+  %4 = sat %3, 0, 2048 : fix<13,5>
+  output "u" %4
+}
+)");
+  ir::verify(m, "test");
+  int64_t worst = 0;
+  for (int64_t v = -128; v <= 127; ++v)
+    worst = std::max(worst, v * v % 8);
+  EXPECT_EQ(worst, 4);
+  EXPECT_EQ(passes::errorAnalysis(m).outputBound[0], 4.0 / 256);
+}
+
+TEST(Passes, WhereBothSidesSaturateOnlyTheGapIsError) {
+  // u = clip(floor(x/2 to 2^-4), -1, 1): where x >= 4 the exact value is >= 2 and the fixed one
+  // >= 2 - 1/32, so both clamp to 1 and the error is 0; over the whole box, one dropped bit.
+  Module m = parseModule(R"(module @t {
+  port input "x" : fix<8,4> in [-8, 8]
+  port output "u" : fix<7,4> in [-1, 1]
+  stage const-muls-lowered
+  %0 = input "x" : fix<8,4>
+  %1 = sat %0, -128, 127 : fix<8,4>
+  %2 = shift %1, -1 : fix<8,5>
+  %3 = trunc %2 : fix<7,4>
+  %4 = sat %3, -16, 16 : fix<7,4>
+  output "u" %4
+}
+)");
+  ir::verify(m, "test");
+  EXPECT_EQ(passes::errorAnalysis(m).outputBound[0], 1.0 / 32);
+  std::vector<passes::RealInterval> saturated{{4, 127.0 / 16}};
+  EXPECT_EQ(passes::errorAnalysis(m, &saturated).outputBound[0], 0.0);
+  // And the branch and bound finds it: only the unsaturated middle keeps the floor's error.
+  std::vector<passes::BoundBox> worst;
+  passes::subdividedBound(m, 64, &worst);
+  ASSERT_FALSE(worst.empty());
+  EXPECT_LT(worst[0].ranges[0].lo, 2.5);
+  EXPECT_GT(worst[0].ranges[0].hi, -2.5);
+}
+
+TEST(Passes, MoreSubdivisionNeverLoosensTheBound) {
+  for (const auto& text : corpus()) {
+    Lowered l = prepare(text, 9, 8);
+    Module m = passes::centerRounding(passes::dce(
+        passes::balanceSums(passes::lowerConstMul(passes::buildDataflow(l.impl, l.build)))));
+    std::vector<double> coarse = passes::subdividedBound(m, 64),
+                        fine = passes::subdividedBound(m, 1024),
+                        whole = passes::errorAnalysis(m).outputBound;
+    for (size_t k = 0; k < fine.size(); ++k) {
+      EXPECT_LE(coarse[k], whole[k]) << text;
+      EXPECT_LE(fine[k], coarse[k]) << text;
+    }
+  }
+}
+
 TEST(Passes, AnOffsetOnARoundingThatDropsNoBitsIsAnError) {
   // floor((x + 3 ulp) / 2^0) = x + 3 ulp: exactly 3 ulp of error (allocate-precision once left
   // such an offset behind, and the analysis counted an offset only where bits were dropped).
