@@ -32,7 +32,7 @@ WorstInput searchWorstInput(const runtime::Tape& tape, const ExactReference& exa
   };
   // Coordinate ascent from x: each input in turn moves to the best code within kWindow or at
   // +-2^j beyond, until a round moves none.
-  const int64_t kWindow = getenv("KW") ? atoll(getenv("KW")) : 8;
+  constexpr int64_t kWindow = 8;
   auto ascend = [&](std::vector<int64_t> x) {
     size_t output = 0;
     double err = evaluate(x, &output);

@@ -69,6 +69,12 @@ private:
     return std::any_of(m_.ops.begin(), m_.ops.end(),
                        [&](const Op& o) { return o.a.index == i || o.b.index == i; });
   }
+  /// A two-input add, or one through a register: what a DSP48's pre-adder can take.
+  bool isSum(ValueId v) const {
+    const Op& o = op(v);
+    return o.kind == OpKind::Add ||
+           (o.kind == OpKind::Reg && o.imm0 < 2 && op(o.a).kind == OpKind::Add);
+  }
   /// The declared width of a value's signal: its type's, except a product's (wa + wb).
   int width(ValueId v) const {
     const Op& o = op(v);
@@ -506,7 +512,12 @@ private:
         splitMul(i, split, registered);
         break;
       }
-      put(fmt::format("{} * {}", names_[o.a.index], names_[o.b.index]));
+      // A sum first: with operands of one width, yosys's xilinx_dsp keeps them in order, and
+      // only the first (the DSP48's A) reaches the pre-adder.
+      if (isSum(o.b) && !isSum(o.a))
+        put(fmt::format("{} * {}", names_[o.b.index], names_[o.a.index]));
+      else
+        put(fmt::format("{} * {}", names_[o.a.index], names_[o.b.index]));
       break;
     case OpKind::Shift:
       // Same bits, another binary point: no signal of its own when the widths agree.

@@ -32,8 +32,9 @@ const std::vector<std::string>& passNames() {
 
 namespace {
 
-/// The reported bound's subdivision: finer than the 512 analyses the search for G and the
-/// allocation judge candidates by, since it runs once (a tenth of a second on the thesis law).
+/// The reported bound's subdivision: finer than the search for G (512 analyses) and the
+/// allocation's candidates (128, and 512 for its result), since it runs once (a tenth of a
+/// second on the thesis law).
 constexpr int kProofAnalyses = 8192;
 
 /// The module name from the law file's name: a keyword (wire.law) becomes wire_law.

@@ -131,12 +131,13 @@ nlohmann::ordered_json reportJson(const ReportInputs& r) {
   j["error_bound"] = r.errorBound;
   j["coeff_error"] = r.coeffError;
   j["error_bound_per_output"] = r.errorBoundPerOutput;
+  j["coeff_error_per_output"] = r.coeffErrorPerOutput;
   // Where the bound is largest (the subdivision's worst sub-boxes, in input units): verify
   // draws part of its vectors there.
   j["error_bound_boxes"] = nlohmann::ordered_json::array();
   if (r.worstBoxes)
     for (const passes::BoundBox& b : *r.worstBoxes) {
-      nlohmann::ordered_json box, ranges;
+      nlohmann::ordered_json box, ranges = nlohmann::ordered_json::object();
       for (size_t k = 0; k < m.inputs.size(); ++k)
         if (std::isfinite(b.ranges[k].lo) && std::isfinite(b.ranges[k].hi))
           ranges[m.inputs[k].name] = {b.ranges[k].lo, b.ranges[k].hi};
@@ -144,7 +145,6 @@ nlohmann::ordered_json reportJson(const ReportInputs& r) {
       box["bound_per_output"] = b.bound;
       j["error_bound_boxes"].push_back(box);
     }
-  j["coeff_error_per_output"] = r.coeffErrorPerOutput;
   int mults = 0, adders = 0, shifts = 0, registers = 0, registerBits = 0, consts = 0;
   int delayLines = 0, delayLineBlocks = 0;
   long delayLineBits = 0; // flip-flops the block-RAM delay lines stand in for

@@ -18,9 +18,9 @@
 namespace shiftlaw::passes {
 
 /// What range() may know of the symbols: which are bits of one value, and which patterns that
-/// value's low bits can take. A square's can take few: v^2 mod 8 is 0, 1 or 4, so of the two
-/// floors of x^2 >> 1 and x^2 << 3 that would drop bits 0..2 and 0..1, not every error the
-/// bits allow is one a square has.
+/// value's low bits can take. A square's can take few (44 of the 256 patterns mod 2^8; mod 8
+/// only 0, 1 and 4): a floor dropping bits 0..2 of v^2 errs by at most 4 ulp, not 7, and two
+/// floors of shifts of v^2 sharing those bits err together only as a square's bits allow.
 struct SymbolBits {
   static constexpr int kPatternBits = 8;
   struct Bit {

@@ -139,8 +139,9 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
         X[i] = square(xa);
         E[i] = add(scale(mul(xa, ea), 2), square(ea));
         A[i] = A[op.a.index] * scale(xa, 2) + AffineError::constant(square(ea));
-        // A full square's integer is v^2, whose low bits take few patterns.
-        if (op.type.frac == 2 * m.op(op.a).type.frac) bits.patterns[i] = &squarePatterns();
+        // The square's integer is v^2 (a product keeps every fraction bit), whose low bits
+        // take few patterns.
+        bits.patterns[i] = &squarePatterns();
       } else {
         RealInterval xb = X[op.b.index], eb = E[op.b.index];
         X[i] = mul(xa, xb);
@@ -267,7 +268,10 @@ ErrorInfo errorAnalysis(const Module& m, const std::vector<RealInterval>* box) {
     }
     case OpKind::Output: {
       RealInterval e = E[op.a.index];
-      info.outputBound[static_cast<size_t>(op.imm0)] = std::max(std::fabs(e.lo), std::fabs(e.hi));
+      // A NaN (an overflowed double) proves nothing: the bound is then infinite, never lost.
+      bool unknown = std::isnan(e.lo) || std::isnan(e.hi);
+      info.outputBound[static_cast<size_t>(op.imm0)] =
+          unknown ? INFINITY : std::max(std::fabs(e.lo), std::fabs(e.hi));
       affine = false;
       break;
     }
@@ -325,7 +329,7 @@ std::vector<double> subdividedBound(const Module& m, int maxBoxes, std::vector<B
   auto byScore = [&](size_t a, size_t b) {
     return boxes[a].score != boxes[b].score ? boxes[a].score < boxes[b].score : a > b;
   };
-  std::vector<size_t> heap{0};
+  std::vector<size_t> heap{0}, leaves;
   for (int analyses = 1; analyses + 2 <= maxBoxes && !heap.empty();) {
     std::pop_heap(heap.begin(), heap.end(), byScore);
     size_t top = heap.back();
@@ -344,9 +348,8 @@ std::vector<double> subdividedBound(const Module& m, int maxBoxes, std::vector<B
     const RealInterval cut = boxes[top].ranges[widest];
     double mid = cut.lo + (cut.hi - cut.lo) / 2;
     if (!(mid > cut.lo && mid < cut.hi)) {
-      heap.push_back(top); // a single point: nothing to halve
-      std::push_heap(heap.begin(), heap.end(), byScore);
-      break;
+      leaves.push_back(top); // a single point: nothing to halve, a leaf for good
+      continue;
     }
     // The halves overlap at the cut (outward-rounded), so every value is covered.
     for (RealInterval half : {RealInterval{cut.lo, up(mid)}, RealInterval{down(mid), cut.hi}}) {
@@ -363,6 +366,7 @@ std::vector<double> subdividedBound(const Module& m, int maxBoxes, std::vector<B
       ++analyses;
     }
   }
+  heap.insert(heap.end(), leaves.begin(), leaves.end()); // together they cover the box
   std::vector<double> bound(root.size(), 0.0);
   for (size_t b : heap)
     for (size_t o = 0; o < bound.size(); ++o)
