@@ -29,20 +29,28 @@ namespace {
 using CodeBox = std::vector<std::pair<int64_t, int64_t>>;
 
 /// The worst sub-boxes of the compiler's subdivision (report.json error_bound_boxes), as input
-/// codes; none from a design compiled without them.
+/// codes; none from a design compiled without them. Only a hint for where to draw vectors, so
+/// an entry of another shape (a hand-edited report) is passed over.
 std::vector<CodeBox> worstBoxes(const nlohmann::json& report, const runtime::Tape& t) {
   std::vector<CodeBox> boxes;
-  for (const auto& b : report.value("error_bound_boxes", nlohmann::json::array())) {
+  const nlohmann::json none = nlohmann::json::array();
+  const nlohmann::json& listed =
+      report.contains("error_bound_boxes") && report["error_bound_boxes"].is_array()
+          ? report["error_bound_boxes"]
+          : none;
+  for (const auto& b : listed) {
     CodeBox box;
     for (const auto& p : t.inputs) {
-      int64_t lo = p.qlo, hi = p.qhi;
-      if (b.contains("inputs") && b["inputs"].contains(p.name)) {
+      double lo = static_cast<double>(p.qlo), hi = static_cast<double>(p.qhi);
+      if (b.is_object() && b.contains("inputs") && b["inputs"].is_object() &&
+          b["inputs"].contains(p.name)) {
         const auto& r = b["inputs"][p.name];
-        lo = std::max(lo, static_cast<int64_t>(std::ceil(std::ldexp(r[0].get<double>(), p.frac))));
-        hi = std::min(hi, static_cast<int64_t>(std::floor(std::ldexp(r[1].get<double>(), p.frac))));
+        if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number()) break;
+        lo = std::max(lo, std::ceil(std::ldexp(r[0].get<double>(), p.frac)));
+        hi = std::min(hi, std::floor(std::ldexp(r[1].get<double>(), p.frac)));
       }
-      if (lo > hi) break;
-      box.push_back({lo, hi});
+      if (!(lo <= hi)) break; // also NaN
+      box.push_back({static_cast<int64_t>(lo), static_cast<int64_t>(hi)});
     }
     if (box.size() == t.inputs.size()) boxes.push_back(std::move(box));
   }

@@ -70,11 +70,7 @@ public:
     long costAtG = cost(atG, false);
     if (info) info->bitsBefore = info->bitsAfter = costAtG;
     if (knobs_.empty()) return atG;
-    // A descent that cannot score every rounding once could not choose among them.
-    if (candidateWork(1) * static_cast<double>(knobs_.size()) > kWorkPerDescent) {
-      budgetReached_ = true;
-      return atG;
-    }
+    if (!affordable(1)) return atG; // not even the first descent: stay at G
     std::vector<int> fracs(knobs_.size());
     for (size_t k = 0; k < knobs_.size(); ++k)
       fracs[k] = knobs_[k].highest;
@@ -117,11 +113,7 @@ private:
       budgetReached_ = budgetReached_ || work > kWorkPerDescent;
       return work > kWorkPerDescent;
     };
-    // A descent that cannot score every rounding once could not choose among them.
-    if (perCandidate * static_cast<double>(knobs_.size()) > kWorkPerDescent) {
-      budgetReached_ = true;
-      return;
-    }
+    if (!affordable(analyses)) return;
     auto measure = [&](size_t k) {
       Step s;
       if (fracs[k] <= kLowestFrac || spent()) return s;
@@ -245,6 +237,13 @@ private:
 
   double candidateWork(int analyses) const {
     return static_cast<double>(m_.size()) * (passesPerCandidate(m_.size()) + analyses);
+  }
+  // A descent that cannot score every rounding once could not choose among them: it is not
+  // started (and the report says the budget was reached).
+  bool affordable(int analyses) {
+    bool fits = candidateWork(analyses) * static_cast<double>(knobs_.size()) <= kWorkPerDescent;
+    budgetReached_ = budgetReached_ || !fits;
+    return fits;
   }
 
   bool within(const std::vector<double>& bound) const { return worstRatio(bound) <= 1; }
