@@ -82,7 +82,12 @@ std::vector<Case> cases() {
           // An accumulator wide enough that saturation's compares split in two (verilog.cpp,
           // earlyCompare); verify's 100,000 vectors cover all 4096 codes of the one input, so
           // both limits are checked at every code around them.
-          {"saturation_split", "text:saturating.law", "--frac-bits 30"}};
+          {"saturation_split", "text:saturating.law", "--frac-bits 30"},
+          // Input limits that are no power of two and not symmetric: the input register
+          // saturates as it loads, through compares written as logic on the port's bits
+          // (verilog.cpp, compareLogic); the 100,000 vectors cover all 1024 codes of each
+          // 10-bit input, the codes on either side of both limits included.
+          {"input_limits", "text:input_limits.law", ""}};
 }
 
 /// The inline laws of the "text:" cases.
@@ -93,6 +98,9 @@ std::string inlineLaw(const std::string& file) {
   if (file == "saturating.law")
     return "input x in [-4, 4] fix(12, 8)\noutput u in [-1.5, 1.25] fix(16, 12)\n"
            "u = 0.9*x + 0.1 - 0.1*x^2\n";
+  if (file == "input_limits.law")
+    return "input x in [-0.3, 0.7] fix(10, 8)\ninput y in [-1.75, 0.2] fix(10, 8)\n"
+           "output u in [-2, 2] fix(16, 12)\nu = x - 0.5*y\n";
   if (file == "wire.law")
     return "input x in [-4, 4]\ninput y in [-4, 4]\noutput u in [-8, 8]\noutput v in [-8, 8]\n"
            "let reg = (x - 0.1) / 3\nlet logic = (y + 0.3) / 5\nlet u_r = reg * logic\n"

@@ -506,7 +506,7 @@ std::vector<int> outputLevels(const Module& m) {
       if (v.valid() && op.kind != OpKind::Approx) in = std::max(in, level[v.index]);
     if (op.kind == OpKind::Approx) in = level[op.b.index];
     level[i] = in + (op.kind == OpKind::Reg && op.imm0 >= 2 ? static_cast<int>(op.imm0)
-                                                            : passes::pipelineCost(op));
+                                                            : passes::pipelineCost(m, op));
     if (op.kind == OpKind::Output) out.push_back(level[op.a.index]);
   }
   return out;
@@ -588,9 +588,10 @@ TEST(Verifier, RejectsBrokenIr) {
 namespace {
 
 TEST(Passes, AdderTreesFollowArrivalTimes) {
-  // Seven linear leaves are ready after the input saturation (edge 2); x^4 = (x^2)^2 after
-  // edge 4. Pairing the earliest first: 2+2 -> 3 (three times), 2+3 -> 4, 3+3 -> 4, 4+4 -> 5,
-  // 4+5 -> 6; the output saturation makes 7. Pairing by position instead would give 8.
+  // Seven linear leaves are ready after the input registers, which saturate as they load
+  // (edge 1); x^4 = (x^2)^2 after edge 3. Pairing the earliest first: 1+1 -> 2 (three times),
+  // 1+2 -> 3, 2+2 -> 3, 3+3 -> 4, 3+4 -> 5; the output saturation makes 6. Pairing by position
+  // instead would give 7.
   Lowered l =
       prepare("input a in [-1, 1]\ninput b in [-1, 1]\ninput c in [-1, 1]\ninput d in [-1, 1]\n"
               "input e in [-1, 1]\ninput f in [-1, 1]\ninput g in [-1, 1]\ninput x in [-1, 1]\n"
@@ -600,7 +601,7 @@ TEST(Passes, AdderTreesFollowArrivalTimes) {
   passes::pipeline(passes::inferWidths(passes::dce(passes::balanceSums(
                        passes::lowerConstMul(passes::buildDataflow(l.impl, l.build))))),
                    info);
-  EXPECT_EQ(info.latency, 7);
+  EXPECT_EQ(info.latency, 6);
 }
 
 TEST(Passes, BalanceSumsMergesConstants) {

@@ -332,6 +332,31 @@ private:
 
   /// "v > k" or "v < k", signed, at a width holding v and k ($signed: a sign extension is a
   /// concatenation, which Verilog treats as unsigned).
+  /// "x > k" or "x < k" for signal x of wx bits (two's complement) as logic on its bits, no
+  /// carry chain: from the top bit down, x is above k where it first has a 1 that k has not
+  /// (below: a 0 where k has a 1). Nested from the bottom: gt(i) = k_i ? x_i & gt(i-1) :
+  /// x_i | gt(i-1), the sign bit taken inverted. A few LUT levels, for a path that starts at
+  /// a port and has no stage before it.
+  static std::string compareLogic(const std::string& x, int wx, char relation, int64_t k) {
+    int64_t lo = -(int64_t(1) << (wx - 1)), hi = (int64_t(1) << (wx - 1)) - 1;
+    if (relation == '>' ? k >= hi : k <= lo) return "1'b0";
+    if (relation == '>' ? k < lo : k > hi) return "1'b1";
+    uint64_t ku = static_cast<uint64_t>(k - lo); // offset binary: the order of unsigned codes
+    std::string acc;                             // empty: false so far
+    for (int b = 0; b < wx; ++b) {
+      bool kb = (ku >> b) & 1;
+      bool wanted = relation == '>' ? !kb : kb; // x's bit that puts it beyond k here
+      std::string bit = fmt::format("{}[{}]", x, b);
+      bool inverted = (b == wx - 1) != (relation == '<'); // offset binary's top bit, then "<"
+      std::string lit = inverted ? "~" + bit : bit;
+      if (wanted)
+        acc = acc.empty() ? lit : fmt::format("({} | {})", lit, acc);
+      else
+        acc = acc.empty() ? std::string{} : fmt::format("({} & {})", lit, acc);
+    }
+    return acc.empty() ? "1'b0" : acc;
+  }
+
   std::string compare(ValueId v, char relation, int64_t k) {
     int wc = std::max(width(v), literalBits(k));
     std::string a = wc == width(v) ? names_[v.index] : fmt::format("$signed({})", ext(v, wc));
@@ -373,20 +398,13 @@ private:
   }
 
   /// sat's two compares ("above hi", "below lo") on what its operand's register loads, so they
-  /// can be registered beside it: an input port, or a trunc's operand with the bounds moved
-  /// through the rounding (floor((x + c) / 2^d) > hi iff x > (hi + 1) 2^d - c - 1, and < lo iff
-  /// x < lo 2^d - c). None where the operand is not a register of its own.
+  /// can be registered beside it: a trunc's operand with the bounds moved through the rounding
+  /// (floor((x + c) / 2^d) > hi iff x > (hi + 1) 2^d - c - 1, and < lo iff x < lo 2^d - c).
+  /// None where the operand is not a register of its own.
   std::optional<std::pair<EarlyCompare, EarlyCompare>> earlyCompares(const Op& sat,
                                                                      const std::string& name) {
     const Op& a = op(sat.a);
-    if (!producesRegister(a)) return std::nullopt;
-    if (a.kind == OpKind::Input) {
-      const Port& p = m_.inputs[static_cast<size_t>(a.imm0)];
-      if (p.format.width != width(sat.a)) return std::nullopt;
-      return std::pair{earlyCompare(p.name, p.format.width, '>', sat.imm1, name + "_hi"),
-                       earlyCompare(p.name, p.format.width, '<', sat.imm0, name + "_lo")};
-    }
-    if (a.kind != OpKind::Trunc) return std::nullopt;
+    if (a.kind != OpKind::Trunc || !producesRegister(m_, a)) return std::nullopt;
     int d = op(a.a).type.frac - static_cast<int>(a.imm0);
     if (d < 0 || d > 40) return std::nullopt;
     __int128 scale = __int128(1) << d, c = a.imm1;
@@ -421,6 +439,19 @@ private:
                          kPointerBits, o.imm0 - 1);
   }
 
+  /// Whether input op i is read by one sat only, which then registers the port saturated
+  /// (producesRegister: a sat of an input is no register of its own).
+  bool saturatedOnLoad(uint32_t i) const {
+    std::optional<uint32_t> reader;
+    for (uint32_t r = 0; r < m_.size(); ++r)
+      for (ValueId v : {m_.ops[r].a, m_.ops[r].b})
+        if (v.valid() && v.index == i) {
+          if (m_.ops[r].kind != OpKind::Sat || (reader && *reader != r)) return false;
+          reader = r;
+        }
+    return reader.has_value();
+  }
+
   void reg(uint32_t i, const std::string& expr) {
     const Op& o = m_.ops[i];
     decls_ +=
@@ -439,7 +470,7 @@ private:
   void emitOp(uint32_t i) {
     const Op& o = m_.ops[i];
     int w = o.type.width;
-    bool registered = m_.stage.pipelined && producesRegister(o);
+    bool registered = m_.stage.pipelined && producesRegister(m_, o);
     auto put = [&](const std::string& expr) { registered ? reg(i, expr) : wire(i, expr); };
     auto alignedOperand = [&](ValueId v) {
       return extShifted(v, o.type.frac - op(v).type.frac, w);
@@ -453,6 +484,10 @@ private:
     case OpKind::Input:
       if (!used(i)) { // the law does not read this port: no register, no lint warning
         unused_.push_back(m_.inputs[static_cast<size_t>(o.imm0)].name);
+        break;
+      }
+      if (m_.stage.pipelined && saturatedOnLoad(i)) { // the sat's register is this input's
+        names_[i] = m_.inputs[static_cast<size_t>(o.imm0)].name;
         break;
       }
       put(m_.inputs[static_cast<size_t>(o.imm0)].name);
@@ -509,7 +544,10 @@ private:
       if (o.binding.portA > 0) { // split-wide-products bound it to narrower DSP ports
         MulSplit split = planMulSplit(width(o.a), width(o.b), o.binding.portA, o.binding.portB);
         SHIFTLAW_ASSERT(split.products() > 1, "a split multiply that fits one DSP");
-        splitMul(i, split, registered);
+        if (registered && split.products() == 2)
+          chainedSplitMul(i, split);
+        else
+          splitMul(i, split, registered);
         break;
       }
       // A sum first: with operands of one width, yosys's xilinx_dsp keeps them in order, and
@@ -554,6 +592,20 @@ private:
     }
     case OpKind::Sat: {
       std::string value = ext(o.a, w);
+      if (m_.stage.pipelined && op(o.a).kind == OpKind::Input && saturatedOnLoad(o.a.index)) {
+        // The input's register, loading the port saturated: the compares sit in front of it
+        // (on iCE40 they drive the FFs' set/reset) as plain logic on the port's bits, where
+        // the port's own register would be.
+        const std::string& port = names_[o.a.index];
+        std::string above = names_[i] + "_above", below = names_[i] + "_below";
+        body_ += fmt::format("  wire {} = {};  // {} > hi\n", above,
+                             compareLogic(port, width(o.a), '>', o.imm1), port);
+        body_ += fmt::format("  wire {} = {};  // {} < lo\n", below,
+                             compareLogic(port, width(o.a), '<', o.imm0), port);
+        reg(i, fmt::format("{} ? {} : {} ? {} : {}", above, literal(w, o.imm1), below,
+                           literal(w, o.imm0), value));
+        break;
+      }
       if (registered) {
         if (auto early = earlyCompares(o, names_[i])) {
           // The compares ran a stage early, beside the operand's own register: this stage
@@ -600,6 +652,46 @@ private:
                            ext(o.a, m_.outputs[static_cast<size_t>(o.imm0)].format.width));
       break;
     }
+  }
+
+  /// A pipelined product cut into a low and a top piece of one operand (y = yt 2^c + yl):
+  /// x * yl registers first; a cycle later, from registered operands, x * yt adds the low
+  /// product's bits above the cut, which gives the product's bits from c up exactly:
+  /// (x y) >> c = x yt + ((x yl) >> c). That sum fits a DSP's post-adder (SB_MAC16's
+  /// accumulator, the DSP48's C port), and the operands' registers its input registers, where
+  /// the flat sum of shifted partial products is a fabric adder as wide as the product.
+  void chainedSplitMul(uint32_t i, const MulSplit& split) {
+    const Op& o = m_.ops[i];
+    bool cutA = split.a.size() == 2;
+    ValueId whole = cutA ? o.b : o.a, cut = cutA ? o.a : o.b;
+    const std::vector<MulPiece>& pieces = cutA ? split.a : split.b;
+    const MulPiece &low = pieces[0], &top = pieces[1];
+    SHIFTLAW_ASSERT(low.lo == 0 && !low.isTop && top.isTop &&
+                        (cutA ? split.b : split.a).size() == 1,
+                    "a two-product split is a low and a top piece of one operand");
+    const std::string &n = names_[i], &x = names_[whole.index], &y = names_[cut.index];
+    int w = width(ValueId{i}), c = top.lo, wx = width(whole);
+    int wLow = wx + low.width + 1;
+    decls_ +=
+        fmt::format("  reg  signed {}{}_lo;  // partial product, below the cut\n", decl(wLow), n);
+    regs_ += fmt::format("    {}_lo <= {} * $signed({{1'b0, {}[{}:0]}});\n", n, x, y, c - 1);
+    decls_ += fmt::format("  reg  signed {}{}_x;  // the operands of the top product, a cycle on\n",
+                          decl(wx), n);
+    decls_ += fmt::format("  reg  signed {}{}_yt;\n", decl(top.width), n);
+    regs_ += fmt::format("    {}_x <= {};\n", n, x);
+    regs_ += top.width == 1 ? fmt::format("    {}_yt <= {}[{}];\n", n, y, c)
+                            : fmt::format("    {}_yt <= {}[{}:{}];\n", n, y, c + top.width - 1, c);
+    decls_ +=
+        fmt::format("  reg  signed {}{}_hi;  // the product from bit {} up\n", decl(w - c), n, c);
+    std::string above = fmt::format("{}_lo[{}:{}]", n, wLow - 1, c); // (x yl) >> c
+    if (int extend = w - wLow; extend > 0)
+      above = fmt::format("{{{{{}{{{}_lo[{}]}}}}, {}}}", extend, n, wLow - 1, above);
+    regs_ += fmt::format("    {0}_hi <= {0}_x * {0}_yt + $signed({1});\n", n, above);
+    decls_ += fmt::format("  reg  {}{}_lo_d;\n", decl(c), n);
+    regs_ += c == 1 ? fmt::format("    {0}_lo_d <= {0}_lo[0];\n", n)
+                    : fmt::format("    {0}_lo_d <= {0}_lo[{1}:0];\n", n, c - 1);
+    decls_ += fmt::format("  wire signed {}{} = {{{}_hi, {}_lo_d}};{}  (2 partial products)\n",
+                          decl(w), n, n, n, comment(o));
   }
 
   /// A product wider than the DSP ports: one port-sized product per pair of operand pieces

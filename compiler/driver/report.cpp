@@ -175,7 +175,7 @@ nlohmann::ordered_json reportJson(const ReportInputs& r) {
       ++delayLines;
       delayLineBlocks += passes::delayLineBlocks(op.type.width);
       delayLineBits += static_cast<long>(op.type.width) * op.imm0;
-    } else if ((m.stage.pipelined && ir::producesRegister(op)) || shared) {
+    } else if ((m.stage.pipelined && ir::producesRegister(m, op)) || shared) {
       ++registers;
       registerBits += op.type.width;
     }

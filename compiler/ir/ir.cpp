@@ -38,14 +38,15 @@ int Module::dspUnits() const {
   return units;
 }
 
-bool producesRegister(const Op& op) {
+bool producesRegister(const Module& m, const Op& op) {
   switch (op.kind) {
+  case OpKind::Sat:
+    return m.op(op.a).kind != OpKind::Input;
   case OpKind::Input:
   case OpKind::Add:
   case OpKind::Sub:
   case OpKind::Neg:
   case OpKind::Mul:
-  case OpKind::Sat:
   case OpKind::Reg:
   case OpKind::Lookup: // a registered read is what maps a table to block RAM
     return true;

@@ -109,9 +109,10 @@ struct Module {
   int dspUnits() const;
 };
 
-/// Whether an op's value is held in a register in a pipelined module (the pipeline pass, the
-/// Verilog backend and the reports agree through this one rule).
-bool producesRegister(const Op& op);
+/// Whether an op of module m holds its value in a register when m is pipelined (the pipeline
+/// pass, the Verilog backend and the reports agree through this one rule). An input's
+/// saturation is not one: the input's register saturates as it loads.
+bool producesRegister(const Module& m, const Op& op);
 /// The longest block-RAM delay line (a reg with imm0 cycles): one iCE40 EBR's 256 words.
 constexpr int64_t kMaxDelayLineCycles = 256;
 

@@ -45,11 +45,11 @@ double passesPerCandidate(size_t ops) {
 }
 
 /// A rounding point whose fraction is free: an internal trunc, or a floor placed on an operand
-/// of an add, sub or mul (slot 0 or 1), which starts as nothing (at the operand's fraction).
+/// of an add, sub or mul (slot 0 or 1), which starts as nothing (above the operand's fraction).
 struct Knob {
   uint32_t op;
-  int slot; ///< -1: the trunc op itself; 0, 1: a floor on operand a, b of op
-  int highest;
+  int slot;    ///< -1: the trunc op itself; 0, 1: a floor on operand a, b of op
+  int highest; ///< the fraction it starts from
 };
 
 struct Candidate {
@@ -74,6 +74,7 @@ public:
     std::vector<int> fracs(knobs_.size());
     for (size_t k = 0; k < knobs_.size(); ++k)
       fracs[k] = knobs_[k].highest;
+    retype(fracs, &fracs);
     // The inner loop judges candidates by the one-box analysis (fast, and never below the
     // subdivided bound); a second descent then spends what subdivision proves on top.
     if (Module start = retype(fracs);
@@ -158,6 +159,7 @@ private:
         }
       }
       --fracs[best];
+      retype(fracs, &fracs); // the knobs downstream of it may now start lower
       current = steps[best].cost;
       used = steps[best].used;
       steps[best] = measure(best);
@@ -201,39 +203,53 @@ private:
         // Constants are exact already; a trunc operand is a knob of its own.
         if (operand.kind == OpKind::Const || operand.kind == OpKind::Trunc) continue;
         if (slot == 1 && op.a == op.b) continue;
-        knobs_.push_back({i, slot, operand.type.frac});
+        knobs_.push_back({i, slot, kNoFloor});
       }
     }
   }
 
   // m_ with each knob at its fraction (a floor that would drop nothing is not there),
-  // downstream formats re-derived, and the output roundings centred anew.
-  Module retype(const std::vector<int>& fracs) const {
-    std::vector<int> truncAt(m_.size(), kNone), floorA(m_.size(), kNone), floorB(m_.size(), kNone);
+  // downstream formats re-derived, and the output roundings centred anew. `effective`, if
+  // given, receives each knob's fraction as it took effect: at most its operand's, which the
+  // knobs upstream set (a knob above it drops nothing, and lowering it by one would not either).
+  Module retype(const std::vector<int>& fracs, std::vector<int>* effective = nullptr) const {
+    constexpr int kNoKnob = -1;
+    std::vector<int> truncKnob(m_.size(), kNoKnob), floorKnobA(m_.size(), kNoKnob),
+        floorKnobB(m_.size(), kNoKnob);
     for (size_t k = 0; k < knobs_.size(); ++k) {
       const Knob& knob = knobs_[k];
-      (knob.slot < 0 ? truncAt : knob.slot == 0 ? floorA : floorB)[knob.op] = fracs[k];
+      (knob.slot < 0    ? truncKnob
+       : knob.slot == 0 ? floorKnobA
+                        : floorKnobB)[knob.op] = static_cast<int>(k);
     }
+    std::vector<int> took = fracs;
     uint32_t index = 0;
     Module out = rebuild(m_, [&](Builder& b, Op op) -> ValueId {
       uint32_t i = index++;
-      auto floored = [&](ValueId v, int frac) {
-        return frac == kNone || frac >= b.op(v).type.frac ? v : b.trunc(v, frac);
+      // Whether knob k drops bits of v (not if v has no more than its fraction already).
+      auto drops = [&](ValueId v, int k) {
+        int have = b.op(v).type.frac;
+        took[k] = std::min(fracs[k], have);
+        return fracs[k] < have;
       };
-      if (op.kind == OpKind::Trunc && truncAt[i] != kNone) {
-        if (truncAt[i] >= b.op(op.a).type.frac) return op.a;
-        op.imm0 = truncAt[i];
+      auto round = [&](ValueId v, int k) {
+        return k != kNoKnob && drops(v, k) ? b.trunc(v, fracs[k]) : v;
+      };
+      if (int k = truncKnob[i]; op.kind == OpKind::Trunc && k != kNoKnob) {
+        if (!drops(op.a, k)) return op.a;
+        op.imm0 = fracs[k];
       }
-      if (floorA[i] != kNone || floorB[i] != kNone) {
+      if (floorKnobA[i] != kNoKnob || floorKnobB[i] != kNoKnob) {
         bool square = op.a == op.b;
-        op.a = floored(op.a, floorA[i]);
-        op.b = square ? op.a : floored(op.b, floorB[i]);
+        op.a = round(op.a, floorKnobA[i]);
+        op.b = square ? op.a : round(op.b, floorKnobB[i]);
       }
       return keep(b, op);
     });
+    if (effective) *effective = std::move(took);
     return centerRounding(dce(out));
   }
-  static constexpr int kNone = std::numeric_limits<int>::min();
+  static constexpr int kNoFloor = 1 << 16; // a floor knob's start: above any operand's fraction
 
   double candidateWork(int analyses) const {
     return static_cast<double>(m_.size()) * (passesPerCandidate(m_.size()) + analyses);
@@ -276,7 +292,7 @@ private:
         bits += kBitsPerDsp * dsps;
         continue;
       }
-      if (producesRegister(op)) bits += op.type.width;
+      if (producesRegister(sized, op)) bits += op.type.width;
       if (op.kind == OpKind::Add || op.kind == OpKind::Sub || op.kind == OpKind::Neg)
         bits += op.type.width;
     }

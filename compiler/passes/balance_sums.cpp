@@ -102,7 +102,7 @@ Module balanceSums(const Module& m, bool preAddIntoMul) {
     int d = 0;
     for (ValueId x : {op.a, op.b})
       if (x.valid()) d = std::max(d, depth[x.index]);
-    return d + (producesRegister(op) ? 1 : 0);
+    return d + (producesRegister(out, op) ? 1 : 0);
   };
   auto made = [&](ValueId v) {
     if (depth.size() <= v.index) depth.resize(v.index + 1, 0);

@@ -85,7 +85,7 @@ Module pipeline(const Module& m, PipelineInfo& info) {
     if (op.kind != OpKind::Approx) {
       // An approx is a label on its implementation, valid when that is (the schedule keeps
       // them together); its argument is read by the error analysis only, never delayed.
-      int operandsAt = l - pipelineCost(op);
+      int operandsAt = l - pipelineCost(m, m.ops[i]);
       if (op.a.valid()) op.a = delay(op.a, operandsAt);
       if (op.b.valid()) op.b = delay(op.b, operandsAt);
     }

@@ -21,8 +21,8 @@ namespace shiftlaw::passes {
 
 using namespace ir;
 
-int pipelineCost(const Op& op) {
-  if (!producesRegister(op)) return 0;
+int pipelineCost(const Module& m, const Op& op) {
+  if (!producesRegister(m, op)) return 0;
   return op.kind == OpKind::Mul && op.binding.portA > 0 ? 2 : 1;
 }
 
@@ -36,7 +36,7 @@ public:
       : m_(m), quick_(quick), n_(m.size()), readers_(n_), cost_(n_) {
     for (uint32_t i = 0; i < n_; ++i) {
       const Op& op = m.ops[i];
-      cost_[i] = pipelineCost(op);
+      cost_[i] = pipelineCost(m, op);
       for (ValueId v : timingOperands(op))
         readers_[v.index].push_back(i);
     }

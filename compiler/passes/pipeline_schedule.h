@@ -19,7 +19,7 @@ struct PipelineSchedule {
 
 /// Cycles op `op` costs: 0 for wiring, 1 for a registered op, 2 for a multiply split into
 /// partial products (their sum gets a register of its own).
-int pipelineCost(const ir::Op& op);
+int pipelineCost(const ir::Module& m, const ir::Op& op);
 
 /// The schedule at the minimum latency that needs the fewest delay-register bits, found by
 /// descent from the as-soon-as-possible and as-late-as-possible schedules: moves shift one op
