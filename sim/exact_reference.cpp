@@ -2,6 +2,7 @@
 
 #include <mpfr.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -19,6 +20,23 @@ struct Real {
   Real(const Real&) = delete;
   Real& operator=(const Real&) = delete;
 };
+
+long double toLongDouble(const mpq_class& q) {
+  // Numerator and denominator each to a double's 53 bits (any size), then one division.
+  long e = 0;
+  double d = mpz_get_d_2exp(&e, q.get_num_mpz_t());
+  long f = 0;
+  double g = mpz_get_d_2exp(&f, q.get_den_mpz_t());
+  return std::ldexp(static_cast<long double>(d) / static_cast<long double>(g),
+                    static_cast<int>(e - f));
+}
+
+long double power(long double x, int e) {
+  long double p = 1;
+  for (int k = 0; k < e; ++k)
+    p *= x;
+  return p;
+}
 
 } // namespace
 
@@ -39,6 +57,14 @@ ExactReference::ExactReference(const runtime::ExpandedLaw& law,
     };
     for (const auto& f : law.implementedFunctions)
       functions_.push_back({f.function, terms(f.argument)});
+    auto fastTerms = [](const std::vector<RealTerm>& poly) {
+      std::vector<FastTerm> out;
+      for (const RealTerm& t : poly)
+        out.push_back({t.exponents, toLongDouble(t.coefficient)});
+      return out;
+    };
+    for (const RealFunction& f : functions_)
+      fastFunctions_.push_back({f.function, fastTerms(f.argument)});
     for (size_t k = 0; k < law.outputs.size(); ++k) {
       realOutputs_.push_back(terms(law.implemented[k]));
       Output o;
@@ -46,6 +72,8 @@ ExactReference::ExactReference(const runtime::ExpandedLaw& law,
       o.hi = mpq_class(law.outputs[k].hi);
       o.lo.canonicalize();
       o.hi.canonicalize();
+      fastOutputs_.push_back(
+          {fastTerms(realOutputs_.back()), toLongDouble(o.lo), toLongDouble(o.hi)});
       outputs_.push_back(std::move(o));
     }
     return;
@@ -81,6 +109,16 @@ ExactReference::ExactReference(const runtime::ExpandedLaw& law,
       o.terms.push_back(term);
     }
     o.scale = scale;
+    // Inputs are taken as their integers there, so a term's coefficient carries 2^-(its scale).
+    FastOutput fast{{}, toLongDouble(o.lo), toLongDouble(o.hi)};
+    for (const Term& t : o.terms) {
+      mpq_class c(t.mantissa, 1);
+      mpz_class den = 1;
+      mpz_mul_2exp(den.get_mpz_t(), den.get_mpz_t(), static_cast<unsigned long>(scale - t.shift));
+      c /= den;
+      fast.terms.push_back({t.exponents, toLongDouble(c)});
+    }
+    fastOutputs_.push_back(std::move(fast));
     outputs_.push_back(std::move(o));
   }
 }
@@ -161,6 +199,44 @@ double ExactReference::error(size_t k, const int64_t* xq, int64_t fixedOut, int 
   double v = diff.get_d(); // truncates toward zero
   if (mpq_class(v) < diff) v = std::nextafter(v, INFINITY);
   return v;
+}
+
+double ExactReference::approximateError(size_t k, const int64_t* xq, int64_t fixedOut,
+                                        int outFrac) const {
+  const FastOutput& o = fastOutputs_[k];
+  long double sum = 0;
+  if (fastFunctions_.empty()) {
+    for (const FastTerm& t : o.terms) {
+      long double term = t.coefficient;
+      for (size_t i = 0; i < t.exponents.size(); ++i)
+        term *= power(static_cast<long double>(xq[i]), t.exponents[i]);
+      sum += term;
+    }
+  } else {
+    size_t n = inputFracs_.size();
+    std::vector<long double> vars(n + fastFunctions_.size());
+    for (size_t i = 0; i < n; ++i)
+      vars[i] = std::ldexp(static_cast<long double>(xq[i]), -inputFracs_[i]);
+    auto evaluate = [&](const std::vector<FastTerm>& poly) {
+      long double s = 0;
+      for (const FastTerm& t : poly) {
+        long double term = t.coefficient;
+        for (size_t v = 0; v < t.exponents.size(); ++v)
+          term *= power(vars[v], t.exponents[v]);
+        s += term;
+      }
+      return s;
+    };
+    for (size_t j = 0; j < fastFunctions_.size(); ++j) {
+      long double a = evaluate(fastFunctions_[j].second);
+      const std::string& f = fastFunctions_[j].first;
+      vars[n + j] = f == "sin" ? sinl(a) : f == "cos" ? cosl(a) : tanhl(a);
+    }
+    sum = evaluate(o.terms);
+  }
+  sum = std::clamp(sum, o.lo, o.hi);
+  return static_cast<double>(
+      std::fabs(std::ldexp(static_cast<long double>(fixedOut), -outFrac) - sum));
 }
 
 } // namespace shiftlaw::sim

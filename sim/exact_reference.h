@@ -26,6 +26,10 @@ public:
   size_t numOutputs() const { return outputs_.size(); }
   /// |fixed output k (port integer with frac F) - clip(L_impl(xq))| as an upper-rounded double.
   double error(size_t k, const int64_t* xq, int64_t fixedOut, int outFrac) const;
+  /// The same in long double arithmetic, its coefficients to 53 bits: within about 2^-50 of the
+  /// largest term's magnitude of error(), and many times faster. For ranking inputs (the
+  /// search), never for a reported error.
+  double approximateError(size_t k, const int64_t* xq, int64_t fixedOut, int outFrac) const;
 
 private:
   struct Term {
@@ -39,6 +43,18 @@ private:
     mpq_class lo, hi;
   };
   std::vector<Output> outputs_;
+
+  // approximateError's copy of the law: each term's coefficient times its scale, in long double.
+  struct FastTerm {
+    std::vector<int> exponents;
+    long double coefficient;
+  };
+  struct FastOutput {
+    std::vector<FastTerm> terms;
+    long double lo, hi;
+  };
+  std::vector<FastOutput> fastOutputs_;
+  std::vector<std::pair<std::string, std::vector<FastTerm>>> fastFunctions_;
 
   // Laws with functions: every polynomial over (inputs, functions), evaluated in MPFR.
   struct RealTerm {

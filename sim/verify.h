@@ -22,7 +22,7 @@ struct VerifyOptions {
   uint64_t seed = 1;
   /// Error evaluations for the targeted search of the worst input (sim/worst_input.h), which
   /// starts from the worst random vectors; 0: random vectors only.
-  uint64_t search = 200000;
+  uint64_t search = 2000000;
   std::ostream* log = nullptr; ///< progress and tool output summaries
 };
 

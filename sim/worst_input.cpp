@@ -22,13 +22,35 @@ double inputError(const runtime::Tape& tape, const ExactReference& exact, const 
   return worst;
 }
 
+namespace {
+
+// The search ranks inputs by approximateError; the witness's error is then computed exactly.
+double rankedError(const runtime::Tape& tape, const ExactReference& exact, const int64_t* x,
+                   size_t* output) {
+  thread_local std::vector<int64_t> scratch, out;
+  scratch.resize(tape.numSlots);
+  out.resize(tape.outputs.size());
+  tape.run(x, out.data(), scratch.data());
+  double worst = -1;
+  for (size_t k = 0; k < out.size(); ++k) {
+    double e = exact.approximateError(k, x, out[k], tape.outputs[k].frac);
+    if (e > worst) {
+      worst = e;
+      if (output) *output = k;
+    }
+  }
+  return worst;
+}
+
+} // namespace
+
 WorstInput searchWorstInput(const runtime::Tape& tape, const ExactReference& exact,
                             const std::vector<std::vector<int64_t>>& starts, uint64_t budget) {
   WorstInput best;
   size_t n = tape.inputs.size();
   auto evaluate = [&](const std::vector<int64_t>& x, size_t* output) {
     ++best.evaluations;
-    return inputError(tape, exact, x.data(), output);
+    return rankedError(tape, exact, x.data(), output);
   };
   // Coordinate ascent from x: each input in turn moves to the best code within kWindow or at
   // +-2^j beyond, until a round moves none.
@@ -93,6 +115,7 @@ WorstInput searchWorstInput(const runtime::Tape& tape, const ExactReference& exa
     }
     ascend(std::move(x));
   }
+  if (!best.input.empty()) best.error = inputError(tape, exact, best.input.data(), &best.output);
   return best;
 }
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -23,8 +24,14 @@ namespace shiftlaw::synth {
 
 namespace fs = std::filesystem;
 
-/// One nextpnr run (seconds; a normal one takes under a minute on these designs).
+/// One nextpnr run (seconds; a normal one takes seconds on these designs, but on some
+/// placements nextpnr-ice40's router never settles, one wire overused for ever). Once a seed
+/// has routed, the others get kRouteMargin times its time (at least kShortestLimit): a design
+/// routes in about the same time whatever the seed, and a loop is then found in seconds.
 constexpr double kPlaceAndRouteSeconds = 600;
+constexpr double kRouteMargin = 20, kShortestLimit = 30;
+/// Seeds past the requested ones tried in place of placements that did not route.
+constexpr int kSpareSeeds = 3;
 
 namespace {
 
@@ -51,6 +58,7 @@ struct Netlist {
   int dsps = 0, luts = 0, ffs = 0, carries = 0;
   int brams = 0;               ///< block RAMs: the function tables (iCE40 EBR, xc7 RAMB)
   std::vector<double> fmax;    ///< nextpnr's, sorted
+  std::vector<int> unrouted;   ///< seeds whose placement nextpnr did not route in time
   std::vector<double> icetime; ///< icetime's estimate of the same placements, sorted
   int preAdders = -1;          ///< DSP48E1 cells using the pre-adder (xc7 only)
   nlohmann::json utilisation;
@@ -147,7 +155,8 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
   n.brams = countCells(n.cells, {"SB_RAM40_4K", "RAMB18", "RAMB36", "DP16KD", "$mem"});
   if (target.preAdder) n.preAdders = countPreAdderCells(netlist);
   if (!place || n.dsps > target.dspBlocks) return n;
-  for (int seed = 1; seed <= seeds; ++seed) {
+  double limit = kPlaceAndRouteSeconds;
+  for (int seed = 1; static_cast<int>(n.fmax.size()) < seeds; ++seed) {
     std::string pnrLog = (work / fmt::format("{}-nextpnr-{}.log", tag, seed)).string();
     fs::remove(pnrLog);
     fs::path rep = work / fmt::format("{}-nextpnr-{}.json", tag, seed);
@@ -156,22 +165,34 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
     if (log)
       *log << fmt::format("synth: {} {} --package {} ({}), seed {}\n", target.nextpnr, device,
                           target.package, tag, seed);
+    auto start = std::chrono::steady_clock::now();
     int rc = runCommand({target.nextpnr, device, "--package", target.package, "--json",
                          (work / (tag + "-netlist.json")).string(), "--pcf", placement.pcf.string(),
                          "--freq", std::to_string(placement.clockMhz), "--seed",
                          std::to_string(seed), "--report", rep.string(), "--asc", asc.string(),
                          // synth reports Fmax against the clock itself (SynthResult::timingMet)
                          "--timing-allow-fail"},
-                        pnrLog, "", kPlaceAndRouteSeconds);
+                        pnrLog, "", limit);
+    double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (rc == kTimedOut && static_cast<int>(n.unrouted.size()) < kSpareSeeds) {
+      // Another seed is another placement: the median stays over `seeds` routed ones.
+      n.unrouted.push_back(seed);
+      if (log)
+        *log << fmt::format("synth: seed {} did not route in {:.0f} s (nextpnr's router loops on "
+                            "some placements; see {}): trying seed {}\n",
+                            seed, limit, pnrLog, seed + 1);
+      continue;
+    }
     if (rc == kTimedOut)
       userError(nullptr, {}, "E-tool",
-                fmt::format("{} did not finish placing and routing seed {} in {:g} s (its router "
-                            "can loop on a congested placement; see {}){}",
-                            target.nextpnr, seed, kPlaceAndRouteSeconds, pnrLog,
-                            seed > 1 ? fmt::format(": --seeds {} keeps the placements that "
-                                                   "finished",
-                                                   seed - 1)
-                                     : ""));
+                fmt::format("{} did not finish placing and routing seed {} in {:.0f} s, nor {} "
+                            "seeds before it (its router can loop on a congested placement; see "
+                            "{}){}",
+                            target.nextpnr, seed, limit, kSpareSeeds, pnrLog,
+                            n.fmax.empty() ? ""
+                                           : fmt::format(": --seeds {} keeps the placements that "
+                                                         "finished",
+                                                         n.fmax.size())));
     if (rc != 0)
       userError(nullptr, {}, "E-tool", fmt::format("{} failed (see {})", target.nextpnr, pnrLog));
     nlohmann::json pnr = nlohmann::json::parse(readFile(rep));
@@ -179,6 +200,7 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
     for (auto& [clock, v] : pnr["fmax"].items())
       achieved = std::min(achieved, v["achieved"].get<double>());
     n.fmax.push_back(achieved);
+    limit = std::min(limit, std::max(kShortestLimit, kRouteMargin * took));
     n.utilisation = pnr["utilization"];
     paths.push_back({achieved, criticalPath(pnr)});
     n.icetime.push_back(
@@ -204,6 +226,7 @@ nlohmann::ordered_json describe(const Netlist& n) {
   if (!n.fmax.empty()) {
     j["fmax_mhz"] = n.fmax[n.fmax.size() / 2];
     j["fmax_mhz_per_seed"] = n.fmax;
+    if (!n.unrouted.empty()) j["unrouted_seeds"] = n.unrouted;
     j["utilization"] = n.utilisation;
     // Cross-check; icetime is pessimistic through SB_MAC16 paths (reference/fpga.md).
     j["icetime_mhz"] = n.icetime[n.icetime.size() / 2];

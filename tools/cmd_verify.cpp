@@ -13,7 +13,7 @@ namespace shiftlaw::tools {
 Command registerVerify(CLI::App& app) {
   struct Flags {
     std::string dir;
-    uint64_t vectors = 100000, seed = 1, search = 200000;
+    uint64_t vectors = 100000, seed = 1, search = 2000000;
   };
   auto f = std::make_shared<Flags>();
   app.add_option("dir", f->dir, "a directory written by shiftlaw compile")->required();
