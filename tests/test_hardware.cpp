@@ -50,8 +50,9 @@ std::vector<Case> cases() {
           {"seed", "thesis.seed", "--dialect seed " + seedRanges},
           {"seed_pre_sbq", "thesis.seed",
            "--dialect seed --section pre-quantized --coeffs sbq " + seedRanges},
-          // The search's default budget finds 1.28 times less than the bound; 2 million
-          // evaluations find 1.24.
+          // Its coefficients are not SBQ: per-node precision floors the shifted copies their
+          // shift-add sums are made of, and those floors line up less often than the analysis
+          // assumes (measured 1.29; 1.15 with --precision global; docs/fixed-point.md).
           {"pysindy", "thesis.pysindy",
            "--dialect pysindy --inputs \"x0=[-3.1,0.5],x1=[-2.7,2.9],x2=[-3.8,3.8]\" --outputs "
            "\"u0=[-2,2]\"",
