@@ -330,8 +330,6 @@ private:
     return b;
   }
 
-  /// "v > k" or "v < k", signed, at a width holding v and k ($signed: a sign extension is a
-  /// concatenation, which Verilog treats as unsigned).
   /// "x > k" or "x < k" for signal x of wx bits (two's complement) as logic on its bits, no
   /// carry chain: from the top bit down, x is above k where it first has a 1 that k has not
   /// (below: a 0 where k has a 1). Nested from the bottom: gt(i) = k_i ? x_i & gt(i-1) :
@@ -357,6 +355,8 @@ private:
     return acc.empty() ? "1'b0" : acc;
   }
 
+  /// "v > k" or "v < k", signed, at a width holding v and k ($signed: a sign extension is a
+  /// concatenation, which Verilog treats as unsigned).
   std::string compare(ValueId v, char relation, int64_t k) {
     int wc = std::max(width(v), literalBits(k));
     std::string a = wc == width(v) ? names_[v.index] : fmt::format("$signed({})", ext(v, wc));
