@@ -5,15 +5,20 @@
 
 namespace shiftlaw::sim {
 
-double inputError(const runtime::Tape& tape, const ExactReference& exact, const int64_t* x,
-                  size_t* output) {
+namespace {
+
+// The tape's outputs at x and the largest of their errors as `errorOf(k, x, out_k, frac_k)`
+// measures them, and which output it is.
+template <typename ErrorOf>
+double worstOutputError(const runtime::Tape& tape, const int64_t* x, size_t* output,
+                        ErrorOf&& errorOf) {
   thread_local std::vector<int64_t> scratch, out;
   scratch.resize(tape.numSlots);
   out.resize(tape.outputs.size());
   tape.run(x, out.data(), scratch.data());
   double worst = -1;
   for (size_t k = 0; k < out.size(); ++k) {
-    double e = exact.error(k, x, out[k], tape.outputs[k].frac);
+    double e = errorOf(k, x, out[k], tape.outputs[k].frac);
     if (e > worst) {
       worst = e;
       if (output) *output = k;
@@ -21,28 +26,23 @@ double inputError(const runtime::Tape& tape, const ExactReference& exact, const 
   }
   return worst;
 }
-
-namespace {
 
 // The search ranks inputs by approximateError; the witness's error is then computed exactly.
 double rankedError(const runtime::Tape& tape, const ExactReference& exact, const int64_t* x,
                    size_t* output) {
-  thread_local std::vector<int64_t> scratch, out;
-  scratch.resize(tape.numSlots);
-  out.resize(tape.outputs.size());
-  tape.run(x, out.data(), scratch.data());
-  double worst = -1;
-  for (size_t k = 0; k < out.size(); ++k) {
-    double e = exact.approximateError(k, x, out[k], tape.outputs[k].frac);
-    if (e > worst) {
-      worst = e;
-      if (output) *output = k;
-    }
-  }
-  return worst;
+  return worstOutputError(tape, x, output, [&](size_t k, const int64_t* v, int64_t o, int f) {
+    return exact.approximateError(k, v, o, f);
+  });
 }
 
 } // namespace
+
+double inputError(const runtime::Tape& tape, const ExactReference& exact, const int64_t* x,
+                  size_t* output) {
+  return worstOutputError(tape, x, output, [&](size_t k, const int64_t* v, int64_t o, int f) {
+    return exact.error(k, v, o, f);
+  });
+}
 
 WorstInput searchWorstInput(const runtime::Tape& tape, const ExactReference& exact,
                             const std::vector<std::vector<int64_t>>& starts, uint64_t budget) {

@@ -2,6 +2,8 @@
 // passes with a bound within 1.25 times the worst error found, yosys synth_ice40 and
 // synth_xilinx accept the design, no multiplier cell has a constant operand, and yosys finds
 // exactly the multipliers the compiler predicted.
+#include "sim/design_dir.h"
+#include "sim/exact_reference.h"
 #include "support/random_law.h"
 #include "support/run.h"
 
@@ -10,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 using namespace shiftlaw::testing;
 namespace fs = std::filesystem;
@@ -187,5 +190,43 @@ TEST_P(Hardware, LintVerifyAndSynthesize) {
 
 INSTANTIATE_TEST_SUITE_P(Examples, Hardware, ::testing::ValuesIn(cases()),
                          [](const auto& info) { return info.param.name; });
+
+} // namespace
+
+namespace {
+
+// The worst-input search ranks inputs by ExactReference::approximateError (long double) and
+// reports the witness's exact error: the ranking must agree with the exact error (GMP for a
+// polynomial law, MPFR at 512 bits for one with sin, cos and tanh) to far below any error a
+// design has.
+TEST(ExactReference, TheSearchsLongDoubleRankingAgreesWithTheExactError) {
+  for (const char* law : {"thesis_xyz.law", "functions.law"}) {
+    fs::path dir = scratchDir(std::string("exact-") + law);
+    ASSERT_EQ(run(binary() + " compile " + examplePath(law) + " --out " + dir.string()).status, 0);
+    shiftlaw::sim::DesignFiles design = shiftlaw::sim::readDesignDir(dir.string());
+    std::vector<int> fracs;
+    for (const auto& p : design.tape.inputs)
+      fracs.push_back(p.frac);
+    shiftlaw::sim::ExactReference exact(design.law, fracs);
+    std::mt19937_64 rng(7);
+    std::vector<int64_t> x(design.tape.inputs.size()), out(design.tape.outputs.size()),
+        scratch(design.tape.numSlots);
+    double largest = 0;
+    for (int v = 0; v < 2000; ++v) {
+      for (size_t i = 0; i < x.size(); ++i) {
+        const auto& p = design.tape.inputs[i];
+        x[i] = std::uniform_int_distribution<int64_t>(p.qlo, p.qhi)(rng);
+      }
+      design.tape.run(x.data(), out.data(), scratch.data());
+      for (size_t k = 0; k < out.size(); ++k) {
+        int frac = design.tape.outputs[k].frac;
+        double e = exact.error(k, x.data(), out[k], frac);
+        EXPECT_NEAR(exact.approximateError(k, x.data(), out[k], frac), e, 1e-12) << law;
+        largest = std::max(largest, e);
+      }
+    }
+    EXPECT_GT(largest, 1e-6) << law << ": the comparison saw real errors";
+  }
+}
 
 } // namespace
