@@ -53,16 +53,15 @@ std::vector<Case> cases() {
           {"seed", "thesis.seed", "--dialect seed " + seedRanges},
           {"seed_pre_sbq", "thesis.seed",
            "--dialect seed --section pre-quantized --coeffs sbq " + seedRanges},
-          // Its coefficients are not SBQ: per-node precision floors the shifted copies their
-          // shift-add sums are made of, and those floors line up less often than the analysis
-          // assumes (measured 1.29; 1.15 with --precision global; docs/fixed-point.md).
           {"pysindy", "thesis.pysindy",
            "--dialect pysindy --inputs \"x0=[-3.1,0.5],x1=[-2.7,2.9],x2=[-3.8,3.8]\" --outputs "
-           "\"u0=[-2,2]\"",
-           1.3},
+           "\"u0=[-2,2]\""},
           {"random_1", "random:1", ""},
           {"random_2", "random:2", "--coeffs csd:2"},
-          {"random_3", "random:3", "--max-error 0.01"},
+          // Coefficients of any value at --max-error 0.01: the floors of its long shift-add sums
+          // line up less often than the analysis assumes, 1.31 (1.30 with 20 million search
+          // evaluations, 1.33 with --precision global).
+          {"random_3", "random:3", "--max-error 0.01", 1.35},
           // Products wider than the UP5K's 16 x 16 ports, split into partial products.
           {"wide_ports", "wide_ports.law", "--target ice40up5k --max-error 0.01"},
           // DSP-shared schedules (II > 1): the same numbers, fewer multipliers.

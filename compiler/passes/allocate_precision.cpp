@@ -202,13 +202,16 @@ private:
         const Op& operand = m_.op(v);
         // Constants are exact already; a trunc operand is a knob of its own.
         if (operand.kind == OpKind::Const || operand.kind == OpKind::Trunc) continue;
-        // Nor a sum read by a sum: the analysis gives the bits such a floor drops symbols of
-        // their own, blind to the bits of the terms summed, so its bound is loose and the
-        // descent would spend the target on error that is not there. Measured without these
-        // knobs: bound / worst found 1.33 -> 1.29 on thesis.pysindy and 1.31 -> 1.01 on a
-        // one-input law, for 3 % more datapath bits on the thesis law (none on the student).
+        // Nor, in a sum, a sum or a shifted rounding: the analysis gives the bits such a floor
+        // drops symbols of their own, blind to the bits they are made of (the terms summed,
+        // the rounded value's), so its bound is loose and the descent would spend the target
+        // on error that is not there. Measured without these knobs: bound / worst found 1.33
+        // -> 1.18 on thesis.pysindy and 1.31 -> 1.01 on a one-input law, for 6 % more datapath
+        // bits on the thesis law and under 1 % on the student.
         bool sum = operand.kind == OpKind::Add || operand.kind == OpKind::Sub;
-        if (sum && op.kind != OpKind::Mul) continue;
+        bool shiftedRounding =
+            operand.kind == OpKind::Shift && m_.op(operand.a).kind == OpKind::Trunc;
+        if ((sum || shiftedRounding) && op.kind != OpKind::Mul) continue;
         if (slot == 1 && op.a == op.b) continue;
         knobs_.push_back({i, slot, kNoFloor});
       }
