@@ -42,8 +42,8 @@ long double power(long double x, int e) {
 
 ExactReference::ExactReference(const runtime::ExpandedLaw& law,
                                const std::vector<int>& inputFracs) {
+  inputFracs_ = inputFracs;
   if (!law.implementedFunctions.empty()) {
-    inputFracs_ = inputFracs;
     auto terms = [&](const runtime::LawPolynomial& p) {
       std::vector<RealTerm> out;
       for (const auto& t : p) {
@@ -203,38 +203,31 @@ double ExactReference::error(size_t k, const int64_t* xq, int64_t fixedOut, int 
 
 double ExactReference::approximateError(size_t k, const int64_t* xq, int64_t fixedOut,
                                         int outFrac) const {
-  const FastOutput& o = fastOutputs_[k];
-  long double sum = 0;
-  if (fastFunctions_.empty()) {
-    for (const FastTerm& t : o.terms) {
+  // A polynomial law's coefficients carry its scale, so its variables are the inputs' integers;
+  // a law with functions reads the inputs' values, then each function of its argument.
+  thread_local std::vector<long double> vars;
+  size_t n = inputFracs_.size();
+  vars.resize(n + fastFunctions_.size());
+  auto evaluate = [&](const std::vector<FastTerm>& poly) {
+    long double s = 0;
+    for (const FastTerm& t : poly) {
       long double term = t.coefficient;
-      for (size_t i = 0; i < t.exponents.size(); ++i)
-        term *= power(static_cast<long double>(xq[i]), t.exponents[i]);
-      sum += term;
+      for (size_t v = 0; v < t.exponents.size(); ++v)
+        term *= power(vars[v], t.exponents[v]);
+      s += term;
     }
-  } else {
-    size_t n = inputFracs_.size();
-    std::vector<long double> vars(n + fastFunctions_.size());
-    for (size_t i = 0; i < n; ++i)
-      vars[i] = std::ldexp(static_cast<long double>(xq[i]), -inputFracs_[i]);
-    auto evaluate = [&](const std::vector<FastTerm>& poly) {
-      long double s = 0;
-      for (const FastTerm& t : poly) {
-        long double term = t.coefficient;
-        for (size_t v = 0; v < t.exponents.size(); ++v)
-          term *= power(vars[v], t.exponents[v]);
-        s += term;
-      }
-      return s;
-    };
-    for (size_t j = 0; j < fastFunctions_.size(); ++j) {
-      long double a = evaluate(fastFunctions_[j].second);
-      const std::string& f = fastFunctions_[j].first;
-      vars[n + j] = f == "sin" ? sinl(a) : f == "cos" ? cosl(a) : tanhl(a);
-    }
-    sum = evaluate(o.terms);
+    return s;
+  };
+  for (size_t i = 0; i < n; ++i)
+    vars[i] = fastFunctions_.empty() ? static_cast<long double>(xq[i])
+                                     : std::ldexp(static_cast<long double>(xq[i]), -inputFracs_[i]);
+  for (size_t j = 0; j < fastFunctions_.size(); ++j) {
+    long double a = evaluate(fastFunctions_[j].second);
+    const std::string& f = fastFunctions_[j].first;
+    vars[n + j] = f == "sin" ? sinl(a) : f == "cos" ? cosl(a) : tanhl(a);
   }
-  sum = std::clamp(sum, o.lo, o.hi);
+  const FastOutput& o = fastOutputs_[k];
+  long double sum = std::clamp(evaluate(o.terms), o.lo, o.hi);
   return static_cast<double>(
       std::fabs(std::ldexp(static_cast<long double>(fixedOut), -outFrac) - sum));
 }

@@ -74,10 +74,9 @@ public:
     std::vector<int> fracs(knobs_.size());
     for (size_t k = 0; k < knobs_.size(); ++k)
       fracs[k] = knobs_[k].highest;
-    retype(fracs, &fracs);
     // The inner loop judges candidates by the one-box analysis (fast, and never below the
     // subdivided bound); a second descent then spends what subdivision proves on top.
-    if (Module start = retype(fracs);
+    if (Module start = retype(fracs, &fracs);
         !within(errorAnalysis(start).outputBound) || !roundsEveryOutput(start))
       return atG;
     descend(fracs, 1, [](const Module& c) { return errorAnalysis(c).outputBound; });
