@@ -43,13 +43,13 @@ add_compile_definitions(SHIFTLAW_VERSION="${PROJECT_VERSION}")
 
 # support: source locations and user errors, file reading, atomic writes, cancellation,
 # progress and subprocesses, shared by every layer and depending on none.
-add_library(shiftlaw_support support/diagnostics.cpp support/atomic_file.cpp
+add_library(shiftlaw_support support/diagnostics.cpp support/atomic_file.cpp support/hash.cpp support/shared_object.cpp
   support/cancellation.cpp support/progress.cpp support/subprocess.cpp support/json_file.cpp)
 target_include_directories(shiftlaw_support PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_support PUBLIC fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(shiftlaw_support PUBLIC fmt::fmt nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 
 # runtime: the bit-exact fixed-point tape and its interpreter; depends on nothing in compiler/.
-add_library(shiftlaw_runtime runtime/tape.cpp runtime/law_impl.cpp)
+add_library(shiftlaw_runtime runtime/tape.cpp runtime/law_impl.cpp runtime/math_function.cpp)
 target_include_directories(shiftlaw_runtime PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_runtime PUBLIC nlohmann_json::nlohmann_json)
 
@@ -94,6 +94,7 @@ set(RTL_TEMPLATES
   harness/harness.h
   harness/ports.h.in
   harness/verify_main.cpp
+  harness/cosim_abi.h
   harness/cosim_lib.cpp
   harness/spi_master.h
   harness/cosim_spi_lib.cpp
@@ -116,14 +117,15 @@ add_custom_command(OUTPUT ${RTL_TEMPLATES_CPP}
 
 # sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
 add_library(shiftlaw_sim sim/verify.cpp sim/worst_input.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp sim/plant_setup.cpp sim/cosim.cpp sim/rollout_csv.cpp
-  sim/plants/gym.cpp sim/plants/delfly.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp sim/plot_figures.cpp sim/rtl_model.cpp
-  sim/native_model.cpp sim/rtl_template.cpp sim/verilator_harness.cpp ${RTL_TEMPLATES_CPP}
+  sim/plants/gym.cpp sim/plants/delfly.cpp sim/plants/registry.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp sim/plot_figures.cpp sim/rtl_model.cpp
+  sim/native_model.cpp sim/rtl_template.cpp sim/verilator_harness.cpp sim/verilator_build.cpp ${RTL_TEMPLATES_CPP}
   sim/spi_frame.cpp sim/spi_wrapper.cpp synth/synthesize.cpp synth/serial_wrapper.cpp synth/boards.cpp
   synth/naive_baseline.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt
   nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
-target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
+target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}"
+  SHIFTLAW_VERILATOR_ROOT="${VERILATOR_ROOT}")
 
 # trainer: RL teachers (PPO, SAC, TD3) and SINDy students, on Eigen.
 add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp

@@ -35,7 +35,7 @@ foreach(dialect Native PySindy Seed)
     COMMAND fuzz_${name} -max_total_time=15 -timeout=10 -rss_limit_mb=4096 -max_len=2048
             -dict=${CMAKE_SOURCE_DIR}/fuzz/law.dict
             ${CMAKE_BINARY_DIR}/fuzz-corpus/${name} ${CMAKE_SOURCE_DIR}/fuzz/corpus/${name})
-  set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 120 LABELS fuzz)
+  set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 120 LABELS "fuzz;tools")
 endforeach()
 
 # The IR text parser and verifier (not a dialect, but user-reachable text all the same).
@@ -47,7 +47,7 @@ file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz-corpus/ir)
 add_test(NAME fuzz_ir_short
   COMMAND fuzz_ir -max_total_time=10 -timeout=10 -rss_limit_mb=4096 -max_len=4096
           ${CMAKE_BINARY_DIR}/fuzz-corpus/ir ${CMAKE_SOURCE_DIR}/tests/ir)
-set_tests_properties(fuzz_ir_short PROPERTIES TIMEOUT 120 LABELS fuzz)
+set_tests_properties(fuzz_ir_short PROPERTIES TIMEOUT 120 LABELS "fuzz;tools")
 
 # The command line's option parsing: the tools/ sources instrumented, the libraries below them
 # as they are (the parser never reaches into them: nothing runs).
@@ -64,14 +64,14 @@ file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz-corpus/cli)
 add_test(NAME fuzz_cli_short
   COMMAND fuzz_cli -max_total_time=15 -timeout=10 -rss_limit_mb=4096 -max_len=1024
           ${CMAKE_BINARY_DIR}/fuzz-corpus/cli ${CMAKE_SOURCE_DIR}/fuzz/corpus/cli)
-set_tests_properties(fuzz_cli_short PROPERTIES TIMEOUT 120 LABELS fuzz)
+set_tests_properties(fuzz_cli_short PROPERTIES TIMEOUT 120 LABELS "fuzz;tools")
 
 # The trainer's readers of user files (the distiller's CSV, policy.json) and just what they
 # need, instrumented alike. No -march=native: every file here that sees Eigen types must agree.
 set(reader_sources trainer/sindy/dataset.cpp trainer/sindy/columns.cpp trainer/rl/policy.cpp
   trainer/rl/policy_json.cpp trainer/rl/mlp.cpp trainer/rl/fork_join.cpp trainer/rl/normalizer.cpp trainer/rl/env.cpp
   trainer/rl/prior.cpp sim/controllers.cpp
-  sim/summary.cpp sim/rng.cpp sim/plants/gym.cpp sim/plants/delfly.cpp)
+  sim/summary.cpp sim/rng.cpp sim/plants/gym.cpp sim/plants/delfly.cpp sim/plants/registry.cpp)
 list(TRANSFORM reader_sources PREPEND ${CMAKE_SOURCE_DIR}/)
 add_library(shiftlaw_readers_fuzz STATIC ${reader_sources})
 target_compile_options(shiftlaw_readers_fuzz PRIVATE ${sanitize})
@@ -88,7 +88,7 @@ function(shiftlaw_reader_fuzzer name seconds max_len)
     COMMAND fuzz_${name} -max_total_time=${seconds} -timeout=10 -rss_limit_mb=4096
             -max_len=${max_len} ${ARGN}
             ${CMAKE_BINARY_DIR}/fuzz-corpus/${name} ${CMAKE_SOURCE_DIR}/fuzz/corpus/${name})
-  set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 120 LABELS fuzz)
+  set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 120 LABELS "fuzz;tools")
 endfunction()
 shiftlaw_reader_fuzzer(csv 10 4096)
 shiftlaw_reader_fuzzer(policy 15 8192 -dict=${CMAKE_SOURCE_DIR}/fuzz/policy.dict)

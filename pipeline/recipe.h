@@ -29,7 +29,7 @@ struct SeedRange {
 };
 
 struct Recipe {
-  sim::EnvId env = sim::EnvId::Pendulum;
+  sim::EnvId env = sim::kDefaultEnv;
   std::string preset = "fast";
   sim::PlantSetup plant; ///< every reported number is on this plant (the --task, --perturb, ...)
   /// The DelFly's learning scenario, when it is not `plant`'s: the teacher trains on it, its

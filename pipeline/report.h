@@ -61,9 +61,6 @@ std::string thesisVariantLabel(const std::string& variant);
 /// The one-paragraph verdict (also the end of `shiftlaw run`'s output).
 std::string verdictText(const Json& summary);
 
-/// "91.6 %": a rate in [0, 1] with one decimal; "-" when it is not a number.
-std::string percent(const Json& rate);
-
 /// "2^7 - 2^3": a dyadic value as its signed powers of two (canonical signed digits).
 std::string signedDigitForm(double value);
 

@@ -1,5 +1,6 @@
 // The report's text: sections, tables and where the figures go (pipeline/report.h).
 #include "pipeline/report.h"
+#include "pipeline/report_format.h"
 
 #include <fmt/format.h>
 
@@ -9,20 +10,6 @@
 namespace shiftlaw::pipeline {
 
 namespace {
-
-std::string num(const Json& v, int digits = 1) {
-  if (v.is_null()) return "-";
-  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
-  if (v.is_string()) return v.get<std::string>();
-  double x = v.get<double>();
-  // Small magnitudes keep two significant digits, so -0.04 never prints as "-0.0".
-  if (x != 0 && std::abs(x) < std::pow(10.0, -digits)) return fmt::format("{:.2g}", x);
-  return fmt::format("{:.{}f}", x, digits);
-}
-
-std::string sci(const Json& v) {
-  return v.is_null() ? "-" : fmt::format("{:.3g}", v.get<double>());
-}
 
 /// The law's equations: the lines that assign an output, without comments.
 std::string equations(const std::string& law) {
@@ -43,13 +30,13 @@ void controllers(Document& doc, const ReportInputs& in) {
   t.numeric = std::vector<bool>(t.header.size(), true);
   t.numeric[0] = false;
   auto row = [&](const std::string& name, const Json& j) {
-    std::vector<Text> r{name,          num(j["mean"]), num(j["std"]), num(j["median"]),
-                        num(j["min"]), num(j["max"])};
+    std::vector<Text> r{name,           cell(j["mean"]), cell(j["std"]), cell(j["median"]),
+                        cell(j["min"]), cell(j["max"])};
     if (delfly) {
       r.push_back(j.contains("success_rate")
                       ? fmt::format("{:.1f} %", 100 * j["success_rate"].get<double>())
                       : "-");
-      r.push_back(j.contains("settling_time_median") ? num(j["settling_time_median"], 3) : "-");
+      r.push_back(j.contains("settling_time_median") ? cell(j["settling_time_median"], 3) : "-");
     }
     t.rows.push_back(r);
   };
@@ -113,11 +100,11 @@ void distillSection(Document& doc, const ReportInputs& in,
     bool ok = c["ok"].get<bool>();
     t.rows.push_back({std::to_string(i + 1), c["library"].get<std::string>(),
                       fmt::format("{:.3g}", c["threshold"].get<double>()),
-                      num(c["normalize_columns"]), num(c["qat"]), num(c["refined"]),
+                      cell(c["normalize_columns"]), cell(c["qat"]), cell(c["refined"]),
                       std::to_string(c["terms"].get<int>()),
                       ok ? std::to_string(c["multiplies"].get<int>()) : "-",
                       fmt::format("{:.4g}", c["mse"].get<double>()),
-                      ok ? num(c["return"]) : c["error"].get<std::string>().substr(0, 40)});
+                      ok ? cell(c["return"]) : c["error"].get<std::string>().substr(0, 40)});
   }
   t.caption =
       fmt::format("The {} best of {} (all of them: distill/candidates.md).", shown, cs.size());
@@ -152,7 +139,7 @@ void sweepSection(Document& doc, const ReportInputs& in,
       : s.value("winner_refined", false)
           ? "; the refits are the fit alone, not refined in closed loop as the winner was"
           : "",
-      s["seeds"].get<std::string>(), num(s["float_return"])));
+      s["seeds"].get<std::string>(), cell(s["float_return"])));
   // A plant with a success rate (the DelFly) gets it beside each return.
   bool success = s.contains("float_success") && !s["float_success"].is_null();
   Table t;
@@ -166,8 +153,8 @@ void sweepSection(Document& doc, const ReportInputs& in,
     std::vector<std::string> cells{"[" + row["range"].get<std::string>() + "]"};
     for (const char* kind : {"ptq", "qat"}) {
       const Json& p = row[kind];
-      cells.push_back(num(p["terms"], 0));
-      cells.push_back(num(p["return"]));
+      cells.push_back(cell(p["terms"], 0));
+      cells.push_back(cell(p["return"]));
       if (success) cells.push_back(percent(p.value("success", Json())));
     }
     t.rows.push_back(cells);
@@ -179,7 +166,7 @@ void sweepSection(Document& doc, const ReportInputs& in,
   if (success) b.header.push_back("success");
   b.numeric = std::vector<bool>(b.header.size(), true);
   for (const auto& row : s["port_bits"]) {
-    b.rows.push_back({std::to_string(row["frac_bits"].get<int>()), num(row["return"])});
+    b.rows.push_back({std::to_string(row["frac_bits"].get<int>()), cell(row["return"])});
     if (success) b.rows.back().push_back(percent(row.value("success", Json())));
   }
   b.caption = "'-': the port cannot hold the input range at that precision in 16 bits.";
@@ -207,9 +194,10 @@ void hardwareSection(Document& doc, const ReportInputs& in, const Json& s,
   };
   t.rows.push_back({"DSP blocks", std::to_string(syn["dsps"].get<int>()),
                     std::to_string(base["dsps"].get<int>())});
-  t.rows.push_back({"logic cells (placed)", num(s["logic_cells"], 0),
-                    s["baseline"]["logic_cells"].is_null() ? "not placed"
-                                                           : num(s["baseline"]["logic_cells"], 0)});
+  t.rows.push_back({"logic cells (placed)", cell(s["logic_cells"], 0),
+                    s["baseline"]["logic_cells"].is_null()
+                        ? "not placed"
+                        : cell(s["baseline"]["logic_cells"], 0)});
   t.rows.push_back(
       {"LUTs", std::to_string(syn["luts"].get<int>()), std::to_string(base["luts"].get<int>())});
   t.rows.push_back({"flip-flops", std::to_string(syn["ffs"].get<int>()),
@@ -218,9 +206,9 @@ void hardwareSection(Document& doc, const ReportInputs& in, const Json& s,
   bool fits = s["dsp_available"].is_null() || s["dsp"].get<int>() <= s["dsp_available"].get<int>();
   t.rows.push_back(
       {"fits the device", fits ? "yes" : "no", base.value("fits", true) ? "yes" : "no"});
-  t.rows.push_back({"Fmax [MHz]", num(s["fmax_mhz"]), num(base.value("fmax_mhz", Json()))});
+  t.rows.push_back({"Fmax [MHz]", cell(s["fmax_mhz"]), cell(base.value("fmax_mhz", Json()))});
   t.rows.push_back({"latency [cycles]", std::to_string(s["latency_cycles"].get<int>()), "-"});
-  t.rows.push_back({"latency at Fmax [us]", num(s["latency_us_at_fmax"], 3), "-"});
+  t.rows.push_back({"latency at Fmax [us]", cell(s["latency_us_at_fmax"], 3), "-"});
   if (!s["control_period_s"].is_null() && !s["latency_us_at_fmax"].is_null()) {
     // The run's control rate; the DelFly's flight code also runs at 500 Hz, so both are shown.
     double latency = s["latency_us_at_fmax"].get<double>() * 1e-6;
@@ -233,9 +221,9 @@ void hardwareSection(Document& doc, const ReportInputs& in, const Json& s,
       t.rows.push_back({fmt::format("latency / control period at {:g} Hz", rate),
                         fmt::format("{:.2g} %", 100 * latency * rate), "-"});
   }
-  t.rows.push_back({"error_bound (proven)", sci(s["error_bound"]), "-"});
-  t.rows.push_back({"worst error seen by verify", sci(s["max_observed_error"]), "-"});
-  t.rows.push_back({"coeff_error (proven)", sci(in.design["coeff_error"]), "-"});
+  t.rows.push_back({"error_bound (proven)", scientific(s["error_bound"]), "-"});
+  t.rows.push_back({"worst error seen by verify", scientific(s["max_observed_error"]), "-"});
+  t.rows.push_back({"coeff_error (proven)", scientific(in.design["coeff_error"]), "-"});
   t.caption = fmt::format("verify checked {} input vectors (box corners and random) bit for bit: "
                           "RTL == C model == interpreter, and every error within error_bound.",
                           in.verify["vectors"].get<long>());
@@ -251,9 +239,9 @@ void teacherSection(Document& doc, const ReportInputs& in,
   t.numeric = {false, false, true, true, true, true};
   for (const auto& r : in.train["runs"])
     t.rows.push_back({r["name"].get<std::string>(), r["algo"].get<std::string>(),
-                      std::to_string(r["steps"].get<long>()), num(r["seconds"]),
-                      r["diverged"].get<bool>() ? "diverged" : num(r["select_mean"]),
-                      num(r["select_std"])});
+                      std::to_string(r["steps"].get<long>()), cell(r["seconds"]),
+                      r["diverged"].get<bool>() ? "diverged" : cell(r["select_mean"]),
+                      cell(r["select_std"])});
   t.caption = fmt::format("Preset `{}`; runs ranked on seeds {} (the thesis used 10 episodes).",
                           in.train["preset"].get<std::string>(),
                           in.train["select_seeds"].get<std::string>());
@@ -271,7 +259,7 @@ void timingSection(Document& doc, const ReportInputs& in) {
   t.numeric = {false, true, true};
   for (const auto& [stage, seconds] : in.stageSeconds.items())
     t.rows.push_back(
-        {stage, num(seconds, seconds.get<double>() < 1 ? 2 : 1),
+        {stage, cell(seconds, seconds.get<double>() < 1 ? 2 : 1),
          fmt::format("{:.0f} %", 100 * seconds.get<double>() / std::max(total, 1e-9))});
   t.caption = "Wall time of each stage when it last ran (this machine); cached stages keep "
               "their time.";

@@ -2,20 +2,13 @@
 // with every controller on every scenario, and where the student and the baseline lose the
 // vehicle as the start gets harder.
 #include "pipeline/report.h"
+#include "pipeline/report_format.h"
 
 #include <fmt/format.h>
 
 namespace shiftlaw::pipeline {
 
-std::string percent(const Json& v) {
-  return v.is_number() ? fmt::format("{:.1f} %", 100 * v.get<double>()) : "-";
-}
-
 namespace {
-
-std::string fixed(const Json& v, int digits) {
-  return v.is_number() ? fmt::format("{:.{}f}", v.get<double>(), digits) : "-";
-}
 
 void successByStart(Document& doc, const Json& s, const std::string& baseline) {
   for (auto [key, label, unit] :
@@ -69,12 +62,12 @@ void scenariosSection(Document& doc, const Json& in,
       const Json& c = row["controllers"][key];
       t.rows.push_back({first ? row["name"].get<std::string>() : "", label,
                         percent(c.value("success_rate", Json())),
-                        fixed(c.value("settling_time_median", Json()), 3),
-                        fixed(c.value("rms_pitch_error_deg_mean", Json()), 2),
-                        fixed(c.value("rms_altitude_error_mean", Json()), 3),
-                        fixed(c.value("effort_gamma_deg_mean", Json()), 2),
-                        fixed(c.value("effort_delta_f_mean", Json()), 2),
-                        fixed(c.value("mean", Json()), 3)});
+                        fixedDigits(c.value("settling_time_median", Json()), 3),
+                        fixedDigits(c.value("rms_pitch_error_deg_mean", Json()), 2),
+                        fixedDigits(c.value("rms_altitude_error_mean", Json()), 3),
+                        fixedDigits(c.value("effort_gamma_deg_mean", Json()), 2),
+                        fixedDigits(c.value("effort_delta_f_mean", Json()), 2),
+                        fixedDigits(c.value("mean", Json()), 3)});
       first = false;
     }
   }

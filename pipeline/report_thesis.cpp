@@ -1,6 +1,7 @@
 // The report's thesis section (preset thesis): its Tables 3, 5 and 6 by its own method beside
 // the corrected method's, from thesis/thesis.json (pipeline/stage_thesis.cpp).
 #include "pipeline/report.h"
+#include "pipeline/report_format.h"
 
 #include <fmt/format.h>
 
@@ -9,23 +10,6 @@
 namespace shiftlaw::pipeline {
 
 namespace {
-
-std::string fixed(const Json& v, int digits) {
-  return v.is_number() ? fmt::format("{:.{}f}", v.get<double>(), digits) : "-";
-}
-
-std::string plusMinus(const Json& mean, const Json& std) {
-  return mean.is_number() ? fmt::format("{:.2f} ± {:.2f}", mean.get<double>(), std.get<double>())
-                          : "-";
-}
-
-std::string general(const Json& v) {
-  return v.is_number() ? fmt::format("{:.4g}", v.get<double>()) : "-";
-}
-
-std::string yesNo(const Json& v) {
-  return v.get<bool>() ? "yes" : "no";
-}
 
 std::string optimizerName(const Json& v) {
   return v.get<std::string>() == "csr3" ? "ConstrainedSR3" : "STLSQ";
@@ -100,7 +84,7 @@ void table5(Document& doc, const Json& t5) {
     c.rows.push_back({libraryName(r["library"]), yesNo(r["qat"]), optimizerName(r["optimizer"]),
                       std::to_string(r["terms"].get<int>()),
                       r["ok"].get<bool>() ? std::to_string(r["multiplies"].get<int>()) : "-",
-                      general(r["quantized_mse"]), fixed(r["rank_return"], 1),
+                      general(r["quantized_mse"]), fixedDigits(r["rank_return"], 1),
                       r["ok"].get<bool>() ? r["params"].get<std::string>()
                                           : r["error"].get<std::string>().substr(0, 60)});
   c.caption = fmt::format(
@@ -179,7 +163,7 @@ void findings(Document& doc, const Json& t6) {
       "{:.1f}).",
       thesisVariantLabel((*its)["policy"]), (*its)["policy"].get<std::string>(),
       (*its)["mean"].get<double>(), t6["trials"].get<std::string>(),
-      fixed((*its).value("ptq_mean", Json()), 1), thesisVariantLabel((*ours)["policy"]),
+      fixedDigits((*its).value("ptq_mean", Json()), 1), thesisVariantLabel((*ours)["policy"]),
       (*ours)["policy"].get<std::string>(), (*ours)["mean"].get<double>(),
       t6["report_seeds"].get<std::string>(), b[0]["mean"].get<double>()));
 }

@@ -54,7 +54,7 @@ std::string canonical(const Json& j) {
 
 /// The manifest's own hash: of its canonical text without the "self" field.
 std::string selfHash(const Json& withoutSelf) {
-  return hashText(canonical(withoutSelf));
+  return contentHashHex(canonical(withoutSelf));
 }
 
 std::map<std::string, std::string> stringMap(const Json& j, const std::string& field,
@@ -77,15 +77,6 @@ std::string stringField(const Json& j, const std::string& field, const std::stri
 }
 
 } // namespace
-
-std::string hashText(const std::string& text) {
-  uint64_t h = 1469598103934665603ULL; // FNV-1a
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return fmt::format("{:016x}", h);
-}
 
 /// The running program's GNU build ID (the linker's hash of its output), as hex; "" without.
 std::string gnuBuildId() {
@@ -122,7 +113,7 @@ const std::string& buildIdentity() {
     if (id.empty()) {
       // A linker without build IDs: the executable's content, read once.
       try {
-        id = hashText(readFile(std::string("/proc/self/exe")));
+        id = contentHashHex(readFile(std::string("/proc/self/exe")));
       } catch (const UserError&) {
         // No procfs either: the version alone (a rebuild then needs --force all).
       }
@@ -136,7 +127,7 @@ std::string Manifest::digest() const {
   std::string all;
   for (const auto& [path, hash] : outputs)
     all += path + '\0' + hash + '\n';
-  return hashText(all);
+  return contentHashHex(all);
 }
 
 std::vector<std::string> listOutputs(const std::string& dirName) {
@@ -216,7 +207,7 @@ std::optional<Manifest> StageCache::load(const std::string& stage) const {
       cacheError(fmt::format("'{}' is missing: the {} stage's directory was changed after the "
                              "stage wrote it; {}",
                              f.string(), stage, recovery(stage)));
-    if (hashText(readFile(f)) != hash)
+    if (contentHashHex(readFile(f)) != hash)
       cacheError(fmt::format("'{}' changed after the {} stage wrote it (its content hash no "
                              "longer matches the manifest); {}",
                              f.string(), stage, recovery(stage)));
@@ -244,7 +235,7 @@ Manifest StageCache::run(const StageKey& key,
   m.facts = body(work.string());
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const std::string& rel : listOutputs(work.string()))
-    m.outputs[rel] = hashText(readFile(work / rel));
+    m.outputs[rel] = contentHashHex(readFile(work / rel));
   Json j = toJson(m);
   j["self"] = selfHash(j);
   writeFileAtomic((work / "manifest.json").string(), j.dump(2) + "\n");

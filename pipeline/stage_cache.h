@@ -14,6 +14,8 @@
 // directory was touched by hand, and the run stops rather than trust or silently erase it.
 #pragma once
 
+#include "support/hash.h"
+
 #include <nlohmann/json.hpp>
 
 #include <functional>
@@ -43,9 +45,6 @@ struct Manifest {
   /// One hash over every output (path and content): what downstream stages depend on.
   std::string digest() const;
 };
-
-/// 16 hex digits of the 64-bit FNV-1a hash of `text`.
-std::string hashText(const std::string& text);
 
 /// What a manifest records as the version: SHIFTLAW_VERSION and the content hash of the running
 /// executable, so that a rebuilt shiftlaw whose code changed never trusts an older one's stages.

@@ -3,6 +3,7 @@
 // after compile works on its own copy of the design, so tools' caches and outputs (synth.json,
 // .cosim/) never change a finished stage's files.
 #include "compiler/driver/compile.h"
+#include "compiler/targets/targets.h"
 #include "pipeline/stages.h"
 #include "sim/cosim.h"
 #include "sim/design_dir.h"
@@ -106,8 +107,8 @@ Facts runCosim(const StageContext& c) {
   });
   if (!run.failure.empty()) throw CheckFailed("cosim: FAILED\n" + run.failure);
   // The clock the report quotes latency at: the placed design's Fmax is not known here, so
-  // the UP5K's 12 MHz board oscillator, as `shiftlaw cosim` assumes.
-  double clockMhz = 12;
+  // the target's own (TargetCaps::clockMhz), as `shiftlaw cosim` assumes.
+  double clockMhz = targetCaps(r.target).clockMhz;
   int latency = lib->api().latency();
   const char* env = sim::envName(r.env);
   writeFileAtomic((fs::path(c.work) / "cosim.json").string(),

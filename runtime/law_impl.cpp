@@ -1,5 +1,7 @@
 #include "runtime/law_impl.h"
 
+#include "runtime/math_function.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -66,7 +68,7 @@ std::vector<LawFunction> functionsFrom(const nlohmann::json& j, const char* key,
   size_t numVars = inputs + j.at(key).size();
   for (const auto& f : j.at(key)) {
     LawFunction fn{f.at("function").get<std::string>(), {}};
-    if (fn.function != "sin" && fn.function != "cos" && fn.function != "tanh")
+    if (!functionByName(fn.function))
       throw std::runtime_error("law_impl.json: unknown function '" + fn.function + "'");
     nlohmann::json wrapped = {{"p", nlohmann::json::array({f.at("argument")})}};
     fn.argument = polynomialsFrom(wrapped, "p", 1, numVars)[0];
@@ -82,9 +84,7 @@ std::vector<LawFunction> functionsFrom(const nlohmann::json& j, const char* key,
 } // namespace
 
 double lawFunctionValue(const std::string& function, double x) {
-  if (function == "sin") return std::sin(x);
-  if (function == "cos") return std::cos(x);
-  return std::tanh(x);
+  return evaluateFunction(*functionByName(function), x); // read checks every name
 }
 
 std::string lawImplToJson(const ExpandedLaw& law) {

@@ -1,6 +1,7 @@
 #include "sim/exact_reference.h"
 
-#include <mpfr.h>
+#include "runtime/math_function_mpfr.h"
+#include "support/mpfr_real.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,13 +13,9 @@ namespace {
 
 constexpr int kRealBits = 512;
 
-/// One MPFR variable, for the evaluation of a law with functions.
-struct Real {
-  mpfr_t v;
-  Real() { mpfr_init2(v, kRealBits); }
-  ~Real() { mpfr_clear(v); }
-  Real(const Real&) = delete;
-  Real& operator=(const Real&) = delete;
+/// One MPFR variable at kRealBits, for the evaluation of a law with functions.
+struct Real : MpfrReal {
+  Real() : MpfrReal(kRealBits) {}
 };
 
 long double toLongDouble(const mpq_class& q) {
@@ -56,7 +53,7 @@ ExactReference::ExactReference(const runtime::ExpandedLaw& law,
       return out;
     };
     for (const auto& f : law.implementedFunctions)
-      functions_.push_back({f.function, terms(f.argument)});
+      functions_.push_back({*functionByName(f.function), terms(f.argument)});
     auto fastTerms = [](const std::vector<RealTerm>& poly) {
       std::vector<FastTerm> out;
       for (const RealTerm& t : poly)
@@ -144,12 +141,7 @@ double ExactReference::realError(size_t k, const int64_t* xq, int64_t fixedOut, 
   for (size_t j = 0; j < functions_.size(); ++j) {
     Real& value = vars[n + j];
     evaluate(functions_[j].argument, sum.v);
-    if (functions_[j].function == "sin")
-      mpfr_sin(value.v, sum.v, MPFR_RNDN);
-    else if (functions_[j].function == "cos")
-      mpfr_cos(value.v, sum.v, MPFR_RNDN);
-    else
-      mpfr_tanh(value.v, sum.v, MPFR_RNDN);
+    evaluateFunction(functions_[j].function, value.v, sum.v);
   }
   evaluate(realOutputs_[k], sum.v);
   const Output& o = outputs_[k];
@@ -223,8 +215,7 @@ double ExactReference::approximateError(size_t k, const int64_t* xq, int64_t fix
                                      : std::ldexp(static_cast<long double>(xq[i]), -inputFracs_[i]);
   for (size_t j = 0; j < fastFunctions_.size(); ++j) {
     long double a = evaluate(fastFunctions_[j].second);
-    const std::string& f = fastFunctions_[j].first;
-    vars[n + j] = f == "sin" ? sinl(a) : f == "cos" ? cosl(a) : tanhl(a);
+    vars[n + j] = evaluateFunction(fastFunctions_[j].first, a);
   }
   const FastOutput& o = fastOutputs_[k];
   long double sum = std::clamp(evaluate(o.terms), o.lo, o.hi);

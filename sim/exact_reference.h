@@ -8,6 +8,7 @@
 #pragma once
 
 #include "runtime/law_impl.h"
+#include "runtime/math_function.h"
 #include "runtime/tape.h"
 
 #include <gmpxx.h>
@@ -54,7 +55,7 @@ private:
     long double lo, hi;
   };
   std::vector<FastOutput> fastOutputs_;
-  std::vector<std::pair<std::string, std::vector<FastTerm>>> fastFunctions_;
+  std::vector<std::pair<MathFunction, std::vector<FastTerm>>> fastFunctions_;
 
   // Laws with functions: every polynomial over (inputs, functions), evaluated in MPFR.
   struct RealTerm {
@@ -62,7 +63,7 @@ private:
     mpq_class coefficient;
   };
   struct RealFunction {
-    std::string function;
+    MathFunction function;
     std::vector<RealTerm> argument;
   };
   std::vector<RealFunction> functions_;

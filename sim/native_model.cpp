@@ -2,9 +2,9 @@
 
 #include "sim/controllers.h"
 #include "support/diagnostics.h"
+#include "support/shared_object.h"
 #include "support/subprocess.h"
 
-#include <dlfcn.h>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -26,33 +26,21 @@ std::shared_ptr<NativeLibrary> NativeLibrary::load(const std::string& dirName) {
   fs::path dir(dirName);
   std::string top = nlohmann::json::parse(readFile(dir / "report.json")).at("top");
   std::string source = readFile(dir / (top + ".c")), header = readFile(dir / (top + ".h"));
-  fs::path build =
-      fs::absolute(dir / ".native" / fmt::format("{:016x}", contentHash(source + "\x01" + header)));
-  fs::path so = build / "model.so";
-  if (!fs::exists(so)) {
-    fs::create_directories(build);
-    std::ofstream(build / (top + ".c")) << source;
-    std::ofstream(build / (top + ".h")) << header;
-    std::string log = (build / "build.log").string();
-    if (runCommand({"cc", "-std=c99", "-O2", "-shared", "-fPIC", "-o",
-                    (build / "model.so.tmp").string(), (build / (top + ".c")).string()},
-                   log) != 0)
-      userError(nullptr, {}, "E-build",
-                fmt::format("cannot compile the C model of '{}' (see {})", dirName, log));
-    fs::rename(build / "model.so.tmp", so);
-  }
+  fs::path so = cachedBuild(
+      dir / ".native", source + "\x01" + header, "model.so", [&](const BuildSite& site) {
+        std::ofstream(site.dir / (top + ".c")) << source;
+        std::ofstream(site.dir / (top + ".h")) << header;
+        std::string log = (site.dir / "build.log").string();
+        if (runCommand({"cc", "-std=c99", "-O2", "-shared", "-fPIC", "-o", site.output.string(),
+                        (site.dir / (top + ".c")).string()},
+                       log) != 0)
+          userError(nullptr, {}, "E-build",
+                    fmt::format("cannot compile the C model of '{}' (see {})", dirName, log));
+      });
   auto lib = std::shared_ptr<NativeLibrary>(new NativeLibrary);
-  lib->handle_ = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!lib->handle_)
-    userError(nullptr, {}, "E-build", fmt::format("cannot load {}: {}", so.string(), dlerror()));
-  lib->eval_ = reinterpret_cast<EvalFn>(dlsym(lib->handle_, (top + "_eval").c_str()));
-  if (!lib->eval_)
-    userError(nullptr, {}, "E-build", fmt::format("{} lacks {}_eval", so.string(), top));
+  lib->object_ = SharedObject::open(so);
+  lib->eval_ = lib->object_->function<EvalFn>((top + "_eval").c_str());
   return lib;
-}
-
-NativeLibrary::~NativeLibrary() {
-  if (handle_) dlclose(handle_);
 }
 
 NativeLaw::NativeLaw(std::shared_ptr<NativeLibrary> lib, runtime::Tape tape)

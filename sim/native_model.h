@@ -5,6 +5,7 @@
 
 #include "runtime/tape.h"
 #include "sim/controllers.h"
+#include "support/shared_object.h"
 
 #include <memory>
 #include <string>
@@ -16,12 +17,11 @@ class NativeLibrary {
 public:
   /// Compiles (or reuses, cached under DIR/.native/<hash>/) DIR/<top>.c. Throws UserError.
   static std::shared_ptr<NativeLibrary> load(const std::string& dir);
-  ~NativeLibrary();
   using EvalFn = void (*)(const int64_t*, int64_t*);
   EvalFn eval() const { return eval_; }
 
 private:
-  void* handle_ = nullptr;
+  std::shared_ptr<SharedObject> object_;
   EvalFn eval_ = nullptr;
 };
 

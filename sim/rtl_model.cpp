@@ -5,12 +5,13 @@
 #include "sim/controllers.h"
 #include "sim/spi_frame.h"
 #include "sim/spi_wrapper.h"
+#include "sim/verilator_build.h"
 #include "sim/verilator_harness.h"
 #include "support/diagnostics.h"
+#include "support/shared_object.h"
 #include "support/subprocess.h"
 #include "support/text.h"
 
-#include <dlfcn.h>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -49,70 +50,29 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
   std::vector<HarnessFile> harness =
       harnessFiles(design, spi ? HarnessFrontEnd::CosimSpi : HarnessFrontEnd::Cosim);
   // The trace flag changes how the library is built, not its sources.
-  fs::path build =
-      fs::absolute(dir / ".cosim" /
-                   fmt::format("{:016x}", contentHash(verilog + "\x01" + harnessKey(harness) +
-                                                      (trace ? "trace" : "no-trace"))));
-  fs::path so = build / "model.so";
-  if (!fs::exists(so)) {
-    fs::create_directories(build);
-    writeHarness(build, harness);
-    for (const auto& [name, text] : sources)
-      std::ofstream(build / name) << text;
-    std::string log = (build / "build.log").string();
-    std::vector<std::string> vl = {"verilator",
-                                   "--cc",
-                                   "--build",
-                                   "-O3",
-                                   "-Wno-fatal",
-                                   "--top-module",
-                                   model,
-                                   "-Mdir",
-                                   (build / "obj").string(),
-                                   "-CFLAGS",
-                                   "-fPIC",
-                                   "-MAKEFLAGS",
-                                   "OPT_FAST=-O2 OPT_SLOW=-O1"};
-    if (trace) vl.push_back("--trace");
-    for (const auto& source : sources)
-      vl.push_back((build / source.first).string());
-    if (runCommand(vl, log) != 0)
-      userError(nullptr, {}, "E-build",
-                fmt::format("verilator failed on '{}' (see {})", dirName, log));
-    std::string include = "/usr/share/verilator/include";
-    std::vector<std::string> cc = {"c++",
-                                   "-std=c++17",
-                                   "-shared",
-                                   "-fPIC",
-                                   "-O2",
-                                   "-I" + build.string(),
-                                   "-I" + (build / "obj").string(),
-                                   "-I" + include,
-                                   "-I" + include + "/vltstd",
-                                   std::string("-DVM_TRACE=") + (trace ? "1" : "0"),
-                                   (build / harness.back().name).string(),
-                                   include + "/verilated.cpp",
-                                   include + "/verilated_threads.cpp"};
-    if (trace) cc.push_back(include + "/verilated_vcd_c.cpp");
-    for (const char* arg : {"-pthread", "-o"})
-      cc.push_back(arg);
-    cc.push_back((build / "model.so.tmp").string());
-    cc.insert(cc.begin() + static_cast<long>(cc.size()) - 2,
-              (build / "obj" / ("V" + model + "__ALL.a")).string());
-    if (runCommand(cc, log) != 0)
-      userError(nullptr, {}, "E-build",
-                fmt::format("building the RTL model of '{}' failed (see {})", dirName, log));
-    fs::rename(build / "model.so.tmp", so);
-  }
+  fs::path so = cachedBuild(
+      dir / ".cosim", verilog + "\x01" + harnessKey(harness) + (trace ? "trace" : "no-trace"),
+      "model.so", [&](const BuildSite& site) {
+        writeHarness(site.dir, harness);
+        std::vector<fs::path> files;
+        for (const auto& [name, text] : sources) {
+          std::ofstream(site.dir / name) << text;
+          files.push_back(site.dir / name);
+        }
+        std::string log = (site.dir / "build.log").string();
+        std::optional<VerilatedModel> vm = verilateModel(files, model, site.dir, log, trace);
+        if (!vm)
+          userError(nullptr, {}, "E-build",
+                    fmt::format("verilator failed on '{}' (see {})", dirName, log));
+        if (runCommand(harnessLinkCommand(*vm, trace, site.dir / harness.back().name,
+                                          {site.dir.string()}, {"-shared", "-fPIC"}, site.output),
+                       log) != 0)
+          userError(nullptr, {}, "E-build",
+                    fmt::format("building the RTL model of '{}' failed (see {})", dirName, log));
+      });
   auto lib = std::shared_ptr<RtlLibrary>(new RtlLibrary);
-  lib->handle_ = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!lib->handle_)
-    userError(nullptr, {}, "E-build", fmt::format("cannot load {}: {}", so.string(), dlerror()));
-  auto sym = [&](const char* name) {
-    void* s = dlsym(lib->handle_, name);
-    if (!s) userError(nullptr, {}, "E-build", fmt::format("{} lacks {}", so.string(), name));
-    return s;
-  };
+  lib->object_ = SharedObject::open(so);
+  auto sym = [&](const char* name) { return lib->object_->symbol(name); };
   lib->api_.create = reinterpret_cast<void* (*)()>(sym("sl_create"));
   lib->api_.destroy = reinterpret_cast<void (*)(void*)>(sym("sl_destroy"));
   lib->api_.run =
@@ -149,10 +109,6 @@ SpiStep measureSpiStep(const RtlLibrary& lib, const runtime::Tape& tape, double 
   lib.api().destroy(model);
   if (rc != 0) throw RtlMismatch("SPI controller failure: the peripheral misdrove MISO");
   return step;
-}
-
-RtlLibrary::~RtlLibrary() {
-  if (handle_) dlclose(handle_);
 }
 
 RtlLaw::RtlLaw(const std::string& dir, runtime::Tape tape, bool trace, RtlInterface interface)

@@ -16,6 +16,7 @@
 
 #include "runtime/tape.h"
 #include "sim/controllers.h"
+#include "support/shared_object.h"
 
 #include <memory>
 #include <stdexcept>
@@ -39,7 +40,6 @@ public:
   /// Throws UserError when verilator or the compiler fails.
   static std::shared_ptr<RtlLibrary> load(const std::string& dir, bool trace = false,
                                           RtlInterface interface = RtlInterface::Parallel);
-  ~RtlLibrary();
 
   struct Api {
     void* (*create)();
@@ -63,7 +63,7 @@ public:
   RtlInterface interface() const { return interface_; }
 
 private:
-  void* handle_ = nullptr;
+  std::shared_ptr<SharedObject> object_;
   Api api_{};
   SpiApi spi_{};
   RtlInterface interface_ = RtlInterface::Parallel;

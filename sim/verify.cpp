@@ -4,9 +4,11 @@
 
 #include "runtime/tape.h"
 #include "sim/exact_reference.h"
+#include "sim/verilator_build.h"
 #include "sim/verilator_harness.h"
 #include "sim/worst_input.h"
 #include "support/diagnostics.h"
+#include "support/hash.h"
 #include "support/subprocess.h"
 
 #include <fmt/format.h>
@@ -121,7 +123,7 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
   uint64_t hash = contentHash(verilog + "\x01" + cSource + "\x01" + readFile(dir / (top + ".h")) +
                               harnessKey(harness));
   fs::path build = fs::absolute(dir / ".verify" / fmt::format("{:016x}", hash));
-  fs::path exe = build / "obj" / "harness";
+  fs::path exe = build / "harness";
   std::string log = (build / "build.log").string();
   if (!fs::exists(exe)) {
     fs::create_directories(build);
@@ -137,12 +139,14 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
       result.failure = fmt::format("the C model does not compile as strict C99 (see {})", log);
       return result;
     }
-    rc = runCommand({"verilator", "--cc", "--exe", "--build", "-O3", "-Wall", "-Wno-fatal",
-                     "--top-module", top, "-Mdir", (build / "obj").string(), "-CFLAGS",
-                     "-O2 -I" + build.string(), "-LDFLAGS", (build / "model.o").string(), "-o",
-                     "harness", (build / (top + ".v")).string(),
-                     (build / harness.back().name).string()},
-                    log);
+    std::optional<VerilatedModel> model =
+        verilateModel({build / (top + ".v")}, top, build, log, false, {"-Wall"});
+    rc = model ? runCommand(harnessLinkCommand(*model, false, build / harness.back().name,
+                                               {build.string()}, {(build / "model.o").string()},
+                                               build / "harness.tmp"),
+                            log)
+               : 1;
+    if (rc == 0) fs::rename(build / "harness.tmp", exe);
     if (rc != 0 || !fs::exists(exe)) {
       result.failure = fmt::format("verilator failed to build the harness (see {})", log);
       return result;

@@ -33,14 +33,20 @@ std::string harnessPorts(const DesignFiles& design, bool spi) {
 }
 
 std::vector<HarnessFile> harnessFiles(const DesignFiles& design, HarnessFrontEnd frontEnd) {
+  auto file = [](const std::string& name) -> HarnessFile {
+    return {name, std::string(rtlTemplate("harness/" + name))};
+  };
   if (frontEnd == HarnessFrontEnd::CosimSpi)
     return {{"ports.h", harnessPorts(design, true)},
-            {"spi_master.h", std::string(rtlTemplate("harness/spi_master.h"))},
-            {"cosim_spi_lib.cpp", std::string(rtlTemplate("harness/cosim_spi_lib.cpp"))}};
-  std::string main = frontEnd == HarnessFrontEnd::Verify ? "verify_main.cpp" : "cosim_lib.cpp";
+            file("spi_master.h"),
+            file("cosim_abi.h"),
+            file("cosim_spi_lib.cpp")};
+  if (frontEnd == HarnessFrontEnd::Verify)
+    return {{"ports.h", harnessPorts(design, false)}, file("harness.h"), file("verify_main.cpp")};
   return {{"ports.h", harnessPorts(design, false)},
-          {"harness.h", std::string(rtlTemplate("harness/harness.h"))},
-          {main, std::string(rtlTemplate("harness/" + main))}};
+          file("harness.h"),
+          file("cosim_abi.h"),
+          file("cosim_lib.cpp")};
 }
 
 std::string harnessKey(const std::vector<HarnessFile>& files) {

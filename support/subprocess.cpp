@@ -52,13 +52,4 @@ int runCommand(const std::vector<std::string>& argv, const std::string& logPath,
   }
 }
 
-uint64_t contentHash(const std::string& text) {
-  uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
 } // namespace shiftlaw

@@ -15,7 +15,4 @@ constexpr int kTimedOut = -2;
 int runCommand(const std::vector<std::string>& argv, const std::string& logPath,
                const std::string& workDir = "", double timeoutSeconds = 0);
 
-/// FNV-1a 64-bit: a stable content hash for build caches.
-uint64_t contentHash(const std::string& text);
-
 } // namespace shiftlaw

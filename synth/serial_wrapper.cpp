@@ -5,6 +5,7 @@
 #include "synth/synthesize.h"
 
 #include "sim/rtl_template.h"
+#include "support/diagnostics.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -50,8 +51,9 @@ std::string serialWrapper(const std::string& top, const std::string& core,
                                                   {"OUT_CONCAT", "{" + concat + "}"}});
 }
 
-std::string up5kPins() {
-  return sim::instantiate("up5k_sg48.pcf", {});
+std::string serialPins(const TargetCaps& target) {
+  SHIFTLAW_ASSERT(!target.serialPins.empty(), "serial pins of a target synth does not place");
+  return sim::instantiate(target.serialPins, {});
 }
 
 } // namespace shiftlaw::synth

@@ -50,7 +50,7 @@ namespace {
 /// Where and how fast nextpnr places: the pin constraints and the clock it aims for.
 struct Placement {
   fs::path pcf;
-  int clockMhz = 12;
+  int clockMhz;
 };
 
 struct Netlist {
@@ -250,7 +250,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   const TargetCaps& caps =
       targetCaps(targetName.empty() ? report.value("target", "generic") : targetName);
   const std::string& target = caps.name;
-  bool ice40 = caps.family == "ice40";
+  bool serial = !caps.serialPins.empty(); // placed on a package: behind the serial wrapper
   fs::path work = dir / ".synth" / (board ? board->name : target);
   fs::create_directories(work);
   std::string core = (dir / (top + ".v")).string();
@@ -259,7 +259,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   if (baseline) std::ofstream(work / "naive.v") << naiveBaseline(top, reportText, design.law);
   std::string designSources = core, designTop = top, naiveSources = (work / "naive.v").string(),
               naiveTop = top + "_naive";
-  Placement placement{work / "pins.pcf", 12};
+  Placement placement{work / "pins.pcf", static_cast<int>(caps.clockMhz)};
   std::vector<std::string> written; // files for the user, in DIR
   if (board) {
     // The deliverable: the SPI controller and the board's top and pins, beside the core.
@@ -283,12 +283,12 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
                                   (work / "naive_board.v").string());
       naiveTop = top + "_naive_" + board->name;
     }
-  } else if (ice40) {
+  } else if (serial) {
     // Both designs inside the same serial wrapper, so they place on the SG48 package.
     std::ofstream(work / "wrapper.v") << serialWrapper(top, top, reportText);
     if (baseline)
       std::ofstream(work / "naive_wrapper.v") << serialWrapper(top, top + "_naive", reportText);
-    std::ofstream(work / "pins.pcf") << up5kPins();
+    std::ofstream(work / "pins.pcf") << serialPins(caps);
     designSources += " " + (work / "wrapper.v").string();
     designTop = top + "_serial";
     naiveSources += " " + (work / "naive_wrapper.v").string();
@@ -355,7 +355,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   if (caps.preAdder) out["predicted_pre_adders"] = report["ops"].value("pre_adders", 0);
   if (board)
     out["wrapper"] = "SPI peripheral (mode 0, oversampled), SB_HFOSC, power-on reset";
-  else if (ice40)
+  else if (serial)
     out["wrapper"] = "serial (shift registers, 7 pins on UP5K SG48)";
   if (!baseline) {
     out["baseline"] = {{"skipped", "the law applies sin, cos or tanh; the naive baseline writes "

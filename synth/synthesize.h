@@ -8,6 +8,7 @@
 // compares cores without the peripheral. Fmax is nextpnr's, the median over --seeds placements.
 #pragma once
 
+#include "compiler/targets/targets.h"
 #include "runtime/law_impl.h"
 #include "support/progress.h"
 
@@ -49,7 +50,8 @@ std::string serialWrapper(const std::string& top, const std::string& core,
 /// The naive baseline (synth/naive_baseline.cpp): module <top>_naive with the same ports.
 std::string naiveBaseline(const std::string& top, const std::string& reportJson,
                           const runtime::ExpandedLaw& law);
-/// A pin constraint file for the wrapper on the UP5K SG48 (rtl_templates/up5k_sg48.pcf).
-std::string up5kPins();
+/// The pin constraints of the serial wrapper on `target`'s package (its serialPins template,
+/// e.g. rtl_templates/up5k_sg48.pcf); only for a target synth places.
+std::string serialPins(const TargetCaps& target);
 
 } // namespace shiftlaw::synth

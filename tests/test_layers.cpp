@@ -114,4 +114,40 @@ TEST(Layers, TheFixedRulesHold) {
   EXPECT_TRUE(table["runtime"].empty()) << "runtime depends on nothing";
 }
 
+/// Every source file outside build/ and tests/ whose text contains `needle`, relative paths.
+std::set<std::string> filesContaining(const std::string& needle) {
+  std::set<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(kRoot)) {
+    std::string rel = fs::relative(e.path(), kRoot).string();
+    if (!e.is_regular_file() || rel.rfind("build", 0) == 0 || rel.rfind("tests/", 0) == 0 ||
+        rel.rfind(".git", 0) == 0)
+      continue;
+    std::string ext = e.path().extension().string();
+    if (ext != ".cpp" && ext != ".h") continue;
+    std::ifstream in(e.path());
+    std::stringstream text;
+    text << in.rdbuf();
+    if (text.str().find(needle) != std::string::npos) out.insert(rel);
+  }
+  return out;
+}
+
+// Knowledge with one home: each of these lives in exactly the files named, so a second copy
+// (or a behaviour keyed on a target's family name) fails here rather than in review.
+TEST(Layers, SharedPiecesHaveOneHome) {
+  using Files = std::set<std::string>;
+  EXPECT_EQ(filesContaining("mpfr_init2"), (Files{"support/mpfr_real.h"}))
+      << "one MPFR variable type (support/mpfr_real.h)";
+  EXPECT_EQ(filesContaining("1099511628211"), (Files{"support/hash.h"}))
+      << "one content hash (support/hash.h)";
+  EXPECT_EQ(filesContaining("dlopen("), (Files{"support/shared_object.cpp"}))
+      << "one loader of shared objects (support/shared_object.h)";
+  EXPECT_EQ(filesContaining("verilated.cpp\""), (Files{"sim/verilator_build.cpp"}))
+      << "Verilator's runtime is built in one place, once per installation";
+  for (const char* compare : {"family ==", "family !=", "family == \"", "\"ice40\" =="})
+    for (const auto& f : filesContaining(compare))
+      EXPECT_EQ(f.rfind("compiler/targets/", 0), 0u)
+          << f << " compares a target family: give the target a capability instead";
+}
+
 } // namespace

@@ -85,7 +85,7 @@ TEST(StageCache, AStageWrittenByAnotherBuildIsRedone) {
   nlohmann::json j = nlohmann::json::parse(testing::readFile(manifest));
   j["version"] = std::string(SHIFTLAW_VERSION) + "+0000000000000000";
   j.erase("self");
-  j["self"] = hashText(j.dump());
+  j["self"] = contentHashHex(j.dump());
   std::ofstream(manifest) << j.dump(2);
   EXPECT_FALSE(cache.reusable(key("train", 1)));
 }

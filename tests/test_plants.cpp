@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 using namespace shiftlaw::sim;
 
@@ -264,6 +265,85 @@ TEST(DelFly, OpenLoopDivergence) {
 
 // The one plant set-up (sim/plant_setup.h): the DelFly takes --task and --control-hz, checked;
 // other plants ignore them (test_delfly_scenarios checks the scenario flags).
+// The registry's lookups are generated from the plants' own declarations; these are the facts
+// they must come out as, from reference/environments.md (Gymnasium's spaces and limits) and
+// reference/delfly.md, and the column names rollout CSVs and the example laws use.
+TEST(PlantRegistry, NamesParseBothWaysAndUnknownNamesListTheKnownOnes) {
+  std::vector<std::string> expected = {"pendulum", "mountaincar", "cartpole", "delfly"};
+  EXPECT_EQ(envNames(), expected);
+  for (const auto& name : expected)
+    EXPECT_EQ(envName(parseEnv(name)), name);
+  EXPECT_EQ(parseEnv("delfly"), EnvId::DelFly);
+  EXPECT_EQ(envNameList(), "pendulum, mountaincar, cartpole or delfly");
+  try {
+    parseEnv("acrobot");
+    FAIL() << "an unknown plant parsed";
+  } catch (const shiftlaw::UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("'acrobot' (expected pendulum, mountaincar, cartpole "
+                                         "or delfly)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(PlantRegistry, SignalsAreTheDocumentedOnes) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(observationNames(EnvId::Pendulum), (V{"cos_th", "sin_th", "thdot"}));
+  EXPECT_EQ(observationUnits(EnvId::Pendulum), (V{"-", "-", "rad/s"}));
+  EXPECT_EQ(actionNames(EnvId::Pendulum), (V{"torque"}));
+  EXPECT_EQ(actionUnits(EnvId::Pendulum), (V{"N m"}));
+  EXPECT_EQ(observationNames(EnvId::MountainCar), (V{"position", "velocity"}));
+  EXPECT_EQ(actionNames(EnvId::MountainCar), (V{"force_cmd"})); // "force" is a Verilog keyword
+  EXPECT_EQ(observationNames(EnvId::CartPole), (V{"x", "x_dot", "theta", "theta_dot"}));
+  EXPECT_EQ(observationUnits(EnvId::CartPole), (V{"m", "m/s", "rad", "rad/s"}));
+  EXPECT_EQ(observationNames(EnvId::DelFly), (V{"e_theta", "q", "u", "w", "e_z"}));
+  EXPECT_EQ(observationUnits(EnvId::DelFly), (V{"rad", "rad/s", "m/s", "m/s", "m"}));
+  EXPECT_EQ(actionNames(EnvId::DelFly), (V{"gamma_cmd", "delta_f"}));
+  EXPECT_EQ(actionUnits(EnvId::DelFly), (V{"rad", "Hz"}));
+}
+
+TEST(PlantRegistry, RangesActionsAndShapingAreEachPlantsOwn) {
+  using R = std::optional<std::pair<double, double>>;
+  // Pendulum-v1: max_speed 8, max_torque 2; the observation's cos and sin.
+  EXPECT_EQ(signalRange(EnvId::Pendulum, "thdot"), (R{{-8, 8}}));
+  EXPECT_EQ(signalRange(EnvId::Pendulum, "cos_th"), (R{{-1, 1}}));
+  EXPECT_EQ(signalRange(EnvId::Pendulum, "torque"), (R{{-2, 2}}));
+  // MountainCarContinuous-v0: min/max position and max_speed.
+  EXPECT_EQ(signalRange(EnvId::MountainCar, "position"), (R{{-1.2, 0.6}}));
+  EXPECT_EQ(signalRange(EnvId::MountainCar, "velocity"), (R{{-0.07, 0.07}}));
+  // CartPole-v1 bounds position and angle (twice the termination limits), not the rates.
+  EXPECT_EQ(signalRange(EnvId::CartPole, "x"), (R{{-4.8, 4.8}}));
+  EXPECT_EQ(signalRange(EnvId::CartPole, "x_dot"), R{});
+  // The DelFly guarantees none: a student's ports take the data's.
+  for (const char* name : {"e_theta", "q", "gamma_cmd", "delta_f"})
+    EXPECT_EQ(signalRange(EnvId::DelFly, name), R{}) << name;
+  EXPECT_EQ(signalRange(EnvId::Pendulum, "velocity"), R{}); // another plant's name
+
+  EXPECT_TRUE(discreteActions(EnvId::CartPole));
+  for (EnvId id : {EnvId::Pendulum, EnvId::MountainCar, EnvId::DelFly})
+    EXPECT_FALSE(discreteActions(id)) << envName(id);
+  EXPECT_TRUE(shapedByDefault(EnvId::MountainCar));
+  EXPECT_TRUE(shapedByDefault(EnvId::DelFly));
+  EXPECT_FALSE(shapedByDefault(EnvId::Pendulum));
+  EXPECT_FALSE(shapedByDefault(EnvId::CartPole));
+
+  EXPECT_EQ(actionHalfRange(EnvId::Pendulum, 0), 2.0);
+  EXPECT_EQ(actionHalfRange(EnvId::MountainCar, 0), 1.0);
+  EXPECT_DOUBLE_EQ(actionHalfRange(EnvId::DelFly, 0), 18 * kDeg); // the servo's limit
+  EXPECT_EQ(actionHalfRange(EnvId::DelFly, 1), 5.0);              // +-5 Hz around hover
+}
+
+TEST(PlantRegistry, MountainCarShapingIsTheThesisFormula) {
+  MountainCar car;
+  car.reset(0);
+  car.velocity = 0.02;
+  StepResult r{-0.1, false, false};
+  // Appendix B.3: + 5 |v| - 1 every step, + 10 at the goal.
+  EXPECT_DOUBLE_EQ(car.shapedReward(r), -0.1 + 5 * 0.02 - 1);
+  car.position = 0.45;
+  EXPECT_DOUBLE_EQ(car.shapedReward(r), -0.1 + 5 * 0.02 - 1 + 10);
+}
+
 TEST(PlantSetup, ConfiguresTheDelFlyOnly) {
   PlantSetup a = plantSetup(EnvId::DelFly, "A", 500);
   DelFly d;

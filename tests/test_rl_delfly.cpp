@@ -105,14 +105,14 @@ TEST(Prior, EnvironmentAppliesTheLawPlusTheResidual) {
 TEST(DelFlyShaping, RewardIsOneAtHoverAndFallsWithTheErrors) {
   sim::DelFly d;
   d.resetHover(0, 0);
-  EXPECT_EQ(delflyShapedReward(d), 1.0);
+  EXPECT_EQ(d.shapedReward({}), 1.0);
   d.resetHover(0.2, 0); // 0.2 rad of pitch error is one unit of cost
-  EXPECT_NEAR(delflyShapedReward(d), std::exp(-1.0), 1e-12);
+  EXPECT_NEAR(d.shapedReward({}), std::exp(-1.0), 1e-12);
   d.resetHover(0, 0);
   d.s[sim::DelFly::Z] = 0.3; // so is 0.3 m of altitude error
-  EXPECT_NEAR(delflyShapedReward(d), std::exp(-1.0), 1e-12);
+  EXPECT_NEAR(d.shapedReward({}), std::exp(-1.0), 1e-12);
   d.gammaCmd = d.params.maxDihedral; // a full dihedral costs a tenth of a unit
-  EXPECT_NEAR(delflyShapedReward(d), std::exp(-1.1), 1e-12);
+  EXPECT_NEAR(d.shapedReward({}), std::exp(-1.1), 1e-12);
 
   // In the environment: the learner sees the shaped reward, 0 when the vehicle falls; the plant's
   // own reward stays beside it.

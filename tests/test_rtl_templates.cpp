@@ -31,9 +31,10 @@ const std::set<std::string> kVerilogTemplates = {"serial_wrapper.v.in", "shiftla
                                                  "spi_wrapper.v.in", "board_top.v.in"};
 const std::set<std::string> kPinTemplates = {"up5k_sg48.pcf", "boards/upduino3.pcf",
                                              "boards/icebreaker.pcf"};
-const std::set<std::string> kHarnessTemplates = {
-    "harness/harness.h",     "harness/ports.h.in",   "harness/verify_main.cpp",
-    "harness/cosim_lib.cpp", "harness/spi_master.h", "harness/cosim_spi_lib.cpp"};
+const std::set<std::string> kHarnessTemplates = {"harness/harness.h",        "harness/ports.h.in",
+                                                 "harness/verify_main.cpp",  "harness/cosim_abi.h",
+                                                 "harness/cosim_lib.cpp",    "harness/spi_master.h",
+                                                 "harness/cosim_spi_lib.cpp"};
 
 TEST(TemplateEngine, FillsNamedPlaceholdersAndLeavesOtherBracesAlone) {
   // Verilog's replications and nested concatenations are not placeholders.
@@ -160,7 +161,7 @@ std::set<std::string> modulePorts(const std::string& verilog) {
 }
 
 TEST(RtlTemplates, PinsAreTheWrapperPorts) {
-  EXPECT_EQ(pcfPins(synth::up5kPins()),
+  EXPECT_EQ(pcfPins(synth::serialPins(shiftlaw::targetCaps("ice40up5k"))),
             modulePorts(synth::serialWrapper("stub", "stub", kStubReport)));
 }
 

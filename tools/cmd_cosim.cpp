@@ -1,5 +1,7 @@
 // shiftlaw cosim DIR: flags, then sim::cosimulate (sim/cosim.h does the work and the checks).
+#include "compiler/targets/targets.h"
 #include "sim/cosim.h"
+#include "sim/design_dir.h"
 #include "support/atomic_file.h"
 #include "support/text.h"
 #include "tools/commands.h"
@@ -19,7 +21,7 @@ Command registerCosim(CLI::App& app) {
   struct Flags {
     std::string dir, env, seeds = "0..999", json, csv, vcd, plot;
     PlantFlags plant;
-    double clockMhz = 12;
+    double clockMhz = 0; ///< 0: the design's target's (TargetCaps::clockMhz)
     std::string interface = "parallel";
     size_t batch = 64;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
@@ -35,8 +37,8 @@ Command registerCosim(CLI::App& app) {
   addNumber(app, "--batch", f->batch, "episodes streamed through one RTL instance in lockstep",
             size_t{1}, size_t{4096});
   auto* clock = addNumber(app, "--clock-mhz", f->clockMhz,
-                          "FPGA clock, for the latency report (default 12; 48 with spi, the "
-                          "UP5K's oscillator)",
+                          "FPGA clock, for the latency report (default: the target's, 12 for "
+                          "every target; 48 with spi, the UP5K's oscillator)",
                           0.001, 10000.0);
   addChoice(app, "--interface", f->interface,
             "parallel: the core's ports, a vector per cycle; spi: every step one SPI "
@@ -54,7 +56,11 @@ Command registerCosim(CLI::App& app) {
     co.trajectories = !f->csv.empty() || !f->plot.empty();
     LoadedDesign design = loadDesign("", f->dir, "law", "", "", true);
     bool spi = f->interface == "spi";
-    if (spi && clock->count() == 0) f->clockMhz = 48;
+    if (clock->count() == 0)
+      f->clockMhz =
+          spi ? 48
+              : targetCaps(sim::readDesignDir(design.dir).report.value("target", "generic"))
+                    .clockMhz;
     auto lib = sim::RtlLibrary::load(design.dir, !f->vcd.empty(),
                                      spi ? sim::RtlInterface::Spi : sim::RtlInterface::Parallel);
     sim::CosimRun run = sim::withPlant(env, setup, [&](auto prototype) {

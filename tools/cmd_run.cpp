@@ -18,7 +18,8 @@ namespace shiftlaw::tools {
 
 Command registerRun(CLI::App& app) {
   struct Flags {
-    std::string env = "pendulum", out, preset = "fast", target = "ice40up5k", until;
+    std::string env = sim::envName(sim::kDefaultEnv), out, preset = "fast", target = "ice40up5k",
+                until;
     std::vector<std::string> force;
     PlantFlags plant;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());

@@ -91,7 +91,8 @@ Command registerTrain(CLI::App& app) {
   app.add_flag("--normalize", f->normalize, "normalise observations (VecNormalize)");
   app.add_flag("--no-normalize", f->noNormalize, "do not normalise observations");
   app.add_flag("--no-shaping", f->noShaping,
-               "mountaincar, delfly: learn from the plain reward (shaping is on by default)");
+               "learn from the plain reward on a plant that shapes it by default (mountaincar, "
+               "delfly)");
   addSeeds(app, "--select-seeds", f->selectSeeds, "episodes that rank the runs");
   addSeeds(app, "--report-seeds", f->reportSeeds, "episodes that evaluate the winners");
   app.add_option("--shard", f->shard,
@@ -116,8 +117,7 @@ Command registerTrain(CLI::App& app) {
   return [f] {
     rl::ExperimentOptions o;
     o.env = sim::parseEnv(f->env);
-    o.envOptions.shapeReward =
-        (o.env == sim::EnvId::MountainCar || o.env == sim::EnvId::DelFly) && !f->noShaping;
+    o.envOptions.shapeReward = sim::shapedByDefault(o.env) && !f->noShaping;
     o.envOptions.plant = f->plant.setup(o.env);
     if (!f->residual.empty())
       o.envOptions.prior =

@@ -269,9 +269,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   passOptions.narrowMulOperands.widthA = target.mulWidthA;
   passOptions.narrowMulOperands.widthB = target.mulWidthB;
   if (o.dsp) passOptions.scheduleDsp.budget = *o.dsp;
-  // Long delays in block RAM where the Verilog's ring buffer is known to map (iCE40's EBRs).
-  if (target.family == "ice40" && target.blockRams > 0)
-    passOptions.delayLines.blockRams = target.blockRams;
+  if (target.delayLinesInBlockRam()) passOptions.delayLines.blockRams = target.blockRams;
   // The tiling does not depend on the precision: plan it once for every candidate.
   auto tiling = std::make_shared<const passes::FactoringPlan>(
       passes::planFactoring(impl.law, build.factoring, build.exactBudget));

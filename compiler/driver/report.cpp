@@ -78,7 +78,7 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
       j["quarter_turns"] = angleSteps - lastShift;
       j["adders"] = adders;
       j["multiplies"] = multiplies;
-      if (caps.family == "ice40") j["ebr_blocks"] = 0;
+      if (caps.countsBlockRams()) j["ebr_blocks"] = 0;
       j["bound"] = std::ldexp(static_cast<double>(op.imm1), -(op.type.frac + ir::kApproxGuardBits));
       all.push_back(j);
       continue;
@@ -95,11 +95,11 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
       int w = m.ops[t].type.width;
       int ebrs = passes::romBlocks4K(table.values.size(), w);
       ts.push_back({{"name", table.name}, {"entries", table.values.size()}, {"bits", w}});
-      if (caps.family == "ice40") ts.back()["memory"] = ebrs > 0 ? "ebr" : "logic";
+      if (caps.countsBlockRams()) ts.back()["memory"] = ebrs > 0 ? "ebr" : "logic";
       blocks += ebrs;
     }
     j["tables"] = ts;
-    if (caps.family == "ice40") j["ebr_blocks"] = blocks;
+    if (caps.countsBlockRams()) j["ebr_blocks"] = blocks;
     j["bound"] = std::ldexp(static_cast<double>(op.imm1), -(op.type.frac + ir::kApproxGuardBits));
     all.push_back(j);
   }

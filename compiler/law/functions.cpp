@@ -1,8 +1,8 @@
 #include "compiler/law/functions.h"
 
+#include "runtime/math_function_mpfr.h"
 #include "support/diagnostics.h"
-
-#include <mpfr.h>
+#include "support/mpfr_real.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,60 +14,24 @@ namespace {
 
 struct FunctionRow {
   MathFunction function;
-  const char* name;
   double maxFirst, maxSecond;
 };
 
 // 4 / (3 sqrt 3) = 0.769800358919501..., the largest |tanh''| (at x = asinh(1/sqrt 2)), rounded
 // up in the last printed digit.
 constexpr FunctionRow kRows[kNumMathFunctions] = {
-    {MathFunction::Sin, "sin", 1.0, 1.0},
-    {MathFunction::Cos, "cos", 1.0, 1.0},
-    {MathFunction::Tanh, "tanh", 1.0, 0.7698003589195011},
+    {MathFunction::Sin, 1.0, 1.0},
+    {MathFunction::Cos, 1.0, 1.0},
+    {MathFunction::Tanh, 1.0, 0.7698003589195011},
 };
 
 const FunctionRow& row(MathFunction f) {
   return kRows[static_cast<size_t>(f)];
 }
 
-/// RAII for one MPFR variable.
-struct Mpfr {
-  mpfr_t v;
-  explicit Mpfr(int bits) { mpfr_init2(v, bits); }
-  ~Mpfr() { mpfr_clear(v); }
-  Mpfr(const Mpfr&) = delete;
-  Mpfr& operator=(const Mpfr&) = delete;
-};
-
-void apply(MathFunction f, mpfr_t out, const mpfr_t x) {
-  switch (f) {
-  case MathFunction::Sin:
-    mpfr_sin(out, x, MPFR_RNDN);
-    return;
-  case MathFunction::Cos:
-    mpfr_cos(out, x, MPFR_RNDN);
-    return;
-  case MathFunction::Tanh:
-    mpfr_tanh(out, x, MPFR_RNDN);
-    return;
-  }
-}
+using Mpfr = MpfrReal;
 
 } // namespace
-
-const char* functionName(MathFunction f) {
-  return row(f).name;
-}
-
-std::optional<MathFunction> functionByName(std::string_view name) {
-  for (const auto& r : kRows)
-    if (name == r.name) return r.function;
-  return std::nullopt;
-}
-
-std::string functionNameList() {
-  return "sin, cos and tanh";
-}
 
 int64_t roundedHalfPi(int frac) {
   SHIFTLAW_ASSERT(frac >= 0 && frac <= 61, "pi/2 at a frac outside [0, 61]");
@@ -83,7 +47,7 @@ mpq_class functionValue(MathFunction f, const mpq_class& x, int bits) {
   // relative, far below anything a datapath of at most 64 bits can see.
   Mpfr arg(bits), result(bits);
   mpfr_set_q(arg.v, x.get_mpq_t(), MPFR_RNDN);
-  apply(f, result.v, arg.v);
+  evaluateFunction(f, result.v, arg.v);
   mpq_class q;
   mpfr_get_q(q.get_mpq_t(), result.v);
   return q;
@@ -92,7 +56,7 @@ mpq_class functionValue(MathFunction f, const mpq_class& x, int bits) {
 int64_t roundedFunctionValue(MathFunction f, int64_t num, int xfrac, int frac) {
   Mpfr arg(256), result(256);
   mpfr_set_si_2exp(arg.v, num, -xfrac, MPFR_RNDN); // exact: num has at most 64 bits
-  apply(f, result.v, arg.v);
+  evaluateFunction(f, result.v, arg.v);
   mpfr_mul_2si(result.v, result.v, frac, MPFR_RNDN); // exact: a power of two
   mpfr_round(result.v, result.v);                    // to nearest, ties away from zero
   SHIFTLAW_ASSERT(mpfr_fits_slong_p(result.v, MPFR_RNDN), "function table entry beyond 64 bits");
@@ -100,15 +64,7 @@ int64_t roundedFunctionValue(MathFunction f, int64_t num, int xfrac, int frac) {
 }
 
 double functionDouble(MathFunction f, double x) {
-  switch (f) {
-  case MathFunction::Sin:
-    return std::sin(x);
-  case MathFunction::Cos:
-    return std::cos(x);
-  case MathFunction::Tanh:
-    return std::tanh(x);
-  }
-  return 0;
+  return evaluateFunction(f, x);
 }
 
 double maxFirstDerivative(MathFunction f) {

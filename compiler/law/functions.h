@@ -1,10 +1,11 @@
-// The elementary functions a law may apply to an expression: sin, cos and tanh (radians).
-//
-// Everything the compiler needs to know about one of them lives here, so a fourth function is
-// one row in each table below: its name, a correctly rounded value (MPFR, for the hardware's
-// tables and for verify's reference), and the sound constants the error analysis uses (the
-// largest |f'| and |f''| anywhere, and an enclosure of f over an interval).
+// What the compiler needs to know about the elementary functions a law may apply (their names
+// and evaluation are runtime/math_function.h's): a correctly rounded value (MPFR, for the
+// hardware's tables), and the sound constants the error analysis uses (the largest |f'| and
+// |f''| anywhere, and an enclosure of f over an interval). A fourth function is one entry in
+// MathFunction and its names, and one row in each table here.
 #pragma once
+
+#include "runtime/math_function.h"
 
 #include <gmpxx.h>
 
@@ -14,16 +15,6 @@
 #include <string_view>
 
 namespace shiftlaw {
-
-enum class MathFunction : uint8_t { Sin, Cos, Tanh };
-inline constexpr int kNumMathFunctions = 3;
-
-/// "sin", "cos", "tanh".
-const char* functionName(MathFunction f);
-/// The function a name denotes, if any.
-std::optional<MathFunction> functionByName(std::string_view name);
-/// The names, for messages: "sin, cos and tanh".
-std::string functionNameList();
 
 /// f(x) rounded to nearest at `bits` bits of precision (MPFR), as an exact rational.
 mpq_class functionValue(MathFunction f, const mpq_class& x, int bits = 256);

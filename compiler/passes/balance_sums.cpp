@@ -87,12 +87,7 @@ Module balanceSums(const Module& m, bool preAddIntoMul) {
   };
 
   std::vector<ValueId> map(m.size());
-  Module out;
-  out.top = m.top;
-  out.inputs = m.inputs;
-  out.outputs = m.outputs;
-  out.tables = m.tables;
-  out.stage = m.stage;
+  Module out = emptyLike(m);
   Builder b(out);
   std::vector<int> depth; // of values in `out`, by the pipeline's rule
   auto depthOf = [&](ValueId v) {

@@ -1,9 +1,9 @@
 #include "compiler/passes/cordic.h"
 
 #include "support/diagnostics.h"
+#include "support/mpfr_real.h"
 
 #include <fmt/format.h>
-#include <mpfr.h>
 
 #include <algorithm>
 #include <cmath>
@@ -14,14 +14,10 @@ namespace {
 
 constexpr int kBits = 256;
 
-/// RAII for one MPFR variable at kBits.
-struct Real {
-  mpfr_t v;
-  Real() { mpfr_init2(v, kBits); }
-  explicit Real(double d) : Real() { mpfr_set_d(v, d, MPFR_RNDN); }
-  ~Real() { mpfr_clear(v); }
-  Real(const Real&) = delete;
-  Real& operator=(const Real&) = delete;
+/// One MPFR variable at kBits.
+struct Real : MpfrReal {
+  Real() : MpfrReal(kBits) {}
+  explicit Real(double d) : MpfrReal(kBits, d) {}
 };
 
 /// round(x 2^frac), ties away from zero.

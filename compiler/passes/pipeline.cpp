@@ -24,12 +24,7 @@ namespace shiftlaw::passes {
 using namespace ir;
 
 Module pipeline(const Module& m, PipelineInfo& info) {
-  Module out;
-  out.top = m.top;
-  out.inputs = m.inputs;
-  out.outputs = m.outputs;
-  out.tables = m.tables;
-  out.stage = m.stage;
+  Module out = emptyLike(m);
   out.stage.pipelined = true;
   Builder b(out);
   std::vector<ValueId> map(m.size());

@@ -7,13 +7,20 @@
 
 namespace shiftlaw::passes {
 
-template <typename RewriteOp> ir::Module rebuild(const ir::Module& m, RewriteOp&& rewriteOp) {
+/// A module with m's header (its name, ports, tables and stage) and no ops: where every
+/// rewrite starts, including the passes whose traversal is their own (balance-sums, pipeline).
+inline ir::Module emptyLike(const ir::Module& m) {
   ir::Module out;
   out.top = m.top;
   out.inputs = m.inputs;
   out.outputs = m.outputs;
   out.tables = m.tables;
   out.stage = m.stage;
+  return out;
+}
+
+template <typename RewriteOp> ir::Module rebuild(const ir::Module& m, RewriteOp&& rewriteOp) {
+  ir::Module out = emptyLike(m);
   ir::Builder b(out);
   std::vector<ir::ValueId> map(m.size());
   for (uint32_t i = 0; i < m.size(); ++i) {

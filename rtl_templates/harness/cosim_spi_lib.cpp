@@ -4,30 +4,10 @@
 // loads either, plus the transaction-level calls the SPI tests drive.
 #include "spi_master.h"
 
+using CosimDesign = harness::SpiDesign;
+#include "cosim_abi.h"
+
 extern "C" {
-
-void* sl_create() {
-  return new harness::SpiDesign;
-}
-
-void sl_destroy(void* design) {
-  delete static_cast<harness::SpiDesign*>(design);
-}
-
-int sl_latency() {
-  return ports::kLatency;
-}
-
-int sl_open_vcd(void* design, const char* path) {
-#if VM_TRACE
-  static_cast<harness::SpiDesign*>(design)->openVcd(path);
-  return 0;
-#else
-  (void)design;
-  (void)path;
-  return -1;
-#endif
-}
 
 /// One frame per vector at the fastest SPI clock, CS high for 4 to 35 cycles between frames.
 /// 0; 1 when the bus misbehaved; 2 when a status byte was not fresh or skipped a sequence

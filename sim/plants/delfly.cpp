@@ -157,4 +157,15 @@ StepResult DelFly::step(const double* action) {
   return {reward, failed, !failed && steps >= maxSteps};
 }
 
+double DelFly::shapedReward(const StepResult& r) const {
+  if (r.terminated) return 0.0;
+  double eTheta = s[Theta] - thetaRef, eZ = s[Z] - zRef;
+  double df = fCmd - params.hoverFrequency();
+  double cost =
+      std::abs(eTheta) / 0.2 + std::abs(s[Q]) / 5 + std::abs(eZ) / 0.3 +
+      (std::abs(s[U]) + std::abs(s[W])) / 2 +
+      0.1 * (std::abs(gammaCmd) / params.maxDihedral + std::abs(df) / kFrequencyOffsetRange);
+  return std::exp(-cost);
+}
+
 } // namespace shiftlaw::sim

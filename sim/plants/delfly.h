@@ -73,7 +73,13 @@ struct DelFlyScenario {
 struct DelFly {
   static constexpr const char* kName = "delfly";
   static constexpr int kObs = 5, kAct = 2;
+  // No range is guaranteed: a student's ports take the data's.
+  static constexpr std::array<Signal, kObs> kObservations = {
+      {{"e_theta", "rad"}, {"q", "rad/s"}, {"u", "m/s"}, {"w", "m/s"}, {"e_z", "m"}}};
+  static constexpr std::array<Signal, kAct> kActions = {{{"gamma_cmd", "rad"}, {"delta_f", "Hz"}}};
   static constexpr double kDt = 0.001; ///< RK4 step
+  /// The flapping-frequency offset (Hz) around hover that a policy commands at most.
+  static constexpr double kFrequencyOffsetRange = 5;
 
   enum class Task { A, B, C };
   enum : int { U, W, Theta, Q, X, Z, Servo, ServoRate, Freq, kStates };
@@ -98,6 +104,13 @@ struct DelFly {
   void resetHover(double theta0, double thetaRefIn);
   void observe(float* obs) const;
   StepResult step(const double* action);
+  /// A policy's dihedral spans this vehicle's servo limits, its frequency offset +-5 Hz.
+  double actionHalfRange(int i) const {
+    return i == 0 ? params.maxDihedral : kFrequencyOffsetRange;
+  }
+  /// The trainer's default shaping: exp(-cost) in (0, 1] of the normalised errors and efforts
+  /// each step, 0 on failure (the plain reward is reported).
+  double shapedReward(const StepResult& r) const;
   /// This step's observation noise (zero when the scenario has none).
   const std::array<double, kObs>& observationNoise() const { return noise_; }
 

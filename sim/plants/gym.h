@@ -6,13 +6,18 @@
 #include "sim/plants/plant.h"
 #include "sim/rng.h"
 
+#include <array>
+#include <cmath>
+
 namespace shiftlaw::sim {
 
 /// Observation [cos th, sin th, thdot]; action [torque] in [-2, 2].
 struct Pendulum {
   static constexpr const char* kName = "pendulum";
   static constexpr int kObs = 3, kAct = 1, kMaxSteps = 200;
-  static constexpr double kActLo = -2, kActHi = 2;
+  static constexpr std::array<Signal, kObs> kObservations = {
+      {{"cos_th", "-", -1, 1}, {"sin_th", "-", -1, 1}, {"thdot", "rad/s", -8, 8}}};
+  static constexpr std::array<Signal, kAct> kActions = {{{"torque", "N m", -2, 2}}};
   static constexpr double kControlDt = 0.05; ///< dt, s
   double th = 0, thdot = 0;
   int steps = 0;
@@ -22,13 +27,18 @@ struct Pendulum {
   void reset(uint64_t seed, double xInit, double yInit);
   void observe(float* obs) const;
   StepResult step(const double* action);
+  double actionHalfRange(int) const { return kActions[0].hi; }
 };
 
 /// Observation [position, velocity]; action [force] in [-1, 1].
 struct MountainCar {
   static constexpr const char* kName = "mountaincar";
   static constexpr int kObs = 2, kAct = 1, kMaxSteps = 999;
-  static constexpr double kActLo = -1, kActHi = 1;
+  // Gymnasium's car lives in unitless positions per step.
+  static constexpr std::array<Signal, kObs> kObservations = {
+      {{"position", "-", -1.2, 0.6}, {"velocity", "-", -0.07, 0.07}}};
+  // Not "force": a Verilog keyword cannot name a port.
+  static constexpr std::array<Signal, kAct> kActions = {{{"force_cmd", "-", -1, 1}}};
   // float64 after reset, float32 values after every step (Gymnasium stores the array so).
   double position = 0, velocity = 0;
   int steps = 0;
@@ -36,6 +46,15 @@ struct MountainCar {
   void reset(uint64_t seed);
   void observe(float* obs) const;
   StepResult step(const double* action);
+  double actionHalfRange(int) const { return kActions[0].hi; }
+  /// The thesis's shaping (appendix B.3), on by default: the sparse reward + 5 |v| - 1, and + 10
+  /// at the goal.
+  double shapedReward(const StepResult& r) const {
+    double s = r.reward;
+    s += 5 * std::abs(velocity) - 1;
+    if (position >= 0.45) s += 10;
+    return s;
+  }
 };
 
 /// Observation [x, x_dot, theta, theta_dot]; action [a]: push right when a > 0, else left
@@ -43,7 +62,13 @@ struct MountainCar {
 struct CartPole {
   static constexpr const char* kName = "cartpole";
   static constexpr int kObs = 4, kAct = 1, kMaxSteps = 500;
-  static constexpr double kActLo = -1, kActHi = 1;
+  static constexpr int kChoices = 2; ///< discrete actions: 0 (left) and 1 (right)
+  // Termination bounds x and theta; the sign of the action picks the push (a choice, no unit).
+  static constexpr std::array<Signal, kObs> kObservations = {{{"x", "m", -4.8, 4.8},
+                                                              {"x_dot", "m/s"},
+                                                              {"theta", "rad", -0.42, 0.42},
+                                                              {"theta_dot", "rad/s"}}};
+  static constexpr std::array<Signal, kAct> kActions = {{{"push", "-", -1, 1}}};
   static constexpr double kControlDt = 0.02; ///< tau, s
   double x = 0, xDot = 0, theta = 0, thetaDot = 0;
   int steps = 0;
@@ -53,6 +78,7 @@ struct CartPole {
   StepResult step(const double* action);
   /// The discrete step itself: action 1 pushes right, 0 left.
   StepResult stepDiscrete(int action);
+  double actionHalfRange(int) const { return 1; }
 };
 
 } // namespace shiftlaw::sim

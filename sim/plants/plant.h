@@ -1,17 +1,36 @@
 // The plant interface every environment implements, shared by eval, cosim and the trainer.
 //
-// A plant is a plain struct (no virtual functions, no heap allocation in reset or step) with:
-//   static constexpr const char* kName;  static constexpr int kObs, kAct;
-//   static constexpr int kMaxSteps;      // the time limit (truncation)
+// A plant is a plain struct (no virtual functions, no heap allocation in reset or step) that
+// says everything the layers above need to know about it where it is defined:
+//   static constexpr const char* kName;  // the --env name
+//   static constexpr int kObs, kAct;
+//   static constexpr std::array<Signal, kObs> kObservations;  // names, units, ranges
+//   static constexpr std::array<Signal, kAct> kActions;
 //   void reset(uint64_t seed);           // Gymnasium reset(seed=seed)
 //   void observe(float* obs) const;      // the observation, float32 as Gymnasium returns it
 //   StepResult step(const double* action);
+//   double actionHalfRange(int i) const; // a policy's output in [-1, 1] times this
+// and optionally:
+//   static constexpr int kChoices;       // discrete actions: StepResult stepDiscrete(int)
+//   double shapedReward(const StepResult&) const;  // the trainer's default reward shaping
 // Batches are arrays of plants; the runners are templates, so the hot loop is direct calls.
+// A new plant is its file here and one entry in registry.h's Plants list.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 namespace shiftlaw::sim {
+
+/// One observation or action component: its name (as rollout CSVs, laws and plots call it;
+/// a Verilog keyword cannot be one), its unit ("-" for none), and the range it keeps when
+/// the plant guarantees one (a student's port range; lo == hi: none, use the data's).
+struct Signal {
+  const char* name;
+  const char* unit;
+  double lo = 0, hi = 0;
+  constexpr bool bounded() const { return lo < hi; }
+};
 
 struct StepResult {
   double reward = 0;

@@ -37,8 +37,7 @@ public:
 };
 
 struct EnvOptions {
-  /// MountainCar: + 5 |v| - 1, + 10 at the goal. DelFly: delflyShapedReward instead of the
-  /// plant's reward, 0 on failure.
+  /// The plant's shapedReward (sim/plants) instead of its reward, where it has one.
   bool shapeReward = false;
   sim::PlantSetup plant; ///< the DelFly's task, control rate and scenario
   Prior prior;           ///< when set, the action is a correction to this law's (prior.h)
@@ -46,20 +45,14 @@ struct EnvOptions {
 
 std::unique_ptr<Env> makeEnv(sim::EnvId id, const EnvOptions& options = {});
 
-/// The DelFly's learning signal (docs/training.md, "The DelFly"): exp(-c) per step, with c an
-/// L1 cost over the same errors as the plant's reward (|e_theta|/0.2 rad + |q|/5 rad/s
-/// + |e_z|/0.3 m + (|u| + |w|)/2 m/s + 0.1 (|Gamma_cmd|/18 deg + |delta_f|/5 Hz)). Every step
-/// alive earns a reward in (0, 1], so failing (which ends the rewards) always costs, and the
-/// L1 form still pays for the last degree of pitch error.
-double delflyShapedReward(const sim::DelFly& plant);
-
 } // namespace shiftlaw::rl
 
 namespace shiftlaw::rl {
 
 /// A policy-space action (in [-1, 1]; for discrete plants the index) as the plant's action.
 void toPlantAction(sim::EnvId id, const float* u, double* action);
-/// Half the width of each action bound (the scale between a plant action and [-1, 1]).
-double actionHalfRange(sim::EnvId id, int i);
+/// Half the width of each action bound (the scale between a plant action and [-1, 1]): the
+/// plant's own, sim::actionHalfRange (sim/plants/registry.h).
+using sim::actionHalfRange;
 
 } // namespace shiftlaw::rl

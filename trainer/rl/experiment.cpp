@@ -383,7 +383,7 @@ ExperimentResult select(const std::vector<RunRecord>& runs, const ExperimentOpti
                        {"report_mean", mean(e)},
                        {"report_std", stdev(e)},
                        {"seconds", r->seconds}};
-      if (o.env == sim::EnvId::MountainCar || o.env == sim::EnvId::DelFly) {
+      if (!e.empty() && e.front().metrics.count("success")) { // a plant with a goal
         int success = 0;
         for (const auto& ep : e)
           success += ep.metrics.count("success") && ep.metrics.at("success") > 0;

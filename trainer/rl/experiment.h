@@ -22,7 +22,7 @@
 namespace shiftlaw::rl {
 
 struct ExperimentOptions {
-  sim::EnvId env = sim::EnvId::Pendulum;
+  sim::EnvId env = sim::kDefaultEnv;
   EnvOptions envOptions;
   std::vector<std::string> algos; ///< ppo, sac, td3
   std::string preset = "zoo";

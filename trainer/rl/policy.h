@@ -27,7 +27,7 @@ enum class Head {
 
 struct Policy {
   std::string algo;
-  sim::EnvId env = sim::EnvId::Pendulum;
+  sim::EnvId env = sim::kDefaultEnv;
   Head head = Head::Squashed;
   int obsSize = 0, actSize = 0;    ///< actSize: action dimensions, or discrete actions
   std::vector<double> actionScale; ///< Gaussian: plant units per policy unit

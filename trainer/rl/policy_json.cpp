@@ -111,10 +111,10 @@ private:
 };
 
 std::optional<sim::EnvId> envByName(const std::string& name) {
-  for (sim::EnvId id :
-       {sim::EnvId::Pendulum, sim::EnvId::MountainCar, sim::EnvId::CartPole, sim::EnvId::DelFly})
-    if (name == sim::envName(id)) return id;
-  return std::nullopt;
+  const auto& names = sim::envNames();
+  auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) return std::nullopt;
+  return static_cast<sim::EnvId>(it - names.begin());
 }
 
 /// prior.inputs ([lo, hi] per observation) and prior.outputs ({"lo", "hi", "terms":
@@ -175,8 +175,7 @@ Policy parsePolicy(const SourceFile& file) {
   p.algo = in.text(in.field(j, "algo", ""), "algo");
   std::string env = in.text(in.field(j, "env", ""), "env");
   std::optional<sim::EnvId> id = envByName(env);
-  if (!id)
-    in.fail(fmt::format("unknown env '{}' (pendulum, mountaincar, cartpole or delfly)", env));
+  if (!id) in.fail(fmt::format("unknown env '{}' ({})", env, sim::envNameList()));
   p.env = *id;
   std::string head = in.text(in.field(j, "head", ""), "head");
   if (head == "gaussian")

@@ -14,8 +14,10 @@ Prior::Prior(const std::string& name, std::string text, sim::FloatLaw law, sim::
   if (!(residualFraction > 0 && residualFraction <= 1))
     userError(nullptr, {}, "E-usage",
               "the residual's fraction of the action range must lie in (0, 1]");
-  if (env == sim::EnvId::CartPole)
-    userError(nullptr, {}, "E-usage", "a residual policy needs continuous actions (not cartpole)");
+  if (sim::discreteActions(env))
+    userError(nullptr, {}, "E-usage",
+              fmt::format("a residual policy needs continuous actions ({}'s are discrete)",
+                          sim::envName(env)));
   size_t actions = sim::actionNames(env).size(), observations = sim::observationNames(env).size();
   if (law.numOutputs() != actions || law.numInputs() != observations)
     userError(nullptr, {}, "E-usage",

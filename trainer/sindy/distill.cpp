@@ -16,24 +16,6 @@ namespace shiftlaw::sindy {
 
 namespace {
 
-/// The plants' documented observation and action ranges (sim/plants), by rollout column name.
-std::optional<std::pair<double, double>> knownRange(sim::EnvId env, const std::string& name) {
-  static const std::map<std::string, std::pair<double, double>> pendulum{
-      {"cos_th", {-1, 1}}, {"sin_th", {-1, 1}}, {"thdot", {-8, 8}}, {"torque", {-2, 2}}};
-  static const std::map<std::string, std::pair<double, double>> mountaincar{
-      {"position", {-1.2, 0.6}}, {"velocity", {-0.07, 0.07}}, {"force_cmd", {-1, 1}}};
-  static const std::map<std::string, std::pair<double, double>> cartpole{
-      {"x", {-4.8, 4.8}}, {"theta", {-0.42, 0.42}}, {"push", {-1, 1}}};
-  const auto& m = env == sim::EnvId::Pendulum      ? pendulum
-                  : env == sim::EnvId::MountainCar ? mountaincar
-                  : env == sim::EnvId::CartPole    ? cartpole
-                                                   : pendulum;
-  if (env == sim::EnvId::DelFly) return std::nullopt;
-  auto it = m.find(name);
-  if (it == m.end()) return std::nullopt;
-  return it->second;
-}
-
 /// The data's range, widened by 10 % and rounded outward to two significant digits.
 std::pair<double, double> dataRange(const VectorXd& v) {
   double lo = v.minCoeff(), hi = v.maxCoeff(), pad = 0.1 * std::max(hi - lo, 1e-9);
@@ -310,7 +292,7 @@ std::vector<std::pair<double, double>>
 ranges(const DistillOptions& o, const std::vector<std::string>& names, const MatrixXd& values) {
   std::vector<std::pair<double, double>> out;
   for (size_t i = 0; i < names.size(); ++i) {
-    auto known = o.env ? knownRange(*o.env, names[i]) : std::nullopt;
+    auto known = o.env ? sim::signalRange(*o.env, names[i]) : std::nullopt;
     out.push_back(known ? *known : dataRange(values.col(static_cast<long>(i))));
   }
   return out;

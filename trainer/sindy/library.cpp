@@ -1,5 +1,6 @@
 #include "trainer/sindy/library.h"
 
+#include "runtime/math_function.h"
 #include "support/diagnostics.h"
 
 #include <fmt/format.h>
@@ -140,9 +141,9 @@ Library Library::terms(const std::vector<std::string>& inputs, const std::string
       if (auto open = factor.find('('); open != std::string::npos) {
         // sin(x), cos(2*x), tanh(0.5 x): a function of k times one input.
         std::string fn = factor.substr(0, open);
-        if (fn != "sin" && fn != "cos" && fn != "tanh")
+        if (!functionByName(fn))
           userError(nullptr, {}, "E-usage",
-                    fmt::format("--library terms: '{}' is not sin, cos or tanh", fn));
+                    fmt::format("--library terms: '{}' is not one of {}", fn, functionNameList()));
         if (factor.back() != ')')
           userError(nullptr, {}, "E-usage",
                     fmt::format("--library terms: '{}' does not end with ')'", factor));
@@ -201,7 +202,7 @@ Library Library::fourier(const std::vector<std::string>& inputs, int frequencies
   lib.inputs_ = inputs;
   for (int k = 1; k <= frequencies; ++k)
     for (size_t i = 0; i < inputs.size(); ++i)
-      for (const char* fn : {"sin", "cos"})
+      for (const char* fn : {functionName(MathFunction::Sin), functionName(MathFunction::Cos)})
         lib.functions_.push_back({fn, i, static_cast<double>(k),
                                   fmt::format("{}({} {})", fn, k, inputs[i]),
                                   k == 1 ? fmt::format("{}({})", fn, inputs[i])
@@ -462,9 +463,19 @@ Eigen::MatrixXd Library::variables(const Eigen::MatrixXd& x) const {
   for (size_t k = 0; k < functions_.size(); ++k) {
     const FunctionVar& f = functions_[k];
     Eigen::ArrayXd arg = f.scale * x.col(static_cast<long>(f.input)).array();
-    Eigen::ArrayXd value = f.function == "sin"   ? Eigen::ArrayXd(arg.sin())
-                           : f.function == "cos" ? Eigen::ArrayXd(arg.cos())
-                                                 : Eigen::ArrayXd(arg.tanh());
+    // Eigen's own (vectorised) sin, cos and tanh: the fits are computed with them.
+    Eigen::ArrayXd value;
+    switch (*functionByName(f.function)) {
+    case MathFunction::Sin:
+      value = arg.sin();
+      break;
+    case MathFunction::Cos:
+      value = arg.cos();
+      break;
+    case MathFunction::Tanh:
+      value = arg.tanh();
+      break;
+    }
     v.col(static_cast<long>(inputs_.size() + k)) = value.matrix();
   }
   return v;

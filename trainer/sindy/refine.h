@@ -24,7 +24,7 @@
 namespace shiftlaw::sindy {
 
 struct RefineOptions {
-  sim::EnvId env = sim::EnvId::Pendulum;
+  sim::EnvId env = sim::kDefaultEnv;
   /// The set-ups the score averages over, each on `seeds` (sim::meanScore).
   std::vector<sim::PlantSetup> plants{sim::PlantSetup{}};
   std::vector<uint64_t> seeds;  ///< training episodes (keep them apart from the report seeds)

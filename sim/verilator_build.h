@@ -1,0 +1,46 @@
+// Building verilated models at run time. Verilator's own runtime (verilated.cpp,
+// verilated_threads.cpp and, for traces, verilated_vcd_c.cpp) does not depend on the design, so
+// it is compiled once per Verilator installation, compiler and flags into the shared cache
+// (support/shared_object.h) instead of once per design by `verilator --build`: that was about 6
+// of the 7 s of a new design's first verify. A design then costs Verilator's C++ generation,
+// one compile of its model and one of the harness.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace shiftlaw::sim {
+
+/// Verilator's include directory (the runtime sources and headers).
+std::string verilatorInclude();
+
+/// libverilated.a, position independent (it links into executables and shared models alike),
+/// built on first use. Throws UserError (E-build) when it does not compile.
+std::filesystem::path verilatorRuntime(bool trace);
+
+struct VerilatedModel {
+  std::filesystem::path archive; ///< obj/V<top>__ALL.a: the model's classes
+  std::filesystem::path objDir;  ///< where Verilator wrote them (V<top>.h is there)
+};
+
+/// Verilates `sources` (Verilog files) with `top` as the top module into `buildDir`/obj and
+/// compiles the model's classes (-O2, position independent). Output goes to `log`. Returns
+/// nothing on failure (the log says why).
+std::optional<VerilatedModel> verilateModel(const std::vector<std::filesystem::path>& sources,
+                                            const std::string& top,
+                                            const std::filesystem::path& buildDir,
+                                            const std::string& log, bool trace,
+                                            const std::vector<std::string>& lintFlags = {});
+
+/// The compiler command that builds a harness source against a verilated model and the
+/// runtime: c++ with Verilator's defines and include paths, the source, `extra` (objects,
+/// -shared, ...), the model's archive, the runtime and its libraries, -o `output`.
+std::vector<std::string> harnessLinkCommand(const VerilatedModel& model, bool trace,
+                                            const std::filesystem::path& source,
+                                            const std::vector<std::string>& includeDirs,
+                                            const std::vector<std::string>& extra,
+                                            const std::filesystem::path& output);
+
+} // namespace shiftlaw::sim
