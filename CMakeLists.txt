@@ -82,14 +82,16 @@ add_library(shiftlaw_compiler
   compiler/backend/c_model.cpp
   compiler/driver/formats.cpp
   compiler/driver/report.cpp
+  compiler/driver/ports.cpp
+  compiler/driver/precision.cpp
   compiler/driver/compile.cpp)
 target_include_directories(shiftlaw_compiler PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_compiler PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt
   nlohmann_json::nlohmann_json)
 
 # rtl_templates: the hand-written Verilog and Verilator C++ (the harness shared by verify and
-# cosim, the serial wrapper, pin constraints), embedded into shiftlaw_sim at build time so an
-# installed binary needs no source tree (sim/rtl_template.h). A new template is a row here.
+# cosim, the serial wrapper, pin constraints), embedded into shiftlaw_rtl at build time so an
+# installed binary needs no source tree (sim/rtl/rtl_template.h). A new template is a row here.
 set(RTL_TEMPLATES
   harness/harness.h
   harness/ports.h.in
@@ -115,17 +117,39 @@ add_custom_command(OUTPUT ${RTL_TEMPLATES_CPP}
   DEPENDS ${RTL_TEMPLATE_FILES} ${CMAKE_SOURCE_DIR}/rtl_templates/embed.cmake
   COMMENT "Embedding rtl_templates/" VERBATIM)
 
-# sim: verification harnesses (Verilator as a subprocess for designs compiled at run time).
-add_library(shiftlaw_sim sim/verify.cpp sim/worst_input.cpp sim/design_dir.cpp sim/exact_reference.cpp sim/rng.cpp sim/plant_setup.cpp sim/cosim.cpp sim/rollout_csv.cpp
-  sim/plants/gym.cpp sim/plants/delfly.cpp sim/plants/registry.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp sim/plot_figures.cpp sim/rtl_model.cpp
-  sim/native_model.cpp sim/rtl_template.cpp sim/verilator_harness.cpp sim/verilator_build.cpp ${RTL_TEMPLATES_CPP}
-  sim/spi_frame.cpp sim/spi_wrapper.cpp synth/synthesize.cpp synth/serial_wrapper.cpp synth/boards.cpp
-  synth/naive_baseline.cpp)
+# sim: plants and episodes, the controllers that run in them (float law, tape, native C model).
+add_library(shiftlaw_sim sim/rng.cpp sim/plant_setup.cpp sim/rollout_csv.cpp sim/plants/gym.cpp
+  sim/plants/delfly.cpp sim/plants/registry.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp
+  sim/plot_figures.cpp sim/native_model.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_targets shiftlaw_runtime PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt
-  nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS} Threads::Threads)
-target_compile_definitions(shiftlaw_sim PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}"
-  SHIFTLAW_VERILATOR_ROOT="${VERILATOR_ROOT}")
+target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_runtime fmt::fmt
+  nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)
+
+# sim/rtl: the Verilog in the loop: design directories, the embedded templates, Verilator
+# builds (its runtime once per installation), the RTL controller and cosim, the SPI controller.
+add_library(shiftlaw_rtl sim/rtl/design_dir.cpp sim/rtl/rtl_template.cpp ${RTL_TEMPLATES_CPP}
+  sim/rtl/verilator_harness.cpp sim/rtl/verilator_build.cpp sim/rtl/rtl_model.cpp sim/rtl/cosim.cpp
+  sim/rtl/spi_frame.cpp sim/rtl/spi_wrapper.cpp)
+target_include_directories(shiftlaw_rtl PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_rtl PUBLIC shiftlaw_sim shiftlaw_support shiftlaw_runtime fmt::fmt
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(shiftlaw_rtl PRIVATE SHIFTLAW_VERILATOR_ROOT="${VERILATOR_ROOT}")
+
+# sim/verify: `shiftlaw verify`: the exact reference (GMP, MPFR), the worst-input search, the
+# verilated harness against the C model and the interpreter.
+add_library(shiftlaw_verify sim/verify/verify.cpp sim/verify/worst_input.cpp
+  sim/verify/exact_reference.cpp)
+target_include_directories(shiftlaw_verify PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_verify PUBLIC shiftlaw_rtl shiftlaw_sim shiftlaw_support
+  shiftlaw_runtime PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_definitions(shiftlaw_verify PRIVATE SHIFTLAW_CC="${CMAKE_C_COMPILER}")
+
+# synth: yosys and nextpnr as subprocesses, the wrappers and boards, the naive baseline.
+add_library(shiftlaw_synth synth/synthesize.cpp synth/serial_wrapper.cpp synth/boards.cpp
+  synth/naive_baseline.cpp)
+target_include_directories(shiftlaw_synth PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_synth PUBLIC shiftlaw_rtl shiftlaw_targets shiftlaw_support
+  shiftlaw_runtime fmt::fmt nlohmann_json::nlohmann_json)
 
 # trainer: RL teachers (PPO, SAC, TD3) and SINDy students, on Eigen.
 add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp
@@ -154,14 +178,16 @@ endif()
 file(GLOB pipeline_sources CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR} pipeline/*.cpp)
 add_library(shiftlaw_pipeline ${pipeline_sources})
 target_include_directories(shiftlaw_pipeline PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_pipeline PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_trainer)
+target_link_libraries(shiftlaw_pipeline PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_rtl
+  shiftlaw_verify shiftlaw_synth shiftlaw_trainer)
 
 # cli: the subcommands as a library (tests and the option-parsing fuzzer build the same app).
 add_library(shiftlaw_cli tools/app.cpp tools/options.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp
   tools/cmd_eval.cpp tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/cmd_train.cpp tools/cmd_rollout.cpp
   tools/cmd_distill.cpp tools/cmd_run.cpp tools/plant_options.cpp)
 target_include_directories(shiftlaw_cli PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_cli PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_trainer shiftlaw_pipeline CLI11::CLI11)
+target_link_libraries(shiftlaw_cli PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_rtl shiftlaw_verify
+  shiftlaw_synth shiftlaw_trainer shiftlaw_pipeline CLI11::CLI11)
 
 add_executable(shiftlaw tools/shiftlaw.cpp)
 target_link_libraries(shiftlaw PRIVATE shiftlaw_cli)

@@ -4,7 +4,7 @@ target_link_libraries(bench_compile PRIVATE shiftlaw_compiler benchmark::benchma
 target_compile_definitions(bench_compile PRIVATE SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(bench_closed_loop bench_closed_loop.cpp)
-target_link_libraries(bench_closed_loop PRIVATE shiftlaw_compiler shiftlaw_sim benchmark::benchmark)
+target_link_libraries(bench_closed_loop PRIVATE shiftlaw_compiler shiftlaw_rtl benchmark::benchmark)
 target_compile_definitions(bench_closed_loop PRIVATE SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # Not a timing benchmark: the greedy tiling's distance from the exhaustive optimum, by law size.

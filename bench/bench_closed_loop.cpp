@@ -5,8 +5,8 @@
 #include "sim/controllers.h"
 #include "sim/episode.h"
 #include "sim/native_model.h"
-#include "sim/rtl_batch.h"
-#include "sim/rtl_model.h"
+#include "sim/rtl/rtl_batch.h"
+#include "sim/rtl/rtl_model.h"
 
 #include <benchmark/benchmark.h>
 

@@ -25,32 +25,6 @@ std::string SeedRange::text() const {
   return fmt::format("{}..{}", first, last);
 }
 
-const std::vector<std::string>& stageNames() {
-  static const std::vector<std::string> names{"train",     "rollout", "distill", "compile",
-                                              "verify",    "synth",   "cosim",   "eval",
-                                              "scenarios", "sweep",   "thesis",  "report"};
-  return names;
-}
-
-const std::vector<std::string>& upstreamOf(const std::string& stage) {
-  static const std::map<std::string, std::vector<std::string>> up{
-      {"train", {}},
-      {"rollout", {"train"}},
-      {"distill", {"rollout"}},
-      {"compile", {"distill"}},
-      {"verify", {"compile"}},
-      {"synth", {"compile"}},
-      {"cosim", {"compile"}},
-      {"eval", {"train", "distill"}},
-      {"scenarios", {"train", "compile"}},
-      {"sweep", {"rollout", "distill"}},
-      {"thesis", {"train", "rollout"}},
-      {"report",
-       {"train", "distill", "compile", "verify", "synth", "cosim", "eval", "scenarios", "sweep",
-        "thesis"}}};
-  return up.at(stage);
-}
-
 namespace {
 
 /// Per plant, the fast preset: a teacher known to learn in seconds to a minute on 2 cores
@@ -176,89 +150,6 @@ Json plantJson(const sim::PlantSetup& p) {
           {"perturb", sc.perturb},
           {"obs_noise_scale", sc.obsNoiseScale},
           {"delay", sc.delay}};
-}
-
-Json stageOptions(const Recipe& r, const std::string& stage) {
-  Json j;
-  j["env"] = sim::envName(r.env);
-  if (r.env == sim::EnvId::DelFly) j["plant"] = plantJson(r.plant);
-  // The stages that learn on the learning scenario say which.
-  if (r.learningScenario &&
-      (stage == "train" || stage == "rollout" || stage == "distill" || stage == "sweep"))
-    j["learning_plant"] = plantJson(r.learningPlant());
-  if (!r.marginScenarios.empty() && (stage == "distill" || stage == "sweep")) {
-    Json margins = Json::array();
-    for (const sim::PlantSetup& p : r.marginPlants())
-      margins.push_back(plantJson(p));
-    j["margin_plants"] = margins;
-  }
-  if (stage == "train") {
-    j["residual"] = r.residualLaw;
-    j["residual_range"] = r.residualRange;
-    j["algos"] = r.algos;
-    j["preset"] = r.trainPreset;
-    j["seeds"] = r.trainSeeds;
-    j["net"] = r.net ? Json(*r.net) : Json();
-    j["steps"] = r.steps ? Json(*r.steps) : Json();
-    j["shape_reward"] = r.shapeReward;
-    j["select_seeds"] = r.selectSeeds.text();
-    j["report_seeds"] = r.reportSeeds.text();
-  } else if (stage == "rollout") {
-    j["episodes"] = r.rolloutEpisodes;
-    j["first_seed"] = r.rolloutFirstSeed;
-  } else if (stage == "distill") {
-    j["grid"] = r.grid;
-    j["quant"] = r.quant;
-    j["max_terms"] = r.maxTerms;
-    if (r.maxDsps > 0) j["max_dsps"] = r.maxDsps, j["target"] = r.target;
-    j["saturation_aware"] = r.saturationAware;
-    j["rank_seeds"] = r.rankSeeds.text();
-    j["refine_seeds"] = r.refineSeeds.text();
-    j["refine_top"] = r.refineTop;
-    j["refine_evaluations"] = r.refineEvaluations;
-  } else if (stage == "compile") {
-    j["target"] = r.target;
-  } else if (stage == "synth") {
-    j["seeds"] = r.synthSeeds;
-  } else if (stage == "cosim" || stage == "eval") {
-    j["report_seeds"] = r.reportSeeds.text();
-  } else if (stage == "scenarios") {
-    j["report_seeds"] = r.reportSeeds.text();
-    j["baseline"] = r.baselineLaw;
-    Json rows = Json::array();
-    for (const auto& s : r.scenarios)
-      rows.push_back({{"name", s.name}, {"plant", plantJson(r.scenarioPlant(s))}});
-    j["scenarios"] = rows;
-  } else if (stage == "sweep") {
-    j["ranges"] = r.sweepRanges;
-    j["frac_bits"] = r.sweepFracBits;
-    j["quant"] = r.quant;
-    j["saturation_aware"] = r.saturationAware;
-    j["refine_seeds"] = r.refineSeeds.text();
-    j["refine_evaluations"] = r.refineEvaluations;
-    j["refines"] = r.sweepRefines;
-    j["report_seeds"] = r.reportSeeds.text();
-  } else if (stage == "thesis") {
-    j["tables"] = r.thesisTables;
-    if (r.thesisTables) {
-      j["teacher_trials"] = r.thesisTeacherTrials.text();
-      j["trials"] = r.thesisTrials.text();
-      j["quant"] = r.thesisQuant;
-      j["libraries"] = r.thesisLibraries;
-      j["thresholds"] = r.thesisThresholds;
-      j["alphas"] = r.thesisAlphas;
-      j["bounds"] = r.thesisBounds;
-      j["rank_seeds"] = r.rankSeeds.text();
-      j["report_seeds"] = r.reportSeeds.text();
-      j["rollout"] = {r.rolloutEpisodes, r.rolloutFirstSeed};
-      j["shape_reward"] = r.shapeReward;
-    }
-  } else if (stage == "report") {
-    j["preset"] = r.preset;
-    j["target"] = r.target;
-    j["report_seeds"] = r.reportSeeds.text();
-  }
-  return j;
 }
 
 } // namespace shiftlaw::pipeline

@@ -5,8 +5,8 @@
 //           training seeds, a wider refinement;
 //   thesis  the seed thesis's grids and its 10-episode selection (docs/tutorial.md says how
 //           long it takes).
-// A stage's cache key holds exactly its own section (stageOptions), so changing one setting
-// redoes the stages that read it and those after them, nothing before.
+// A stage's cache key holds exactly its own section (its StageSpec's options), so changing one
+// setting redoes the stages that read it and those after them, nothing before.
 #pragma once
 
 #include "sim/plant_setup.h"
@@ -109,19 +109,10 @@ struct Recipe {
   std::vector<double> thesisThresholds, thesisAlphas, thesisBounds; ///< Table 4
 };
 
-/// The stages, in the order they run.
-const std::vector<std::string>& stageNames();
-
 /// The recipe of `preset` (fast, zoo or thesis) for `env`; a UserError (E-usage) otherwise.
 Recipe recipeFor(sim::EnvId env, const std::string& preset);
 
 /// The DelFly's set-up as the cache keys and run.json write it (task, rate, scenario).
 nlohmann::ordered_json plantJson(const sim::PlantSetup& plant);
-
-/// The settings `stage` reads, as JSON: its cache key's options.
-nlohmann::ordered_json stageOptions(const Recipe& recipe, const std::string& stage);
-
-/// The stages whose outputs `stage` reads.
-const std::vector<std::string>& upstreamOf(const std::string& stage);
 
 } // namespace shiftlaw::pipeline

@@ -235,4 +235,31 @@ Facts runReport(const StageContext& c) {
   return f;
 }
 
+namespace {
+
+Json reportOptions(const Recipe& r) {
+  Json j = plantOptions(r);
+  j["preset"] = r.preset;
+  j["target"] = r.target;
+  j["report_seeds"] = r.reportSeeds.text();
+  return j;
+}
+
+std::string reportSummary(const Facts& f) {
+  return fmt::format("{} figures", f.value("figures", 0));
+}
+
+} // namespace
+
+const StageSpec& reportStage() {
+  static const StageSpec s{"report",
+                           {"train", "distill", "compile", "verify", "synth", "cosim", "eval",
+                            "scenarios", "sweep", "thesis"},
+                           "writing the report",
+                           reportOptions,
+                           runReport,
+                           reportSummary};
+  return s;
+}
+
 } // namespace shiftlaw::pipeline

@@ -27,31 +27,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using StageFn = Facts (*)(const StageContext&);
-
-struct StageInfo {
-  const char* name;
-  StageFn run;
-  const char* what; ///< the display's words while it runs
-};
-
-const std::vector<StageInfo>& stageTable() {
-  static const std::vector<StageInfo> table{
-      {"train", runTrain, "training the teacher"},
-      {"rollout", runRollout, "recording the teacher's episodes"},
-      {"distill", runDistill, "searching students (fit, quantise, closed-loop rank)"},
-      {"compile", runCompile, "compiling the student"},
-      {"verify", runVerify, "verifying RTL == C model == interpreter, and the error bound"},
-      {"synth", runSynth, "yosys and nextpnr, the design and the naive baseline"},
-      {"cosim", runCosim, "co-simulating the Verilog in closed loop"},
-      {"eval", runEval, "evaluating the teacher and the float student"},
-      {"scenarios", runScenarios, "every controller on every scenario (RTL checked in the loop)"},
-      {"sweep", runSweep, "sweeping the SBQ range and the port precision"},
-      {"thesis", runThesis, "the thesis's Tables 3, 5 and 6, its method and the corrected one"},
-      {"report", runReport, "writing the report"}};
-  return table;
-}
-
 bool forced(const RunOptions& o, const std::string& stage) {
   return std::find(o.force.begin(), o.force.end(), "all") != o.force.end() ||
          std::find(o.force.begin(), o.force.end(), stage) != o.force.end();
@@ -112,80 +87,6 @@ void publish(const StageCache& cache) {
 
 } // namespace
 
-namespace {
-
-/// A return for a progress line: one decimal when it is large (the pendulum's -142.7), three
-/// significant digits when it is small (the DelFly's -0.0426, which one decimal shows as -0.0).
-std::string returnText(double v) {
-  return std::abs(v) >= 10 ? fmt::format("{:.1f}", v) : fmt::format("{:.3g}", v);
-}
-
-} // namespace
-
-std::string factsLine(const std::string& stage, const Facts& f) {
-  auto d = [&](const char* key) { return f.value(key, 0.0); };
-  auto ret = [&](const char* key) { return returnText(d(key)); };
-  auto i = [&](const char* key) { return f.value(key, 0); };
-  if (stage == "train")
-    return fmt::format("teacher {} (selection mean {})", f.value("teacher", ""),
-                       ret("select_mean"));
-  if (stage == "rollout")
-    return fmt::format("{} episodes, mean return {}", i("episodes"), ret("mean_return"));
-  if (stage == "distill")
-    return fmt::format("{} candidates; the best has {} terms, return {}", i("candidates"),
-                       i("terms"), ret("rank_return"));
-  if (stage == "compile")
-    return fmt::format("{} DSP multiplies, latency {} cycles, error_bound {:.3g}", i("dsp_mults"),
-                       i("latency_cycles"), d("error_bound"));
-  if (stage == "verify")
-    return fmt::format("PASSED {} vectors, worst error {:.3g} <= bound {:.3g}", i("vectors"),
-                       d("max_observed_error"), d("error_bound"));
-  if (stage == "synth")
-    return fmt::format("{} DSPs, {} LUTs, {} FFs, {} (baseline {} DSPs)", i("dsps"), i("luts"),
-                       i("ffs"),
-                       d("fmax_mhz") > 0 ? fmt::format("Fmax {:.1f} MHz", d("fmax_mhz"))
-                                         : std::string("not placed"),
-                       i("baseline_dsps"));
-  if (stage == "cosim")
-    return fmt::format("RTL == fixed point on {} episodes, mean {}", i("episodes"),
-                       ret("rtl_mean"));
-  if (stage == "eval")
-    return fmt::format("teacher {}, float student {}", ret("teacher_mean"),
-                       ret("student_float_mean"));
-  if (stage == "scenarios") {
-    if (i("scenarios") == 0) return "none for this plant";
-    std::string text;
-    for (const auto& [name, row] : f.items()) {
-      if (name == "scenarios") continue;
-      text += fmt::format("{}{}: RTL {:.1f} % vs baseline {:.1f} %", text.empty() ? "" : "; ", name,
-                          100 * row.value("rtl_success", 0.0),
-                          100 * row.value("baseline_success", 0.0));
-    }
-    return text;
-  }
-  if (stage == "sweep")
-    return fmt::format("{} points; unquantised {}", i("points"),
-                       f.value("float_return", Facts()).is_number() ? ret("float_return")
-                                                                    : std::string("n/a"));
-  if (stage == "thesis") {
-    if (!f.value("tables", false)) return "not in this preset (--preset thesis)";
-    auto best = [&](const char* k) {
-      const Facts& b = f.at(k);
-      if (!b.at("mean").is_number()) return std::string("none");
-      std::string text =
-          fmt::format("{} {:.1f}", b.at("variant").get<std::string>(), b.at("mean").get<double>());
-      if (b.contains("ptq_mean"))
-        text += fmt::format(" ({:.1f} quantised)", b.at("ptq_mean").get<double>());
-      return text;
-    };
-    return fmt::format("teacher {} (10 episodes) vs {}; best student {} vs {}",
-                       f.value("thesis_teacher", ""), f.value("corrected_teacher", ""),
-                       best("thesis_best"), best("corrected_best"));
-  }
-  if (stage == "report") return fmt::format("{} figures", i("figures"));
-  return "";
-}
-
 void checkStageName(const std::string& name, const std::string& flag, bool allowAll) {
   const auto& names = stageNames();
   if ((allowAll && name == "all") || std::find(names.begin(), names.end(), name) != names.end())
@@ -215,15 +116,15 @@ RunResult runPipeline(const RunOptions& o) {
   std::map<std::string, Manifest> done;
   RunResult result;
   for (int i = 0; i < last; ++i) {
-    const StageInfo& s = table[static_cast<size_t>(i)];
+    const StageSpec& s = table[static_cast<size_t>(i)];
     StageKey key;
     key.stage = s.name;
-    key.options = stageOptions(o.recipe, s.name);
-    for (const std::string& up : upstreamOf(s.name))
+    key.options = s.options(o.recipe);
+    for (const std::string& up : s.upstream)
       key.inputs[up] = done.at(up).digest();
     if (!forced(o, s.name)) {
       if (std::optional<Manifest> m = cache.reusable(key)) {
-        show.cached(i + 1, s.name, m->seconds, factsLine(s.name, m->facts));
+        show.cached(i + 1, s.name, m->seconds, s.summary(m->facts));
         result.cached.push_back(s.name);
         done[s.name] = *m;
         continue;
@@ -238,7 +139,7 @@ RunResult runPipeline(const RunOptions& o) {
         writeFileAtomic((fs::path(work) / "log.txt").string(), log.str());
         return facts;
       });
-      show.done(m.seconds, factsLine(s.name, m.facts));
+      show.done(m.seconds, s.summary(m.facts));
       result.ran.push_back(s.name);
       done[s.name] = m;
     } catch (const CheckFailed& e) {

@@ -11,9 +11,9 @@
 #include "compiler/driver/compile.h"
 #include "pipeline/stages.h"
 #include "sim/baselines.h"
-#include "sim/cosim.h"
-#include "sim/design_dir.h"
 #include "sim/episode.h"
+#include "sim/rtl/cosim.h"
+#include "sim/rtl/design_dir.h"
 #include "support/atomic_file.h"
 #include "trainer/rl/evaluate.h"
 #include "trainer/rl/policy.h"
@@ -125,7 +125,7 @@ Facts runScenarios(const StageContext& c) {
   copyDesign(c.input("compile"), dir);
   sim::DesignFiles design = sim::readDesignDir(dir);
   auto lib = sim::RtlLibrary::load(dir);
-  CompiledDesign baselineLaw = compileLawText("baseline.law", r.baselineLaw, CompileOptions{});
+  runtime::ExpandedLaw baselineLaw = exactLaw("baseline.law", r.baselineLaw, CompileOptions{});
   const double total = static_cast<double>(r.scenarios.size());
   int index = 0;
   for (const Recipe::Scenario& s : r.scenarios) {
@@ -141,8 +141,7 @@ Facts runScenarios(const StageContext& c) {
     std::vector<sim::EpisodeRecord> base = sim::evaluateOn(
         r.env, plant,
         [&] {
-          return std::make_unique<sim::FloatLaw>(
-              sim::FloatLaw::fromLawImpl(baselineLaw.law, false));
+          return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(baselineLaw, false));
         },
         seeds, c.threads);
     tick(0.3, "student in RTL, fixed point and float");
@@ -177,7 +176,7 @@ Facts runScenarios(const StageContext& c) {
       sim::TrajectoryLog teacherLog, baselineLog;
       rl::PolicyController tc{&teacher};
       sim::runEpisode(d, tc, seeds[i], &teacherLog);
-      sim::FloatLaw bl = sim::FloatLaw::fromLawImpl(baselineLaw.law, false);
+      sim::FloatLaw bl = sim::FloatLaw::fromLawImpl(baselineLaw, false);
       sim::runEpisode(d, bl, seeds[i], &baselineLog);
       std::string csv =
           joinCsv(sim::trajectoryCsv(r.env, {{"teacher", &teacherLog}, {"baseline", &baselineLog}}),
@@ -202,6 +201,43 @@ Facts runScenarios(const StageContext& c) {
         {"rtl_success", row["controllers"]["rtl"].value("success_rate", 0.0)},
         {"baseline_success", row["controllers"]["baseline"].value("success_rate", 0.0)}};
   return f;
+}
+
+namespace {
+
+Json scenariosOptions(const Recipe& r) {
+  Json j = plantOptions(r);
+  j["report_seeds"] = r.reportSeeds.text();
+  j["baseline"] = r.baselineLaw;
+  Json rows = Json::array();
+  for (const auto& s : r.scenarios)
+    rows.push_back({{"name", s.name}, {"plant", plantJson(r.scenarioPlant(s))}});
+  j["scenarios"] = rows;
+  return j;
+}
+
+std::string scenariosSummary(const Facts& f) {
+  if (f.value("scenarios", 0) == 0) return "none for this plant";
+  std::string text;
+  for (const auto& [name, row] : f.items()) {
+    if (name == "scenarios") continue;
+    text +=
+        fmt::format("{}{}: RTL {:.1f} % vs baseline {:.1f} %", text.empty() ? "" : "; ", name,
+                    100 * row.value("rtl_success", 0.0), 100 * row.value("baseline_success", 0.0));
+  }
+  return text;
+}
+
+} // namespace
+
+const StageSpec& scenariosStage() {
+  static const StageSpec s{"scenarios",
+                           {"train", "compile"},
+                           "every controller on every scenario (RTL checked in the loop)",
+                           scenariosOptions,
+                           runScenarios,
+                           scenariosSummary};
+  return s;
 }
 
 } // namespace shiftlaw::pipeline

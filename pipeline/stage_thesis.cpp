@@ -485,4 +485,53 @@ Facts runThesis(const StageContext& c) {
   return f;
 }
 
+namespace {
+
+Json thesisOptions(const Recipe& r) {
+  Json j = plantOptions(r);
+  j["tables"] = r.thesisTables;
+  if (r.thesisTables) {
+    j["teacher_trials"] = r.thesisTeacherTrials.text();
+    j["trials"] = r.thesisTrials.text();
+    j["quant"] = r.thesisQuant;
+    j["libraries"] = r.thesisLibraries;
+    j["thresholds"] = r.thesisThresholds;
+    j["alphas"] = r.thesisAlphas;
+    j["bounds"] = r.thesisBounds;
+    j["rank_seeds"] = r.rankSeeds.text();
+    j["report_seeds"] = r.reportSeeds.text();
+    j["rollout"] = {r.rolloutEpisodes, r.rolloutFirstSeed};
+    j["shape_reward"] = r.shapeReward;
+  }
+  return j;
+}
+
+std::string thesisSummary(const Facts& f) {
+  if (!f.value("tables", false)) return "not in this preset (--preset thesis)";
+  auto best = [&](const char* k) {
+    const Facts& b = f.at(k);
+    if (!b.at("mean").is_number()) return std::string("none");
+    std::string text =
+        fmt::format("{} {:.1f}", b.at("variant").get<std::string>(), b.at("mean").get<double>());
+    if (b.contains("ptq_mean"))
+      text += fmt::format(" ({:.1f} quantised)", b.at("ptq_mean").get<double>());
+    return text;
+  };
+  return fmt::format("teacher {} (10 episodes) vs {}; best student {} vs {}",
+                     f.value("thesis_teacher", ""), f.value("corrected_teacher", ""),
+                     best("thesis_best"), best("corrected_best"));
+}
+
+} // namespace
+
+const StageSpec& thesisStage() {
+  static const StageSpec s{"thesis",
+                           {"train", "rollout"},
+                           "the thesis's Tables 3, 5 and 6, its method and the corrected one",
+                           thesisOptions,
+                           runThesis,
+                           thesisSummary};
+  return s;
+}
+
 } // namespace shiftlaw::pipeline

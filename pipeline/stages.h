@@ -24,6 +24,7 @@
 #include <iosfwd>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace shiftlaw::pipeline {
 
@@ -44,25 +45,64 @@ struct StageContext {
   std::string input(const std::string& stage, const std::string& file = "") const;
 };
 
+using Json = nlohmann::ordered_json;
 using Facts = nlohmann::ordered_json;
 
-Facts runTrain(const StageContext& c);
-Facts runRollout(const StageContext& c);
-Facts runDistill(const StageContext& c);
-Facts runCompile(const StageContext& c);
-Facts runVerify(const StageContext& c);
-Facts runSynth(const StageContext& c);
-Facts runCosim(const StageContext& c);
-Facts runEval(const StageContext& c);
-Facts runScenarios(const StageContext& c); ///< pipeline/stage_scenarios.cpp
-Facts runSweep(const StageContext& c);
-Facts runThesis(const StageContext& c); ///< pipeline/stage_thesis.cpp
-Facts runReport(const StageContext& c); ///< pipeline/report.cpp
+/// One stage of `shiftlaw run`, the way the pass registry has one row per pass. A new stage is
+/// its spec beside its run function (the recipe's settings it reads, what it shows) and one
+/// line in stageTable(); the cache, the display, --force, --until and the report's stage
+/// table all read it from there.
+struct StageSpec {
+  std::string name;
+  std::vector<std::string> upstream; ///< the stages whose outputs it reads
+  std::string what;                  ///< the display's words while it runs
+  /// The recipe's settings it reads, as JSON: its cache key's options, so that changing one
+  /// redoes exactly the stages that read it and those after them.
+  nlohmann::ordered_json (*options)(const Recipe&);
+  Facts (*run)(const StageContext&);
+  /// Its facts as one display line ("7 terms, return -145.6 on 2000..2199").
+  std::string (*summary)(const Facts&);
+};
+
+/// Each stage's spec, defined beside its run function.
+const StageSpec& trainStage();     ///< pipeline/stages_teacher.cpp
+const StageSpec& rolloutStage();   ///< pipeline/stages_teacher.cpp
+const StageSpec& distillStage();   ///< pipeline/stages_student.cpp
+const StageSpec& compileStage();   ///< pipeline/stages_hardware.cpp
+const StageSpec& verifyStage();    ///< pipeline/stages_hardware.cpp
+const StageSpec& synthStage();     ///< pipeline/stages_hardware.cpp
+const StageSpec& cosimStage();     ///< pipeline/stages_hardware.cpp
+const StageSpec& evalStage();      ///< pipeline/stages_teacher.cpp
+const StageSpec& scenariosStage(); ///< pipeline/stage_scenarios.cpp
+const StageSpec& sweepStage();     ///< pipeline/stages_student.cpp
+const StageSpec& thesisStage();    ///< pipeline/stage_thesis.cpp
+const StageSpec& reportStage();    ///< pipeline/report.cpp
+
+/// Every stage, in the order they run (pipeline/stage_table.cpp).
+const std::vector<StageSpec>& stageTable();
+/// The stage called `name` (an internal error otherwise: names come from the table).
+const StageSpec& stageSpec(const std::string& name);
+/// The stages' names, in order.
+const std::vector<std::string>& stageNames();
+/// stageSpec(stage).options(recipe) and stageSpec(stage).upstream.
+nlohmann::ordered_json stageOptions(const Recipe& recipe, const std::string& stage);
+const std::vector<std::string>& upstreamOf(const std::string& stage);
+/// The stage's facts as one display line.
+std::string factsLine(const std::string& stage, const Facts& facts);
+
+/// What every stage's options begin with: the plant and its set-up, then, for a stage that
+/// learns or ranks on them, the recipe's learning scenario and margin scenarios.
+struct PlantReads {
+  bool learning = false; ///< trains or fits on the learning scenario
+  bool margins = false;  ///< ranks candidates on the margin scenarios too
+};
+nlohmann::ordered_json plantOptions(const Recipe& recipe, PlantReads reads = {});
+
+/// A return for a display line: one decimal when it is large (the pendulum's -142.7), three
+/// significant digits when it is small (the DelFly's -0.0426, which one decimal shows as -0.0).
+std::string returnText(double v);
 
 /// Copies the files of a design directory (not its tools' caches) into `to`.
 void copyDesign(const std::string& from, const std::string& to);
-
-/// The stage's facts as one display line ("7 terms, return -145.6 on 2000..2199").
-std::string factsLine(const std::string& stage, const Facts& facts);
 
 } // namespace shiftlaw::pipeline

@@ -5,10 +5,10 @@
 #include "compiler/driver/compile.h"
 #include "compiler/targets/targets.h"
 #include "pipeline/stages.h"
-#include "sim/cosim.h"
-#include "sim/design_dir.h"
 #include "sim/plant_setup.h"
-#include "sim/verify.h"
+#include "sim/rtl/cosim.h"
+#include "sim/rtl/design_dir.h"
+#include "sim/verify/verify.h"
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
 #include "synth/synthesize.h"
@@ -123,6 +123,82 @@ Facts runCosim(const StageContext& c) {
   f["episodes"] = run.rtl.size();
   f["latency_cycles"] = latency;
   return f;
+}
+
+namespace {
+
+Json compileOptions(const Recipe& r) {
+  Json j = plantOptions(r);
+  j["target"] = r.target;
+  return j;
+}
+
+std::string compileSummary(const Facts& f) {
+  return fmt::format("{} DSP multiplies, latency {} cycles, error_bound {:.3g}",
+                     f.value("dsp_mults", 0), f.value("latency_cycles", 0),
+                     f.value("error_bound", 0.0));
+}
+
+Json verifyOptions(const Recipe& r) {
+  return plantOptions(r);
+}
+
+std::string verifySummary(const Facts& f) {
+  return fmt::format("PASSED {} vectors, worst error {:.3g} <= bound {:.3g}", f.value("vectors", 0),
+                     f.value("max_observed_error", 0.0), f.value("error_bound", 0.0));
+}
+
+Json synthOptions(const Recipe& r) {
+  Json j = plantOptions(r);
+  j["seeds"] = r.synthSeeds;
+  return j;
+}
+
+std::string synthSummary(const Facts& f) {
+  double fmax = f.value("fmax_mhz", 0.0);
+  return fmt::format("{} DSPs, {} LUTs, {} FFs, {} (baseline {} DSPs)", f.value("dsps", 0),
+                     f.value("luts", 0), f.value("ffs", 0),
+                     fmax > 0 ? fmt::format("Fmax {:.1f} MHz", fmax) : std::string("not placed"),
+                     f.value("baseline_dsps", 0));
+}
+
+Json cosimOptions(const Recipe& r) {
+  Json j = plantOptions(r);
+  j["report_seeds"] = r.reportSeeds.text();
+  return j;
+}
+
+std::string cosimSummary(const Facts& f) {
+  return fmt::format("RTL == fixed point on {} episodes, mean {}", f.value("episodes", 0),
+                     returnText(f.value("rtl_mean", 0.0)));
+}
+
+} // namespace
+
+const StageSpec& compileStage() {
+  static const StageSpec s{"compile",      {"distill"}, "compiling the student",
+                           compileOptions, runCompile,  compileSummary};
+  return s;
+}
+
+const StageSpec& verifyStage() {
+  static const StageSpec s{
+      "verify",      {"compile"}, "verifying RTL == C model == interpreter, and the error bound",
+      verifyOptions, runVerify,   verifySummary};
+  return s;
+}
+
+const StageSpec& synthStage() {
+  static const StageSpec s{
+      "synth",      {"compile"}, "yosys and nextpnr, the design and the naive baseline",
+      synthOptions, runSynth,    synthSummary};
+  return s;
+}
+
+const StageSpec& cosimStage() {
+  static const StageSpec s{"cosim",      {"compile"}, "co-simulating the Verilog in closed loop",
+                           cosimOptions, runCosim,    cosimSummary};
+  return s;
 }
 
 } // namespace shiftlaw::pipeline

@@ -179,11 +179,11 @@ Facts runSweep(const StageContext& c) {
     // Only the exact law is needed (the float controller): any error target will do.
     CompileOptions loose;
     loose.maxError = 1e6;
-    CompiledDesign floatLaw = compileLawText("float.law", fit.lawText, loose);
+    runtime::ExpandedLaw floatLaw = exactLaw("float.law", fit.lawText, loose);
     floatLoop = sim::summarize(sim::evaluateOn(
         r.env, r.plant,
         [&] {
-          return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(floatLaw.law, false));
+          return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(floatLaw, false));
         },
         seeds, c.threads));
   } catch (const UserError& e) {
@@ -207,6 +207,66 @@ Facts runSweep(const StageContext& c) {
   f["points"] = static_cast<int>(total);
   f["float_return"] = number(floatLoop.mean);
   return f;
+}
+
+namespace {
+
+Json distillOptions(const Recipe& r) {
+  Json j = plantOptions(r, {.learning = true, .margins = true});
+  j["grid"] = r.grid;
+  j["quant"] = r.quant;
+  j["max_terms"] = r.maxTerms;
+  if (r.maxDsps > 0) j["max_dsps"] = r.maxDsps, j["target"] = r.target;
+  j["saturation_aware"] = r.saturationAware;
+  j["rank_seeds"] = r.rankSeeds.text();
+  j["refine_seeds"] = r.refineSeeds.text();
+  j["refine_top"] = r.refineTop;
+  j["refine_evaluations"] = r.refineEvaluations;
+  return j;
+}
+
+std::string distillSummary(const Facts& f) {
+  return fmt::format("{} candidates; the best has {} terms, return {}", f.value("candidates", 0),
+                     f.value("terms", 0), returnText(f.value("rank_return", 0.0)));
+}
+
+Json sweepOptions(const Recipe& r) {
+  Json j = plantOptions(r, {.learning = true, .margins = true});
+  j["ranges"] = r.sweepRanges;
+  j["frac_bits"] = r.sweepFracBits;
+  j["quant"] = r.quant;
+  j["saturation_aware"] = r.saturationAware;
+  j["refine_seeds"] = r.refineSeeds.text();
+  j["refine_evaluations"] = r.refineEvaluations;
+  j["refines"] = r.sweepRefines;
+  j["report_seeds"] = r.reportSeeds.text();
+  return j;
+}
+
+std::string sweepSummary(const Facts& f) {
+  return fmt::format("{} points; unquantised {}", f.value("points", 0),
+                     f.value("float_return", Facts()).is_number()
+                         ? returnText(f.value("float_return", 0.0))
+                         : std::string("n/a"));
+}
+
+} // namespace
+
+const StageSpec& distillStage() {
+  static const StageSpec s{
+      "distill",      {"rollout"}, "searching students (fit, quantise, closed-loop rank)",
+      distillOptions, runDistill,  distillSummary};
+  return s;
+}
+
+const StageSpec& sweepStage() {
+  static const StageSpec s{"sweep",
+                           {"rollout", "distill"},
+                           "sweeping the SBQ range and the port precision",
+                           sweepOptions,
+                           runSweep,
+                           sweepSummary};
+  return s;
 }
 
 } // namespace shiftlaw::pipeline

@@ -89,7 +89,9 @@ Facts runEval(const StageContext& c) {
   std::vector<sim::EpisodeRecord> t =
       rl::evaluatePolicy(teacher, seeds, envOptions(r, false), c.threads);
   if (c.progress) c.progress(1, 2, "teacher");
-  CompiledDesign student = compileLaw(c.input("distill", "student.law"), CompileOptions{});
+  std::string studentFile = c.input("distill", "student.law");
+  runtime::ExpandedLaw student =
+      exactLaw(studentFile, SourceFile::load(studentFile).text(), CompileOptions{});
   std::string trajectory;
   std::vector<sim::EpisodeRecord> s = sim::withPlant(r.env, r.plant, [&](auto prototype) {
     // The teacher's first episode, for the report's trajectory plot beside the students'.
@@ -99,9 +101,7 @@ Facts runEval(const StageContext& c) {
     trajectory = sim::trajectoryCsv(r.env, {{"teacher", &log}});
     return sim::evaluate(
         prototype,
-        [&] {
-          return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(student.law, false));
-        },
+        [&] { return std::make_unique<sim::FloatLaw>(sim::FloatLaw::fromLawImpl(student, false)); },
         seeds, c.threads);
   });
   if (c.progress) c.progress(2, 2, "float student");
@@ -115,6 +115,72 @@ Facts runEval(const StageContext& c) {
   f["student_float_mean"] = sim::summarize(s).mean;
   f["seeds"] = r.reportSeeds.text();
   return f;
+}
+
+namespace {
+
+Json trainOptions(const Recipe& r) {
+  Json j = plantOptions(r, {.learning = true});
+  j["residual"] = r.residualLaw;
+  j["residual_range"] = r.residualRange;
+  j["algos"] = r.algos;
+  j["preset"] = r.trainPreset;
+  j["seeds"] = r.trainSeeds;
+  j["net"] = r.net ? Json(*r.net) : Json();
+  j["steps"] = r.steps ? Json(*r.steps) : Json();
+  j["shape_reward"] = r.shapeReward;
+  j["select_seeds"] = r.selectSeeds.text();
+  j["report_seeds"] = r.reportSeeds.text();
+  return j;
+}
+
+std::string trainSummary(const Facts& f) {
+  return fmt::format("teacher {} (selection mean {})", f.value("teacher", ""),
+                     returnText(f.value("select_mean", 0.0)));
+}
+
+Json rolloutOptions(const Recipe& r) {
+  Json j = plantOptions(r, {.learning = true});
+  j["episodes"] = r.rolloutEpisodes;
+  j["first_seed"] = r.rolloutFirstSeed;
+  return j;
+}
+
+std::string rolloutSummary(const Facts& f) {
+  return fmt::format("{} episodes, mean return {}", f.value("episodes", 0),
+                     returnText(f.value("mean_return", 0.0)));
+}
+
+Json evalOptions(const Recipe& r) {
+  Json j = plantOptions(r);
+  j["report_seeds"] = r.reportSeeds.text();
+  return j;
+}
+
+std::string evalSummary(const Facts& f) {
+  return fmt::format("teacher {}, float student {}", returnText(f.value("teacher_mean", 0.0)),
+                     returnText(f.value("student_float_mean", 0.0)));
+}
+
+} // namespace
+
+const StageSpec& trainStage() {
+  static const StageSpec s{"train",      {},       "training the teacher",
+                           trainOptions, runTrain, trainSummary};
+  return s;
+}
+
+const StageSpec& rolloutStage() {
+  static const StageSpec s{"rollout",      {"train"},  "recording the teacher's episodes",
+                           rolloutOptions, runRollout, rolloutSummary};
+  return s;
+}
+
+const StageSpec& evalStage() {
+  static const StageSpec s{
+      "eval",  {"train", "distill"}, "evaluating the teacher and the float student", evalOptions,
+      runEval, evalSummary};
+  return s;
 }
 
 } // namespace shiftlaw::pipeline

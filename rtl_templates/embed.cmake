@@ -1,4 +1,4 @@
-# Embeds the files of rtl_templates/ into the binary (sim/rtl_template.h reads the table), so
+# Embeds the files of rtl_templates/ into the binary (sim/rtl/rtl_template.h reads the table), so
 # the files stay the source of truth and an installed shiftlaw needs no source tree.
 #   cmake -DSOURCE_DIR=<rtl_templates> -DFILES=a,b/c -DOUTPUT=<file.cpp> -P embed.cmake
 # Run at build time, whenever one of the files changes (CMakeLists.txt: RTL_TEMPLATES).
@@ -18,7 +18,7 @@ foreach(file IN LISTS FILES)
   math(EXPR index "${index} + 1")
 endforeach()
 set(text "// Generated from rtl_templates/ by rtl_templates/embed.cmake. Do not edit.
-#include \"sim/rtl_template.h\"
+#include \"sim/rtl/rtl_template.h\"
 
 namespace shiftlaw::sim::detail {
 namespace {

@@ -2,7 +2,7 @@
 // the SPI controller, and each board's pins from rtl_templates/boards/.
 #include "synth/boards.h"
 
-#include "sim/rtl_template.h"
+#include "sim/rtl/rtl_template.h"
 #include "support/diagnostics.h"
 
 namespace shiftlaw::synth {

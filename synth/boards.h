@@ -1,4 +1,4 @@
-// The boards synth --board places the SPI controller on (sim/spi_wrapper.h): a top module
+// The boards synth --board places the SPI controller on (sim/rtl/spi_wrapper.h): a top module
 // clocked by the UP5K's internal oscillator, and the board's pin constraints.
 #pragma once
 

@@ -4,7 +4,7 @@
 // rtl_templates/serial_wrapper.v.in; this file computes its placeholders from the ports.
 #include "synth/synthesize.h"
 
-#include "sim/rtl_template.h"
+#include "sim/rtl/rtl_template.h"
 #include "support/diagnostics.h"
 
 #include <fmt/format.h>

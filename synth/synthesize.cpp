@@ -1,10 +1,10 @@
 #include "synth/synthesize.h"
 
-#include "sim/spi_wrapper.h"
+#include "sim/rtl/spi_wrapper.h"
 #include "synth/boards.h"
 
 #include "compiler/targets/targets.h"
-#include "sim/design_dir.h"
+#include "sim/rtl/design_dir.h"
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
 #include "support/subprocess.h"

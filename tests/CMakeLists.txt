@@ -13,7 +13,8 @@ add_custom_target(unit_tests COMMENT "The test executables of the unit tier")
 function(shiftlaw_test name tier)
   cmake_parse_arguments(PARSE_ARGV 2 T "" "TOOLS" "")
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE shiftlaw_compiler shiftlaw_sim GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE shiftlaw_compiler shiftlaw_verify shiftlaw_synth
+    GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     SHIFTLAW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     SHIFTLAW_BINARY="$<TARGET_FILE:shiftlaw>")

@@ -1,12 +1,14 @@
 // compile() end to end: the examples, the dialects' quirks, precision control, determinism
 // and the report contract (DESIGN 1.3).
 #include "compiler/driver/compile.h"
+#include "compiler/targets/targets.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 using namespace shiftlaw;
@@ -256,3 +258,96 @@ TEST(Compile, PrintAfterShowsTheIr) {
 }
 
 } // namespace
+
+// The target table's capabilities agree with each other and with the files they name, so a
+// new row (docs/architecture.md, "Adding a target") cannot be half written.
+TEST(Targets, EveryRowsCapabilitiesAreConsistent) {
+  std::set<std::string> names;
+  for (const shiftlaw::TargetCaps& t : shiftlaw::allTargets()) {
+    EXPECT_TRUE(names.insert(t.name).second) << t.name << " twice";
+    EXPECT_GT(t.clockMhz, 0) << t.name;
+    EXPECT_GE(t.mulWidthA, t.mulWidthB) << t.name << ": A is the wider DSP port";
+    // Placed targets sit in the serial wrapper on their package's pins, and only they do.
+    EXPECT_EQ(t.places(), !t.serialPins.empty()) << t.name;
+    if (!t.serialPins.empty()) {
+      EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(SHIFTLAW_SOURCE_DIR) /
+                                          "rtl_templates" / t.serialPins))
+          << t.name << ": " << t.serialPins;
+      EXPECT_FALSE(t.package.empty()) << t.name;
+      EXPECT_GT(t.logicCells, 0) << t.name << ": a placed part has a known size";
+    }
+    if (t.countsBlockRams()) EXPECT_GT(t.blockRams, 0) << t.name;
+    if (t.delayLinesInBlockRam()) EXPECT_TRUE(t.countsBlockRams()) << t.name;
+  }
+  EXPECT_TRUE(shiftlaw::targetCaps("ice40up5k").places());
+  EXPECT_FALSE(shiftlaw::targetCaps("ice40hx8k").places()); // no wrapper, no UP5K pins
+  EXPECT_TRUE(shiftlaw::targetCaps("ice40hx8k").delayLinesInBlockRam());
+  EXPECT_FALSE(shiftlaw::targetCaps("xc7").countsBlockRams());
+}
+
+// ---- The compile's steps, each on its own (compile.h) ----
+
+TEST(CompileSteps, PlanPortsFitsTheDefaultWidthAndTargetsOneUlp) {
+  CompileOptions o;
+  AnalyzedLaw a = analyzeLawText("plan.law",
+                                 "input x in [-1, 1]\ninput w in [-8, 8] fix(16, 11)\n"
+                                 "output u in [-2, 2]\nu = 0.5*x + 0.25*w\n",
+                                 o);
+  EXPECT_EQ(a.top, "plan");
+  PortPlan p = planPorts(a.law, o);
+  ASSERT_EQ(p.inputFormats.size(), 2u);
+  // 16 bits for [-1, 1]: 1 * 2^f <= 2^15 - 1 at most for f = 14; a declared format is kept.
+  EXPECT_EQ(p.inputFormats[0].width, 16);
+  EXPECT_EQ(p.inputFormats[0].frac, 14);
+  EXPECT_EQ(p.inputFormats[1].frac, 11);
+  // [-2, 2]: frac 13 (2 * 2^13 = 16384 fits), and both ends are codes: the target is one ulp.
+  ASSERT_EQ(p.outputFormats.size(), 1u);
+  EXPECT_EQ(p.outputFormats[0].frac, 13);
+  ASSERT_EQ(p.targets.size(), 1u);
+  EXPECT_EQ(p.targets[0], std::ldexp(1.0, -13));
+  o.maxError = 0.02;
+  EXPECT_EQ(planPorts(a.law, o).targets[0], 0.02);
+}
+
+TEST(CompileSteps, ExactLawIsTheCompiledDesignsLawWithoutADesign) {
+  CompileOptions o;
+  o.maxError = 0.02;
+  std::string law = example("thesis_xyz.law");
+  runtime::ExpandedLaw exact = exactLaw("thesis_xyz.law", law, o);
+  CompiledDesign d = compileLawText("thesis_xyz.law", law, o);
+  EXPECT_EQ(runtime::lawImplToJson(exact), runtime::lawImplToJson(d.law));
+}
+
+TEST(CompileSteps, TheStepsRunByHandAreTheCompile) {
+  CompileOptions o;
+  o.target = "ice40up5k";
+  o.maxError = 0.02;
+  std::string text = example("thesis_xyz.law");
+  CompiledDesign whole = compileLawText("thesis_xyz.law", text, o);
+
+  AnalyzedLaw a = analyzeLawText("thesis_xyz.law", text, o);
+  const TargetCaps& target = targetCaps(o.target);
+  PortPlan plan = planPorts(a.law, o);
+  CoefficientChoice coeffs = chooseCoefficients(a.law, o, plan);
+  EXPECT_EQ(coeffs.worst(), whole.coeffError);
+  passes::PassOptions passOptions = passOptionsFor(a, coeffs, plan, target, o);
+  PrecisionChoice precision = searchPrecision(passOptions, plan, target, o);
+  EXPECT_EQ(precision.internalFrac, whole.internalFrac);
+  applyPrecision(passOptions, precision, target, o);
+  ProvenModule proven = runAndProve(passOptions, o, nullptr);
+  EXPECT_EQ(proven.errorBound(), whole.errorBound);
+  EXPECT_LE(proven.errorBound(), 0.02);
+  EXPECT_EQ(proven.stats.latency, whole.latency);
+  EXPECT_EQ(ir::print(proven.module), whole.irText);
+}
+
+TEST(CompileSteps, AnUnknownPrintAfterPassIsAUsageErrorBeforeAnyWork) {
+  CompileOptions o;
+  o.printAfter = {"no-such-pass"};
+  try {
+    analyzeLawText("a.law", "input x in [-1, 1]\noutput u in [-1, 1]\nu = x\n", o);
+    FAIL() << "accepted an unknown pass";
+  } catch (const UserError& e) {
+    EXPECT_EQ(e.code(), "E-usage");
+  }
+}

@@ -2,8 +2,8 @@
 // passes with a bound within 1.25 times the worst error found, yosys synth_ice40 and
 // synth_xilinx accept the design, no multiplier cell has a constant operand, and yosys finds
 // exactly the multipliers the compiler predicted.
-#include "sim/design_dir.h"
-#include "sim/exact_reference.h"
+#include "sim/rtl/design_dir.h"
+#include "sim/verify/exact_reference.h"
 #include "support/random_law.h"
 #include "support/run.h"
 

@@ -114,6 +114,103 @@ TEST(Layers, TheFixedRulesHold) {
   EXPECT_TRUE(table["runtime"].empty()) << "runtime depends on nothing";
 }
 
+/// A library of CMakeLists.txt: the directories its sources are in, the project libraries it
+/// links, and its source files.
+struct Library {
+  std::set<std::string> dirs, links, sources;
+};
+
+/// The project's libraries (shiftlaw_*) as CMakeLists.txt declares them; GLOB variables
+/// (file(GLOB var ... dir/*.cpp)) stand for their directory's files.
+std::map<std::string, Library>
+cmakeLibraries(const std::map<std::string, std::set<std::string>>& table) {
+  std::ifstream in(kRoot / "CMakeLists.txt");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string cmake = text.str();
+  std::map<std::string, std::string> globs;
+  std::regex glob(R"(file\(GLOB (\w+)[^)]*?([a-z_/]+)/\*\.cpp\))");
+  for (std::sregex_iterator it(cmake.begin(), cmake.end(), glob), end; it != end; ++it)
+    globs[(*it)[1]] = (*it)[2];
+  std::map<std::string, Library> libs;
+  std::regex lib(R"(add_library\((shiftlaw_\w+)([^)]*)\))"),
+      link(R"(target_link_libraries\((shiftlaw_\w+) (?:PUBLIC|PRIVATE)([^)]*)\))"),
+      token(R"([^\s]+)");
+  for (std::sregex_iterator it(cmake.begin(), cmake.end(), lib), end; it != end; ++it) {
+    Library& l = libs[(*it)[1]];
+    std::string body = (*it)[2];
+    for (std::sregex_iterator t(body.begin(), body.end(), token); t != end; ++t) {
+      std::string tok = (*t)[0];
+      if (tok.size() > 3 && tok.front() == '$' && tok[1] == '{') {
+        std::string var = tok.substr(2, tok.size() - 3);
+        if (!globs.count(var)) continue; // generated sources (the embedded templates)
+        l.dirs.insert(owner(table, globs[var] + "/x.cpp"));
+        for (const auto& e : fs::directory_iterator(kRoot / globs[var]))
+          if (e.path().extension() == ".cpp")
+            l.sources.insert(globs[var] + "/" + e.path().filename().string());
+      } else if (tok.size() > 4 && tok.substr(tok.size() - 4) == ".cpp") {
+        l.sources.insert(tok);
+        std::string dir = owner(table, tok);
+        if (!dir.empty()) l.dirs.insert(dir);
+      }
+    }
+  }
+  for (std::sregex_iterator it(cmake.begin(), cmake.end(), link), end; it != end; ++it) {
+    std::string body = (*it)[2];
+    for (std::sregex_iterator t(body.begin(), body.end(), token); t != end; ++t)
+      if (std::string tok = (*t)[0]; tok.rfind("shiftlaw_", 0) == 0)
+        libs[(*it)[1]].links.insert(tok);
+  }
+  return libs;
+}
+
+// The libraries are the layers: a library links only libraries its layers may use, and every
+// include that crosses libraries is backed by a link (directly or through one it links).
+TEST(Layers, TheLibrariesLinkAsTheTableAllows) {
+  auto table = layerTable();
+  auto libs = cmakeLibraries(table);
+  ASSERT_GE(libs.size(), 8u) << "CMakeLists.txt's libraries were not found";
+  for (const auto& [name, l] : libs) {
+    EXPECT_FALSE(l.dirs.empty()) << name << " has no sources in the table's directories";
+    for (const auto& other : l.links) {
+      ASSERT_TRUE(libs.count(other)) << name << " links " << other << ", not a library here";
+      bool allowed = false;
+      for (const auto& a : l.dirs)
+        for (const auto& b : libs[other].dirs)
+          allowed |= a == b || table[a].count(b);
+      EXPECT_TRUE(allowed) << name << " links " << other
+                           << " but none of its layers may depend on that one's";
+    }
+  }
+  auto reachable = [&](const std::string& from) {
+    std::set<std::string> seen{from};
+    std::vector<std::string> todo{from};
+    while (!todo.empty()) {
+      std::string n = todo.back();
+      todo.pop_back();
+      for (const auto& next : libs[n].links)
+        if (seen.insert(next).second) todo.push_back(next);
+    }
+    return seen;
+  };
+  std::map<std::string, std::string> libraryOf; // source file -> its library
+  for (const auto& [name, l] : libs)
+    for (const auto& src : l.sources)
+      libraryOf[src] = name;
+  for (const auto& inc : projectIncludes(table)) {
+    auto it = libraryOf.find(inc.file);
+    if (it == libraryOf.end()) continue; // a header, or a file outside the libraries
+    std::string to = owner(table, inc.header);
+    if (to.empty() || libs[it->second].dirs.count(to)) continue;
+    std::set<std::string> linked = reachable(it->second);
+    bool backed = false;
+    for (const auto& [name, l] : libs)
+      backed |= l.dirs.count(to) && linked.count(name);
+    EXPECT_TRUE(backed) << inc.file << " (" << it->second << ") includes " << inc.header
+                        << ", whose library it does not link";
+  }
+}
+
 /// Every source file outside build/ and tests/ whose text contains `needle`, relative paths.
 std::set<std::string> filesContaining(const std::string& needle) {
   std::set<std::string> out;
@@ -142,7 +239,7 @@ TEST(Layers, SharedPiecesHaveOneHome) {
       << "one content hash (support/hash.h)";
   EXPECT_EQ(filesContaining("dlopen("), (Files{"support/shared_object.cpp"}))
       << "one loader of shared objects (support/shared_object.h)";
-  EXPECT_EQ(filesContaining("verilated.cpp\""), (Files{"sim/verilator_build.cpp"}))
+  EXPECT_EQ(filesContaining("verilated.cpp\""), (Files{"sim/rtl/verilator_build.cpp"}))
       << "Verilator's runtime is built in one place, once per installation";
   for (const char* compare : {"family ==", "family !=", "family == \"", "\"ice40\" =="})
     for (const auto& f : filesContaining(compare))

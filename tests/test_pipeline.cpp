@@ -5,6 +5,7 @@
 #include "pipeline/report.h"
 #include "pipeline/stage_cache.h"
 #include "pipeline/stage_display.h"
+#include "pipeline/stages.h"
 #include "support/diagnostics.h"
 #include "tests/support/run.h"
 
@@ -196,6 +197,31 @@ TEST(Recipe, TheDelFlysMarginScenarioKeysOnlyTheStudentsStages) {
     EXPECT_EQ(differs, stage == "distill" || stage == "sweep") << stage;
   }
   EXPECT_TRUE(recipeFor(sim::EnvId::Pendulum, "fast").marginPlants().empty());
+}
+
+// The stage table is the one list of stages: each reads only stages before it, and its key
+// starts with the plant it runs on, so a stage added as one row keys and orders itself.
+TEST(StageTable, EveryStageReadsEarlierStagesAndKeysOnItsPlant) {
+  const auto& table = stageTable();
+  ASSERT_EQ(table.size(), stageNames().size());
+  std::vector<std::string> seen;
+  for (const StageSpec& s : table) {
+    for (const std::string& up : s.upstream)
+      EXPECT_NE(std::find(seen.begin(), seen.end(), up), seen.end())
+          << s.name << " reads " << up << ", which does not run before it";
+    seen.push_back(s.name);
+    EXPECT_FALSE(s.what.empty()) << s.name;
+    for (sim::EnvId env : {sim::EnvId::Pendulum, sim::EnvId::DelFly}) {
+      Json key = s.options(recipeFor(env, "fast"));
+      EXPECT_EQ(key.begin().key(), "env") << s.name;
+      EXPECT_EQ(key["env"], sim::envName(env)) << s.name;
+      EXPECT_EQ(key.contains("plant"), env == sim::EnvId::DelFly) << s.name;
+    }
+    EXPECT_NO_THROW(s.summary(Facts::object())) << s.name << ": a summary of no facts";
+  }
+  // The report reads every stage but itself; nothing reads the report.
+  EXPECT_EQ(stageSpec("report").upstream.size(), table.size() - 2 /* itself, rollout */);
+  EXPECT_EQ(table.back().name, "report");
 }
 
 TEST(Recipe, UnknownPresetsAreUserErrors) {

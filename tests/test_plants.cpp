@@ -1,9 +1,9 @@
 // The plants against reference/environments.md (Gymnasium 1.0.0, numpy seeding) and
 // reference/delfly.md (the corrected DelFly model), and the episode runner.
-#include "sim/cosim.h"
 #include "sim/episode.h"
 #include "sim/plant_setup.h"
 #include "sim/rng.h"
+#include "sim/rtl/cosim.h"
 #include "support/diagnostics.h"
 
 #include <Eigen/Eigenvalues>

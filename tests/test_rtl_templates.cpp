@@ -5,10 +5,10 @@
 // cosim alike. Every embedded template must be covered by one of these.
 #include "support/run.h"
 
-#include "sim/design_dir.h"
-#include "sim/rtl_template.h"
-#include "sim/spi_wrapper.h"
-#include "sim/verilator_harness.h"
+#include "sim/rtl/design_dir.h"
+#include "sim/rtl/rtl_template.h"
+#include "sim/rtl/spi_wrapper.h"
+#include "sim/rtl/verilator_harness.h"
 #include "support/diagnostics.h"
 #include "synth/boards.h"
 #include "synth/synthesize.h"

@@ -4,6 +4,7 @@
 // input are clear errors with exit status 2, and a run killed in any stage resumes to the same
 // summary.
 #include "pipeline/recipe.h"
+#include "pipeline/stages.h"
 #include "tests/support/browser.h"
 #include "tests/support/run.h"
 
@@ -263,10 +264,12 @@ TEST(RunInterrupted, AKilledRunResumesToTheSameSummary) {
   fs::remove_all(dir);
   std::vector<std::string> argv{binary(), "run", "--out", dir.string()};
   // Each pass kills the run (SIGKILL: no handler runs) this long after the stage started; the
-  // stages before it are cached by then. Short stages are killed as soon as they start.
+  // stages before it are cached by then. Short stages are killed as soon as they start. verify
+  // and cosim build their models against Verilator's cached runtime in about 2 s, so they are
+  // caught 1 s in.
   std::vector<std::pair<std::string, double>> kills{
-      {"train", 4}, {"rollout", 0}, {"distill", 15}, {"compile", 0}, {"verify", 4},
-      {"synth", 6}, {"cosim", 5},   {"eval", 0},     {"sweep", 8},   {"report", 0}};
+      {"train", 4}, {"rollout", 0}, {"distill", 15}, {"compile", 0}, {"verify", 1},
+      {"synth", 6}, {"cosim", 1},   {"eval", 0},     {"sweep", 8},   {"report", 0}};
   std::string log;
   for (const auto& [stage, delay] : kills) {
     Child child(argv);

@@ -8,9 +8,9 @@
 // widths (sign-extended, whole bytes, MSB first: docs/spi.md), not by the harness's packer.
 #include "support/run.h"
 
-#include "sim/design_dir.h"
-#include "sim/rtl_model.h"
-#include "sim/spi_frame.h"
+#include "sim/rtl/design_dir.h"
+#include "sim/rtl/rtl_model.h"
+#include "sim/rtl/spi_frame.h"
 
 #include <gtest/gtest.h>
 

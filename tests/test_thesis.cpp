@@ -51,7 +51,7 @@ protected:
     recipe_ = new pipeline::Recipe(smallRecipe());
     std::ostringstream log;
     pipeline::StageContext c{*recipe_, kRunDir.string(), work_->string(), {}, log, 2};
-    facts_ = new json(pipeline::runThesis(c));
+    facts_ = new json(pipeline::thesisStage().run(c));
     doc_ = new json(json::parse(readFile(*work_ / "thesis.json")));
   }
   static fs::path* work_;
@@ -197,7 +197,7 @@ TEST_F(ThesisStage, TheReportShowsTheThreeTablesBothWays) {
   fs::create_directories(work);
   std::ostringstream log;
   pipeline::StageContext c{*recipe_, dir.string(), work.string(), {}, log, 1};
-  pipeline::runReport(c);
+  pipeline::reportStage().run(c);
   std::string md = readFile(work / "report.md");
   for (const char* heading :
        {"## The thesis, side by side", "### Table 3: choosing the teacher",
@@ -221,7 +221,7 @@ TEST(ThesisStageOff, OtherPresetsWriteOnlyTheFlag) {
   fs::path work = scratchDir("thesis-off");
   std::ostringstream log;
   pipeline::StageContext c{r, kRunDir.string(), work.string(), {}, log, 1};
-  EXPECT_FALSE(pipeline::runThesis(c).at("tables").get<bool>());
+  EXPECT_FALSE(pipeline::thesisStage().run(c).at("tables").get<bool>());
   EXPECT_EQ(json::parse(readFile(work / "thesis.json")), json({{"tables", false}}));
 }
 

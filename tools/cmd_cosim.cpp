@@ -1,7 +1,7 @@
-// shiftlaw cosim DIR: flags, then sim::cosimulate (sim/cosim.h does the work and the checks).
+// shiftlaw cosim DIR: flags, then sim::cosimulate (sim/rtl/cosim.h does the work and the checks).
 #include "compiler/targets/targets.h"
-#include "sim/cosim.h"
-#include "sim/design_dir.h"
+#include "sim/rtl/cosim.h"
+#include "sim/rtl/design_dir.h"
 #include "support/atomic_file.h"
 #include "support/text.h"
 #include "tools/commands.h"

@@ -3,7 +3,7 @@
 #include "sim/controllers.h"
 #include "sim/episode.h"
 #include "sim/native_model.h"
-#include "sim/rtl_model.h"
+#include "sim/rtl/rtl_model.h"
 #include "support/atomic_file.h"
 #include "tools/commands.h"
 #include "tools/plant_options.h"

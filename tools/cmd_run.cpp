@@ -2,6 +2,7 @@
 #include "compiler/targets/targets.h"
 #include "pipeline/recipe.h"
 #include "pipeline/run.h"
+#include "pipeline/stages.h"
 #include "support/progress.h"
 #include "tools/commands.h"
 #include "tools/options.h"

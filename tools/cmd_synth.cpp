@@ -1,5 +1,5 @@
 #include "compiler/targets/targets.h"
-#include "sim/spi_wrapper.h"
+#include "sim/rtl/spi_wrapper.h"
 #include "synth/boards.h"
 #include "synth/synthesize.h"
 #include "tools/commands.h"

@@ -1,4 +1,4 @@
-#include "sim/verify.h"
+#include "sim/verify/verify.h"
 #include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"

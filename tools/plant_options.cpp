@@ -1,6 +1,6 @@
 #include "tools/plant_options.h"
 
-#include "sim/design_dir.h"
+#include "sim/rtl/design_dir.h"
 #include "support/hash.h"
 #include "support/subprocess.h"
 

@@ -1,4 +1,4 @@
-// The C ABI both cosim front ends share (sim/rtl_model.cpp's RtlLibrary::Api): create, destroy,
+// The C ABI both cosim front ends share (sim/rtl/rtl_model.cpp's RtlLibrary::Api): create, destroy,
 // latency and VCD, written once for whichever design type the front end names as CosimDesign
 // before including this. Each front end adds its own sl_run (and the SPI one its transaction
 // calls). Built with -DVM_TRACE=1 when a VCD may be asked for.

@@ -1,5 +1,5 @@
 // The cosim front end of the harness: the design behind a small C ABI, built into a shared
-// library that sim/rtl_model.cpp loads with dlopen and drives once per control step (or once
+// library that sim/rtl/rtl_model.cpp loads with dlopen and drives once per control step (or once
 // per lockstep batch of episodes).
 #include "harness.h"
 

@@ -1,6 +1,6 @@
 // The cosim front end of the harness with the SPI controller in the loop (cosim --interface
 // spi): every control step is one SPI transaction by the master model of spi_master.h, and
-// the command comes back from MISO. The same C ABI as cosim_lib.cpp, so sim/rtl_model.cpp
+// the command comes back from MISO. The same C ABI as cosim_lib.cpp, so sim/rtl/rtl_model.cpp
 // loads either, plus the transaction-level calls the SPI tests drive.
 #include "spi_master.h"
 
@@ -30,7 +30,7 @@ int sl_run(void* design, const int64_t* in, int64_t* out, int n, uint64_t* cycle
   return 0;
 }
 
-// Transaction level, for the SPI tests and measureSpiStep (sim/rtl_model.cpp).
+// Transaction level, for the SPI tests and measureSpiStep (sim/rtl/rtl_model.cpp).
 int sl_spi_frame_bytes() {
   return harness::kFrameBytes;
 }

@@ -1,6 +1,6 @@
 // The verify front end of the harness: streams a file of vectors through the design with a
 // bubble every seventh cycle, runs the C model on the same vectors, and writes both results
-// for sim/verify.cpp to compare with the tape interpreter.
+// for sim/verify/verify.cpp to compare with the tape interpreter.
 //
 //   harness VECTORS RESULTS
 //   VECTORS: n (uint64), then n * kInputs int64 port values

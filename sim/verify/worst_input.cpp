@@ -1,4 +1,4 @@
-#include "sim/worst_input.h"
+#include "sim/verify/worst_input.h"
 
 #include <algorithm>
 #include <random>

@@ -1,8 +1,8 @@
 // The SPI wrapper: rtl_templates/spi_wrapper.v.in around a compiled core, with the frame of
-// sim/spi_frame.h. This file computes its placeholders.
-#include "sim/spi_wrapper.h"
+// sim/rtl/spi_frame.h. This file computes its placeholders.
+#include "sim/rtl/spi_wrapper.h"
 
-#include "sim/rtl_template.h"
+#include "sim/rtl/rtl_template.h"
 
 #include <fmt/format.h>
 

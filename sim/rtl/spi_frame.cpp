@@ -1,4 +1,4 @@
-#include "sim/spi_frame.h"
+#include "sim/rtl/spi_frame.h"
 
 namespace shiftlaw::sim {
 

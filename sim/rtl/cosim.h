@@ -8,7 +8,7 @@
 #include "sim/episode.h"
 #include "sim/plants/registry.h"
 #include "sim/plot.h"
-#include "sim/rtl_model.h"
+#include "sim/rtl/rtl_model.h"
 
 #include <memory>
 #include <string>

@@ -6,7 +6,7 @@
 
 #include "sim/controllers.h"
 #include "sim/episode.h"
-#include "sim/rtl_model.h"
+#include "sim/rtl/rtl_model.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "sim/verilator_build.h"
+#include "sim/rtl/verilator_build.h"
 
 #include "support/diagnostics.h"
 #include "support/shared_object.h"

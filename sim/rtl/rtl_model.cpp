@@ -1,12 +1,12 @@
-#include "sim/rtl_model.h"
+#include "sim/rtl/rtl_model.h"
 
-#include "sim/design_dir.h"
+#include "sim/rtl/design_dir.h"
 
 #include "sim/controllers.h"
-#include "sim/spi_frame.h"
-#include "sim/spi_wrapper.h"
-#include "sim/verilator_build.h"
-#include "sim/verilator_harness.h"
+#include "sim/rtl/spi_frame.h"
+#include "sim/rtl/spi_wrapper.h"
+#include "sim/rtl/verilator_build.h"
+#include "sim/rtl/verilator_harness.h"
 #include "support/diagnostics.h"
 #include "support/shared_object.h"
 #include "support/subprocess.h"

@@ -1,12 +1,12 @@
-#include "sim/verify.h"
+#include "sim/verify/verify.h"
 
-#include "sim/design_dir.h"
+#include "sim/rtl/design_dir.h"
 
 #include "runtime/tape.h"
-#include "sim/exact_reference.h"
-#include "sim/verilator_build.h"
-#include "sim/verilator_harness.h"
-#include "sim/worst_input.h"
+#include "sim/rtl/verilator_build.h"
+#include "sim/rtl/verilator_harness.h"
+#include "sim/verify/exact_reference.h"
+#include "sim/verify/worst_input.h"
 #include "support/diagnostics.h"
 #include "support/hash.h"
 #include "support/subprocess.h"

@@ -7,7 +7,7 @@
 #pragma once
 
 #include "runtime/tape.h"
-#include "sim/exact_reference.h"
+#include "sim/verify/exact_reference.h"
 
 #include <cstdint>
 #include <vector>

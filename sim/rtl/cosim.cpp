@@ -1,4 +1,4 @@
-#include "sim/cosim.h"
+#include "sim/rtl/cosim.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

@@ -1,4 +1,4 @@
-#include "sim/rtl_template.h"
+#include "sim/rtl/rtl_template.h"
 
 #include "support/diagnostics.h"
 

@@ -1,9 +1,10 @@
 // The Verilator harness of one design, from rtl_templates/harness/: the shared core
 // (harness.h) and a front end as written, plus ports.h filled in from the design's tape.
-// verify (sim/verify.cpp) and the RTL cosim model (sim/rtl_model.cpp) both build from it.
+// verify (sim/verify/verify.cpp) and the RTL cosim model (sim/rtl/rtl_model.cpp) both build from
+// it.
 #pragma once
 
-#include "sim/design_dir.h"
+#include "sim/rtl/design_dir.h"
 
 #include <filesystem>
 #include <string>

@@ -1,11 +1,11 @@
 // The SPI controller around a compiled core: module <core>_spi, the peripheral of
-// rtl_templates/shiftlaw_spi.v with the core's ports in the frame of sim/spi_frame.h. synth
-// places it on a board (synth/boards.h); cosim --interface spi simulates it (sim/rtl_model.h).
+// rtl_templates/shiftlaw_spi.v with the core's ports in the frame of sim/rtl/spi_frame.h. synth
+// places it on a board (synth/boards.h); cosim --interface spi simulates it (sim/rtl/rtl_model.h).
 // docs/spi.md describes the frame and the timing.
 #pragma once
 
-#include "sim/design_dir.h"
-#include "sim/spi_frame.h"
+#include "sim/rtl/design_dir.h"
+#include "sim/rtl/spi_frame.h"
 
 #include <string>
 

@@ -6,7 +6,7 @@
 // plus N seeded random vectors through RTL and C (with in_valid bubbles). Checks, per vector:
 // RTL == tape interpreter == C bit for bit; the RTL output appears exactly latency_cycles edges
 // after the vector was accepted; and |fixed - clip(L_impl(xq))| <= error_bound. Then a targeted
-// search (sim/worst_input.h) hunts the input with the largest error from the worst random
+// search (sim/verify/worst_input.h) hunts the input with the largest error from the worst random
 // ones; its witness goes through RTL and C as well, and must be within the bound too.
 #pragma once
 
@@ -20,7 +20,7 @@ namespace shiftlaw::sim {
 struct VerifyOptions {
   uint64_t vectors = 100000;
   uint64_t seed = 1;
-  /// Error evaluations for the targeted search of the worst input (sim/worst_input.h), which
+  /// Error evaluations for the targeted search of the worst input (sim/verify/worst_input.h), which
   /// starts from the worst random vectors; 0: random vectors only.
   uint64_t search = 2000000;
   std::ostream* log = nullptr; ///< progress and tool output summaries

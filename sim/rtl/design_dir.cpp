@@ -1,4 +1,4 @@
-#include "sim/design_dir.h"
+#include "sim/rtl/design_dir.h"
 
 #include "support/diagnostics.h"
 

@@ -1,7 +1,7 @@
-#include "sim/verilator_harness.h"
+#include "sim/rtl/verilator_harness.h"
 
-#include "sim/rtl_template.h"
-#include "sim/spi_wrapper.h"
+#include "sim/rtl/rtl_template.h"
+#include "sim/rtl/spi_wrapper.h"
 
 #include <fmt/format.h>
 

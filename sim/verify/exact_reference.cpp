@@ -1,4 +1,4 @@
-#include "sim/exact_reference.h"
+#include "sim/verify/exact_reference.h"
 
 #include "runtime/math_function_mpfr.h"
 #include "support/mpfr_real.h"
