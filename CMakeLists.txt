@@ -122,7 +122,7 @@ add_library(shiftlaw_sim sim/rng.cpp sim/plant_setup.cpp sim/rollout_csv.cpp sim
   sim/plants/delfly.cpp sim/plants/registry.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp
   sim/plot_figures.cpp sim/native_model.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_runtime fmt::fmt
+target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)
 
 # sim/rtl: the Verilog in the loop: design directories, the embedded templates, Verilator
@@ -149,7 +149,7 @@ add_library(shiftlaw_synth synth/synthesize.cpp synth/serial_wrapper.cpp synth/b
   synth/naive_baseline.cpp)
 target_include_directories(shiftlaw_synth PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_synth PUBLIC shiftlaw_rtl shiftlaw_targets shiftlaw_support
-  shiftlaw_runtime fmt::fmt nlohmann_json::nlohmann_json)
+  shiftlaw_runtime PkgConfig::GMPXX fmt::fmt nlohmann_json::nlohmann_json)
 
 # trainer: RL teachers (PPO, SAC, TD3) and SINDy students, on Eigen.
 add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/normalizer.cpp

@@ -64,7 +64,7 @@ struct Recipe {
   std::vector<uint64_t> trainSeeds{0};
   std::optional<std::vector<int>> net;
   std::optional<long> steps;
-  bool shapeReward = false; ///< mountaincar, delfly: shaping (the true reward is reported)
+  bool shapeReward = false; ///< the plant's default shaping (the true reward is reported)
   /// Residual learning (trainer/rl/prior.h): the teacher learns a correction to this law (its
   /// text, named residualName); empty: the teacher is the whole controller.
   std::string residualLaw, residualName;

@@ -98,8 +98,8 @@ struct PlantReads {
 };
 nlohmann::ordered_json plantOptions(const Recipe& recipe, PlantReads reads = {});
 
-/// A return for a display line: one decimal when it is large (the pendulum's -142.7), three
-/// significant digits when it is small (the DelFly's -0.0426, which one decimal shows as -0.0).
+/// A return for a display line: one decimal when it is large (-142.7), three significant digits
+/// when it is small (-0.0426, which one decimal shows as -0.0).
 std::string returnText(double v);
 
 /// Copies the files of a design directory (not its tools' caches) into `to`.

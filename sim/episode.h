@@ -27,7 +27,7 @@ struct EpisodeRecord {
   int steps = 0;
   bool terminated = false;
   int clampedSteps = 0; ///< steps where an observation lay outside the law's input ranges
-  std::map<std::string, double> metrics; ///< task metrics (DelFly, MountainCar)
+  std::map<std::string, double> metrics; ///< task metrics (Metrics below)
 };
 
 /// One row per control step, for --csv and plots.
@@ -37,17 +37,15 @@ struct TrajectoryLog {
   std::vector<double> act, reward;
 };
 
-/// Task metrics, per plant type; the default has none.
+/// Task metrics, per plant type. The default has none, but for a plant whose episode ends only
+/// at its goal (kTerminatesAtGoal): success is reaching it.
 template <typename Plant> struct Metrics {
   void begin(const Plant&) {}
   void step(const Plant&, const double*) {}
-  void end(const Plant&, EpisodeRecord&) {}
-};
-
-template <> struct Metrics<MountainCar> {
-  void begin(const MountainCar&) {}
-  void step(const MountainCar&, const double*) {}
-  void end(const MountainCar&, EpisodeRecord& r) { r.metrics["success"] = r.terminated ? 1 : 0; }
+  void end(const Plant&, EpisodeRecord& r) {
+    if constexpr (requires { Plant::kTerminatesAtGoal; })
+      if (Plant::kTerminatesAtGoal) r.metrics["success"] = r.terminated ? 1 : 0;
+  }
 };
 
 /// DelFly: success (no failure, |pitch error| < 2 deg over the last 0.5 s), the 5 % settling time
@@ -154,8 +152,8 @@ std::string summaryJson(const std::string& env, const std::string& mode,
                         const std::vector<EpisodeRecord>& episodes);
 struct Summary {
   double mean = 0, std = 0, median = 0, min = 0, max = 0;
-  /// The share of episodes with a "success" metric above 0 (the DelFly's settling, MountainCar's
-  /// goal); NaN for plants without one.
+  /// The share of episodes with a "success" metric above 0 (the DelFly's settling, a goal
+  /// reached); NaN for plants without one.
   double successRate = std::numeric_limits<double>::quiet_NaN();
 };
 Summary summarize(const std::vector<EpisodeRecord>& episodes);

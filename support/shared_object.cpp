@@ -9,7 +9,10 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <vector>
 
 namespace shiftlaw {
 
@@ -41,8 +44,17 @@ namespace {
 /// as processes; builds of different entries (one may need another) never wait on each other.
 class FileLock {
 public:
-  explicit FileLock(const fs::path& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT, 0644)) {
-    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  /// O_CLOEXEC: a tool the builder starts must not inherit (and so hold) the lock.
+  explicit FileLock(const fs::path& path)
+      : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
+    int rc = fd_ < 0 ? -1 : 0;
+    if (fd_ >= 0)
+      while ((rc = ::flock(fd_, LOCK_EX)) != 0 && errno == EINTR) {
+      }
+    if (rc != 0)
+      userError(nullptr, {}, "E-io",
+                fmt::format("cannot lock the build cache entry '{}': {}", path.string(),
+                            std::strerror(errno)));
   }
   ~FileLock() {
     if (fd_ >= 0) ::close(fd_); // releases the lock
@@ -84,10 +96,19 @@ fs::path sharedCacheRoot() {
     const char* v = std::getenv(name);
     return v && *v ? v : nullptr;
   };
+  // An explicit SHIFTLAW_CACHE_DIR is used as given (its errors are the user's to see); a home
+  // that cannot be written (a CI container's HOME=/nonexistent) falls back to the temporary
+  // directory, so verify and cosim work wherever they did before the cache existed.
   if (const char* d = env("SHIFTLAW_CACHE_DIR")) return d;
-  if (const char* d = env("XDG_CACHE_HOME")) return fs::path(d) / "shiftlaw";
-  if (const char* d = env("HOME")) return fs::path(d) / ".cache" / "shiftlaw";
-  return fs::temp_directory_path() / "shiftlaw-cache";
+  std::vector<fs::path> candidates;
+  if (const char* d = env("XDG_CACHE_HOME")) candidates.push_back(fs::path(d) / "shiftlaw");
+  if (const char* d = env("HOME")) candidates.push_back(fs::path(d) / ".cache" / "shiftlaw");
+  for (const fs::path& c : candidates) {
+    std::error_code ec;
+    fs::create_directories(c, ec);
+    if (!ec && ::access(c.c_str(), W_OK) == 0) return c;
+  }
+  return fs::temp_directory_path() / fmt::format("shiftlaw-cache-{}", ::getuid());
 }
 
 } // namespace shiftlaw

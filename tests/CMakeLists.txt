@@ -46,7 +46,7 @@ shiftlaw_test(test_registry unit)
 shiftlaw_test(test_layers unit)
 shiftlaw_test(test_plants unit)
 shiftlaw_test(test_delfly_scenarios unit)
-shiftlaw_test(test_closed_loop unit TOOLS "Cosim.*:Eval.NativeEngineMatchesTheTapeExactly")
+shiftlaw_test(test_closed_loop tools)
 shiftlaw_test(test_synth tools)
 shiftlaw_test(test_compile unit)
 shiftlaw_test(test_cli tools)
@@ -129,9 +129,10 @@ shiftlaw_test(test_limits unit)
 shiftlaw_test(test_progress unit)
 target_link_libraries(test_progress PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_names unit)
+shiftlaw_test(test_build_cache unit)
 
 # Every test is in exactly one tier.
 add_test(NAME tiers.every_test_has_one
   COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tiers.cmake)
-set_tests_properties(tiers.every_test_has_one PROPERTIES LABELS unit)
+set_tests_properties(tiers.every_test_has_one PROPERTIES LABELS tools) # it runs ctest

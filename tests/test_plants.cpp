@@ -263,8 +263,6 @@ TEST(DelFly, OpenLoopDivergence) {
 
 } // namespace
 
-// The one plant set-up (sim/plant_setup.h): the DelFly takes --task and --control-hz, checked;
-// other plants ignore them (test_delfly_scenarios checks the scenario flags).
 // The registry's lookups are generated from the plants' own declarations; these are the facts
 // they must come out as, from reference/environments.md (Gymnasium's spaces and limits) and
 // reference/delfly.md, and the column names rollout CSVs and the example laws use.
@@ -344,6 +342,8 @@ TEST(PlantRegistry, MountainCarShapingIsTheThesisFormula) {
   EXPECT_DOUBLE_EQ(car.shapedReward(r), -0.1 + 5 * 0.02 - 1 + 10);
 }
 
+// The one plant set-up (sim/plant_setup.h): the DelFly takes --task and --control-hz, checked;
+// other plants ignore them (test_delfly_scenarios checks the scenario flags).
 TEST(PlantSetup, ConfiguresTheDelFlyOnly) {
   PlantSetup a = plantSetup(EnvId::DelFly, "A", 500);
   DelFly d;

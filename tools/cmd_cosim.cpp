@@ -21,7 +21,7 @@ Command registerCosim(CLI::App& app) {
   struct Flags {
     std::string dir, env, seeds = "0..999", json, csv, vcd, plot;
     PlantFlags plant;
-    double clockMhz = 0; ///< 0: the design's target's (TargetCaps::clockMhz)
+    double clockMhz = 12; ///< when not given: the design's target's (TargetCaps::clockMhz)
     std::string interface = "parallel";
     size_t batch = 64;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());

@@ -90,9 +90,12 @@ Command registerTrain(CLI::App& app) {
   app.add_option("--net", f->net, "hidden layer widths for every network, e.g. 64,64");
   app.add_flag("--normalize", f->normalize, "normalise observations (VecNormalize)");
   app.add_flag("--no-normalize", f->noNormalize, "do not normalise observations");
+  std::vector<std::string> shaped; // the plants that shape their reward by default
+  for (const std::string& name : sim::envNames())
+    if (sim::shapedByDefault(sim::parseEnv(name))) shaped.push_back(name);
   app.add_flag("--no-shaping", f->noShaping,
-               "learn from the plain reward on a plant that shapes it by default (mountaincar, "
-               "delfly)");
+               fmt::format("learn from the plain reward on a plant that shapes it by default ({})",
+                           fmt::join(shaped, ", ")));
   addSeeds(app, "--select-seeds", f->selectSeeds, "episodes that rank the runs");
   addSeeds(app, "--report-seeds", f->reportSeeds, "episodes that evaluate the winners");
   app.add_option("--shard", f->shard,

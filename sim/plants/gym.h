@@ -39,6 +39,7 @@ struct MountainCar {
       {{"position", "-", -1.2, 0.6}, {"velocity", "-", -0.07, 0.07}}};
   // Not "force": a Verilog keyword cannot name a port.
   static constexpr std::array<Signal, kAct> kActions = {{{"force_cmd", "-", -1, 1}}};
+  static constexpr bool kTerminatesAtGoal = true; ///< success: the episode ended at the goal
   // float64 after reset, float32 values after every step (Gymnasium stores the array so).
   double position = 0, velocity = 0;
   int steps = 0;

@@ -13,6 +13,7 @@
 // and optionally:
 //   static constexpr int kChoices;       // discrete actions: StepResult stepDiscrete(int)
 //   double shapedReward(const StepResult&) const;  // the trainer's default reward shaping
+//   static constexpr bool kTerminatesAtGoal;       // termination is success (a "success" metric)
 // Batches are arrays of plants; the runners are templates, so the hot loop is direct calls.
 // A new plant is its file here and one entry in registry.h's Plants list.
 #pragma once

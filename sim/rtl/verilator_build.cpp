@@ -18,7 +18,9 @@ using namespace std::string_literals;
 
 namespace {
 
-/// The compiler every run-time C++ build uses (Verilator's makefiles and ours alike: c++).
+/// The compiler of the runtime and the harness. Verilator's makefile compiles the model with
+/// its configured CXX (g++ on Debian); both follow the Itanium C++ ABI with libstdc++, and
+/// the runtime's cache key holds this compiler's identity.
 constexpr const char* kCxx = "c++";
 
 std::string readAll(const fs::path& p) {

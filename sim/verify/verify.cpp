@@ -8,7 +8,7 @@
 #include "sim/verify/exact_reference.h"
 #include "sim/verify/worst_input.h"
 #include "support/diagnostics.h"
-#include "support/hash.h"
+#include "support/shared_object.h"
 #include "support/subprocess.h"
 
 #include <fmt/format.h>
@@ -116,42 +116,49 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
   VerifyResult result;
   result.errorBound = report.at("error_bound").get<double>();
 
-  // Build (or reuse) the verilated harness.
+  // Build (or reuse) the verilated harness. A build that fails is verify's failure (exit 1),
+  // with the log that says why; so is a Verilator runtime that does not build.
   std::string verilog = readFile(dir / (top + ".v"));
-  std::string cSource = readFile(dir / (top + ".c"));
+  std::string cSource = readFile(dir / (top + ".c")), cHeader = readFile(dir / (top + ".h"));
   std::vector<HarnessFile> harness = harnessFiles(design, HarnessFrontEnd::Verify);
-  uint64_t hash = contentHash(verilog + "\x01" + cSource + "\x01" + readFile(dir / (top + ".h")) +
-                              harnessKey(harness));
-  fs::path build = fs::absolute(dir / ".verify" / fmt::format("{:016x}", hash));
-  fs::path exe = build / "harness";
-  std::string log = (build / "build.log").string();
-  if (!fs::exists(exe)) {
-    fs::create_directories(build);
-    writeHarness(build, harness);
-    fs::copy_file(dir / (top + ".v"), build / (top + ".v"), fs::copy_options::overwrite_existing);
-    fs::copy_file(dir / (top + ".c"), build / (top + ".c"), fs::copy_options::overwrite_existing);
-    fs::copy_file(dir / (top + ".h"), build / (top + ".h"), fs::copy_options::overwrite_existing);
-    if (o.log) *o.log << "verify: building the harness (verilator, cc)\n";
-    int rc = runCommand({SHIFTLAW_CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror",
-                         "-c", (build / (top + ".c")).string(), "-o", (build / "model.o").string()},
-                        log);
-    if (rc != 0) {
-      result.failure = fmt::format("the C model does not compile as strict C99 (see {})", log);
-      return result;
-    }
-    std::optional<VerilatedModel> model =
-        verilateModel({build / (top + ".v")}, top, build, log, false, {"-Wall"});
-    rc = model ? runCommand(harnessLinkCommand(*model, false, build / harness.back().name,
-                                               {build.string()}, {(build / "model.o").string()},
-                                               build / "harness.tmp"),
-                            log)
-               : 1;
-    if (rc == 0) fs::rename(build / "harness.tmp", exe);
-    if (rc != 0 || !fs::exists(exe)) {
-      result.failure = fmt::format("verilator failed to build the harness (see {})", log);
-      return result;
-    }
+  struct BuildFailed {
+    std::string message;
+  };
+  fs::path exe;
+  try {
+    exe = cachedBuild(
+        dir / ".verify", verilog + "\x01" + cSource + "\x01" + cHeader + harnessKey(harness),
+        "harness", [&](const BuildSite& site) {
+          const fs::path& build = site.dir;
+          std::string log = (build / "build.log").string();
+          writeHarness(build, harness);
+          std::ofstream(build / (top + ".v"), std::ios::binary) << verilog;
+          std::ofstream(build / (top + ".c"), std::ios::binary) << cSource;
+          std::ofstream(build / (top + ".h"), std::ios::binary) << cHeader;
+          if (o.log) *o.log << "verify: building the harness (verilator, cc)\n";
+          if (runCommand({SHIFTLAW_CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic",
+                          "-Werror", "-c", (build / (top + ".c")).string(), "-o",
+                          (build / "model.o").string()},
+                         log) != 0)
+            throw BuildFailed{
+                fmt::format("the C model does not compile as strict C99 (see {})", log)};
+          std::optional<VerilatedModel> model =
+              verilateModel({build / (top + ".v")}, top, build, log, false, {"-Wall"});
+          if (!model || runCommand(harnessLinkCommand(*model, false, build / harness.back().name,
+                                                      {build.string()},
+                                                      {(build / "model.o").string()}, site.output),
+                                   log) != 0)
+            throw BuildFailed{fmt::format("verilator failed to build the harness (see {})", log)};
+        });
+  } catch (const BuildFailed& f) {
+    result.failure = f.message;
+    return result;
+  } catch (const UserError& e) {
+    if (e.code() != "E-build") throw; // a cache that cannot be written is the user's to fix
+    result.failure = e.what();
+    return result;
   }
+  fs::path build = exe.parent_path();
   size_t ni = tape.inputs.size(), no = tape.outputs.size();
   // Runs vectors through the RTL and the C model: their outputs (RTL then C), or nothing with
   // result.failure set.

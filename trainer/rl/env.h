@@ -1,6 +1,6 @@
 // The trainer's view of a plant: observations as floats, actions in the policy's [-1, 1]
 // (continuous; scaled to the plant's bounds here) or an index (discrete), Gymnasium's
-// terminated/truncated, and optional reward shaping (MountainCar, thesis appendix B.3) with
+// terminated/truncated, and optional reward shaping (the plant's shapedReward) with
 // the true return kept alongside.
 //
 // Plants stay plain structs (sim/plants); one virtual call per step is noise next to the

@@ -1,7 +1,7 @@
 // Closed-loop refinement of a student: SINDy picks the terms from the teacher's data, then the
 // coefficients of those terms are tuned for what the student is for, the plant's return.
 // Action-matching is a proxy: a polynomial that is off by a little everywhere can still fail
-// to swing a pendulum up, because small errors compound in closed loop. Here the support
+// a swing-up, because small errors compound in closed loop. Here the support
 // stays fixed and NLopt (derivative free; the return is piecewise smooth in the
 // coefficients) maximises the mean return (sim::searchScore) over training seeds, disjoint from the
 // seeds results are reported on: a global search (CRS2) inside the coefficient box, then a local
