@@ -26,5 +26,5 @@ if [ ! -f build/CMakeCache.txt ]; then
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ "$@" >/dev/null
 fi
-echo "setup: building (2 cores take about 15 minutes from scratch)"
+echo "setup: building (2 cores take about 10 minutes from scratch)"
 cmake --build build -j "$(nproc)"
