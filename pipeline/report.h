@@ -5,28 +5,31 @@
 
 #include "pipeline/document.h"
 #include "pipeline/recipe.h"
+#include "pipeline/stage_results.h"
 
-#include <nlohmann/json.hpp>
-
+#include <map>
 #include <string>
 #include <vector>
 
 namespace shiftlaw::pipeline {
 
-using Json = nlohmann::ordered_json;
-
 /// The stages' results, as the report reads them.
 struct ReportInputs {
   Recipe recipe;
   std::string runDir;
-  Json train, candidates, design, verify, synth, cosim, fixed, teacher, studentFloat, sweep;
-  Json thesis;                    ///< thesis/thesis.json: {"tables": false} unless preset thesis
-  Json scenarios;                 ///< scenarios/scenarios.json: {"scenarios": []} for most plants
-  std::string law;                ///< the student's .law text
-  std::string trajectoryCsv;      ///< teacher, float and RTL, seed reportSeeds.first
-  std::vector<std::string> ports; ///< the law's inputs then outputs
-  double controlPeriod = 0;       ///< seconds; 0 when the plant has no time scale
-  Json stageSeconds;              ///< stage -> wall time when it ran
+  TrainResult train;
+  CandidatesResult candidates;
+  DesignResult design;
+  VerifyRecord verify;
+  SynthResult synth;
+  EpisodesResult cosim, fixed, teacher, studentFloat;
+  SweepRecord sweep;
+  ThesisResult thesis;       ///< no tables unless preset thesis
+  ScenariosResult scenarios; ///< no scenarios for most plants
+  std::string law;           ///< the student's .law text
+  std::string trajectoryCsv; ///< teacher, float and RTL, seed reportSeeds.first
+  double controlPeriod = 0;  ///< seconds; 0 when the plant has no time scale
+  StageSeconds stageSeconds; ///< each finished stage's wall time when it ran
 };
 
 ReportInputs loadReportInputs(const Recipe& recipe, const std::string& runDir);
@@ -40,18 +43,19 @@ struct ReportFigure {
 std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
                                                         const std::string& figuresDir);
 
-Json buildSummary(const ReportInputs& in);
-Document buildReport(const ReportInputs& in, const Json& summary,
+/// summary.json's numbers (all but the verdict).
+RunSummary buildSummary(const ReportInputs& in);
+Document buildReport(const ReportInputs& in, const RunSummary& summary,
                      const std::map<std::string, ReportFigure>& figures);
 
 /// The thesis's Tables 3, 5 and 6 both ways (pipeline/report_thesis.cpp); nothing unless
 /// `thesis` has them.
-void thesisSection(Document& doc, const Json& thesis, const Json& summary,
+void thesisSection(Document& doc, const ThesisResult& thesis, const RunSummary& summary,
                    const std::map<std::string, ReportFigure>& figures);
 
 /// Every controller on every scenario, and success against the start (pipeline/
 /// report_scenarios.cpp); nothing when the run has no scenarios.
-void scenariosSection(Document& doc, const Json& scenarios,
+void scenariosSection(Document& doc, const ScenariosResult& scenarios,
                       const std::map<std::string, ReportFigure>& figures);
 
 /// A thesis variant's short label: poly_regular_STLSQ -> "poly STLSQ",
@@ -59,7 +63,7 @@ void scenariosSection(Document& doc, const Json& scenarios,
 std::string thesisVariantLabel(const std::string& variant);
 
 /// The one-paragraph verdict (also the end of `shiftlaw run`'s output).
-std::string verdictText(const Json& summary);
+std::string verdictText(const RunSummary& summary);
 
 /// "2^7 - 2^3": a dyadic value as its signed powers of two (canonical signed digits).
 std::string signedDigitForm(double value);

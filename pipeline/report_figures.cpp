@@ -59,19 +59,17 @@ sim::Figure trajectoryFigure(const ReportInputs& in) {
 
 /// The scenarios stage's hard recovery: pitch, rate, altitude and both actuators for the
 /// teacher, the student (float and RTL) and the baseline, from one start.
-sim::Figure recoveryFigure(const ReportInputs& in, const std::string& csv) {
-  const Json& rec = in.scenarios["recovery"];
+sim::Figure recoveryFigure(const ReportInputs& in, const ScenariosResult::Recovery& rec,
+                           const std::string& csv) {
   Quantities q = trajectoryQuantities(in.recipe.env);
   sim::Figure fig;
   fig.title = fmt::format(
       "a hard recovery, {} (seed {}): theta0 {:.1f} deg, q0 {:.2f} rad/s, u0 {:.2f}, w0 {:.2f} m/s",
-      rec["scenario"].get<std::string>(), rec["seed"].get<uint64_t>(),
-      rec["theta0_deg"].get<double>(), rec["q0"].get<double>(), rec["u0"].get<double>(),
-      rec["w0"].get<double>());
+      rec.scenario, rec.seed, rec.theta0Deg, rec.q0, rec.u0, rec.w0);
   fig.xlabel = "time [s]";
   fig.data["$recovery"] = csv;
   std::string x = fmt::format("$2*{}", in.controlPeriod);
-  std::string baseline = in.scenarios.value("baseline", "baseline");
+  const std::string& baseline = in.scenarios.baseline;
   // Pitch error, rate, altitude error, dihedral, flapping-frequency offset (the velocities are
   // in the episode table; they are not what the recovery is about).
   for (size_t c : {size_t{0}, size_t{1}, size_t{4}, size_t{5}, size_t{6}}) {
@@ -83,15 +81,8 @@ sim::Figure recoveryFigure(const ReportInputs& in, const std::string& csv) {
   return fig;
 }
 
-std::vector<double> returns(const Json& summary) {
-  std::vector<double> r;
-  for (const auto& e : summary["episodes"])
-    r.push_back(e["return"].get<double>());
-  return r;
-}
-
-double orNan(const Json& v) {
-  return v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+double orNan(Number v) {
+  return v.value_or(std::numeric_limits<double>::quiet_NaN());
 }
 
 sim::Figure histogram(const ReportInputs& in) {
@@ -99,19 +90,18 @@ sim::Figure histogram(const ReportInputs& in) {
                                           sim::envName(in.recipe.env),
                                           in.recipe.reportSeeds.text()),
                               "episode return [-]",
-                              {{"teacher", returns(in.teacher)},
-                               {"student, float", returns(in.studentFloat)},
-                               {"student, fixed point", returns(in.fixed)},
-                               {"student, RTL", returns(in.cosim)}});
+                              {{"teacher", in.teacher.returns},
+                               {"student, float", in.studentFloat.returns},
+                               {"student, fixed point", in.fixed.returns},
+                               {"student, RTL", in.cosim.returns}});
 }
 
 sim::Figure coefficients(const ReportInputs& in) {
   // The winner's fit before quantisation is not kept; the law's coefficients are the
   // implemented ones, and report.json's "coefficient" is the law as written.
   std::vector<sim::CoefficientTerm> terms;
-  for (const auto& t : in.design["terms"])
-    terms.push_back({t["monomial"].get<std::string>(), t["coefficient"].get<double>(),
-                     t["implemented"].get<double>()});
+  for (const DesignResult::Term& t : in.design.terms)
+    terms.push_back({t.monomial, t.coefficient, t.implemented});
   return sim::coefficientFigure("the student's coefficients on the SBQ grid", terms);
 }
 
@@ -119,11 +109,11 @@ sim::Figure sweepSbq(const ReportInputs& in) {
   std::vector<std::string> ranges;
   sim::Series ptq{"post-training (PTQ)", {}}, qat{"quantisation-aware (QAT)", {}},
       plain{"unquantised, float", {}};
-  for (const auto& row : in.sweep["sbq_ranges"]) {
-    ranges.push_back("[" + row["range"].get<std::string>() + "]");
-    ptq.values.push_back(orNan(row["ptq"]["return"]));
-    qat.values.push_back(orNan(row["qat"]["return"]));
-    plain.values.push_back(orNan(in.sweep["float_return"]));
+  for (const SweepRecord::Range& row : in.sweep.sbqRanges) {
+    ranges.push_back("[" + row.range + "]");
+    ptq.values.push_back(orNan(row.ptq.ret));
+    qat.values.push_back(orNan(row.qat.ret));
+    plain.values.push_back(orNan(in.sweep.floatReturn));
   }
   return sim::categoryFigure("closed-loop return against the SBQ exponent range",
                              "SBQ exponents [min, max]", "mean return, fixed point [-]", ranges,
@@ -133,9 +123,9 @@ sim::Figure sweepSbq(const ReportInputs& in) {
 sim::Figure sweepBits(const ReportInputs& in) {
   std::vector<std::string> bits;
   sim::Series ret{"the student", {}};
-  for (const auto& row : in.sweep["port_bits"]) {
-    bits.push_back(std::to_string(row["frac_bits"].get<int>()));
-    ret.values.push_back(orNan(row["return"]));
+  for (const SweepRecord::Bits& row : in.sweep.portBits) {
+    bits.push_back(std::to_string(row.fracBits));
+    ret.values.push_back(orNan(row.ret));
   }
   return sim::categoryFigure("closed-loop return against the port precision",
                              "fraction bits of every port [-]", "mean return, fixed point [-]",
@@ -144,31 +134,29 @@ sim::Figure sweepBits(const ReportInputs& in) {
 
 sim::Figure resources(const ReportInputs& in) {
   // Synthesis counts, not placement: the baseline may be too large to place at all.
-  auto counts = [](const Json& j) {
-    return std::vector<double>{j["dsps"].get<double>(), j["luts"].get<double>(),
-                               j["ffs"].get<double>(), j["carries"].get<double>()};
+  auto counts = [](const SynthResult::Counts& c) {
+    return std::vector<double>{static_cast<double>(c.dsps), static_cast<double>(c.luts),
+                               static_cast<double>(c.ffs), static_cast<double>(c.carries)};
   };
   return sim::barFigure(
       fmt::format("resources after synthesis for {} (log scale)", in.recipe.target), "cells [-]",
       {"DSP blocks", "LUTs", "flip-flops", "carry cells"},
-      {{"this design", counts(in.synth)}, {"naive baseline", counts(in.synth["baseline"])}}, true);
+      {{"this design", counts(in.synth.design)}, {"naive baseline", counts(in.synth.baseline)}},
+      true);
 }
 
 /// Table 6 both ways: each variant's return by the thesis's method (float, its PTQ) and by the
 /// corrected one (fixed point).
 sim::Figure thesisReturns(const ReportInputs& in) {
-  const Json &a = in.thesis["table6"]["thesis"], &b = in.thesis["table6"]["corrected"];
+  const auto &a = in.thesis.table6.thesis, &b = in.thesis.table6.corrected;
   std::vector<std::string> names;
-  sim::Series fl{"its pick, float, seeds " + in.thesis["table6"]["trials"].get<std::string>(), {}},
-      ptq{"its pick, PTQ", {}},
-      fx{"corrected pick, fixed point, seeds " +
-             in.thesis["table6"]["report_seeds"].get<std::string>(),
-         {}};
+  sim::Series fl{"its pick, float, seeds " + in.thesis.table6.trials, {}}, ptq{"its pick, PTQ", {}},
+      fx{"corrected pick, fixed point, seeds " + in.thesis.table6.reportSeeds, {}};
   for (size_t i = 1; i < a.size() && i < b.size(); ++i) {
-    names.push_back(thesisVariantLabel(a[i]["policy"]));
-    fl.values.push_back(orNan(a[i]["mean"]));
-    ptq.values.push_back(orNan(a[i].value("ptq_mean", Json())));
-    fx.values.push_back(orNan(b[i]["mean"]));
+    names.push_back(thesisVariantLabel(a[i].policy));
+    fl.values.push_back(orNan(a[i].mean));
+    ptq.values.push_back(orNan(a[i].ptqMean));
+    fx.values.push_back(orNan(b[i].mean));
   }
   return sim::categoryFigure("Table 6: closed-loop return of each variant's pick, both methods",
                              "variant (library, optimizer, QAT)", "mean return [-]", names,
@@ -207,16 +195,13 @@ std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
        "One episode from the same reset: the teacher, the student in floating point (dashed) and "
        "the student's Verilog (RTL), states and actions.");
   fs::path recovery = fs::path(in.runDir) / "scenarios" / "recovery.csv";
-  if (in.scenarios.contains("recovery") && fs::exists(recovery) && in.controlPeriod > 0)
-    draw("recovery", recoveryFigure(in, readFile(recovery)),
+  if (const auto& rec = in.scenarios.recovery; rec && fs::exists(recovery) && in.controlPeriod > 0)
+    draw("recovery", recoveryFigure(in, *rec, readFile(recovery)),
          fmt::format("A hard start of {}: the teacher, the student as written (dashed) and as "
                      "Verilog (RTL), and the {}{}.",
-                     in.scenarios["recovery"]["scenario"].get<std::string>(),
-                     in.scenarios.value("baseline", "baseline"),
-                     in.scenarios["recovery"]["baseline_success"].get<bool>()
-                         ? ""
-                         : ", which loses the vehicle from this start"));
-  if (in.thesis.value("tables", false))
+                     rec->scenario, in.scenarios.baseline,
+                     rec->baselineSuccess ? "" : ", which loses the vehicle from this start"));
+  if (in.thesis.tables)
     draw("thesis", thesisReturns(in),
          "The thesis's Table 6 both ways: its picks as it ran them (unquantised) and rounded to "
          "SBQ, and the corrected picks in fixed point (the RTL's numbers).");

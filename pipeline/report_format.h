@@ -1,28 +1,27 @@
-// How the report prints a number read from a stage's JSON: one set of formats for every
-// section, and "-" wherever the value is missing or not a number.
+// How the report prints a number from a stage's result: one set of formats for every section,
+// and "-" wherever the value is missing.
 #pragma once
 
-#include <nlohmann/json.hpp>
+#include "pipeline/stage_results.h"
 
 #include <string>
 
 namespace shiftlaw::pipeline {
 
 /// "3.142": `digits` decimals.
-std::string fixedDigits(const nlohmann::ordered_json& v, int digits);
+std::string fixedDigits(Number v, int digits);
 /// "0.0001234": four significant digits.
-std::string general(const nlohmann::ordered_json& v);
+std::string general(Number v);
 /// "1.18e-04"-like: three significant digits, for error bounds.
-std::string scientific(const nlohmann::ordered_json& v);
+std::string scientific(Number v);
 /// "-142.70 ± 1.25".
-std::string plusMinus(const nlohmann::ordered_json& mean, const nlohmann::ordered_json& std);
+std::string plusMinus(Number mean, Number std);
 /// "yes" / "no".
-std::string yesNo(const nlohmann::ordered_json& v);
+std::string yesNo(bool v);
 /// "91.6 %": a rate in [0, 1] with one decimal.
-std::string percent(const nlohmann::ordered_json& rate);
-/// A table cell of any type: strings as they are, booleans as yes / no, null as "-", and
-/// numbers with `digits` decimals, but small magnitudes with two significant digits, so that
-/// -0.04 never prints as "-0.0".
-std::string cell(const nlohmann::ordered_json& v, int digits = 1);
+std::string percent(Number rate);
+/// A number as a table cell: `digits` decimals, but small magnitudes with two significant
+/// digits, so that -0.04 never prints as "-0.0"; "-" when missing.
+std::string cell(Number v, int digits = 1);
 
 } // namespace shiftlaw::pipeline

@@ -10,35 +10,35 @@ namespace shiftlaw::pipeline {
 
 namespace {
 
-void successByStart(Document& doc, const Json& s, const std::string& baseline) {
-  for (auto [key, label, unit] :
-       {std::tuple{"theta0_deg", "|theta0|", "deg"}, {"q0", "|q0|", "rad/s"}}) {
+void successByStart(Document& doc, const ScenariosResult::SuccessByStart& s,
+                    const std::string& baseline) {
+  for (auto [bins, label, unit] :
+       {std::tuple{&s.theta0Deg, "|theta0|", "deg"}, {&s.q0, "|q0|", "rad/s"}}) {
     Table t;
     t.header = {fmt::format("{} [{}]", label, unit), "episodes", "student (RTL)", baseline};
     t.numeric = {false, true, true, true};
-    for (const auto& b : s[key])
-      t.rows.push_back({fmt::format("{:g} .. {:g}", b["lo"].get<double>(), b["hi"].get<double>()),
-                        fmt::format("{}", b["episodes"].get<int>()), percent(b["student"]),
-                        percent(b["baseline"])});
-    t.caption = fmt::format("Task {}: success rate against the start's {}, in equal bins.",
-                            s["task"].get<std::string>(), label);
+    for (const ScenariosResult::StartBin& b : *bins)
+      t.rows.push_back({fmt::format("{:g} .. {:g}", b.lo, b.hi), fmt::format("{}", b.episodes),
+                        percent(b.student), percent(b.baseline)});
+    t.caption =
+        fmt::format("Task {}: success rate against the start's {}, in equal bins.", s.task, label);
     doc.table(t);
   }
 }
 
 } // namespace
 
-void scenariosSection(Document& doc, const Json& in,
+void scenariosSection(Document& doc, const ScenariosResult& in,
                       const std::map<std::string, ReportFigure>& figures) {
-  if (!in.contains("scenarios") || in["scenarios"].empty()) return;
-  std::string baseline = in.value("baseline", "baseline");
+  if (in.scenarios.empty()) return;
+  const std::string& baseline = in.baseline;
   doc.heading(2, "Scenarios");
   doc.paragraph(fmt::format(
       "Every controller on the same seeded starts, vehicles and noise (seeds {}); "
       "docs/simulation.md defines the scenarios. Success: no fall, and the pitch within 2 deg "
       "over the last 0.5 s. The RTL student equals the fixed-point one on every step of every "
       "episode (checked in the loop).",
-      in["seeds"].get<std::string>()));
+      in.seeds));
   Table t;
   t.header = {"scenario",
               "controller",
@@ -56,18 +56,16 @@ void scenariosSection(Document& doc, const Json& in,
                                                                {"fixed", "student, fixed"},
                                                                {"rtl", "student, RTL"},
                                                                {"baseline", baseline}};
-  for (const auto& row : in["scenarios"]) {
+  for (const ScenariosResult::Scenario& row : in.scenarios) {
     bool first = true;
     for (const auto& [key, label] : names) {
-      const Json& c = row["controllers"][key];
-      t.rows.push_back({first ? row["name"].get<std::string>() : "", label,
-                        percent(c.value("success_rate", Json())),
-                        fixedDigits(c.value("settling_time_median", Json()), 3),
-                        fixedDigits(c.value("rms_pitch_error_deg_mean", Json()), 2),
-                        fixedDigits(c.value("rms_altitude_error_mean", Json()), 3),
-                        fixedDigits(c.value("effort_gamma_deg_mean", Json()), 2),
-                        fixedDigits(c.value("effort_delta_f_mean", Json()), 2),
-                        fixedDigits(c.value("mean", Json()), 3)});
+      auto found = row.controllers.find(key);
+      ScenariosResult::Controller c =
+          found == row.controllers.end() ? ScenariosResult::Controller{} : found->second;
+      t.rows.push_back({first ? row.name : "", label, percent(c.successRate),
+                        fixedDigits(c.settlingTimeMedian, 3), fixedDigits(c.rmsPitchErrorDeg, 2),
+                        fixedDigits(c.rmsAltitudeError, 3), fixedDigits(c.effortGammaDeg, 2),
+                        fixedDigits(c.effortDeltaF, 2), fixedDigits(c.mean, 3)});
       first = false;
     }
   }
@@ -76,7 +74,7 @@ void scenariosSection(Document& doc, const Json& in,
   doc.table(t);
   if (figures.count("recovery"))
     doc.image(figures.at("recovery").file, figures.at("recovery").caption);
-  if (in.contains("success_by_start")) successByStart(doc, in["success_by_start"], baseline);
+  if (in.successByStart) successByStart(doc, *in.successByStart, baseline);
 }
 
 } // namespace shiftlaw::pipeline

@@ -11,63 +11,53 @@ namespace shiftlaw::pipeline {
 
 namespace {
 
-std::string optimizerName(const Json& v) {
-  return v.get<std::string>() == "csr3" ? "ConstrainedSR3" : "STLSQ";
+std::string optimizerName(const std::string& v) {
+  return v == "csr3" ? "ConstrainedSR3" : "STLSQ";
 }
 
-std::string libraryName(const Json& v) {
-  return v.get<std::string>().rfind("poly", 0) == 0 ? "Poly" : "HW";
+std::string libraryName(const std::string& v) {
+  return v.rfind("poly", 0) == 0 ? "Poly" : "HW";
 }
 
-void table3(Document& doc, const Json& t3) {
+void table3(Document& doc, const ThesisResult::Table3& t3) {
   doc.heading(3, "Table 3: choosing the teacher");
   Table t;
-  t.header = {"algorithm",
-              "its pick",
-              "on its 10 episodes",
-              "on " + t3["report_seeds"].get<std::string>(),
-              "corrected pick",
-              "on 200 episodes",
-              "on " + t3["report_seeds"].get<std::string>()};
+  t.header = {"algorithm",      "its pick",        "on its 10 episodes",  "on " + t3.reportSeeds,
+              "corrected pick", "on 200 episodes", "on " + t3.reportSeeds};
   t.numeric = {false, false, true, true, false, true, true};
-  for (const Json& a : t3["thesis"]) {
-    const Json* c = nullptr;
-    for (const Json& b : t3["corrected"])
-      if (b["algo"] == a["algo"]) c = &b;
-    t.rows.push_back({a["algo"].get<std::string>(), a["run"].get<std::string>(),
-                      plusMinus(a["mean"], a["std"]), plusMinus(a["report_mean"], a["report_std"]),
-                      c ? (*c)["run"].get<std::string>() : "-",
-                      c ? plusMinus((*c)["mean"], (*c)["std"]) : "-",
-                      c ? plusMinus((*c)["report_mean"], (*c)["report_std"]) : "-"});
+  for (const ThesisResult::TeacherRow& a : t3.thesis) {
+    const ThesisResult::TeacherRow* c = nullptr;
+    for (const ThesisResult::TeacherRow& b : t3.corrected)
+      if (b.algo == a.algo) c = &b;
+    t.rows.push_back({a.algo, a.run, plusMinus(a.mean, a.std), plusMinus(a.reportMean, a.reportStd),
+                      c ? c->run : "-", c ? plusMinus(c->mean, c->std) : "-",
+                      c ? plusMinus(c->reportMean, c->reportStd) : "-"});
   }
   t.caption = fmt::format(
       "Each algorithm's best run of its grid (mean ± std), then the teacher: by the mean of 10 "
       "episodes (seeds {}, the thesis's Algorithm 1) the teacher is **{}**; by 200 selection "
       "episodes (seeds {}), kept apart from the evaluation seeds, it is **{}**. The thesis's "
       "own Table 3: PPO -119.46 ± 74.52, SAC -155.84 ± 50.14, TD3 -155.39 ± 50.22.",
-      t3["trials"].get<std::string>(), t3["thesis_teacher"].get<std::string>(),
-      t3["select_seeds"].get<std::string>(), t3["corrected_teacher"].get<std::string>());
+      t3.trials, t3.thesisTeacher, t3.selectSeeds, t3.correctedTeacher);
   doc.table(t);
 }
 
-void table5(Document& doc, const Json& t5) {
+void table5(Document& doc, const ThesisResult::Table5& t5) {
   doc.heading(3, "Table 5: the eight SINDy variants");
   Table t;
   t.header = {"library", "QAT", "optimizer", "MSE", "PTQ-MSE", "nonzero", "params (lowest MSE)"};
   t.numeric = {false, false, false, true, true, true, false};
-  for (const Json& r : t5["thesis"])
+  for (const ThesisResult::FitRow& r : t5.thesis)
     t.rows.push_back(
-        {libraryName(r["library"]), yesNo(r["qat"]), optimizerName(r["optimizer"]),
-         general(r["mse"]), general(r["ptq_mse"]), std::to_string(r["nonzeros"].get<int>()),
-         r["mse"].is_number() ? r["params"].get<std::string>()
-                              : fmt::format("no point fitted ({} of {} failed)",
-                                            r["failed"].get<int>(), r["points"].get<int>())});
+        {libraryName(r.library), yesNo(r.qat), optimizerName(r.optimizer), general(r.mse),
+         general(r.ptqMse), std::to_string(r.nonzeros),
+         r.mse ? r.params : fmt::format("no point fitted ({} of {} failed)", r.failed, r.points)});
   t.caption = fmt::format(
       "The thesis's method: fitted on the teacher's normalised observations, every row of the "
       "data (no held-out episodes), each variant the lowest MSE over its Table 4 grid; PTQ-MSE "
       "rounds that fit to SBQ `{}` (4 integer, 6 fraction bits). Its QAT never ran, so its QAT "
       "rows are its PTQ rows, as in its own table.",
-      t5["quant"].get<std::string>());
+      t5.quant);
   doc.table(t);
 
   Table c;
@@ -80,24 +70,23 @@ void table5(Document& doc, const Json& t5) {
               "closed-loop return (fixed point)",
               "params (best return)"};
   c.numeric = {false, false, false, true, true, true, true, false};
-  for (const Json& r : t5["corrected"])
-    c.rows.push_back({libraryName(r["library"]), yesNo(r["qat"]), optimizerName(r["optimizer"]),
-                      std::to_string(r["terms"].get<int>()),
-                      r["ok"].get<bool>() ? std::to_string(r["multiplies"].get<int>()) : "-",
-                      general(r["quantized_mse"]), fixedDigits(r["rank_return"], 1),
-                      r["ok"].get<bool>() ? r["params"].get<std::string>()
-                                          : r["error"].get<std::string>().substr(0, 60)});
+  for (const ThesisResult::PickRow& r : t5.corrected)
+    c.rows.push_back({libraryName(r.library), yesNo(r.qat), optimizerName(r.optimizer),
+                      std::to_string(r.terms), r.ok ? std::to_string(r.multiplies) : "-",
+                      general(r.quantizedMse), fixedDigits(r.rankReturn, 1),
+                      r.ok ? r.params : r.error.substr(0, 60)});
   c.caption = fmt::format(
       "The corrected method on the same grids: fitted on the raw observations the hardware "
       "sees, episodes held out, QAT that runs, and each variant's pick the best closed-loop "
       "return of its quantised law in bit-exact fixed point over seeds {}, with no limit on "
       "terms (the thesis had none). ConstrainedSR3 reads Table 4's constraint as a bound on "
       "every coefficient and alpha as its l0 penalty.",
-      t5["rank_seeds"].get<std::string>());
+      t5.rankSeeds);
   doc.table(c);
 }
 
-void table6(Document& doc, const Json& t6, const Json& t3, const Json& summary) {
+void table6(Document& doc, const ThesisResult::Table6& t6, const ThesisResult::Table3& t3,
+            const RunSummary& summary) {
   doc.heading(3, "Table 6: the students in closed loop");
   Table t;
   t.header = {"policy",
@@ -107,21 +96,18 @@ void table6(Document& doc, const Json& t6, const Json& t3, const Json& summary) 
               "corrected: fixed point",
               "corrected: state MSE"};
   t.numeric = {false, true, true, true, true, true};
-  const Json &a = t6["thesis"], &b = t6["corrected"];
+  const auto &a = t6.thesis, &b = t6.corrected;
   for (size_t i = 0; i < a.size() && i < b.size(); ++i) {
     bool teacher = i == 0;
-    auto mse = [&](const Json& r) {
-      return teacher ? std::string("-")
-                     : plusMinus(r.value("state_mse", Json()), r.value("state_mse_std", Json()));
+    auto mse = [&](const ThesisResult::LoopRow& r) {
+      return teacher ? std::string("-") : plusMinus(r.stateMse, r.stateMseStd);
     };
-    t.rows.push_back(
-        {teacher ? fmt::format("teacher ({} / {})", t3["thesis_teacher"].get<std::string>(),
-                               t3["corrected_teacher"].get<std::string>())
-                 : thesisVariantLabel(a[i]["policy"]),
-         plusMinus(a[i]["mean"], a[i].value("std", Json())), mse(a[i]),
-         teacher ? std::string("-")
-                 : plusMinus(a[i].value("ptq_mean", Json()), a[i].value("ptq_std", Json())),
-         plusMinus(b[i]["mean"], b[i].value("std", Json())), mse(b[i])});
+    t.rows.push_back({teacher
+                          ? fmt::format("teacher ({} / {})", t3.thesisTeacher, t3.correctedTeacher)
+                          : thesisVariantLabel(a[i].policy),
+                      plusMinus(a[i].mean, a[i].std), mse(a[i]),
+                      teacher ? std::string("-") : plusMinus(a[i].ptqMean, a[i].ptqStd),
+                      plusMinus(b[i].mean, b[i].std), mse(b[i])});
   }
   t.caption = fmt::format(
       "Its method: its teacher and its picks, unquantised (as its code ran them), over the "
@@ -132,40 +118,35 @@ void table6(Document& doc, const Json& t6, const Json& t3, const Json& summary) 
       "thesis's \"hardware\" variants (poly_hardware_STLSQ is poly STLSQ+QAT). The thesis's own "
       "Table 6: teacher -168.62 ± 109.42; poly -212.42 (STLSQ) and -182.40 (ConstrainedSR3); "
       "HW -1071.93 and -1117.74.",
-      t6["trials"].get<std::string>(), t6["report_seeds"].get<std::string>());
+      t6.trials, t6.reportSeeds);
   doc.table(t);
-  if (summary.contains("student_rtl_mean") && summary["student_rtl_mean"].is_number())
-    doc.paragraph(fmt::format(
-        "The student this run compiled (this project's search with closed-loop refinement, "
-        "within the part's DSPs) returns {:.1f} as RTL in Verilator co-simulation over the "
-        "report's seeds, bit for bit its fixed-point return (see Closed loop).",
-        summary["student_rtl_mean"].get<double>()));
+  doc.paragraph(fmt::format(
+      "The student this run compiled (this project's search with closed-loop refinement, "
+      "within the part's DSPs) returns {:.1f} as RTL in Verilator co-simulation over the "
+      "report's seeds, bit for bit its fixed-point return (see Closed loop).",
+      summary.studentRtlMean));
 }
 
 /// The best student of each method and what its own method would not have shown: the same
 /// pick quantised.
-void findings(Document& doc, const Json& t6) {
-  const Json &a = t6["thesis"], &b = t6["corrected"];
-  auto best = [](const Json& rows, const char* key) -> const Json* {
-    const Json* top = nullptr;
+void findings(Document& doc, const ThesisResult::Table6& t6) {
+  const auto &a = t6.thesis, &b = t6.corrected;
+  auto best = [](const std::vector<ThesisResult::LoopRow>& rows) {
+    const ThesisResult::LoopRow* top = nullptr;
     for (size_t i = 1; i < rows.size(); ++i)
-      if (rows[i].value(key, Json()).is_number() &&
-          (!top || rows[i][key].get<double>() > (*top)[key].get<double>()))
-        top = &rows[i];
+      if (rows[i].mean && (!top || *rows[i].mean > *top->mean)) top = &rows[i];
     return top;
   };
-  const Json *its = best(a, "mean"), *ours = best(b, "mean");
+  const ThesisResult::LoopRow *its = best(a), *ours = best(b);
   if (!its || !ours) return;
   doc.paragraph(fmt::format(
       "By its method the best student is {} ({}): {:.1f} unquantised over seeds {}, but {} once "
       "its coefficients are rounded to SBQ as its hardware would run them. By the corrected "
       "method the best is {} ({}): {:.1f} quantised, in fixed point, over seeds {} (the teacher: "
       "{:.1f}).",
-      thesisVariantLabel((*its)["policy"]), (*its)["policy"].get<std::string>(),
-      (*its)["mean"].get<double>(), t6["trials"].get<std::string>(),
-      fixedDigits((*its).value("ptq_mean", Json()), 1), thesisVariantLabel((*ours)["policy"]),
-      (*ours)["policy"].get<std::string>(), (*ours)["mean"].get<double>(),
-      t6["report_seeds"].get<std::string>(), b[0]["mean"].get<double>()));
+      thesisVariantLabel(its->policy), its->policy, *its->mean, t6.trials,
+      fixedDigits(its->ptqMean, 1), thesisVariantLabel(ours->policy), ours->policy, *ours->mean,
+      t6.reportSeeds, b[0].mean.value_or(NAN)));
 }
 
 } // namespace
@@ -177,9 +158,9 @@ std::string thesisVariantLabel(const std::string& variant) {
   return fmt::format("{} {}{}", lib, csr3 ? "CSR3" : "STLSQ", qat ? "+QAT" : "");
 }
 
-void thesisSection(Document& doc, const Json& thesis, const Json& summary,
+void thesisSection(Document& doc, const ThesisResult& thesis, const RunSummary& summary,
                    const std::map<std::string, ReportFigure>& figs) {
-  if (!thesis.value("tables", false)) return;
+  if (!thesis.tables) return;
   doc.heading(2, "The thesis, side by side");
   doc.paragraph(
       "The seed thesis's Tables 3, 5 and 6 made again from this run's trained grid: first by its "
@@ -187,10 +168,10 @@ void thesisSection(Document& doc, const Json& thesis, const Json& summary,
       "never ran, unquantised closed loop), then by the corrected one (200-episode selection, "
       "held-out episodes, QAT that runs, closed-loop selection of the quantised law, fixed point "
       "equal to the RTL).");
-  findings(doc, thesis["table6"]);
-  table3(doc, thesis["table3"]);
-  table5(doc, thesis["table5"]);
-  table6(doc, thesis["table6"], thesis["table3"], summary);
+  findings(doc, thesis.table6);
+  table3(doc, thesis.table3);
+  table5(doc, thesis.table5);
+  table6(doc, thesis.table6, thesis.table3, summary);
   if (figs.count("thesis")) doc.image(figs.at("thesis").file, figs.at("thesis").caption);
 }
 

@@ -249,4 +249,10 @@ Manifest StageCache::run(const StageKey& key,
   return m;
 }
 
+std::optional<double> recordedSeconds(const std::string& runDir, const std::string& stage) {
+  fs::path m = fs::path(runDir) / stage / "manifest.json";
+  if (!fs::exists(m)) return std::nullopt;
+  return Json::parse(readFile(m)).value("seconds", 0.0);
+}
+
 } // namespace shiftlaw::pipeline

@@ -79,6 +79,10 @@ private:
   std::string runDir_;
 };
 
+/// The wall time DIR/<stage>/manifest.json records, without checking the stage's outputs (the
+/// report's timing table); none when the stage has no manifest.
+std::optional<double> recordedSeconds(const std::string& runDir, const std::string& stage);
+
 /// Every regular file under `dir` (relative paths, sorted), dot-directories skipped.
 std::vector<std::string> listOutputs(const std::string& dir);
 

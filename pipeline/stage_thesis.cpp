@@ -17,6 +17,7 @@
 // ConstrainedSR3's Table 4 "constraint" is read as a bound on every coefficient's magnitude and
 // its alpha as the l0 penalty (the thesis does not say more; docs/tutorial.md).
 #include "compiler/driver/compile.h"
+#include "pipeline/stage_results.h"
 #include "pipeline/stages.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
@@ -242,15 +243,15 @@ struct TeacherPick {
 
 /// Table 3 by the thesis's method: every run on the 10 trial episodes; per algorithm the best,
 /// then the best of those.
-TeacherPick thesisTeacher(const StageContext& c, const Facts& results) {
+TeacherPick thesisTeacher(const StageContext& c, const TrainResult& results) {
   const Recipe& r = c.recipe;
   rl::EnvOptions eo;
   eo.shapeReward = r.shapeReward, eo.plant = r.plant;
   std::map<std::string, std::pair<std::string, sim::Summary>> best;
   std::map<std::string, sim::Summary> report;
-  for (const Facts& run : results.at("runs")) {
-    if (run.value("diverged", false)) continue;
-    std::string name = run.at("name"), algo = run.at("algo");
+  for (const TrainResult::Run& run : results.runs) {
+    if (run.diverged) continue;
+    const std::string &name = run.name, &algo = run.algo;
     rl::Policy p = rl::Policy::load(c.input("train", "runs/" + name));
     sim::Summary s =
         sim::summarize(rl::evaluatePolicy(p, r.thesisTeacherTrials.seeds(), eo, c.threads));
@@ -274,19 +275,15 @@ TeacherPick thesisTeacher(const StageContext& c, const Facts& results) {
 }
 
 /// Table 3 by the corrected method, from the train stage's results.
-Facts correctedTeacherTable(const Facts& results) {
+Facts correctedTeacherTable(const TrainResult& results) {
   Facts t = Facts::array();
-  for (const auto& [algo, b] : results.at("best_per_algo").items()) {
-    double selectStd = 0;
-    for (const Facts& run : results.at("runs"))
-      if (run.at("name") == b.at("run")) selectStd = run.value("select_std", 0.0);
-    t.push_back({{"algo", algo},
-                 {"run", b.at("run")},
-                 {"mean", b.at("select_mean")},
-                 {"std", selectStd},
-                 {"report_mean", b.at("report_mean")},
-                 {"report_std", b.at("report_std")}});
-  }
+  for (const TrainResult::Best& b : results.bestPerAlgo)
+    t.push_back({{"algo", b.algo},
+                 {"run", b.run},
+                 {"mean", b.selectMean},
+                 {"std", results.run(b.run).selectStd.value_or(0.0)},
+                 {"report_mean", b.reportMean},
+                 {"report_std", b.reportStd}});
   return t;
 }
 
@@ -303,7 +300,7 @@ Facts runThesis(const StageContext& c) {
     f["tables"] = false;
     return f;
   }
-  Facts results = Facts::parse(readFile(c.input("train", "results.json")));
+  auto results = readStageResult<TrainResult>(c.input("train", "results.json"));
   std::vector<Variant> vs = variants(r);
   Quantizer q = Quantizer::parse(r.thesisQuant, Quantizer::Flag::Quant);
   size_t fitsPerLibrary = 0;
@@ -319,11 +316,11 @@ Facts runThesis(const StageContext& c) {
 
   // Table 3, both ways.
   TeacherPick thesisPick = thesisTeacher(c, results);
-  std::string correctedRun = results.at("teacher");
+  std::string correctedRun = results.teacher;
   doc["table3"] = {{"trials", r.thesisTeacherTrials.text()},
                    {"thesis", thesisPick.table},
                    {"thesis_teacher", thesisPick.run},
-                   {"select_seeds", results.value("select_seeds", "")},
+                   {"select_seeds", results.selectSeeds},
                    {"corrected", correctedTeacherTable(results)},
                    {"corrected_teacher", correctedRun},
                    {"report_seeds", r.reportSeeds.text()}};

@@ -13,7 +13,9 @@
 //   sweep/    sweep.json: closed-loop return against the SBQ range (PTQ, QAT) and port bits
 //   thesis/   thesis.json: Tables 3, 5, 6 both ways (preset thesis; else only "tables": false),
 //             laws/<variant>.law (each variant's corrected pick)
-// A stage returns its headline facts (manifest.json "facts"), which the display prints.
+// Each file the later stages or the report read is a type in pipeline/stage_results.h, with its
+// JSON in one place. A stage returns its headline facts (manifest.json "facts"), which the
+// display prints.
 #pragma once
 
 #include "pipeline/recipe.h"

@@ -4,6 +4,7 @@
 // .cosim/) never change a finished stage's files.
 #include "compiler/driver/compile.h"
 #include "compiler/targets/targets.h"
+#include "pipeline/stage_results.h"
 #include "pipeline/stages.h"
 #include "sim/plant_setup.h"
 #include "sim/rtl/cosim.h"
@@ -61,13 +62,9 @@ Facts runVerify(const StageContext& c) {
   sim::VerifyOptions o;
   o.log = &c.log;
   sim::VerifyResult r = sim::verifyDesign(designCopy(c), o);
-  Facts j;
-  j["passed"] = r.passed;
-  j["vectors"] = r.vectorsChecked;
-  j["corners"] = r.corners;
-  j["error_bound"] = r.errorBound;
-  j["max_observed_error"] = r.maxObservedError;
-  j["failure"] = r.failure;
+  VerifyRecord record{r.passed,     r.vectorsChecked,   r.corners,
+                      r.errorBound, r.maxObservedError, r.failure};
+  Facts j = record.json();
   writeFileAtomic((fs::path(c.work) / "verify.json").string(), j.dump(2) + "\n");
   if (!r.passed) throw CheckFailed("verify: FAILED\n" + r.failure);
   j.erase("failure");

@@ -1,6 +1,7 @@
 // The student's stages: distill (the candidate search) and sweep (the winner's recipe at other
 // SBQ ranges, PTQ against QAT, and at other port precisions).
 #include "compiler/driver/compile.h"
+#include "pipeline/stage_results.h"
 #include "pipeline/stages.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
@@ -39,22 +40,14 @@ sindy::DistillOptions baseOptions(const StageContext& c) {
   return d;
 }
 
-Facts candidateJson(const sindy::Candidate& k) {
-  Facts j;
-  j["library"] = k.library;
-  j["threshold"] = k.threshold;
-  j["alpha"] = k.alpha;
-  j["normalize_columns"] = k.normalizeColumns;
-  j["qat"] = k.qat;
-  j["refined"] = k.refined;
-  j["terms"] = k.terms;
-  j["multiplies"] = k.multiplies;
-  j["mse"] = k.mse;
-  j["return"] = k.ok ? Facts(k.ret) : Facts();
-  j["ok"] = k.ok;
-  j["error"] = k.error;
-  j["law"] = k.law;
-  return j;
+CandidatesResult::Candidate candidateRecord(const sindy::Candidate& k) {
+  return {k.library, k.threshold,
+          k.alpha,   k.normalizeColumns,
+          k.qat,     k.refined,
+          k.terms,   k.multiplies,
+          k.mse,     k.ok ? Number(k.ret) : std::nullopt,
+          k.ok,      k.error,
+          k.law};
 }
 
 /// A law text in bit-exact fixed point on `r.plant` over `seeds`; NaN mean and success when it
@@ -72,8 +65,8 @@ sim::Summary fixedResult(const Recipe& r, const std::string& law, const CompileO
   }
 }
 
-Facts number(double v) {
-  return std::isfinite(v) ? Facts(v) : Facts();
+Number number(double v) {
+  return std::isfinite(v) ? Number(v) : std::nullopt;
 }
 
 } // namespace
@@ -91,14 +84,10 @@ Facts runDistill(const StageContext& c) {
   so.threads = c.threads;
   so.onProgress = c.progress;
   std::vector<sindy::Candidate> cs = sindy::searchStudents(so);
-  Facts all = Facts::array();
+  CandidatesResult record{r.rankSeeds.text(), r.quant, {}};
   for (const auto& k : cs)
-    all.push_back(candidateJson(k));
-  Facts doc;
-  doc["rank_seeds"] = r.rankSeeds.text();
-  doc["quant"] = r.quant;
-  doc["candidates"] = all;
-  writeFileAtomic((fs::path(c.work) / "candidates.json").string(), doc.dump(2) + "\n");
+    record.candidates.push_back(candidateRecord(k));
+  writeFileAtomic((fs::path(c.work) / "candidates.json").string(), record.json().dump(2) + "\n");
   writeFileAtomic((fs::path(c.work) / "candidates.md").string(),
                   sindy::candidateTable(cs, cs.size()));
   if (cs.empty() || !cs.front().ok)
@@ -118,53 +107,51 @@ Facts runDistill(const StageContext& c) {
 
 Facts runSweep(const StageContext& c) {
   const Recipe& r = c.recipe;
-  auto candidates = nlohmann::json::parse(readFile(c.input("distill", "candidates.json")));
-  const auto& w = candidates["candidates"].at(0);
+  auto candidates = readStageResult<CandidatesResult>(c.input("distill", "candidates.json"));
+  if (candidates.candidates.empty())
+    throw CheckFailed("sweep: distill/candidates.json lists no candidate");
+  const CandidatesResult::Candidate& w = candidates.candidates.front();
   std::vector<uint64_t> seeds = r.reportSeeds.seeds();
   sindy::DistillOptions d = baseOptions(c);
-  d.library = w["library"].get<std::string>();
-  d.fit.threshold = w["threshold"].get<double>();
-  d.fit.alpha = w["alpha"].get<double>();
-  d.fit.normalizeColumns = w["normalize_columns"].get<bool>();
-  bool winnerRefined = w["refined"].get<bool>();
+  d.library = w.library;
+  d.fit.threshold = w.threshold;
+  d.fit.alpha = w.alpha;
+  d.fit.normalizeColumns = w.normalizeColumns;
+  bool winnerRefined = w.refined;
   if (!winnerRefined || !r.sweepRefines) d.refineSeeds.clear();
   double total = static_cast<double>(2 * r.sweepRanges.size() + r.sweepFracBits.size() + 1);
   double done = 0;
   auto tick = [&](const std::string& what) {
     if (c.progress) c.progress(++done, total, what);
   };
-  Facts ranges = Facts::array();
+  SweepRecord sweep;
   for (const std::string& range : r.sweepRanges) {
-    Facts row;
-    row["range"] = range;
+    SweepRecord::Range row{range, {}, {}};
     for (bool qat : {false, true}) {
       sindy::DistillOptions q = d;
       q.quant = Quantizer::parse("sbq:" + range, Quantizer::Flag::Quant);
       q.qat = qat;
       // A point that cannot be fitted or compiled is a gap in the sweep, not a failed run.
-      Facts point = {{"terms", Facts()}, {"return", Facts()}, {"success", Facts()}};
+      SweepRecord::Point& point = qat ? row.qat : row.ptq;
       try {
         sindy::DistillResult fit = sindy::distill(q);
-        point["terms"] = fit.nonzeros;
+        point.terms = fit.nonzeros;
         sim::Summary loop = fixedResult(r, fit.lawText, CompileOptions{}, seeds, c.threads);
-        point["return"] = number(loop.mean);
-        point["success"] = number(loop.successRate);
+        point.ret = number(loop.mean);
+        point.success = number(loop.successRate);
       } catch (const UserError& e) {
         c.log << fmt::format("sweep: sbq:{} {}: {}\n", range, qat ? "QAT" : "PTQ", e.what());
       }
-      row[qat ? "qat" : "ptq"] = point;
       tick(fmt::format("sbq:{} {}", range, qat ? "QAT" : "PTQ"));
     }
-    ranges.push_back(row);
+    sweep.sbqRanges.push_back(row);
   }
   std::string law = readFile(c.input("distill", "student.law"));
-  Facts bits = Facts::array();
   for (int f : r.sweepFracBits) {
     CompileOptions co;
     co.fracBits = f;
     sim::Summary loop = fixedResult(r, law, co, seeds, c.threads);
-    bits.push_back(
-        {{"frac_bits", f}, {"return", number(loop.mean)}, {"success", number(loop.successRate)}});
+    sweep.portBits.push_back({f, number(loop.mean), number(loop.successRate)});
     tick(fmt::format("{} fraction bits", f));
   }
   // The same recipe unquantised, in floating point: what quantisation is measured against.
@@ -190,22 +177,19 @@ Facts runSweep(const StageContext& c) {
     c.log << "sweep: unquantised: " << e.what() << "\n";
   }
   tick("unquantised");
-  Facts doc;
-  doc["seeds"] = r.reportSeeds.text();
-  doc["library"] = d.library;
-  doc["threshold"] = d.fit.threshold;
-  doc["refined"] = !d.refineSeeds.empty();
-  doc["winner_refined"] = winnerRefined;
-  doc["refine_evaluations"] = d.refineEvaluations;
-  doc["float_return"] = number(floatLoop.mean);
-  doc["float_success"] = number(floatLoop.successRate);
-  doc["float_terms"] = floatTerms;
-  doc["sbq_ranges"] = ranges;
-  doc["port_bits"] = bits;
-  writeFileAtomic((fs::path(c.work) / "sweep.json").string(), doc.dump(2) + "\n");
+  sweep.seeds = r.reportSeeds.text();
+  sweep.library = d.library;
+  sweep.threshold = d.fit.threshold;
+  sweep.refined = !d.refineSeeds.empty();
+  sweep.winnerRefined = winnerRefined;
+  sweep.refineEvaluations = d.refineEvaluations;
+  sweep.floatReturn = number(floatLoop.mean);
+  sweep.floatSuccess = number(floatLoop.successRate);
+  sweep.floatTerms = floatTerms;
+  writeFileAtomic((fs::path(c.work) / "sweep.json").string(), sweep.json().dump(2) + "\n");
   Facts f;
   f["points"] = static_cast<int>(total);
-  f["float_return"] = number(floatLoop.mean);
+  f["float_return"] = sweep.floatReturn ? Facts(*sweep.floatReturn) : Facts();
   return f;
 }
 

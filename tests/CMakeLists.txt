@@ -68,6 +68,8 @@ shiftlaw_test(test_document unit TOOLS "HtmlInBrowser.*")
 target_link_libraries(test_document PRIVATE shiftlaw_pipeline)
 shiftlaw_test(test_pipeline unit)
 target_link_libraries(test_pipeline PRIVATE shiftlaw_pipeline)
+shiftlaw_test(test_stage_results unit)
+target_link_libraries(test_stage_results PRIVATE shiftlaw_pipeline)
 
 # `shiftlaw run` end to end, the README's main job. run.fresh runs the pendulum defaults into a
 # fresh directory (minutes) and checks the acceptance; the tests that need a finished run

@@ -259,23 +259,24 @@ TEST(Report, CoefficientsAsSignedPowersOfTwo) {
 // A run with acceptance scenarios (the DelFly's) says how often the RTL student succeeds on each,
 // beside the baseline; one scenario whose RTL left the fixed-point model says so.
 TEST(Report, TheVerdictOfARunWithScenariosQuotesSuccessRates) {
-  Json s = {{"env", "delfly"},           {"preset", "fast"},
-            {"target", "ice40up5k"},     {"teacher_algo", "sac"},
-            {"report_seeds", "0..999"},  {"terms", 13},
-            {"coefficients", "sbq"},     {"rtl_equals_fixed", true},
-            {"rtl_minus_teacher", 0.01}, {"dsp", 5},
-            {"dsp_available", 8},        {"logic_cells", 900.0},
-            {"fmax_mhz", 38.25},         {"latency_cycles", 10}};
-  Json rows = Json::array();
-  rows.push_back({{"name", "task B"},
-                  {"rtl_success_rate", 1.0},
-                  {"baseline_success_rate", 0.995},
-                  {"rtl_equals_fixed", true}});
-  rows.push_back({{"name", "task C"},
-                  {"rtl_success_rate", 0.916},
-                  {"baseline_success_rate", 0.898},
-                  {"rtl_equals_fixed", true}});
-  s["scenarios"] = {{"baseline", "flight PD"}, {"rows", rows}};
+  RunSummary s;
+  s.env = "delfly";
+  s.preset = "fast";
+  s.target = "ice40up5k";
+  s.teacherAlgo = "sac";
+  s.reportSeeds = "0..999";
+  s.terms = 13;
+  s.coefficients = "sbq";
+  s.rtlEqualsFixed = true;
+  s.rtlMinusTeacher = 0.01;
+  s.dsp = 5;
+  s.dspAvailable = 8;
+  s.logicCells = 900;
+  s.fmaxMhz = 38.25;
+  s.latencyCycles = 10;
+  s.scenarios = RunSummary::Scenarios{"flight PD", {}};
+  s.scenarios->rows.push_back({"task B", 1.0, std::nullopt, 0.995, std::nullopt, true});
+  s.scenarios->rows.push_back({"task C", 0.916, std::nullopt, 0.898, std::nullopt, true});
   std::string v = verdictText(s);
   EXPECT_NE(v.find("100.0 % of task B (flight PD 99.5 %), 91.6 % of task C (flight PD 89.8 %)"),
             std::string::npos)
@@ -283,7 +284,7 @@ TEST(Report, TheVerdictOfARunWithScenariosQuotesSuccessRates) {
   EXPECT_NE(v.find("13-term sbq student of the SAC teacher"), std::string::npos) << v;
   EXPECT_NE(v.find("equals the fixed-point model on every step, on 5 of 8 DSPs"), std::string::npos)
       << v;
-  s["scenarios"]["rows"][1]["rtl_equals_fixed"] = false;
+  s.scenarios->rows[1].rtlEqualsFixed = false;
   EXPECT_NE(verdictText(s).find("NOT on every step"), std::string::npos);
 }
 

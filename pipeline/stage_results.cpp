@@ -1,0 +1,274 @@
+// The JSON of the teacher's, the student's and the hardware's stage files (pipeline/
+// stage_results.h): the one place their keys are spelt.
+#include "pipeline/stage_results.h"
+#include "pipeline/stage_results_json.h"
+
+#include "support/atomic_file.h"
+#include "support/diagnostics.h"
+
+#include <fmt/format.h>
+
+namespace shiftlaw::pipeline {
+
+using namespace result_json;
+
+Json readStageJson(const std::string& path) {
+  std::string text = readFile(path);
+  try {
+    return Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    badStageFile(path, e);
+  }
+}
+
+void badStageFile(const std::string& path, const std::exception& why) {
+  userError(nullptr, {}, "E-run-cache",
+            fmt::format("'{}' does not read as that stage's result ({}); it was changed by hand "
+                        "or written by another version: rerun the stage with --force",
+                        path, why.what()));
+}
+
+std::string TrainResult::teacherAlgo() const {
+  for (const Run& r : runs)
+    if (r.name == teacher) return r.algo;
+  return "";
+}
+
+const TrainResult::Run& TrainResult::run(const std::string& name) const {
+  for (const Run& r : runs)
+    if (r.name == name) return r;
+  internalError(fmt::format("train/results.json has no run '{}'", name), __FILE__, __LINE__);
+}
+
+TrainResult TrainResult::read(const Json& j) {
+  TrainResult t;
+  t.teacher = at<std::string>(j, "teacher");
+  t.preset = at<std::string>(j, "preset");
+  t.selectSeeds = at<std::string>(j, "select_seeds");
+  for (const Json& r : j.at("runs"))
+    t.runs.push_back({at<std::string>(r, "name"), at<std::string>(r, "algo"), at<long>(r, "steps"),
+                      at<double>(r, "seconds"), at<bool>(r, "diverged"), number(r, "select_mean"),
+                      number(r, "select_std")});
+  Json best = j.value("best_per_algo", Json::object());
+  for (const auto& [algo, b] : best.items())
+    t.bestPerAlgo.push_back({algo, at<std::string>(b, "run"), at<double>(b, "select_mean"),
+                             at<double>(b, "report_mean"), at<double>(b, "report_std")});
+  return t;
+}
+
+CandidatesResult CandidatesResult::read(const Json& j) {
+  CandidatesResult c;
+  c.rankSeeds = at<std::string>(j, "rank_seeds");
+  c.quant = at<std::string>(j, "quant");
+  for (const Json& k : j.at("candidates")) {
+    Candidate x;
+    x.library = at<std::string>(k, "library");
+    x.threshold = at<double>(k, "threshold");
+    x.alpha = at<double>(k, "alpha");
+    x.normalizeColumns = at<bool>(k, "normalize_columns");
+    x.qat = at<bool>(k, "qat");
+    x.refined = at<bool>(k, "refined");
+    x.terms = at<int>(k, "terms");
+    x.multiplies = at<int>(k, "multiplies");
+    x.mse = at<double>(k, "mse");
+    x.ret = number(k, "return");
+    x.ok = at<bool>(k, "ok");
+    x.error = at<std::string>(k, "error");
+    x.law = at<std::string>(k, "law");
+    c.candidates.push_back(std::move(x));
+  }
+  return c;
+}
+
+Json CandidatesResult::json() const {
+  Json all = Json::array();
+  for (const Candidate& k : candidates) {
+    Json j;
+    j["library"] = k.library;
+    j["threshold"] = k.threshold;
+    j["alpha"] = k.alpha;
+    j["normalize_columns"] = k.normalizeColumns;
+    j["qat"] = k.qat;
+    j["refined"] = k.refined;
+    j["terms"] = k.terms;
+    j["multiplies"] = k.multiplies;
+    j["mse"] = k.mse;
+    j["return"] = numberJson(k.ret);
+    j["ok"] = k.ok;
+    j["error"] = k.error;
+    j["law"] = k.law;
+    all.push_back(j);
+  }
+  Json doc;
+  doc["rank_seeds"] = rankSeeds;
+  doc["quant"] = quant;
+  doc["candidates"] = all;
+  return doc;
+}
+
+int DesignResult::implementedTerms() const {
+  int n = 0;
+  for (const Term& t : terms)
+    n += t.implemented != 0;
+  return n;
+}
+
+DesignResult DesignResult::read(const Json& j) {
+  DesignResult d;
+  for (const Json& p : j.at("inputs"))
+    d.inputs.push_back(at<std::string>(p, "name"));
+  for (const Json& p : j.at("outputs"))
+    d.outputs.push_back(at<std::string>(p, "name"));
+  for (const Json& t : j.at("terms"))
+    d.terms.push_back({at<std::string>(t, "output"), at<std::string>(t, "monomial"),
+                       at<double>(t, "coefficient"), at<double>(t, "implemented"),
+                       valueOr(t, "signed_digits", 0)});
+  d.latencyCycles = at<int>(j, "latency_cycles");
+  d.errorBound = number(j, "error_bound");
+  d.coeffError = number(j, "coeff_error");
+  return d;
+}
+
+VerifyRecord VerifyRecord::read(const Json& j) {
+  VerifyRecord v;
+  v.passed = at<bool>(j, "passed");
+  v.vectors = at<uint64_t>(j, "vectors");
+  v.corners = at<uint64_t>(j, "corners");
+  v.errorBound = at<double>(j, "error_bound");
+  v.maxObservedError = at<double>(j, "max_observed_error");
+  v.failure = valueOr<std::string>(j, "failure", "");
+  return v;
+}
+
+Json VerifyRecord::json() const {
+  Json j;
+  j["passed"] = passed;
+  j["vectors"] = vectors;
+  j["corners"] = corners;
+  j["error_bound"] = errorBound;
+  j["max_observed_error"] = maxObservedError;
+  j["failure"] = failure;
+  return j;
+}
+
+Count SynthResult::Counts::logicCells() const {
+  if (placedLogicCells) return placedLogicCells;
+  if (!fits) return std::nullopt;
+  return luts;
+}
+
+int SynthResult::Counts::cellsOfType(const std::string& type) const {
+  auto it = cells.find(type);
+  return it == cells.end() ? 0 : it->second;
+}
+
+namespace {
+
+SynthResult::Counts synthCounts(const Json& j) {
+  SynthResult::Counts c;
+  c.dsps = at<int>(j, "dsps");
+  c.luts = valueOr(j, "luts", 0);
+  c.ffs = at<int>(j, "ffs");
+  c.carries = at<int>(j, "carries");
+  if (j.contains("cells"))
+    for (const auto& [type, n] : j.at("cells").items())
+      c.cells[type] = n.get<int>();
+  double fmax = valueOr(j, "fmax_mhz", 0.0);
+  if (fmax > 0) c.fmaxMhz = fmax;
+  c.fits = valueOr(j, "fits", true);
+  // nextpnr's utilisation of an iCE40: its logic cells and DSP blocks by their bel names.
+  if (j.contains("utilization")) {
+    const Json& u = j.at("utilization");
+    if (u.contains("ICESTORM_LC")) c.placedLogicCells = at<long>(u.at("ICESTORM_LC"), "used");
+    if (u.contains("ICESTORM_DSP")) c.dspAvailable = at<long>(u.at("ICESTORM_DSP"), "available");
+  }
+  c.style = valueOr<std::string>(j, "style", "");
+  return c;
+}
+
+} // namespace
+
+SynthResult SynthResult::read(const Json& j) {
+  return {synthCounts(j), synthCounts(j.at("baseline"))};
+}
+
+EpisodesResult EpisodesResult::read(const Json& j) {
+  EpisodesResult e;
+  e.mean = at<double>(j, "mean");
+  e.std = at<double>(j, "std");
+  e.median = at<double>(j, "median");
+  e.min = at<double>(j, "min");
+  e.max = at<double>(j, "max");
+  e.successRate = number(j, "success_rate");
+  e.settlingTimeMedian = number(j, "settling_time_median");
+  for (const Json& episode : j.at("episodes"))
+    e.returns.push_back(at<double>(episode, "return"));
+  e.rtlEqualsFixed = valueOr(j, "rtl_equals_fixed", false);
+  return e;
+}
+
+namespace {
+
+SweepRecord::Point sweepPoint(const Json& j) {
+  return {count(j, "terms"), number(j, "return"), number(j, "success")};
+}
+
+Json pointJson(const SweepRecord::Point& p) {
+  Json j;
+  j["terms"] = countJson(p.terms);
+  j["return"] = numberJson(p.ret);
+  j["success"] = numberJson(p.success);
+  return j;
+}
+
+} // namespace
+
+SweepRecord SweepRecord::read(const Json& j) {
+  SweepRecord s;
+  s.seeds = at<std::string>(j, "seeds");
+  s.library = at<std::string>(j, "library");
+  s.threshold = at<double>(j, "threshold");
+  s.refined = at<bool>(j, "refined");
+  s.winnerRefined = valueOr(j, "winner_refined", false);
+  s.refineEvaluations = at<int>(j, "refine_evaluations");
+  s.floatReturn = number(j, "float_return");
+  s.floatSuccess = number(j, "float_success");
+  s.floatTerms = valueOr(j, "float_terms", 0);
+  for (const Json& r : j.at("sbq_ranges"))
+    s.sbqRanges.push_back(
+        {at<std::string>(r, "range"), sweepPoint(r.at("ptq")), sweepPoint(r.at("qat"))});
+  for (const Json& b : j.at("port_bits"))
+    s.portBits.push_back({at<int>(b, "frac_bits"), number(b, "return"), number(b, "success")});
+  return s;
+}
+
+Json SweepRecord::json() const {
+  Json ranges = Json::array();
+  for (const Range& r : sbqRanges) {
+    Json row;
+    row["range"] = r.range;
+    row["ptq"] = pointJson(r.ptq);
+    row["qat"] = pointJson(r.qat);
+    ranges.push_back(row);
+  }
+  Json bits = Json::array();
+  for (const Bits& b : portBits)
+    bits.push_back({{"frac_bits", b.fracBits},
+                    {"return", numberJson(b.ret)},
+                    {"success", numberJson(b.success)}});
+  Json doc;
+  doc["seeds"] = seeds;
+  doc["library"] = library;
+  doc["threshold"] = threshold;
+  doc["refined"] = refined;
+  doc["winner_refined"] = winnerRefined;
+  doc["refine_evaluations"] = refineEvaluations;
+  doc["float_return"] = numberJson(floatReturn);
+  doc["float_success"] = numberJson(floatSuccess);
+  doc["float_terms"] = floatTerms;
+  doc["sbq_ranges"] = ranges;
+  doc["port_bits"] = bits;
+  return doc;
+}
+
+} // namespace shiftlaw::pipeline
