@@ -1,5 +1,6 @@
 // compile() end to end: the examples, the dialects' quirks, precision control, determinism
 // and the report contract (DESIGN 1.3).
+#include "compiler/backend/backend.h"
 #include "compiler/driver/compile.h"
 #include "compiler/targets/targets.h"
 
@@ -350,4 +351,33 @@ TEST(CompileSteps, AnUnknownPrintAfterPassIsAUsageErrorBeforeAnyWork) {
   } catch (const UserError& e) {
     EXPECT_EQ(e.code(), "E-usage");
   }
+}
+
+// The Verilog decides nothing: it builds what the final module's flags say (the passes after
+// the schedule set them). The same module with its flags cleared prints the plain circuits: a
+// CORDIC's csigns as signals of their own, an input's register in front of its saturation, a
+// rounding's saturation comparing in its own stage.
+TEST(Compile, TheVerilogBuildsWhatTheFlagsSay) {
+  CompileOptions o;
+  o.functions = passes::BuildOptions::Functions::Cordic;
+  CompiledDesign d = compileLawText("functions.law", example("functions.law"), o);
+  for (const char* flag :
+       {"{fused-csign}", "{in-adders}", "{saturated-on-load}", "{early-compares, split-compares}"})
+    EXPECT_NE(d.irText.find(flag), std::string::npos) << flag;
+  ir::Module plain = d.module;
+  for (ir::Op& op : plain.ops)
+    op.flags = {};
+  ir::verify(plain, "cleared flags");
+  std::vector<std::string> names = backend::prepareNames(plain);
+  backend::HeaderInfo header{"functions.law", {}, d.errorBound, d.coeffError, d.latency, "t"};
+  std::string flagged = backend::emitVerilog(d.module, names, header),
+              unflagged = backend::emitVerilog(plain, names, header);
+  for (const char* circuit : {"cordic_th_in_q0_z_dz =", "reg  signed [15:0] th_q;"}) {
+    EXPECT_EQ(flagged.find(circuit), std::string::npos) << circuit;
+    EXPECT_NE(unflagged.find(circuit), std::string::npos) << circuit;
+  }
+  EXPECT_NE(flagged.find("compared a stage early"), std::string::npos);
+  EXPECT_EQ(unflagged.find("compared a stage early"), std::string::npos);
+  EXPECT_EQ(backend::emitCSource(d.module, names, header),
+            backend::emitCSource(plain, names, header)); // flags never change a number
 }

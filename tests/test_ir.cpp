@@ -298,3 +298,79 @@ TEST(IrBindings, BindingsOnlyWhereTheirPassRan) {
     EXPECT_THROW(parseModule(t), UserError) << bad;
   }
 }
+
+namespace {
+
+/// A pipelined module with every flag where its pass would set it (OpFlags).
+const std::string kFlagged =
+    "module @f {\n"
+    "  port input \"x\" : fix<8,4> in [-8, 127/16]\n"
+    "  port input \"z\" : fix<8,4> in [-8, 127/16]\n"
+    "  port output \"u\" : fix<6,2> in [-4, 4]\n"
+    "  port output \"v\" : fix<8,4> in [-8, 8]\n"
+    "  stage const-muls-lowered widths-inferred pipelined\n"
+    "  %0 = input \"x\" : fix<8,4> {saturated-on-load}  // x\n"
+    "  %1 = sat %0, -64, 64 : fix<8,4>  // x_s\n"
+    "  %2 = input \"z\" : fix<8,4>  // z\n"
+    "  %3 = add %1, %2 : fix<9,4>  // s\n"
+    "  %4 = mul %2, %3 : fix<17,8> {b-first}  // p\n"
+    "  %5 = trunc %4 offset 32 : fix<11,2>  // p_round\n"
+    "  %6 = sat %5, -16, 15 : fix<6,2> {early-compares, split-compares}  // u\n"
+    "  %7 = const 12 : fix<5,4> {in-adders}  // c\n"
+    "  %8 = csign %7, %2 : fix<5,4> {in-adders}  // dz\n"
+    "  %9 = sub %2, %8 : fix<8,4> {fused-csign}  // z1\n"
+    "  output \"u\" %6\n"
+    "  output \"v\" %9\n"
+    "}\n";
+
+/// kFlagged with `from` replaced by `to` (which must occur).
+std::string flaggedWith(const std::string& from, const std::string& to) {
+  std::string text = kFlagged;
+  size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+} // namespace
+
+TEST(IrFlags, RoundTripAndVerify) {
+  Module m = parseModule(kFlagged);
+  EXPECT_NO_THROW(verify(m, "test"));
+  EXPECT_EQ(print(m), kFlagged);
+  EXPECT_TRUE(m.ops[0].flags.saturatedOnLoad && m.ops[6].flags.splitCompares &&
+              m.ops[9].flags.fusedCSign && m.ops[4].flags.bFirst);
+  EXPECT_THROW(parseModule(flaggedWith("{b-first}", "{b-last}")), UserError);
+}
+
+// One malformed instance of each flag, each rejected for its own reason.
+TEST(IrFlags, TheVerifierRejectsAFlagWhereItsPassWouldNotSetIt) {
+  struct Bad {
+    const char *from, *to, *reason;
+  };
+  for (const Bad& bad : {
+           // An add of two plain values has no csign to steer; a mul no adder.
+           Bad{"fix<9,4>  // s", "fix<9,4> {fused-csign}  // s", "without a csign operand"},
+           Bad{"{b-first}", "{b-first, fused-csign}", "fused-csign on a 'mul'"},
+           // The csign's reader does not fuse it, so it needs its own signal.
+           Bad{"fix<8,4> {fused-csign}", "fix<8,4>", "does not steer it"},
+           // The constant's csign has a signal of its own, which needs the constant's.
+           Bad{"fix<5,4> {in-adders}  // dz", "fix<5,4>  // dz", "no in-adders csign"},
+           // A plain trunc is no register to compare beside; a split needs early compares.
+           Bad{"trunc %4 offset 32", "trunc %4", "early-compares without"},
+           Bad{"{early-compares, split-compares}", "{split-compares}", "split-compares without"},
+           // Not pipelined: no register to absorb a saturation or to compare beside.
+           Bad{" pipelined\n", "\n", "saturated-on-load, but"},
+           // z has readers besides a sat: it keeps its register.
+           Bad{"fix<8,4>  // z", "fix<8,4> {saturated-on-load}  // z", "saturated-on-load, but"},
+           // The sum is a, not b.
+           Bad{"mul %2, %3", "mul %3, %2", "b-first on a multiply"},
+       }) {
+    Module m = parseModule(flaggedWith(bad.from, bad.to));
+    try {
+      verify(m, "test");
+      ADD_FAILURE() << "accepted: " << bad.to;
+    } catch (const InternalError& e) {
+      EXPECT_NE(std::string(e.what()).find(bad.reason), std::string::npos) << e.what();
+    }
+  }
+}

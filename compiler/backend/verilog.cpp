@@ -9,8 +9,10 @@
 // Registered ops (ir::producesRegister) share one always block; wiring ops are wires. A
 // dsp-shared module (schedule-dsp) muxes each DSP's operands by the step in its muls'
 // bindings; a mul bound to DSP ports (split-wide-products) is written as partial products.
-// Bits no one reads are collected into `_unused_ok`, Verilator's idiom for intended waste, so
-// the output is clean under `verilator --lint-only -Wall`.
+// How an op is built, where the IR offers a choice, is the op's flags (ir::OpFlags), set by the
+// passes after the schedule: fused csigns, early compares, inputs saturated on load, a sum
+// operand first. Bits no one reads are collected into `_unused_ok`, Verilator's idiom for
+// intended waste, so the output is clean under `verilator --lint-only -Wall`.
 #include "compiler/backend/backend.h"
 #include "compiler/targets/mul_split.h"
 #include "support/text.h"
@@ -69,18 +71,8 @@ private:
     return std::any_of(m_.ops.begin(), m_.ops.end(),
                        [&](const Op& o) { return o.a.index == i || o.b.index == i; });
   }
-  /// A two-input add, or one through a register: what a DSP48's pre-adder can take.
-  bool isSum(ValueId v) const {
-    const Op& o = op(v);
-    return o.kind == OpKind::Add ||
-           (o.kind == OpKind::Reg && o.imm0 < 2 && op(o.a).kind == OpKind::Add);
-  }
   /// The declared width of a value's signal: its type's, except a product's (wa + wb).
-  int width(ValueId v) const {
-    const Op& o = op(v);
-    if (o.kind == OpKind::Mul) return op(o.a).type.width + op(o.b).type.width;
-    return o.type.width;
-  }
+  int width(ValueId v) const { return signalWidth(m_, v); }
 
   /// Value v as exactly `w` bits: sign-extended, or its low bits when the analysis proved the
   /// dropped bits are sign copies (the op's own result range fits w bits).
@@ -128,23 +120,6 @@ private:
     std::string bits =
         have == 1 ? fmt::format("{}[{}]", n, lo) : fmt::format("{}[{}:{}]", n, wn - 1, lo);
     return fmt::format("{{{{{}{{{}[{}]}}}}, {}}}", w - have, n, wn - 1, bits);
-  }
-
-  /// Whether add/sub `user` takes csign operand v into its own adder (x - csign(t, s) as
-  /// "s ? x + t : x - t"): a sub's second operand, or either of an add's (the second first).
-  bool fusesCSign(const Op& user, uint32_t v) const {
-    if (m_.ops[v].kind != OpKind::CSign || user.a.index == user.b.index) return false;
-    if (user.kind == OpKind::Sub) return user.b.index == v;
-    if (user.kind != OpKind::Add) return false;
-    return user.b.index == v || (user.a.index == v && m_.op(user.b).kind != OpKind::CSign);
-  }
-
-  /// Whether every op reading csign v takes it into its own adder.
-  bool allReadersFuse(uint32_t v) const {
-    for (uint32_t u = v + 1; u < m_.size(); ++u)
-      if ((m_.ops[u].a.index == v || m_.ops[u].b.index == v) && !fusesCSign(m_.ops[u], v))
-        return false;
-    return true;
   }
 
   /// The sign bit of v (a csign's select); when nothing else reads v, its other bits are
@@ -370,15 +345,14 @@ private:
     std::string result;
   };
 
-  /// "x > k" or "x < k" for signal x of wx bits, as flags named after `flag`. A wide compare
-  /// is split at half its width, x = xh 2^h + xl: x > k iff xh > kh, or xh == kh and the
-  /// unsigned xl > kl (likewise <), so two carry chains of half the length run side by side
-  /// and one LUT level in the next stage joins them.
+  /// "x > k" or "x < k" for signal x of wx bits, as flags named after `flag`. Split (a sat's
+  /// split-compares, for a k within x's width): at half its width, x = xh 2^h + xl: x > k iff
+  /// xh > kh, or xh == kh and the unsigned xl > kl (likewise <), so two carry chains of half
+  /// the length run side by side and one LUT level in the next stage joins them.
   EarlyCompare earlyCompare(const std::string& x, int wx, char relation, int64_t k,
-                            const std::string& flag) {
-    constexpr int kSplitAbove = 12; // bits: shorter chains meet 48 MHz on iCE40 as they are
+                            const std::string& flag, bool split) {
     int wc = std::max(wx, literalBits(k));
-    if (wc > wx || wx <= kSplitAbove) {
+    if (wc > wx || !split) {
       std::string xs =
           wc == wx ? x : fmt::format("$signed({{{{{}{{{}[{}]}}}}, {}}})", wc - wx, x, wx - 1, x);
       return {{{flag, fmt::format("{} {} {}", xs, relation, literal(wc, k))}}, flag};
@@ -397,23 +371,16 @@ private:
     return c;
   }
 
-  /// sat's two compares ("above hi", "below lo") on what its operand's register loads, so they
-  /// can be registered beside it: a trunc's operand with the bounds moved through the rounding
-  /// (floor((x + c) / 2^d) > hi iff x > (hi + 1) 2^d - c - 1, and < lo iff x < lo 2^d - c).
-  /// None where the operand is not a register of its own.
-  std::optional<std::pair<EarlyCompare, EarlyCompare>> earlyCompares(const Op& sat,
-                                                                     const std::string& name) {
-    const Op& a = op(sat.a);
-    if (a.kind != OpKind::Trunc || !producesRegister(m_, a)) return std::nullopt;
-    int d = op(a.a).type.frac - static_cast<int>(a.imm0);
-    if (d < 0 || d > 40) return std::nullopt;
-    __int128 scale = __int128(1) << d, c = a.imm1;
-    __int128 hi = (__int128(sat.imm1) + 1) * scale - c - 1, lo = __int128(sat.imm0) * scale - c;
-    const __int128 limit = __int128(1) << 62;
-    if (hi >= limit || hi <= -limit || lo >= limit || lo <= -limit) return std::nullopt;
-    const std::string& x = names_[a.a.index];
-    return std::pair{earlyCompare(x, width(a.a), '>', static_cast<int64_t>(hi), name + "_hi"),
-                     earlyCompare(x, width(a.a), '<', static_cast<int64_t>(lo), name + "_lo")};
+  /// An early-compares sat's two compares ("above hi", "below lo") on what its operand's
+  /// register loads (the trunc's operand, the bounds moved through the rounding), so they are
+  /// registered beside it.
+  std::pair<EarlyCompare, EarlyCompare> earlyCompares(const Op& sat, const std::string& name) {
+    std::optional<EarlyBounds> bounds = earlyCompareBounds(m_, sat);
+    SHIFTLAW_ASSERT(bounds.has_value(), "early compares the verifier let through without bounds");
+    ValueId x = op(sat.a).a;
+    bool split = sat.flags.splitCompares;
+    return {earlyCompare(names_[x.index], width(x), '>', bounds->above, name + "_hi", split),
+            earlyCompare(names_[x.index], width(x), '<', bounds->below, name + "_lo", split)};
   }
 
   /// A reg of imm0 = k cycles: a ring buffer in block RAM. Each clock writes the operand at the
@@ -437,19 +404,6 @@ private:
     regs_ += fmt::format("    {}_ram[delay_wp] <= {};\n", names_[i], ext(o.a, w));
     regs_ += fmt::format("    {} <= {}_ram[delay_wp - {}'d{}];\n", names_[i], names_[i],
                          kPointerBits, o.imm0 - 1);
-  }
-
-  /// Whether input op i is read by one sat only, which then registers the port saturated
-  /// (producesRegister: a sat of an input is no register of its own).
-  bool saturatedOnLoad(uint32_t i) const {
-    std::optional<uint32_t> reader;
-    for (uint32_t r = 0; r < m_.size(); ++r)
-      for (ValueId v : {m_.ops[r].a, m_.ops[r].b})
-        if (v.valid() && v.index == i) {
-          if (m_.ops[r].kind != OpKind::Sat || (reader && *reader != r)) return false;
-          reader = r;
-        }
-    return reader.has_value();
   }
 
   void reg(uint32_t i, const std::string& expr) {
@@ -486,36 +440,24 @@ private:
         unused_.push_back(m_.inputs[static_cast<size_t>(o.imm0)].name);
         break;
       }
-      if (m_.stage.pipelined && saturatedOnLoad(i)) { // the sat's register is this input's
+      if (o.flags.saturatedOnLoad) { // its reader, a sat, is its register
         names_[i] = m_.inputs[static_cast<size_t>(o.imm0)].name;
         break;
       }
       put(m_.inputs[static_cast<size_t>(o.imm0)].name);
       break;
-    case OpKind::Const: {
-      // A constant only fused csigns read is a literal in their adders.
-      bool named = false;
-      for (uint32_t u = i + 1; u < m_.size(); ++u) {
-        const Op& user = m_.ops[u];
-        if ((user.a.index == i || user.b.index == i) &&
-            !(user.kind == OpKind::CSign && user.a.index == i && user.b.index != i &&
-              allReadersFuse(u)))
-          named = true;
-      }
-      if (named) wire(i, literal(w, o.imm0));
+    case OpKind::Const:
+      if (!o.flags.inAdders) wire(i, literal(w, o.imm0)); // else a literal in its csigns' adders
       break;
-    }
     case OpKind::Add:
     case OpKind::Sub: {
-      // x +- csign(t, s) is one add/sub steered by s's sign bit: no negation in front of it.
       bool sub = o.kind == OpKind::Sub;
-      ValueId x = o.a, t = o.b;
-      if (fusesCSign(o, o.a.index)) std::swap(x, t);
-      if (fusesCSign(o, t.index)) {
+      if (o.flags.fusedCSign) {
         // x + csign(t, s) adds t, or -t = ~t + 1 when s < 0; x - csign(t, s) the other way
         // round. One carry chain: t's bits XOR the direction, which also is the carry in (on
         // iCE40 two LCs a bit, against four for two adders and a mux). A constant t is a
         // choice of two constants instead.
+        ValueId t = fusedCSignOperand(m_, o), x = t == o.b ? o.a : o.b;
         const Op& c = op(t);
         std::string xs = alignedOperand(x), s = signBit(c.b);
         if (op(c.a).kind == OpKind::Const) {
@@ -536,8 +478,7 @@ private:
       put(fmt::format("-{}", ext(o.a, w)));
       break;
     case OpKind::CSign:
-      // Unless every reader steers its own adder by the select: then no signal of its own.
-      if (!allReadersFuse(i))
+      if (!o.flags.inAdders) // else every reader steers its own adder by the select
         put(fmt::format("{} ? -{} : {}", signBit(o.b), ext(o.a, w), ext(o.a, w)));
       break;
     case OpKind::Mul:
@@ -550,9 +491,7 @@ private:
           splitMul(i, split, registered);
         break;
       }
-      // A sum first: with operands of one width, yosys's xilinx_dsp keeps them in order, and
-      // only the first (the DSP48's A) reaches the pre-adder.
-      if (isSum(o.b) && !isSum(o.a))
+      if (o.flags.bFirst)
         put(fmt::format("{} * {}", names_[o.b.index], names_[o.a.index]));
       else
         put(fmt::format("{} * {}", names_[o.a.index], names_[o.b.index]));
@@ -592,7 +531,7 @@ private:
     }
     case OpKind::Sat: {
       std::string value = ext(o.a, w);
-      if (m_.stage.pipelined && op(o.a).kind == OpKind::Input && saturatedOnLoad(o.a.index)) {
+      if (op(o.a).flags.saturatedOnLoad) {
         // The input's register, loading the port saturated: the compares sit in front of it
         // (on iCE40 they drive the FFs' set/reset) as plain logic on the port's bits, where
         // the port's own register would be.
@@ -606,19 +545,18 @@ private:
                            literal(w, o.imm0), value));
         break;
       }
-      if (registered) {
-        if (auto early = earlyCompares(o, names_[i])) {
-          // The compares ran a stage early, beside the operand's own register: this stage
-          // is a mux (on iCE40 the FFs' set/reset), not a carry chain in front of one.
-          for (const EarlyCompare* side : {&early->first, &early->second})
-            for (const auto& [flag, expr] : side->flags) {
-              decls_ += fmt::format("  reg  {};  // {}, compared a stage early\n", flag, names_[i]);
-              regs_ += fmt::format("    {} <= {};\n", flag, expr);
-            }
-          put(fmt::format("{} ? {} : {} ? {} : {}", early->first.result, literal(w, o.imm1),
-                          early->second.result, literal(w, o.imm0), value));
-          break;
-        }
+      if (o.flags.earlyCompares) {
+        // The compares ran a stage early, beside the operand's own register: this stage is a
+        // mux (on iCE40 the FFs' set/reset), not a carry chain in front of one.
+        auto [above, below] = earlyCompares(o, names_[i]);
+        for (const EarlyCompare* side : {&above, &below})
+          for (const auto& [flag, expr] : side->flags) {
+            decls_ += fmt::format("  reg  {};  // {}, compared a stage early\n", flag, names_[i]);
+            regs_ += fmt::format("    {} <= {};\n", flag, expr);
+          }
+        put(fmt::format("{} ? {} : {} ? {} : {}", above.result, literal(w, o.imm1), below.result,
+                        literal(w, o.imm0), value));
+        break;
       }
       put(fmt::format("({}) ? {} : ({}) ? {} : {}", compare(o.a, '>', o.imm1), literal(w, o.imm1),
                       compare(o.a, '<', o.imm0), literal(w, o.imm0), value));

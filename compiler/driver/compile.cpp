@@ -182,6 +182,7 @@ passes::PassOptions passOptionsFor(const AnalyzedLaw& law, const CoefficientChoi
   passOptions.narrowMulOperands.widthB = target.mulWidthB;
   if (o.dsp) passOptions.scheduleDsp.budget = *o.dsp;
   if (target.delayLinesInBlockRam()) passOptions.delayLines.blockRams = target.blockRams;
+  passOptions.shapeHardware.enabled = true; // every target's Verilog takes them
   // The tiling does not depend on the precision: plan it once for every candidate.
   build.plan = std::make_shared<const passes::FactoringPlan>(
       passes::planFactoring(coeffs.impl.law, build.factoring, build.exactBudget));

@@ -17,6 +17,18 @@ const OpInfo& opInfo(OpKind k) {
   return table[static_cast<size_t>(k)];
 }
 
+const std::vector<std::pair<bool OpFlags::*, const char*>>& flagWords() {
+  static const std::vector<std::pair<bool OpFlags::*, const char*>> words = {
+      {&OpFlags::fusedCSign, "fused-csign"},
+      {&OpFlags::inAdders, "in-adders"},
+      {&OpFlags::earlyCompares, "early-compares"},
+      {&OpFlags::splitCompares, "split-compares"},
+      {&OpFlags::saturatedOnLoad, "saturated-on-load"},
+      {&OpFlags::bFirst, "b-first"},
+  };
+  return words;
+}
+
 std::vector<ValueId> Module::outputValues() const {
   std::vector<ValueId> out(outputs.size());
   for (const auto& op : ops)
@@ -41,8 +53,9 @@ int Module::dspUnits() const {
 bool producesRegister(const Module& m, const Op& op) {
   switch (op.kind) {
   case OpKind::Sat:
-    return m.op(op.a).kind != OpKind::Input;
+    return m.op(op.a).kind != OpKind::Input || m.op(op.a).flags.saturatedOnLoad;
   case OpKind::Input:
+    return !op.flags.saturatedOnLoad;
   case OpKind::Add:
   case OpKind::Sub:
   case OpKind::Neg:
@@ -55,6 +68,35 @@ bool producesRegister(const Module& m, const Op& op) {
   default:
     return false;
   }
+}
+
+int signalWidth(const Module& m, ValueId v) {
+  const Op& o = m.op(v);
+  if (o.kind == OpKind::Mul) return m.op(o.a).type.width + m.op(o.b).type.width;
+  return o.type.width;
+}
+
+bool isSum(const Module& m, ValueId v) {
+  const Op& o = m.op(v);
+  return o.kind == OpKind::Add ||
+         (o.kind == OpKind::Reg && o.imm0 < 2 && m.op(o.a).kind == OpKind::Add);
+}
+
+ValueId fusedCSignOperand(const Module& m, const Op& op) {
+  if (op.kind == OpKind::Sub || m.op(op.b).kind == OpKind::CSign) return op.b;
+  return op.a;
+}
+
+std::optional<EarlyBounds> earlyCompareBounds(const Module& m, const Op& sat) {
+  const Op& t = m.op(sat.a);
+  if (sat.kind != OpKind::Sat || t.kind != OpKind::Trunc || t.imm1 == 0) return std::nullopt;
+  int d = m.op(t.a).type.frac - static_cast<int>(t.imm0);
+  if (d < 0 || d > 40) return std::nullopt;
+  __int128 scale = __int128(1) << d, c = t.imm1;
+  __int128 above = (__int128(sat.imm1) + 1) * scale - c - 1, below = __int128(sat.imm0) * scale - c;
+  const __int128 limit = __int128(1) << 62;
+  if (above >= limit || above <= -limit || below >= limit || below <= -limit) return std::nullopt;
+  return EarlyBounds{static_cast<int64_t>(above), static_cast<int64_t>(below)};
 }
 
 Builder::Builder(Module& m) : m_(m) {
@@ -276,6 +318,8 @@ std::string print(const Module& m) {
       binding.push_back(fmt::format("step {}, dsp {}", op.binding.step, op.binding.unit));
     if (op.binding.portA)
       binding.push_back(fmt::format("split {}x{}", op.binding.portA, op.binding.portB));
+    for (const auto& [flag, word] : flagWords())
+      if (op.flags.*flag) binding.push_back(word);
     if (!binding.empty()) line += fmt::format(" {{{}}}", fmt::join(binding, ", "));
     if (!op.name.empty()) line += fmt::format("  // {}", op.name);
     out += line + "\n";

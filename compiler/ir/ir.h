@@ -4,15 +4,18 @@
 // of the defining op). Analyses live in side tables indexed by ValueId, never on the ops.
 // Passes rebuild a module through a Builder, which hash-conses ops, so common subexpressions
 // (a product shared by several terms or outputs) exist once. A multiply's binding (the DSP step
-// and unit schedule-dsp gives it, the ports split-wide-products cuts it for) is a decision the
-// backend prints, not an analysis, so it lives on the op and in the IR text.
+// and unit schedule-dsp gives it, the ports split-wide-products cuts it for) and an op's
+// hardware flags (how the Verilog builds it: OpFlags) are decisions the backend prints, not
+// analyses, so they live on the op and in the IR text.
 #pragma once
 
 #include "compiler/law/law.h"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace shiftlaw::ir {
@@ -52,6 +55,38 @@ struct MulBinding {
   bool operator==(const MulBinding&) const = default;
 };
 
+/// How the backend builds an op where more than one circuit computes its number: decisions
+/// of the passes after the schedule (docs/passes.md), printed in the op's braces and checked
+/// by the verifier. No flag changes a value, so the interpreters, the C model, the tape and
+/// the analyses ignore them.
+struct OpFlags {
+  /// add, sub (fuse-csigns): its csign operand (a sub's b; an add's b, else its a) is steered
+  /// into its own adder by the select's sign bit, x +- (t ^ s) + s: no negation in front.
+  bool fusedCSign = false;
+  /// csign, const (fuse-csigns): no signal of its own. A csign's every reader takes it into
+  /// its adder; a constant's every reader is such a csign, so it is a literal in those adders.
+  bool inAdders = false;
+  /// sat (early-compares): its two compares run a stage early, on what its operand (an
+  /// offset trunc) rounds, as flag registers beside that operand's register; the sat itself
+  /// is a mux of the flags.
+  bool earlyCompares = false;
+  /// sat with earlyCompares: each compare whose bound fits the compared operand's width is two
+  /// half-width compares side by side (their carry chains half as long).
+  bool splitCompares = false;
+  /// input (saturate-on-load): no register of its own; its one reader, a sat, is its
+  /// register, loading the port saturated (the compares logic on the port's bits).
+  bool saturatedOnLoad = false;
+  /// mul (order-mul-operands): the Verilog writes operand b first, a sum: yosys's
+  /// xilinx_dsp keeps equal-width operands in order, and only the first (the DSP48's A)
+  /// reaches the pre-adder.
+  bool bFirst = false;
+  bool any() const { return *this != OpFlags{}; }
+  bool operator==(const OpFlags&) const = default;
+};
+
+/// Each flag and its word in the IR text ("{fused-csign}"), in the order they print.
+const std::vector<std::pair<bool OpFlags::*, const char*>>& flagWords();
+
 struct Op {
   OpKind kind;
   ValueId a, b;
@@ -59,6 +94,7 @@ struct Op {
   FixType type;
   std::string name; ///< a readable name derived from the law ("x2_y", "u_acc"); may be empty
   MulBinding binding = {};
+  OpFlags flags = {};
 };
 
 /// A read-only table (a ROM) that lookup ops read. Its index is the lookup operand's value at
@@ -111,8 +147,25 @@ struct Module {
 
 /// Whether an op of module m holds its value in a register when m is pipelined (the pipeline
 /// pass, the Verilog backend and the reports agree through this one rule). An input's
-/// saturation is not one: the input's register saturates as it loads.
+/// saturation is not one: the input's register saturates as it loads. Where saturate-on-load
+/// made that explicit (OpFlags::saturatedOnLoad), the register is the sat's, not the input's.
 bool producesRegister(const Module& m, const Op& op);
+/// The bits of value v's signal in the Verilog: its type's, except a product's, written at its
+/// natural width wa + wb (explicitly extended multiplier operands trip yosys's DSP matchers).
+int signalWidth(const Module& m, ValueId v);
+/// Whether v is what a DSP48's pre-adder can take: a two-input add, or one through a register.
+bool isSum(const Module& m, ValueId v);
+/// The csign operand an add or sub with OpFlags::fusedCSign steers into its adder: a sub's b;
+/// an add's b when b is a csign, else its a.
+ValueId fusedCSignOperand(const Module& m, const Op& op);
+/// An early compare (OpFlags::earlyCompares) runs on the operand of the sat's rounding, with the
+/// bounds moved through it: floor((x + c) / 2^d) > hi iff x > (hi + 1) 2^d - c - 1, and < lo iff
+/// x < lo 2^d - c. The moved bounds, where `sat` can compare early (its operand an offset trunc,
+/// d in [0, 40], the moved bounds within 2^62).
+struct EarlyBounds {
+  int64_t above, below; ///< x > above: the sat gives hi; x < below: lo
+};
+std::optional<EarlyBounds> earlyCompareBounds(const Module& m, const Op& sat);
 /// The longest block-RAM delay line (a reg with imm0 cycles): one iCE40 EBR's 256 words.
 constexpr int64_t kMaxDelayLineCycles = 256;
 

@@ -5,7 +5,7 @@
 //     port output "u" : fix<11,8> in [-2, 2]
 //     stage const-muls-lowered widths-inferred pipelined
 //     table t0 "sin_th_value" addr 2 index-frac 1 = [0, 16384, 23170, 16384]
-//     %N = MNEMONIC OPERANDS : fix<W|?,F>  [// name]
+//     %N = MNEMONIC OPERANDS : fix<W|?,F>  [{binding, flags}]  [// name]
 //     output "u" %N
 //   }
 // Ops are appended verbatim (no hash-consing), so value numbers survive the round trip.
@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cctype>
 #include <map>
 
@@ -337,7 +338,7 @@ private:
     op.type = type();
     if (op.kind == OpKind::Trunc) op.imm0 = op.type.frac;
     if (op.kind == OpKind::Lookup || op.kind == OpKind::LowBits) op.imm1 = op.type.frac;
-    if (acceptChar('{')) op.binding = binding();
+    if (acceptChar('{')) braces(op);
     skipSpace();
     if (text_.compare(pos_, 2, "//") == 0) {
       pos_ += 2;
@@ -353,12 +354,17 @@ private:
     m_.ops.push_back(op);
   }
 
-  /// "step S, dsp U" and/or "split AxB", up to the closing brace.
-  MulBinding binding() {
-    MulBinding b;
+  /// A binding ("step S, dsp U" and/or "split AxB") and flag words ("fused-csign"), up to the
+  /// closing brace.
+  void braces(Op& op) {
+    MulBinding& b = op.binding;
     do {
       std::string key = ident();
-      if (key == "step") {
+      auto flag = std::find_if(flagWords().begin(), flagWords().end(),
+                               [&](const auto& w) { return key == w.second; });
+      if (flag != flagWords().end()) {
+        op.flags.*(flag->first) = true;
+      } else if (key == "step") {
         b.step = static_cast<int>(integer());
         expectChar(',');
         keyword("dsp");
@@ -374,11 +380,13 @@ private:
           fail(fmt::format("expected DSP ports AxB after 'split', not '{}'", ports));
         }
       } else {
-        fail(fmt::format("unknown binding '{}' (step, split)", key));
+        std::vector<std::string> words = {"step", "split"};
+        for (const auto& w : flagWords())
+          words.push_back(w.second);
+        fail(fmt::format("unknown binding or flag '{}' ({})", key, fmt::join(words, ", ")));
       }
     } while (acceptChar(','));
     expectChar('}');
-    return b;
   }
 
   SourceFile file_;

@@ -16,6 +16,15 @@
 //      module. Dsp-shared: not pipelined; every mul has a step >= 1 and a unit >= 0, no two
 //      share a (step, unit), and a mul's operands depend only on muls of earlier steps.
 //      Products-split: both ports in [2, 64].
+//   9. Flags (OpFlags) only on their ops, each where its pass's condition holds:
+//      fused-csign on an add or sub of two distinct operands whose fused operand
+//      (fusedCSignOperand) is a csign; in-adders on a csign whose every reader is a
+//      fused-csign add/sub steering it, or a constant whose every reader is an in-adders csign
+//      reading it as the magnitude, not the select; early-compares on a sat of a pipelined
+//      module whose bounds move through its offset trunc (earlyCompareBounds), split-compares
+//      only with it and an operand of at least 2 bits; saturated-on-load on an input of a
+//      pipelined module read by exactly one op, a sat; b-first on a multiply, neither split
+//      nor dsp-shared, whose b is a sum (isSum) and a is not.
 // Unchecked (guaranteed by construction, proven by tests): that widths are large enough for
 // every input in range (infer-widths derives them from a sound interval analysis).
 #include "compiler/ir/ir.h"
@@ -64,6 +73,54 @@ template <typename Broken> void verifySchedule(const Module& m, Broken& broken) 
     if (!taken.insert({op.binding.step, op.binding.unit}).second)
       broken(i, fmt::format("dsp {} used twice in step {}", op.binding.unit, op.binding.step));
     ready[i] = op.binding.step;
+  }
+}
+
+/// Invariant 9: each flag on its own kind of op, where the pass that sets it may.
+template <typename Broken> void verifyFlags(const Module& m, Broken& broken) {
+  std::vector<std::vector<uint32_t>> readers(m.size());
+  for (uint32_t i = 0; i < m.size(); ++i)
+    for (ValueId v : {m.ops[i].a, m.ops[i].b})
+      if (v.valid() && v.index < m.size() &&
+          (readers[v.index].empty() || readers[v.index].back() != i))
+        readers[v.index].push_back(i);
+  auto steers = [&](uint32_t r, uint32_t v) { // reader r takes csign v into its adder
+    const Op& o = m.ops[r];
+    return o.flags.fusedCSign && fusedCSignOperand(m, o).index == v;
+  };
+  for (uint32_t i = 0; i < m.size(); ++i) {
+    const Op& op = m.ops[i];
+    const OpFlags& f = op.flags;
+    if (!f.any()) continue;
+    auto only = [&](bool set, bool allowed, const char* what) {
+      if (set && !allowed) broken(i, fmt::format("{} on a '{}'", what, opInfo(op.kind).mnemonic));
+    };
+    only(f.fusedCSign, op.kind == OpKind::Add || op.kind == OpKind::Sub, "fused-csign");
+    only(f.inAdders, op.kind == OpKind::CSign || op.kind == OpKind::Const, "in-adders");
+    only(f.earlyCompares || f.splitCompares, op.kind == OpKind::Sat, "early-compares");
+    only(f.saturatedOnLoad, op.kind == OpKind::Input, "saturated-on-load");
+    only(f.bFirst, op.kind == OpKind::Mul, "b-first");
+    if (f.fusedCSign && (op.a == op.b || m.op(fusedCSignOperand(m, op)).kind != OpKind::CSign))
+      broken(i, "fused-csign without a csign operand of its own to steer");
+    if (f.inAdders && op.kind == OpKind::CSign)
+      for (uint32_t r : readers[i])
+        if (!steers(r, i)) broken(i, fmt::format("in-adders, but %{} does not steer it", r));
+    if (f.inAdders && op.kind == OpKind::Const)
+      for (uint32_t r : readers[i]) {
+        const Op& c = m.ops[r];
+        if (c.kind != OpKind::CSign || !c.flags.inAdders || c.a.index != i || c.b.index == i)
+          broken(i, fmt::format("in-adders, but %{} is no in-adders csign of its magnitude", r));
+      }
+    if (f.earlyCompares && (!m.stage.pipelined || !earlyCompareBounds(m, op)))
+      broken(i, "early-compares without a pipelined offset rounding to compare before");
+    if (f.splitCompares && (!f.earlyCompares || signalWidth(m, m.op(op.a).a) < 2))
+      broken(i, "split-compares without early compares of at least 2 bits");
+    if (f.saturatedOnLoad &&
+        (!m.stage.pipelined || readers[i].size() != 1 || m.ops[readers[i][0]].kind != OpKind::Sat))
+      broken(i, "saturated-on-load, but not read by exactly one sat of a pipelined module");
+    if (f.bFirst &&
+        (op.binding.portA != 0 || m.stage.dspShared || !isSum(m, op.b) || isSum(m, op.a)))
+      broken(i, "b-first on a multiply whose b is not its one sum operand");
   }
 }
 
@@ -144,6 +201,7 @@ void verify(const Module& m, const std::string& afterPass) {
       broken(i, fmt::format("width {} outside [1, 64]", op.type.width));
   }
   verifySchedule(m, broken);
+  verifyFlags(m, broken);
   for (size_t t = 0; t < m.tables.size(); ++t)
     if (m.tables[t].addrBits < 1 || m.tables[t].addrBits > 16 ||
         m.tables[t].values.size() != (size_t(1) << m.tables[t].addrBits))

@@ -9,7 +9,7 @@
 // with no internal error this is round-half-up, and otherwise it also cancels the bias. The
 // offset is never 0, even where floors on subtracted operands make the errors positive: a trunc
 // with an offset is a registered op, and the output's saturation compares are registered beside
-// it (verilog.cpp), which keeps them off the last adder's path (one internal ulp at most).
+// it (early-compares), which keeps them off the last adder's path (one internal ulp at most).
 #include "compiler/passes/passes.h"
 #include "compiler/passes/rewrite.h"
 

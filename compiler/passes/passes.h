@@ -154,6 +154,27 @@ ir::Module scheduleDsp(const ir::Module& m, int budget);
 /// so the backend writes it as port-sized partial products (compiler/targets/mul_split.h).
 ir::Module splitWideProducts(const ir::Module& m, int portA, int portB);
 
+// The rows after the schedule decide how the Verilog builds what the final module computes,
+// each as an ir::OpFlags flag on the ops it applies to (docs/passes.md); none changes a value.
+
+/// saturate-on-load: an input read only by its sat has no register; the sat registers the port
+/// saturated (OpFlags::saturatedOnLoad). Pipelined modules only.
+ir::Module saturateOnLoad(const ir::Module& m);
+
+/// early-compares: a sat of an offset trunc compares on the trunc's operand a stage early
+/// (OpFlags::earlyCompares), in halves where that operand is wider than `splitAbove` bits
+/// (OpFlags::splitCompares). Pipelined modules only.
+ir::Module earlyCompares(const ir::Module& m, int splitAbove);
+
+/// fuse-csigns: an add or sub of a csign steers it into its own adder (OpFlags::fusedCSign); a
+/// csign every reader fuses, and a constant only such csigns read, have no signal of their own
+/// (OpFlags::inAdders).
+ir::Module fuseCSigns(const ir::Module& m);
+
+/// order-mul-operands: a multiply whose b is a sum and a is not names b first
+/// (OpFlags::bFirst), the DSP48's A port, which alone reaches the pre-adder.
+ir::Module orderMulOperands(const ir::Module& m);
+
 /// The DSP multiplies op `mulIndex` (a mul) takes: 1, or its partial products when split.
 int dspMultipliesOf(const ir::Module& m, uint32_t mulIndex);
 

@@ -11,7 +11,7 @@
 // the move pushes (readers that would see it too late, operands that would arrive too late,
 // and ops glued to it), and is kept when the total falls. Started from both the ASAP and the
 // ALAP schedule, the better result wins. Glued: a sat stays one cycle after its operand (its
-// compares are registered beside that operand, verilog.cpp), an approx at its implementation.
+// compares are registered beside that operand, early-compares), an approx at its implementation.
 #include "compiler/passes/pipeline_schedule.h"
 
 #include <algorithm>

@@ -174,6 +174,47 @@ std::vector<PassInfo> makeRegistry() {
        {{"budget", "the DSPs the multiplies share; 0: the pipeline pass runs instead",
          [](const PassOptions& o) -> long { return o.scheduleDsp.budget; },
          [](PassOptions& o, long v) { o.scheduleDsp.budget = static_cast<int>(v); }}}},
+      // How the Verilog builds the final module: flags on ops, after every register is placed.
+      {"saturate-on-load",
+       "saturate_on_load.cpp",
+       true,
+       Phase::Finish,
+       "an input read only by its saturation has no register of its own: the sat registers "
+       "the port saturated, its compares logic on the port's bits",
+       [](const PassOptions& o) { return o.shapeHardware.enabled && o.scheduleDsp.budget == 0; },
+       [](const Module& m, const PassOptions&, PassStats&) { return saturateOnLoad(m); },
+       {}},
+      {"early-compares",
+       "early_compares.cpp",
+       true,
+       Phase::Finish,
+       "a saturation of a registered rounding compares a stage early, on what the rounding's "
+       "register loads, as flag registers (wide compares in halves); the sat is a mux",
+       [](const PassOptions& o) { return o.shapeHardware.enabled && o.scheduleDsp.budget == 0; },
+       [](const Module& m, const PassOptions& o, PassStats&) {
+         return earlyCompares(m, o.earlyCompares.splitAbove);
+       },
+       {{"split-above", "bits: an early compare of a wider operand is split in halves",
+         [](const PassOptions& o) -> long { return o.earlyCompares.splitAbove; },
+         [](PassOptions& o, long v) { o.earlyCompares.splitAbove = static_cast<int>(v); }}}},
+      {"fuse-csigns",
+       "fuse_csigns.cpp",
+       true,
+       Phase::Finish,
+       "x +- csign(t, s) is one adder steered by s's sign bit; a csign all of whose readers "
+       "fuse it, and a constant only those read, have no signal of their own",
+       [](const PassOptions& o) { return o.shapeHardware.enabled; },
+       [](const Module& m, const PassOptions&, PassStats&) { return fuseCSigns(m); },
+       {}},
+      {"order-mul-operands",
+       "order_mul_operands.cpp",
+       true,
+       Phase::Finish,
+       "a multiply whose second operand is a sum names it first (the DSP48's A port, which "
+       "alone reaches the pre-adder in yosys's xilinx_dsp)",
+       [](const PassOptions& o) { return o.shapeHardware.enabled && o.scheduleDsp.budget == 0; },
+       [](const Module& m, const PassOptions&, PassStats&) { return orderMulOperands(m); },
+       {}},
   };
 }
 

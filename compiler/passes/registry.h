@@ -42,6 +42,17 @@ struct PassOptions {
   struct {
     int portA = 0, portB = 0; ///< split products wider than these DSP ports; 0: never split
   } splitWideProducts;
+  /// The rows after the schedule that decide how the Verilog builds the final module
+  /// (saturate-on-load, early-compares, fuse-csigns, order-mul-operands). Off by default like
+  /// every target-facing option here (64-bit ports, no block RAM, no split): a caller running
+  /// the table on a module of its own gets one plain circuit per op. The driver turns them on
+  /// for every target (no target needs the plain circuits; none is gated by a capability).
+  struct {
+    bool enabled = false;
+  } shapeHardware;
+  struct {
+    int splitAbove = 12; ///< bits: an early compare of a wider operand is split in halves
+  } earlyCompares;
 };
 
 /// What passes report back besides the module.
