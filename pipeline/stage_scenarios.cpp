@@ -149,7 +149,7 @@ Facts runScenarios(const StageContext& c) {
     o.seeds = seeds;
     o.threads = c.threads;
     sim::CosimRun run = sim::withPlant(r.env, plant, [&](auto prototype) {
-      return sim::cosimulate(prototype, r.env, lib, design.tape, design.law, o);
+      return sim::cosimulate(prototype, lib, design.tape, design.law, o);
     });
     if (!run.failure.empty())
       throw CheckFailed(fmt::format("scenarios: {}: RTL != fixed point\n{}", s.name, run.failure));
@@ -172,7 +172,7 @@ Facts runScenarios(const StageContext& c) {
       one.trajectories = true;
       sim::DelFly d;
       sim::configurePlant(d, plant);
-      sim::CosimRun traj = sim::cosimulate(d, r.env, lib, design.tape, design.law, one);
+      sim::CosimRun traj = sim::cosimulate(d, lib, design.tape, design.law, one);
       sim::TrajectoryLog teacherLog, baselineLog;
       rl::PolicyController tc{&teacher};
       sim::runEpisode(d, tc, seeds[i], &teacherLog);

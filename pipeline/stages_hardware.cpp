@@ -100,7 +100,7 @@ Facts runCosim(const StageContext& c) {
   o.trajectories = true;
   o.onProgress = c.progress;
   sim::CosimRun run = sim::withPlant(r.env, r.plant, [&](auto prototype) {
-    return sim::cosimulate(prototype, r.env, lib, design.tape, design.law, o);
+    return sim::cosimulate(prototype, lib, design.tape, design.law, o);
   });
   if (!run.failure.empty()) throw CheckFailed("cosim: FAILED\n" + run.failure);
   // The clock the report quotes latency at: the placed design's Fmax is not known here, so

@@ -207,12 +207,10 @@ void renderFigure(const Figure& fig, const std::string& png) {
   userError(nullptr, {}, "E-io", fmt::format("gnuplot could not draw '{}': {}", png, why));
 }
 
-std::string trajectoryCsv(EnvId env,
+std::string trajectoryCsv(const std::vector<std::string>& quantities,
                           const std::vector<std::pair<std::string, const TrajectoryLog*>>& logs) {
   std::string csv = "mode,step";
-  for (const auto& n : observationNames(env))
-    csv += "," + n;
-  for (const auto& n : actionNames(env))
+  for (const auto& n : quantities)
     csv += "," + n;
   csv += ",reward\n";
   for (const auto& [mode, log] : logs)
@@ -225,6 +223,14 @@ std::string trajectoryCsv(EnvId env,
       csv += fmt::format(",{:.9g}\n", log->reward[t]);
     }
   return csv;
+}
+
+std::string trajectoryCsv(EnvId env,
+                          const std::vector<std::pair<std::string, const TrajectoryLog*>>& logs) {
+  std::vector<std::string> quantities = observationNames(env);
+  for (const auto& n : actionNames(env))
+    quantities.push_back(n);
+  return trajectoryCsv(quantities, logs);
 }
 
 Figure trajectoryFigure(EnvId env, const std::vector<std::string>& ports, const std::string& csv,

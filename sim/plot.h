@@ -82,8 +82,11 @@ std::string gnuplotScript(const Figure& fig, const std::string& png);
 /// UserError (E-io) naming `png`, with gnuplot's own message, otherwise.
 void renderFigure(const Figure& fig, const std::string& png);
 
-/// The --csv table of cosim: mode, step, the plant's observation and action names, reward;
-/// one block of rows per (mode, log).
+/// The --csv table of cosim: mode, step, the plant's observation and action names
+/// (`quantities`, signalNames), reward; one block of rows per (mode, log).
+std::string trajectoryCsv(const std::vector<std::string>& quantities,
+                          const std::vector<std::pair<std::string, const TrajectoryLog*>>& logs);
+/// The same for a registry plant: its own signal names.
 std::string trajectoryCsv(EnvId env,
                           const std::vector<std::pair<std::string, const TrajectoryLog*>>& logs);
 

@@ -132,6 +132,9 @@ shiftlaw_test(test_progress unit)
 target_link_libraries(test_progress PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_names unit)
 shiftlaw_test(test_build_cache unit)
+# A plant of the test's own through train, eval, distill and cosim (verilator: tools).
+shiftlaw_test(test_toy_plant tools)
+target_link_libraries(test_toy_plant PRIVATE shiftlaw_trainer)
 
 # Every test is in exactly one tier.
 add_test(NAME tiers.every_test_has_one

@@ -65,7 +65,7 @@ Command registerCosim(CLI::App& app) {
                                      spi ? sim::RtlInterface::Spi : sim::RtlInterface::Parallel);
     sim::CosimRun run = sim::withPlant(env, setup, [&](auto prototype) {
       checkShape<decltype(prototype)>(env, design.tape);
-      return sim::cosimulate(prototype, env, lib, design.tape, design.law, co);
+      return sim::cosimulate(prototype, lib, design.tape, design.law, co);
     });
     if (!run.failure.empty()) {
       std::cout << "cosim: FAILED\n" << run.failure << "\n";

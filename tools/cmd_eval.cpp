@@ -82,8 +82,8 @@ Command registerEval(CLI::App& app) {
       rl::Policy policy = rl::Policy::load(f->policy);
       if (policy.env != env)
         userError(nullptr, {}, "E-usage",
-                  fmt::format("the policy was trained on {}, not {}", sim::envName(policy.env),
-                              sim::envName(env)));
+                  fmt::format("the policy was trained on {}, not {}",
+                              sim::envName(policy.registeredPlant()), sim::envName(env)));
       rl::EnvOptions eo;
       eo.plant = plant;
       std::vector<sim::EpisodeRecord> episodes =

@@ -42,8 +42,8 @@ Command registerRollout(CLI::App& app) {
     sim::PlantSetup setup = f->plant.setup(env);
     if (env != policy.env)
       userError(nullptr, {}, "E-usage",
-                fmt::format("the policy was trained on {}, not {}", sim::envName(policy.env),
-                            sim::envName(env)));
+                fmt::format("the policy was trained on {}, not {}",
+                            sim::envName(policy.registeredPlant()), sim::envName(env)));
     rl::RolloutOptions ro;
     ro.episodes = f->episodes;
     ro.firstSeed = f->firstSeed;

@@ -99,6 +99,17 @@ template <typename Plant> constexpr bool kShaped = requires(const Plant& p, cons
   p.shapedReward(r);
 };
 
+/// A plant type's observation names, then its action names (a trajectory table's columns): any
+/// plant type, in the Plants list or not.
+template <typename Plant> std::vector<std::string> signalNames() {
+  std::vector<std::string> names;
+  for (const Signal& s : Plant::kObservations)
+    names.push_back(s.name);
+  for (const Signal& s : Plant::kActions)
+    names.push_back(s.name);
+  return names;
+}
+
 /// How a law's inputs take a plant's observation vector (always by position; the names say
 /// whether that is what the law meant).
 enum class InputBinding {

@@ -44,11 +44,12 @@ std::string rtlFixedMismatch(const std::vector<uint64_t>& seeds,
 std::string cosimJson(EnvId env, const CosimRun& run, int latencyCycles, double clockMhz,
                       const SpiStep* spi = nullptr);
 
-/// Runs the RTL, fixed-point and float episodes of `options.seeds` on `prototype` (set up).
+/// Runs the RTL, fixed-point and float episodes of `options.seeds` on `prototype` (set up): any
+/// plant type, in the registry or not.
 /// A step where the RTL differs from the interpreter, or an episode where it differs from the
 /// fixed-point model, ends the run with `failure` set.
 template <typename Plant>
-CosimRun cosimulate(const Plant& prototype, EnvId env, const std::shared_ptr<RtlLibrary>& lib,
+CosimRun cosimulate(const Plant& prototype, const std::shared_ptr<RtlLibrary>& lib,
                     const runtime::Tape& tape, const runtime::ExpandedLaw& law,
                     const CosimOptions& o) {
   CosimRun run;
@@ -87,7 +88,7 @@ CosimRun cosimulate(const Plant& prototype, EnvId env, const std::shared_ptr<Rtl
   runEpisode(prototype, r, o.seeds.front(), &rtlLog);
   FloatLaw fl = floatLaw();
   runEpisode(prototype, fl, o.seeds.front(), &floatLog);
-  run.csv = trajectoryCsv(env, {{"rtl", &rtlLog}, {"float", &floatLog}});
+  run.csv = trajectoryCsv(signalNames<Plant>(), {{"rtl", &rtlLog}, {"float", &floatLog}});
   return run;
 }
 

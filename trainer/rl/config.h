@@ -84,12 +84,12 @@ struct TrainResult {
   std::string divergence; ///< what went wrong (NaN in the loss, exploding values)
 };
 
-TrainResult trainPpo(sim::EnvId env, const EnvOptions& envOptions, const RunConfig& run,
-                     const ProgressFn& progress = {});
-TrainResult trainSac(sim::EnvId env, const EnvOptions& envOptions, const RunConfig& run,
-                     const ProgressFn& progress = {});
-TrainResult trainTd3(sim::EnvId env, const EnvOptions& envOptions, const RunConfig& run,
-                     const ProgressFn& progress = {});
+TrainResult trainPpo(const EnvSource& env, const RunConfig& run, const ProgressFn& progress = {});
+TrainResult trainSac(const EnvSource& env, const RunConfig& run, const ProgressFn& progress = {});
+TrainResult trainTd3(const EnvSource& env, const RunConfig& run, const ProgressFn& progress = {});
+/// run.algo on any plant (envSource(prototype) for one outside the registry).
+TrainResult train(const EnvSource& env, const RunConfig& run, const ProgressFn& progress = {});
+/// run.algo on a registry plant; with envOptions.prior, a residual policy that keeps the prior.
 TrainResult train(sim::EnvId env, const EnvOptions& envOptions, const RunConfig& run,
                   const ProgressFn& progress = {});
 

@@ -12,7 +12,9 @@
 #include "sim/plants/registry.h"
 #include "trainer/rl/prior.h"
 
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace shiftlaw::rl {
@@ -26,10 +28,13 @@ struct EnvStep {
 class Env {
 public:
   virtual ~Env() = default;
+  virtual const char* name() const = 0; ///< the plant's kName
   virtual int obsSize() const = 0;
   /// Continuous: the action vector's size; discrete: the number of actions.
   virtual int actSize() const = 0;
   virtual bool discrete() const = 0;
+  /// Continuous: the plant units of a policy action of 1 in dimension i.
+  virtual double actionHalfRange(int i) const = 0;
   virtual void reset(uint64_t seed, float* obs) = 0;
   /// Continuous: action in [-1, 1]^actSize (clipped); discrete: action[0] is the index.
   virtual EnvStep step(const float* action, float* obs) = 0;
@@ -45,12 +50,15 @@ struct EnvOptions {
 
 std::unique_ptr<Env> makeEnv(sim::EnvId id, const EnvOptions& options = {});
 
-} // namespace shiftlaw::rl
+/// What a run trains on: a maker of its plant's Env, and the plant's registry id when it is one
+/// of the registry's (the policy records it, so that it can be saved and evaluated by name).
+/// A plant type of its own: envSource(prototype, options) in plant_env.h.
+struct EnvSource {
+  std::function<std::unique_ptr<Env>()> make;
+  std::optional<sim::EnvId> id;
+};
+EnvSource envSource(sim::EnvId id, const EnvOptions& options = {});
 
-namespace shiftlaw::rl {
-
-/// A policy-space action (in [-1, 1]; for discrete plants the index) as the plant's action.
-void toPlantAction(sim::EnvId id, const float* u, double* action);
 /// Half the width of each action bound (the scale between a plant action and [-1, 1]): the
 /// plant's own, sim::actionHalfRange (sim/plants/registry.h).
 using sim::actionHalfRange;

@@ -27,13 +27,12 @@ inline bool criticDiverged(double loss, long step, TrainResult& result) {
 
 class OffPolicyCollector {
 public:
-  OffPolicyCollector(sim::EnvId id, const EnvOptions& envOptions, const RunConfig& run,
-                     double gamma, long bufferSize)
-      : stats(1), id_(id), env_(makeEnv(id, envOptions)), seed_(run.seed) {
+  OffPolicyCollector(const EnvSource& source, const RunConfig& run, double gamma, long bufferSize)
+      : stats(1), id_(source.id), env_(source.make()), seed_(run.seed) {
     if (env_->discrete())
       userError(nullptr, {}, "E-usage",
                 fmt::format("{} needs continuous actions; {} is discrete (use ppo)", run.algo,
-                            sim::envName(id)));
+                            env_->name()));
     nObs = env_->obsSize();
     nAct = env_->actSize();
     NormalizerSettings ns = run.normalize;
@@ -84,6 +83,8 @@ public:
     p.obsSize = nObs;
     p.actSize = nAct;
     p.actionScale.assign(static_cast<size_t>(nAct), 1.0);
+    for (int i = 0; i < nAct; ++i)
+      p.actionHalfRange.push_back(env_->actionHalfRange(i));
     p.actor = actor;
     p.normalizer = norm;
     return p;
@@ -106,7 +107,7 @@ private:
     m = d.cast<float>();
   }
 
-  sim::EnvId id_;
+  std::optional<sim::EnvId> id_;
   std::unique_ptr<Env> env_;
   uint64_t seed_;
   int episode_ = 0;

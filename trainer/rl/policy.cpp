@@ -38,10 +38,22 @@ void Policy::act(const float* obs, float* u) const {
 void Policy::plantAction(const float* obs, double* action) const {
   float u[8] = {};
   act(obs, u);
-  if (!prior.empty())
+  if (!prior.empty()) {
     prior.plantAction(obs, u, action);
-  else
-    toPlantAction(env, u, action);
+  } else if (head == Head::Categorical) { // the index of a two-way choice, as the plant's sign
+    action[0] = u[0] > 0.5f ? 1 : -1;
+  } else {
+    for (size_t i = 0; i < actionHalfRange.size(); ++i)
+      action[i] = std::clamp(static_cast<double>(u[i]), -1.0, 1.0) * actionHalfRange[i];
+  }
+}
+
+sim::EnvId Policy::registeredPlant() const {
+  if (!env)
+    userError(nullptr, {}, "E-usage",
+              "this policy was trained on a plant outside the registry (rl::envSource of a "
+              "prototype): it has no --env name to run or save by");
+  return *env;
 }
 
 } // namespace shiftlaw::rl

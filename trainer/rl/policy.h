@@ -15,6 +15,7 @@
 #include "trainer/rl/normalizer.h"
 #include "trainer/rl/prior.h"
 
+#include <optional>
 #include <string>
 
 namespace shiftlaw::rl {
@@ -27,10 +28,16 @@ enum class Head {
 
 struct Policy {
   std::string algo;
-  sim::EnvId env = sim::kDefaultEnv;
+  /// The registry plant it was trained on (saved by name; eval and rollout run it); none for a
+  /// policy trained on a plant type of its own (rl::envSource(prototype)), which is used through
+  /// plantAction and is not saved.
+  std::optional<sim::EnvId> env;
   Head head = Head::Squashed;
   int obsSize = 0, actSize = 0;    ///< actSize: action dimensions, or discrete actions
   std::vector<double> actionScale; ///< Gaussian: plant units per policy unit
+  /// Continuous: the plant's action for a policy action of 1, per dimension (the plant's
+  /// actionHalfRange, recorded when trained or loaded, so acting needs no plant).
+  std::vector<double> actionHalfRange;
   Mlp actor;
   Normalizer normalizer;
   Prior prior; ///< residual learning: the action is a correction to this law's (prior.h)
@@ -40,6 +47,8 @@ struct Policy {
   void act(const float* obs, float* u) const;
   /// The plant's action for a raw observation (sim's controller interface: eval, rollout).
   void plantAction(const float* obs, double* action) const;
+  /// The registry plant it was trained on; a UserError for a policy of a plant type of its own.
+  sim::EnvId registeredPlant() const;
   /// The observation as the network sees it.
   void normalizedObservation(const float* obs, float* out) const;
 

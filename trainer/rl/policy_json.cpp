@@ -188,7 +188,7 @@ Policy parsePolicy(const SourceFile& file) {
     in.fail(fmt::format("unknown head '{}' (gaussian, squashed or categorical)", head));
 
   // The env fixes the sizes; the trainer's heads: categorical exactly for discrete actions.
-  std::unique_ptr<Env> plant = makeEnv(p.env);
+  std::unique_ptr<Env> plant = makeEnv(*p.env);
   const bool categorical = p.head == Head::Categorical;
   if (categorical != plant->discrete())
     in.fail(fmt::format("head '{}' on {}, whose actions are {}", head, env,
@@ -206,6 +206,9 @@ Policy parsePolicy(const SourceFile& file) {
     for (size_t i = 0; i < p.actionScale.size(); ++i)
       if (!(p.actionScale[i] > 0))
         in.fail(fmt::format("action_scale[{}] is {}, expected > 0", i, p.actionScale[i]));
+  if (!categorical)
+    for (int i = 0; i < p.actSize; ++i)
+      p.actionHalfRange.push_back(plant->actionHalfRange(i));
 
   const Json& a = in.field(j, "actor", "");
   MlpShape shape;
@@ -277,11 +280,11 @@ Policy parsePolicy(const SourceFile& file) {
   if (version >= 2) {
     const Json& prior = in.field(j, "prior", "");
     std::string law = in.text(in.field(prior, "law", "prior"), "prior.law");
-    p.prior = Prior(file.path(), law, readPriorLaw(in, prior, p.obsSize, p.actSize), p.env);
+    p.prior = Prior(file.path(), law, readPriorLaw(in, prior, p.obsSize, p.actSize), *p.env);
     std::vector<double> scale =
         in.numbers(in.field(prior, "residual_scale", "prior"), "prior.residual_scale", p.actSize);
     for (size_t i = 0; i < scale.size(); ++i) {
-      double half = actionHalfRange(p.env, static_cast<int>(i));
+      double half = actionHalfRange(*p.env, static_cast<int>(i));
       if (!(scale[i] > 0 && scale[i] <= half))
         in.fail(fmt::format("prior.residual_scale[{}] is {}, expected in (0, {}] ({}'s half range)",
                             i, scale[i], half, env));
@@ -298,7 +301,7 @@ void Policy::save(const std::string& dir) const {
   j["format"] = "shiftlaw-policy";
   j["version"] = prior.empty() ? 1 : 2;
   j["algo"] = algo;
-  j["env"] = sim::envName(env);
+  j["env"] = sim::envName(registeredPlant());
   j["head"] = headName(head);
   j["obs_size"] = obsSize;
   j["act_size"] = actSize;

@@ -22,18 +22,17 @@
 
 namespace shiftlaw::rl {
 
-TrainResult trainPpo(sim::EnvId id, const EnvOptions& envOptions, const RunConfig& run,
-                     const ProgressFn& progress) {
+TrainResult trainPpo(const EnvSource& source, const RunConfig& run, const ProgressFn& progress) {
   const PpoConfig& c = run.ppo;
   std::vector<std::unique_ptr<Env>> envs;
   for (int e = 0; e < c.nEnvs; ++e)
-    envs.push_back(makeEnv(id, envOptions));
+    envs.push_back(source.make());
   const int nObs = envs[0]->obsSize(), nAct = envs[0]->actSize();
   const bool discrete = envs[0]->discrete();
   const int actRows = discrete ? 1 : nAct;
   ActionHead head{discrete, nAct, {}};
   for (int i = 0; i < (discrete ? 0 : nAct); ++i)
-    head.scale.push_back(actionHalfRange(id, i));
+    head.scale.push_back(envs[0]->actionHalfRange(i));
 
   Rng rng(run.seed);
   Mlp actor({nObs, c.net, nAct, c.activation}), critic({nObs, c.net, 1, c.activation});
@@ -216,11 +215,12 @@ TrainResult trainPpo(sim::EnvId id, const EnvOptions& envOptions, const RunConfi
   result.steps = step;
   result.seconds = stats.seconds();
   result.policy.algo = "ppo";
-  result.policy.env = id;
+  result.policy.env = source.id;
   result.policy.head = discrete ? rl::Head::Categorical : rl::Head::Gaussian;
   result.policy.obsSize = nObs;
   result.policy.actSize = nAct;
   result.policy.actionScale = head.scale;
+  result.policy.actionHalfRange = head.scale;
   result.policy.actor = actor;
   result.policy.normalizer = norm;
   return result;

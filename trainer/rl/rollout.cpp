@@ -41,13 +41,13 @@ struct Recorder {
 } // namespace
 
 RolloutData recordRollout(const Policy& policy, const RolloutOptions& o) {
-  sim::RolloutCsv layout(policy.env);
+  sim::RolloutCsv layout(policy.registeredPlant());
   RolloutData data;
   data.csv = layout.header();
-  Recorder rec{policy, layout, data.csv, static_cast<int>(sim::actionNames(policy.env).size()),
-               o.driver};
+  Recorder rec{policy, layout, data.csv,
+               static_cast<int>(sim::actionNames(policy.registeredPlant()).size()), o.driver};
   double total = 0;
-  sim::withPlant(policy.env, o.plant, [&](auto plant) {
+  sim::withPlant(policy.registeredPlant(), o.plant, [&](auto plant) {
     for (long e = 0; e < o.episodes; ++e)
       total += sim::runEpisode(plant, rec, o.firstSeed + static_cast<uint64_t>(e)).ret;
     return 0;

@@ -18,10 +18,9 @@
 
 namespace shiftlaw::rl {
 
-TrainResult trainSac(sim::EnvId id, const EnvOptions& envOptions, const RunConfig& run,
-                     const ProgressFn& progress) {
+TrainResult trainSac(const EnvSource& env, const RunConfig& run, const ProgressFn& progress) {
   const SacConfig& c = run.sac;
-  OffPolicyCollector collector(id, envOptions, run, c.gamma, c.bufferSize);
+  OffPolicyCollector collector(env, run, c.gamma, c.bufferSize);
   collector.stats.setWarmup(c.learningStarts);
   const int nObs = collector.nObs, nAct = collector.nAct;
   Rng rng(run.seed);

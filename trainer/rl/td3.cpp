@@ -13,10 +13,9 @@
 
 namespace shiftlaw::rl {
 
-TrainResult trainTd3(sim::EnvId id, const EnvOptions& envOptions, const RunConfig& run,
-                     const ProgressFn& progress) {
+TrainResult trainTd3(const EnvSource& env, const RunConfig& run, const ProgressFn& progress) {
   const Td3Config& c = run.td3;
-  OffPolicyCollector collector(id, envOptions, run, c.gamma, c.bufferSize);
+  OffPolicyCollector collector(env, run, c.gamma, c.bufferSize);
   collector.stats.setWarmup(c.learningStarts);
   const int nObs = collector.nObs, nAct = collector.nAct;
   Rng rng(run.seed);

@@ -11,18 +11,17 @@ long plannedSteps(const RunConfig& run) {
   return (run.steps + rollout - 1) / rollout * rollout;
 }
 
+TrainResult train(const EnvSource& env, const RunConfig& run, const ProgressFn& progress) {
+  if (run.algo == "ppo") return trainPpo(env, run, progress);
+  if (run.algo == "sac") return trainSac(env, run, progress);
+  if (run.algo == "td3") return trainTd3(env, run, progress);
+  userError(nullptr, {}, "E-usage",
+            fmt::format("unknown algorithm '{}' (ppo, sac or td3)", run.algo));
+}
+
 TrainResult train(sim::EnvId env, const EnvOptions& envOptions, const RunConfig& run,
                   const ProgressFn& progress) {
-  TrainResult r;
-  if (run.algo == "ppo")
-    r = trainPpo(env, envOptions, run, progress);
-  else if (run.algo == "sac")
-    r = trainSac(env, envOptions, run, progress);
-  else if (run.algo == "td3")
-    r = trainTd3(env, envOptions, run, progress);
-  else
-    userError(nullptr, {}, "E-usage",
-              fmt::format("unknown algorithm '{}' (ppo, sac or td3)", run.algo));
+  TrainResult r = train(envSource(env, envOptions), run, progress);
   r.policy.prior = envOptions.prior; // the policy acts as it learnt: on top of the prior
   return r;
 }

@@ -50,8 +50,8 @@ DaggerResult distillWithDagger(const DistillOptions& base, const DaggerOptions& 
   rl::Policy teacher = rl::Policy::load(o.teacher);
   if (teacher.env != *base.env)
     userError(nullptr, {}, "E-usage",
-              fmt::format("--teacher was trained on {}, not {}", sim::envName(teacher.env),
-                          sim::envName(*base.env)));
+              fmt::format("--teacher was trained on {}, not {}",
+                          sim::envName(teacher.registeredPlant()), sim::envName(*base.env)));
   Dataset data = base.dataset ? *base.dataset : readCsv(base.data);
   if (data.column("episode") < 0)
     userError(nullptr, {}, "E-usage", "--dagger adds episodes: the data needs an 'episode' column");

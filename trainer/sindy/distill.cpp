@@ -402,8 +402,8 @@ std::string lawComment(const DistillOptions& o, const FitOptions& fo, const Dist
   return fmt::format(
       "# Distilled by shiftlaw distill from {}: library {}, {} (threshold {}, alpha {}), quant "
       "{}{}{}; {} terms, fit MSE {:.6g}, {}.\n",
-      o.data, o.library, fo.optimizer, fo.threshold, fo.alphaValue(), o.quant.spelling(),
-      o.qat ? " (QAT)" : "",
+      o.data.empty() ? std::string("data in memory") : o.data, o.library, fo.optimizer,
+      fo.threshold, fo.alphaValue(), o.quant.spelling(), o.qat ? " (QAT)" : "",
       std::string(o.saturationAware ? ", saturation-aware" : "") +
           (r.refined ? fmt::format(", refined in closed loop on seeds {}..{} ({:.1f} -> {:.1f})",
                                    o.refineSeeds.front(), o.refineSeeds.back(), r.refined->before,
