@@ -414,6 +414,7 @@ Facts runThesis(const StageContext& c) {
     so.base.inputs = inputs, so.base.targets = targets;
     so.base.quant = q, so.base.qat = v.qat;
     so.base.env = r.env, so.base.plant = r.plant, so.base.threads = c.threads;
+    so.target = r.target;
     so.points = gridOf(r, v);
     so.evalSeeds = r.rankSeeds.seeds();
     so.threads = c.threads;
@@ -442,7 +443,9 @@ Facts runThesis(const StageContext& c) {
     writeFileAtomic(lawFile, w.law);
     row["law"] = "thesis/laws/" + v.name() + ".law";
     corrected5.push_back(row);
-    CompiledDesign d = compileLawText(lawFile, w.law, CompileOptions{});
+    CompileOptions co;
+    co.target = r.target; // the fixed point the run's hardware computes
+    CompiledDesign d = compileLawText(lawFile, w.law, co);
     Rollouts run =
         rollouts(r, reportSeeds, [&] { return std::make_unique<sim::FixedLaw>(d.tape); });
     Facts row6 = rowOf(v.name(), run, &teacherRuns);
@@ -497,6 +500,7 @@ Json thesisOptions(const Recipe& r) {
     j["bounds"] = r.thesisBounds;
     j["rank_seeds"] = r.rankSeeds.text();
     j["report_seeds"] = r.reportSeeds.text();
+    j["target"] = r.target;
     j["rollout"] = {r.rolloutEpisodes, r.rolloutFirstSeed};
     j["shape_reward"] = r.shapeReward;
   }

@@ -50,6 +50,13 @@ CandidatesResult::Candidate candidateRecord(const sindy::Candidate& k) {
           k.law};
 }
 
+/// The run's target: every fixed-point number of a run is the one its hardware computes.
+CompileOptions targetOptions(const Recipe& r) {
+  CompileOptions co;
+  co.target = r.target;
+  return co;
+}
+
 /// A law text in bit-exact fixed point on `r.plant` over `seeds`; NaN mean and success when it
 /// does not compile (a port too narrow for its range).
 sim::Summary fixedResult(const Recipe& r, const std::string& law, const CompileOptions& co,
@@ -79,7 +86,7 @@ Facts runDistill(const StageContext& c) {
   so.evalSeeds = r.rankSeeds.seeds();
   so.maxTerms = r.maxTerms;
   so.maxDsps = r.maxDsps;
-  if (r.maxDsps > 0) so.target = r.target; // else the generic target, as before
+  so.target = r.target; // ranked in the fixed point the hardware will run
   so.refineTop = r.refineTop;
   so.threads = c.threads;
   so.onProgress = c.progress;
@@ -136,7 +143,7 @@ Facts runSweep(const StageContext& c) {
       try {
         sindy::DistillResult fit = sindy::distill(q);
         point.terms = fit.nonzeros;
-        sim::Summary loop = fixedResult(r, fit.lawText, CompileOptions{}, seeds, c.threads);
+        sim::Summary loop = fixedResult(r, fit.lawText, targetOptions(r), seeds, c.threads);
         point.ret = number(loop.mean);
         point.success = number(loop.successRate);
       } catch (const UserError& e) {
@@ -148,7 +155,7 @@ Facts runSweep(const StageContext& c) {
   }
   std::string law = readFile(c.input("distill", "student.law"));
   for (int f : r.sweepFracBits) {
-    CompileOptions co;
+    CompileOptions co = targetOptions(r);
     co.fracBits = f;
     sim::Summary loop = fixedResult(r, law, co, seeds, c.threads);
     sweep.portBits.push_back({f, number(loop.mean), number(loop.successRate)});
@@ -200,7 +207,8 @@ Json distillOptions(const Recipe& r) {
   j["grid"] = r.grid;
   j["quant"] = r.quant;
   j["max_terms"] = r.maxTerms;
-  if (r.maxDsps > 0) j["max_dsps"] = r.maxDsps, j["target"] = r.target;
+  j["target"] = r.target;
+  if (r.maxDsps > 0) j["max_dsps"] = r.maxDsps;
   j["saturation_aware"] = r.saturationAware;
   j["rank_seeds"] = r.rankSeeds.text();
   j["refine_seeds"] = r.refineSeeds.text();
@@ -216,6 +224,7 @@ std::string distillSummary(const Facts& f) {
 
 Json sweepOptions(const Recipe& r) {
   Json j = plantOptions(r, {.learning = true, .margins = true});
+  j["target"] = r.target;
   j["ranges"] = r.sweepRanges;
   j["frac_bits"] = r.sweepFracBits;
   j["quant"] = r.quant;

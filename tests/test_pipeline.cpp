@@ -171,12 +171,16 @@ TEST(StageCache, AnInterruptedStageLeavesNothingThatLooksDone) {
   EXPECT_FALSE(fs::exists(dir / ".work"));
 }
 
-TEST(Recipe, ATargetChangesOnlyTheKeysOfCompileAndTheReport) {
-  Recipe a = recipeFor(sim::EnvId::Pendulum, "fast"), b = a;
+// Every stage that computes a fixed-point number computes the target's: the student's search, the
+// sweep, the thesis's corrected picks and the compile key on it; nothing upstream of them does.
+TEST(Recipe, ATargetChangesTheKeysOfEveryStageThatComputesItsFixedPoint) {
+  Recipe a = recipeFor(sim::EnvId::Pendulum, "thesis"), b = a;
   b.target = "ice40hx8k";
   for (const std::string& stage : stageNames()) {
     bool differs = stageOptions(a, stage) != stageOptions(b, stage);
-    EXPECT_EQ(differs, stage == "compile" || stage == "report") << stage;
+    EXPECT_EQ(differs, stage == "distill" || stage == "sweep" || stage == "thesis" ||
+                           stage == "compile" || stage == "report")
+        << stage;
   }
   // What follows compile is redone through its inputs: each names its upstream stages.
   for (const char* stage : {"verify", "synth", "cosim"})

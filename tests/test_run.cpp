@@ -1,6 +1,6 @@
 // `shiftlaw run` end to end, through the binary as a user runs it (tests/CMakeLists.txt says how
 // the four entries share one finished run): the pendulum defaults meet the acceptance,
-// a second run changes nothing, a target change redoes compile onward only, damage and bad
+// a second run changes nothing, a target change redoes the student onward only, damage and bad
 // input are clear errors with exit status 2, and a run killed in any stage resumes to the same
 // summary.
 #include "pipeline/recipe.h"
@@ -122,17 +122,18 @@ TEST(RunCached, ASecondRunChangesNothing) {
   RecordProperty("second_run_seconds", std::to_string(seconds));
 }
 
-TEST(RunCached, ChangingTheTargetRedoesCompileOnward) {
+// The student is ranked in the fixed point of the run's target (the numbers its hardware
+// computes), so a target change redoes the student's search and everything after it, and keeps
+// the teacher.
+TEST(RunCached, ChangingTheTargetRedoesTheStudentOnward) {
   fs::path dir = copyOfTheRun("run-target");
   RunResult r = run(binary() + " run --out " + dir.string() + " --target xc7");
   ASSERT_EQ(r.status, 0) << r.out;
   auto [ran, cached] = ranAndCached(r.out);
-  EXPECT_EQ(
-      ran, (std::vector<std::string>{"compile", "verify", "synth", "cosim", "scenarios", "report"}))
+  EXPECT_EQ(ran, (std::vector<std::string>{"distill", "compile", "verify", "synth", "cosim", "eval",
+                                           "scenarios", "sweep", "report"}))
       << r.out;
-  EXPECT_EQ(cached,
-            (std::vector<std::string>{"train", "rollout", "distill", "eval", "sweep", "thesis"}))
-      << r.out;
+  EXPECT_EQ(cached, (std::vector<std::string>{"train", "rollout", "thesis"})) << r.out;
   json s = json::parse(readFile(dir / "summary.json"));
   EXPECT_EQ(s["target"], "xc7");
   // The same law on another target: the same closed loop, to the bit.
