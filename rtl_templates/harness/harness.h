@@ -21,10 +21,7 @@
 
 namespace harness {
 
-#define SL_COUNT(port, width) +1
-constexpr int kInputs = 0 SL_INPUTS(SL_COUNT);
-constexpr int kOutputs = 0 SL_OUTPUTS(SL_COUNT);
-#undef SL_COUNT
+using ports::kInputs, ports::kOutputs; // the counts of SL_INPUTS and SL_OUTPUTS
 
 /// The low `width` bits of a port value; width 64 keeps all of them (a shift by 64 is
 /// undefined).

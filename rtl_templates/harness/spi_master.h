@@ -21,10 +21,7 @@
 
 namespace harness {
 
-#define SL_COUNT(port, width) +1
-constexpr int kInputs = 0 SL_INPUTS(SL_COUNT);
-constexpr int kOutputs = 0 SL_OUTPUTS(SL_COUNT);
-#undef SL_COUNT
+using ports::kInputs, ports::kOutputs; // the counts of SL_INPUTS and SL_OUTPUTS
 #define SL_BYTES(port, width) +((width) + 7) / 8
 constexpr int kInBytes = 0 SL_INPUTS(SL_BYTES);
 constexpr int kOutBytes = 0 SL_OUTPUTS(SL_BYTES);
