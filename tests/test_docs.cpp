@@ -61,7 +61,7 @@ std::string shortened(std::string command) {
 /// Commands another test runs exactly as written (on a copy of the same finished run), with
 /// that test: the suite runs each once.
 const std::vector<std::pair<std::string, std::string>> kRunElsewhere{
-    {"run --out out/pendulum --target xc7", "RunCached, ChangingTheTargetRedoesCompileOnward"}};
+    {"run --out out/pendulum --target xc7", "RunCached, ChangingTheTargetRedoesTheStudentOnward"}};
 
 /// False for the commands the file comment leaves out: the thesis preset takes half an hour,
 /// the DelFly's run 6 minutes.
