@@ -169,9 +169,20 @@ target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim Eig
 # sees the trainer's types must agree (else: heap corruption). No FP contraction, so code
 # that mirrors numpy (plants, metrics) keeps its exact rounding even where FMA exists.
 option(SHIFTLAW_NATIVE_ARCH "Compile the trainer for this machine's CPU (-march=native)" ON)
+set(SHIFTLAW_EIGEN_OPTIONS "")
 if(SHIFTLAW_NATIVE_ARCH)
-  target_compile_options(shiftlaw_trainer PUBLIC -march=native -ffp-contract=off)
+  set(SHIFTLAW_EIGEN_OPTIONS -march=native -ffp-contract=off)
 endif()
+target_compile_options(shiftlaw_trainer PUBLIC ${SHIFTLAW_EIGEN_OPTIONS})
+
+# sim/analysis: a law's closed loop linearised about the plant's operating point (eigenvalues,
+# margins, the rounding bound's effect). On Eigen like the trainer, so compiled as the trainer
+# is: every translation unit that instantiates Eigen's templates must see one vector width.
+add_library(shiftlaw_analysis sim/analysis/closed_loop.cpp sim/analysis/loop_analysis.cpp)
+target_include_directories(shiftlaw_analysis PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shiftlaw_analysis PUBLIC shiftlaw_sim shiftlaw_runtime shiftlaw_support
+  Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_options(shiftlaw_analysis PUBLIC ${SHIFTLAW_EIGEN_OPTIONS})
 
 # pipeline: `shiftlaw run`, every stage a library call of the layers below, cached by manifest,
 # and the report (one Document rendered as Markdown and as self-contained HTML).
@@ -182,11 +193,11 @@ target_link_libraries(shiftlaw_pipeline PUBLIC shiftlaw_compiler shiftlaw_sim sh
   shiftlaw_verify shiftlaw_synth shiftlaw_trainer)
 
 # cli: the subcommands as a library (tests and the option-parsing fuzzer build the same app).
-add_library(shiftlaw_cli tools/app.cpp tools/options.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp
+add_library(shiftlaw_cli tools/app.cpp tools/options.cpp tools/cmd_analyze.cpp tools/cmd_compile.cpp tools/cmd_verify.cpp
   tools/cmd_eval.cpp tools/cmd_cosim.cpp tools/cmd_synth.cpp tools/cmd_train.cpp tools/cmd_rollout.cpp
   tools/cmd_distill.cpp tools/cmd_run.cpp tools/plant_options.cpp)
 target_include_directories(shiftlaw_cli PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_cli PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_rtl shiftlaw_verify
+target_link_libraries(shiftlaw_cli PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_analysis shiftlaw_rtl shiftlaw_verify
   shiftlaw_synth shiftlaw_trainer shiftlaw_pipeline CLI11::CLI11)
 
 add_executable(shiftlaw tools/shiftlaw.cpp)

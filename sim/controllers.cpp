@@ -58,7 +58,7 @@ FloatLaw FloatLaw::fromLawImpl(const runtime::ExpandedLaw& law, bool implemented
   return out;
 }
 
-void FloatLaw::evaluateWithFunctions(const float* obs, double* action) const {
+template <typename Obs> void FloatLaw::evaluateWithFunctions(const Obs* obs, double* action) const {
   std::vector<double> vars;
   for (size_t i = 0; i < ranges_.size(); ++i)
     vars.push_back(std::clamp(static_cast<double>(obs[i]), ranges_[i].first, ranges_[i].second));
@@ -100,7 +100,7 @@ void FloatLaw::act(const float* obs, double* action) {
   }
 }
 
-void FloatLaw::evaluate(const float* obs, double* action) const {
+template <typename Obs> void FloatLaw::evaluateAs(const Obs* obs, double* action) const {
   if (!functions_.empty()) return evaluateWithFunctions(obs, action);
   for (size_t k = 0; k < outputs_.size(); ++k) {
     double sum = 0;
@@ -117,6 +117,14 @@ void FloatLaw::evaluate(const float* obs, double* action) const {
     }
     action[k] = std::clamp(sum, outputs_[k].lo, outputs_[k].hi);
   }
+}
+
+void FloatLaw::evaluate(const float* obs, double* action) const {
+  evaluateAs(obs, action);
+}
+
+void FloatLaw::evaluate(const double* obs, double* action) const {
+  evaluateAs(obs, action);
 }
 
 int inputsOutside(const std::vector<runtime::PortFormat>& ports, const float* obs) {

@@ -38,6 +38,9 @@ public:
   void act(const float* obs, double* action);
   /// act() without the scratch table, for a law shared between threads (the same bits).
   void evaluate(const float* obs, double* action) const;
+  /// The law at an observation in double (no float32 rounding of it): what a linearisation
+  /// differentiates (sim/analysis).
+  void evaluate(const double* obs, double* action) const;
   size_t numInputs() const { return ranges_.size(); }
   const std::vector<FloatPolynomial>& outputs() const { return outputs_; }
   const std::vector<std::pair<double, double>>& inputRanges() const { return ranges_; }
@@ -54,7 +57,8 @@ public:
 private:
   /// A law with functions: the variables (clamped inputs, then function values), then each
   /// output over them, the same arithmetic in act() and evaluate().
-  void evaluateWithFunctions(const float* obs, double* action) const;
+  template <typename Obs> void evaluateWithFunctions(const Obs* obs, double* action) const;
+  template <typename Obs> void evaluateAs(const Obs* obs, double* action) const;
 
   std::vector<FloatFunction> functions_;
   std::vector<FloatPolynomial> outputs_;

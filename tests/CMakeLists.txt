@@ -132,6 +132,8 @@ shiftlaw_test(test_progress unit)
 target_link_libraries(test_progress PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_names unit)
 shiftlaw_test(test_build_cache unit)
+shiftlaw_test(test_loop_analysis unit)
+target_link_libraries(test_loop_analysis PRIVATE shiftlaw_analysis)
 # A plant of the test's own through train, eval, distill and cosim (verilator: tools).
 shiftlaw_test(test_toy_plant tools)
 target_link_libraries(test_toy_plant PRIVATE shiftlaw_trainer)

@@ -3,6 +3,7 @@
 #include "support/run.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -129,3 +130,78 @@ TEST(Cli, VerifySearchesForTheWorstInput) {
 }
 
 } // namespace
+
+namespace {
+
+/// The JSON `analyze` wrote.
+nlohmann::json analyzeJson(const std::string& args, const fs::path& json, RunResult* out) {
+  *out = run(binary() + " analyze " + args + " --json " + json.string());
+  if (out->status != 0) return {};
+  return nlohmann::json::parse(readFile(json));
+}
+
+} // namespace
+
+// The flight PD at hover: stable, with a gain margin on both sides of 1, a delay margin in
+// steps and ms, the horizontal position set apart, and a rounding bound per analysed state.
+TEST(Cli, AnalyzeTheFlightPdAtHover) {
+  fs::path dir = scratchDir("analyze-pd");
+  RunResult r;
+  nlohmann::json j =
+      analyzeJson("--env delfly --law " + examplePath("delfly_pd.law"), dir / "a.json", &r);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("spectral radius"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("delay margin"), std::string::npos) << r.out;
+  EXPECT_EQ(j["operating_point"]["name"], "hover");
+  EXPECT_EQ(j["neutral_states"], nlohmann::json::array({"x"}));
+  for (const char* law : {"written", "implemented"}) {
+    const nlohmann::json& f = j[law];
+    EXPECT_TRUE(f["stable"].get<bool>()) << law;
+    EXPECT_LT(f["spectral_radius"].get<double>(), 1) << law;
+    EXPECT_EQ(f["eigenvalues"].size(), 8u) << law;
+    EXPECT_GT(f["gain_margin_up"].get<double>(), 1) << law;
+    int steps = f["delay_margin_steps"].get<int>();
+    EXPECT_GE(steps, 1) << law;
+    EXPECT_DOUBLE_EQ(f["delay_margin_ms"].get<double>(), 5.0 * steps) << law; // 200 Hz
+  }
+  EXPECT_EQ(j["implemented"]["rounding_bound"].size(), 8u);
+  // The same loop at 500 Hz: the margin in ms is the physical one, so it stays about the same
+  // while the step count grows.
+  nlohmann::json fast = analyzeJson(
+      "--env delfly --control-hz 500 --law " + examplePath("delfly_pd.law"), dir / "b.json", &r);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_GT(fast["written"]["delay_margin_steps"].get<int>(),
+            j["written"]["delay_margin_steps"].get<int>());
+}
+
+// The default pendulum student of docs/distill.md at upright: its rate terms cancel
+// (192 thdot - 192 cos_th thdot), so the loop has no damping: a determinant of exactly 1 and a
+// complex pair on the unit circle (docs/analysis.md).
+TEST(Cli, AnalyzeShowsTheMarginalPendulumStudent) {
+  fs::path dir = scratchDir("analyze-student");
+  RunResult r;
+  nlohmann::json j = analyzeJson("--env pendulum --law " + examplePath("pendulum_student.law"),
+                                 dir / "a.json", &r);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NEAR(j["written"]["spectral_radius"].get<double>(), 1, 1e-6);
+  EXPECT_NEAR(j["written"]["gain"]["torque"]["thdot"].get<double>(), 0, 1e-6);
+  EXPECT_NEAR(j["written"]["gain"]["torque"]["th"].get<double>(), 120 - 160, 1e-6);
+  EXPECT_EQ(j["written"]["gain_margin_up"], nullptr); // not stable: no margins
+}
+
+TEST(Cli, AnalyzeRefusesWhatItCannotDo) {
+  RunResult none = run(binary() + " analyze --env pendulum");
+  EXPECT_EQ(none.status, 2) << none.out;
+  EXPECT_NE(none.out.find("--law"), std::string::npos) << none.out;
+  fs::path dir = scratchDir("analyze-car");
+  fs::path law = dir / "car.law";
+  std::ofstream(law) << "input p in [-1.2, 0.6]\ninput v in [-0.07, 0.07]\noutput f in [-1, 1]\n"
+                        "f = 10*v\n";
+  RunResult car;
+  nlohmann::json j = analyzeJson("--env mountaincar --law " + law.string(), dir / "a.json", &car);
+  ASSERT_EQ(car.status, 0) << car.out;
+  EXPECT_EQ(j["analysis"], nullptr);
+  EXPECT_NE(car.out.find("no operating point"), std::string::npos) << car.out;
+  RunResult wrong = run(binary() + " analyze --env pendulum --law " + law.string());
+  EXPECT_EQ(wrong.status, 2) << wrong.out; // two inputs for a plant that observes three
+}

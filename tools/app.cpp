@@ -1,7 +1,7 @@
 #include "tools/app.h"
 
-#include "support/diagnostics.h"
 #include "support/cancellation.h"
+#include "support/diagnostics.h"
 
 #include <iostream>
 
@@ -22,6 +22,10 @@ CliApp buildCli() {
   add("verify", "check a compiled design bit for bit against its models and error bound",
       registerVerify);
   add("eval", "closed-loop episodes of a law (float, fixed or rtl) on a plant", registerEval);
+  add("analyze",
+      "a law's closed loop about the plant's operating point: eigenvalues, gain and delay "
+      "margins, what rounding can do",
+      registerAnalyze);
   add("cosim", "the compiled Verilog in closed loop with a plant, checked bit for bit",
       registerCosim);
   add("synth", "yosys synthesis and (iCE40) nextpnr place and route: synth.json", registerSynth);

@@ -13,6 +13,7 @@ using Command = std::function<int()>;
 Command registerCompile(CLI::App& app);
 Command registerVerify(CLI::App& app);
 Command registerEval(CLI::App& app);
+Command registerAnalyze(CLI::App& app);
 Command registerCosim(CLI::App& app);
 Command registerSynth(CLI::App& app);
 Command registerTrain(CLI::App& app);

@@ -63,6 +63,7 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
     if (!needDirectory) {
       d.tape = std::move(c.tape);
       d.law = std::move(c.law);
+      d.errorBound = c.report.at("error_bound_per_output").get<std::vector<double>>();
       return d;
     }
     // A directory per law content (and how it was read), so the verilated model is cached
@@ -77,6 +78,7 @@ LoadedDesign loadDesign(const std::string& law, const std::string& rtlDir,
   d.dir = dir.string();
   d.tape = std::move(files.tape);
   d.law = std::move(files.law);
+  d.errorBound = files.report.value("error_bound_per_output", std::vector<double>{});
   return d;
 }
 

@@ -50,9 +50,10 @@ template <typename Plant> void checkShape(sim::EnvId env, const runtime::Tape& t
 }
 
 struct LoadedDesign {
-  std::string dir;          ///< a design directory (for rtl), possibly a temporary one
-  runtime::Tape tape;       ///< the bit-exact model
-  runtime::ExpandedLaw law; ///< law_impl.json: L and L_impl, exact
+  std::string dir;                ///< a design directory (for rtl), possibly a temporary one
+  runtime::Tape tape;             ///< the bit-exact model
+  runtime::ExpandedLaw law;       ///< law_impl.json: L and L_impl, exact
+  std::vector<double> errorBound; ///< the proven bound per output (report.json)
 };
 
 /// From a design directory (--rtl DIR) or by compiling a law (into a cache directory under the

@@ -131,8 +131,36 @@ void DelFly::integrate() {
     s[i] += kDt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
-StepResult DelFly::step(const double* action) {
+void DelFly::advance(const double* action) {
   const DelFlyParams& p = params;
+  gammaCmd = std::clamp(action[0], -p.maxDihedral, p.maxDihedral);
+  double df = task == Task::A ? 0.0 : action[1];
+  fCmd = std::clamp(p.hoverFrequency() + df, 0.0, p.maxFrequency);
+  for (int k = 0; k < substeps; ++k)
+    integrate();
+}
+
+void DelFly::observeExact(double* obs) const {
+  obs[0] = s[Theta] - thetaRef;
+  obs[1] = s[Q];
+  obs[2] = s[U];
+  obs[3] = s[W];
+  obs[4] = s[Z] - zRef;
+}
+
+std::optional<OperatingPoint> DelFly::operatingPoint() const {
+  std::vector<double> hover(kStates, 0.0);
+  hover[Theta] = thetaRef;
+  hover[Z] = zRef;
+  hover[Freq] = params.hoverFrequency();
+  return OperatingPoint{"hover", hover, {0, 0}};
+}
+
+std::vector<int> DelFly::neutralStates() const {
+  return {X};
+}
+
+StepResult DelFly::step(const double* action) {
   double applied[kAct] = {action[0], action[1]};
   if (int k = scenario.delay; k > 0) {
     auto& slot = pending_[static_cast<size_t>(pendingHead_)];
@@ -140,11 +168,8 @@ StepResult DelFly::step(const double* action) {
     std::swap(applied[1], slot[1]);
     pendingHead_ = (pendingHead_ + 1) % k;
   }
-  gammaCmd = std::clamp(applied[0], -p.maxDihedral, p.maxDihedral);
+  advance(applied);
   double df = task == Task::A ? 0.0 : applied[1];
-  fCmd = std::clamp(p.hoverFrequency() + df, 0.0, p.maxFrequency);
-  for (int k = 0; k < substeps; ++k)
-    integrate();
   ++steps;
   double eTheta = s[Theta] - thetaRef, eZ = s[Z] - zRef;
   double dt = controlDt();

@@ -39,7 +39,10 @@
 #include "sim/plants/plant.h"
 #include "sim/rng.h"
 
+#include <algorithm>
 #include <array>
+#include <optional>
+#include <vector>
 
 namespace shiftlaw::sim {
 
@@ -113,6 +116,32 @@ struct DelFly {
   double shapedReward(const StepResult& r) const;
   /// This step's observation noise (zero when the scenario has none).
   const std::array<double, kObs>& observationNoise() const { return noise_; }
+
+  // The closed-loop analysis (sim/analysis): the state s, step()'s dynamics without the
+  // scenario's delay and noise, and hover.
+  static constexpr std::array<Signal, kStates> kStateSignals = {{{"u", "m/s"},
+                                                                 {"w", "m/s"},
+                                                                 {"theta", "rad"},
+                                                                 {"q", "rad/s"},
+                                                                 {"x", "m"},
+                                                                 {"z", "m"},
+                                                                 {"servo", "rad"},
+                                                                 {"servo_rate", "rad/s"},
+                                                                 {"f", "Hz"}}};
+  void getState(double* x) const { std::copy(s.begin(), s.end(), x); }
+  void setState(const double* x) { std::copy(x, x + kStates, s.begin()); }
+  /// The commands clipped as step() clips them, then one control period of RK4.
+  void advance(const double* action);
+  /// The observation without noise, in double.
+  void observeExact(double* obs) const;
+  /// Hover at the references: level, still, the servo centred and f at the hover frequency
+  /// (thrust = weight), commanding no dihedral and no frequency offset.
+  std::optional<OperatingPoint> operatingPoint() const;
+  /// The horizontal position x, which nothing observes and nothing depends on (a drift, not
+  /// an instability). On task A the altitude stays a state: its thrust is held, so a law that
+  /// does not read e_z leaves it an integrator the analysis shows.
+  std::vector<int> neutralStates() const;
+  int commandDelay() const { return scenario.delay; }
 
   /// The right-hand side, exposed for the linearisation tests.
   State derivative(const State& x) const;

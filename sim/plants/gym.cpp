@@ -31,18 +31,34 @@ void Pendulum::observe(float* obs) const {
   obs[2] = static_cast<float>(thdot);
 }
 
+namespace {
+constexpr double kMaxTorque = 2.0;
+}
+
 StepResult Pendulum::step(const double* action) {
-  constexpr double g = 10.0, m = 1.0, l = 1.0, dt = kControlDt, maxSpeed = 8, maxTorque = 2.0;
   // The action arrives as a float32 array.
-  double u = std::clamp(static_cast<double>(static_cast<float>(action[0])), -maxTorque, maxTorque);
+  double u =
+      std::clamp(static_cast<double>(static_cast<float>(action[0])), -kMaxTorque, kMaxTorque);
   double an = angleNormalize(th);
   double cost = an * an + 0.1 * thdot * thdot + 0.001 * (u * u);
+  advance(&u);
+  ++steps;
+  return {-cost, false, steps >= kMaxSteps};
+}
+
+void Pendulum::advance(const double* action) {
+  constexpr double g = 10.0, m = 1.0, l = 1.0, dt = kControlDt, maxSpeed = 8;
+  double u = std::clamp(action[0], -kMaxTorque, kMaxTorque); // step() clipped it already
   double newThdot = thdot + (3 * g / (2 * l) * std::sin(th) + 3.0 / (m * l * l) * u) * dt;
   newThdot = std::clamp(newThdot, -maxSpeed, maxSpeed);
   th = th + newThdot * dt; // with the clipped velocity
   thdot = newThdot;
-  ++steps;
-  return {-cost, false, steps >= kMaxSteps};
+}
+
+void Pendulum::observeExact(double* obs) const {
+  obs[0] = std::cos(th);
+  obs[1] = std::sin(th);
+  obs[2] = thdot;
 }
 
 // ---- MountainCarContinuous-v0 ----

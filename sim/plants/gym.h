@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <optional>
 
 namespace shiftlaw::sim {
 
@@ -19,6 +20,8 @@ struct Pendulum {
       {{"cos_th", "-", -1, 1}, {"sin_th", "-", -1, 1}, {"thdot", "rad/s", -8, 8}}};
   static constexpr std::array<Signal, kAct> kActions = {{{"torque", "N m", -2, 2}}};
   static constexpr double kControlDt = 0.05; ///< dt, s
+  /// th = 0 is upright (the reward's angle), counter-clockwise positive.
+  static constexpr std::array<Signal, 2> kStateSignals = {{{"th", "rad"}, {"thdot", "rad/s"}}};
   double th = 0, thdot = 0;
   int steps = 0;
 
@@ -28,6 +31,16 @@ struct Pendulum {
   void observe(float* obs) const;
   StepResult step(const double* action);
   double actionHalfRange(int) const { return kActions[0].hi; }
+
+  void getState(double* x) const { x[0] = th, x[1] = thdot; }
+  void setState(const double* x) { th = x[0], thdot = x[1]; }
+  /// The step's dynamics: the torque clipped, the semi-implicit Euler update and the speed limit.
+  void advance(const double* action);
+  void observeExact(double* obs) const;
+  /// Upright and still, with no torque.
+  std::optional<OperatingPoint> operatingPoint() const {
+    return OperatingPoint{"upright", {0, 0}, {0}};
+  }
 };
 
 /// Observation [position, velocity]; action [force] in [-1, 1].
@@ -48,6 +61,8 @@ struct MountainCar {
   void observe(float* obs) const;
   StepResult step(const double* action);
   double actionHalfRange(int) const { return kActions[0].hi; }
+  /// None: the task is to leave the valley, not to hold a state.
+  std::optional<OperatingPoint> operatingPoint() const { return std::nullopt; }
   /// The thesis's shaping (appendix B.3), on by default: the sparse reward + 5 |v| - 1, and + 10
   /// at the goal.
   double shapedReward(const StepResult& r) const {

@@ -14,12 +14,21 @@
 //   static constexpr int kChoices;       // discrete actions: StepResult stepDiscrete(int)
 //   double shapedReward(const StepResult&) const;  // the trainer's default reward shaping
 //   static constexpr bool kTerminatesAtGoal;       // termination is success (a "success" metric)
+// and, for the closed-loop analysis (sim/analysis: linearisation, eigenvalues, margins):
+//   static constexpr std::array<Signal, N> kStateSignals;  // the state the dynamics act on
+//   void getState(double* x) const; void setState(const double* x);
+//   void advance(const double* action);  // step()'s dynamics in double: no float32 rounding
+//   void observeExact(double* obs) const;  // observe() in double
+//   std::optional<OperatingPoint> operatingPoint() const;  // where the loop holds the plant
+//   std::vector<int> neutralStates() const;  // states no observation sees (drift, not instability)
+//   int commandDelay() const;                // control steps a command waits before it acts
 // Batches are arrays of plants; the runners are templates, so the hot loop is direct calls.
 // A new plant is its file here and one entry in registry.h's Plants list.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 namespace shiftlaw::sim {
 
@@ -31,6 +40,14 @@ struct Signal {
   const char* unit;
   double lo = 0, hi = 0;
   constexpr bool bounded() const { return lo < hi; }
+};
+
+/// Where a controller holds a plant: the state and the action that keep it there (an
+/// equilibrium of the plant's step), which the closed-loop analysis linearises about.
+struct OperatingPoint {
+  const char* name;           ///< "upright", "hover"
+  std::vector<double> state;  ///< one value per kStateSignals
+  std::vector<double> action; ///< kAct values
 };
 
 struct StepResult {
