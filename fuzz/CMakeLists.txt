@@ -59,7 +59,7 @@ endforeach()
 add_executable(fuzz_cli fuzz_cli.cpp ${cli_fuzz_sources})
 target_compile_options(fuzz_cli PRIVATE ${sanitize})
 target_link_options(fuzz_cli PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(fuzz_cli PRIVATE shiftlaw_compiler shiftlaw_sim shiftlaw_rtl shiftlaw_verify
+target_link_libraries(fuzz_cli PRIVATE shiftlaw_compiler shiftlaw_sim shiftlaw_analysis shiftlaw_rtl shiftlaw_verify
   shiftlaw_synth shiftlaw_trainer shiftlaw_pipeline CLI11::CLI11)
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz-corpus/cli)
 add_test(NAME fuzz_cli_short
