@@ -227,10 +227,7 @@ std::string trajectoryCsv(const std::vector<std::string>& quantities,
 
 std::string trajectoryCsv(EnvId env,
                           const std::vector<std::pair<std::string, const TrajectoryLog*>>& logs) {
-  std::vector<std::string> quantities = observationNames(env);
-  for (const auto& n : actionNames(env))
-    quantities.push_back(n);
-  return trajectoryCsv(quantities, logs);
+  return trajectoryCsv(withPlant(env, [](auto p) { return signalNames<decltype(p)>(); }), logs);
 }
 
 Figure trajectoryFigure(EnvId env, const std::vector<std::string>& ports, const std::string& csv,

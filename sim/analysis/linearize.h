@@ -55,6 +55,18 @@ template <typename F> Eigen::MatrixXd jacobian(const std::vector<double>& x, lon
   return J;
 }
 
+/// The law's kAct outputs (zero past its own) on the plant's observation, in double, of state x.
+template <typename Plant>
+void lawAt(const Plant& prototype, const std::vector<double>& x, const FloatLaw& law, double* out) {
+  Plant p = prototype;
+  p.setState(x.data());
+  std::array<double, Plant::kObs> obs{};
+  p.observeExact(obs.data());
+  std::array<double, Plant::kAct> action{};
+  law.evaluate(obs.data(), action.data());
+  std::copy(action.begin(), action.end(), out);
+}
+
 /// `loop` on the states not in `neutral`: a neutral state must be one nothing else reads (its
 /// column in A a unit vector, in L zero), so dropping it leaves the other modes as they are.
 template <size_t N>
@@ -110,14 +122,7 @@ LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, const Flo
   loop.B = detail::jacobian(
       op.action, n, [&](const std::vector<double>& u, double* out) { next(op.state, u, out); });
   loop.L = detail::jacobian(op.state, m, [&](const std::vector<double>& x, double* out) {
-    Plant p = prototype;
-    p.setState(x.data());
-    std::array<double, Plant::kObs> obs{};
-    p.observeExact(obs.data());
-    std::array<double, Plant::kAct> action{};
-    law.evaluate(obs.data(), action.data());
-    for (long i = 0; i < m; ++i)
-      out[i] = action[static_cast<size_t>(i)];
+    detail::lawAt(prototype, x, law, out);
   });
   std::vector<int> neutral;
   if constexpr (requires { prototype.neutralStates(); }) neutral = prototype.neutralStates();
@@ -130,12 +135,8 @@ LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, const Flo
 template <Linearizable Plant>
 std::vector<double> lawAtOperatingPoint(const Plant& prototype, const OperatingPoint& op,
                                         const FloatLaw& law) {
-  Plant p = prototype;
-  p.setState(op.state.data());
-  std::array<double, Plant::kObs> obs{};
-  p.observeExact(obs.data());
   std::vector<double> action(Plant::kAct);
-  law.evaluate(obs.data(), action.data());
+  detail::lawAt(prototype, op.state, law, action.data());
   return action;
 }
 
