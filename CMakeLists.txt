@@ -161,7 +161,7 @@ add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/n
   trainer/sindy/distill.cpp trainer/sindy/saturation.cpp trainer/sindy/search.cpp
   trainer/sindy/qp_step.cpp trainer/sindy/refine.cpp trainer/sindy/dagger.cpp)
 target_include_directories(shiftlaw_trainer PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim Eigen3::Eigen fmt::fmt
+target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_analysis Eigen3::Eigen fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads NLopt::nlopt)
 # The networks are small dense matrices: let Eigen use the machine's vector units. Results are
 # deterministic on one machine (the reproducibility promise), not across CPU generations.
@@ -178,7 +178,8 @@ target_compile_options(shiftlaw_trainer PUBLIC ${SHIFTLAW_EIGEN_OPTIONS})
 # sim/analysis: a law's closed loop linearised about the plant's operating point (eigenvalues,
 # margins, the rounding bound's effect). On Eigen like the trainer, so compiled as the trainer
 # is: every translation unit that instantiates Eigen's templates must see one vector width.
-add_library(shiftlaw_analysis sim/analysis/closed_loop.cpp sim/analysis/loop_analysis.cpp)
+add_library(shiftlaw_analysis sim/analysis/closed_loop.cpp sim/analysis/loop_analysis.cpp
+  sim/analysis/stability_gate.cpp)
 target_include_directories(shiftlaw_analysis PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_analysis PUBLIC shiftlaw_sim shiftlaw_runtime shiftlaw_support
   Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)

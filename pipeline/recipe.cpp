@@ -34,6 +34,8 @@ void fastFor(Recipe& r) {
   case sim::EnvId::Pendulum:
     // SAC at the zoo's settings on a 64x64 network: -142.7 over seeds 0..999 in 13 s.
     r.algos = {"sac"}, r.trainPreset = "zoo", r.net = std::vector<int>{64, 64};
+    // Upright, the loop must decay by 5 % a step at least (issue 31: the marginal students).
+    r.stability.maxSpectralRadius = 0.95;
     break;
   case sim::EnvId::MountainCar:
     r.algos = {"ppo"}, r.trainPreset = "zoo", r.shapeReward = true;

@@ -9,6 +9,7 @@
 // setting redoes the stages that read it and those after them, nothing before.
 #pragma once
 
+#include "sim/analysis/stability_gate.h"
 #include "sim/plant_setup.h"
 #include "sim/plants/registry.h"
 
@@ -84,6 +85,10 @@ struct Recipe {
   SeedRange rankSeeds{2000, 2199};   ///< ranks the candidates
   SeedRange refineSeeds{1000, 1099}; ///< closed-loop refinement trains on these
   int refineTop = 4, refineEvaluations = 2000;
+  /// A student must hold the plant with margin (sim/analysis/stability_gate.h): the search
+  /// rejects, and the refinement never tries, a law outside these. Off (0) where the plant has
+  /// no operating point.
+  sim::StabilityLimit stability;
 
   // compile, synth
   std::string target = "ice40up5k";

@@ -72,6 +72,8 @@ CandidatesResult CandidatesResult::read(const Json& j) {
     x.multiplies = at<int>(k, "multiplies");
     x.mse = at<double>(k, "mse");
     x.ret = number(k, "return");
+    x.spectralRadius = number(k, "spectral_radius");
+    x.fixedSpectralRadius = number(k, "fixed_spectral_radius");
     x.ok = at<bool>(k, "ok");
     x.error = at<std::string>(k, "error");
     x.law = at<std::string>(k, "law");
@@ -94,6 +96,8 @@ Json CandidatesResult::json() const {
     j["multiplies"] = k.multiplies;
     j["mse"] = k.mse;
     j["return"] = numberJson(k.ret);
+    j["spectral_radius"] = numberJson(k.spectralRadius);
+    j["fixed_spectral_radius"] = numberJson(k.fixedSpectralRadius);
     j["ok"] = k.ok;
     j["error"] = k.error;
     j["law"] = k.law;

@@ -56,8 +56,11 @@ struct CandidatesResult {
     bool normalizeColumns = false, qat = false, refined = false;
     int terms = 0, multiplies = 0;
     double mse = 0;
-    Number ret; ///< closed-loop return on the ranking seeds; null when !ok
-    bool ok = false;
+    Number ret; ///< closed-loop return on the ranking seeds; null when it did not run
+    /// The linearised loop's spectral radius as written and in fixed point; null where the
+    /// plant has no linear analysis or the law did not compile.
+    Number spectralRadius, fixedSpectralRadius;
+    bool ok = false; ///< ran and passed the recipe's stability limits (error says why not)
     std::string error, law;
   };
   std::string rankSeeds, quant;

@@ -36,18 +36,21 @@ sindy::DistillOptions baseOptions(const StageContext& c) {
   d.saturationAware = r.saturationAware;
   d.refineSeeds = r.refineSeeds.seeds();
   d.refineEvaluations = r.refineEvaluations;
+  d.stability = r.stability;
   d.threads = c.threads;
   return d;
 }
 
 CandidatesResult::Candidate candidateRecord(const sindy::Candidate& k) {
-  return {k.library, k.threshold,
-          k.alpha,   k.normalizeColumns,
-          k.qat,     k.refined,
-          k.terms,   k.multiplies,
-          k.mse,     k.ok ? Number(k.ret) : std::nullopt,
-          k.ok,      k.error,
-          k.law};
+  bool ran = k.compiled && std::isfinite(k.ret), analysed = ran && k.spectralRadius > 0;
+  CandidatesResult::Candidate c;
+  c.library = k.library, c.threshold = k.threshold, c.alpha = k.alpha;
+  c.normalizeColumns = k.normalizeColumns, c.qat = k.qat, c.refined = k.refined;
+  c.terms = k.terms, c.multiplies = k.multiplies, c.mse = k.mse;
+  if (ran) c.ret = k.ret;
+  if (analysed) c.spectralRadius = k.spectralRadius, c.fixedSpectralRadius = k.fixedSpectralRadius;
+  c.ok = k.ok, c.error = k.error, c.law = k.law;
+  return c;
 }
 
 /// The run's target: every fixed-point number of a run is the one its hardware computes.
@@ -214,6 +217,8 @@ Json distillOptions(const Recipe& r) {
   j["refine_seeds"] = r.refineSeeds.text();
   j["refine_top"] = r.refineTop;
   j["refine_evaluations"] = r.refineEvaluations;
+  j["max_spectral_radius"] = r.stability.maxSpectralRadius;
+  j["min_delay_steps"] = r.stability.minDelaySteps;
   return j;
 }
 

@@ -58,15 +58,17 @@ TEST(StageResults, SweepKeepsItsGapsAsNulls) {
 TEST(StageResults, CandidatesRoundTripWithAFailedOne) {
   CandidatesResult c{"2000..2199", "sbq:-6:7", {}};
   c.candidates.push_back(
-      {"poly2", 0.05, 0.0, true, false, true, 7, 5, 0.01, -145.2, true, "", "u = s\n"});
-  c.candidates.push_back(
-      {"poly3", 0.01, 0.0, false, true, false, 21, 0, 0.02, std::nullopt, false, "too many", ""});
+      {"poly2", 0.05, 0.0, true, false, true, 7, 5, 0.01, -145.2, 0.9, 0.91, true, "", "u = s\n"});
+  c.candidates.push_back({"poly3", 0.01, 0.0, false, true, false, 21, 0, 0.02, std::nullopt,
+                          std::nullopt, std::nullopt, false, "too many", ""});
   Json j = c.json();
   EXPECT_TRUE(j["candidates"][1]["return"].is_null());
   CandidatesResult back = CandidatesResult::read(j);
   ASSERT_EQ(back.candidates.size(), 2u);
   EXPECT_EQ(back.candidates[1].error, "too many");
   EXPECT_FALSE(back.candidates[1].ret.has_value());
+  EXPECT_FALSE(back.candidates[1].spectralRadius.has_value());
+  EXPECT_DOUBLE_EQ(*back.candidates[0].fixedSpectralRadius, 0.91);
   EXPECT_EQ(back.json(), j);
 }
 

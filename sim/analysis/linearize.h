@@ -55,16 +55,23 @@ template <typename F> Eigen::MatrixXd jacobian(const std::vector<double>& x, lon
   return J;
 }
 
-/// The law's kAct outputs (zero past its own) on the plant's observation, in double, of state x.
-template <typename Plant>
-void lawAt(const Plant& prototype, const std::vector<double>& x, const FloatLaw& law, double* out) {
+/// The controller's kAct outputs (zero past its own) on the plant's observation, in double, of
+/// state x.
+template <typename Plant, typename Controller>
+void controllerAt(const Plant& prototype, const std::vector<double>& x, Controller&& controller,
+                  double* out) {
   Plant p = prototype;
   p.setState(x.data());
   std::array<double, Plant::kObs> obs{};
   p.observeExact(obs.data());
   std::array<double, Plant::kAct> action{};
-  law.evaluate(obs.data(), action.data());
+  controller(static_cast<const double*>(obs.data()), action.data());
   std::copy(action.begin(), action.end(), out);
+}
+
+/// A FloatLaw as a controller of controllerAt.
+inline auto lawController(const FloatLaw& law) {
+  return [&law](const double* obs, double* action) { law.evaluate(obs, action); };
 }
 
 /// `loop` on the states not in `neutral`: a neutral state must be one nothing else reads (its
@@ -105,10 +112,15 @@ LinearLoop withoutNeutral(LinearLoop loop, const std::array<Signal, N>& signals,
 
 } // namespace detail
 
-/// The plant's step about `op` (A, B) and the law's gain through the observation (L), on its
-/// states without the neutral ones, with the plant's command delay and control period.
-template <Linearizable Plant>
-LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, const FloatLaw& law) {
+/// A controller: any callable `void(const double* obs, double* action)` (a law, a teacher's
+/// network), the action vector zeroed before the call.
+template <typename C>
+concept ObservationController = requires(C c, const double* obs, double* action) { c(obs, action); };
+
+/// The plant's step about `op` (A, B) and the controller's gain through the observation (L), on
+/// its states without the neutral ones, with the plant's command delay and control period.
+template <Linearizable Plant, ObservationController Controller>
+LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, Controller&& controller) {
   constexpr long n = static_cast<long>(Plant::kStateSignals.size()), m = Plant::kAct;
   auto next = [&](const std::vector<double>& x, const std::vector<double>& u, double* out) {
     Plant p = prototype;
@@ -122,7 +134,7 @@ LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, const Flo
   loop.B = detail::jacobian(
       op.action, n, [&](const std::vector<double>& u, double* out) { next(op.state, u, out); });
   loop.L = detail::jacobian(op.state, m, [&](const std::vector<double>& x, double* out) {
-    detail::lawAt(prototype, x, law, out);
+    detail::controllerAt(prototype, x, controller, out);
   });
   std::vector<int> neutral;
   if constexpr (requires { prototype.neutralStates(); }) neutral = prototype.neutralStates();
@@ -131,13 +143,121 @@ LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, const Flo
   return detail::withoutNeutral(std::move(loop), Plant::kStateSignals, neutral);
 }
 
-/// The law's output at the operating point (what it commands where the plant should rest).
+template <Linearizable Plant>
+LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, const FloatLaw& law) {
+  return linearize(prototype, op, detail::lawController(law));
+}
+
+/// loopEquilibrium's budget: control steps of the loop run from the point, Newton steps after,
+/// and how far (in each state's own unit, from the plant's point) the loop may wander before it
+/// is said to rest nowhere near it.
+inline constexpr int kRestSteps = 20000, kEquilibriumIterations = 50;
+inline constexpr double kEquilibriumReach = 1.0;
+
+/// Where the closed loop comes to rest when started at the plant's operating point: the loop
+/// x -> step(x, controller(observe(x))) is run from op.state (in double, without delay) until
+/// it stops moving, and that fixed point is polished by Newton's method, over the states that
+/// are not neutral (those stay at op's value); the action is the controller's output there. A
+/// law that commands op.action at op rests at op itself; a teacher with an offset rests where
+/// gravity and its output balance (the pendulum's network at a few degrees). Running the loop
+/// first, rather than Newton from op, finds the equilibrium the loop settles to, not an
+/// unstable one elsewhere. nullopt when the loop leaves kEquilibriumReach of op, or is still
+/// moving after kRestSteps (a limit cycle, a slow drift).
+template <Linearizable Plant, ObservationController Controller>
+std::optional<OperatingPoint> loopEquilibrium(const Plant& prototype, const OperatingPoint& op,
+                                              Controller&& controller) {
+  constexpr long n = static_cast<long>(Plant::kStateSignals.size());
+  std::vector<int> neutral;
+  if constexpr (requires { prototype.neutralStates(); }) neutral = prototype.neutralStates();
+  std::vector<long> free;
+  for (long j = 0; j < n; ++j)
+    if (std::find(neutral.begin(), neutral.end(), j) == neutral.end()) free.push_back(j);
+  auto full = [&](const std::vector<double>& z) {
+    std::vector<double> x = op.state;
+    for (size_t k = 0; k < free.size(); ++k)
+      x[static_cast<size_t>(free[k])] = z[k];
+    return x;
+  };
+  // One step of the loop from the free states z (next), and its residual next - z.
+  auto loopStep = [&](const std::vector<double>& z, std::vector<double>& next) {
+    std::vector<double> x = full(z);
+    std::array<double, Plant::kAct> u{};
+    detail::controllerAt(prototype, x, controller, u.data());
+    Plant p = prototype;
+    p.setState(x.data());
+    p.advance(u.data());
+    std::array<double, static_cast<size_t>(n)> after{};
+    p.getState(after.data());
+    next.resize(free.size());
+    for (size_t k = 0; k < free.size(); ++k)
+      next[k] = after[static_cast<size_t>(free[k])];
+  };
+  auto residual = [&](const std::vector<double>& z, double* out) {
+    std::vector<double> next;
+    loopStep(z, next);
+    for (size_t k = 0; k < z.size(); ++k)
+      out[k] = next[k] - z[k];
+  };
+  auto nearPoint = [&](const std::vector<double>& z) {
+    for (size_t k = 0; k < z.size(); ++k)
+      if (!(std::abs(z[k] - op.state[static_cast<size_t>(free[k])]) <= kEquilibriumReach))
+        return false;
+    return true;
+  };
+  std::vector<double> z, next;
+  for (long j : free)
+    z.push_back(op.state[static_cast<size_t>(j)]);
+  const long m = static_cast<long>(free.size());
+  bool settled = false;
+  for (int k = 0; k < kRestSteps && !settled; ++k) {
+    loopStep(z, next);
+    double moved = 0;
+    for (long i = 0; i < m; ++i)
+      moved = std::max(moved, std::abs(next[static_cast<size_t>(i)] - z[static_cast<size_t>(i)]) /
+                                  std::max(1.0, std::abs(next[static_cast<size_t>(i)])));
+    z.swap(next);
+    if (!nearPoint(z)) return std::nullopt;
+    settled = moved < 1e-8;
+  }
+  if (!settled) return std::nullopt;
+  // Newton polishes the settled state to the equilibrium itself (the run stops 1e-10 short).
+  // Damped: a step is halved until the residual shrinks, so a network's kink (a ReLU's corner)
+  // cannot throw it far; where no step shrinks it, the state is as exact as differences get.
+  Eigen::VectorXd g(m), trial(m);
+  residual(z, g.data());
+  for (int it = 0; it < kEquilibriumIterations && g.norm() > 0; ++it) {
+    Eigen::VectorXd dz = detail::jacobian(z, m, residual).fullPivLu().solve(-g);
+    if (!dz.allFinite()) break;
+    std::vector<double> step = z;
+    bool shrank = false;
+    for (double scale = 1; scale > 1e-6 && !shrank; scale /= 2) {
+      for (long k = 0; k < m; ++k)
+        step[static_cast<size_t>(k)] = z[static_cast<size_t>(k)] + scale * dz(k);
+      residual(step, trial.data());
+      shrank = trial.norm() < g.norm();
+    }
+    if (!shrank || !nearPoint(step)) break;
+    z = std::move(step);
+    g = trial;
+  }
+  OperatingPoint at{op.name, full(z), std::vector<double>(Plant::kAct)};
+  detail::controllerAt(prototype, at.state, controller, at.action.data());
+  return at;
+}
+
+/// The controller's output at the operating point (what it commands where the plant should rest).
+template <Linearizable Plant, ObservationController Controller>
+std::vector<double> outputAtOperatingPoint(const Plant& prototype, const OperatingPoint& op,
+                                           Controller&& controller) {
+  std::vector<double> action(Plant::kAct);
+  detail::controllerAt(prototype, op.state, controller, action.data());
+  return action;
+}
+
 template <Linearizable Plant>
 std::vector<double> lawAtOperatingPoint(const Plant& prototype, const OperatingPoint& op,
                                         const FloatLaw& law) {
-  std::vector<double> action(Plant::kAct);
-  detail::lawAt(prototype, op.state, law, action.data());
-  return action;
+  return outputAtOperatingPoint(prototype, op, detail::lawController(law));
 }
 
 } // namespace shiftlaw::sim

@@ -44,6 +44,14 @@ Json finite(double v) {
 Json figuresJson(const LoopAnalysis& a, const LoopFigures& f) {
   Json j;
   j["output"] = f.output;
+  if (f.rest.empty()) {
+    j["rest"] = nullptr;
+  } else {
+    Json rest = Json::object();
+    for (size_t i = 0; i < f.rest.size(); ++i)
+      rest[a.pointStates[i]] = f.rest[i];
+    j["rest"] = {{"state", rest}, {"action", f.restAction}, {"at_point", f.restsAtPoint}};
+  }
   Json gain = Json::object();
   for (long r = 0; r < f.gain.rows(); ++r) {
     Json row = Json::object();
@@ -93,6 +101,17 @@ std::string delayMargin(const Margins& m, double dt) {
   return dt > 0 ? fmt::format("{} ({:g} ms)", steps, 1000 * m.delaySteps * dt) : steps;
 }
 
+/// Where the loop rests: the point, the states it is off by, or none found.
+std::string restText(const LoopAnalysis& a, const LoopFigures& f) {
+  if (f.rest.empty()) return "no equilibrium near (linearised at the point)";
+  if (f.restsAtPoint) return a.point;
+  std::string s;
+  for (size_t i = 0; i < f.rest.size(); ++i)
+    if (std::abs(f.rest[i] - a.state[i]) >= 1e-9)
+      s += fmt::format("{}{} = {}", s.empty() ? "" : ", ", a.pointStates[i], number(f.rest[i]));
+  return s;
+}
+
 std::string eigenvalueList(const LoopFigures& f, size_t most) {
   std::string s;
   for (size_t k = 0; k < f.eigenvalues.size() && k < most; ++k) {
@@ -133,6 +152,7 @@ Json loopAnalysisJson(const LoopAnalysis& a) {
   j["control_period_s"] = a.controlDt;
   j["written"] = figuresJson(a, a.written);
   j["implemented"] = figuresJson(a, a.implemented);
+  if (a.teacher) j["teacher"] = figuresJson(a, *a.teacher);
   return j;
 }
 
@@ -146,9 +166,15 @@ std::string loopAnalysisText(const LoopAnalysis& a) {
       "analyze {} about {} (commanding {}), control period {:g} s{}{}\n", a.plant, a.point, point,
       a.controlDt, a.delay ? fmt::format(", command delay {} steps", a.delay) : "",
       a.neutral.empty() ? "" : ", set apart: " + fmt::format("{}", fmt::join(a.neutral, ", ")));
-  std::vector<std::array<std::string, 3>> rows;
-  auto row = [&](std::string what, std::string w, std::string i) {
-    rows.push_back({std::move(what), std::move(w), std::move(i)});
+  // One column a controller: the law as written, as implemented, and the teacher if given.
+  std::vector<const LoopFigures*> loops{&a.written, &a.implemented};
+  if (a.teacher) loops.push_back(&*a.teacher);
+  std::vector<std::vector<std::string>> rows;
+  auto row = [&](std::string what, auto cell) {
+    std::vector<std::string> r{std::move(what)};
+    for (const LoopFigures* f : loops)
+      r.push_back(cell(*f));
+    rows.push_back(std::move(r));
   };
   auto verdict = [](const LoopFigures& f) {
     return fmt::format("{:.6f} ({})", f.spectralRadius,
@@ -156,26 +182,43 @@ std::string loopAnalysisText(const LoopAnalysis& a) {
                        : f.spectralRadius < 1 + kMarginalTolerance ? "marginal"
                                                                    : "NOT stable");
   };
-  row("", "law as written", "as implemented");
+  rows.push_back({"", "law as written", "as implemented"});
+  if (a.teacher) rows.back().push_back("teacher");
   for (size_t k = 0; k < a.actions.size(); ++k)
-    row(fmt::format("{} at the point", a.actions[k]), number(a.written.output[k]),
-        number(a.implemented.output[k]));
-  row("spectral radius", verdict(a.written), verdict(a.implemented));
-  row("eigenvalues (largest)", eigenvalueList(a.written, 3), eigenvalueList(a.implemented, 3));
-  row("gain margin", gainMargins(a.written.margins), gainMargins(a.implemented.margins));
-  row("delay margin", delayMargin(a.written.margins, a.controlDt),
-      delayMargin(a.implemented.margins, a.controlDt));
+    row(fmt::format("{} at the point", a.actions[k]),
+        [&](const LoopFigures& f) { return number(f.output[k]); });
+  // The gains: the entries some controller has (a DelFly law reads few of its eight states).
+  for (size_t k = 0; k < a.actions.size(); ++k)
+    for (size_t i = 0; i < a.states.size(); ++i)
+      if (std::any_of(loops.begin(), loops.end(), [&](const LoopFigures* f) {
+            return std::abs(f->gain(static_cast<long>(k), static_cast<long>(i))) > 1e-9;
+          }))
+        row(fmt::format("d {} / d {}", a.actions[k], a.states[i]), [&](const LoopFigures& f) {
+        return number(f.gain(static_cast<long>(k), static_cast<long>(i)));
+      });
+  row("rests at", [&](const LoopFigures& f) { return restText(a, f); });
+  row("spectral radius", verdict);
+  row("eigenvalues (largest)", [](const LoopFigures& f) { return eigenvalueList(f, 3); });
+  row("gain margin", [](const LoopFigures& f) { return gainMargins(f.margins); });
+  row("delay margin", [&](const LoopFigures& f) { return delayMargin(f.margins, a.controlDt); });
   for (size_t i = 0; i < a.implemented.roundingBound.size(); ++i)
-    row(i == 0 ? "rounding moves" : "", "",
-        std::isfinite(a.implemented.roundingBound[i])
-            ? fmt::format("{} by at most {:.3g} {}", a.states[i], a.implemented.roundingBound[i],
-                          a.units[i])
-            : fmt::format("{}: unbounded (the loop is not stable)", a.states[i]));
-  size_t w0 = 0, w1 = 0;
+    rows.push_back({i == 0 ? "rounding moves" : "", "",
+                    std::isfinite(a.implemented.roundingBound[i])
+                        ? fmt::format("{} by at most {:.3g} {}", a.states[i],
+                                      a.implemented.roundingBound[i], a.units[i])
+                        : fmt::format("{}: unbounded (the loop is not stable)", a.states[i])});
+  std::vector<size_t> width;
   for (const auto& r : rows)
-    w0 = std::max(w0, r[0].size()), w1 = std::max(w1, r[1].size());
-  for (const auto& r : rows)
-    out += fmt::format("  {:<{}}  {:<{}}  {}\n", r[0], w0, r[1], w1, r[2]);
+    for (size_t c = 0; c < r.size(); ++c) {
+      if (width.size() <= c) width.push_back(0);
+      width[c] = std::max(width[c], r[c].size());
+    }
+  for (const auto& r : rows) {
+    std::string line = " ";
+    for (size_t c = 0; c < r.size(); ++c)
+      line += c + 1 < r.size() ? fmt::format(" {:<{}} ", r[c], width[c]) : " " + r[c];
+    out += line + "\n";
+  }
   return out;
 }
 

@@ -20,10 +20,15 @@
 
 namespace shiftlaw::sim {
 
-/// One law's loop about the operating point.
+/// One law's loop about where it holds the plant: its equilibrium near the plant's operating
+/// point (loopEquilibrium), or the point itself where there is none.
 struct LoopFigures {
-  std::vector<double> output; ///< the law's output at the point, per plant action
-  Eigen::MatrixXd gain;       ///< d output / d state there (LinearLoop::L)
+  std::vector<double> output; ///< the law's output at the plant's point, per plant action
+  /// Where the loop rests (every plant state, and the action there); empty when Newton found
+  /// no equilibrium near the point (the figures are then about the point itself).
+  std::vector<double> rest, restAction;
+  bool restsAtPoint = false; ///< rest is the plant's point (to 1e-9)
+  Eigen::MatrixXd gain;      ///< d output / d state where it rests (LinearLoop::L)
   std::vector<std::complex<double>> eigenvalues;
   double spectralRadius = 0;
   Margins margins;
@@ -46,6 +51,8 @@ struct LoopAnalysis {
   double controlDt = 0;    ///< s
   LoopFigures written;     ///< the law as written (L)
   LoopFigures implemented; ///< the coefficients the hardware holds (L_impl), with rounding
+  /// The teacher the law was distilled from, when the caller gives one (controllerFigures).
+  std::optional<LoopFigures> teacher;
 };
 
 /// The analysis of `law` on a plant; `outputErrorBound` is the design's proven bound per law
@@ -57,6 +64,11 @@ LoopAnalysis analyzeLoop(const Plant& prototype, const runtime::ExpandedLaw& law
 LoopAnalysis analyzeLoop(EnvId env, const PlantSetup& setup, const runtime::ExpandedLaw& law,
                          const std::vector<double>& outputErrorBound);
 
+/// The figures of any controller (a teacher's network) about the plant's operating point, with
+/// no rounding bound; nullopt where the plant has no linear analysis (LoopAnalysis::none).
+template <typename Plant, ObservationController Controller>
+std::optional<LoopFigures> controllerFigures(const Plant& prototype, Controller&& controller);
+
 nlohmann::ordered_json loopAnalysisJson(const LoopAnalysis& a);
 /// What `shiftlaw analyze` prints: the point, then a table of both laws' figures.
 std::string loopAnalysisText(const LoopAnalysis& a);
@@ -64,6 +76,23 @@ std::string loopAnalysisText(const LoopAnalysis& a);
 namespace detail {
 LoopFigures loopFigures(const LinearLoop& loop, std::vector<double> output,
                         const std::vector<double>& outputErrorBound);
+
+/// loopFigures linearised where the controller holds the plant near `op`.
+template <typename Plant, typename Controller>
+LoopFigures figuresAbout(const Plant& prototype, const OperatingPoint& op, Controller&& controller,
+                         const std::vector<double>& outputErrorBound) {
+  std::optional<OperatingPoint> rest = loopEquilibrium(prototype, op, controller);
+  LoopFigures f = loopFigures(linearize(prototype, rest ? *rest : op, controller),
+                              outputAtOperatingPoint(prototype, op, controller), outputErrorBound);
+  if (rest) {
+    f.rest = rest->state, f.restAction = rest->action;
+    double off = 0;
+    for (size_t i = 0; i < op.state.size(); ++i)
+      off = std::max(off, std::abs(rest->state[i] - op.state[i]));
+    f.restsAtPoint = off < 1e-9;
+  }
+  return f;
+}
 } // namespace detail
 
 template <typename Plant>
@@ -93,15 +122,27 @@ LoopAnalysis analyzeLoop(const Plant& prototype, const runtime::ExpandedLaw& law
       a.pointStates.push_back(s.name);
     FloatLaw written = FloatLaw::fromLawImpl(law, false),
              implemented = FloatLaw::fromLawImpl(law, true);
-    LinearLoop w = linearize(prototype, *op, written), i = linearize(prototype, *op, implemented);
+    LinearLoop w = linearize(prototype, *op, written); // the states' names, delay and period
     a.states = w.states, a.units = w.units, a.neutral = w.neutral;
     a.delay = w.delay, a.controlDt = w.controlDt;
     std::vector<double> bound = outputErrorBound;
     bound.resize(Plant::kAct, 0.0); // outputs the law does not have stay at zero
-    a.written = detail::loopFigures(w, lawAtOperatingPoint(prototype, *op, written), {});
-    a.implemented = detail::loopFigures(i, lawAtOperatingPoint(prototype, *op, implemented),
-                                        outputErrorBound.empty() ? std::vector<double>{} : bound);
+    a.written = detail::figuresAbout(prototype, *op, detail::lawController(written), {});
+    a.implemented =
+        detail::figuresAbout(prototype, *op, detail::lawController(implemented),
+                             outputErrorBound.empty() ? std::vector<double>{} : bound);
     return a;
+  }
+}
+
+template <typename Plant, ObservationController Controller>
+std::optional<LoopFigures> controllerFigures(const Plant& prototype, Controller&& controller) {
+  if constexpr (kDiscrete<Plant> || !Linearizable<Plant>) {
+    return std::nullopt;
+  } else {
+    std::optional<OperatingPoint> op = prototype.operatingPoint();
+    if (!op) return std::nullopt;
+    return detail::figuresAbout(prototype, *op, controller, {});
   }
 }
 

@@ -6,6 +6,8 @@
 #include "trainer/rl/env.h"
 #include "trainer/rl/policy.h"
 
+#include <vector>
+
 namespace shiftlaw::rl {
 
 std::vector<sim::EpisodeRecord> evaluatePolicy(const Policy& policy,
@@ -17,5 +19,15 @@ struct PolicyController {
   const Policy* policy;
   void act(const float* obs, double* action) { policy->plantAction(obs, action); }
 };
+
+/// The policy as the closed-loop analysis's controller (sim/analysis/linearize.h): an
+/// observation in double, rounded to the float32 the network takes (exact enough at an
+/// operating point, where the observations a difference moves sit near zero or do not move).
+inline auto observationController(const Policy& policy) {
+  return [&policy](const double* obs, double* action) {
+    std::vector<float> o(obs, obs + policy.obsSize);
+    policy.plantAction(o.data(), action);
+  };
+}
 
 } // namespace shiftlaw::rl

@@ -389,6 +389,7 @@ void refine(const DistillOptions& o, DistillResult& r) {
   ro.env = *o.env;
   ro.plants = o.scoredPlants();
   ro.seeds = o.refineSeeds;
+  ro.stability = o.stability;
   ro.globalEvaluations = o.refineEvaluations;
   ro.quant = o.quant;
   ro.qat = o.qat;

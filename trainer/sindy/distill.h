@@ -60,6 +60,9 @@ struct DistillOptions {
   /// none); needs `env`. With a quantiser it ends quantised (closed-loop QAT).
   std::vector<uint64_t> refineSeeds;
   int refineEvaluations = 2000;
+  /// The refinement keeps every law it tries within these (RefineOptions::stability), on
+  /// `plant`; the student search also rejects candidates outside them.
+  sim::StabilityLimit stability;
   unsigned threads = 1;
 };
 

@@ -47,6 +47,20 @@ double polynomialScore(sim::EnvId env, const Library& library, const MatrixXd& c
       env, plants, [&] { return std::make_unique<sim::FloatLaw>(law); }, seeds, threads);
 }
 
+double gatedScore(const Library& library, const MatrixXd& coef,
+                  const std::vector<std::pair<double, double>>& inputRanges,
+                  const std::vector<std::pair<double, double>>& targetRanges,
+                  const RefineOptions& o) {
+  if (o.stability.enabled()) {
+    sim::StabilityVerdict v =
+        sim::checkStability(o.env, o.plants.front(),
+                            studentLaw(library, coef, inputRanges, targetRanges), o.stability);
+    if (!v.pass) return kUnstableScore - 1000 * v.excess;
+  }
+  return polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
+                         o.plants);
+}
+
 namespace {
 
 /// The coefficients NLopt moves, each scaled by its feature's largest magnitude on the input
@@ -85,8 +99,7 @@ struct Objective {
   double value(const std::vector<double>& x) {
     apply(x);
     ++evaluations;
-    return polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
-                           o.plants);
+    return gatedScore(library, coef, inputRanges, targetRanges, o);
   }
 };
 
@@ -108,10 +121,9 @@ double tune(Objective& obj, int globalBudget, int localBudget, std::optional<dou
     moved |= x[k] != v;
   }
   obj.apply(x);
-  double best = known && !moved
-                    ? *known
-                    : polynomialScore(obj.o.env, obj.library, obj.coef, obj.inputRanges,
-                                      obj.targetRanges, obj.o.seeds, obj.o.threads, obj.o.plants);
+  double best = known && !moved ? *known
+                                : gatedScore(obj.library, obj.coef, obj.inputRanges,
+                                             obj.targetRanges, obj.o);
   if (x.empty()) return best;
   auto run = [&](nlopt::algorithm algorithm, int budget, const std::vector<double>& step) {
     if (budget <= 0) return;
@@ -162,7 +174,10 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
   Objective obj{library, coef, free, inputRanges, targetRanges, o, reach};
   r.before = polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
                              o.plants);
-  r.afterFloat = tune(obj, o.globalEvaluations, o.localEvaluations, r.before);
+  // An unstable start must not stand as the best so far: let tune() score it through the gate.
+  std::optional<double> known;
+  if (!o.stability.enabled()) known = r.before;
+  r.afterFloat = tune(obj, o.globalEvaluations, o.localEvaluations, known);
   r.after = r.afterFloat;
   if (o.quant.enabled() && !o.qat) { // post-training: round the refined coefficients
     obj.coef = quantizeAll(obj.coef, o.quant);
@@ -191,8 +206,7 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
         double v = o.quant(c * (1 + nudge));
         if (!tried.insert(v).second) continue;
         obj.coef(t, f) = v;
-        double ret = polynomialScore(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
-                                     o.threads, o.plants);
+        double ret = gatedScore(library, obj.coef, inputRanges, targetRanges, o);
         ++obj.evaluations;
         if (ret > bestReturn) bestReturn = ret, bestValue = v;
       }

@@ -11,6 +11,7 @@
 // coefficient is quantised and frozen, the others are tuned again, until all are quantised.
 #pragma once
 
+#include "sim/analysis/stability_gate.h"
 #include "sim/controllers.h"
 #include "sim/plant_setup.h"
 #include "sim/plants/registry.h"
@@ -35,6 +36,9 @@ struct RefineOptions {
   uint32_t rngSeed = 0;
   Quantizer quant; ///< none: float refinement only
   bool qat = true; ///< with quant: closed-loop QAT; false: round the float refinement (PTQ)
+  /// Every coefficient set tried must pass this on plants.front() (sim::checkStability), else it
+  /// scores kUnstableScore less its excess: the tuning never trades damping for return.
+  sim::StabilityLimit stability;
   unsigned threads = 1;
 };
 
@@ -59,6 +63,16 @@ double polynomialScore(sim::EnvId env, const Library& library, const Eigen::Matr
                        const std::vector<std::pair<double, double>>& targetRanges,
                        const std::vector<uint64_t>& seeds, unsigned threads,
                        const std::vector<sim::PlantSetup>& plants = {sim::PlantSetup{}});
+
+/// What a coefficient set that fails RefineOptions::stability scores (less 1000 x its excess):
+/// below any return a plant pays, so any stable law beats it.
+inline constexpr double kUnstableScore = -1e7;
+
+/// polynomialScore, or kUnstableScore - 1000 x excess where the law fails `o.stability`.
+double gatedScore(const Library& library, const Eigen::MatrixXd& coef,
+                  const std::vector<std::pair<double, double>>& inputRanges,
+                  const std::vector<std::pair<double, double>>& targetRanges,
+                  const RefineOptions& o);
 
 RefineResult refineClosedLoop(const Library& library, const Eigen::MatrixXd& coef,
                               const std::vector<std::pair<double, double>>& inputRanges,

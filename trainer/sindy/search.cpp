@@ -2,6 +2,7 @@
 
 #include "compiler/driver/compile.h"
 #include "runtime/tape.h"
+#include "sim/analysis/stability_gate.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
 #include "support/diagnostics.h"
@@ -93,7 +94,8 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
     d.qat = c.qat && d.quant.enabled();
     if (!refine) d.refineSeeds.clear();
     c.refined = refine;
-    c.ok = false;
+    c.ok = c.compiled = false;
+    c.error.clear();
     try {
       DistillResult r = distill(d);
       c.terms = r.nonzeros;
@@ -113,13 +115,28 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
       }
       c.ret = closedLoop(*o.base.env, o.base.scoredPlants(), design.tape, o.evalSeeds, o.threads);
       c.ok = std::isfinite(c.ret);
+      c.compiled = true;
+      sim::StabilityVerdict written = sim::checkStability(
+          *o.base.env, o.base.plant, sim::FloatLaw::fromLawImpl(design.law, false), d.stability);
+      sim::StabilityVerdict fixed = sim::checkStability(
+          *o.base.env, o.base.plant, sim::FloatLaw::fromLawImpl(design.law, true), d.stability);
+      c.spectralRadius = written.spectralRadius;
+      c.fixedSpectralRadius = fixed.spectralRadius;
+      if (c.ok && !(written.pass && fixed.pass)) {
+        c.ok = false;
+        c.error = "rejected: " + (written.pass ? fixed.reason + " (fixed point)" : written.reason);
+      }
     } catch (const UserError& e) {
       c.error = e.what();
     }
   };
+  // The accepted first, then the rejected that ran (by return: what refinement starts from),
+  // then those that did not compile or run.
   auto rank = [](std::vector<Candidate>& cs) {
     std::stable_sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) {
       if (a.ok != b.ok) return a.ok;
+      bool aRan = a.compiled && std::isfinite(a.ret), bRan = b.compiled && std::isfinite(b.ret);
+      if (aRan != bRan) return aRan;
       if (a.ret != b.ret) return a.ret > b.ret;
       if (a.terms != b.terms) return a.terms < b.terms;
       return a.multiplies < b.multiplies;
@@ -145,11 +162,18 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
   if (o.refineTop > 0) {
     if (o.base.refineSeeds.empty())
       userError(nullptr, {}, "E-usage", "--refine-top needs --refine-seeds (training episodes)");
+    // The best returns among those that ran, stable or not: refinement is what can make a
+    // marginal fit a controller.
+    std::vector<const Candidate*> starts;
+    for (const Candidate& c : candidates)
+      if (c.compiled && std::isfinite(c.ret)) starts.push_back(&c);
+    std::stable_sort(starts.begin(), starts.end(),
+                     [](const Candidate* a, const Candidate* b) { return a->ret > b->ret; });
+    if (starts.size() > static_cast<size_t>(o.refineTop))
+      starts.resize(static_cast<size_t>(o.refineTop));
     std::vector<Candidate> refined;
-    for (size_t i = 0; i < candidates.size() && refined.size() < static_cast<size_t>(o.refineTop);
-         ++i) {
-      if (!candidates[i].ok) break;
-      Candidate c = candidates[i];
+    for (const Candidate* start : starts) {
+      Candidate c = *start;
       if (o.onProgress)
         o.onProgress(
             done, total,
@@ -166,15 +190,22 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
 
 std::string candidateTable(const std::vector<Candidate>& cs, size_t rows) {
   std::string t = "| rank | library | threshold | alpha | normalised | QAT | refined | terms | "
-                  "multiplies | quantised MSE | closed-loop return (fixed point) "
-                  "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+                  "multiplies | quantised MSE | spectral radius (float, fixed) | closed-loop "
+                  "return (fixed point) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (size_t i = 0; i < cs.size() && i < rows; ++i) {
     const Candidate& c = cs[i];
-    t += fmt::format("| {} | {} | {:.3g} | {:.3g} | {} | {} | {} | {} | {} | {:.4g} | {} |\n",
+    std::string radius = c.compiled && (c.spectralRadius > 0 || c.fixedSpectralRadius > 0)
+                             ? fmt::format("{:.4f}, {:.4f}", c.spectralRadius,
+                                           c.fixedSpectralRadius)
+                             : "-";
+    std::string ret = c.ok ? fmt::format("{:.1f}", c.ret)
+                      : c.compiled && std::isfinite(c.ret)
+                          ? fmt::format("{:.1f}; {}", c.ret, c.error.substr(0, 80))
+                          : c.error.substr(0, 60);
+    t += fmt::format("| {} | {} | {:.3g} | {:.3g} | {} | {} | {} | {} | {} | {:.4g} | {} | {} |\n",
                      i + 1, c.library, c.threshold, c.alpha, c.normalizeColumns ? "yes" : "no",
                      c.qat ? "yes" : "no", c.refined ? "yes" : "no", c.terms,
-                     c.ok ? std::to_string(c.multiplies) : "-", c.mse,
-                     c.ok ? fmt::format("{:.1f}", c.ret) : c.error.substr(0, 60));
+                     c.compiled ? std::to_string(c.multiplies) : "-", c.mse, radius, ret);
   }
   return t;
 }

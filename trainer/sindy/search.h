@@ -22,8 +22,12 @@ struct Candidate {
   bool refined = false; ///< tuned in closed loop (refine.h) after the first ranking
   int terms = 0, multiplies = 0;
   double mse = 0, ret = 0; ///< fit MSE of the quantised law; mean closed-loop return
-  bool ok = false;
-  std::string error; ///< why it could not be compiled or evaluated
+  /// The loop's spectral radius where the law holds the plant (sim::checkStability), as written
+  /// and as the hardware implements it; 0 where the plant has no linear analysis.
+  double spectralRadius = 0, fixedSpectralRadius = 0;
+  bool compiled = false; ///< compiled and ran in closed loop (`ret` is its score)
+  bool ok = false;       ///< compiled, ran, and passed the stability check
+  std::string error; ///< why it could not be compiled or evaluated, or was rejected
   std::string law;
 };
 
@@ -33,6 +37,9 @@ struct SearchOptions {
   std::vector<Candidate> points;   ///< non-empty: these candidates instead of `grid`
   std::vector<uint64_t> evalSeeds; ///< closed-loop episodes (default 0..199)
   int maxTerms = 0;                ///< > 0: skip larger laws
+  /// Candidates outside base.stability, as written or as implemented, are rejected (their
+  /// return is still measured and tabulated); refinement starts from the best compiled ones
+  /// whether stable or not, since it is what can make them so.
   int maxDsps = 0; ///< > 0: skip laws that need more DSP blocks than this on `target`
   std::string target = "generic"; ///< the candidates compile for it (its DSP port widths)
   /// > 0: refine the best `refineTop` candidates in closed loop on `base.refineSeeds` (kept
