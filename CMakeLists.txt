@@ -120,7 +120,7 @@ add_custom_command(OUTPUT ${RTL_TEMPLATES_CPP}
 # sim: plants and episodes, the controllers that run in them (float law, tape, native C model).
 add_library(shiftlaw_sim sim/rng.cpp sim/plant_setup.cpp sim/rollout_csv.cpp sim/plants/gym.cpp
   sim/plants/delfly.cpp sim/plants/registry.cpp sim/controllers.cpp sim/summary.cpp sim/plot.cpp
-  sim/plot_figures.cpp sim/native_model.cpp)
+  sim/plot_figures.cpp sim/native_model.cpp sim/hold.cpp)
 target_include_directories(shiftlaw_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_runtime PkgConfig::GMPXX fmt::fmt
   nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)

@@ -6,6 +6,7 @@
 // rest at zero. Episodes run until the plant terminates or truncates.
 #pragma once
 
+#include "sim/hold.h"
 #include "sim/plant_setup.h"
 #include "sim/plants/registry.h"
 #include "support/progress.h"
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,7 +29,8 @@ struct EpisodeRecord {
   int steps = 0;
   bool terminated = false;
   int clampedSteps = 0; ///< steps where an observation lay outside the law's input ranges
-  std::map<std::string, double> metrics; ///< task metrics (Metrics below)
+  std::map<std::string, double> metrics; ///< task metrics (TaskMetrics below)
+  std::optional<HoldRecord> hold;         ///< for plants with a HoldSpec (sim/hold.h)
 };
 
 /// One row per control step, for --csv and plots.
@@ -39,7 +42,7 @@ struct TrajectoryLog {
 
 /// Task metrics, per plant type. The default has none, but for a plant whose episode ends only
 /// at its goal (kTerminatesAtGoal): success is reaching it.
-template <typename Plant> struct Metrics {
+template <typename Plant> struct TaskMetrics {
   void begin(const Plant&) {}
   void step(const Plant&, const double*) {}
   void end(const Plant&, EpisodeRecord& r) {
@@ -50,7 +53,7 @@ template <typename Plant> struct Metrics {
 
 /// DelFly: success (no failure, |pitch error| < 2 deg over the last 0.5 s), the 5 % settling time
 /// of pitch, RMS pitch and altitude errors, mean |Gamma_cmd| (deg) and mean |delta_f| (Hz).
-template <> struct Metrics<DelFly> {
+template <> struct TaskMetrics<DelFly> {
   double e0 = 0, sumTh2 = 0, sumZ2 = 0, sumGamma = 0, sumDf = 0, lastOutside = 0, maxTailErr = 0;
   int n = 0;
   void begin(const DelFly& p) { e0 = std::fabs(p.s[DelFly::Theta] - p.thetaRef); }
@@ -76,6 +79,24 @@ template <> struct Metrics<DelFly> {
     r.metrics["effort_gamma_deg"] = sumGamma / steps / kDeg;
     r.metrics["effort_delta_f"] = sumDf / steps;
     (void)p;
+  }
+};
+
+/// What every episode runner records beside the return: the task's metrics and the hold.
+template <typename Plant> struct Metrics {
+  TaskMetrics<Plant> task;
+  HoldTracker<Plant> hold;
+  void begin(const Plant& p) {
+    task.begin(p);
+    hold.begin(p);
+  }
+  void step(const Plant& p, const double* action) {
+    task.step(p, action);
+    hold.step(p, action);
+  }
+  void end(const Plant& p, EpisodeRecord& r) {
+    task.end(p, r);
+    hold.end(p, r.terminated, r.hold);
   }
 };
 
@@ -155,6 +176,11 @@ struct Summary {
   /// The share of episodes with a "success" metric above 0 (the DelFly's settling, a goal
   /// reached); NaN for plants without one.
   double successRate = std::numeric_limits<double>::quiet_NaN();
+  /// Hold quality (sim/hold.h) over the episodes that have a record; NaN / 0 without any.
+  double holdFraction = std::numeric_limits<double>::quiet_NaN();
+  int limitCycles = 0;
+  double medianHoldPeakToPeak = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> medianActionStep; ///< per action
 };
 Summary summarize(const std::vector<EpisodeRecord>& episodes);
 

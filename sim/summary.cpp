@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 
 namespace shiftlaw::sim {
@@ -42,6 +43,25 @@ Summary summarize(const std::vector<EpisodeRecord>& episodes) {
   s.median = median(r);
   s.min = *std::min_element(r.begin(), r.end());
   s.max = *std::max_element(r.begin(), r.end());
+  if (episodes.front().hold) {
+    double held = 0;
+    std::vector<double> p2p;
+    std::vector<std::vector<double>> steps;
+    for (const auto& e : episodes) {
+      if (!e.hold) continue;
+      held += e.hold->holds;
+      s.limitCycles += e.hold->limitCycle;
+      if (!e.hold->complete) continue;
+      p2p.push_back(e.hold->peakToPeak);
+      steps.resize(e.hold->actionStep.size());
+      for (size_t i = 0; i < e.hold->actionStep.size(); ++i)
+        steps[i].push_back(e.hold->actionStep[i]);
+    }
+    s.holdFraction = held / static_cast<double>(episodes.size());
+    if (!p2p.empty()) s.medianHoldPeakToPeak = median(p2p);
+    for (const auto& v : steps)
+      s.medianActionStep.push_back(median(v));
+  }
   if (episodes.front().metrics.count("success")) {
     double settled = 0;
     for (const auto& e : episodes)
@@ -50,6 +70,48 @@ Summary summarize(const std::vector<EpisodeRecord>& episodes) {
   }
   return s;
 }
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+Json holdJson(const HoldRecord& h) {
+  Json j;
+  j["complete"] = h.complete;
+  j["holds"] = h.holds;
+  if (!h.complete) return j;
+  j["peak_to_peak"] = h.peakToPeak;
+  j["obs_peak_to_peak"] = h.obsPeakToPeak;
+  j["action_step"] = h.actionStep;
+  j["frequency_hz"] = h.frequencyHz;
+  j["limit_cycle"] = h.limitCycle;
+  return j;
+}
+
+/// The episodes' hold in one place, with what it was judged against (the plant's HoldSpec).
+Json holdSummaryJson(const std::string& env, const Summary& s) {
+  Json j;
+  j["window"] = "the last half of each episode";
+  if (std::find(envNames().begin(), envNames().end(), env) != envNames().end())
+    withPlant(parseEnv(env), [&](auto p) {
+      if constexpr (HasHoldSpec<decltype(p)>) {
+        HoldSpec spec = p.holdSpec();
+        const Signal& signal = decltype(p)::kStateSignals[static_cast<size_t>(spec.state)];
+        j["signal"] = signal.name;
+        j["unit"] = signal.unit;
+        j["tolerance_peak_to_peak"] = spec.peakToPeak;
+        j["tolerance_action_step"] = spec.actionStep;
+      }
+    });
+  j["fraction"] = s.holdFraction;
+  j["limit_cycles"] = s.limitCycles;
+  j["median_peak_to_peak"] =
+      std::isnan(s.medianHoldPeakToPeak) ? Json(nullptr) : Json(s.medianHoldPeakToPeak);
+  j["median_action_step"] = s.medianActionStep;
+  return j;
+}
+
+} // namespace
 
 std::string summaryJson(const std::string& env, const std::string& mode,
                         const std::vector<EpisodeRecord>& episodes) {
@@ -65,6 +127,7 @@ std::string summaryJson(const std::string& env, const std::string& mode,
       row[k] = v;
       metrics[k].push_back(v);
     }
+    if (e.hold) row["hold"] = holdJson(*e.hold);
     eps.push_back(row);
   }
   Summary s = summarize(episodes);
@@ -90,6 +153,7 @@ std::string summaryJson(const std::string& env, const std::string& mode,
     j[key] = sum / static_cast<double>(v.size());
     if (k == "settling_time") j["settling_time_median"] = median(v);
   }
+  if (!std::isnan(s.holdFraction)) j["hold"] = holdSummaryJson(env, s);
   j["episodes"] = eps;
   return j.dump(1) + "\n";
 }

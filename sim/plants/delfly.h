@@ -142,6 +142,11 @@ struct DelFly {
   /// does not read e_z leaves it an integrator the analysis shows.
   std::vector<int> neutralStates() const;
   int commandDelay() const { return scenario.delay; }
+  /// Holding is the pitch within 2 deg peak to peak over the last half (the success test's
+  /// band, both ways). The commands are not judged: with sensor noise a law moves them every
+  /// step by design. What a hover must not do, a sustained pitch oscillation, is the record's
+  /// limit-cycle flag.
+  HoldSpec holdSpec() const { return {Theta, 2 * 3.14159265358979323846 / 180, {}}; }
 
   /// The right-hand side, exposed for the linearisation tests.
   State derivative(const State& x) const;

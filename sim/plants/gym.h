@@ -41,6 +41,9 @@ struct Pendulum {
   std::optional<OperatingPoint> operatingPoint() const {
     return OperatingPoint{"upright", {0, 0}, {0}};
   }
+  /// Holding is th within 0.2 deg peak to peak and the torque moving 0.02 N m a step at most
+  /// (issue 31's acceptance: what the SAC teacher does, to the last digit).
+  HoldSpec holdSpec() const { return {0, 0.2 * 3.14159265358979323846 / 180, {0.02}}; }
 };
 
 /// Observation [position, velocity]; action [force] in [-1, 1].

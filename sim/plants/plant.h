@@ -22,6 +22,8 @@
 //   std::optional<OperatingPoint> operatingPoint() const;  // where the loop holds the plant
 //   std::vector<int> neutralStates() const;  // states no observation sees (drift, not instability)
 //   int commandDelay() const;                // control steps a command waits before it acts
+// and, for hold quality (sim/hold.h):
+//   HoldSpec holdSpec() const;               // the state that must hold still, and how still
 // Batches are arrays of plants; the runners are templates, so the hot loop is direct calls.
 // A new plant is its file here and one entry in registry.h's Plants list.
 #pragma once
@@ -48,6 +50,15 @@ struct OperatingPoint {
   const char* name;           ///< "upright", "hover"
   std::vector<double> state;  ///< one value per kStateSignals
   std::vector<double> action; ///< kAct values
+};
+
+/// What holding still means for a plant.
+struct HoldSpec {
+  int state = 0;            ///< the hold signal: an index into kStateSignals
+  double peakToPeak = 0;    ///< its largest peak to peak over the window that still holds
+  /// Per action, the largest mean |u_k - u_(k-1)| that still holds; 0: not judged (a plant
+  /// whose observation is noisy moves its command every step by design).
+  std::vector<double> actionStep;
 };
 
 struct StepResult {
