@@ -30,7 +30,7 @@ struct EpisodeRecord {
   bool terminated = false;
   int clampedSteps = 0; ///< steps where an observation lay outside the law's input ranges
   std::map<std::string, double> metrics; ///< task metrics (TaskMetrics below)
-  std::optional<HoldRecord> hold;         ///< for plants with a HoldSpec (sim/hold.h)
+  std::optional<HoldRecord> hold;        ///< for plants with a HoldSpec (sim/hold.h)
 };
 
 /// One row per control step, for --csv and plots.

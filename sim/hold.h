@@ -20,10 +20,10 @@ namespace shiftlaw::sim {
 
 /// One episode's last half.
 struct HoldRecord {
-  bool complete = false;              ///< the episode ran its full length (else nothing held)
-  std::vector<double> obsPeakToPeak;  ///< per observation, as the controller saw them
-  double peakToPeak = 0;              ///< the hold signal's, in its unit
-  std::vector<double> actionStep;     ///< per action: mean |u_k - u_(k-1)| per control step
+  bool complete = false;             ///< the episode ran its full length (else nothing held)
+  std::vector<double> obsPeakToPeak; ///< per observation, as the controller saw them
+  double peakToPeak = 0;             ///< the hold signal's, in its unit
+  std::vector<double> actionStep;    ///< per action: mean |u_k - u_(k-1)| per control step
   /// The hold signal's oscillation frequency from its crossings of its own mean (Hz); 0 when it
   /// does not cross.
   double frequencyHz = 0;
@@ -43,8 +43,10 @@ concept HasHoldSpec = requires(const Plant p) {
 
 /// The episode's length when it is not cut short.
 template <typename Plant> int episodeLength(const Plant& p) {
-  if constexpr (requires { p.maxSteps; }) return p.maxSteps;
-  else return Plant::kMaxSteps;
+  if constexpr (requires { p.maxSteps; })
+    return p.maxSteps;
+  else
+    return Plant::kMaxSteps;
 }
 
 namespace detail {

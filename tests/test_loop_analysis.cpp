@@ -6,6 +6,7 @@
 #include "sim/analysis/closed_loop.h"
 #include "sim/analysis/linearize.h"
 #include "sim/analysis/loop_analysis.h"
+#include "sim/analysis/stability_gate.h"
 #include "sim/baselines.h"
 #include "sim/plants/delfly.h"
 #include "sim/plants/gym.h"
@@ -281,6 +282,72 @@ TEST(LoopAnalysis, PlantsWithoutALinearAnalysisSayWhy) {
       shiftlaw::CompileOptions{});
   LoopAnalysis pole = analyzeLoop(EnvId::CartPole, {}, four, {});
   EXPECT_NE(pole.none.find("discrete"), std::string::npos) << pole.none;
+}
+
+/// torque = c + a sin_th + b thdot: a PD law with an offset.
+FloatLaw offsetPd(double c, double a, double b) {
+  FloatPolynomial torque{{{c, {0, 0, 0}}, {a, {0, 1, 0}}, {b, {0, 0, 1}}}, -2, 2};
+  return FloatLaw({torque}, {{-1, 1}, {-1, 1}, {-8, 8}});
+}
+
+TEST(LoopAnalysis, AnOffsetLawRestsWhereGravityAndItsTorqueBalance) {
+  // At rest thdot = 0 and 15 sin th + 3 (c + a sin th) = 0: sin th = -3 c / (15 + 3 a).
+  const double c = 0.3, a = -20, b = -4;
+  const double th = std::asin(-3 * c / (15 + 3 * a));
+  Pendulum p;
+  OperatingPoint op = *p.operatingPoint();
+  FloatLaw law = offsetPd(c, a, b);
+  std::optional<OperatingPoint> rest = loopEquilibrium(p, op, detail::lawController(law));
+  ASSERT_TRUE(rest.has_value());
+  EXPECT_NEAR(rest->state[0], th, 1e-9);
+  EXPECT_NEAR(rest->state[1], 0, 1e-9);
+  EXPECT_NEAR(rest->action[0], c + a * std::sin(th), 1e-9);
+  // The figures are about the rest: the law's gain there is a cos th through sin th.
+  std::optional<LoopFigures> f = controllerFigures(p, detail::lawController(law));
+  ASSERT_TRUE(f.has_value());
+  EXPECT_FALSE(f->restsAtPoint);
+  EXPECT_NEAR(f->gain(0, 0), a * std::cos(th), 1e-6);
+  EXPECT_NEAR(f->gain(0, 1), b, 1e-6);
+  EXPECT_NEAR(f->output[0], c, 1e-12); // at upright itself
+}
+
+TEST(LoopAnalysis, ALawThatPushesAwayRestsNowhereNearThePoint) {
+  // a = +5 adds to gravity: from upright the offset tips the pendulum over.
+  Pendulum p;
+  FloatLaw law = offsetPd(0.3, 5, 0);
+  EXPECT_FALSE(loopEquilibrium(p, *p.operatingPoint(), detail::lawController(law)).has_value());
+  std::optional<LoopFigures> f = controllerFigures(p, detail::lawController(law));
+  ASSERT_TRUE(f.has_value());
+  EXPECT_TRUE(f->rest.empty()); // linearised at the point itself, and says so
+}
+
+TEST(StabilityGate, JudgesThePendulumPdByItsHandRoots) {
+  const double a = -20, b = -4;
+  auto [z1, z2] = pendulumRoots(a, b);
+  const double radius = std::max(std::abs(z1), std::abs(z2));
+  StabilityVerdict pass = checkStability(EnvId::Pendulum, {}, pendulumPd(a, b), {radius + 1e-6, 0});
+  EXPECT_TRUE(pass.pass) << pass.reason;
+  EXPECT_NEAR(pass.spectralRadius, radius, 1e-9);
+  StabilityVerdict fail = checkStability(EnvId::Pendulum, {}, pendulumPd(a, b), {radius - 1e-3, 0});
+  EXPECT_FALSE(fail.pass);
+  EXPECT_NEAR(fail.excess, 1e-3, 1e-8);
+  EXPECT_NE(fail.reason.find("spectral radius"), std::string::npos) << fail.reason;
+  // No operating point: nothing to judge, so it passes.
+  FloatLaw car({{{{1, {1, 0}}}, -1, 1}}, {{-1.2, 0.6}, {-0.07, 0.07}});
+  EXPECT_TRUE(checkStability(EnvId::MountainCar, {}, car, {0.5, 3}).pass);
+}
+
+TEST(StabilityGate, AskedForADelayItCannotTakeTheLoopFails) {
+  // The flight PD is stable with 11 steps of delay at 200 Hz and not with 12 (its margin).
+  shiftlaw::runtime::ExpandedLaw exact =
+      shiftlaw::exactLaw("pd.law", kDelFlyFlightPd, shiftlaw::CompileOptions{});
+  FloatLaw pd = FloatLaw::fromLawImpl(exact, false);
+  Margins m = analyzeLoop(EnvId::DelFly, {}, exact, {}).written.margins;
+  ASSERT_GT(m.delaySteps, 0);
+  EXPECT_TRUE(checkStability(EnvId::DelFly, {}, pd, {0, m.delaySteps}).pass);
+  StabilityVerdict late = checkStability(EnvId::DelFly, {}, pd, {0, m.delaySteps + 1});
+  EXPECT_FALSE(late.pass);
+  EXPECT_NE(late.reason.find("delay"), std::string::npos) << late.reason;
 }
 
 } // namespace

@@ -1,10 +1,10 @@
 // shiftlaw analyze: a law's closed loop about the plant's operating point (sim/analysis).
 #include "sim/analysis/loop_analysis.h"
 #include "support/atomic_file.h"
-#include "trainer/rl/evaluate.h"
 #include "tools/commands.h"
 #include "tools/options.h"
 #include "tools/plant_options.h"
+#include "trainer/rl/evaluate.h"
 
 #include <iostream>
 

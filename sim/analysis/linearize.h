@@ -115,7 +115,9 @@ LinearLoop withoutNeutral(LinearLoop loop, const std::array<Signal, N>& signals,
 /// A controller: any callable `void(const double* obs, double* action)` (a law, a teacher's
 /// network), the action vector zeroed before the call.
 template <typename C>
-concept ObservationController = requires(C c, const double* obs, double* action) { c(obs, action); };
+concept ObservationController = requires(C c, const double* obs, double* action) {
+  c(obs, action);
+};
 
 /// The plant's step about `op` (A, B) and the controller's gain through the observation (L), on
 /// its states without the neutral ones, with the plant's command delay and control period.

@@ -194,8 +194,8 @@ std::string loopAnalysisText(const LoopAnalysis& a) {
             return std::abs(f->gain(static_cast<long>(k), static_cast<long>(i))) > 1e-9;
           }))
         row(fmt::format("d {} / d {}", a.actions[k], a.states[i]), [&](const LoopFigures& f) {
-        return number(f.gain(static_cast<long>(k), static_cast<long>(i)));
-      });
+          return number(f.gain(static_cast<long>(k), static_cast<long>(i)));
+        });
   row("rests at", [&](const LoopFigures& f) { return restText(a, f); });
   row("spectral radius", verdict);
   row("eigenvalues (largest)", [](const LoopFigures& f) { return eigenvalueList(f, 3); });

@@ -128,9 +128,8 @@ LoopAnalysis analyzeLoop(const Plant& prototype, const runtime::ExpandedLaw& law
     std::vector<double> bound = outputErrorBound;
     bound.resize(Plant::kAct, 0.0); // outputs the law does not have stay at zero
     a.written = detail::figuresAbout(prototype, *op, detail::lawController(written), {});
-    a.implemented =
-        detail::figuresAbout(prototype, *op, detail::lawController(implemented),
-                             outputErrorBound.empty() ? std::vector<double>{} : bound);
+    a.implemented = detail::figuresAbout(prototype, *op, detail::lawController(implemented),
+                                         outputErrorBound.empty() ? std::vector<double>{} : bound);
     return a;
   }
 }

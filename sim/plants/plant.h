@@ -54,8 +54,8 @@ struct OperatingPoint {
 
 /// What holding still means for a plant.
 struct HoldSpec {
-  int state = 0;            ///< the hold signal: an index into kStateSignals
-  double peakToPeak = 0;    ///< its largest peak to peak over the window that still holds
+  int state = 0;         ///< the hold signal: an index into kStateSignals
+  double peakToPeak = 0; ///< its largest peak to peak over the window that still holds
   /// Per action, the largest mean |u_k - u_(k-1)| that still holds; 0: not judged (a plant
   /// whose observation is noisy moves its command every step by design).
   std::vector<double> actionStep;

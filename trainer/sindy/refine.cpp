@@ -52,9 +52,8 @@ double gatedScore(const Library& library, const MatrixXd& coef,
                   const std::vector<std::pair<double, double>>& targetRanges,
                   const RefineOptions& o) {
   if (o.stability.enabled()) {
-    sim::StabilityVerdict v =
-        sim::checkStability(o.env, o.plants.front(),
-                            studentLaw(library, coef, inputRanges, targetRanges), o.stability);
+    sim::StabilityVerdict v = sim::checkStability(
+        o.env, o.plants.front(), studentLaw(library, coef, inputRanges, targetRanges), o.stability);
     if (!v.pass) return kUnstableScore - 1000 * v.excess;
   }
   return polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
@@ -121,9 +120,9 @@ double tune(Objective& obj, int globalBudget, int localBudget, std::optional<dou
     moved |= x[k] != v;
   }
   obj.apply(x);
-  double best = known && !moved ? *known
-                                : gatedScore(obj.library, obj.coef, obj.inputRanges,
-                                             obj.targetRanges, obj.o);
+  double best = known && !moved
+                    ? *known
+                    : gatedScore(obj.library, obj.coef, obj.inputRanges, obj.targetRanges, obj.o);
   if (x.empty()) return best;
   auto run = [&](nlopt::algorithm algorithm, int budget, const std::vector<double>& step) {
     if (budget <= 0) return;

@@ -194,10 +194,10 @@ std::string candidateTable(const std::vector<Candidate>& cs, size_t rows) {
                   "return (fixed point) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (size_t i = 0; i < cs.size() && i < rows; ++i) {
     const Candidate& c = cs[i];
-    std::string radius = c.compiled && (c.spectralRadius > 0 || c.fixedSpectralRadius > 0)
-                             ? fmt::format("{:.4f}, {:.4f}", c.spectralRadius,
-                                           c.fixedSpectralRadius)
-                             : "-";
+    std::string radius =
+        c.compiled && (c.spectralRadius > 0 || c.fixedSpectralRadius > 0)
+            ? fmt::format("{:.4f}, {:.4f}", c.spectralRadius, c.fixedSpectralRadius)
+            : "-";
     std::string ret = c.ok ? fmt::format("{:.1f}", c.ret)
                       : c.compiled && std::isfinite(c.ret)
                           ? fmt::format("{:.1f}; {}", c.ret, c.error.substr(0, 80))

@@ -27,7 +27,7 @@ struct Candidate {
   double spectralRadius = 0, fixedSpectralRadius = 0;
   bool compiled = false; ///< compiled and ran in closed loop (`ret` is its score)
   bool ok = false;       ///< compiled, ran, and passed the stability check
-  std::string error; ///< why it could not be compiled or evaluated, or was rejected
+  std::string error;     ///< why it could not be compiled or evaluated, or was rejected
   std::string law;
 };
 
