@@ -190,7 +190,7 @@ target_compile_options(shiftlaw_analysis PUBLIC ${SHIFTLAW_EIGEN_OPTIONS})
 file(GLOB pipeline_sources CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR} pipeline/*.cpp)
 add_library(shiftlaw_pipeline ${pipeline_sources})
 target_include_directories(shiftlaw_pipeline PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_pipeline PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_rtl
+target_link_libraries(shiftlaw_pipeline PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_analysis shiftlaw_rtl
   shiftlaw_verify shiftlaw_synth shiftlaw_trainer)
 
 # cli: the subcommands as a library (tests and the option-parsing fuzzer build the same app).

@@ -50,6 +50,7 @@ ReportInputs loadReportInputs(const Recipe& recipe, const std::string& runDir) {
   in.sweep = readStageResult<SweepRecord>(file("sweep", "sweep.json"));
   in.thesis = readStageResult<ThesisResult>(file("thesis", "thesis.json"));
   in.scenarios = readStageResult<ScenariosResult>(file("scenarios", "scenarios.json"));
+  in.loop = readStageResult<LoopResult>(file("analyze", "analysis.json"));
   in.law = readFile(file("distill", "student.law"));
   in.trajectoryCsv = joinCsv(readFile(file("eval", "teacher_trajectory.csv")),
                              readFile(file("cosim", "trajectory.csv")));
@@ -110,6 +111,24 @@ RunSummary buildSummary(const ReportInputs& in) {
   s.verifiedVectors = in.verify.vectors;
   const SynthResult::Counts& base = in.synth.baseline;
   s.baseline = {base.dsps, base.ffs, base.logicCells(), base.fits};
+  if (in.loop.written && in.loop.implemented) {
+    const LoopResult::Loop& fixed = *in.loop.implemented;
+    RunSummary::Loop l;
+    l.point = in.loop.point;
+    l.spectralRadius = in.loop.written->spectralRadius;
+    l.fixedSpectralRadius = fixed.spectralRadius;
+    if (in.loop.teacher) l.teacherSpectralRadius = in.loop.teacher->spectralRadius;
+    l.gainMarginDown = fixed.gainMarginDown, l.gainMarginUp = fixed.gainMarginUp;
+    l.delayMarginSteps = fixed.delayMarginSteps, l.delayMarginMs = fixed.delayMarginMs;
+    s.loop = l;
+  }
+  auto hold = [](const EpisodesResult& e) -> std::optional<RunSummary::Hold> {
+    if (!e.hold) return std::nullopt;
+    return RunSummary::Hold{e.hold->fraction, e.hold->limitCycles, e.hold->medianPeakToPeak,
+                            e.hold->medianActionStep};
+  };
+  s.rtlHold = hold(in.cosim);
+  s.teacherHold = hold(in.teacher);
   s.studentRtlSuccessRate = in.cosim.successRate;
   s.studentRtlSettlingTimeMedian = in.cosim.settlingTimeMedian;
   // The acceptance scenarios (the DelFly's): each one's success for the RTL student and the
@@ -209,7 +228,7 @@ std::string reportSummary(const Facts& f) {
 const StageSpec& reportStage() {
   static const StageSpec s{"report",
                            {"train", "distill", "compile", "verify", "synth", "cosim", "eval",
-                            "scenarios", "sweep", "thesis"},
+                            "analyze", "scenarios", "sweep", "thesis"},
                            "writing the report",
                            reportOptions,
                            runReport,

@@ -26,6 +26,7 @@ struct ReportInputs {
   SweepRecord sweep;
   ThesisResult thesis;       ///< no tables unless preset thesis
   ScenariosResult scenarios; ///< no scenarios for most plants
+  LoopResult loop;           ///< the analyze stage's (whyNone for plants without an analysis)
   std::string law;           ///< the student's .law text
   std::string trajectoryCsv; ///< teacher, float and RTL, seed reportSeeds.first
   double controlPeriod = 0;  ///< seconds; 0 when the plant has no time scale
@@ -47,6 +48,11 @@ std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
 RunSummary buildSummary(const ReportInputs& in);
 Document buildReport(const ReportInputs& in, const RunSummary& summary,
                      const std::map<std::string, ReportFigure>& figures);
+
+/// The loop about the operating point beside the teacher's, and the hold quality
+/// (pipeline/report_loop.cpp); a sentence for a plant without an analysis.
+void operatingPointSection(Document& doc, const ReportInputs& in,
+                           const std::map<std::string, ReportFigure>& figures);
 
 /// The thesis's Tables 3, 5 and 6 both ways (pipeline/report_thesis.cpp); nothing unless
 /// `thesis` has them.

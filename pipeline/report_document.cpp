@@ -255,6 +255,7 @@ Document buildReport(const ReportInputs& in, const RunSummary& s,
   controllers(doc, in);
   for (const char* key : {"histogram", "trajectory"})
     if (figs.count(key)) doc.image(figs.at(key).file, figs.at(key).caption);
+  operatingPointSection(doc, in, figs);
   scenariosSection(doc, in.scenarios, figs);
   lawSection(doc, in);
   distillSection(doc, in, figs);

@@ -6,8 +6,10 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 
 namespace shiftlaw::pipeline {
 
@@ -163,6 +165,110 @@ sim::Figure thesisReturns(const ReportInputs& in) {
                              {fl, ptq, fx});
 }
 
+/// The loop's eigenvalues against the unit circle: the law as written, as implemented and the
+/// teacher (where it rests), each a marker.
+sim::Figure eigenvalueFigure(const ReportInputs& in) {
+  const LoopResult& l = in.loop;
+  sim::Figure fig;
+  fig.title = fmt::format("{}: the closed loop's eigenvalues about {}", sim::envName(in.recipe.env),
+                          l.point);
+  fig.xlabel = "Re z [-]";
+  fig.width = 1100, fig.panelHeight = 620, fig.equalAxes = true;
+  fig.xrange = "[-1.25:1.25]", fig.yrange = "[-1.25:1.25]";
+  std::string circle = "x,y\n";
+  for (int k = 0; k <= 360; k += 3)
+    circle += fmt::format("{:.6f},{:.6f}\n", std::cos(k * M_PI / 180), std::sin(k * M_PI / 180));
+  fig.data["$circle"] = circle;
+  sim::PlotPanel panel{"Im z [-]", {}};
+  panel.curves.push_back({"$circle", "1", "2", "unit circle (|z| = 1)", "", "#999999", true});
+  auto add = [&](const std::optional<LoopResult::Loop>& loop, const std::string& name,
+                 const char* color, int pointType, double size) {
+    if (!loop) return;
+    std::string table = "re,im\n";
+    for (const auto& z : loop->eigenvalues)
+      table += fmt::format("{:.9g},{:.9g}\n", z.re, z.im);
+    std::string key = "$eigenvalues" + std::to_string(fig.data.size());
+    fig.data[key] = table;
+    sim::PlotCurve c{
+        key, "1",   "2",   fmt::format("{} (radius {:.4f})", name, loop->spectralRadius),
+        "",  color, false, sim::PlotStyle::Points};
+    c.pointType = pointType, c.pointSize = size;
+    panel.curves.push_back(c);
+  };
+  add(l.teacher, "teacher", "#000000", 6, 2.4);
+  add(l.written, "student as written", "#D55E00", 7, 1.6);
+  add(l.implemented, "student in fixed point", "#0072B2", 2, 1.6);
+  fig.panels.push_back(panel);
+  return fig;
+}
+
+/// The hold phase (the last half) of one episode, each controller's signals as deviations from
+/// their own mean there: an offset (the teacher's few degrees) would hide a small oscillation.
+/// Also returns each controller's means, for the caption.
+sim::Figure holdFigure(const ReportInputs& in, std::string& means) {
+  sim::EnvId env = in.recipe.env;
+  Quantities q = trajectoryQuantities(env);
+  std::map<std::string, std::vector<std::vector<double>>> rows; // mode -> rows (step, values)
+  std::istringstream text(in.trajectoryCsv);
+  std::string line;
+  std::getline(text, line); // header
+  while (std::getline(text, line)) {
+    std::istringstream cells(line);
+    std::string mode, cell;
+    std::getline(cells, mode, ',');
+    std::vector<double> row;
+    while (std::getline(cells, cell, ','))
+      row.push_back(std::stod(cell));
+    rows[mode].push_back(std::move(row));
+  }
+  std::string table = "mode,t";
+  for (const auto& n : q.names)
+    table += "," + n;
+  table += "\n";
+  std::vector<double> largest(q.names.size(), 0.0); // each quantity's largest |deviation|
+  for (const char* mode : {"teacher", "rtl"}) {
+    auto& r = rows[mode];
+    size_t from = r.size() / 2;
+    std::vector<double> mean(q.names.size(), 0.0);
+    for (size_t i = from; i < r.size(); ++i)
+      for (size_t c = 0; c < q.names.size(); ++c)
+        mean[c] += r[i][c + 1] / static_cast<double>(r.size() - from);
+    means += fmt::format("{}{}: ", means.empty() ? "" : "; ",
+                         mode == std::string("rtl") ? "the RTL student" : "the teacher");
+    for (size_t c = 0; c < q.names.size(); ++c)
+      means += fmt::format("{}{} {:.4g}", c ? ", " : "", q.names[c], mean[c]);
+    for (size_t i = from; i < r.size(); ++i) {
+      double t = in.controlPeriod > 0 ? r[i][0] * in.controlPeriod : r[i][0];
+      table += fmt::format("{},{:.9g}", mode, t);
+      for (size_t c = 0; c < q.names.size(); ++c) {
+        table += fmt::format(",{:.9g}", r[i][c + 1] - mean[c]);
+        largest[c] = std::max(largest[c], std::abs(r[i][c + 1] - mean[c]));
+      }
+      table += "\n";
+    }
+  }
+  sim::Figure fig;
+  fig.title = fmt::format("{}: the hold phase of reset seed {}, about each controller's own mean",
+                          sim::envName(env), in.recipe.reportSeeds.first);
+  fig.xlabel = in.controlPeriod > 0 ? "time [s]" : "control step [-]";
+  fig.data["$hold"] = table;
+  std::vector<std::string> still;
+  for (size_t c = 0; c < q.names.size(); ++c) {
+    if (largest[c] < 1e-9) { // both hold it to rounding: a panel of nothing
+      still.push_back(q.names[c]);
+      continue;
+    }
+    sim::PlotPanel panel{sim::quantityLabel(q.names[c] + " - mean", q.units[c]), {}};
+    std::string y = std::to_string(c + 3);
+    panel.curves.push_back({"$hold", "2", y, "teacher", "teacher", "#000000", false});
+    panel.curves.push_back({"$hold", "2", y, "student, RTL", "rtl", "#0072B2", false});
+    fig.panels.push_back(panel);
+  }
+  if (!still.empty())
+    means += fmt::format("; not drawn, constant to 1e-9 for both: {}", fmt::join(still, ", "));
+  return fig;
+}
+
 } // namespace
 
 std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
@@ -194,6 +300,18 @@ std::map<std::string, ReportFigure> renderReportFigures(const ReportInputs& in,
   draw("trajectory", trajectoryFigure(in),
        "One episode from the same reset: the teacher, the student in floating point (dashed) and "
        "the student's Verilog (RTL), states and actions.");
+  if (in.loop.written) {
+    draw("eigenvalues", eigenvalueFigure(in),
+         fmt::format("The linearised closed loop's eigenvalues about {}, where each controller "
+                     "rests: inside the unit circle the loop settles, on it the loop never does.",
+                     in.loop.point));
+    std::string means;
+    sim::Figure hold = holdFigure(in, means);
+    draw("hold", hold,
+         fmt::format("The last half of one episode, the teacher beside the student's Verilog, each "
+                     "signal less its own mean over that half ({}).",
+                     means));
+  }
   fs::path recovery = fs::path(in.runDir) / "scenarios" / "recovery.csv";
   if (const auto& rec = in.scenarios.recovery; rec && fs::exists(recovery) && in.controlPeriod > 0)
     draw("recovery", recoveryFigure(in, *rec, readFile(recovery)),

@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 namespace shiftlaw::pipeline {
 
 using namespace result_json;
@@ -208,7 +210,79 @@ EpisodesResult EpisodesResult::read(const Json& j) {
   for (const Json& episode : j.at("episodes"))
     e.returns.push_back(at<double>(episode, "return"));
   e.rtlEqualsFixed = valueOr(j, "rtl_equals_fixed", false);
+  if (j.contains("hold")) {
+    const Json& h = j.at("hold");
+    EpisodesResult::Hold hold;
+    hold.signal = valueOr<std::string>(h, "signal", "");
+    hold.unit = valueOr<std::string>(h, "unit", "");
+    hold.tolerancePeakToPeak = valueOr(h, "tolerance_peak_to_peak", 0.0);
+    hold.toleranceActionStep = valueOr(h, "tolerance_action_step", std::vector<double>{});
+    hold.fraction = at<double>(h, "fraction");
+    hold.limitCycles = at<int>(h, "limit_cycles");
+    hold.medianPeakToPeak = number(h, "median_peak_to_peak");
+    hold.medianActionStep = at<std::vector<double>>(h, "median_action_step");
+    e.hold = std::move(hold);
+  }
   return e;
+}
+
+namespace {
+
+LoopResult::Loop loopRecord(const Json& j, const Json& point,
+                            const std::vector<std::string>& states,
+                            const std::vector<std::string>& actions) {
+  LoopResult::Loop l;
+  const Json& rest = j.at("rest");
+  if (!rest.is_null()) {
+    l.restsAtPoint = at<bool>(rest, "at_point");
+    // The states it rests away from the point on (a float network's 1e-8 is not one of them).
+    for (const auto& [name, value] : rest.at("state").items())
+      if (std::abs(value.get<double>() - point.at(name).get<double>()) > 1e-6)
+        l.rest +=
+            fmt::format("{}{} = {:.4g}", l.rest.empty() ? "" : ", ", name, value.get<double>());
+    if (l.rest.empty()) l.restsAtPoint = true;
+  }
+  for (const std::string& a : actions) {
+    std::vector<double> row;
+    for (const std::string& s : states)
+      row.push_back(j.at("gain").at(a).at(s).get<double>());
+    l.gain.push_back(std::move(row));
+  }
+  l.spectralRadius = at<double>(j, "spectral_radius");
+  l.stable = at<bool>(j, "stable");
+  for (const Json& z : j.at("eigenvalues"))
+    l.eigenvalues.push_back({at<double>(z, "re"), at<double>(z, "im")});
+  l.gainMarginDown = number(j, "gain_margin_down");
+  l.gainMarginUp = number(j, "gain_margin_up");
+  l.delayMarginSteps = at<int>(j, "delay_margin_steps");
+  l.delayMarginUnbounded = at<bool>(j, "delay_margin_unbounded");
+  l.delayMarginMs = number(j, "delay_margin_ms");
+  if (j.contains("rounding_bound"))
+    for (const std::string& s : states)
+      l.roundingBound.push_back(number(j.at("rounding_bound"), s.c_str()));
+  return l;
+}
+
+} // namespace
+
+LoopResult LoopResult::read(const Json& j) {
+  LoopResult r;
+  r.plant = at<std::string>(j, "plant");
+  if (j.contains("why_none")) {
+    r.whyNone = at<std::string>(j, "why_none");
+    return r;
+  }
+  r.point = at<std::string>(j.at("operating_point"), "name");
+  r.states = at<std::vector<std::string>>(j, "states");
+  r.stateUnits = at<std::vector<std::string>>(j, "state_units");
+  r.actions = at<std::vector<std::string>>(j, "actions");
+  r.controlPeriod = at<double>(j, "control_period_s");
+  r.commandDelay = at<int>(j, "command_delay_steps");
+  const Json& point = j.at("operating_point").at("state");
+  r.written = loopRecord(j.at("written"), point, r.states, r.actions);
+  r.implemented = loopRecord(j.at("implemented"), point, r.states, r.actions);
+  if (j.contains("teacher")) r.teacher = loopRecord(j.at("teacher"), point, r.states, r.actions);
+  return r;
 }
 
 namespace {

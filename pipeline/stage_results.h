@@ -122,7 +122,46 @@ struct EpisodesResult {
   Number successRate, settlingTimeMedian; ///< plants with a success rule (the DelFly)
   std::vector<double> returns;            ///< episode by episode
   bool rtlEqualsFixed = false;            ///< cosim.json only
+  /// Hold quality over the last half of each episode (sim/hold.h), for plants with a HoldSpec.
+  struct Hold {
+    std::string signal, unit;
+    double tolerancePeakToPeak = 0;
+    std::vector<double> toleranceActionStep; ///< per action; 0: not judged
+    double fraction = 0;                     ///< of episodes that hold
+    int limitCycles = 0;
+    Number medianPeakToPeak;
+    std::vector<double> medianActionStep; ///< per action
+  };
+  std::optional<Hold> hold;
   static EpisodesResult read(const Json& j);
+};
+
+/// analyze/analysis.json (sim::loopAnalysisJson): the loop about the operating point.
+struct LoopResult {
+  /// One controller's loop where it rests.
+  struct Loop {
+    std::string rest; ///< "at the point", "th = 0.0647", or "" when it rests nowhere near
+    bool restsAtPoint = false;
+    std::vector<std::vector<double>> gain; ///< per action, per state
+    double spectralRadius = 0;
+    bool stable = false;
+    struct Eigenvalue {
+      double re = 0, im = 0;
+    };
+    std::vector<Eigenvalue> eigenvalues;
+    Number gainMarginDown, gainMarginUp; ///< none: stable all the way (or not stable at 1)
+    int delayMarginSteps = -1;
+    bool delayMarginUnbounded = false;
+    Number delayMarginMs;
+    std::vector<Number> roundingBound; ///< per state (implemented only); none: unbounded
+  };
+  std::string plant, whyNone; ///< whyNone: the reason there is no analysis ("" when there is)
+  std::string point;
+  std::vector<std::string> states, stateUnits, actions;
+  double controlPeriod = 0;
+  int commandDelay = 0;
+  std::optional<Loop> written, implemented, teacher;
+  static LoopResult read(const Json& j);
 };
 
 /// sweep/sweep.json: the winner's recipe at other SBQ ranges and port precisions.
@@ -267,6 +306,22 @@ struct RunSummary {
     std::string thesisTeacher, correctedTeacher;
   };
   std::optional<Thesis> thesis; ///< preset thesis only
+  /// The loop about the operating point (analyze), for a plant that has one.
+  struct Loop {
+    std::string point;
+    double spectralRadius = 0, fixedSpectralRadius = 0;
+    Number teacherSpectralRadius, gainMarginDown, gainMarginUp, delayMarginMs;
+    int delayMarginSteps = -1;
+  };
+  std::optional<Loop> loop;
+  /// Hold quality (sim/hold.h) of the RTL student and of the teacher, for a plant with one.
+  struct Hold {
+    double fraction = 0;
+    int limitCycles = 0;
+    Number medianPeakToPeak;
+    std::vector<double> medianActionStep;
+  };
+  std::optional<Hold> rtlHold, teacherHold;
   StageSeconds stageSeconds;
   double wallSeconds = 0; ///< the stages' own times, the report's excepted
   std::string verdict;

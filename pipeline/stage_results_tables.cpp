@@ -169,6 +169,23 @@ Json RunSummary::json() const {
     s["thesis"] = {{"tables", "thesis/thesis.json"},
                    {"thesis_teacher", thesis->thesisTeacher},
                    {"corrected_teacher", thesis->correctedTeacher}};
+  if (loop)
+    s["loop"] = {{"point", loop->point},
+                 {"spectral_radius", loop->spectralRadius},
+                 {"fixed_spectral_radius", loop->fixedSpectralRadius},
+                 {"teacher_spectral_radius", numberJson(loop->teacherSpectralRadius)},
+                 {"gain_margin_down", numberJson(loop->gainMarginDown)},
+                 {"gain_margin_up", numberJson(loop->gainMarginUp)},
+                 {"delay_margin_steps", loop->delayMarginSteps},
+                 {"delay_margin_ms", numberJson(loop->delayMarginMs)}};
+  auto hold = [](const Hold& h) {
+    return Json{{"fraction", h.fraction},
+                {"limit_cycles", h.limitCycles},
+                {"median_peak_to_peak", numberJson(h.medianPeakToPeak)},
+                {"median_action_step", h.medianActionStep}};
+  };
+  if (rtlHold) s["hold_rtl"] = hold(*rtlHold);
+  if (teacherHold) s["hold_teacher"] = hold(*teacherHold);
   Json seconds = Json::object();
   for (const auto& [stage, t] : stageSeconds)
     seconds[stage] = t;

@@ -11,9 +11,10 @@ namespace shiftlaw::pipeline {
 
 const std::vector<StageSpec>& stageTable() {
   static const std::vector<StageSpec> table = [] {
-    std::vector<StageSpec> t{trainStage(),     rolloutStage(), distillStage(), compileStage(),
-                             verifyStage(),    synthStage(),   cosimStage(),   evalStage(),
-                             scenariosStage(), sweepStage(),   thesisStage(),  reportStage()};
+    std::vector<StageSpec> t{trainStage(),   rolloutStage(),   distillStage(), compileStage(),
+                             verifyStage(),  synthStage(),     cosimStage(),   evalStage(),
+                             analyzeStage(), scenariosStage(), sweepStage(),   thesisStage(),
+                             reportStage()};
     // Upstream stages run first: the cache keys of later stages hold their outputs' digests.
     for (size_t i = 0; i < t.size(); ++i)
       for (const std::string& up : t[i].upstream) {

@@ -75,6 +75,7 @@ const StageSpec& verifyStage();    ///< pipeline/stages_hardware.cpp
 const StageSpec& synthStage();     ///< pipeline/stages_hardware.cpp
 const StageSpec& cosimStage();     ///< pipeline/stages_hardware.cpp
 const StageSpec& evalStage();      ///< pipeline/stages_teacher.cpp
+const StageSpec& analyzeStage();   ///< pipeline/stage_analyze.cpp
 const StageSpec& scenariosStage(); ///< pipeline/stage_scenarios.cpp
 const StageSpec& sweepStage();     ///< pipeline/stages_student.cpp
 const StageSpec& thesisStage();    ///< pipeline/stage_thesis.cpp

@@ -138,6 +138,7 @@ std::string gnuplotScript(const Figure& fig, const std::string& png) {
     s += fmt::format("set xrange [-0.5:{}]\n", static_cast<double>(fig.xticLabels.size()) - 0.5);
   if (!fig.yrange.empty()) s += fmt::format("set yrange {}\n", fig.yrange);
   if (fig.logY) s += "set logscale y\n";
+  if (fig.equalAxes) s += "set size ratio -1\n";
   if (fig.ytics > 0) s += fmt::format("set ytics {:g}\n", fig.ytics);
   for (size_t i = 0; i < std::size(kPalette); ++i)
     s += fmt::format("set linetype {} lc rgb {} lw 2\n", i + 1, quote(kPalette[i]));

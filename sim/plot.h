@@ -62,9 +62,10 @@ struct Figure {
   /// Categorical x: label i at x = i (rotated when they would collide), the x range
   /// [-0.5, n - 0.5] unless `xrange` says; empty: a numeric x axis.
   std::vector<std::string> xticLabels;
-  bool logY = false;  ///< a log-scale y axis (rows with y <= 0 are left out)
-  std::string yrange; ///< "[0:*]"; empty: the data's extent
-  double ytics = 0;   ///< the step between y tics (and grid lines); 0: gnuplot's choice
+  bool logY = false;      ///< a log-scale y axis (rows with y <= 0 are left out)
+  std::string yrange;     ///< "[0:*]"; empty: the data's extent
+  double ytics = 0;       ///< the step between y tics (and grid lines); 0: gnuplot's choice
+  bool equalAxes = false; ///< one unit as long on both axes (a complex plane, a circle round)
 };
 
 /// The i-th colour every figure draws from: Okabe-Ito (readable in colour-blind vision),

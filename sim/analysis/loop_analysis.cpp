@@ -104,12 +104,11 @@ std::string delayMargin(const Margins& m, double dt) {
 /// Where the loop rests: the point, the states it is off by, or none found.
 std::string restText(const LoopAnalysis& a, const LoopFigures& f) {
   if (f.rest.empty()) return "no equilibrium near (linearised at the point)";
-  if (f.restsAtPoint) return a.point;
   std::string s;
   for (size_t i = 0; i < f.rest.size(); ++i)
-    if (std::abs(f.rest[i] - a.state[i]) >= 1e-9)
+    if (std::abs(f.rest[i] - a.state[i]) > 1e-6) // not a float network's 1e-8
       s += fmt::format("{}{} = {}", s.empty() ? "" : ", ", a.pointStates[i], number(f.rest[i]));
-  return s;
+  return s.empty() ? a.point : s;
 }
 
 std::string eigenvalueList(const LoopFigures& f, size_t most) {
@@ -147,6 +146,8 @@ Json loopAnalysisJson(const LoopAnalysis& a) {
   point["action"] = action;
   j["operating_point"] = point;
   j["states"] = a.states;
+  j["state_units"] = a.units;
+  j["actions"] = a.actions;
   j["neutral_states"] = a.neutral;
   j["command_delay_steps"] = a.delay;
   j["control_period_s"] = a.controlDt;
