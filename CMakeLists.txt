@@ -159,7 +159,8 @@ add_library(shiftlaw_trainer trainer/rl/mlp.cpp trainer/rl/adam.cpp trainer/rl/n
   trainer/sindy/dataset.cpp trainer/sindy/columns.cpp trainer/sindy/library.cpp
   trainer/sindy/optimizers.cpp trainer/sindy/quantize.cpp
   trainer/sindy/distill.cpp trainer/sindy/saturation.cpp trainer/sindy/search.cpp
-  trainer/sindy/qp_step.cpp trainer/sindy/refine.cpp trainer/sindy/dagger.cpp)
+  trainer/sindy/qp_step.cpp trainer/sindy/refine.cpp trainer/sindy/dagger.cpp
+  trainer/sindy/local_gains.cpp)
 target_include_directories(shiftlaw_trainer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_trainer PUBLIC shiftlaw_compiler shiftlaw_sim shiftlaw_analysis Eigen3::Eigen fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads NLopt::nlopt)

@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 
 namespace shiftlaw::pipeline {
@@ -36,6 +38,8 @@ void fastFor(Recipe& r) {
     r.algos = {"sac"}, r.trainPreset = "zoo", r.net = std::vector<int>{64, 64};
     // Upright, the loop must decay by 5 % a step at least (issue 31: the marginal students).
     r.stability.maxSpectralRadius = 0.95;
+    // And its torque should rest: the marginal student's 0.14 N m a step costs 7 a episode.
+    r.chatterWeight = 50;
     break;
   case sim::EnvId::MountainCar:
     r.algos = {"ppo"}, r.trainPreset = "zoo", r.shapeReward = true;
@@ -59,8 +63,9 @@ void fastFor(Recipe& r) {
     r.algos = {"sac"}, r.trainPreset = "zoo", r.net = std::vector<int>{64, 64};
     r.shapeReward = true;
     r.residualLaw = sim::kDelFlyFlightPd, r.residualName = "the flight PD (examples/delfly_pd.law)";
-    r.learningScenario = Recipe::LearningScenario{sim::DelFly::Task::C, {0.3, 1.0, 1}};
-    r.marginScenarios = {{sim::DelFly::Task::B, {0.4, 1.0, 3}}};
+    // The delays are 5 ms and 15 ms at every control rate (1 and 3 steps at 200 Hz).
+    r.learningScenario = Recipe::LearningScenario{sim::DelFly::Task::C, {0.3, 1.0, 0}, 0.005};
+    r.marginScenarios = {{sim::DelFly::Task::B, {0.4, 1.0, 0}, 0.015}};
     // The issue's acceptance table; task C nominal also gets success against the start.
     r.scenarios = {
         {"task B", sim::DelFly::Task::B, {}, false},
@@ -125,23 +130,29 @@ sim::PlantSetup Recipe::scenarioPlant(const Scenario& s) const {
   return p;
 }
 
-sim::PlantSetup Recipe::learningPlant() const {
+namespace {
+
+/// `plant` on a learning or margin scenario, its delay in `plant`'s control steps.
+sim::PlantSetup onScenario(const sim::PlantSetup& plant, const Recipe::LearningScenario& s) {
   sim::PlantSetup p = plant;
-  if (learningScenario) {
-    p.delflyTask = learningScenario->task;
-    p.delflyScenario = learningScenario->scenario;
-  }
+  p.delflyTask = s.task;
+  p.delflyScenario = s.scenario;
+  // The 1e-9 keeps 0.005 s x 200 Hz at 1 step, not 2, whatever the rounding of the product.
+  int steps = static_cast<int>(std::ceil(s.delaySeconds * p.delflyControlHz - 1e-9));
+  p.delflyScenario.delay = std::clamp(steps, 0, sim::DelFlyScenario::kMaxDelay);
   return p;
+}
+
+} // namespace
+
+sim::PlantSetup Recipe::learningPlant() const {
+  return learningScenario ? onScenario(plant, *learningScenario) : plant;
 }
 
 std::vector<sim::PlantSetup> Recipe::marginPlants() const {
   std::vector<sim::PlantSetup> out;
-  for (const LearningScenario& m : marginScenarios) {
-    sim::PlantSetup p = plant;
-    p.delflyTask = m.task;
-    p.delflyScenario = m.scenario;
-    out.push_back(p);
-  }
+  for (const LearningScenario& m : marginScenarios)
+    out.push_back(onScenario(plant, m));
   return out;
 }
 

@@ -37,7 +37,11 @@ struct Recipe {
   /// rollout runs on it, and the student is ranked and refined on it (at `plant`'s control rate).
   struct LearningScenario {
     sim::DelFly::Task task = sim::DelFly::Task::C;
-    sim::DelFlyScenario scenario;
+    sim::DelFlyScenario scenario; ///< its delay is delaySeconds', in `plant`'s control steps
+    /// The command delay in seconds, so every control rate learns and is ranked against the
+    /// same physical latency (issue 31: 3 steps are 15 ms at 200 Hz but 6 ms at 500 Hz):
+    /// ceil(delaySeconds x rate) control steps, at most DelFlyScenario::kMaxDelay.
+    double delaySeconds = 0;
   };
   std::optional<LearningScenario> learningScenario;
   /// `plant`, or `plant` with the learning scenario.
@@ -89,6 +93,8 @@ struct Recipe {
   /// rejects, and the refinement never tries, a law outside these. Off (0) where the plant has
   /// no operating point.
   sim::StabilityLimit stability;
+  /// The candidates' score less this x the hold window's mean |du| a step (sim::searchScore).
+  double chatterWeight = 0;
 
   // compile, synth
   std::string target = "ice40up5k";

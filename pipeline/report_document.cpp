@@ -77,32 +77,63 @@ void distillSection(Document& doc, const ReportInputs& in,
   int failed = 0;
   for (const auto& c : cs)
     failed += !c.ok;
+  int rejected = 0;
+  for (const auto& c : cs)
+    rejected += !c.ok && c.ret.has_value();
+  std::string limits;
+  if (in.recipe.stability.maxSpectralRadius > 0)
+    limits += fmt::format(" a linearised spectral radius above {:g}",
+                          in.recipe.stability.maxSpectralRadius);
+  if (in.recipe.stability.minDelaySteps > 0)
+    limits += fmt::format("{} instability with a {}-step delay", limits.empty() ? "" : " or",
+                          in.recipe.stability.minDelaySteps);
+  std::string score = in.recipe.chatterWeight > 0
+                          ? fmt::format("score (the return less {:g} x the mean |du| a step over "
+                                        "each episode's last half)",
+                                        in.recipe.chatterWeight)
+                          : "return";
   doc.paragraph(fmt::format(
       "{} candidates tried ({} grid: libraries x thresholds x normalisation x QAT, the best {} "
-      "then refined in closed loop on seeds {}); {} could not be used (too many terms, or no "
-      "compile). Each is ranked by the closed-loop return of its quantised law in bit-exact "
-      "fixed point on seeds {}, which the report seeds never overlap; ties go to fewer terms, "
-      "then to fewer DSP multiplies.",
+      "then refined in closed loop on seeds {}); {} could not be used (too many terms, no "
+      "compile{}). Each is ranked by the closed-loop {} of its quantised law in bit-exact fixed "
+      "point on seeds {}, which the report seeds never overlap; ties go to fewer terms, then to "
+      "fewer DSP multiplies.{}",
       cs.size(), in.recipe.grid, in.recipe.refineTop, in.recipe.refineSeeds.text(), failed,
-      in.recipe.rankSeeds.text()));
+      limits.empty() ? "" : fmt::format(", or{}: {} of them", limits, rejected), score,
+      in.recipe.rankSeeds.text(),
+      limits.empty() ? ""
+                     : " The refinement never tries a law outside those limits, so a fit that is "
+                       "marginal at the operating point is tuned into one that is not."));
   Table t;
-  t.header = {"rank",    "library", "threshold",  "normalised", "QAT",
-              "refined", "terms",   "multiplies", "fit MSE",    "return (ranking seeds)"};
-  t.numeric = {true, false, true, false, false, false, true, true, true, true};
+  t.header = {"rank",
+              "library",
+              "threshold",
+              "normalised",
+              "QAT",
+              "refined",
+              "terms",
+              "multiplies",
+              "fit MSE",
+              "spectral radius (fixed point)",
+              "score (ranking seeds)"};
+  t.numeric = {true, false, true, false, false, false, true, true, true, true, true};
   size_t shown = std::min<size_t>(cs.size(), 15);
   for (size_t i = 0; i < shown; ++i) {
     const CandidatesResult::Candidate& c = cs[i];
+    std::string result = c.ok    ? cell(c.ret)
+                         : c.ret ? cell(c.ret) + "; " + c.error.substr(0, 60)
+                                 : c.error.substr(0, 40);
     t.rows.push_back({std::to_string(i + 1), c.library, fmt::format("{:.3g}", c.threshold),
                       yesNo(c.normalizeColumns), yesNo(c.qat), yesNo(c.refined),
-                      std::to_string(c.terms), c.ok ? std::to_string(c.multiplies) : "-",
-                      fmt::format("{:.4g}", c.mse), c.ok ? cell(c.ret) : c.error.substr(0, 40)});
+                      std::to_string(c.terms), c.ret ? std::to_string(c.multiplies) : "-",
+                      fmt::format("{:.4g}", c.mse), fixedDigits(c.fixedSpectralRadius, 4), result});
   }
   t.caption =
       fmt::format("The {} best of {} (all of them: distill/candidates.md).", shown, cs.size());
   doc.table(t);
   const CandidatesResult::Candidate& w = cs.at(0);
   std::string why = fmt::format(
-      "The winner ({} terms, {} DSP multiplies{}) has the best quantised closed-loop return, "
+      "The winner ({} terms, {} DSP multiplies{}) has the best quantised closed-loop score, "
       "{:.1f}.",
       w.terms, w.multiplies, w.refined ? ", refined in closed loop" : "", w.ret.value_or(NAN));
   if (cs.size() > 1 && cs[1].ok)

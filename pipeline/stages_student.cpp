@@ -3,11 +3,13 @@
 #include "compiler/driver/compile.h"
 #include "pipeline/stage_results.h"
 #include "pipeline/stages.h"
+#include "sim/analysis/loop_analysis.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
 #include "trainer/sindy/distill.h"
+#include "trainer/rl/evaluate.h"
 #include "trainer/sindy/search.h"
 
 #include <fmt/format.h>
@@ -21,6 +23,31 @@ namespace shiftlaw::pipeline {
 namespace fs = std::filesystem;
 
 namespace {
+
+/// What the student should do at the operating point: the teacher's gain where it rests, with
+/// the plant's own action there, when the recipe holds students to a stability limit and the
+/// teacher itself is within it (a teacher that does not hold still is no one to copy).
+std::optional<sindy::LocalTarget> teacherTarget(const StageContext& c) {
+  const Recipe& r = c.recipe;
+  if (r.stability.maxSpectralRadius <= 0) return std::nullopt;
+  rl::Policy teacher = rl::Policy::load(c.input("train", "best"));
+  sim::PlantSetup plant = r.learningPlant();
+  std::optional<sim::LoopFigures> figures = sim::withPlant(r.env, plant, [&](auto p) {
+    return sim::controllerFigures(p, rl::observationController(teacher));
+  });
+  std::optional<sim::ObservationMap> map = sim::observationMapAt(r.env, plant);
+  if (!figures || !map || figures->spectralRadius > r.stability.maxSpectralRadius) {
+    c.log << "distill: no local target (the teacher's loop "
+          << (figures ? fmt::format("has spectral radius {:.4f}", figures->spectralRadius)
+                      : std::string("has no linear analysis"))
+          << ")\n";
+    return std::nullopt;
+  }
+  c.log << fmt::format("distill: the teacher's gain where it rests (spectral radius {:.4f}) is "
+                       "the students' at {}\n",
+                       figures->spectralRadius, map->point.name);
+  return sindy::LocalTarget{*map, map->point.action, figures->gain};
+}
 
 /// The distiller's settings every candidate shares.
 sindy::DistillOptions baseOptions(const StageContext& c) {
@@ -37,6 +64,8 @@ sindy::DistillOptions baseOptions(const StageContext& c) {
   d.refineSeeds = r.refineSeeds.seeds();
   d.refineEvaluations = r.refineEvaluations;
   d.stability = r.stability;
+  d.chatterWeight = r.chatterWeight;
+  d.localTarget = teacherTarget(c);
   d.threads = c.threads;
   return d;
 }
@@ -219,6 +248,7 @@ Json distillOptions(const Recipe& r) {
   j["refine_evaluations"] = r.refineEvaluations;
   j["max_spectral_radius"] = r.stability.maxSpectralRadius;
   j["min_delay_steps"] = r.stability.minDelaySteps;
+  j["chatter_weight"] = r.chatterWeight;
   return j;
 }
 
@@ -252,14 +282,14 @@ std::string sweepSummary(const Facts& f) {
 
 const StageSpec& distillStage() {
   static const StageSpec s{
-      "distill",      {"rollout"}, "searching students (fit, quantise, closed-loop rank)",
+      "distill",      {"train", "rollout"}, "searching students (fit, quantise, closed-loop rank)",
       distillOptions, runDistill,  distillSummary};
   return s;
 }
 
 const StageSpec& sweepStage() {
   static const StageSpec s{"sweep",
-                           {"rollout", "distill"},
+                           {"train", "rollout", "distill"},
                            "sweeping the SBQ range and the port precision",
                            sweepOptions,
                            runSweep,

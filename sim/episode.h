@@ -205,16 +205,18 @@ double meanReturn(EnvId env, const PlantSetup& setup, MakePolicy&& makePolicy,
 /// except that a DelFly episode that stays up but does not settle (not within 2 deg over the
 /// last 0.5 s) scores as a fall would (-100 more). The DelFly's acceptance is a success rate,
 /// and its return alone pays little for the last degrees (a 3 deg offset costs 0.014 over 5 s).
-double searchScore(EnvId env, const EpisodeRecord& episode);
+/// Less `chatterWeight` x the mean |u_k - u_(k-1)| a step over the hold window, summed over the
+/// actions (sim/hold.h): a return barely pays for a torque that never rests.
+double searchScore(EnvId env, const EpisodeRecord& episode, double chatterWeight = 0);
 
 /// The mean searchScore of evaluateOn (a search's score for one controller).
 template <typename MakePolicy>
 double meanScore(EnvId env, const PlantSetup& setup, MakePolicy&& makePolicy,
-                 const std::vector<uint64_t>& seeds, unsigned threads) {
+                 const std::vector<uint64_t>& seeds, unsigned threads, double chatterWeight = 0) {
   std::vector<EpisodeRecord> episodes = evaluateOn(env, setup, makePolicy, seeds, threads);
   double total = 0;
   for (const auto& e : episodes)
-    total += searchScore(env, e);
+    total += searchScore(env, e, chatterWeight);
   return episodes.empty() ? 0 : total / static_cast<double>(episodes.size());
 }
 
@@ -222,10 +224,10 @@ double meanScore(EnvId env, const PlantSetup& setup, MakePolicy&& makePolicy,
 /// objective that weighs a learning scenario and a harder margin scenario alike).
 template <typename MakePolicy>
 double meanScore(EnvId env, const std::vector<PlantSetup>& setups, MakePolicy&& makePolicy,
-                 const std::vector<uint64_t>& seeds, unsigned threads) {
+                 const std::vector<uint64_t>& seeds, unsigned threads, double chatterWeight = 0) {
   double total = 0;
   for (const PlantSetup& setup : setups)
-    total += meanScore(env, setup, makePolicy, seeds, threads);
+    total += meanScore(env, setup, makePolicy, seeds, threads, chatterWeight);
   return setups.empty() ? 0 : total / static_cast<double>(setups.size());
 }
 

@@ -19,11 +19,15 @@ double median(std::vector<double> v) {
 }
 } // namespace
 
-double searchScore(EnvId env, const EpisodeRecord& e) {
-  if (env != EnvId::DelFly || e.terminated) return e.ret;
+double searchScore(EnvId env, const EpisodeRecord& e, double chatterWeight) {
+  double chatter = 0;
+  if (chatterWeight != 0 && e.hold)
+    for (double step : e.hold->actionStep)
+      chatter += chatterWeight * step;
+  if (env != EnvId::DelFly || e.terminated) return e.ret - chatter;
   auto success = e.metrics.find("success");
   bool settled = success != e.metrics.end() && success->second > 0;
-  return settled ? e.ret : e.ret - 100;
+  return (settled ? e.ret : e.ret - 100) - chatter;
 }
 
 Summary summarize(const std::vector<EpisodeRecord>& episodes) {

@@ -203,6 +203,20 @@ TEST(Recipe, TheDelFlysMarginScenarioKeysOnlyTheStudentsStages) {
   EXPECT_TRUE(recipeFor(sim::EnvId::Pendulum, "fast").marginPlants().empty());
 }
 
+// The learning and margin scenarios' delays are physical: 5 ms and 15 ms are 1 and 3 control
+// steps at 200 Hz, and at 500 Hz (2.5 and 7.5 steps) rounded up to 3 and 8, never fewer.
+TEST(Recipe, TheDelFlysScenarioDelaysAreSecondsAtEveryControlRate) {
+  Recipe r = recipeFor(sim::EnvId::DelFly, "fast");
+  EXPECT_EQ(r.learningPlant().delflyScenario.delay, 1);
+  EXPECT_EQ(r.marginPlants().at(0).delflyScenario.delay, 3);
+  r.plant.delflyControlHz = 500;
+  EXPECT_EQ(r.learningPlant().delflyScenario.delay, 3);
+  EXPECT_EQ(r.marginPlants().at(0).delflyScenario.delay, 8);
+  r.plant.delflyControlHz = 100;
+  EXPECT_EQ(r.learningPlant().delflyScenario.delay, 1); // 0.5 steps: at least the latency
+  EXPECT_EQ(r.marginPlants().at(0).delflyScenario.delay, 2);
+}
+
 // The stage table is the one list of stages: each reads only stages before it, and its key
 // starts with the plant it runs on, so a stage added as one row keys and orders itself.
 TEST(StageTable, EveryStageReadsEarlierStagesAndKeysOnItsPlant) {

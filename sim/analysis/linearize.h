@@ -262,4 +262,41 @@ std::vector<double> lawAtOperatingPoint(const Plant& prototype, const OperatingP
   return outputAtOperatingPoint(prototype, op, detail::lawController(law));
 }
 
+/// The plant's observation at its operating point and its derivative by each state that is not
+/// neutral (central differences in double): the inner factor of the chain rule for anything
+/// evaluated on the observation, such as a student's library features (trainer/sindy).
+struct ObservationMap {
+  OperatingPoint point;
+  std::vector<double> obs;           ///< kObs values at the point
+  Eigen::MatrixXd dObs;              ///< kObs x states: d observation / d state
+  std::vector<std::string> states;   ///< dObs's columns (LinearLoop::states' order)
+};
+
+template <Linearizable Plant>
+ObservationMap observationMap(const Plant& prototype, const OperatingPoint& op) {
+  constexpr long n = static_cast<long>(Plant::kStateSignals.size());
+  std::vector<int> neutral;
+  if constexpr (requires { prototype.neutralStates(); }) neutral = prototype.neutralStates();
+  auto observe = [&](const std::vector<double>& x, double* out) {
+    Plant p = prototype;
+    p.setState(x.data());
+    p.observeExact(out);
+  };
+  ObservationMap m;
+  m.point = op;
+  m.obs.resize(Plant::kObs);
+  observe(op.state, m.obs.data());
+  Eigen::MatrixXd full = detail::jacobian(op.state, Plant::kObs, observe);
+  std::vector<long> kept;
+  for (long j = 0; j < n; ++j)
+    if (std::find(neutral.begin(), neutral.end(), j) == neutral.end()) {
+      kept.push_back(j);
+      m.states.push_back(Plant::kStateSignals[static_cast<size_t>(j)].name);
+    }
+  m.dObs.resize(Plant::kObs, static_cast<long>(kept.size()));
+  for (size_t k = 0; k < kept.size(); ++k)
+    m.dObs.col(static_cast<long>(k)) = full.col(kept[k]);
+  return m;
+}
+
 } // namespace shiftlaw::sim

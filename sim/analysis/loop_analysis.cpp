@@ -32,6 +32,19 @@ LoopAnalysis analyzeLoop(EnvId env, const PlantSetup& setup, const runtime::Expa
                    [&](auto prototype) { return analyzeLoop(prototype, law, outputErrorBound); });
 }
 
+std::optional<ObservationMap> observationMapAt(EnvId env, const PlantSetup& setup) {
+  return withPlant(env, setup, [&](auto prototype) -> std::optional<ObservationMap> {
+    using Plant = decltype(prototype);
+    if constexpr (kDiscrete<Plant> || !Linearizable<Plant>) {
+      return std::nullopt;
+    } else {
+      std::optional<OperatingPoint> op = prototype.operatingPoint();
+      if (!op) return std::nullopt;
+      return observationMap(prototype, *op);
+    }
+  });
+}
+
 namespace {
 
 using Json = nlohmann::ordered_json;

@@ -69,6 +69,10 @@ LoopAnalysis analyzeLoop(EnvId env, const PlantSetup& setup, const runtime::Expa
 template <typename Plant, ObservationController Controller>
 std::optional<LoopFigures> controllerFigures(const Plant& prototype, Controller&& controller);
 
+/// The observation map about a registry plant's operating point; nullopt where the plant has
+/// no linear analysis.
+std::optional<ObservationMap> observationMapAt(EnvId env, const PlantSetup& setup);
+
 nlohmann::ordered_json loopAnalysisJson(const LoopAnalysis& a);
 /// What `shiftlaw analyze` prints: the point, then a table of both laws' figures.
 std::string loopAnalysisText(const LoopAnalysis& a);

@@ -382,6 +382,22 @@ std::vector<sim::PlantSetup> DistillOptions::scoredPlants() const {
 
 namespace {
 
+/// The fit moved to the teacher's behaviour at the operating point (local_gains.h), then
+/// quantised post-training.
+void matchTarget(const DistillOptions& o, DistillResult& r) {
+  const LocalTarget& t = *o.localTarget;
+  if (static_cast<size_t>(r.coef.rows()) != t.output.size() || t.gain.rows() != r.coef.rows())
+    userError(nullptr, {}, "E-usage",
+              fmt::format("the local target has {} outputs; the student has {}", t.output.size(),
+                          r.coef.rows()));
+  std::vector<double> scales;
+  for (const Feature& f : r.library.features())
+    scales.push_back(featureScale(f, r.inputRanges));
+  r.localFitted = localBehaviour(r.library, r.coef, t.map);
+  r.coef = matchLocalBehaviour(r.library, r.coef, t, scales);
+  r.quantized = o.quant.enabled() ? quantizeAll(r.coef, o.quant) : r.coef;
+}
+
 /// The closed-loop refinement of the fitted support (refine.h); what the law holds after.
 void refine(const DistillOptions& o, DistillResult& r) {
   if (!o.env) userError(nullptr, {}, "E-usage", "--refine-seeds tunes in closed loop: give --env");
@@ -390,6 +406,7 @@ void refine(const DistillOptions& o, DistillResult& r) {
   ro.plants = o.scoredPlants();
   ro.seeds = o.refineSeeds;
   ro.stability = o.stability;
+  ro.chatterWeight = o.chatterWeight;
   ro.globalEvaluations = o.refineEvaluations;
   ro.quant = o.quant;
   ro.qat = o.qat;
@@ -462,6 +479,29 @@ nlohmann::ordered_json record(const DistillOptions& o, const FitOptions& fo,
                     {"return_float", r.refined->afterFloat},
                     {"return_after", r.refined->after}};
   }
+  if (o.localTarget) {
+    // Per output: its value and gain at the point, wanted (the teacher's), fitted and the law's.
+    const LocalTarget& t = *o.localTarget;
+    auto behaviour = [&](const MatrixXd& m, long row) {
+      nlohmann::ordered_json b;
+      b["output"] = m(row, 0);
+      for (size_t s = 0; s < t.map.states.size(); ++s)
+        b["d/d " + t.map.states[s]] = m(row, static_cast<long>(s) + 1);
+      return b;
+    };
+    MatrixXd want(t.gain.rows(), 1 + t.gain.cols());
+    for (long k = 0; k < t.gain.rows(); ++k) {
+      want(k, 0) = t.output[static_cast<size_t>(k)];
+      want.row(k).tail(t.gain.cols()) = t.gain.row(k);
+    }
+    nlohmann::ordered_json local = nlohmann::ordered_json::object();
+    for (long k = 0; k < want.rows(); ++k)
+      local[o.targets[static_cast<size_t>(k)]] = {{"point", t.map.point.name},
+                                                  {"target", behaviour(want, k)},
+                                                  {"fitted", behaviour(r.localFitted, k)},
+                                                  {"law", behaviour(r.localLaw, k)}};
+    j["local_target"] = local;
+  }
   if (o.saturationAware) {
     nlohmann::ordered_json sat = nlohmann::ordered_json::array();
     for (const SaturatedFit& f : r.saturation)
@@ -530,7 +570,9 @@ DistillResult distill(const DistillOptions& o) {
   r.mse = mse(fitted.theta, yTrain, r.coef);
   if (o.folds > 1) crossValidate(o, data, x, y, split, r);
   r.inputRanges = ranges(o, o.inputs, x);
+  if (o.localTarget) matchTarget(o, r);
   if (!o.refineSeeds.empty()) refine(o, r);
+  if (o.localTarget) r.localLaw = localBehaviour(r.library, r.quantized, o.localTarget->map);
   r.quantizedMse = mse(fitted.theta, yTrain, r.quantized);
   for (long t = 0; t < r.quantized.rows(); ++t)
     for (long f = 0; f < r.quantized.cols(); ++f)

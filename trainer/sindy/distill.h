@@ -7,6 +7,7 @@
 #include "sim/plants/registry.h"
 #include "trainer/sindy/dataset.h"
 #include "trainer/sindy/library.h"
+#include "trainer/sindy/local_gains.h"
 #include "trainer/sindy/optimizers.h"
 #include "trainer/sindy/quantize.h"
 #include "trainer/sindy/refine.h"
@@ -63,6 +64,12 @@ struct DistillOptions {
   /// The refinement keeps every law it tries within these (RefineOptions::stability), on
   /// `plant`; the student search also rejects candidates outside them.
   sim::StabilityLimit stability;
+  /// The search's and the refinement's chatter term (sim::searchScore).
+  double chatterWeight = 0;
+  /// The teacher's output and gain at the plant's operating point: the fitted coefficients are
+  /// moved the least that gives them these (local_gains.h) before quantising (post-training,
+  /// since a QAT refit would undo it) and before the refinement starts from them.
+  std::optional<LocalTarget> localTarget;
   unsigned threads = 1;
 };
 
@@ -78,6 +85,9 @@ struct DistillResult {
   /// K-fold: per fold, the held-out MSE of the float fit and of the quantised law.
   std::vector<double> foldMse, foldQuantizedMse;
   std::vector<SaturatedFit> saturation; ///< per target, when saturation-aware (the float fit)
+  /// With a local target: the fit's value and gain at the point (localBehaviour) before the
+  /// match, and the law's (quantised, refined) at the end.
+  Eigen::MatrixXd localFitted, localLaw;
   std::vector<std::pair<double, double>> inputRanges, targetRanges;
   /// Why no episode was held out, e.g. "the data has 1 episode" ("" when some were). The
   /// held-out MSEs are then not measured: 0 here, null in the JSON.

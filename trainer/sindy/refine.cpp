@@ -41,33 +41,12 @@ double polynomialScore(sim::EnvId env, const Library& library, const MatrixXd& c
                        const std::vector<std::pair<double, double>>& inputRanges,
                        const std::vector<std::pair<double, double>>& targetRanges,
                        const std::vector<uint64_t>& seeds, unsigned threads,
-                       const std::vector<sim::PlantSetup>& plants) {
+                       const std::vector<sim::PlantSetup>& plants, double chatterWeight) {
   const sim::FloatLaw law = studentLaw(library, coef, inputRanges, targetRanges);
   return sim::meanScore(
-      env, plants, [&] { return std::make_unique<sim::FloatLaw>(law); }, seeds, threads);
+      env, plants, [&] { return std::make_unique<sim::FloatLaw>(law); }, seeds, threads,
+      chatterWeight);
 }
-
-double gatedScore(const Library& library, const MatrixXd& coef,
-                  const std::vector<std::pair<double, double>>& inputRanges,
-                  const std::vector<std::pair<double, double>>& targetRanges,
-                  const RefineOptions& o) {
-  if (o.stability.enabled()) {
-    sim::StabilityVerdict v = sim::checkStability(
-        o.env, o.plants.front(), studentLaw(library, coef, inputRanges, targetRanges), o.stability);
-    if (!v.pass) return kUnstableScore - 1000 * v.excess;
-  }
-  return polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
-                         o.plants);
-}
-
-namespace {
-
-/// The coefficients NLopt moves, each scaled by its feature's largest magnitude on the input
-/// box (so a unit step changes the action by about as much for every term).
-struct Free {
-  std::vector<std::pair<long, long>> where; ///< (target, feature)
-  std::vector<double> scale;
-};
 
 double featureScale(const Feature& f, const std::vector<std::pair<double, double>>& ranges) {
   double s = 0; // a bound on |feature| over the box
@@ -80,6 +59,29 @@ double featureScale(const Feature& f, const std::vector<std::pair<double, double
   }
   return s > 0 ? s : 1;
 }
+
+double gatedScore(const Library& library, const MatrixXd& coef,
+                  const std::vector<std::pair<double, double>>& inputRanges,
+                  const std::vector<std::pair<double, double>>& targetRanges,
+                  const RefineOptions& o) {
+  if (o.stability.enabled()) {
+    sim::StabilityVerdict v = sim::checkStability(
+        o.env, o.plants.front(), studentLaw(library, coef, inputRanges, targetRanges), o.stability);
+    if (!v.pass) return kUnstableScore - 1000 * v.excess;
+  }
+  return polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
+                         o.plants, o.chatterWeight);
+}
+
+namespace {
+
+/// The coefficients NLopt moves, each scaled by its feature's largest magnitude on the input
+/// box (so a unit step changes the action by about as much for every term).
+struct Free {
+  std::vector<std::pair<long, long>> where; ///< (target, feature)
+  std::vector<double> scale;
+};
+
 
 struct Objective {
   const Library& library;
@@ -172,7 +174,7 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
   if (o.quant.enabled()) reach = o.bound > 0 ? std::min(o.bound, o.quant(1e12)) : o.quant(1e12);
   Objective obj{library, coef, free, inputRanges, targetRanges, o, reach};
   r.before = polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
-                             o.plants);
+                             o.plants, o.chatterWeight);
   // An unstable start must not stand as the best so far: let tune() score it through the gate.
   std::optional<double> known;
   if (!o.stability.enabled()) known = r.before;
@@ -181,7 +183,7 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
   if (o.quant.enabled() && !o.qat) { // post-training: round the refined coefficients
     obj.coef = quantizeAll(obj.coef, o.quant);
     r.after = polynomialScore(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
-                              o.threads, o.plants);
+                              o.threads, o.plants, o.chatterWeight);
   } else if (o.quant.enabled()) {
     // Closed-loop QAT: freeze the largest (scaled) coefficient at its quantised value, retune
     // the rest, repeat.

@@ -39,13 +39,16 @@ struct RefineOptions {
   /// Every coefficient set tried must pass this on plants.front() (sim::checkStability), else it
   /// scores kUnstableScore less its excess: the tuning never trades damping for return.
   sim::StabilityLimit stability;
+  double chatterWeight = 0; ///< sim::searchScore's: the hold window's mean |du| a step costs this
   unsigned threads = 1;
 };
 
 struct RefineResult {
-  Eigen::MatrixXd coef;             ///< targets x features, quantised when a quantiser is given
-  double before = 0;                ///< mean return of the starting coefficients (float law)
-  double afterFloat = 0, after = 0; ///< after the float tuning; after quantised refinement
+  Eigen::MatrixXd coef; ///< targets x features, quantised when a quantiser is given
+  /// The search score (sim::searchScore, with the chatter term) of the starting coefficients
+  /// (float law), after the float tuning, and after the quantised refinement.
+  double before = 0;
+  double afterFloat = 0, after = 0;
   int evaluations = 0;
 };
 
@@ -62,7 +65,12 @@ double polynomialScore(sim::EnvId env, const Library& library, const Eigen::Matr
                        const std::vector<std::pair<double, double>>& inputRanges,
                        const std::vector<std::pair<double, double>>& targetRanges,
                        const std::vector<uint64_t>& seeds, unsigned threads,
-                       const std::vector<sim::PlantSetup>& plants = {sim::PlantSetup{}});
+                       const std::vector<sim::PlantSetup>& plants = {sim::PlantSetup{}},
+                       double chatterWeight = 0);
+
+/// A bound on |feature| over the input box: the unit the refinement moves its coefficient in
+/// (a unit step changes the action by about as much for every term).
+double featureScale(const Feature& feature, const std::vector<std::pair<double, double>>& ranges);
 
 /// What a coefficient set that fails RefineOptions::stability scores (less 1000 x its excess):
 /// below any return a plant pays, so any stable law beats it.

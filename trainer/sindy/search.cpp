@@ -68,9 +68,11 @@ std::vector<Candidate> gridPoints(const std::string& grid, const DistillOptions&
 }
 
 double closedLoop(sim::EnvId env, const std::vector<sim::PlantSetup>& plants,
-                  const runtime::Tape& tape, const std::vector<uint64_t>& seeds, unsigned threads) {
+                  const runtime::Tape& tape, const std::vector<uint64_t>& seeds, unsigned threads,
+                  double chatterWeight) {
   return sim::meanScore(
-      env, plants, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads);
+      env, plants, [&] { return std::make_unique<sim::FixedLaw>(tape); }, seeds, threads,
+      chatterWeight);
 }
 
 } // namespace
@@ -113,7 +115,8 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
         c.error = fmt::format("{} DSP multiplies > --max-dsps {}", c.multiplies, o.maxDsps);
         return;
       }
-      c.ret = closedLoop(*o.base.env, o.base.scoredPlants(), design.tape, o.evalSeeds, o.threads);
+      c.ret = closedLoop(*o.base.env, o.base.scoredPlants(), design.tape, o.evalSeeds, o.threads,
+                         d.chatterWeight);
       c.ok = std::isfinite(c.ret);
       c.compiled = true;
       sim::StabilityVerdict written = sim::checkStability(
@@ -191,7 +194,7 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
 std::string candidateTable(const std::vector<Candidate>& cs, size_t rows) {
   std::string t = "| rank | library | threshold | alpha | normalised | QAT | refined | terms | "
                   "multiplies | quantised MSE | spectral radius (float, fixed) | closed-loop "
-                  "return (fixed point) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+                  "score (fixed point) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (size_t i = 0; i < cs.size() && i < rows; ++i) {
     const Candidate& c = cs[i];
     std::string radius =
