@@ -40,6 +40,8 @@ void fastFor(Recipe& r) {
     r.stability.maxSpectralRadius = 0.95;
     // And its torque should rest: the marginal student's 0.14 N m a step costs 7 a episode.
     r.chatterWeight = 50;
+    // The local gain lets quintic students hold too; they must still fit the UP5K at II = 1.
+    r.maxDsps = 8;
     break;
   case sim::EnvId::MountainCar:
     r.algos = {"ppo"}, r.trainPreset = "zoo", r.shapeReward = true;

@@ -8,8 +8,8 @@
 #include "sim/episode.h"
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
-#include "trainer/sindy/distill.h"
 #include "trainer/rl/evaluate.h"
+#include "trainer/sindy/distill.h"
 #include "trainer/sindy/search.h"
 
 #include <fmt/format.h>
@@ -283,7 +283,7 @@ std::string sweepSummary(const Facts& f) {
 const StageSpec& distillStage() {
   static const StageSpec s{
       "distill",      {"train", "rollout"}, "searching students (fit, quantise, closed-loop rank)",
-      distillOptions, runDistill,  distillSummary};
+      distillOptions, runDistill,           distillSummary};
   return s;
 }
 

@@ -267,9 +267,9 @@ std::vector<double> lawAtOperatingPoint(const Plant& prototype, const OperatingP
 /// evaluated on the observation, such as a student's library features (trainer/sindy).
 struct ObservationMap {
   OperatingPoint point;
-  std::vector<double> obs;           ///< kObs values at the point
-  Eigen::MatrixXd dObs;              ///< kObs x states: d observation / d state
-  std::vector<std::string> states;   ///< dObs's columns (LinearLoop::states' order)
+  std::vector<double> obs;         ///< kObs values at the point
+  Eigen::MatrixXd dObs;            ///< kObs x states: d observation / d state
+  std::vector<std::string> states; ///< dObs's columns (LinearLoop::states' order)
 };
 
 template <Linearizable Plant>

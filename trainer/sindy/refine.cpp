@@ -82,7 +82,6 @@ struct Free {
   std::vector<double> scale;
 };
 
-
 struct Objective {
   const Library& library;
   MatrixXd coef;
