@@ -3,12 +3,11 @@
 #include "compiler/driver/compile.h"
 #include "pipeline/stage_results.h"
 #include "pipeline/stages.h"
-#include "sim/analysis/loop_analysis.h"
 #include "sim/controllers.h"
 #include "sim/episode.h"
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
-#include "trainer/rl/evaluate.h"
+#include "trainer/rl/policy.h"
 #include "trainer/sindy/distill.h"
 #include "trainer/sindy/search.h"
 
@@ -24,29 +23,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// What the student should do at the operating point: the teacher's gain where it rests, with
-/// the plant's own action there, when the recipe holds students to a stability limit and the
-/// teacher itself is within it (a teacher that does not hold still is no one to copy).
+/// What the student should do at the operating point (sindy::teacherTarget), when the recipe
+/// holds students to a stability limit.
 std::optional<sindy::LocalTarget> teacherTarget(const StageContext& c) {
   const Recipe& r = c.recipe;
   if (r.stability.maxSpectralRadius <= 0) return std::nullopt;
   rl::Policy teacher = rl::Policy::load(c.input("train", "best"));
-  sim::PlantSetup plant = r.learningPlant();
-  std::optional<sim::LoopFigures> figures = sim::withPlant(r.env, plant, [&](auto p) {
-    return sim::controllerFigures(p, rl::observationController(teacher));
-  });
-  std::optional<sim::ObservationMap> map = sim::observationMapAt(r.env, plant);
-  if (!figures || !map || figures->spectralRadius > r.stability.maxSpectralRadius) {
-    c.log << "distill: no local target (the teacher's loop "
-          << (figures ? fmt::format("has spectral radius {:.4f}", figures->spectralRadius)
-                      : std::string("has no linear analysis"))
-          << ")\n";
-    return std::nullopt;
-  }
-  c.log << fmt::format("distill: the teacher's gain where it rests (spectral radius {:.4f}) is "
-                       "the students' at {}\n",
-                       figures->spectralRadius, map->point.name);
-  return sindy::LocalTarget{*map, map->point.action, figures->gain};
+  std::string why;
+  std::optional<sindy::LocalTarget> target =
+      sindy::teacherTarget(teacher, r.env, r.learningPlant(), r.stability.maxSpectralRadius, why);
+  c.log << "distill: " << (target ? "" : "no local target: ") << why << "\n";
+  return target;
 }
 
 /// The distiller's settings every candidate shares.
@@ -130,8 +117,9 @@ Facts runDistill(const StageContext& c) {
   writeFileAtomic((fs::path(c.work) / "candidates.md").string(),
                   sindy::candidateTable(cs, cs.size()));
   if (cs.empty() || !cs.front().ok)
-    throw CheckFailed("distill: no candidate compiled and ran (see " +
-                      (fs::path(c.work) / "candidates.md").string() + ")");
+    throw CheckFailed(
+        "distill: no candidate compiled, ran and kept within the stability limits (see " +
+        (fs::path(c.work) / "candidates.md").string() + ")");
   writeFileAtomic((fs::path(c.work) / "student.law").string(), cs.front().law);
   const sindy::Candidate& w = cs.front();
   Facts f;

@@ -86,9 +86,22 @@ TEST(RunFresh, ThePendulumDefaultsMeetTheAcceptance) {
   EXPECT_TRUE(s["rtl_equals_fixed"].get<bool>());
   EXPECT_EQ(s["student_rtl_mean"], s["student_fixed_mean"]);
   EXPECT_GT(s["fmax_mhz"].get<double>(), 12); // the UP5K board clock
+  // Issue 31's bar: the RTL student within 5 of the teacher; a spectral radius of at most 0.95
+  // at upright, float and fixed; in 95 % of the episodes the last half holds th within 0.2 deg
+  // peak to peak with the torque moving 0.02 N m a step at most on average.
+  EXPECT_GE(s["student_rtl_mean"].get<double>(), s["teacher_mean"].get<double>() - 5);
+  EXPECT_EQ(s["loop"]["point"], "upright");
+  EXPECT_LE(s["loop"]["spectral_radius"].get<double>(), 0.95);
+  EXPECT_LE(s["loop"]["fixed_spectral_radius"].get<double>(), 0.95);
+  EXPECT_GE(s["hold_rtl"]["fraction"].get<double>(), 0.95);
+  EXPECT_EQ(s["hold_rtl"]["limit_cycles"], 0);
   json cosim = json::parse(readFile(kRunDir / "cosim" / "cosim.json"));
   EXPECT_EQ(cosim["episodes"].size(), 1000u);
   EXPECT_EQ(cosim["episodes"][0]["seed"], 0);
+  // The hold judged by the issue's tolerances: 0.2 deg of th, 0.02 N m a step.
+  EXPECT_EQ(cosim["hold"]["signal"], "th");
+  EXPECT_NEAR(cosim["hold"]["tolerance_peak_to_peak"].get<double>(), 0.2 * M_PI / 180, 1e-15);
+  EXPECT_EQ(cosim["hold"]["tolerance_action_step"], json::array({0.02}));
   // report.md links figures that exist; report.html embeds them and they all decode.
   std::string md = readFile(kRunDir / "report.md");
   std::regex image(R"(!\[[^\]]*\]\(([^)]+)\))");
@@ -96,9 +109,11 @@ TEST(RunFresh, ThePendulumDefaultsMeetTheAcceptance) {
   for (auto it = std::sregex_iterator(md.begin(), md.end(), image); it != std::sregex_iterator();
        ++it, ++images)
     EXPECT_TRUE(fs::exists(kRunDir / (*it)[1].str())) << (*it)[1];
-  EXPECT_EQ(images, 7); // histogram, trajectory, coefficients, two sweeps, resources, curves
-  for (const char* section : {"## Closed loop", "## The student law", "## Distillation",
-                              "## Quantisation", "## Hardware", "## The teacher"})
+  // histogram, trajectory, eigenvalues, hold, coefficients, two sweeps, resources, curves
+  EXPECT_EQ(images, 9);
+  for (const char* section :
+       {"## Closed loop", "## At the operating point", "## The student law", "## Distillation",
+        "## Quantisation", "## Hardware", "## The teacher"})
     EXPECT_NE(md.find(section), std::string::npos) << section;
   ImageCount c = countDecodedImages(kRunDir / "report.html", scratchDir("run-browser"));
   ASSERT_TRUE(c.error.empty()) << c.error;
@@ -131,7 +146,7 @@ TEST(RunCached, ChangingTheTargetRedoesTheStudentOnward) {
   ASSERT_EQ(r.status, 0) << r.out;
   auto [ran, cached] = ranAndCached(r.out);
   EXPECT_EQ(ran, (std::vector<std::string>{"distill", "compile", "verify", "synth", "cosim", "eval",
-                                           "scenarios", "sweep", "report"}))
+                                           "analyze", "scenarios", "sweep", "report"}))
       << r.out;
   EXPECT_EQ(cached, (std::vector<std::string>{"train", "rollout", "thesis"})) << r.out;
   json s = json::parse(readFile(dir / "summary.json"));

@@ -48,7 +48,9 @@ Command registerDistill(CLI::App& app) {
     int refineEvals = 2000;
     std::string target = "generic";
     int maxTerms = 0, maxDsps = 0, refineTop = 0, folds = 0, dagger = 0, daggerEpisodes = 50;
-    std::string teacher;
+    std::string teacher, matchTeacher;
+    double maxSpectralRadius = 0, chatterWeight = 0;
+    int minDelaySteps = 0;
     double threshold = 0.1, nu = 1, testFraction = 0.2, costWeight = 0, saturationMargin = 0.005;
     std::optional<double> alpha;
     std::optional<int> maxIter;
@@ -129,6 +131,18 @@ Command registerDistill(CLI::App& app) {
             "--grid: refine the best K candidates in closed loop (--refine-seeds) and rank "
             "them with the rest",
             0, 1000);
+  addNumber(app, "--max-spectral-radius", f->maxSpectralRadius,
+            "a student's loop, linearised where it holds the plant, must decay at least this "
+            "fast: refinement never tries a law above it, the search rejects one (0: off)",
+            0.0, 1.0);
+  addNumber(app, "--min-delay-steps", f->minDelaySteps,
+            "and stay stable with this many control steps of command delay (0: off)", 0, 200);
+  addNumber(app, "--chatter-weight", f->chatterWeight,
+            "the closed-loop score less W x the mean |du| a step over each episode's last half",
+            0.0, 1e6);
+  app.add_option("--match-teacher", f->matchTeacher,
+                 "a policy (train's DIR/best): the fit is moved to its gain where it rests, at "
+                 "the plant's operating point (needs --env and --max-spectral-radius)");
   addOutputPath(app, "--table", f->table, "--grid: write the ranked candidates (Markdown) here");
   addOutputPath(app, "--out", f->out, "write the student law here");
   addOutputPath(app, "--json", f->json, "write features, coefficients and fit statistics here");
@@ -179,6 +193,18 @@ Command registerDistill(CLI::App& app) {
     o.saturationMargin = f->saturationMargin;
     if (!f->refineSeeds.empty()) o.refineSeeds = sim::parseSeeds(f->refineSeeds, "--refine-seeds");
     o.refineEvaluations = f->refineEvals;
+    o.stability = {f->maxSpectralRadius, f->minDelaySteps};
+    o.chatterWeight = f->chatterWeight;
+    if (!f->matchTeacher.empty()) {
+      if (!o.env || f->maxSpectralRadius <= 0)
+        userError(nullptr, {}, "E-usage",
+                  "--match-teacher needs --env and --max-spectral-radius (the teacher's own "
+                  "loop must be within it)");
+      std::string why;
+      o.localTarget = sindy::teacherTarget(rl::Policy::load(f->matchTeacher), *o.env, o.plant,
+                                           f->maxSpectralRadius, why);
+      std::cerr << "distill: " << (o.localTarget ? "" : "no local target: ") << why << "\n";
+    }
     o.threads = std::max(1u, std::thread::hardware_concurrency());
     if (!f->grid.empty()) {
       sindy::SearchOptions so;
@@ -195,12 +221,13 @@ Command registerDistill(CLI::App& app) {
       if (!f->table.empty()) writeFileAtomic(f->table, sindy::candidateTable(cs, cs.size()));
       std::cerr << table;
       if (cs.empty() || !cs.front().ok)
-        userError(nullptr, {}, "E-search", "no candidate compiled and ran");
+        userError(nullptr, {}, "E-search",
+                  "no candidate compiled, ran and kept within the stability limits");
       if (!f->out.empty())
         writeFileAtomic(f->out, cs.front().law);
       else
         std::cout << cs.front().law;
-      std::cerr << fmt::format("distill: best of {}: {}, return {:.1f}{}\n",
+      std::cerr << fmt::format("distill: best of {}: {}, score {:.1f}{}\n",
                                plural(static_cast<long long>(cs.size()), "candidate"),
                                plural(cs.front().terms, "term"), cs.front().ret,
                                f->out.empty() ? "" : " -> " + f->out);

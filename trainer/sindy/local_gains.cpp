@@ -1,5 +1,10 @@
 #include "trainer/sindy/local_gains.h"
 
+#include "sim/analysis/loop_analysis.h"
+#include "trainer/rl/evaluate.h"
+
+#include <fmt/format.h>
+
 namespace shiftlaw::sindy {
 
 using Eigen::MatrixXd;
@@ -30,6 +35,28 @@ MatrixXd featureBehaviour(const Library& library, const sim::ObservationMap& map
 }
 
 } // namespace
+
+std::optional<LocalTarget> teacherTarget(const rl::Policy& teacher, sim::EnvId env,
+                                         const sim::PlantSetup& plant, double maxSpectralRadius,
+                                         std::string& why) {
+  std::optional<sim::LoopFigures> figures = sim::withPlant(env, plant, [&](auto p) {
+    return sim::controllerFigures(p, rl::observationController(teacher));
+  });
+  std::optional<sim::ObservationMap> map = sim::observationMapAt(env, plant);
+  if (!figures || !map) {
+    why = fmt::format("{} has no linear analysis", sim::envName(env));
+    return std::nullopt;
+  }
+  if (figures->spectralRadius > maxSpectralRadius) {
+    why = fmt::format("the teacher's own loop has spectral radius {:.4f} > {:g}",
+                      figures->spectralRadius, maxSpectralRadius);
+    return std::nullopt;
+  }
+  why = fmt::format("the teacher's gain where it rests (spectral radius {:.4f}) is the "
+                    "student's at {}",
+                    figures->spectralRadius, map->point.name);
+  return LocalTarget{*map, map->point.action, figures->gain};
+}
 
 MatrixXd localBehaviour(const Library& library, const MatrixXd& coef,
                         const sim::ObservationMap& map) {

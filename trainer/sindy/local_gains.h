@@ -7,11 +7,15 @@
 #pragma once
 
 #include "sim/analysis/linearize.h"
+#include "sim/plant_setup.h"
+#include "sim/plants/registry.h"
+#include "trainer/rl/policy.h"
 #include "trainer/sindy/library.h"
 
 #include <Eigen/Dense>
 
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace shiftlaw::sindy {
@@ -23,6 +27,15 @@ struct LocalTarget {
   std::vector<double> output;
   Eigen::MatrixXd gain;
 };
+
+/// The target a teacher sets: its gain where its own loop comes to rest near the plant's
+/// operating point (sim::loopEquilibrium), with the plant's action at the point itself. None,
+/// with the reason in `why`, where the plant has no linear analysis or the teacher's own loop
+/// there has a spectral radius above `maxSpectralRadius` (> 0; a teacher that does not hold
+/// still is no one to copy).
+std::optional<LocalTarget> teacherTarget(const rl::Policy& teacher, sim::EnvId env,
+                                         const sim::PlantSetup& plant, double maxSpectralRadius,
+                                         std::string& why);
 
 /// The law's value (column 0) and gain (the rest) at the point: targets x (1 + states).
 Eigen::MatrixXd localBehaviour(const Library& library, const Eigen::MatrixXd& coef,
