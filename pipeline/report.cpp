@@ -139,7 +139,8 @@ RunSummary buildSummary(const ReportInputs& in) {
       const ScenariosResult::Controller& rtl = sc.controllers.at("rtl");
       const ScenariosResult::Controller& b = sc.controllers.at("baseline");
       table.rows.push_back({sc.name, rtl.successRate, rtl.settlingTimeMedian, b.successRate,
-                            b.settlingTimeMedian, sc.rtlEqualsFixed});
+                            b.settlingTimeMedian, rtl.limitCycles, b.limitCycles,
+                            sc.rtlEqualsFixed});
     }
     s.scenarios = table;
   }

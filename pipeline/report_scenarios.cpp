@@ -48,6 +48,7 @@ void scenariosSection(Document& doc, const ScenariosResult& in,
               "RMS altitude [m]",
               "mean |Gamma| [deg]",
               "mean |delta_f| [Hz]",
+              "limit cycles",
               "mean return"};
   t.numeric = std::vector<bool>(t.header.size(), true);
   t.numeric[0] = t.numeric[1] = false;
@@ -65,12 +66,16 @@ void scenariosSection(Document& doc, const ScenariosResult& in,
       t.rows.push_back({first ? row.name : "", label, percent(c.successRate),
                         fixedDigits(c.settlingTimeMedian, 3), fixedDigits(c.rmsPitchErrorDeg, 2),
                         fixedDigits(c.rmsAltitudeError, 3), fixedDigits(c.effortGammaDeg, 2),
-                        fixedDigits(c.effortDeltaF, 2), fixedDigits(c.mean, 3)});
+                        fixedDigits(c.effortDeltaF, 2),
+                        c.limitCycles ? std::to_string(*c.limitCycles) : "-",
+                        fixedDigits(c.mean, 3)});
       first = false;
     }
   }
   t.caption = "RMS errors and efforts are per-episode values averaged over the episodes; "
-              "settling is the 5 % band of the initial pitch error (at least 0.5 deg).";
+              "settling is the 5 % band of the initial pitch error (at least 0.5 deg); a limit "
+              "cycle is an episode whose last half is a sustained pitch oscillation "
+              "(docs/analysis.md, \"Hold quality\").";
   doc.table(t);
   if (figures.count("recovery"))
     doc.image(figures.at("recovery").file, figures.at("recovery").caption);

@@ -197,6 +197,7 @@ struct ScenariosResult {
   struct Controller {
     Number successRate, settlingTimeMedian, rmsPitchErrorDeg, rmsAltitudeError, effortGammaDeg,
         effortDeltaF, mean;
+    Count limitCycles; ///< episodes whose last half is a sustained oscillation (sim/hold.h)
   };
   struct Scenario {
     std::string name;
@@ -295,6 +296,7 @@ struct RunSummary {
   struct ScenarioRow {
     std::string name;
     Number rtlSuccessRate, rtlSettlingTimeMedian, baselineSuccessRate, baselineSettlingTimeMedian;
+    Count rtlLimitCycles, baselineLimitCycles;
     bool rtlEqualsFixed = false;
   };
   struct Scenarios {

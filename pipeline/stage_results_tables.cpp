@@ -16,7 +16,8 @@ ScenariosResult::Controller controller(const Json& j) {
           number(j, "rms_altitude_error_mean"),
           number(j, "effort_gamma_deg_mean"),
           number(j, "effort_delta_f_mean"),
-          number(j, "mean")};
+          number(j, "mean"),
+          j.contains("hold") ? count(j.at("hold"), "limit_cycles") : std::nullopt};
 }
 
 std::vector<ScenariosResult::StartBin> startBins(const Json& bins) {
@@ -162,6 +163,8 @@ Json RunSummary::json() const {
                       {"rtl_settling_time_median", numberJson(r.rtlSettlingTimeMedian)},
                       {"baseline_success_rate", numberJson(r.baselineSuccessRate)},
                       {"baseline_settling_time_median", numberJson(r.baselineSettlingTimeMedian)},
+                      {"rtl_limit_cycles", countJson(r.rtlLimitCycles)},
+                      {"baseline_limit_cycles", countJson(r.baselineLimitCycles)},
                       {"rtl_equals_fixed", r.rtlEqualsFixed}});
     s["scenarios"] = {{"baseline", scenarios->baseline}, {"rows", rows}};
   }

@@ -159,7 +159,7 @@ INSTANTIATE_TEST_SUITE_P(Pages, DocCommands, ::testing::ValuesIn(pagesWithComman
 // `run` does, in order.
 TEST(DocCommands, TheTutorialsStageCommandsRun) {
   fs::path tree = readerTree("tutorial");
-  for (const char* stage : {"rollout", "distill"}) // the tutorial says to make these first
+  for (const char* stage : {"rollout", "distill", "analyze"}) // the tutorial makes these first
     fs::create_directories(tree / "out" / stage);
   int ran = 0;
   for (const std::string& command :

@@ -325,7 +325,7 @@ TEST(Options, EveryDocumentedCommandParses) {
   // The tutorial's table gives each stage's single command inline, DIR standing for the run's
   // directory.
   int inlineChecked = 0;
-  for (const char* stage : {"rollout", "distill"}) // as the tutorial says to make them
+  for (const char* stage : {"rollout", "distill", "analyze"}) // as the tutorial makes them
     fs::create_directories(scratch / "out" / stage);
   for (const std::string& inlineCommand :
        tutorialCommands(fs::path(SHIFTLAW_SOURCE_DIR) / "docs" / "tutorial.md")) {

@@ -293,8 +293,10 @@ TEST(Report, TheVerdictOfARunWithScenariosQuotesSuccessRates) {
   s.fmaxMhz = 38.25;
   s.latencyCycles = 10;
   s.scenarios = RunSummary::Scenarios{"flight PD", {}};
-  s.scenarios->rows.push_back({"task B", 1.0, std::nullopt, 0.995, std::nullopt, true});
-  s.scenarios->rows.push_back({"task C", 0.916, std::nullopt, 0.898, std::nullopt, true});
+  s.scenarios->rows.push_back(
+      {"task B", 1.0, std::nullopt, 0.995, std::nullopt, std::nullopt, std::nullopt, true});
+  s.scenarios->rows.push_back(
+      {"task C", 0.916, std::nullopt, 0.898, std::nullopt, std::nullopt, std::nullopt, true});
   std::string v = verdictText(s);
   EXPECT_NE(v.find("100.0 % of task B (flight PD 99.5 %), 91.6 % of task C (flight PD 89.8 %)"),
             std::string::npos)
