@@ -133,6 +133,8 @@ target_link_libraries(test_progress PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_names unit)
 shiftlaw_test(test_build_cache unit)
 shiftlaw_test(test_hold unit)
+shiftlaw_test(test_local_gains unit)
+target_link_libraries(test_local_gains PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_loop_analysis unit)
 target_link_libraries(test_loop_analysis PRIVATE shiftlaw_analysis)
 # A plant of the test's own through train, eval, distill and cosim (verilator: tools).

@@ -1,6 +1,7 @@
 #include "trainer/sindy/local_gains.h"
 
 #include "sim/analysis/loop_analysis.h"
+#include "support/diagnostics.h"
 #include "trainer/rl/evaluate.h"
 
 #include <fmt/format.h>
@@ -39,6 +40,10 @@ MatrixXd featureBehaviour(const Library& library, const sim::ObservationMap& map
 std::optional<LocalTarget> teacherTarget(const rl::Policy& teacher, sim::EnvId env,
                                          const sim::PlantSetup& plant, double maxSpectralRadius,
                                          std::string& why) {
+  if (teacher.registeredPlant() != env)
+    userError(nullptr, {}, "E-usage",
+              fmt::format("the teacher was trained on {}, not {}",
+                          sim::envName(teacher.registeredPlant()), sim::envName(env)));
   std::optional<sim::LoopFigures> figures = sim::withPlant(env, plant, [&](auto p) {
     return sim::controllerFigures(p, rl::observationController(teacher));
   });
