@@ -58,7 +58,7 @@ void judgeOscillation(const std::vector<double>& window, double dt, double toler
 /// Watches the plant after every step of one episode; end() fills the record.
 template <typename Plant> struct HoldTracker {
   static constexpr bool kEnabled = HasHoldSpec<Plant>;
-  int step_ = 0, from_ = 0;
+  int step_ = 0, from_ = 0, signal_ = 0; ///< signal_: the spec's state, read once
   std::array<float, Plant::kObs> lo_{}, hi_{};
   std::array<double, Plant::kAct> last_{}, moved_{};
   std::vector<double> samples_;
@@ -66,6 +66,7 @@ template <typename Plant> struct HoldTracker {
   void begin(const Plant& p) {
     if constexpr (kEnabled) {
       from_ = episodeLength(p) / 2;
+      signal_ = p.holdSpec().state; // not per step: a HoldSpec holds a vector
       lo_.fill(std::numeric_limits<float>::infinity());
       hi_.fill(-std::numeric_limits<float>::infinity());
       samples_.reserve(static_cast<size_t>(episodeLength(p) - from_));
@@ -85,7 +86,7 @@ template <typename Plant> struct HoldTracker {
         moved_[i] += std::abs(action[i] - last_[i]), last_[i] = action[i];
       std::array<double, Plant::kStateSignals.size()> x{};
       p.getState(x.data());
-      samples_.push_back(x[static_cast<size_t>(p.holdSpec().state)]);
+      samples_.push_back(x[static_cast<size_t>(signal_)]);
     }
   }
   void end(const Plant& p, bool terminated, std::optional<HoldRecord>& out) {
