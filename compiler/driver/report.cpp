@@ -28,6 +28,9 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
     std::vector<bool> seen(m.size(), false);
     int segmentBits = 0, multiplies = 0, adders = 0, csigns = 0, lastShift = 0, angleSteps = 0;
     bool magnitude = false, quarterFold = false; // a table's symmetry folds
+    bool turns = false;                          // its argument reduced to a fraction of a turn
+    bool clamped = false; // tanh's argument clamped where the function has come to +-1
+    std::vector<bool> turnBits(m.size(), false);
     while (!work.empty()) {
       uint32_t v = work.back();
       work.pop_back();
@@ -35,7 +38,13 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
       seen[v] = true;
       const ir::Op& o = m.ops[v];
       if (o.kind == ir::OpKind::Lookup) tables.push_back(v);
-      if (o.kind == ir::OpKind::LowBits) segmentBits = static_cast<int>(o.imm0);
+      // w = 1/2 - t, t the fraction of a turn (the low bits of the argument in turns): a table
+      // indexed by turns (build-dataflow's turnsInput). Its subtrahend is seen after it.
+      if (o.kind == ir::OpKind::Sub && m.op(o.a).kind == ir::OpKind::Const &&
+          m.op(o.b).kind == ir::OpKind::LowBits)
+        turnBits[o.b.index] = turns = true;
+      if (o.kind == ir::OpKind::LowBits && !turnBits[v]) segmentBits = static_cast<int>(o.imm0);
+      if (o.kind == ir::OpKind::Sat) clamped = true;
       if (o.kind == ir::OpKind::Mul) ++multiplies;
       if (o.kind == ir::OpKind::CSign) ++csigns;
       // |x| (csign(x, x)) folds by odd/even symmetry; H - |H - |x|| also about pi/2.
@@ -85,6 +94,7 @@ ordered_json functionsJson(const ir::Module& m, const Law& law, const Implemente
     }
     j["implementation"] = "table";
     j["symmetry"] = quarterFold ? "quarter-wave" : magnitude ? "half-wave" : "none";
+    j["range_reduction"] = turns ? "turns" : clamped ? "clamp" : "none";
     j["segment_bits"] = segmentBits;
     j["interpolation"] = segmentBits > 0 ? "linear" : "none";
     j["multiplies"] = multiplies;

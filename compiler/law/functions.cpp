@@ -42,6 +42,16 @@ int64_t roundedHalfPi(int frac) {
   return static_cast<int64_t>(mpfr_get_sj(v.v, MPFR_RNDN));
 }
 
+int64_t roundedInverseTwoPi(int frac) {
+  SHIFTLAW_ASSERT(frac >= 0 && frac <= 62, "1/(2 pi) at a frac outside [0, 62]");
+  Mpfr v(256);
+  mpfr_const_pi(v.v, MPFR_RNDN);
+  mpfr_ui_div(v.v, 1, v.v, MPFR_RNDN);
+  mpfr_mul_2si(v.v, v.v, frac - 1, MPFR_RNDN); // exact
+  mpfr_round(v.v, v.v);
+  return static_cast<int64_t>(mpfr_get_sj(v.v, MPFR_RNDN));
+}
+
 mpq_class functionValue(MathFunction f, const mpq_class& x, int bits) {
   // The argument is rounded to `bits` first; at 256 bits that moves f(x) by less than 2^-250
   // relative, far below anything a datapath of at most 64 bits can see.
@@ -59,6 +69,20 @@ int64_t roundedFunctionValue(MathFunction f, int64_t num, int xfrac, int frac) {
   evaluateFunction(f, result.v, arg.v);
   mpfr_mul_2si(result.v, result.v, frac, MPFR_RNDN); // exact: a power of two
   mpfr_round(result.v, result.v);                    // to nearest, ties away from zero
+  SHIFTLAW_ASSERT(mpfr_fits_slong_p(result.v, MPFR_RNDN), "function table entry beyond 64 bits");
+  return mpfr_get_si(result.v, MPFR_RNDN);
+}
+
+int64_t roundedTurnFunctionValue(MathFunction f, int64_t num, int xfrac, int frac) {
+  // 2 pi num 2^-xfrac rounded at 256 bits moves f by under 2^-240: the tables' 2^-30 ulp slack
+  // (function_table.cpp) covers it many times over.
+  Mpfr arg(256), result(256);
+  mpfr_const_pi(arg.v, MPFR_RNDN);
+  mpfr_mul_si(arg.v, arg.v, num, MPFR_RNDN);
+  mpfr_mul_2si(arg.v, arg.v, 1 - xfrac, MPFR_RNDN); // exact
+  evaluateFunction(f, result.v, arg.v);
+  mpfr_mul_2si(result.v, result.v, frac, MPFR_RNDN); // exact
+  mpfr_round(result.v, result.v);
   SHIFTLAW_ASSERT(mpfr_fits_slong_p(result.v, MPFR_RNDN), "function table entry beyond 64 bits");
   return mpfr_get_si(result.v, MPFR_RNDN);
 }

@@ -22,8 +22,13 @@ mpq_class functionValue(MathFunction f, const mpq_class& x, int bits = 256);
 /// value, ties away from zero (a tie cannot happen for a non-zero dyadic x: f(x) is
 /// transcendental there). Used for every table entry.
 int64_t roundedFunctionValue(MathFunction f, int64_t num, int xfrac, int frac);
+/// The same for x = 2 pi num 2^-xfrac turns (num 2^-xfrac of a full turn): the entries of a table
+/// indexed by the fraction of a turn (sin and cos of a range-reduced argument).
+int64_t roundedTurnFunctionValue(MathFunction f, int64_t num, int xfrac, int frac);
 /// round(pi/2 2^frac), ties away from zero (MPFR), for 0 <= frac <= 61.
 int64_t roundedHalfPi(int frac);
+/// round(2^frac / (2 pi)), ties away from zero (MPFR), for 0 <= frac <= 62: radians to turns.
+int64_t roundedInverseTwoPi(int frac);
 /// f(x) in double precision (std::sin, std::cos, std::tanh).
 double functionDouble(MathFunction f, double x);
 

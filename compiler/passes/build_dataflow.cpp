@@ -214,9 +214,22 @@ private:
       result = b_.add(value, rounded, id + "_interp");
     }
     if (in.sign.valid()) result = b_.csign(result, in.sign, id + "_signed");
-    double bound = plan.bound + in.foldError;
-    double units = std::ceil(std::nextafter(std::ldexp(bound, outFrac + kApproxGuardBits), 1e300));
-    return b_.approx(arg, result, static_cast<int>(f.function), static_cast<int64_t>(units), id);
+    double bound = std::nextafter(plan.bound + in.foldError, INFINITY);
+    return b_.approx(arg, result, static_cast<int>(f.function), approxUnits(bound, outFrac, f.name),
+                     id);
+  }
+
+  /// An approx op's bound in its units (ir.h), rounded up. A bound too coarse for 64 bits at
+  /// this precision is a width limit like any other: the precision search then tries a
+  /// smaller internal precision, where the same bound takes fewer units.
+  static int64_t approxUnits(double bound, int outFrac, const std::string& what) {
+    double units = std::ceil(std::ldexp(bound, outFrac + kApproxGuardBits));
+    if (!(units < 0x1p62))
+      userError(nullptr, {}, "E-width",
+                fmt::format("the error bound of {} ({:.3g}) needs more than 62 bits at {} fraction "
+                            "bits",
+                            what, bound, outFrac));
+    return static_cast<int64_t>(units);
   }
 
   /// What a table reads: the argument, or a fold of it by the function's symmetry, and the
@@ -271,7 +284,67 @@ private:
       TableInput quarter{folded, frac, sign, std::ldexp(1.0, -frac), plan(folded, frac)};
       if (better(quarter)) best = std::move(quarter);
     }
+    if (f.function != MathFunction::Tanh && widest > std::numbers::pi && outFrac <= 48) {
+      TableInput turns = turnsInput(f, arg, widest, outFrac);
+      if (better(turns)) best = std::move(turns);
+    }
+    if (f.function == MathFunction::Tanh) {
+      // tanh(x) is within 2 e^(-2x) of 1 for x > 0, so beyond X = (outFrac + 3) ln 2 / 2 the
+      // table's last entry is good to 2^-(outFrac + 2): clamp |x| there and the table spans
+      // [0, X] however wide the argument is.
+      double x = (outFrac + 3) * std::numbers::ln2 / 2;
+      int64_t clampAt = static_cast<int64_t>(std::ceil(std::ldexp(x, argFrac)));
+      if (std::max(-lo, hi) > clampAt) {
+        bool twoSided = lo < 0 && hi > 0; // then the clamp reads |x|
+        int64_t satLo = twoSided ? 0 : std::clamp(lo, -clampAt, clampAt);
+        int64_t satHi = twoSided ? clampAt : std::clamp(hi, -clampAt, clampAt);
+        // A sat's bounds are codes at its operand's fraction, which later passes may move (the
+        // argument's is the exact value's, not a rounding's): pin it with a trunc to argFrac,
+        // made directly because the builder elides one that changes nothing now.
+        ValueId pinned =
+            b_.create({OpKind::Trunc, magnitude, {}, argFrac, 0, {0, argFrac}, id + "_at_frac"});
+        ValueId clamped = b_.sat(pinned, satLo, satHi, 0, id + "_clamped");
+        TableInput saturated{clamped, argFrac, oddSign, std::ldexp(1.0, -(outFrac + 2)),
+                             plan(clamped, argFrac)};
+        if (better(saturated)) best = std::move(saturated);
+      }
+    }
     return best;
+  }
+
+  /// sin and cos of an argument wider than a half turn, by the fraction of a turn it is. With c
+  /// = round(2^e / (2 pi)), the argument a becomes y = a c 2^-e turns (off a / (2 pi) by at most
+  /// |a| 2^-(e+1)), floored at T fraction bits, and t = y mod 1 is its fraction (its low bits:
+  /// whole turns drop out for free). Then sin(2 pi t) = sin(2 pi w) with w = 1/2 - t in
+  /// (-1/2, 1/2] (cos: t + 1/4 first), folded about a quarter turn like a radian argument
+  /// about pi/2, but exactly: a quarter turn is a power of two. The table spans a quarter turn
+  /// whatever the range; the reduction adds one constant multiply.
+  TableInput turnsInput(const FunctionUse& f, ValueId arg, double widest, int outFrac) {
+    const std::string& id = f.ident;
+    // Each of the two reduction errors (in radians) within 2^-(outFrac + 4).
+    int frac = outFrac + 7; // T: 2 pi 2^-T <= 2^-(outFrac + 4)
+    int e = outFrac + 4 + static_cast<int>(std::ceil(std::log2(2 * std::numbers::pi * widest)));
+    e = std::min(e, 62);
+    int64_t c = roundedInverseTwoPi(e);
+    double scaleError = 6.283185307179587 * widest * std::ldexp(1.0, -(e + 1)); // 2 pi rounded up
+    ValueId turns = b_.trunc(b_.cmul(arg, c, -e, id + "_turns_exact"), frac, 0, id + "_turns");
+    if (f.function == MathFunction::Cos)
+      turns = b_.add(turns, b_.constant(int64_t(1) << (frac - 2), frac, id + "_quarter"),
+                     id + "_turns_cos");
+    ValueId t = b_.lowBits(turns, frac, frac, id + "_turn"); // [0, 1)
+    ValueId w = b_.sub(b_.constant(int64_t(1) << (frac - 1), frac, id + "_half_turn"), t,
+                       id + "_w"); // (-1/2, 1/2]
+    ValueId magnitude = b_.csign(w, w, id + "_w_abs");
+    ValueId q = b_.constant(int64_t(1) << (frac - 2), frac, id + "_quarter_turn");
+    ValueId fromTop = b_.sub(q, magnitude, id + "_w_from_top");
+    ValueId folded = b_.sub(q, b_.csign(fromTop, fromTop, id + "_w_beyond"), id + "_w_folded");
+    IntRange r = rangeAnalysis(m_)[folded.index];
+    double error =
+        std::nextafter(scaleError + 6.283185307179587 * std::ldexp(1.0, -frac), INFINITY);
+    return {folded, frac, w, error,
+            planFunctionTable(MathFunction::Sin, static_cast<int64_t>(r.lo),
+                              static_cast<int64_t>(r.hi), frac, outFrac, opt_.maxTableAddrBits,
+                              TableArgument::Turns)};
   }
 
   /// Whether sin/cos number k (of argument `arg`) is a CORDIC: forced, or chosen by
@@ -344,7 +417,7 @@ private:
     SHIFTLAW_ASSERT(x.valid() && y.valid(), "a CORDIC component stayed zero");
     int64_t half = int64_t(1) << (work - outFrac - 1);
     Cordic c{b_.trunc(x, outFrac, half, id + "_cos"), b_.trunc(y, outFrac, half, id + "_sin"),
-             static_cast<int64_t>(std::ceil(std::ldexp(p.bound, outFrac + kApproxGuardBits)))};
+             approxUnits(p.bound, outFrac, "the CORDIC of " + b_.op(arg).name)};
     return cordics_.emplace(arg.index, c).first->second;
   }
 

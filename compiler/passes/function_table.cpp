@@ -28,9 +28,16 @@ int romBlocks4K(size_t depth, int width) {
 }
 
 FunctionTablePlan planFunctionTable(MathFunction f, int64_t lo, int64_t hi, int argFrac,
-                                    int outFrac, int maxAddrBits) {
+                                    int outFrac, int maxAddrBits, TableArgument unit) {
   SHIFTLAW_ASSERT(lo <= hi, "empty function argument range");
-  double curvature = maxSecondDerivative(f);
+  bool turns = unit == TableArgument::Turns;
+  SHIFTLAW_ASSERT(!turns || f != MathFunction::Tanh, "tanh has no period to count in turns");
+  // (2 pi)^2 = 39.47841760435743..., rounded up in the last printed digit.
+  double curvature = maxSecondDerivative(f) * (turns ? 39.47841760435744 : 1.0);
+  auto entry = [&](int64_t code) {
+    return turns ? roundedTurnFunctionValue(f, code, argFrac, outFrac)
+                 : roundedFunctionValue(f, code, argFrac, outFrac);
+  };
   // Widest s with curvature 2^(2(s - argFrac) - 3) <= 2^-(outFrac + 1).
   int s = static_cast<int>(std::floor(argFrac + (2.0 - outFrac - std::log2(curvature)) / 2.0));
   s = std::clamp(s, 0, 62);
@@ -48,16 +55,16 @@ FunctionTablePlan planFunctionTable(MathFunction f, int64_t lo, int64_t hi, int 
   if (s > 0) p.slope.assign(entries, 0);
   int64_t first = floorShift(lo, s);
   int64_t mask = static_cast<int64_t>(entries) - 1;
-  int64_t next = roundedFunctionValue(f, first * (int64_t(1) << s), argFrac, outFrac);
+  int64_t next = entry(first * (int64_t(1) << s));
   for (int64_t i = first; i < first + p.segments; ++i) {
     int64_t v = next;
     size_t at = static_cast<size_t>(i & mask);
     p.value[at] = v;
     if (s > 0) {
-      next = roundedFunctionValue(f, (i + 1) * (int64_t(1) << s), argFrac, outFrac);
+      next = entry((i + 1) * (int64_t(1) << s));
       p.slope[at] = next - v;
     } else if (i + 1 < first + p.segments) {
-      next = roundedFunctionValue(f, i + 1, argFrac, outFrac);
+      next = entry(i + 1);
     }
   }
   double ulp = std::ldexp(1.0, -outFrac);

@@ -5,7 +5,8 @@
 // start and the step to the next one, both rounded to `outFrac` bits:
 //   V[i] = round(f(i 2^s 2^-argFrac) 2^outFrac),   D[i] = V[i+1] - V[i],
 //   F(x) = V[i] + floor((D[i] t + 2^(s-1)) / 2^s)          (s = 0: F(x) = V[x], no multiply)
-// |F(x) - f(x)| <= max|f''| h^2 / 8 (linear interpolation over h = 2^(s - argFrac))
+// |F(x) - f(x)| <= max|f''| h^2 / 8 (linear interpolation over h = 2^(s - argFrac); in turns
+//                                    f(2 pi x) has (2 pi)^2 max|f''|)
 //               + 1/2 ulp (V rounded; interpolating rounded values keeps that)
 //               + 1/2 ulp (the product rounded half up)        (s = 0: 1/2 ulp in all)
 // The segment width is the widest keeping the interpolation within half an ulp, widened until
@@ -34,7 +35,12 @@ struct FunctionTablePlan {
 /// 128 x 9 one EBR, 64 x 17 logic).
 int romBlocks4K(size_t depth, int width);
 
+/// What a table's index counts: radians, or turns (the index x stands for 2 pi x radians; sin
+/// and cos of a range-reduced argument, whose table then spans at most a quarter turn).
+enum class TableArgument { Radians, Turns };
+
 FunctionTablePlan planFunctionTable(MathFunction f, int64_t lo, int64_t hi, int argFrac,
-                                    int outFrac, int maxAddrBits);
+                                    int outFrac, int maxAddrBits,
+                                    TableArgument unit = TableArgument::Radians);
 
 } // namespace shiftlaw::passes
