@@ -73,7 +73,8 @@ void scenariosSection(Document& doc, const ScenariosResult& in,
     }
   }
   t.caption = "RMS errors and efforts are per-episode values averaged over the episodes; "
-              "settling is the 5 % band of the initial pitch error (at least 0.5 deg); a limit "
+              "settling is the 5 % band of the initial pitch error (at least 0.5 deg), over the "
+              "episodes that succeed; a limit "
               "cycle is an episode whose last half is a sustained pitch oscillation "
               "(docs/analysis.md, \"Hold quality\").";
   doc.table(t);

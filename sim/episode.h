@@ -52,7 +52,8 @@ template <typename Plant> struct TaskMetrics {
 };
 
 /// DelFly: success (no failure, |pitch error| < 2 deg over the last 0.5 s), the 5 % settling time
-/// of pitch, RMS pitch and altitude errors, mean |Gamma_cmd| (deg) and mean |delta_f| (Hz).
+/// of pitch (successful episodes only), RMS pitch and altitude errors, mean |Gamma_cmd| (deg) and
+/// mean |delta_f| (Hz).
 template <> struct TaskMetrics<DelFly> {
   double e0 = 0, sumTh2 = 0, sumZ2 = 0, sumGamma = 0, sumDf = 0, lastOutside = 0, maxTailErr = 0;
   int n = 0;
@@ -72,8 +73,11 @@ template <> struct TaskMetrics<DelFly> {
   void end(const DelFly& p, EpisodeRecord& r) {
     constexpr double kDeg = 3.14159265358979323846 / 180;
     int steps = std::max(n, 1);
-    r.metrics["success"] = (!r.terminated && maxTailErr < 2 * kDeg) ? 1 : 0;
-    r.metrics["settling_time"] = lastOutside;
+    bool success = !r.terminated && maxTailErr < 2 * kDeg;
+    r.metrics["success"] = success ? 1 : 0;
+    // Only an episode that settles has a settling time: a fallen one's last time outside the
+    // band is the time it fell (issue 32: "success 0.0 %, median settling 1.000 s").
+    if (success) r.metrics["settling_time"] = lastOutside;
     r.metrics["rms_pitch_error_deg"] = std::sqrt(sumTh2 / steps) / kDeg;
     r.metrics["rms_altitude_error"] = std::sqrt(sumZ2 / steps);
     r.metrics["effort_gamma_deg"] = sumGamma / steps / kDeg;

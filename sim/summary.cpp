@@ -157,6 +157,12 @@ std::string summaryJson(const std::string& env, const std::string& mode,
     j[key] = sum / static_cast<double>(v.size());
     if (k == "settling_time") j["settling_time_median"] = median(v);
   }
+  if (env == envName(EnvId::DelFly)) {
+    // The settling figures are over the episodes that settled: say how many, and null where
+    // none did.
+    j["settled_episodes"] = metrics.count("settling_time") ? metrics["settling_time"].size() : 0;
+    if (!metrics.count("settling_time")) j["settling_time_median"] = nullptr;
+  }
   if (!std::isnan(s.holdFraction)) j["hold"] = holdSummaryJson(env, s);
   j["episodes"] = eps;
   return j.dump(1) + "\n";

@@ -7,6 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -294,6 +297,43 @@ TEST(SearchScore, TheSummaryCountsSuccessfulEpisodes) {
   EXPECT_DOUBLE_EQ(summarize(episodes).successRate, 0.75);
   std::vector<EpisodeRecord> plain(3);
   EXPECT_TRUE(std::isnan(summarize(plain).successRate));
+}
+
+// Settling is a figure of the episodes that settle (issue 32): a fallen episode's last time
+// outside the band is the time it fell, so it has none, and the summary counts the settled.
+TEST(SearchScore, OnlySettledEpisodesHaveASettlingTime) {
+  struct Pd {
+    void act(const float* obs, double* action) {
+      action[0] = -0.5105 * obs[0] - 0.0654 * obs[1];
+      action[1] = 4 * obs[4] + 3 * obs[3];
+    }
+  };
+  struct Zero {
+    void act(const float*, double* action) { action[0] = action[1] = 0; }
+  };
+  DelFly d;
+  d.task = DelFly::Task::C;
+  Pd pd;
+  Zero zero;
+  std::vector<EpisodeRecord> episodes;
+  for (uint64_t seed = 0; seed < 4; ++seed)
+    episodes.push_back(runEpisode(d, pd, seed));
+  EpisodeRecord fell = runEpisode(d, zero, 7);
+  ASSERT_TRUE(fell.terminated);
+  EXPECT_EQ(fell.metrics.count("settling_time"), 0u);
+  std::vector<double> times;
+  for (const auto& e : episodes) {
+    ASSERT_EQ(e.metrics.at("success"), 1) << "the PD settles task C from these seeds";
+    times.push_back(e.metrics.at("settling_time"));
+  }
+  std::sort(times.begin(), times.end());
+  episodes.push_back(fell);
+  auto j = nlohmann::json::parse(summaryJson("delfly", "law", episodes));
+  EXPECT_EQ(j["settled_episodes"], 4);
+  EXPECT_DOUBLE_EQ(j["settling_time_median"].get<double>(), (times[1] + times[2]) / 2);
+  auto none = nlohmann::json::parse(summaryJson("delfly", "law", {fell}));
+  EXPECT_EQ(none["settled_episodes"], 0);
+  EXPECT_TRUE(none["settling_time_median"].is_null());
 }
 
 // A score over several set-ups weighs each alike: the mean of the single set-ups' scores, each

@@ -34,9 +34,13 @@ int report(const char* env, const std::string& mode,
   auto summary = nlohmann::json::parse(json);
   if (summary.contains("success_rate"))
     task += fmt::format(", success {:.1f} %", 100 * summary["success_rate"].get<double>());
-  if (summary.contains("settling_time_median"))
-    task +=
-        fmt::format(", median settling {:.3f} s", summary["settling_time_median"].get<double>());
+  if (summary.contains("settling_time_median")) {
+    const auto& settling = summary["settling_time_median"];
+    task += settling.is_null()
+                ? std::string(", no episode settled")
+                : fmt::format(", median settling {:.3f} s (of the {} that settled)",
+                              settling.get<double>(), summary["settled_episodes"].get<long>());
+  }
   std::cout << fmt::format("eval {} {} over {} episode{}: mean {:.3f}, std {:.3f}, median {:.3f}, "
                            "min {:.3f}, max {:.3f}{}\n",
                            env, mode, episodes.size(), episodes.size() == 1 ? "" : "s", s.mean,
