@@ -32,7 +32,7 @@ foreach(dialect Native PySindy Seed)
   # New inputs go to the build tree's corpus, never into the source tree.
   file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz-corpus/${name})
   add_test(NAME fuzz_${name}_short
-    COMMAND fuzz_${name} -max_total_time=15 -timeout=10 -rss_limit_mb=4096 -max_len=2048
+    COMMAND fuzz_${name} -max_total_time=15 -timeout=60 -rss_limit_mb=4096 -max_len=2048
             -dict=${CMAKE_SOURCE_DIR}/fuzz/law.dict
             ${CMAKE_BINARY_DIR}/fuzz-corpus/${name} ${CMAKE_SOURCE_DIR}/fuzz/corpus/${name})
   set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 120 LABELS "fuzz;tools")

@@ -13,8 +13,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   shiftlaw::CompileOptions o;
   o.frontend.dialect = shiftlaw::Dialect::SHIFTLAW_FUZZ_DIALECT;
   if (o.frontend.dialect != shiftlaw::Dialect::Native) {
-    o.frontend.inputs = "x=[-3.1,0.5],y=[-2.7,2.9],z=[-3.8,3.8],x0=[-1,1],x1=[-1,1],x2=[-8,8]";
-    o.frontend.outputs = "u0=[-2,2],u1=[-1,1]";
+    // w and x3 are wide: a function of them spans many periods (issue 32).
+    o.frontend.inputs = "x=[-3.1,0.5],y=[-2.7,2.9],z=[-3.8,3.8],w=[-100,100],x0=[-1,1],x1=[-1,1],"
+                        "x2=[-8,8],x3=[-20,20]";
+    // Naming an output the text has no equation for is an error, so name u1 only where the text
+    // has one: otherwise every one-output input would stop there, before the compiler.
+    bool second = text.find("(u1)") != std::string::npos || text.find("Eq 1") != std::string::npos;
+    o.frontend.outputs = second ? "u0=[-2,2],u1=[-1,1]" : "u0=[-2,2]";
   }
   try {
     shiftlaw::compileLawText("fuzz.law", text, o);
