@@ -54,7 +54,7 @@ target_include_directories(shiftlaw_runtime PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_runtime PUBLIC nlohmann_json::nlohmann_json)
 
 # targets: the one table of FPGA targets, read by compile, synth and the CLI.
-add_library(shiftlaw_targets compiler/targets/targets.cpp)
+add_library(shiftlaw_targets compiler/targets/targets.cpp compiler/targets/fit.cpp)
 target_include_directories(shiftlaw_targets PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_targets PUBLIC shiftlaw_support fmt::fmt)
 

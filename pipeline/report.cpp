@@ -101,6 +101,9 @@ RunSummary buildSummary(const ReportInputs& in) {
   s.dsp = syn.dsps;
   s.dspAvailable = syn.dspAvailable;
   s.logicCells = syn.logicCells();
+  s.luts = syn.luts;
+  s.placed = syn.placed;
+  s.fits = syn.fits;
   s.ffs = syn.ffs;
   s.fmaxMhz = syn.fmaxMhz;
   s.latencyCycles = in.design.latencyCycles;
@@ -163,9 +166,10 @@ std::string verdictText(const RunSummary& s) {
   std::string dsp = s.dspAvailable ? fmt::format("{} of {} DSPs", s.dsp, *s.dspAvailable)
                                    : fmt::format("{} DSPs", s.dsp);
   // What every verdict ends with: the hardware.
+  std::string size = s.logicCells ? fmt::format("{} logic cells", *s.logicCells)
+                                  : fmt::format("{} LUTs (synthesised, not placed)", s.luts);
   std::string hardware =
-      fmt::format("on {}, {:.0f} logic cells, {}, {} cycles of latency.", dsp,
-                  static_cast<double>(s.logicCells.value_or(0)), fmax, s.latencyCycles);
+      fmt::format("on {}, {}, {}, {} cycles of latency.", dsp, size, fmax, s.latencyCycles);
   if (s.scenarios) {
     // A success-rate task (the DelFly): its returns are tiny and say little; quote the success
     // on each acceptance scenario against the baseline's.

@@ -198,22 +198,33 @@ void hardwareSection(Document& doc, const ReportInputs& in, const RunSummary& s,
   doc.heading(2, "Hardware");
   const SynthResult::Counts& syn = in.synth.design;
   const SynthResult::Counts& base = in.synth.baseline;
-  doc.paragraph(fmt::format(
-      "The student compiled for `{}` (compile/), synthesised by yosys and placed by nextpnr "
-      "({} placements, median Fmax), beside a naive baseline of the same law: {}.",
-      in.recipe.target, in.recipe.synthSeeds, base.style));
+  doc.paragraph(
+      syn.placed
+          ? fmt::format("The student compiled for `{}` (compile/), synthesised by yosys and "
+                        "placed by nextpnr ({} placements, median Fmax), beside a naive "
+                        "baseline of the same law: {}.",
+                        in.recipe.target, in.recipe.synthSeeds, base.style)
+          : fmt::format("The student compiled for `{}` (compile/) and synthesised by yosys, "
+                        "not placed (shiftlaw places the iCE40 UltraPlus only, so there is no "
+                        "Fmax and the sizes are the synthesised netlist's), beside a naive "
+                        "baseline of the same law: {}.",
+                        in.recipe.target, base.style));
   Table t;
   t.header = {"", "this design", "naive baseline"};
   t.numeric = {false, true, true};
   t.rows.push_back({"DSP blocks", std::to_string(syn.dsps), std::to_string(base.dsps)});
-  t.rows.push_back({"logic cells (placed)", cell(s.logicCells, 0),
-                    s.baseline.logicCells ? cell(s.baseline.logicCells, 0) : "not placed"});
+  auto placedCells = [](const SynthResult::Counts& c) {
+    return c.placedLogicCells ? std::to_string(*c.placedLogicCells) : std::string("not placed");
+  };
+  t.rows.push_back({"logic cells (placed)", placedCells(syn), placedCells(base)});
   t.rows.push_back({"LUTs", std::to_string(syn.luts), std::to_string(base.luts)});
   t.rows.push_back({"flip-flops", std::to_string(syn.ffs), std::to_string(base.ffs)});
   t.rows.push_back({"carry cells", std::to_string(syn.cellsOfType("SB_CARRY")),
                     std::to_string(base.cellsOfType("SB_CARRY"))});
-  bool fits = !s.dspAvailable || s.dsp <= *s.dspAvailable;
-  t.rows.push_back({"fits the device", yesNo(fits), yesNo(base.fits)});
+  auto fits = [](const std::optional<bool>& f) {
+    return f ? yesNo(*f) : std::string("no part (a family)");
+  };
+  t.rows.push_back({"fits the device", fits(syn.fits), fits(base.fits)});
   t.rows.push_back({"Fmax [MHz]", cell(s.fmaxMhz), cell(base.fmaxMhz)});
   t.rows.push_back({"latency [cycles]", std::to_string(s.latencyCycles), "-"});
   t.rows.push_back({"latency at Fmax [us]", cell(s.latencyUsAtFmax, 3), "-"});

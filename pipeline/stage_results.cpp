@@ -158,9 +158,7 @@ Json VerifyRecord::json() const {
 }
 
 Count SynthResult::Counts::logicCells() const {
-  if (placedLogicCells) return placedLogicCells;
-  if (!fits) return std::nullopt;
-  return luts;
+  return placedLogicCells;
 }
 
 int SynthResult::Counts::cellsOfType(const std::string& type) const {
@@ -181,7 +179,8 @@ SynthResult::Counts synthCounts(const Json& j) {
       c.cells[type] = n.get<int>();
   double fmax = valueOr(j, "fmax_mhz", 0.0);
   if (fmax > 0) c.fmaxMhz = fmax;
-  c.fits = valueOr(j, "fits", true);
+  if (j.contains("fits") && j.at("fits").is_boolean()) c.fits = j.at("fits").get<bool>();
+  c.placed = valueOr(j, "placed", c.fmaxMhz.has_value());
   // nextpnr's utilisation of an iCE40: its logic cells and DSP blocks by their bel names.
   if (j.contains("utilization")) {
     const Json& u = j.at("utilization");

@@ -102,12 +102,14 @@ struct SynthResult {
     int dsps = 0, luts = 0, ffs = 0, carries = 0;
     std::map<std::string, int> cells; ///< by cell type
     Number fmaxMhz;                   ///< median over the placements; null when not placed
-    bool fits = true;                 ///< false: too large for the device, so never placed
-    Count placedLogicCells;           ///< after placement, on a target that places
-    Count dspAvailable;               ///< the device's DSP blocks, on a target that places
-    std::string style;                ///< the baseline's: how it was written
-    /// Placed logic cells where the target places, else the synthesised LUTs; null for a
-    /// design too large to place on a target that places.
+    /// Whether it fits the part (compiler/targets/fit.h); none where the target names a family,
+    /// not a part (generic, xc7, ecp5).
+    std::optional<bool> fits;
+    bool placed = false;    ///< nextpnr placed it (a target that places, and it fits)
+    Count placedLogicCells; ///< after placement, on a target that places
+    Count dspAvailable;     ///< the device's DSP blocks, on a target that places
+    std::string style;      ///< the baseline's: how it was written
+    /// Placed logic cells; null where nothing was placed (the synthesised LUTs are `luts`).
     Count logicCells() const;
     int cellsOfType(const std::string& type) const;
   };
@@ -281,15 +283,17 @@ struct RunSummary {
   bool rtlEqualsFixed = false;
   int terms = 0;
   std::string coefficients; ///< the quantiser ("sbq:-6:7")
-  int dsp = 0, ffs = 0, latencyCycles = 0;
-  Count dspAvailable, logicCells;
+  int dsp = 0, ffs = 0, luts = 0, latencyCycles = 0;
+  Count dspAvailable, logicCells; ///< logicCells: placed, else null (then luts says the size)
+  bool placed = false;
+  std::optional<bool> fits; ///< none: the target names no part
   Number fmaxMhz, latencyUsAtFmax, controlPeriodS, errorBound;
   double maxObservedError = 0;
   uint64_t verifiedVectors = 0;
   struct Baseline {
     int dsp = 0, ffs = 0;
     Count logicCells;
-    bool fits = true;
+    std::optional<bool> fits;
   };
   Baseline baseline;
   Number studentRtlSuccessRate, studentRtlSettlingTimeMedian; ///< plants with a success rule

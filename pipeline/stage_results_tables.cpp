@@ -140,6 +140,9 @@ Json RunSummary::json() const {
   s["dsp"] = dsp;
   s["dsp_available"] = countJson(dspAvailable);
   s["logic_cells"] = countJson(logicCells);
+  s["luts"] = luts;
+  s["placed"] = placed;
+  s["fits"] = fits ? Json(*fits) : Json();
   s["ffs"] = ffs;
   s["fmax_mhz"] = numberJson(fmaxMhz);
   s["latency_cycles"] = latencyCycles;
@@ -151,7 +154,7 @@ Json RunSummary::json() const {
   s["baseline"] = {{"dsp", baseline.dsp},
                    {"logic_cells", countJson(baseline.logicCells)},
                    {"ffs", baseline.ffs},
-                   {"fits", baseline.fits}};
+                   {"fits", baseline.fits ? Json(*baseline.fits) : Json()}};
   if (studentRtlSuccessRate) s["student_rtl_success_rate"] = *studentRtlSuccessRate;
   if (studentRtlSettlingTimeMedian)
     s["student_rtl_settling_time_median"] = *studentRtlSettlingTimeMedian;

@@ -3,6 +3,7 @@
 #include "sim/rtl/spi_wrapper.h"
 #include "synth/boards.h"
 
+#include "compiler/targets/fit.h"
 #include "compiler/targets/targets.h"
 #include "sim/rtl/design_dir.h"
 #include "support/atomic_file.h"
@@ -63,7 +64,30 @@ struct Netlist {
   int preAdders = -1;          ///< DSP48E1 cells using the pre-adder (xc7 only)
   nlohmann::json utilisation;
   nlohmann::ordered_json criticalPath; ///< the median placement's, from nextpnr's report
+  std::vector<FitProblem> problems;    ///< what does not fit the part (then nothing is placed)
+  std::string placerOverflow; ///< the cell type nextpnr ran out of places for (the baseline)
+  ResourceUse use() const {
+    ResourceUse u{dsps, luts, ffs, carries, brams, std::nullopt};
+    if (utilisation.contains("ICESTORM_LC"))
+      u.placedLogicCells = utilisation["ICESTORM_LC"]["used"].get<int>();
+    return u;
+  }
 };
+
+/// nextpnr's own word that the design does not fit, from its log: "Unable to place cell ...,
+/// no BELs remaining to implement cell type 'X'" (or nothing).
+std::optional<std::string> nextpnrOverflow(const std::string& logPath) {
+  std::string text;
+  try {
+    text = readFile(logPath);
+  } catch (const UserError&) {
+    return std::nullopt;
+  }
+  auto at = text.find("no BELs remaining to implement cell type '");
+  if (at == std::string::npos) return std::nullopt;
+  at += std::string("no BELs remaining to implement cell type '").size();
+  return text.substr(at, text.find('\'', at) - at);
+}
 
 /// icetime's "Timing estimate: T ns (F MHz)" for a placed and routed .asc.
 double icetimeMhz(const std::string& device, const fs::path& asc, const fs::path& work,
@@ -154,7 +178,9 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
   n.carries = countCells(n.cells, {"SB_CARRY", "CARRY", "CCU2C"});
   n.brams = countCells(n.cells, {"SB_RAM40_4K", "RAMB18", "RAMB36", "DP16KD", "$mem"});
   if (target.preAdder) n.preAdders = countPreAdderCells(netlist);
-  if (!place || n.dsps > target.dspBlocks) return n;
+  // What cannot fit is not placed: nextpnr would only fail on it, after minutes.
+  n.problems = fitProblems(target, n.use());
+  if (!place || !n.problems.empty()) return n;
   double limit = kPlaceAndRouteSeconds;
   for (int seed = 1; static_cast<int>(n.fmax.size()) < seeds; ++seed) {
     std::string pnrLog = (work / fmt::format("{}-nextpnr-{}.log", tag, seed)).string();
@@ -193,6 +219,19 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
                                            : fmt::format(": --seeds {} keeps the placements that "
                                                          "finished",
                                                          n.fmax.size())));
+    if (rc != 0 && tag == "naive" && nextpnrOverflow(pnrLog)) {
+      // The baseline may not fit; that is a finding, not an error.
+      n.placerOverflow = *nextpnrOverflow(pnrLog);
+      return n;
+    }
+    if (rc != 0 && nextpnrOverflow(pnrLog))
+      userError(nullptr, {}, "E-design",
+                fmt::format("the design does not fit the {}: nextpnr has no {} left to place it "
+                            "on, though the synthesised netlist's {} LUTs, {} FFs and {} carries "
+                            "need at least {} of its {} logic cells (see {}); compile with "
+                            "--dsp N, a looser --max-error, or fewer inputs",
+                            target.name, *nextpnrOverflow(pnrLog), n.luts, n.ffs, n.carries,
+                            n.use().logicCellsAtLeast(), target.logicCells, pnrLog));
     if (rc != 0)
       userError(nullptr, {}, "E-tool", fmt::format("{} failed (see {})", target.nextpnr, pnrLog));
     nlohmann::json pnr = nlohmann::json::parse(readFile(rep));
@@ -247,6 +286,16 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   std::string top = design.top;
   const Board* board = o.board.empty() ? nullptr : &boardByName(o.board);
   std::string targetName = board ? board->target : o.target;
+  std::string compiledFor = report.value("target", "generic");
+  if (board && compiledFor != board->target)
+    userError(nullptr, {}, "E-usage",
+              fmt::format("'{}' was compiled for {}, and the {} carries an {}: compile it with "
+                          "--target {} (its DSP ports and block RAMs are the board's)",
+                          dirName, compiledFor, board->title, board->target, board->target));
+  if (board && !o.target.empty() && o.target != board->target)
+    userError(nullptr, {}, "E-usage",
+              fmt::format("--target {} with --board {}: the board carries an {}", o.target,
+                          board->name, board->target));
   const TargetCaps& caps =
       targetCaps(targetName.empty() ? report.value("target", "generic") : targetName);
   const std::string& target = caps.name;
@@ -261,20 +310,24 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
               naiveTop = top + "_naive";
   Placement placement{work / "pins.pcf", static_cast<int>(caps.clockMhz)};
   std::vector<std::string> written; // files for the user, in DIR
+  // Built in the work directory and copied into DIR only once the board's design is placed:
+  // a design synth refuses leaves no board files behind.
+  std::vector<std::pair<std::string, std::string>> deliverables;
   if (board) {
     // The deliverable: the SPI controller and the board's top and pins, beside the core.
-    placement = {dir / (board->name + ".pcf"), o.clockMhz};
+    placement = {work / (board->name + ".pcf"), o.clockMhz};
     auto put = [&](const std::string& name, const std::string& text) {
-      writeFileAtomic((dir / name).string(), text);
+      writeFileAtomic((work / name).string(), text);
+      deliverables.push_back({name, text});
       written.push_back(name);
     };
     put("shiftlaw_spi.v", sim::spiPeripheral());
     put(top + "_spi.v", sim::spiWrapper(top, top, design));
     put(top + "_" + board->name + ".v", boardTop(*board, top, top, o.clockMhz));
     put(board->name + ".pcf", boardPins(*board));
-    std::string spi = (dir / "shiftlaw_spi.v").string();
-    designSources += fmt::format(" {} {} {}", spi, (dir / (top + "_spi.v")).string(),
-                                 (dir / (top + "_" + board->name + ".v")).string());
+    std::string spi = (work / "shiftlaw_spi.v").string();
+    designSources += fmt::format(" {} {} {}", spi, (work / (top + "_spi.v")).string(),
+                                 (work / (top + "_" + board->name + ".v")).string());
     designTop = top + "_" + board->name;
     if (baseline) {
       std::ofstream(work / "naive_spi.v") << sim::spiWrapper(top, top + "_naive", design);
@@ -301,12 +354,15 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   };
   Netlist ours =
       build(work, "design", designSources, designTop, caps, placement, o.seeds, o.log, tick);
-  if (board && ours.fmax.empty())
+  if (!ours.problems.empty())
     userError(nullptr, {}, "E-design",
-              fmt::format("'{}' needs {} DSPs and the {}'s UP5K has {}: compile it with "
-                          "--target ice40up5k and --dsp N (N shared DSPs) or a looser "
-                          "--max-error",
-                          dirName, ours.dsps, board->title, caps.dspBlocks));
+              fmt::format("'{}' does not fit the {}{}: it needs {}. Compile it with --target {} "
+                          "and --dsp N (N shared DSPs), a looser --max-error, or fewer or "
+                          "narrower inputs",
+                          dirName, board ? board->title + "'s " : "", caps.name,
+                          describeFitProblems(ours.problems), caps.name));
+  for (const auto& [name, text] : deliverables)
+    writeFileAtomic((dir / name).string(), text);
   Netlist naive;
   if (baseline)
     naive = build(work, "naive", naiveSources, naiveTop, caps, placement, o.seeds, o.log, tick);
@@ -351,6 +407,8 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   nlohmann::ordered_json mine = describe(ours);
   for (auto& [k, v] : mine.items())
     out[k] = v;
+  out["placed"] = !ours.fmax.empty();
+  if (fitKnown(caps)) out["fits"] = true; // a design that does not fit stopped above
   out["predicted_dsps"] = report["ops"]["dsp_mults"];
   if (caps.preAdder) out["predicted_pre_adders"] = report["ops"].value("pre_adders", 0);
   if (board)
@@ -366,7 +424,11 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   }
   nlohmann::ordered_json base = describe(naive);
   base["style"] = "a * for every product and every constant, one flat sum";
-  if (caps.places() && naive.dsps > caps.dspBlocks) base["fits"] = false;
+  base["placed"] = !naive.fmax.empty();
+  if (fitKnown(caps)) base["fits"] = naive.problems.empty() && naive.placerOverflow.empty();
+  if (!naive.problems.empty()) base["does_not_fit"] = describeFitProblems(naive.problems);
+  if (!naive.placerOverflow.empty())
+    base["does_not_fit"] = fmt::format("nextpnr has no {} left", naive.placerOverflow);
   out["baseline"] = base;
   auto ratio = [](int a, int b) { return b > 0 ? static_cast<double>(a) / b : 0.0; };
   out["baseline_over_design"] = {{"dsps", ratio(naive.dsps, ours.dsps)},

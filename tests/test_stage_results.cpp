@@ -2,6 +2,7 @@
 // files a pipeline stage writes read back to what was written, and a file that lacks a key is a
 // clear error naming the file, never a JSON exception. The JSON texts here are written by hand
 // from the files' documented shapes (pipeline/stages.h, docs/cli.md), not by the code under test.
+#include "compiler/targets/fit.h"
 #include "pipeline/stage_results.h"
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
@@ -86,18 +87,56 @@ TEST(StageResults, SynthCountsLogicCellsWherePlacedAndNoneWhereTooLarge) {
   EXPECT_EQ(s.design.cellsOfType("SB_CARRY"), 120);
   EXPECT_EQ(s.design.cellsOfType("SB_RAM40_4K"), 0);
   EXPECT_DOUBLE_EQ(*s.design.fmaxMhz, 53.6);
+  EXPECT_TRUE(s.design.placed) << "an older synth.json: placed where it has an Fmax";
+  EXPECT_FALSE(s.design.fits.has_value()) << "an older synth.json said nothing of the design";
   EXPECT_FALSE(s.baseline.logicCells().has_value()) << "too large to place";
+  EXPECT_EQ(s.baseline.fits, false);
+  EXPECT_FALSE(s.baseline.placed);
   EXPECT_FALSE(s.baseline.fmaxMhz.has_value());
   EXPECT_EQ(s.baseline.style, "naive");
-  // A target that does not place: synthesised LUTs, no Fmax.
-  j["baseline"]["fits"] = true;
+  // A target that does not place: no logic cells claimed (issue 32: LUTs were shown as placed
+  // logic cells), no Fmax, and a family rather than a part: no fit either way.
+  j["baseline"].erase("fits");
+  j["placed"] = false;
   j.erase("utilization");
   j.erase("fmax_mhz");
   s = SynthResult::read(j);
-  EXPECT_EQ(s.design.logicCells(), 700);
+  EXPECT_FALSE(s.design.logicCells().has_value());
+  EXPECT_FALSE(s.design.placed);
+  EXPECT_EQ(s.design.luts, 700);
   EXPECT_FALSE(s.design.dspAvailable.has_value());
   EXPECT_FALSE(s.design.fmaxMhz.has_value());
-  EXPECT_EQ(s.baseline.logicCells(), 300);
+  EXPECT_FALSE(s.baseline.logicCells().has_value());
+  EXPECT_FALSE(s.baseline.fits.has_value());
+}
+
+// The fit check (compiler/targets/fit.h) over every resource of the part, the logic cells
+// bounded below by what one iCE40 cell holds: a LUT, a flip-flop and a carry.
+TEST(StageResults, TheFitCheckCountsEveryResource) {
+  const TargetCaps& up5k = targetCaps("ice40up5k");
+  ResourceUse small{7, 700, 592, 120, 4, std::nullopt};
+  EXPECT_TRUE(fitProblems(up5k, small).empty());
+  // 11,090 LUTs on the HX8K's 7,680 cells, and no DSPs at all there.
+  const TargetCaps& hx8k = targetCaps("ice40hx8k");
+  ResourceUse naive{0, 11090, 84, 300, 0, std::nullopt};
+  std::vector<FitProblem> p = fitProblems(hx8k, naive);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].resource, "logic cells");
+  EXPECT_EQ(p[0].needs, 11090);
+  EXPECT_EQ(p[0].has, 7680);
+  // Flip-flops alone can overflow the cells; so can DSPs and block RAMs, all named at once.
+  ResourceUse big{20, 100, 6000, 0, 146, std::nullopt};
+  p = fitProblems(up5k, big);
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(describeFitProblems(p),
+            "20 DSPs (8 on the part), 6000 logic cells (5280 on the part), 146 block RAMs (30 on "
+            "the part)");
+  // A placed count is the truth: packing can need more cells than the bound.
+  ResourceUse placed{7, 5000, 5000, 0, 0, 5300};
+  EXPECT_EQ(fitProblems(up5k, placed).size(), 1u);
+  // A family is no part: nothing to fit.
+  EXPECT_FALSE(fitKnown(targetCaps("xc7")));
+  EXPECT_TRUE(fitProblems(targetCaps("xc7"), big).empty());
 }
 
 TEST(StageResults, EpisodesKeepEachReturnAndTheOptionalSuccess) {

@@ -180,11 +180,27 @@ TEST(Synth, BoardsSayWhatTheyCannotPlace) {
   RunResult clock = run(binary() + " synth " + (dir / "d").string() + " --clock 24");
   EXPECT_EQ(clock.status, 2) << clock.out;
   EXPECT_NE(clock.out.find("--clock requires --board"), std::string::npos) << clock.out;
-  RunResult big = run(binary() + " synth " + (dir / "d").string() + " --board upduino3 --seeds 1");
+  // A design compiled for another target is not the board's (issue 32: it was synthesised
+  // as if it were).
+  RunResult generic =
+      run(binary() + " synth " + (dir / "d").string() + " --board upduino3 --seeds 1");
+  EXPECT_EQ(generic.status, 2) << generic.out;
+  EXPECT_NE(generic.out.find("was compiled for generic, and the UPduino v3.0 carries an "
+                             "ice40up5k: compile it with --target ice40up5k"),
+            std::string::npos)
+      << generic.out;
+  // One too large for the part: every resource it overflows, at once and before nextpnr.
+  RunResult up5k = run(binary() + " compile " + (dir / "big.law").string() + " --out " +
+                       (dir / "u").string() + " --max-error 1e-6 --target ice40up5k");
+  ASSERT_EQ(up5k.status, 0) << up5k.out;
+  RunResult big = run(binary() + " synth " + (dir / "u").string() + " --board upduino3 --seeds 1");
   EXPECT_EQ(big.status, 2) << big.out;
-  EXPECT_NE(big.out.find("UP5K has 8: compile it with --target ice40up5k and --dsp N"),
+  EXPECT_NE(big.out.find("does not fit the UPduino v3.0's ice40up5k: it needs 11 DSPs (8 on the "
+                         "part). Compile it with --target ice40up5k and --dsp N"),
             std::string::npos)
       << big.out;
+  for (const char* file : {"synth.json", "upduino3.pcf", "shiftlaw_spi.v"})
+    EXPECT_FALSE(fs::exists(dir / "u" / file)) << file << ": nothing written for a refused design";
 }
 
 } // namespace
