@@ -100,6 +100,17 @@ RunResult runPipeline(const RunOptions& o) {
   for (const auto& f : o.force)
     checkStageName(f, "--force", true);
   if (!o.until.empty()) checkStageName(o.until, "--until", false);
+  if (!o.until.empty()) {
+    // A stage forced past --until would silently not run.
+    const auto& names = stageNames();
+    auto stop = std::find(names.begin(), names.end(), o.until);
+    for (const auto& f : o.force)
+      if (f != "all" && std::find(names.begin(), stop + 1, f) == stop + 1)
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("--force {} with --until {}: {} comes after {}, so it would not "
+                              "run",
+                              f, o.until, f, o.until));
+  }
   auto start = std::chrono::steady_clock::now();
   prepareRunDir(o.out);
   RunDirLock lock(o.out);

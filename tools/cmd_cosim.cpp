@@ -63,6 +63,26 @@ Command registerCosim(CLI::App& app) {
                     .clockMhz;
     auto lib = sim::RtlLibrary::load(design.dir, !f->vcd.empty(),
                                      spi ? sim::RtlInterface::Spi : sim::RtlInterface::Parallel);
+    int latency = lib->api().latency();
+    std::optional<sim::SpiStep> step;
+    if (spi) step = sim::measureSpiStep(*lib, design.tape, f->clockMhz);
+    // The loop is simulated with the command applied in the step it was computed for: a
+    // controller whose answer comes after the next sample is not that loop, so say so rather
+    // than simulate a loop that cannot be built (issue 32).
+    double controlDt =
+        sim::withPlant(env, setup, [](const auto& plant) { return sim::controlPeriod(plant); });
+    double answerUs =
+        spi ? static_cast<double>(step->transferCycles) / f->clockMhz : latency / f->clockMhz;
+    if (controlDt > 0 && answerUs * 1e-6 > controlDt)
+      userError(
+          nullptr, {}, "E-usage",
+          fmt::format("the controller answers {:.1f} us after its sample ({}), longer than "
+                      "the {:g} ms control period: raise --clock-mhz or lower the control "
+                      "rate",
+                      answerUs,
+                      spi ? fmt::format("an SPI transaction at {:g} MHz", f->clockMhz)
+                          : fmt::format("{} at {:g} MHz", plural(latency, "cycle"), f->clockMhz),
+                      controlDt * 1e3));
     sim::CosimRun run = sim::withPlant(env, setup, [&](auto prototype) {
       checkShape<decltype(prototype)>(env, design.tape);
       return sim::cosimulate(prototype, lib, design.tape, design.law, co);
@@ -72,14 +92,11 @@ Command registerCosim(CLI::App& app) {
       return 1;
     }
     warnIfClamped(run.rtl);
-    int latency = lib->api().latency();
     sim::Summary sr = sim::summarize(run.rtl), sf = sim::summarize(run.flt);
-    std::optional<sim::SpiStep> step;
     std::string latencyText =
         fmt::format("latency {} = {:.2f} us at {} MHz", plural(latency, "cycle"),
                     latency / f->clockMhz, f->clockMhz);
     if (spi) {
-      step = sim::measureSpiStep(*lib, design.tape, f->clockMhz);
       double us = static_cast<double>(step->transferCycles) / f->clockMhz;
       latencyText = fmt::format(
           "over SPI: {}-byte frames at {:g} MHz sclk, {:.2f} us from the first sclk edge to the "

@@ -11,6 +11,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -139,6 +141,13 @@ Command registerTrain(CLI::App& app) {
     if (!f->shard.empty()) std::tie(o.shardIndex, o.shardCount) = rl::parseShard(f->shard);
     o.threads = f->threads;
     if (f->threadsPerRun) o.threadsPerRun = *f->threadsPerRun;
+    if (f->threadsPerRun && *f->threadsPerRun > 1 &&
+        std::none_of(o.algos.begin(), o.algos.end(),
+                     [](const std::string& a) { return a == "sac" || a == "td3"; }))
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--threads-per-run {} applies to SAC and TD3 (their gradient steps "
+                            "split over two threads); {} runs on one",
+                            *f->threadsPerRun, fmt::join(o.algos, ", ")));
     o.out = f->out;
     o.plot = !f->noPlot;
     o.log = &std::cerr;

@@ -11,11 +11,22 @@
 
 namespace shiftlaw::tools {
 
+sim::PlantSetup PlantFlags::setup(sim::EnvId env) const {
+  bool given = (taskOption && taskOption->count()) || (controlHzOption && controlHzOption->count());
+  if (env != sim::EnvId::DelFly && given)
+    userError(nullptr, {}, "E-usage",
+              fmt::format("--task and --control-hz apply to the delfly only; {} has one task "
+                          "and its own control period",
+                          sim::envName(env)));
+  return sim::plantSetup(env, task, controlHz, scenario);
+}
+
 void addPlantFlags(CLI::App& app, PlantFlags& f) {
-  addChoice(app, "--task", f.task,
-            "delfly: A (pitch tracking), B (recovery) or C (aggressive recovery)", {"A", "B", "C"});
-  addNumber(app, "--control-hz", f.controlHz, "delfly: control rate, a divisor of 1000", 1.0,
-            1000.0);
+  f.taskOption = addChoice(app, "--task", f.task,
+                           "delfly: A (pitch tracking), B (recovery) or C (aggressive recovery)",
+                           {"A", "B", "C"});
+  f.controlHzOption = addNumber(app, "--control-hz", f.controlHz,
+                                "delfly: control rate, a divisor of 1000", 1.0, 1000.0);
   addNumber(app, "--perturb", f.scenario.perturb,
             "delfly: scale each physical parameter by its own U(1-P, 1+P) per episode", 0.0, 0.5);
   app.add_flag("--obs-noise", f.scenario.obsNoise,

@@ -21,9 +21,10 @@ struct PlantFlags {
   std::string task = "B"; ///< DelFly task A, B or C
   double controlHz = 200; ///< DelFly control rate
   sim::ScenarioRequest scenario;
-  sim::PlantSetup setup(sim::EnvId env) const {
-    return sim::plantSetup(env, task, controlHz, scenario);
-  }
+  CLI::Option *taskOption = nullptr, *controlHzOption = nullptr; ///< to tell given from default
+  /// The set-up; --task or --control-hz for a plant other than the DelFly is an error (E-usage),
+  /// as the scenario flags are (sim::plantSetup).
+  sim::PlantSetup setup(sim::EnvId env) const;
 };
 
 /// The DelFly's flags (docs/simulation.md, "Scenarios"), for every command that runs a plant.

@@ -126,6 +126,18 @@ int chooseKeepFrac(const Law& law, const CoeffPolicy& policy, double budget) {
   return 60;
 }
 
+/// --functions cordic on a law whose functions are all tanh: nothing becomes a CORDIC.
+void warnIfCordicUnused(CompiledDesign& d, const Law& law, const CompileOptions& o) {
+  if (o.functions != passes::BuildOptions::Functions::Cordic || law.functions.empty()) return;
+  for (const auto& f : law.functions)
+    if (f.function != MathFunction::Tanh) return;
+  d.warnings.push_back(formatWarning(
+      law.functions.front().file, law.functions.front().loc, "W-functions",
+      "--functions cordic builds sin and cos; the law applies tanh only, which is always a "
+      "table"));
+  d.report["warnings"].push_back(d.warnings.back().substr(0, d.warnings.back().find('\n')));
+}
+
 } // namespace
 
 AnalyzedLaw analyzeLawText(const std::string& name, const std::string& text,
@@ -304,6 +316,7 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                          .asapDelayBits = proven.stats.asapDelayBits,
                          .worstBoxes = &proven.worstBoxes});
   warnIfTablesOverflow(d, law, target, o);
+  warnIfCordicUnused(d, law, o);
   d.dspMultiplies = d.report["ops"]["dsp_mults"].get<int>();
   clock.done("emission", "Verilog, C, tape, reports");
   d.module = std::move(m);
