@@ -110,7 +110,7 @@ RunSummary buildSummary(const ReportInputs& in) {
   if (syn.fmaxMhz) s.latencyUsAtFmax = in.design.latencyCycles / *syn.fmaxMhz;
   if (in.controlPeriod > 0) s.controlPeriodS = in.controlPeriod;
   s.errorBound = in.design.errorBound;
-  s.maxObservedError = in.verify.maxObservedError;
+  s.maxObservedError = in.verify.worstError();
   s.verifiedVectors = in.verify.vectors;
   const SynthResult::Counts& base = in.synth.baseline;
   s.baseline = {base.dsps, base.ffs, base.logicCells(), base.fits};

@@ -241,11 +241,13 @@ void hardwareSection(Document& doc, const ReportInputs& in, const RunSummary& s,
                         fmt::format("{:.2g} %", 100 * latency * rate), "-"});
   }
   t.rows.push_back({"error_bound (proven)", scientific(s.errorBound), "-"});
-  t.rows.push_back({"worst error seen by verify", scientific(s.maxObservedError), "-"});
+  t.rows.push_back({"worst error found by verify", scientific(s.maxObservedError), "-"});
   t.rows.push_back({"coeff_error (proven)", scientific(in.design.coeffError), "-"});
   t.caption = fmt::format("verify checked {} input vectors (box corners and random) bit for bit: "
-                          "RTL == C model == interpreter, and every error within error_bound.",
-                          in.verify.vectors);
+                          "RTL == C model == interpreter, and every error within error_bound; "
+                          "then searched {} more inputs for the worst error{}.",
+                          in.verify.vectors, in.verify.searchEvaluations,
+                          in.verify.witness.empty() ? "" : " (at " + in.verify.witness + ")");
   doc.table(t);
   if (figs.count("resources")) doc.image(figs.at("resources").file, figs.at("resources").caption);
 }

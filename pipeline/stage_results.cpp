@@ -142,6 +142,9 @@ VerifyRecord VerifyRecord::read(const Json& j) {
   v.corners = at<uint64_t>(j, "corners");
   v.errorBound = at<double>(j, "error_bound");
   v.maxObservedError = at<double>(j, "max_observed_error");
+  v.searchedError = valueOr(j, "searched_error", 0.0);
+  v.searchEvaluations = valueOr<uint64_t>(j, "search_evaluations", 0);
+  v.witness = valueOr<std::string>(j, "witness", "");
   v.failure = valueOr<std::string>(j, "failure", "");
   return v;
 }
@@ -153,6 +156,9 @@ Json VerifyRecord::json() const {
   j["corners"] = corners;
   j["error_bound"] = errorBound;
   j["max_observed_error"] = maxObservedError;
+  j["searched_error"] = searchedError;
+  j["search_evaluations"] = searchEvaluations;
+  j["witness"] = witness;
   j["failure"] = failure;
   return j;
 }

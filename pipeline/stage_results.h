@@ -89,8 +89,15 @@ struct DesignResult {
 struct VerifyRecord {
   bool passed = false;
   uint64_t vectors = 0, corners = 0;
-  double errorBound = 0, maxObservedError = 0;
+  double errorBound = 0, maxObservedError = 0; ///< maxObservedError: corners and random vectors
+  /// The targeted search for the worst input (sim/verify/worst_input.h): its worst error (at least
+  /// maxObservedError), its evaluations and the input that has it.
+  double searchedError = 0;
+  uint64_t searchEvaluations = 0;
+  std::string witness;
   std::string failure;
+  /// The worst error verify found, by either.
+  double worstError() const { return std::max(maxObservedError, searchedError); }
   static VerifyRecord read(const Json& j);
   Json json() const;
 };

@@ -62,8 +62,16 @@ Facts runVerify(const StageContext& c) {
   sim::VerifyOptions o;
   o.log = &c.log;
   sim::VerifyResult r = sim::verifyDesign(designCopy(c), o);
-  VerifyRecord record{r.passed,     r.vectorsChecked,   r.corners,
-                      r.errorBound, r.maxObservedError, r.failure};
+  VerifyRecord record;
+  record.passed = r.passed;
+  record.vectors = r.vectorsChecked;
+  record.corners = r.corners;
+  record.errorBound = r.errorBound;
+  record.maxObservedError = r.maxObservedError;
+  record.searchedError = r.searchedError;
+  record.searchEvaluations = r.searchEvaluations;
+  record.witness = r.witness;
+  record.failure = r.failure;
   Facts j = record.json();
   writeFileAtomic((fs::path(c.work) / "verify.json").string(), j.dump(2) + "\n");
   if (!r.passed) throw CheckFailed("verify: FAILED\n" + r.failure);
@@ -141,8 +149,11 @@ Json verifyOptions(const Recipe& r) {
 }
 
 std::string verifySummary(const Facts& f) {
-  return fmt::format("PASSED {} vectors, worst error {:.3g} <= bound {:.3g}", f.value("vectors", 0),
-                     f.value("max_observed_error", 0.0), f.value("error_bound", 0.0));
+  double worst = std::max(f.value("max_observed_error", 0.0), f.value("searched_error", 0.0));
+  return fmt::format("PASSED {} vectors and a {}-evaluation search, worst error {:.3g} <= bound "
+                     "{:.3g}",
+                     f.value("vectors", 0), f.value("search_evaluations", 0), worst,
+                     f.value("error_bound", 0.0));
 }
 
 Json synthOptions(const Recipe& r) {

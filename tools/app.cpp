@@ -3,6 +3,9 @@
 #include "support/cancellation.h"
 #include "support/diagnostics.h"
 
+#include <fmt/format.h>
+
+#include <filesystem>
 #include <iostream>
 
 namespace shiftlaw::tools {
@@ -66,6 +69,13 @@ int runCli(int argc, char** argv) {
   } catch (const InternalError& e) {
     std::cerr << e.what() << "\nThis is a bug in shiftlaw; please report it with the input.\n";
     return 3;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A directory that cannot be created or written (read-only, full, not permitted) is the
+    // user's to fix, like a file that cannot be read.
+    std::cerr << fmt::format(
+        "error: {}{}: {} [E-io]\n", e.path1().empty() ? "" : "'" + e.path1().string() + "'",
+        e.path2().empty() ? "" : " -> '" + e.path2().string() + "'", e.code().message());
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -57,10 +57,16 @@ Command registerSynth(CLI::App& app) {
     std::cout << fmt::format("synth: {} board files in {}; SPI mode 0 up to {:g} MHz sclk\n",
                              r.board, f->dir, r.maxSclkMhz);
     if (r.timingMet) return 0;
+    // The oscillator's divisions (SB_HFOSC: 48, 24, 12, 6 MHz): the fastest the design meets.
+    int meets = 0;
+    for (int mhz : {48, 24, 12, 6})
+      if (meets == 0 && mhz <= r.fmaxMhz) meets = mhz;
     std::cerr << fmt::format(
-        "synth: timing not met: median Fmax {:.1f} MHz is below the {} MHz clock; --clock {} "
-        "halves the oscillator\n",
-        r.fmaxMhz, r.clockMhz, r.clockMhz / 2);
+        "synth: timing not met: median Fmax {:.1f} MHz is below the {} MHz clock; {}\n", r.fmaxMhz,
+        r.clockMhz,
+        meets > 0 ? fmt::format("--clock {} meets it", meets)
+                  : std::string("not even --clock 6 meets it: compile with fewer shared "
+                                "multiplies (a larger --dsp) or a looser --max-error"));
     return 1;
   };
 }

@@ -97,8 +97,13 @@ PrecisionChoice searchPrecision(const passes::PassOptions& passOptions, const Po
         o.dsp ? fmt::format("with --dsp {} the products are narrowed to the {}x{} DSP ports "
                             "(they split into partial products only without --dsp)",
                             *o.dsp, target.mulWidthA, target.mulWidthB)
-              : fmt::format("the {}x{} DSP ports and the output format limit it", target.mulWidthA,
-                            target.mulWidthB);
+        : target.mulWidthA >= 64
+            // No DSP ports to speak of (generic): what is left is the datapath's 64 bits, the
+            // output's format and the function tables' 1024 entries.
+            ? std::string("the 64-bit datapath, the output format and any function table "
+                          "(1024 entries at most) limit it")
+            : fmt::format("the {}x{} DSP ports and the output format limit it", target.mulWidthA,
+                          target.mulWidthB);
     if (o.maxError)
       userError(nullptr, {}, "E-precision",
                 fmt::format("no internal precision meets --max-error {:g}: the best reachable "

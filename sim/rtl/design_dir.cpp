@@ -41,6 +41,10 @@ DesignFiles readDesignDir(const std::string& dirName) {
   if (!fs::is_directory(dir, ec))
     userError(nullptr, {}, "E-design",
               fmt::format("'{}' is a file, not a compiled design directory", dirName));
+  if (!fs::exists(dir / "report.json", ec) && fs::exists(dir / "compile" / "report.json", ec))
+    userError(nullptr, {}, "E-design",
+              fmt::format("'{}' is a run directory, not a compiled design: its design is {}",
+                          dirName, (dir / "compile").string()));
   if (!fs::exists(dir / "report.json", ec))
     userError(nullptr, {}, "E-design",
               fmt::format("'{}' is not a compiled design (it has no report.json): write one "

@@ -87,9 +87,19 @@ std::vector<int64_t> makeVectors(const runtime::Tape& t, uint64_t random, uint64
 
 std::string describeVector(const runtime::Tape& t, const int64_t* x) {
   std::vector<std::string> parts;
-  for (size_t i = 0; i < t.inputs.size(); ++i)
-    parts.push_back(fmt::format("{}={} ({:.9g})", t.inputs[i].name, x[i],
-                                std::ldexp(static_cast<double>(x[i]), -t.inputs[i].frac)));
+  for (size_t i = 0; i < t.inputs.size(); ++i) {
+    const runtime::PortFormat& p = t.inputs[i];
+    // A code beyond the declared range is a test of the input's saturation: say where it lands.
+    auto lo = static_cast<int64_t>(std::ceil(std::ldexp(p.lo, p.frac)));
+    auto hi = static_cast<int64_t>(std::floor(std::ldexp(p.hi, p.frac)));
+    int64_t held = lo <= hi ? std::clamp(x[i], lo, hi) : x[i];
+    std::string saturated =
+        held == x[i]
+            ? std::string()
+            : fmt::format(", saturated to {:.9g}", std::ldexp(static_cast<double>(held), -p.frac));
+    parts.push_back(fmt::format("{}={} ({:.9g}{})", p.name, x[i],
+                                std::ldexp(static_cast<double>(x[i]), -p.frac), saturated));
+  }
   return fmt::format("{}", fmt::join(parts, ", "));
 }
 
