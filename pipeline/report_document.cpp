@@ -29,8 +29,23 @@ void controllers(Document& doc, const ReportInputs& in) {
   if (delfly) t.header.insert(t.header.end(), {"success", "settling (median) [s]"});
   t.numeric = std::vector<bool>(t.header.size(), true);
   t.numeric[0] = false;
+  const EpisodesResult* all[] = {&in.teacher, &in.studentFloat, &in.fixed, &in.cosim};
+  std::vector<int> digits;
+  for (double EpisodesResult::*field :
+       {&EpisodesResult::mean, &EpisodesResult::std, &EpisodesResult::median, &EpisodesResult::min,
+        &EpisodesResult::max}) {
+    std::vector<Number> column;
+    for (const EpisodesResult* e : all)
+      column.push_back(Number(e->*field));
+    digits.push_back(columnDigits(column));
+  }
   auto row = [&](const std::string& name, const EpisodesResult& e) {
-    std::vector<Text> r{name, cell(e.mean), cell(e.std), cell(e.median), cell(e.min), cell(e.max)};
+    std::vector<Text> r{name,
+                        cell(e.mean, digits[0]),
+                        cell(e.std, digits[1]),
+                        cell(e.median, digits[2]),
+                        cell(e.min, digits[3]),
+                        cell(e.max, digits[4])};
     if (delfly) {
       r.push_back(percent(e.successRate));
       r.push_back(cell(e.settlingTimeMedian, 3));
@@ -261,8 +276,9 @@ void teacherSection(Document& doc, const ReportInputs& in,
   for (const TrainResult::Run& r : in.train.runs)
     t.rows.push_back({r.name, r.algo, std::to_string(r.steps), cell(r.seconds),
                       r.diverged ? "diverged" : cell(r.selectMean), cell(r.selectStd)});
-  t.caption = fmt::format("Preset `{}`; runs ranked on seeds {} (the thesis used 10 episodes).",
-                          in.train.preset, in.train.selectSeeds);
+  t.caption = fmt::format("Hyperparameters: the trainer's `{}` preset (the run's preset is `{}`); "
+                          "runs ranked on seeds {} (the thesis used 10 episodes).",
+                          in.train.preset, in.recipe.preset, in.train.selectSeeds);
   doc.table(t);
   if (figs.count("curves")) doc.image(figs.at("curves").file, figs.at("curves").caption);
 }
@@ -276,7 +292,7 @@ void timingSection(Document& doc, const ReportInputs& in) {
   t.header = {"stage", "seconds", "share"};
   t.numeric = {false, true, true};
   for (const auto& [stage, seconds] : in.stageSeconds)
-    t.rows.push_back({stage, cell(seconds, seconds < 1 ? 2 : 1),
+    t.rows.push_back({stage, seconds < 0.005 ? "< 0.01" : cell(seconds, seconds < 1 ? 2 : 1),
                       fmt::format("{:.0f} %", 100 * seconds / std::max(total, 1e-9))});
   t.caption = "Wall time of each stage when it last ran (this machine); cached stages keep "
               "their time.";

@@ -30,6 +30,14 @@ std::string percent(Number rate) {
   return rate ? fmt::format("{:.1f} %", 100 * *rate) : "-";
 }
 
+int columnDigits(const std::vector<Number>& column, int least, int most) {
+  int digits = least;
+  for (const Number& v : column)
+    if (v && *v != 0 && std::isfinite(*v))
+      digits = std::max(digits, 1 - static_cast<int>(std::floor(std::log10(std::abs(*v)))));
+  return std::min(digits, most);
+}
+
 std::string cell(Number v, int digits) {
   if (!v) return "-";
   double x = *v;

@@ -23,5 +23,8 @@ std::string percent(Number rate);
 /// A number as a table cell: `digits` decimals, but small magnitudes with two significant
 /// digits, so that -0.04 never prints as "-0.0"; "-" when missing.
 std::string cell(Number v, int digits = 1);
+/// The fixed decimals one column of numbers is printed with: enough for two significant digits
+/// of its smallest nonzero value, within [least, most], so a column never mixes -0.9 with -0.044.
+int columnDigits(const std::vector<Number>& column, int least = 1, int most = 5);
 
 } // namespace shiftlaw::pipeline

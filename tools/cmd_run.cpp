@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
+
 #include <iostream>
 #include <thread>
 
@@ -65,8 +67,9 @@ Command registerRun(CLI::App& app) {
                              r.cached.size(), formatDuration(r.seconds));
     if (!r.verdict.empty())
       std::cout << "\n"
-                << r.verdict << "\n\nreport: " << o.out << "/report.html (and report.md, "
-                << "summary.json)\n";
+                << r.verdict << "\n\nreport: "
+                << (std::filesystem::path(o.out) / "report.html").lexically_normal().string()
+                << " (and report.md, summary.json)\n";
     return 0;
   };
 }

@@ -280,7 +280,9 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   d.initiationInterval = o.dsp ? d.latency : 1;
   clock.done("passes");
 
-  backend::HeaderInfo header{name,         law.statements, d.errorBound,
+  // The file's name only: the same law gives the same Verilog and C wherever it sits.
+  std::string fileName = std::filesystem::path(name).filename().string();
+  backend::HeaderInfo header{fileName,     law.statements, d.errorBound,
                              d.coeffError, d.latency,      "shiftlaw " SHIFTLAW_VERSION};
   std::vector<std::string> names = backend::prepareNames(m);
   d.verilog = backend::emitVerilog(m, names, header);
