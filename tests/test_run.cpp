@@ -8,6 +8,7 @@
 #include "tests/support/browser.h"
 #include "tests/support/run.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -20,6 +21,7 @@
 #include <filesystem>
 #include <map>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 namespace shiftlaw::testing {
@@ -122,6 +124,32 @@ TEST(RunFresh, ThePendulumDefaultsMeetTheAcceptance) {
   std::string shot = screenshot(kRunDir / "report.html", kRunDir / "report-screenshot.png", 1200,
                                 3000, scratchDir("run-screenshot"));
   EXPECT_EQ(shot, "");
+  // The docs quote this run (issue 32: they fell behind the code): the tutorial's verdict is the
+  // verdict word for word, and the README's sentence has its numbers.
+  auto words = [](const std::string& text) {
+    std::istringstream in(text);
+    std::string word, out;
+    while (in >> word)
+      out += (out.empty() ? "" : " ") + word;
+    return out;
+  };
+  std::string tutorial = readFile(fs::path(SHIFTLAW_SOURCE_DIR) / "docs" / "tutorial.md");
+  auto from = tutorial.find("    pendulum (fast preset, ice40up5k):");
+  ASSERT_NE(from, std::string::npos);
+  std::string quoted = words(tutorial.substr(from, tutorial.find("\n\n", from) - from));
+  auto verdictAt = r.out.find("pendulum (fast preset, ice40up5k):");
+  ASSERT_NE(verdictAt, std::string::npos) << r.out;
+  EXPECT_EQ(quoted, words(r.out.substr(verdictAt, r.out.find('\n', verdictAt) - verdictAt)));
+  std::string readme = words(readFile(fs::path(SHIFTLAW_SOURCE_DIR) / "README.md"));
+  std::smatch m;
+  std::regex sentence(
+      R"(finds a (\d+)-term SBQ pendulum student whose RTL scores (-?[0-9.]+) )"
+      R"(against its SAC teacher's (-?[0-9.]+) over seeds 0\.\.999, on (\d+) SB_MAC16)");
+  ASSERT_TRUE(std::regex_search(readme, m, sentence));
+  EXPECT_EQ(std::stoi(m[1]), s["terms"].get<int>());
+  EXPECT_EQ(m[2].str(), fmt::format("{:.1f}", s["student_rtl_mean"].get<double>()));
+  EXPECT_EQ(m[3].str(), fmt::format("{:.1f}", s["teacher_mean"].get<double>()));
+  EXPECT_EQ(std::stoi(m[4]), s["dsp"].get<int>());
 }
 
 TEST(RunCached, ASecondRunChangesNothing) {

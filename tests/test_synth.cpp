@@ -42,6 +42,24 @@ TEST(Synth, ThesisLawOnUp5k) {
   double icetime = j["icetime_mhz"].get<double>();
   EXPECT_GT(icetime, 0.3 * j["fmax_mhz"].get<double>());
   EXPECT_LT(icetime, 1.5 * j["fmax_mhz"].get<double>());
+  // docs/dsp-mapping.md quotes this synthesis (issue 32: it fell behind the code): its row's
+  // SB_MAC16, LUT4, FF and carry counts and the logic cells placed (packing is before placement,
+  // so one seed gives the three seeds' count).
+  std::string doc = readFile(fs::path(SHIFTLAW_SOURCE_DIR) / "docs" / "dsp-mapping.md");
+  auto at = doc.find("| shiftlaw, II = 1 |");
+  ASSERT_NE(at, std::string::npos);
+  std::string row = doc.substr(at, doc.find('\n', at) - at);
+  std::vector<std::string> cells;
+  for (size_t from = 1, bar; (bar = row.find('|', from)) != std::string::npos; from = bar + 1)
+    cells.push_back(row.substr(from + 1, bar - from - 2));
+  ASSERT_EQ(cells.size(), 7u) << row;
+  EXPECT_EQ(cells[1], std::to_string(j["dsps"].get<int>())) << row;
+  EXPECT_EQ(cells[2], std::to_string(j["luts"].get<int>())) << row;
+  EXPECT_EQ(cells[3], std::to_string(j["ffs"].get<int>())) << row;
+  EXPECT_EQ(cells[4], std::to_string(j["carries"].get<int>())) << row;
+  EXPECT_EQ(cells[6],
+            std::to_string(j["utilization"]["ICESTORM_LC"]["used"].get<int>()) + " / 5280")
+      << row;
 }
 
 TEST(Synth, XilinxCountsMatchThePrediction) {
