@@ -12,8 +12,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -47,6 +49,26 @@ std::string parseError(const std::string& sub, std::vector<std::string> args) {
       args.push_back(value);
     }
   }
+  // A flag that needs another (CLI11 needs) gets it too, with a value that passes its checks.
+  const std::map<std::string, std::vector<std::string>> neededValue{
+      {"--grid", {"--grid", "quadratic"}},
+      {"--dagger", {"--dagger", "1"}},
+      {"--refine-seeds", {"--refine-seeds", "1..2"}},
+      {"--saturation-aware", {"--saturation-aware"}},
+      {"--residual", {"--residual", std::string(SHIFTLAW_SOURCE_DIR) + "/examples/delfly_pd.law"}},
+      {"--board", {"--board", "upduino3"}},
+      {"--law", {"--law", "x.law"}}};
+  std::vector<std::string> extra;
+  for (const auto& a : args)
+    if (CLI::Option* given = a.rfind("--", 0) == 0 ? app->get_option_no_throw(a) : nullptr)
+      for (CLI::Option* need : given->get_needs())
+        if (std::find(args.begin(), args.end(), need->get_name()) == args.end() &&
+            std::find(extra.begin(), extra.end(), need->get_name()) == extra.end()) {
+          auto it = neededValue.find(need->get_name());
+          if (it == neededValue.end()) return "no harmless value for " + need->get_name();
+          extra.insert(extra.end(), it->second.begin(), it->second.end());
+        }
+  args.insert(args.end(), extra.begin(), extra.end());
   args.insert(args.begin(), sub);
   std::vector<std::string> reversed(args.rbegin(), args.rend());
   try {

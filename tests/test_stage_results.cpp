@@ -19,16 +19,27 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(StageResults, VerifyReadsItsKeysAndWritesThemBack) {
-  Json j = Json::parse(R"({"passed": true, "vectors": 100008, "corners": 8,
+  Json j = Json::parse(R"j({"passed": true, "vectors": 100008, "corners": 8,
                            "error_bound": 0.000117, "max_observed_error": 9.2e-05,
-                           "failure": ""})");
+                           "searched_error": 0.000106, "search_evaluations": 2000000,
+                           "witness": "x=3 (0.1) (output u)", "failure": ""})j");
   VerifyRecord v = VerifyRecord::read(j);
-  EXPECT_TRUE(v.passed);
-  EXPECT_EQ(v.vectors, 100008u);
-  EXPECT_EQ(v.corners, 8u);
-  EXPECT_DOUBLE_EQ(v.errorBound, 0.000117);
-  EXPECT_DOUBLE_EQ(v.maxObservedError, 9.2e-05);
-  EXPECT_EQ(v.json(), j) << "the same keys, in the same order";
+EXPECT_TRUE(v.passed);
+EXPECT_EQ(v.vectors, 100008u);
+EXPECT_EQ(v.corners, 8u);
+EXPECT_DOUBLE_EQ(v.errorBound, 0.000117);
+EXPECT_DOUBLE_EQ(v.maxObservedError, 9.2e-05);
+// The worst error is the search's where it found more than the random vectors (issue 32: the
+// report quoted the random vectors' alone).
+EXPECT_DOUBLE_EQ(v.worstError(), 0.000106);
+EXPECT_EQ(v.searchEvaluations, 2000000u);
+EXPECT_EQ(v.json(), j) << "the same keys, in the same order";
+// A record written before the search was kept reads as no search.
+for (const char* key : {"searched_error", "search_evaluations", "witness"})
+  j.erase(key);
+VerifyRecord old = VerifyRecord::read(j);
+EXPECT_DOUBLE_EQ(old.worstError(), 9.2e-05);
+EXPECT_EQ(old.searchEvaluations, 0u);
 }
 
 TEST(StageResults, SweepKeepsItsGapsAsNulls) {

@@ -17,14 +17,16 @@ Command registerAnalyze(CLI::App& app) {
   };
   auto f = std::make_shared<Flags>();
   addChoice(app, "--env", f->env, "the plant", envChoices())->required();
-  app.add_option("--law", f->law, "a law file (its inputs take the observation, in order)");
+  auto* law =
+      app.add_option("--law", f->law, "a law file (its inputs take the observation, in order)");
   app.add_option("--rtl", f->rtl, "a compiled design directory (its law and proven error bound)");
   app.add_option("--policy", f->policy,
                  "a trained policy directory (train's DIR/best): its figures beside the law's");
   addOutputPath(app, "--json", f->json, "write the analysis here");
-  addChoice(app, "--dialect", f->dialect, "the law's format", {"law", "pysindy", "seed"});
-  app.add_option("--inputs", f->inputs, "pysindy/seed: input ranges");
-  app.add_option("--outputs", f->outputs, "pysindy/seed: output ranges");
+  addChoice(app, "--dialect", f->dialect, "the law's format", {"law", "pysindy", "seed"})
+      ->needs(law);
+  app.add_option("--inputs", f->inputs, "pysindy/seed: input ranges")->needs(law);
+  app.add_option("--outputs", f->outputs, "pysindy/seed: output ranges")->needs(law);
   addPlantFlags(app, f->plant);
   return [f] {
     sim::EnvId env = sim::parseEnv(f->env);

@@ -24,12 +24,15 @@ Command registerCompile(CLI::App& app) {
   app.add_option("law", f->law, "the law file")->required();
   addOutputPath(app, "--out", f->out, "output directory", true)->required();
   addChoice(app, "--dialect", f->dialect, "the law's format", {"law", "pysindy", "seed"});
-  app.add_option("--variant", f->variant, "seed: the variant to read (default: the first)");
-  addChoice(app, "--section", f->section, "seed: which section", {"quantized", "pre-quantized"});
+  auto* variant =
+      app.add_option("--variant", f->variant, "seed: the variant to read (default: the first)");
+  auto* section = addChoice(app, "--section", f->section, "seed: which section",
+                            {"quantized", "pre-quantized"});
   app.add_option("--inputs", f->inputs, "pysindy/seed: input ranges, e.g. \"x0=[-1,1],x1=[-8,8]\"");
   app.add_option("--outputs", f->outputs, "pysindy/seed: output ranges, e.g. \"u0=[-2,2]\"");
   app.add_option("--coeffs", f->coeffs, "keep | sbq | csd:K")->capture_default_str();
-  app.add_option("--sbq-range", f->sbqRange, "exponent range for sbq/csd, e.g. -6:3");
+  auto* sbqRange =
+      app.add_option("--sbq-range", f->sbqRange, "exponent range for sbq/csd, e.g. -6:3");
   addChoice(app, "--target", f->target, "the FPGA family whose DSP ports the design fits",
             targetNames());
   addChoice(app, "--functions", f->functions,
@@ -52,7 +55,16 @@ Command registerCompile(CLI::App& app) {
   app.add_flag("--print-after-all", f->printAfterAll, "print the IR after every pass");
   app.add_flag("--time-passes", f->timePasses, "print each pass's time");
   app.add_flag("--inline-lets", f->inlineLets, "expand every let (no normalisation stages)");
-  return [f] {
+  return [f, variant, section, sbqRange] {
+    if ((variant->count() || section->count()) && f->dialect != "seed")
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--{} reads the seed dialect's printout; this law is --dialect {}",
+                            variant->count() ? "variant" : "section", f->dialect));
+    if (sbqRange->count() && f->coeffs.rfind("sbq", 0) != 0 && f->coeffs.rfind("csd", 0) != 0)
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--sbq-range is the exponent range of --coeffs sbq or csd:K; "
+                            "--coeffs {} has none",
+                            f->coeffs));
     CompileOptions o;
     o.frontend.dialect = parseDialect(f->dialect);
     o.frontend.variant = f->variant;

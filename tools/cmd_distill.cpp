@@ -14,6 +14,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <functional>
+
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -71,16 +74,18 @@ Command registerDistill(CLI::App& app) {
       ->capture_default_str();
   addChoice(app, "--optimizer", f->optimizer, "the sparse regression",
             {"stlsq", "sr3", "csr3", "lasso"});
-  addNumber(app, "--threshold", f->threshold, "STLSQ / SR3 threshold", 0.0, 1e6);
-  addNumber(app, "--alpha", f->alpha, "STLSQ ridge (default 0.05), Lasso alpha (default 1)", 0.0,
-            1e6);
-  addNumber(app, "--nu", f->nu, "SR3 relaxation", 1e-12, 1e6);
-  addChoice(app, "--thresholder", f->thresholder, "SR3's proximal operator", {"l0", "l1"});
+  auto* threshold = addNumber(app, "--threshold", f->threshold, "STLSQ / SR3 threshold", 0.0, 1e6);
+  auto* alpha = addNumber(app, "--alpha", f->alpha,
+                          "STLSQ ridge (default 0.05), Lasso alpha (default 1)", 0.0, 1e6);
+  auto* nu = addNumber(app, "--nu", f->nu, "SR3 relaxation", 1e-12, 1e6);
+  auto* thresholder =
+      addChoice(app, "--thresholder", f->thresholder, "SR3's proximal operator", {"l0", "l1"});
   addNumber(app, "--max-iter", f->maxIter, "iterations (default: the optimizer's)", 1, 10'000'000);
   app.add_flag("--normalize-columns", f->normalizeColumns, "fit on unit-norm library columns");
   app.add_flag("--unbias", f->unbias, "refit the support by least squares (the default)");
   app.add_flag("--no-unbias", f->noUnbias, "keep the optimizer's coefficients");
-  app.add_option("--fix", f->fix, "TERM=VALUE: pin a coefficient (ConstrainedSR3 equality)");
+  auto* fix =
+      app.add_option("--fix", f->fix, "TERM=VALUE: pin a coefficient (ConstrainedSR3 equality)");
   app.add_option("--bound", f->bounds,
                  "TERM=LO:HI (TERM * for all): keep a coefficient in a range, e.g. the SBQ "
                  "range (ConstrainedSR3, NLopt SLSQP)");
@@ -91,16 +96,20 @@ Command registerDistill(CLI::App& app) {
             "hardware-cost regulariser: scale each term's threshold by 1 + W x its DSP "
             "multiplies (the compiler's cost model)",
             0.0, 100.0);
-  app.add_flag("--saturation-aware", f->saturationAware,
-               "the output saturates to the action range: teacher actions at a bound are "
-               "censored (any prediction beyond is right), not targets (needs --env)");
+  auto* saturationAware =
+      app.add_flag("--saturation-aware", f->saturationAware,
+                   "the output saturates to the action range: teacher actions at a bound are "
+                   "censored (any prediction beyond is right), not targets (needs --env)");
   addNumber(app, "--saturation-margin", f->saturationMargin,
-            "a teacher action within this fraction of the range of a bound is saturated", 0.0, 0.5);
-  addSeeds(app, "--refine-seeds", f->refineSeeds,
-           "tune the fitted terms' coefficients for the closed-loop return on these "
-           "training seeds (keep them apart from the report seeds 0..999; needs --env)");
+            "a teacher action within this fraction of the range of a bound is saturated", 0.0, 0.5)
+      ->needs(saturationAware);
+  auto* refineSeeds =
+      addSeeds(app, "--refine-seeds", f->refineSeeds,
+               "tune the fitted terms' coefficients for the closed-loop return on these "
+               "training seeds (keep them apart from the report seeds 0..999; needs --env)");
   addNumber(app, "--refine-evals", f->refineEvals, "closed-loop evaluations for --refine-seeds", 1,
-            100000);
+            100000)
+      ->needs(refineSeeds);
   app.add_flag("--keep-redundant", f->keepRedundant,
                "fit the whole library (PySINDy parity): no identity or collinearity filter");
   addChoice(app, "--env", f->env, "the plant, for the law's input and output ranges", envChoices());
@@ -109,28 +118,37 @@ Command registerDistill(CLI::App& app) {
             0.9);
   addNumber(app, "--folds", f->folds,
             "K-fold cross-validation over the fitting episodes (MSEs in the JSON)", 2, 1000);
-  addNumber(app, "--dagger", f->dagger,
-            "DAgger rounds: the student drives the plant, --teacher labels the states it "
-            "visits, the rows join the data; the best round's law is kept (needs --env)",
-            1, 100);
-  app.add_option("--teacher", f->teacher, "--dagger: the teacher policy (train's DIR/best)");
-  addNumber(app, "--dagger-episodes", f->daggerEpisodes, "--dagger: episodes per round", 1, 100000);
-  addChoice(app, "--grid", f->grid,
-            "search: thesis (Table 4 STLSQ grid), students (cubic to quintic) or quadratic; "
-            "candidates ranked by the closed-loop return of the quantised law in bit-exact "
-            "fixed point (needs --env)",
-            {"thesis", "students", "quadratic"});
-  addSeeds(app, "--eval-seeds", f->evalSeeds, "--grid: closed-loop episodes");
+  auto* dagger =
+      addNumber(app, "--dagger", f->dagger,
+                "DAgger rounds: the student drives the plant, --teacher labels the states it "
+                "visits, the rows join the data; the best round's law is kept (needs --env)",
+                1, 100);
+  app.add_option("--teacher", f->teacher, "--dagger: the teacher policy (train's DIR/best)")
+      ->needs(dagger);
+  addNumber(app, "--dagger-episodes", f->daggerEpisodes, "--dagger: episodes per round", 1, 100000)
+      ->needs(dagger);
+  auto* grid =
+      addChoice(app, "--grid", f->grid,
+                "search: thesis (Table 4 STLSQ grid), students (cubic to quintic) or quadratic; "
+                "candidates ranked by the closed-loop return of the quantised law in bit-exact "
+                "fixed point (needs --env)",
+                {"thesis", "students", "quadratic"});
+  // The search's own settings: nothing without --grid.
+  addSeeds(app, "--eval-seeds", f->evalSeeds, "--grid: closed-loop episodes")->needs(grid);
   addNumber(app, "--max-terms", f->maxTerms, "--grid: skip laws with more terms (0: no limit)", 0,
-            100000);
+            100000)
+      ->needs(grid);
   addNumber(app, "--max-dsps", f->maxDsps,
-            "--grid: skip laws that need more DSP blocks (0: no limit)", 0, 100000);
+            "--grid: skip laws that need more DSP blocks (0: no limit)", 0, 100000)
+      ->needs(grid);
   addChoice(app, "--target", f->target, "--grid: compile the candidates for this FPGA family",
-            targetNames());
+            targetNames())
+      ->needs(grid);
   addNumber(app, "--refine-top", f->refineTop,
             "--grid: refine the best K candidates in closed loop (--refine-seeds) and rank "
             "them with the rest",
-            0, 1000);
+            0, 1000)
+      ->needs(grid);
   addNumber(app, "--max-spectral-radius", f->maxSpectralRadius,
             "a student's loop, linearised where it holds the plant, must decay at least this "
             "fast: refinement never tries a law above it, the search rejects one (0: off)",
@@ -143,10 +161,27 @@ Command registerDistill(CLI::App& app) {
   app.add_option("--match-teacher", f->matchTeacher,
                  "a policy (train's DIR/best): the fit is moved to its gain where it rests, at "
                  "the plant's operating point (needs --env and --max-spectral-radius)");
-  addOutputPath(app, "--table", f->table, "--grid: write the ranked candidates (Markdown) here");
+  addOutputPath(app, "--table", f->table, "--grid: write the ranked candidates (Markdown) here")
+      ->needs(grid);
   addOutputPath(app, "--out", f->out, "write the student law here");
   addOutputPath(app, "--json", f->json, "write features, coefficients and fit statistics here");
-  return [f] {
+  // Each optimizer's own settings: one given to another optimizer would do nothing.
+  auto forOptimizers = [f](CLI::Option* option, std::vector<std::string> optimizers) {
+    return [f, option, optimizers] {
+      if (option->count() &&
+          std::find(optimizers.begin(), optimizers.end(), f->optimizer) == optimizers.end())
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("{} is a setting of {}; --optimizer {} has none", option->get_name(),
+                              fmt::join(optimizers, " and "), f->optimizer));
+    };
+  };
+  std::vector<std::function<void()>> optimizerChecks{
+      forOptimizers(threshold, {"stlsq", "sr3", "csr3"}), forOptimizers(alpha, {"stlsq", "lasso"}),
+      forOptimizers(nu, {"sr3", "csr3"}), forOptimizers(thresholder, {"sr3", "csr3"}),
+      forOptimizers(fix, {"csr3"})};
+  return [f, optimizerChecks] {
+    for (const auto& check : optimizerChecks)
+      check();
     sindy::DistillOptions o;
     o.data = f->data;
     o.inputs = splitNames(f->inputs);

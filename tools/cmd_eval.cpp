@@ -59,27 +59,39 @@ Command registerEval(CLI::App& app) {
   };
   auto f = std::make_shared<Flags>();
   addChoice(app, "--env", f->env, "the plant", envChoices())->required();
-  app.add_option("--law", f->law, "a law file (its inputs take the observation, in order)");
-  addChoice(app, "--mode", f->mode,
-            "float (the law as written, double) | fixed (bit-exact) | rtl (Verilator)",
-            {"float", "fixed", "rtl"});
-  addChoice(app, "--engine", f->engine,
-            "fixed mode: tape (the interpreter) | native (the C model, compiled; same bits, "
-            "faster)",
-            {"tape", "native"});
+  auto* law =
+      app.add_option("--law", f->law, "a law file (its inputs take the observation, in order)");
+  auto* mode = addChoice(app, "--mode", f->mode,
+                         "float (the law as written, double) | fixed (bit-exact) | rtl (Verilator)",
+                         {"float", "fixed", "rtl"});
+  auto* engine =
+      addChoice(app, "--engine", f->engine,
+                "fixed mode: tape (the interpreter) | native (the C model, compiled; same bits, "
+                "faster)",
+                {"tape", "native"});
   app.add_option("--rtl", f->rtl,
                  "a compiled design directory (fixed and rtl modes use it instead of compiling)");
-  app.add_option("--policy", f->policy, "a trained policy directory (train's DIR/best)");
+  auto* policy =
+      app.add_option("--policy", f->policy, "a trained policy directory (train's DIR/best)");
+  // A policy is a network: it has no mode, no engine and no law format.
+  mode->excludes(policy);
+  engine->excludes(policy);
   addSeeds(app, "--seeds", f->seeds, "episodes: reset seeds A..B, inclusive");
   addOutputPath(app, "--json", f->json, "write per-episode results and the summary here");
-  addChoice(app, "--dialect", f->dialect, "the law's format", {"law", "pysindy", "seed"});
-  app.add_option("--inputs", f->inputs, "pysindy/seed: input ranges");
-  app.add_option("--outputs", f->outputs, "pysindy/seed: output ranges");
+  // The law's format is read only from a law file (a design directory has its own).
+  addChoice(app, "--dialect", f->dialect, "the law's format", {"law", "pysindy", "seed"})
+      ->needs(law);
+  app.add_option("--inputs", f->inputs, "pysindy/seed: input ranges")->needs(law);
+  app.add_option("--outputs", f->outputs, "pysindy/seed: output ranges")->needs(law);
   addNumber(app, "--threads", f->threads, "worker threads", 1u, 256u);
   addPlantFlags(app, f->plant);
-  return [f] {
+  return [f, engine] {
     sim::EnvId env = sim::parseEnv(f->env);
     sim::PlantSetup plant = f->plant.setup(env);
+    if (engine->count() && f->mode != "fixed")
+      userError(
+          nullptr, {}, "E-usage",
+          fmt::format("--engine chooses how fixed mode runs; --mode {} has no engine", f->mode));
     if (!f->policy.empty()) {
       if (!f->law.empty() || !f->rtl.empty())
         userError(nullptr, {}, "E-usage", "give --policy DIR or --law/--rtl, not both");

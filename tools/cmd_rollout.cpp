@@ -37,9 +37,9 @@ Command registerRollout(CLI::App& app) {
                  "for the states it visits");
   addPlantFlags(app, f->plant);
   return [f] {
-    rl::Policy policy = rl::Policy::load(f->policy);
     sim::EnvId env = sim::parseEnv(f->env);
-    sim::PlantSetup setup = f->plant.setup(env);
+    sim::PlantSetup setup = f->plant.setup(env); // the flags first: they need no policy
+    rl::Policy policy = rl::Policy::load(f->policy);
     if (env != policy.env)
       userError(nullptr, {}, "E-usage",
                 fmt::format("the policy was trained on {}, not {}",

@@ -1,5 +1,7 @@
 #include "compiler/targets/targets.h"
+#include "sim/rtl/design_dir.h"
 #include "sim/rtl/spi_wrapper.h"
+#include "support/diagnostics.h"
 #include "synth/boards.h"
 #include "synth/synthesize.h"
 #include "tools/commands.h"
@@ -34,9 +36,19 @@ Command registerSynth(CLI::App& app) {
   addChoice(app, "--clock", f->clock, "with --board: SB_HFOSC's frequency in MHz (48, or divided)",
             {"48", "24", "12", "6"})
       ->needs(board);
-  addNumber(app, "--seeds", f->seeds, "nextpnr placements (iCE40 UP5K); Fmax is their median", 1,
-            50);
-  return [f] {
+  auto* seeds = addNumber(app, "--seeds", f->seeds,
+                          "nextpnr placements (iCE40 UP5K); Fmax is their median", 1, 50);
+  return [f, seeds] {
+    if (seeds->count() && f->board.empty()) {
+      std::string name = f->target.empty()
+                             ? sim::readDesignDir(f->dir).report.value("target", "generic")
+                             : f->target;
+      if (!targetCaps(name).places())
+        userError(nullptr, {}, "E-usage",
+                  fmt::format("--seeds counts nextpnr placements, and {} is synthesised, not "
+                              "placed",
+                              name));
+    }
     synth::SynthOptions o;
     o.target = f->target;
     o.board = f->board;

@@ -110,18 +110,25 @@ Command registerTrain(CLI::App& app) {
             "threads inside each SAC or TD3 run, 1 or 2 (default: 2 when --threads leaves a "
             "second one per run); the results are the same either way",
             1u, 2u);
-  app.add_option("--residual", f->residual,
-                 "learn a correction to this law: the plant gets the law's action plus the "
-                 "policy's (e.g. examples/delfly_pd.law)")
-      ->check(CLI::ExistingFile);
+  auto* residual =
+      app.add_option("--residual", f->residual,
+                     "learn a correction to this law: the plant gets the law's action plus the "
+                     "policy's (e.g. examples/delfly_pd.law)")
+          ->check(CLI::ExistingFile);
   addNumber(app, "--residual-range", f->residualFraction,
-            "the residual's span, as a fraction of each action's half range", 0.001, 1.0);
+            "the residual's span, as a fraction of each action's half range", 0.001, 1.0)
+      ->needs(residual);
   app.add_flag("--no-plot", f->noPlot, "skip curves.png");
   addOutputPath(app, "--out", f->out, "output directory", true)->required();
   addPlantFlags(app, f->plant);
   return [f] {
     rl::ExperimentOptions o;
     o.env = sim::parseEnv(f->env);
+    if (f->noShaping && !sim::shapedByDefault(o.env))
+      userError(nullptr, {}, "E-usage",
+                fmt::format("--no-shaping turns off a plant's default reward shaping; {} "
+                            "trains on its true reward already",
+                            sim::envName(o.env)));
     o.envOptions.shapeReward = sim::shapedByDefault(o.env) && !f->noShaping;
     o.envOptions.plant = f->plant.setup(o.env);
     if (!f->residual.empty())
