@@ -368,6 +368,10 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
     naive = build(work, "naive", naiveSources, naiveTop, caps, placement, o.seeds, o.log, tick);
   if (o.onProgress) o.onProgress(total, total, "done"); // a baseline too large to place
   SynthResult r;
+  // A board's synthesis is its own record: the plain one (the core in the serial wrapper, what
+  // run and the report read) stays as it was (issue 32: --board overwrote it).
+  std::string recordName = board ? "synth_" + board->name + ".json" : "synth.json";
+  r.record = recordName;
   r.dsps = ours.dsps;
   r.luts = ours.luts;
   r.ffs = ours.ffs;
@@ -419,7 +423,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
     out["baseline"] = {{"skipped", "the law applies sin, cos or tanh; the naive baseline writes "
                                    "polynomials only"}};
     r.json = out.dump(2) + "\n";
-    writeFileAtomic((dir / "synth.json").string(), r.json);
+    writeFileAtomic((dir / recordName).string(), r.json);
     return r;
   }
   nlohmann::ordered_json base = describe(naive);
@@ -435,7 +439,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
                                  {"luts", ratio(naive.luts, ours.luts)},
                                  {"ffs", ratio(naive.ffs, ours.ffs)}};
   r.json = out.dump(2) + "\n";
-  writeFileAtomic((dir / "synth.json").string(), r.json);
+  writeFileAtomic((dir / recordName).string(), r.json);
   r.baselineDsps = naive.dsps;
   r.baselineLuts = naive.luts;
   return r;

@@ -29,7 +29,8 @@ struct SynthOptions {
 };
 
 struct SynthResult {
-  std::string json; ///< synth.json
+  std::string json;   ///< the record: synth.json, or synth_<board>.json with --board
+  std::string record; ///< its file name in DIR
   int dsps = 0, luts = 0, ffs = 0, carries = 0, brams = 0;
   double fmaxMhz = 0;
   bool hasBaseline = true; ///< false for a law with functions (the baseline is polynomial)
@@ -40,7 +41,8 @@ struct SynthResult {
   bool timingMet = true;
 };
 
-/// Writes DIR/synth.json. Throws UserError when a tool fails (with its log's path).
+/// Writes DIR/synth.json (with a board: DIR/synth_<board>.json). Throws UserError when a tool
+/// fails (with its log's path).
 SynthResult synthesize(const std::string& dir, const SynthOptions& options);
 
 /// The serial wrapper, module <core>_serial, around module `core` (the design `top` or its

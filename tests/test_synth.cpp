@@ -171,7 +171,9 @@ TEST(Synth, TheStudentOnBothBoards) {
              "shiftlaw_spi.v", "pendulum_student_spi.v",
              "pendulum_student_" + std::string(board) + ".v", std::string(board) + ".pcf"})
       EXPECT_TRUE(fs::exists(dir / file)) << file;
-    auto j = nlohmann::json::parse(readFile(dir / "synth.json"));
+    // The board's own record; the plain synth.json is not written over (issue 32).
+    EXPECT_FALSE(fs::exists(dir / "synth.json"));
+    auto j = nlohmann::json::parse(readFile(dir / ("synth_" + std::string(board) + ".json")));
     EXPECT_EQ(j["board"], board);
     EXPECT_EQ(j["clock"]["source"], "SB_HFOSC");
     EXPECT_EQ(j["clock"]["mhz"], 24);
@@ -217,7 +219,7 @@ TEST(Synth, BoardsSayWhatTheyCannotPlace) {
                          "part). Compile it with --target ice40up5k and --dsp N"),
             std::string::npos)
       << big.out;
-  for (const char* file : {"synth.json", "upduino3.pcf", "shiftlaw_spi.v"})
+  for (const char* file : {"synth_upduino3.json", "upduino3.pcf", "shiftlaw_spi.v"})
     EXPECT_FALSE(fs::exists(dir / "u" / file)) << file << ": nothing written for a refused design";
 }
 

@@ -59,12 +59,13 @@ Command registerSynth(CLI::App& app) {
     std::string baseline = r.hasBaseline ? fmt::format("naive baseline: {} DSPs, {} LUTs",
                                                        r.baselineDsps, r.baselineLuts)
                                          : "no naive baseline: the law applies sin, cos or tanh";
-    std::cout << fmt::format(
-        "synth: {} DSPs, {} LUTs, {} FFs, {} carries{}{} ({}); wrote "
-        "{}/synth.json\n",
-        r.dsps, r.luts, r.ffs, r.carries,
-        r.brams > 0 ? fmt::format(", {} block RAMs", r.brams) : "",
-        r.fmaxMhz > 0 ? fmt::format(", median Fmax {:.1f} MHz", r.fmaxMhz) : "", baseline, f->dir);
+    std::cout << fmt::format("synth: {} DSPs, {} LUTs, {} FFs, {} carries{}{} ({}); wrote "
+                             "{}/{}\n",
+                             r.dsps, r.luts, r.ffs, r.carries,
+                             r.brams > 0 ? fmt::format(", {} block RAMs", r.brams) : "",
+                             r.fmaxMhz > 0 ? fmt::format(", median Fmax {:.1f} MHz", r.fmaxMhz)
+                                           : "",
+                             baseline, f->dir, r.record);
     if (r.board.empty()) return 0;
     std::cout << fmt::format("synth: {} board files in {}; SPI mode 0 up to {:g} MHz sclk\n",
                              r.board, f->dir, r.maxSclkMhz);
