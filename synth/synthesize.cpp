@@ -372,6 +372,7 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   // run and the report read) stays as it was (issue 32: --board overwrote it).
   std::string recordName = board ? "synth_" + board->name + ".json" : "synth.json";
   r.record = recordName;
+  r.target = caps.name;
   r.dsps = ours.dsps;
   r.luts = ours.luts;
   r.ffs = ours.ffs;

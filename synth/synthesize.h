@@ -31,6 +31,7 @@ struct SynthOptions {
 struct SynthResult {
   std::string json;   ///< the record: synth.json, or synth_<board>.json with --board
   std::string record; ///< its file name in DIR
+  std::string target; ///< the target synthesised for
   int dsps = 0, luts = 0, ffs = 0, carries = 0, brams = 0;
   double fmaxMhz = 0;
   bool hasBaseline = true; ///< false for a law with functions (the baseline is polynomial)

@@ -66,7 +66,21 @@ Command registerSynth(CLI::App& app) {
                              r.fmaxMhz > 0 ? fmt::format(", median Fmax {:.1f} MHz", r.fmaxMhz)
                                            : "",
                              baseline, f->dir, r.record);
-    if (r.board.empty()) return 0;
+    if (r.board.empty()) {
+      // The serial wrapper is constrained to the target's board clock; below it the design is
+      // measured, but would not run there.
+      const TargetCaps& caps = targetCaps(r.target);
+      bool shared = sim::readDesignDir(f->dir).report.value("schedule", "pipelined") != "pipelined";
+      if (r.fmaxMhz > 0 && r.fmaxMhz < caps.clockMhz)
+        std::cerr << fmt::format(
+            "warning: median Fmax {:.1f} MHz is below the {:g} MHz the {} boards clock it at: "
+            "{}[W-timing]\n",
+            r.fmaxMhz, caps.clockMhz, caps.name,
+            shared ? "a shared --dsp schedule leaves functions and sums combinational between its "
+                     "steps; more DSPs or no --dsp pipeline them "
+                   : "");
+      return 0;
+    }
     std::cout << fmt::format("synth: {} board files in {}; SPI mode 0 up to {:g} MHz sclk\n",
                              r.board, f->dir, r.maxSclkMhz);
     if (r.timingMet) return 0;
