@@ -204,9 +204,14 @@ TEST(DistillChecks, OneEpisodeReportsNoHeldOutMse) {
   EXPECT_TRUE(j["test_mse"].is_null()) << j["test_mse"];
   EXPECT_TRUE(j["quantized_test_mse"].is_null()) << j["quantized_test_mse"];
   EXPECT_EQ(j["samples"]["test"], 0);
-  EXPECT_NE(shiftlaw::testing::readFile(dir / "s.law")
-                .find("no held-out episodes (the data has 1 episode)."),
-            std::string::npos);
+  // The quantised law's own figures, then the float fit's (issue 32: the header set the fit's MSE
+  // beside the quantised law's held-out one).
+  std::string header = shiftlaw::testing::readFile(dir / "s.law");
+  EXPECT_NE(header.find("the law as written: fit MSE "), std::string::npos) << header;
+  EXPECT_NE(header.find("no held-out episodes (the data has 1 episode); the unquantised fit: fit "
+                        "MSE "),
+            std::string::npos)
+      << header;
 }
 
 } // namespace

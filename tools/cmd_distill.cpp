@@ -292,8 +292,7 @@ Command registerDistill(CLI::App& app) {
       std::cerr << fmt::format("distill: warning: no held-out episodes ({}); the held-out MSE is "
                                "not measured\n",
                                r.noHeldOut);
-    std::cerr << fmt::format("distill: {} terms, fit MSE {:.6g}, {}{}{}\n", r.nonzeros, r.mse,
-                             sindy::heldOutSummary(r, r.testMse),
+    std::cerr << fmt::format("distill: {} terms, {}{}{}\n", r.nonzeros, sindy::mseSummary(o, r),
                              o.quant.enabled() ? fmt::format(", {} PTQ MSE {:.6g}, QAT MSE {:.6g}",
                                                              o.quant.spelling(), r.ptqMse, r.qatMse)
                                                : "",

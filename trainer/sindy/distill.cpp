@@ -153,6 +153,17 @@ std::string lawText(const Library& library, const MatrixXd& coef,
   return out;
 }
 
+std::string mseSummary(const DistillOptions& o, const DistillResult& r) {
+  // One law, one pair of figures: a quantised (or refined) law's own, and the float fit's
+  // beside them, never the fit's MSE next to the law's held-out one (issue 32).
+  if (!o.quant.enabled() && !r.refined)
+    return fmt::format("fit MSE {:.6g}, {}", r.mse, heldOutSummary(r, r.testMse));
+  return fmt::format(
+      "the law as written: fit MSE {:.6g}, {}; the unquantised fit: fit MSE {:.6g}{}",
+      r.quantizedMse, heldOutSummary(r, r.quantizedTestMse), r.mse,
+      r.noHeldOut.empty() ? fmt::format(", held-out MSE {:.6g}", r.testMse) : "");
+}
+
 std::string heldOutSummary(const DistillResult& r, double mse) {
   return r.noHeldOut.empty() ? fmt::format("held-out MSE {:.6g}", mse)
                              : fmt::format("no held-out episodes ({})", r.noHeldOut);
@@ -419,7 +430,7 @@ void refine(const DistillOptions& o, DistillResult& r) {
 std::string lawComment(const DistillOptions& o, const FitOptions& fo, const DistillResult& r) {
   return fmt::format(
       "# Distilled by shiftlaw distill from {}: library {}, {} (threshold {}, alpha {}), quant "
-      "{}{}{}; {} terms, fit MSE {:.6g}, {}.\n",
+      "{}{}{}; {} terms, {}.\n",
       o.data.empty() ? std::string("data in memory") : o.data, o.library, fo.optimizer,
       fo.threshold, fo.alphaValue(), o.quant.spelling(), o.qat ? " (QAT)" : "",
       std::string(o.saturationAware ? ", saturation-aware" : "") +
@@ -427,7 +438,7 @@ std::string lawComment(const DistillOptions& o, const FitOptions& fo, const Dist
                                    o.refineSeeds.front(), o.refineSeeds.back(), r.refined->before,
                                    r.refined->after)
                      : ""),
-      r.nonzeros, r.mse, heldOutSummary(r, o.quant.enabled() ? r.quantizedTestMse : r.testMse));
+      r.nonzeros, mseSummary(o, r));
 }
 
 /// The JSON record (--json): features, coefficients, fit statistics and parameters.

@@ -102,6 +102,9 @@ struct DistillResult {
 
 /// "held-out MSE 0.0123", or "no held-out episodes (the data has 1 episode)".
 std::string heldOutSummary(const DistillResult& result, double heldOutMse);
+/// The law's fit and held-out MSE; for a quantised or refined law its own, then the float
+/// fit's in brackets (the .law's first line and distill's summary).
+std::string mseSummary(const DistillOptions& options, const DistillResult& result);
 
 DistillResult distill(const DistillOptions& options);
 
