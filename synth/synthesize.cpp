@@ -354,13 +354,23 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
   };
   Netlist ours =
       build(work, "design", designSources, designTop, caps, placement, o.seeds, o.log, tick);
-  if (!ours.problems.empty())
+  if (!ours.problems.empty()) {
+    // What to change, resource by resource.
+    std::vector<std::string> remedies;
+    for (const FitProblem& p : ours.problems) {
+      if (p.resource == "DSPs")
+        remedies.push_back(
+            fmt::format("compiling it with --target {} and --dsp N (N shared DSPs)", caps.name));
+      if (p.resource == "logic cells")
+        remedies.push_back("a looser --max-error or fewer or narrower inputs (a smaller datapath)");
+      if (p.resource == "block RAMs")
+        remedies.push_back("a looser --max-error (smaller tables) or --functions cordic");
+    }
     userError(nullptr, {}, "E-design",
-              fmt::format("'{}' does not fit the {}{}: it needs {}. Compile it with --target {} "
-                          "and --dsp N (N shared DSPs), a looser --max-error, or fewer or "
-                          "narrower inputs",
-                          dirName, board ? board->title + "'s " : "", caps.name,
-                          describeFitProblems(ours.problems), caps.name));
+              fmt::format("'{}' does not fit the {}{}: it needs {}. Try {}", dirName,
+                          board ? board->title + "'s " : "", caps.name,
+                          describeFitProblems(ours.problems), fmt::join(remedies, "; or ")));
+  }
   for (const auto& [name, text] : deliverables)
     writeFileAtomic((dir / name).string(), text);
   Netlist naive;

@@ -216,7 +216,7 @@ TEST(Synth, BoardsSayWhatTheyCannotPlace) {
   RunResult big = run(binary() + " synth " + (dir / "u").string() + " --board upduino3 --seeds 1");
   EXPECT_EQ(big.status, 2) << big.out;
   EXPECT_NE(big.out.find("does not fit the UPduino v3.0's ice40up5k: it needs 11 DSPs (8 on the "
-                         "part). Compile it with --target ice40up5k and --dsp N"),
+                         "part). Try compiling it with --target ice40up5k and --dsp N"),
             std::string::npos)
       << big.out;
   for (const char* file : {"synth_upduino3.json", "upduino3.pcf", "shiftlaw_spi.v"})
