@@ -29,13 +29,20 @@ foreach(dialect Native PySindy Seed)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_${name} PRIVATE shiftlaw_compiler_fuzz)
   # A short run is part of the suite; the seed corpus is the examples directory.
-  # New inputs go to the build tree's corpus, never into the source tree.
+  # New inputs go to the build tree's corpus, never into the source tree. That corpus starts
+  # empty each time: libFuzzer first runs every input it holds, and a laws' corpus that reaches
+  # the compiler (seconds an input under the sanitizers) would make the short run ever longer.
   file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz-corpus/${name})
+  add_test(NAME fuzz_${name}_corpus
+    COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/fuzz-corpus/${name}' && mkdir -p '${CMAKE_BINARY_DIR}/fuzz-corpus/${name}'")
+  set_tests_properties(fuzz_${name}_corpus PROPERTIES FIXTURES_SETUP fuzz_${name}_corpus
+    LABELS "fuzz;tools")
   add_test(NAME fuzz_${name}_short
     COMMAND fuzz_${name} -max_total_time=15 -timeout=60 -rss_limit_mb=4096 -max_len=2048
             -dict=${CMAKE_SOURCE_DIR}/fuzz/law.dict
             ${CMAKE_BINARY_DIR}/fuzz-corpus/${name} ${CMAKE_SOURCE_DIR}/fuzz/corpus/${name})
-  set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 120 LABELS "fuzz;tools")
+  set_tests_properties(fuzz_${name}_short PROPERTIES TIMEOUT 300 LABELS "fuzz;tools"
+    FIXTURES_REQUIRED fuzz_${name}_corpus)
 endforeach()
 
 # The IR text parser and verifier (not a dialect, but user-reachable text all the same).
