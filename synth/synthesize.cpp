@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -219,18 +220,19 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
                                            : fmt::format(": --seeds {} keeps the placements that "
                                                          "finished",
                                                          n.fmax.size())));
-    if (rc != 0 && tag == "naive" && nextpnrOverflow(pnrLog)) {
+    std::optional<std::string> overflow = rc != 0 ? nextpnrOverflow(pnrLog) : std::nullopt;
+    if (overflow && tag == "naive") {
       // The baseline may not fit; that is a finding, not an error.
-      n.placerOverflow = *nextpnrOverflow(pnrLog);
+      n.placerOverflow = *overflow;
       return n;
     }
-    if (rc != 0 && nextpnrOverflow(pnrLog))
+    if (overflow)
       userError(nullptr, {}, "E-design",
                 fmt::format("the design does not fit the {}: nextpnr has no {} left to place it "
                             "on, though the synthesised netlist's {} LUTs, {} FFs and {} carries "
                             "need at least {} of its {} logic cells (see {}); compile with "
                             "--dsp N, a looser --max-error, or fewer inputs",
-                            target.name, *nextpnrOverflow(pnrLog), n.luts, n.ffs, n.carries,
+                            target.name, *overflow, n.luts, n.ffs, n.carries,
                             n.use().logicCellsAtLeast(), target.logicCells, pnrLog));
     if (rc != 0)
       userError(nullptr, {}, "E-tool", fmt::format("{} failed (see {})", target.nextpnr, pnrLog));

@@ -8,6 +8,7 @@
 #include "tools/options.h"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <iostream>
 #include <memory>
@@ -39,10 +40,11 @@ Command registerSynth(CLI::App& app) {
   auto* seeds = addNumber(app, "--seeds", f->seeds,
                           "nextpnr placements (iCE40 UP5K); Fmax is their median", 1, 50);
   return [f, seeds] {
+    // The design's report, for what synth does not return: the target it was compiled for
+    // and its schedule.
+    nlohmann::json report = sim::readDesignDir(f->dir).report;
     if (seeds->count() && f->board.empty()) {
-      std::string name = f->target.empty()
-                             ? sim::readDesignDir(f->dir).report.value("target", "generic")
-                             : f->target;
+      std::string name = f->target.empty() ? report.value("target", "generic") : f->target;
       if (!targetCaps(name).places())
         userError(nullptr, {}, "E-usage",
                   fmt::format("--seeds counts nextpnr placements, and {} is synthesised, not "
@@ -70,7 +72,7 @@ Command registerSynth(CLI::App& app) {
       // The serial wrapper is constrained to the target's board clock; below it the design is
       // measured, but would not run there.
       const TargetCaps& caps = targetCaps(r.target);
-      bool shared = sim::readDesignDir(f->dir).report.value("schedule", "pipelined") != "pipelined";
+      bool shared = report.value("schedule", "pipelined") != "pipelined";
       if (r.fmaxMhz > 0 && r.fmaxMhz < caps.clockMhz)
         std::cerr << fmt::format(
             "warning: median Fmax {:.1f} MHz is below the {:g} MHz the {} boards clock it at: "
