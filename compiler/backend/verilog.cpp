@@ -2,7 +2,9 @@
 //
 // Every add, sub and neg is computed at its own result width W, with operands sign-extended
 // (or, where the range analysis allows, cut) to W explicitly: two's-complement arithmetic at one
-// width does not depend on signedness, so only saturation compares signed. A multiply is the
+// width does not depend on signedness in Verilog. Yet an add's operands are written $signed: yosys
+// 0.23 packs an add that feeds a multiply into the DSP48E1's 25-bit pre-adder and extends an
+// unsigned add's operands there with zeros (verify --netlist found it). A multiply is the
 // exception: it is written `a * b` on the signed operands themselves, declared at the natural
 // width wa + wb. Explicitly sign-extended multiplier operands make yosys 0.23's ice40_dsp
 // matcher assert when one DSP result feeds another multiplier (tests/test_hardware.cpp).
@@ -19,6 +21,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <optional>
 #include <utility>
@@ -33,6 +37,15 @@ std::string literal(int width, int64_t v) {
   if (v < 0)
     return fmt::format("-{}'sd{}", width, static_cast<uint64_t>(0) - static_cast<uint64_t>(v));
   return fmt::format("{}'sd{}", width, v);
+}
+
+/// A Verilog expression as signed: a declared signal is already; a concatenation or a
+/// part-select is unsigned whatever its bits.
+std::string asSigned(const std::string& expr) {
+  bool identifier = !expr.empty() && std::all_of(expr.begin(), expr.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
+  return identifier ? expr : fmt::format("$signed({})", expr);
 }
 
 std::string decl(int width) {
@@ -429,6 +442,8 @@ private:
     auto alignedOperand = [&](ValueId v) {
       return extShifted(v, o.type.frac - op(v).type.frac, w);
     };
+    // An adder's operands, signed (see the file comment).
+    auto signedOperand = [&](ValueId v) { return asSigned(alignedOperand(v)); };
     if (shared() &&
         (o.kind == OpKind::Input || o.kind == OpKind::Mul || o.kind == OpKind::Output)) {
       sharedOp(i);
@@ -459,7 +474,7 @@ private:
         // choice of two constants instead.
         ValueId t = fusedCSignOperand(m_, o), x = t == o.b ? o.a : o.b;
         const Op& c = op(t);
-        std::string xs = alignedOperand(x), s = signBit(c.b);
+        std::string xs = signedOperand(x), s = signBit(c.b);
         if (op(c.a).kind == OpKind::Const) {
           int64_t k = op(c.a).imm0 * (int64_t(1) << (o.type.frac - op(c.a).type.frac));
           int64_t whenNegative = sub ? k : -k;
@@ -468,10 +483,11 @@ private:
           break;
         }
         std::string ts = alignedOperand(c.a), flip = sub ? "~" + s : s;
-        put(fmt::format("{} + ({} ^ {{{}{{{}}}}}) + {{{}'d0, {}}}", xs, ts, w, flip, w - 1, flip));
+        put(fmt::format("{} + $signed({} ^ {{{}{{{}}}}}) + $signed({{{}'d0, {}}})", xs, ts, w, flip,
+                        w - 1, flip));
         break;
       }
-      put(fmt::format("{} {} {}", alignedOperand(o.a), sub ? '-' : '+', alignedOperand(o.b)));
+      put(fmt::format("{} {} {}", signedOperand(o.a), sub ? '-' : '+', signedOperand(o.b)));
       break;
     }
     case OpKind::Neg:
@@ -610,8 +626,11 @@ private:
     const std::string &n = names_[i], &x = names_[whole.index], &y = names_[cut.index];
     int w = width(ValueId{i}), c = top.lo, wx = width(whole);
     int wLow = wx + low.width + 1;
-    decls_ +=
-        fmt::format("  reg  signed {}{}_lo;  // partial product, below the cut\n", decl(wLow), n);
+    // keep: yosys 0.23's ice40_dsp may take this register as the top product's C/D input
+    // register and then as the low product's output register too, which leaves the top
+    // product's addend undriven (x); verify --netlist found it. Kept, it is the low DSP's alone.
+    decls_ += fmt::format("  (* keep *) reg  signed {}{}_lo;  // partial product, below the cut\n",
+                          decl(wLow), n);
     regs_ += fmt::format("    {}_lo <= {} * $signed({{1'b0, {}[{}:0]}});\n", n, x, y, c - 1);
     decls_ += fmt::format("  reg  signed {}{}_x;  // the operands of the top product, a cycle on\n",
                           decl(wx), n);
