@@ -1,3 +1,4 @@
+#include "compiler/targets/targets.h"
 #include "sim/verify/verify.h"
 #include "support/text.h"
 #include "tools/commands.h"
@@ -14,6 +15,8 @@ Command registerVerify(CLI::App& app) {
   struct Flags {
     std::string dir;
     uint64_t vectors = 100000, seed = 1, search = 2000000;
+    bool netlist = false;
+    std::string netlistTarget, netlistFile;
   };
   auto f = std::make_shared<Flags>();
   app.add_option("dir", f->dir, "a directory written by shiftlaw compile")->required();
@@ -23,11 +26,26 @@ Command registerVerify(CLI::App& app) {
   addNumber(app, "--search", f->search,
             "error evaluations of the targeted search for the worst input (0: none)", uint64_t{0},
             uint64_t{1'000'000'000});
+  auto* netlist = app.add_flag("--netlist", f->netlist,
+                               "also the netlist yosys synthesises for the target, simulated "
+                               "with yosys's own models of its cells, on the same vectors");
+  app.add_option("--netlist-target", f->netlistTarget,
+                 "the target whose flow synthesises the netlist (default: the design's)")
+      ->check(CLI::IsMember(targetNames()))
+      ->needs(netlist);
+  app.add_option("--netlist-file", f->netlistFile,
+                 "check this netlist (Verilog in the target's cells, as yosys writes it) in "
+                 "place of synthesising one")
+      ->check(CLI::ExistingFile)
+      ->needs(netlist);
   return [f] {
     sim::VerifyOptions o;
     o.vectors = f->vectors;
     o.seed = f->seed;
     o.search = f->search;
+    o.netlist = f->netlist;
+    o.netlistTarget = f->netlistTarget;
+    o.netlistFile = f->netlistFile;
     o.log = &std::cerr;
     sim::VerifyResult r = sim::verifyDesign(f->dir, o);
     if (!r.passed) {
@@ -43,6 +61,18 @@ Command registerVerify(CLI::App& app) {
       std::cout << fmt::format("verify: worst input found by search ({} evaluations): |error| "
                                "{:.6g} at {}; error_bound / worst found = {:.3f}\n",
                                r.searchEvaluations, r.searchedError, r.witness, r.boundOverWorst());
+    if (r.netlist) {
+      const sim::NetlistCheck& n = *r.netlist;
+      if (n.simulated)
+        std::cout << fmt::format("verify: netlist PASSED ({}: {}): netlist == interpreter == C on "
+                                 "the same {}, within the bound ({:.1f} s)\n",
+                                 n.target, n.cells,
+                                 plural(static_cast<long long>(n.vectors), "vector"), n.seconds);
+      else
+        std::cerr << fmt::format("warning: the {} netlist ({}) was not simulated: yosys has no "
+                                 "simulation model of {} [W-netlist]\n",
+                                 n.target, n.cells, fmt::join(n.unmodelled, ", "));
+    }
     return 0;
   };
 }

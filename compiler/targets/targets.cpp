@@ -30,6 +30,10 @@ const std::vector<TargetCaps>& allTargets() {
        .nextpnr = "nextpnr-ice40",
        .nextpnrDevice = "up5k",
        .package = "sg48",
+       // EQUIV leaves SB_SPRAM256KA a shell: its model's 16384-entry initial loop alone takes
+       // yosys half a minute, and shiftlaw never instantiates it.
+       .cellModels = "read_verilog -D EQUIV +/ice40/cells_sim.v",
+       .cellsWithoutModel = {"SB_SPRAM256KA"},
        .logicCells = 5280,
        .blockRams = 30,
        .summary = "Lattice iCE40 UltraPlus UP5K: 8 SB_MAC16 (16x16 signed, post-adder, no "
@@ -44,6 +48,10 @@ const std::vector<TargetCaps>& allTargets() {
        .preAdder = false,
        .postAdder = false,
        .yosysSynth = "synth_ice40",
+       // EQUIV leaves SB_SPRAM256KA a shell: its model's 16384-entry initial loop alone takes
+       // yosys half a minute, and shiftlaw never instantiates it.
+       .cellModels = "read_verilog -D EQUIV +/ice40/cells_sim.v",
+       .cellsWithoutModel = {"SB_SPRAM256KA"},
        .logicCells = 7680,
        .blockRams = 32,
        .summary = "Lattice iCE40 HX8K: no DSPs, multipliers in fabric, 7680 LCs, 32 EBRs",
@@ -56,6 +64,9 @@ const std::vector<TargetCaps>& allTargets() {
        .preAdder = true,
        .postAdder = true,
        .yosysSynth = "synth_xilinx -family xc7",
+       // cells_xtra.v declares the cells cells_sim.v has no model of (they stay black boxes).
+       .cellModels = "read_verilog -lib +/xilinx/cells_xtra.v; read_verilog -overwrite "
+                     "+/xilinx/cells_sim.v",
        .logicCells = -1,
        .blockRams = -1,
        .summary = "Xilinx 7-series DSP48E1: 25x18 signed with pre-adder and post-adder",
@@ -68,6 +79,8 @@ const std::vector<TargetCaps>& allTargets() {
        .preAdder = false,
        .postAdder = false,
        .yosysSynth = "synth_ecp5",
+       .cellModels = "read_verilog -lib +/ecp5/cells_bb.v; read_verilog -overwrite "
+                     "+/ecp5/cells_sim.v",
        .logicCells = -1,
        .blockRams = -1,
        .summary = "Lattice ECP5 MULT18X18D: 18x18 signed, multiply only in yosys 0.23",

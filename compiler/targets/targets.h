@@ -29,6 +29,12 @@ struct TargetCaps {
   /// nextpnr place and route: the program, its device and package ("" when synth does not
   /// place this target), and the icetime device for the cross-check.
   std::string nextpnr = {}, nextpnrDevice = {}, package = {};
+  /// yosys commands that read its own simulation models of the target's cells, so that a
+  /// synthesised netlist flattens into Verilator's Verilog (verify --netlist); "" when the
+  /// netlist holds yosys's internal gates only. Cells the models leave as an empty shell are
+  /// listed in cellsWithoutModel.
+  std::string cellModels = {};
+  std::vector<std::string> cellsWithoutModel = {};
   int logicCells = -1; ///< LCs / LUTs on the part (-1: not one part)
   int blockRams = -1;  ///< 4 Kbit EBRs on the part, for the function tables (-1: not one part)
   std::string summary = {};

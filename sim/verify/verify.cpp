@@ -2,10 +2,12 @@
 
 #include "sim/rtl/design_dir.h"
 
+#include "compiler/targets/targets.h"
 #include "runtime/tape.h"
 #include "sim/rtl/verilator_build.h"
 #include "sim/rtl/verilator_harness.h"
 #include "sim/verify/exact_reference.h"
+#include "sim/verify/netlist.h"
 #include "sim/verify/worst_input.h"
 #include "support/diagnostics.h"
 #include "support/shared_object.h"
@@ -14,12 +16,14 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <ostream>
 #include <random>
 #include <unistd.h>
+#include <variant>
 
 namespace shiftlaw::sim {
 
@@ -103,15 +107,101 @@ std::string describeVector(const runtime::Tape& t, const int64_t* x) {
   return fmt::format("{}", fmt::join(parts, ", "));
 }
 
+/// Builds (or reuses) the verilated harness of `verilog` (the RTL, or a netlist in its place)
+/// beside the design's C model, under DIR/.verify: the executable, or why it did not build (a
+/// failed check, exit 1, with the log that says why; so is a Verilator runtime that does not
+/// build).
+std::variant<fs::path, std::string> buildHarness(const DesignFiles& design,
+                                                 const std::string& verilog, bool netlist,
+                                                 std::ostream* progress) {
+  const std::string& top = design.top;
+  std::string cSource = readFile(design.dir / (top + ".c"));
+  std::string cHeader = readFile(design.dir / (top + ".h"));
+  std::vector<HarnessFile> harness = harnessFiles(design, HarnessFrontEnd::Verify);
+  // A netlist is yosys's output: lint on it would only list yosys's unused wires.
+  std::vector<std::string> lint = netlist ? std::vector<std::string>{"-Wno-lint", "-Wno-style"}
+                                          : std::vector<std::string>{"-Wall"};
+  struct BuildFailed {
+    std::string message;
+  };
+  try {
+    return cachedBuild(
+        design.dir / ".verify",
+        verilog + "\x01" + cSource + "\x01" + cHeader + harnessKey(harness) + lint.front(),
+        "harness", [&](const BuildSite& site) {
+          const fs::path& build = site.dir;
+          std::string log = (build / "build.log").string();
+          writeHarness(build, harness);
+          std::ofstream(build / (top + ".v"), std::ios::binary) << verilog;
+          std::ofstream(build / (top + ".c"), std::ios::binary) << cSource;
+          std::ofstream(build / (top + ".h"), std::ios::binary) << cHeader;
+          if (progress)
+            *progress << fmt::format("verify: building the {} harness (verilator, cc)\n",
+                                     netlist ? "netlist's" : "RTL's");
+          if (runCommand({SHIFTLAW_CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic",
+                          "-Werror", "-c", (build / (top + ".c")).string(), "-o",
+                          (build / "model.o").string()},
+                         log) != 0)
+            throw BuildFailed{
+                fmt::format("the C model does not compile as strict C99 (see {})", log)};
+          std::optional<VerilatedModel> model =
+              verilateModel({build / (top + ".v")}, top, build, log, false, lint);
+          if (!model || runCommand(harnessLinkCommand(*model, false, build / harness.back().name,
+                                                      {build.string()},
+                                                      {(build / "model.o").string()}, site.output),
+                                   log) != 0)
+            throw BuildFailed{fmt::format("verilator failed to build the {} harness (see {})",
+                                          netlist ? "netlist's" : "RTL's", log)};
+        });
+  } catch (const BuildFailed& f) {
+    return f.message;
+  } catch (const UserError& e) {
+    if (e.code() != "E-build") throw; // a cache that cannot be written is the user's to fix
+    return std::string(e.what());
+  }
+}
+
+/// Runs vectors through a harness: the Verilog's outputs then the C model's, or why not.
+std::variant<std::string, std::string> runHarness(const fs::path& exe,
+                                                  const std::vector<int64_t>& vectors, size_t ni,
+                                                  size_t no, const std::string& what) {
+  uint64_t n = ni ? vectors.size() / ni : 0;
+  fs::path build = exe.parent_path();
+  fs::path vecFile = build / fmt::format("vectors-{}.bin", ::getpid());
+  fs::path outFile = build / fmt::format("results-{}.bin", ::getpid());
+  {
+    std::ofstream f(vecFile, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(&n), 8);
+    f.write(reinterpret_cast<const char*>(vectors.data()),
+            static_cast<std::streamsize>(vectors.size() * 8));
+  }
+  std::string runLog = (build / fmt::format("run-{}.log", ::getpid())).string();
+  fs::remove(runLog);
+  int rc = runCommand({exe.string(), vecFile.string(), outFile.string()}, runLog);
+  std::string runText = fs::exists(runLog) ? readFile(runLog) : "";
+  fs::remove(vecFile);
+  fs::remove(runLog);
+  if (rc != 0) {
+    fs::remove(outFile);
+    return std::variant<std::string, std::string>(
+        std::in_place_index<1>, fmt::format("{} simulation failed: {}", what, runText));
+  }
+  std::string raw = readFile(outFile);
+  fs::remove(outFile);
+  if (raw.size() != n * 2 * no * 8)
+    return std::variant<std::string, std::string>(
+        std::in_place_index<1>,
+        fmt::format("{} simulation produced a truncated result file", what));
+  return std::variant<std::string, std::string>(std::in_place_index<0>, std::move(raw));
+}
+
 } // namespace
 
 VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
-  fs::path dir(dirName);
   DesignFiles design = readDesignDir(dirName);
   nlohmann::json report = design.report;
   runtime::Tape tape = design.tape;
   std::unique_ptr<ExactReference> exact;
-  std::string top = design.top;
   try {
     std::vector<int> fracs;
     for (const auto& p : tape.inputs)
@@ -125,86 +215,12 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
   }
   VerifyResult result;
   result.errorBound = report.at("error_bound").get<double>();
-
-  // Build (or reuse) the verilated harness. A build that fails is verify's failure (exit 1),
-  // with the log that says why; so is a Verilator runtime that does not build.
-  std::string verilog = readFile(dir / (top + ".v"));
-  std::string cSource = readFile(dir / (top + ".c")), cHeader = readFile(dir / (top + ".h"));
-  std::vector<HarnessFile> harness = harnessFiles(design, HarnessFrontEnd::Verify);
-  struct BuildFailed {
-    std::string message;
-  };
-  fs::path exe;
-  try {
-    exe = cachedBuild(
-        dir / ".verify", verilog + "\x01" + cSource + "\x01" + cHeader + harnessKey(harness),
-        "harness", [&](const BuildSite& site) {
-          const fs::path& build = site.dir;
-          std::string log = (build / "build.log").string();
-          writeHarness(build, harness);
-          std::ofstream(build / (top + ".v"), std::ios::binary) << verilog;
-          std::ofstream(build / (top + ".c"), std::ios::binary) << cSource;
-          std::ofstream(build / (top + ".h"), std::ios::binary) << cHeader;
-          if (o.log) *o.log << "verify: building the harness (verilator, cc)\n";
-          if (runCommand({SHIFTLAW_CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic",
-                          "-Werror", "-c", (build / (top + ".c")).string(), "-o",
-                          (build / "model.o").string()},
-                         log) != 0)
-            throw BuildFailed{
-                fmt::format("the C model does not compile as strict C99 (see {})", log)};
-          std::optional<VerilatedModel> model =
-              verilateModel({build / (top + ".v")}, top, build, log, false, {"-Wall"});
-          if (!model || runCommand(harnessLinkCommand(*model, false, build / harness.back().name,
-                                                      {build.string()},
-                                                      {(build / "model.o").string()}, site.output),
-                                   log) != 0)
-            throw BuildFailed{fmt::format("verilator failed to build the harness (see {})", log)};
-        });
-  } catch (const BuildFailed& f) {
-    result.failure = f.message;
-    return result;
-  } catch (const UserError& e) {
-    if (e.code() != "E-build") throw; // a cache that cannot be written is the user's to fix
-    result.failure = e.what();
-    return result;
-  }
-  fs::path build = exe.parent_path();
   size_t ni = tape.inputs.size(), no = tape.outputs.size();
-  // Runs vectors through the RTL and the C model: their outputs (RTL then C), or nothing with
-  // result.failure set.
-  auto simulate = [&](const std::vector<int64_t>& vectors) -> std::optional<std::string> {
-    uint64_t n = ni ? vectors.size() / ni : 0;
-    fs::path vecFile = build / fmt::format("vectors-{}.bin", ::getpid());
-    fs::path outFile = build / fmt::format("results-{}.bin", ::getpid());
-    {
-      std::ofstream f(vecFile, std::ios::binary);
-      f.write(reinterpret_cast<const char*>(&n), 8);
-      f.write(reinterpret_cast<const char*>(vectors.data()),
-              static_cast<std::streamsize>(vectors.size() * 8));
-    }
-    std::string runLog = (build / fmt::format("run-{}.log", ::getpid())).string();
-    fs::remove(runLog);
-    int rc = runCommand({exe.string(), vecFile.string(), outFile.string()}, runLog);
-    std::string runText = fs::exists(runLog) ? readFile(runLog) : "";
-    fs::remove(vecFile);
-    fs::remove(runLog);
-    if (rc != 0) {
-      result.failure = fmt::format("RTL simulation failed: {}", runText);
-      fs::remove(outFile);
-      return std::nullopt;
-    }
-    std::string raw = readFile(outFile);
-    fs::remove(outFile);
-    if (raw.size() != n * 2 * no * 8) {
-      result.failure = "RTL simulation produced a truncated result file";
-      return std::nullopt;
-    }
-    return raw;
-  };
-  // Checks each vector: RTL == interpreter == C, and the error within the bound. Returns the
-  // errors, or nothing with result.failure set.
-  auto check = [&](const std::vector<int64_t>& vectors,
-                   const std::string& raw) -> std::optional<std::vector<double>> {
+
+  // Checks each vector's outputs (`what`'s, then C's): `what` == interpreter == C, and the error
+  // within the bound. Returns the errors, or nothing with `failure` set.
+  auto check = [&](const std::vector<int64_t>& vectors, const std::string& raw, const char* what,
+                   std::string& failure) -> std::optional<std::vector<double>> {
     uint64_t n = ni ? vectors.size() / ni : 0;
     const int64_t* outs = reinterpret_cast<const int64_t*>(raw.data());
     std::vector<int64_t> scratch(tape.numSlots), model(no);
@@ -215,15 +231,15 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
       for (size_t k = 0; k < no; ++k) {
         int64_t rtl = outs[i * no + k], c = outs[(n + i) * no + k];
         if (rtl != model[k] || c != model[k]) {
-          result.failure =
-              fmt::format("vector {}: {}\n  output {}: RTL {}, interpreter {}, C {}", i,
-                          describeVector(tape, x), tape.outputs[k].name, rtl, model[k], c);
+          failure =
+              fmt::format("vector {}: {}\n  output {}: {} {}, interpreter {}, C {}", i,
+                          describeVector(tape, x), tape.outputs[k].name, what, rtl, model[k], c);
           return std::nullopt;
         }
         double err = exact->error(k, x, model[k], tape.outputs[k].frac);
         errors[i] = std::max(errors[i], err);
         if (err > result.errorBound) {
-          result.failure = fmt::format(
+          failure = fmt::format(
               "vector {}: {}\n  output {} = {} ({:.9g}) is {:.6g} from clip(L_impl(x)), beyond "
               "the error bound {:.6g}",
               i, describeVector(tape, x), tape.outputs[k].name, model[k],
@@ -235,12 +251,29 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
     }
     return errors;
   };
+  // Builds a harness and runs and checks the vectors through it.
+  auto simulateAndCheck = [&](const std::string& verilog, bool netlist,
+                              const std::vector<int64_t>& vectors,
+                              std::string& failure) -> std::optional<std::vector<double>> {
+    const char* what = netlist ? "netlist" : "RTL";
+    std::variant<fs::path, std::string> exe = buildHarness(design, verilog, netlist, o.log);
+    if (auto* f = std::get_if<std::string>(&exe)) {
+      failure = *f;
+      return std::nullopt;
+    }
+    std::variant<std::string, std::string> raw =
+        runHarness(std::get<fs::path>(exe), vectors, ni, no, what);
+    if (raw.index() == 1) {
+      failure = std::get<1>(raw);
+      return std::nullopt;
+    }
+    return check(vectors, std::get<0>(raw), what, failure);
+  };
 
+  std::string rtl = readFile(design.dir / (design.top + ".v"));
   std::vector<int64_t> vectors =
       makeVectors(tape, o.vectors, o.seed, worstBoxes(report, tape), result.corners);
-  std::optional<std::string> raw = simulate(vectors);
-  if (!raw) return result;
-  std::optional<std::vector<double>> errors = check(vectors, *raw);
+  std::optional<std::vector<double>> errors = simulateAndCheck(rtl, false, vectors, result.failure);
   if (!errors) return result;
   result.vectorsChecked = errors->size();
   for (double e : *errors)
@@ -267,13 +300,49 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
     WorstInput w = searchWorstInput(tape, *exact, from, o.search);
     result.searchEvaluations = w.evaluations;
     // The witness through the RTL and C as well: the search ran on the interpreter.
-    std::optional<std::string> wraw = simulate(w.input);
-    if (!wraw) return result;
-    std::optional<std::vector<double>> werr = check(w.input, *wraw);
+    std::optional<std::vector<double>> werr = simulateAndCheck(rtl, false, w.input, result.failure);
     if (!werr) return result;
     result.searchedError = (*werr)[0];
     result.witness = fmt::format("{} (output {})", describeVector(tape, w.input.data()),
                                  tape.outputs[w.output].name);
+    vectors.insert(vectors.end(), w.input.begin(), w.input.end()); // the netlist's too
+  }
+
+  if (o.netlist) {
+    // The same vectors (and the search's witness) through the synthesised netlist.
+    NetlistCheck& nc = result.netlist.emplace();
+    auto start = std::chrono::steady_clock::now();
+    std::string targetName =
+        o.netlistTarget.empty() ? report.value("target", "generic") : o.netlistTarget;
+    const TargetCaps& target = targetCaps(targetName);
+    SimulationNetlist net;
+    if (o.netlistFile.empty()) {
+      if (o.log)
+        *o.log << fmt::format("verify: synthesising the netlist ({})\n", target.yosysSynth);
+      net = synthesiseForSimulation(rtl, design.top, target, design.dir / ".verify");
+      nc.source = target.yosysSynth;
+    } else {
+      fs::path work = design.dir / ".verify" / fmt::format("netlist-file-{}", ::getpid());
+      net = modelNetlist(readFile(o.netlistFile), design.top, target, work);
+      fs::remove_all(work);
+      nc.source = o.netlistFile;
+    }
+    nc.target = target.name;
+    nc.cells = net.describeCells();
+    for (const auto& [type, n] : net.unmodelled)
+      nc.unmodelled.push_back(type);
+    if (net.simulatable()) {
+      std::optional<std::vector<double>> nerr =
+          simulateAndCheck(net.verilog, true, vectors, nc.failure);
+      nc.simulated = true;
+      nc.passed = nerr.has_value();
+      if (nerr) nc.vectors = nerr->size();
+    }
+    nc.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (nc.simulated && !nc.passed) {
+      result.failure = "the netlist: " + nc.failure;
+      return result;
+    }
   }
   result.passed = true;
   return result;

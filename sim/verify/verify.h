@@ -7,13 +7,17 @@
 // RTL == tape interpreter == C bit for bit; the RTL output appears exactly latency_cycles edges
 // after the vector was accepted; and |fixed - clip(L_impl(xq))| <= error_bound. Then a targeted
 // search (sim/verify/worst_input.h) hunts the input with the largest error from the worst random
-// ones; its witness goes through RTL and C as well, and must be within the bound too.
+// ones; its witness goes through RTL and C as well, and must be within the bound too. With
+// --netlist, the same vectors and the witness go through the netlist yosys synthesises for the
+// target, flattened through its own cell models (sim/verify/netlist.h), with the same checks.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
 #include <iosfwd>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace shiftlaw::sim {
 
@@ -23,7 +27,27 @@ struct VerifyOptions {
   /// Error evaluations for the targeted search of the worst input (sim/verify/worst_input.h), which
   /// starts from the worst random vectors; 0: random vectors only.
   uint64_t search = 2000000;
+  /// Also the synthesised netlist (sim/verify/netlist.h) on the same vectors, for
+  /// `netlistTarget` (empty: the target the design was compiled for).
+  bool netlist = false;
+  std::string netlistTarget;
+  /// A netlist in the target's cells to check in place of yosys's synthesis of the core (one a
+  /// board designer's own flow made, or edited): its path; empty: synthesise.
+  std::string netlistFile;
   std::ostream* log = nullptr; ///< progress and tool output summaries
+};
+
+/// verify --netlist: what ran, and what it found.
+struct NetlistCheck {
+  std::string target;
+  std::string source; ///< the yosys command that synthesised it, or the netlist file checked
+  std::string cells;  ///< the netlist's cells (SimulationNetlist::describeCells)
+  std::vector<std::string> unmodelled; ///< cell types yosys has no simulation model of
+  bool simulated = false;              ///< false: a cell has no model (unmodelled)
+  bool passed = false;
+  uint64_t vectors = 0;
+  double seconds = 0; ///< synthesis, flattening, the harness's build and the run
+  std::string failure;
 };
 
 struct VerifyResult {
@@ -41,7 +65,8 @@ struct VerifyResult {
     double worst = std::max(maxObservedError, searchedError);
     return worst > 0 ? errorBound / worst : 0;
   }
-  std::string failure; ///< the first failing vector, fully described
+  std::string failure;                 ///< the first failing vector, fully described
+  std::optional<NetlistCheck> netlist; ///< with VerifyOptions::netlist
 };
 
 /// Throws UserError for a directory that is not a compiled design (exit 2); a failed check
