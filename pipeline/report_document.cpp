@@ -258,11 +258,20 @@ void hardwareSection(Document& doc, const ReportInputs& in, const RunSummary& s,
   t.rows.push_back({"error_bound (proven)", scientific(s.errorBound), "-"});
   t.rows.push_back({"worst error found by verify", scientific(s.maxObservedError), "-"});
   t.rows.push_back({"coeff_error (proven)", scientific(in.design.coeffError), "-"});
-  t.caption = fmt::format("verify checked {} input vectors (box corners and random) bit for bit: "
-                          "RTL == C model == interpreter, and every error within error_bound; "
-                          "then searched {} more inputs for the worst error{}.",
-                          in.verify.vectors, in.verify.searchEvaluations,
-                          in.verify.witness.empty() ? "" : " (at " + in.verify.witness + ")");
+  std::string netlist;
+  if (const auto& n = in.verify.netlist; n && n->simulated)
+    netlist = fmt::format(" The netlist yosys synthesises for the {} ({}), simulated with "
+                          "yosys's own models of its cells, matched on the same vectors.",
+                          n->target, n->cells);
+  else if (n)
+    netlist = fmt::format(" The {} netlist was not simulated: yosys has no model of {}.", n->target,
+                          fmt::join(n->unmodelled, ", "));
+  t.caption =
+      fmt::format("verify checked {} input vectors (box corners and random) bit for bit: "
+                  "RTL == C model == interpreter, and every error within error_bound; "
+                  "then searched {} more inputs for the worst error{}.{}",
+                  in.verify.vectors, in.verify.searchEvaluations,
+                  in.verify.witness.empty() ? "" : " (at " + in.verify.witness + ")", netlist);
   doc.table(t);
   if (figs.count("resources")) doc.image(figs.at("resources").file, figs.at("resources").caption);
 }

@@ -1,7 +1,9 @@
 // The JSON of the teacher's, the student's and the hardware's stage files (pipeline/
 // stage_results.h): the one place their keys are spelt.
 #include "pipeline/stage_results.h"
+
 #include "pipeline/stage_results_json.h"
+#include "sim/verify/verify.h"
 
 #include "support/atomic_file.h"
 #include "support/diagnostics.h"
@@ -146,7 +148,37 @@ VerifyRecord VerifyRecord::read(const Json& j) {
   v.searchEvaluations = valueOr<uint64_t>(j, "search_evaluations", 0);
   v.witness = valueOr<std::string>(j, "witness", "");
   v.failure = valueOr<std::string>(j, "failure", "");
+  if (j.contains("netlist") && j["netlist"].is_object()) {
+    const Json& n = j["netlist"];
+    VerifyRecord::Netlist r;
+    r.target = at<std::string>(n, "target");
+    r.cells = at<std::string>(n, "cells");
+    r.unmodelled = valueOr<std::vector<std::string>>(n, "unmodelled", {});
+    r.simulated = at<bool>(n, "simulated");
+    r.passed = at<bool>(n, "passed");
+    r.vectors = valueOr<uint64_t>(n, "vectors", 0);
+    r.seconds = valueOr(n, "seconds", 0.0);
+    v.netlist = r;
+  }
   return v;
+}
+
+VerifyRecord VerifyRecord::of(const sim::VerifyResult& r) {
+  VerifyRecord record;
+  record.passed = r.passed;
+  record.vectors = r.vectorsChecked;
+  record.corners = r.corners;
+  record.errorBound = r.errorBound;
+  record.maxObservedError = r.maxObservedError;
+  record.searchedError = r.searchedError;
+  record.searchEvaluations = r.searchEvaluations;
+  record.witness = r.witness;
+  record.failure = r.failure;
+  if (r.netlist)
+    record.netlist =
+        Netlist{r.netlist->target, r.netlist->cells,   r.netlist->unmodelled, r.netlist->simulated,
+                r.netlist->passed, r.netlist->vectors, r.netlist->seconds};
+  return record;
 }
 
 Json VerifyRecord::json() const {
@@ -160,6 +192,11 @@ Json VerifyRecord::json() const {
   j["search_evaluations"] = searchEvaluations;
   j["witness"] = witness;
   j["failure"] = failure;
+  if (netlist)
+    j["netlist"] = {{"target", netlist->target},         {"cells", netlist->cells},
+                    {"unmodelled", netlist->unmodelled}, {"simulated", netlist->simulated},
+                    {"passed", netlist->passed},         {"vectors", netlist->vectors},
+                    {"seconds", netlist->seconds}};
   return j;
 }
 

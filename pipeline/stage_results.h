@@ -14,6 +14,10 @@
 #include <string>
 #include <vector>
 
+namespace shiftlaw::sim {
+struct VerifyResult;
+}
+
 namespace shiftlaw::pipeline {
 
 using Json = nlohmann::ordered_json;
@@ -96,9 +100,20 @@ struct VerifyRecord {
   uint64_t searchEvaluations = 0;
   std::string witness;
   std::string failure;
+  /// The synthesised netlist on the same vectors (verify --netlist), when it was checked.
+  struct Netlist {
+    std::string target, cells;
+    std::vector<std::string> unmodelled; ///< cells without a model: then not simulated
+    bool simulated = false, passed = false;
+    uint64_t vectors = 0;
+    double seconds = 0;
+  };
+  std::optional<Netlist> netlist;
   /// The worst error verify found, by either.
   double worstError() const { return std::max(maxObservedError, searchedError); }
   static VerifyRecord read(const Json& j);
+  /// What sim::verifyDesign found, as recorded.
+  static VerifyRecord of(const sim::VerifyResult& r);
   Json json() const;
 };
 

@@ -61,18 +61,9 @@ Facts runCompile(const StageContext& c) {
 Facts runVerify(const StageContext& c) {
   sim::VerifyOptions o;
   o.log = &c.log;
+  o.netlist = true; // what the board runs, not only the RTL
   sim::VerifyResult r = sim::verifyDesign(designCopy(c), o);
-  VerifyRecord record;
-  record.passed = r.passed;
-  record.vectors = r.vectorsChecked;
-  record.corners = r.corners;
-  record.errorBound = r.errorBound;
-  record.maxObservedError = r.maxObservedError;
-  record.searchedError = r.searchedError;
-  record.searchEvaluations = r.searchEvaluations;
-  record.witness = r.witness;
-  record.failure = r.failure;
-  Facts j = record.json();
+  Facts j = VerifyRecord::of(r).json();
   writeFileAtomic((fs::path(c.work) / "verify.json").string(), j.dump(2) + "\n");
   if (!r.passed) throw CheckFailed("verify: FAILED\n" + r.failure);
   j.erase("failure");
@@ -150,10 +141,20 @@ Json verifyOptions(const Recipe& r) {
 
 std::string verifySummary(const Facts& f) {
   double worst = std::max(f.value("max_observed_error", 0.0), f.value("searched_error", 0.0));
+  std::string netlist;
+  if (f.contains("netlist") && f["netlist"].is_object()) {
+    const Json& n = f["netlist"];
+    netlist = n.value("simulated", false)
+                  ? fmt::format("; the {} netlist on the same vectors too",
+                                n.value("target", std::string()))
+                  : fmt::format("; the {} netlist not simulated (no model of {})",
+                                n.value("target", std::string()),
+                                fmt::join(n.value("unmodelled", std::vector<std::string>{}), ", "));
+  }
   return fmt::format("PASSED {} vectors and a {}-evaluation search, worst error {:.3g} <= bound "
-                     "{:.3g}",
+                     "{:.3g}{}",
                      f.value("vectors", 0), f.value("search_evaluations", 0), worst,
-                     f.value("error_bound", 0.0));
+                     f.value("error_bound", 0.0), netlist);
 }
 
 Json synthOptions(const Recipe& r) {
@@ -191,8 +192,12 @@ const StageSpec& compileStage() {
 
 const StageSpec& verifyStage() {
   static const StageSpec s{
-      "verify",      {"compile"}, "verifying RTL == C model == interpreter, and the error bound",
-      verifyOptions, runVerify,   verifySummary};
+      "verify",
+      {"compile"},
+      "verifying RTL == netlist == C model == interpreter, and the error bound",
+      verifyOptions,
+      runVerify,
+      verifySummary};
   return s;
 }
 

@@ -21,6 +21,7 @@
 #include <optional>
 #include <ostream>
 #include <sstream>
+#include <tuple>
 
 namespace shiftlaw::synth {
 
@@ -62,7 +63,9 @@ struct Netlist {
   std::vector<double> fmax;    ///< nextpnr's, sorted
   std::vector<int> unrouted;   ///< seeds whose placement nextpnr did not route in time
   std::vector<double> icetime; ///< icetime's estimate of the same placements, sorted
-  int preAdders = -1;          ///< DSP48E1 cells using the pre-adder (xc7 only)
+  fs::path medianAsc;          ///< the placement whose Fmax is the median: the one packed
+  int medianSeed = 0;
+  int preAdders = -1; ///< DSP48E1 cells using the pre-adder (xc7 only)
   nlohmann::json utilisation;
   nlohmann::ordered_json criticalPath; ///< the median placement's, from nextpnr's report
   std::vector<FitProblem> problems;    ///< what does not fit the part (then nothing is placed)
@@ -103,6 +106,36 @@ double icetimeMhz(const std::string& device, const fs::path& asc, const fs::path
   if (at == std::string::npos || open == std::string::npos || mhz == std::string::npos)
     userError(nullptr, {}, "E-tool", fmt::format("no timing estimate in {}", out));
   return std::stod(text.substr(open + 1, mhz - open - 1));
+}
+
+/// The bitstream: icepack on a routed .asc, checked by reading it back (iceunpack, then icepack
+/// again must give the same bytes). Returns the .bin's bytes.
+std::string packBitstream(const fs::path& asc, const fs::path& work, const std::string& tag) {
+  fs::path bin = work / (tag + ".bin"), back = work / (tag + "-unpacked.asc"),
+           again = work / (tag + "-repacked.bin");
+  std::string log = (work / (tag + "-icepack.log")).string();
+  if (runCommand({"icepack", asc.string(), bin.string()}, log) != 0)
+    userError(nullptr, {}, "E-tool", fmt::format("icepack failed (see {})", log));
+  if (runCommand({"iceunpack", bin.string(), back.string()}, log) != 0 ||
+      runCommand({"icepack", back.string(), again.string()}, log) != 0)
+    userError(nullptr, {}, "E-tool",
+              fmt::format("iceunpack could not read back the bitstream (see {})", log));
+  std::string bytes = readFile(bin);
+  if (readFile(again) != bytes)
+    userError(nullptr, {}, "E-tool",
+              fmt::format("the bitstream does not survive iceunpack and icepack unchanged: {} "
+                          "and {} differ",
+                          bin.string(), again.string()));
+  return bytes;
+}
+
+/// sha256sum's digest of a file (coreutils, on every Debian machine).
+std::string sha256(const fs::path& file, const fs::path& work) {
+  std::string out = (work / "sha256.log").string();
+  if (runCommand({"sha256sum", file.string()}, out) != 0)
+    userError(nullptr, {}, "E-tool", fmt::format("sha256sum failed (see {})", out));
+  std::string text = readFile(out);
+  return text.substr(0, text.find(' '));
 }
 
 /// DSP48E1 cells whose pre-adder is in use (USE_DPORT = "TRUE") in a yosys JSON netlist.
@@ -160,6 +193,7 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
               int seeds, std::ostream* log, const std::function<void(const std::string&)>& tick) {
   Netlist n;
   std::vector<std::pair<double, nlohmann::ordered_json>> paths; // per seed
+  std::vector<std::tuple<double, fs::path, int>> placements;    // Fmax, .asc and seed
   std::string ylog = (work / (tag + "-yosys.log")).string();
   fs::remove(ylog);
   bool place = target.places();
@@ -244,6 +278,7 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
     limit = std::min(limit, std::max(kShortestLimit, kRouteMargin * took));
     n.utilisation = pnr["utilization"];
     paths.push_back({achieved, criticalPath(pnr)});
+    placements.push_back({achieved, asc, seed});
     n.icetime.push_back(
         icetimeMhz(target.nextpnrDevice, asc, work, fmt::format("{}-{}", tag, seed)));
     tick(fmt::format("{}: nextpnr seed {}", tag, seed));
@@ -253,6 +288,10 @@ Netlist build(const fs::path& work, const std::string& tag, const std::string& s
   std::sort(paths.begin(), paths.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   if (!paths.empty()) n.criticalPath = paths[paths.size() / 2].second;
+  std::stable_sort(placements.begin(), placements.end(),
+                   [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
+  if (!placements.empty())
+    std::tie(std::ignore, n.medianAsc, n.medianSeed) = placements[placements.size() / 2];
   return n;
 }
 
@@ -373,6 +412,14 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
                           board ? board->title + "'s " : "", caps.name,
                           describeFitProblems(ours.problems), fmt::join(remedies, "; or ")));
   }
+  std::string bitstream, bitstreamName;
+  if (board && !ours.medianAsc.empty()) {
+    // What the board designer flashes: the median placement, packed.
+    bitstreamName = top + "_" + board->name + ".bin";
+    bitstream = packBitstream(ours.medianAsc, work, top + "_" + board->name);
+    deliverables.push_back({bitstreamName, bitstream});
+    written.push_back(bitstreamName);
+  }
   for (const auto& [name, text] : deliverables)
     writeFileAtomic((dir / name).string(), text);
   Netlist naive;
@@ -420,6 +467,16 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
                   {"status_byte", frame.statusByte},
                   {"fields", fields}};
     out["files"] = written;
+    if (!bitstream.empty()) {
+      r.bitstream = bitstreamName;
+      r.bitstreamSha256 = sha256(dir / bitstreamName, work);
+    }
+    if (!bitstream.empty())
+      out["bitstream"] = {{"file", bitstreamName},
+                          {"bytes", bitstream.size()},
+                          {"sha256", r.bitstreamSha256},
+                          {"seed", ours.medianSeed},
+                          {"flash", fmt::format("iceprog {}", bitstreamName)}};
   }
   nlohmann::ordered_json mine = describe(ours);
   for (auto& [k, v] : mine.items())

@@ -6,6 +6,8 @@
 // .pcf are written into DIR: what a board designer flashes. Without it, iCE40 designs are
 // measured inside a serial wrapper (shift registers on clk, 7 pins; clk at 12 MHz), which
 // compares cores without the peripheral. Fmax is nextpnr's, the median over --seeds placements.
+// A board's median placement is packed by icepack into <top>_<board>.bin, read back by
+// iceunpack (it must pack to the same bytes), its sha256 in the record.
 #pragma once
 
 #include "compiler/targets/targets.h"
@@ -39,6 +41,7 @@ struct SynthResult {
   std::string board; ///< with --board: its name, the clock and whether it closes timing
   int clockMhz = 0;
   double maxSclkMhz = 0;
+  std::string bitstream, bitstreamSha256; ///< with --board: <top>_<board>.bin in DIR
   bool timingMet = true;
 };
 

@@ -143,6 +143,11 @@ std::map<std::string, Entry> table() {
       {"verify --vectors", always("every design is checked on random vectors")},
       {"verify --seed", always("the random vectors' seed")},
       {"verify --search", always("every design's worst input is searched for")},
+      {"verify --netlist", always("every target's flow synthesises every design")},
+      {"verify --netlist-target",
+       {{{"verify " + d + " --netlist-target xc7", "--netlist-target requires --netlist"}}, ""}},
+      {"verify --netlist-file",
+       {{{"verify " + d + " --netlist-file " + kLaw, "--netlist-file requires --netlist"}}, ""}},
       // eval
       {"eval --env", always("required")},
       {"eval --law", always("one of --law, --rtl, --policy")},

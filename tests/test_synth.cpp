@@ -183,8 +183,24 @@ TEST(Synth, TheStudentOnBothBoards) {
     EXPECT_EQ(j["spi"]["frame_bytes"], 10);
     EXPECT_EQ(j["utilization"]["ICESTORM_HFOSC"]["used"], 1);
     EXPECT_EQ(j["utilization"]["SB_IO"]["used"], 5); // sclk, cs_n, mosi, miso, rdy
-    EXPECT_LE(j["dsps"].get<int>(), 8);
+    // Every predicted MAC is there behind the wrapper too (issue 32: yosys built 6 of 7 while
+    // the low partial product's register was taken twice, sim/verify/netlist.h found why).
+    EXPECT_EQ(j["dsps"], j["predicted_dsps"]);
     EXPECT_GT(j["critical_path"]["delay_ns"].get<double>(), 0.0);
+    // The bitstream a board designer flashes, its digest as sha256sum gives it, and read back:
+    // iceunpack's .asc packs to the same bytes.
+    std::string bin = "pendulum_student_" + std::string(board) + ".bin";
+    ASSERT_TRUE(fs::exists(dir / bin));
+    EXPECT_EQ(j["bitstream"]["file"], bin);
+    EXPECT_EQ(j["bitstream"]["bytes"].get<uintmax_t>(), fs::file_size(dir / bin));
+    RunResult digest = run("sha256sum " + (dir / bin).string());
+    EXPECT_EQ(digest.out.substr(0, 64), j["bitstream"]["sha256"].get<std::string>());
+    fs::path back = dir.parent_path() / "back.asc", again = dir.parent_path() / "again.bin";
+    ASSERT_EQ(run("iceunpack " + (dir / bin).string() + " " + back.string()).status, 0);
+    ASSERT_EQ(run("icepack " + back.string() + " " + again.string()).status, 0);
+    EXPECT_EQ(readFile(again), readFile(dir / bin));
+    std::string asc = readFile(back);
+    EXPECT_NE(asc.find(".device 5k"), std::string::npos); // iceunpack reads it as a UP5K's
   }
 }
 

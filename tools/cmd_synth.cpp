@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -85,6 +86,10 @@ Command registerSynth(CLI::App& app) {
     }
     std::cout << fmt::format("synth: {} board files in {}; SPI mode 0 up to {:g} MHz sclk\n",
                              r.board, f->dir, r.maxSclkMhz);
+    if (!r.bitstream.empty())
+      std::cout << fmt::format("synth: bitstream {} (sha256 {}); flash it with: iceprog {}\n",
+                               r.bitstream, r.bitstreamSha256,
+                               (std::filesystem::path(f->dir) / r.bitstream).string());
     if (r.timingMet) return 0;
     // The oscillator's divisions (SB_HFOSC: 48, 24, 12, 6 MHz): the fastest the design meets.
     int meets = 0;

@@ -1,11 +1,14 @@
 #include "compiler/targets/targets.h"
+#include "pipeline/stage_results.h"
 #include "sim/verify/verify.h"
+#include "support/atomic_file.h"
 #include "support/text.h"
 #include "tools/commands.h"
 #include "tools/options.h"
 
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -48,6 +51,9 @@ Command registerVerify(CLI::App& app) {
     o.netlistFile = f->netlistFile;
     o.log = &std::cerr;
     sim::VerifyResult r = sim::verifyDesign(f->dir, o);
+    // The record beside the design, as run's verify stage writes it.
+    writeFileAtomic((std::filesystem::path(f->dir) / "verify.json").string(),
+                    pipeline::VerifyRecord::of(r).json().dump(2) + "\n");
     if (!r.passed) {
       std::cout << "verify: FAILED\n" << r.failure << "\n";
       return 1;
