@@ -79,7 +79,7 @@ add_library(shiftlaw_compiler
   compiler/targets/mul_split.cpp
   compiler/backend/names.cpp
   compiler/backend/verilog.cpp
-  compiler/backend/c_model.cpp
+  compiler/backend/c_model.cpp compiler/backend/gappa.cpp
   compiler/driver/formats.cpp
   compiler/driver/report.cpp
   compiler/driver/ports.cpp
@@ -138,7 +138,7 @@ target_compile_definitions(shiftlaw_rtl PRIVATE SHIFTLAW_VERILATOR_ROOT="${VERIL
 # sim/verify: `shiftlaw verify`: the exact reference (GMP, MPFR), the worst-input search, the
 # verilated harness against the C model and the interpreter.
 add_library(shiftlaw_verify sim/verify/verify.cpp sim/verify/worst_input.cpp
-  sim/verify/exact_reference.cpp sim/verify/netlist.cpp)
+  sim/verify/exact_reference.cpp sim/verify/netlist.cpp sim/verify/certificate.cpp)
 target_include_directories(shiftlaw_verify PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_verify PUBLIC shiftlaw_rtl shiftlaw_sim shiftlaw_targets shiftlaw_support
   shiftlaw_runtime PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt nlohmann_json::nlohmann_json)

@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace shiftlaw::pipeline {
@@ -160,6 +162,11 @@ VerifyRecord VerifyRecord::read(const Json& j) {
     r.seconds = valueOr(n, "seconds", 0.0);
     v.netlist = r;
   }
+  if (j.contains("gappa") && j["gappa"].is_object()) {
+    const Json& g = j["gappa"];
+    v.certificate = Certificate{at<bool>(g, "proved"), at<bool>(g, "halved_rejected"),
+                                at<double>(g, "gappa_bound"), at<double>(g, "ratio")};
+  }
   return v;
 }
 
@@ -178,6 +185,13 @@ VerifyRecord VerifyRecord::of(const sim::VerifyResult& r) {
     record.netlist =
         Netlist{r.netlist->target, r.netlist->cells,   r.netlist->unmodelled, r.netlist->simulated,
                 r.netlist->passed, r.netlist->vectors, r.netlist->seconds};
+  if (r.certificate && r.certificate->ran()) {
+    const sim::GappaCheck& g = *r.certificate;
+    record.certificate = Certificate{
+        g.proved, g.halvedRejected,
+        g.gappaBounds.empty() ? 0 : *std::max_element(g.gappaBounds.begin(), g.gappaBounds.end()),
+        g.worstRatio()};
+  }
   return record;
 }
 
@@ -197,6 +211,11 @@ Json VerifyRecord::json() const {
                     {"unmodelled", netlist->unmodelled}, {"simulated", netlist->simulated},
                     {"passed", netlist->passed},         {"vectors", netlist->vectors},
                     {"seconds", netlist->seconds}};
+  if (certificate)
+    j["gappa"] = {{"proved", certificate->proved},
+                  {"halved_rejected", certificate->halvedRejected},
+                  {"gappa_bound", certificate->gappaBound},
+                  {"ratio", certificate->ratio}};
   return j;
 }
 

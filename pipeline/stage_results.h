@@ -109,6 +109,12 @@ struct VerifyRecord {
     double seconds = 0;
   };
   std::optional<Netlist> netlist;
+  /// Gappa on the design's <top>.g (sim/verify/certificate.h), when it ran.
+  struct Certificate {
+    bool proved = false, halvedRejected = false;
+    double gappaBound = 0, ratio = 0; ///< Gappa's own bound (worst output) over error_bound
+  };
+  std::optional<Certificate> certificate;
   /// The worst error verify found, by either.
   double worstError() const { return std::max(maxObservedError, searchedError); }
   static VerifyRecord read(const Json& j);

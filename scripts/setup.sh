@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev
   verilator yosys nextpnr-ice40 fpga-icestorm fpga-icestorm-chipdb gnuplot-nox
   libeigen3-dev libnlopt-cxx-dev libfmt-dev libcli11-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libgmp-dev libmpfr-dev chromium)
+  libgtest-dev libgmock-dev libbenchmark-dev libgmp-dev libmpfr-dev chromium gappa)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -67,6 +68,23 @@ Command registerVerify(CLI::App& app) {
       std::cout << fmt::format("verify: worst input found by search ({} evaluations): |error| "
                                "{:.6g} at {}; error_bound / worst found = {:.3f}\n",
                                r.searchEvaluations, r.searchedError, r.witness, r.boundOverWorst());
+    if (r.certificate && r.certificate->ran()) {
+      const sim::GappaCheck& g = *r.certificate;
+      std::string halved = g.halvedRejected ? "every bound halved, it is not proved"
+                                            : "yet it also proves every bound halved (suspect)";
+      if (g.proved)
+        std::cout << fmt::format(
+            "verify: gappa PROVED |output - L_impl| <= error_bound for {} "
+            "(the design's .g, independent of the compiler's analysis); {} ({:.1f} s)\n",
+            plural(static_cast<long long>(g.outputs.size()), "output"), halved, g.seconds);
+      else
+        std::cout << fmt::format(
+            "verify: gappa proves |output - L_impl| <= {:.6g}, {:.2f}x error_bound: its interval "
+            "analysis does not cancel correlated rounding errors as the compiler's affine one "
+            "does ({:.1f} s)\n",
+            *std::max_element(g.gappaBounds.begin(), g.gappaBounds.end()), g.worstRatio(),
+            g.seconds);
+    }
     if (r.netlist) {
       const sim::NetlistCheck& n = *r.netlist;
       if (n.simulated)

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "compiler/ir/ir.h"
+#include "runtime/law_impl.h"
 #include "runtime/tape.h"
 
 #include <string>
@@ -33,5 +34,21 @@ std::string emitCHeader(const ir::Module& m, const HeaderInfo& header);
 std::string emitCSource(const ir::Module& m, const std::vector<std::string>& names,
                         const HeaderInfo& header);
 runtime::Tape emitTape(const ir::Module& m);
+
+/// <top>.g (compiler/backend/gappa.cpp): the datapath, its exact mirror and L_impl, and the
+/// claim |output - L_impl| <= bounds[k] for Gappa to prove; or, for a design it does not
+/// model (functions, an inner saturation), no text and the reason.
+struct GappaScript {
+  struct Output {
+    std::string port, value, law; ///< the port; its value's and L_impl's names in the script
+    double bound = 0;
+  };
+  std::string text;
+  std::string skipped; ///< why there is no script
+  std::vector<Output> outputs;
+};
+GappaScript emitGappa(const ir::Module& m, const std::vector<std::string>& names,
+                      const runtime::ExpandedLaw& law, const std::vector<double>& bounds,
+                      const HeaderInfo& header);
 
 } // namespace shiftlaw::backend

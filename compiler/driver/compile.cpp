@@ -291,6 +291,9 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
   d.tape = backend::emitTape(m);
   d.irText = ir::print(m);
   d.law = expandedLaw(law, coeffs.impl.law);
+  backend::GappaScript certificate = backend::emitGappa(m, names, d.law, proven.bound, header);
+  d.gappa = certificate.text;
+  d.gappaSkipped = certificate.skipped;
   d.report = reportJson({.top = d.top,
                          .module = &m,
                          .law = &law,
@@ -317,6 +320,9 @@ CompiledDesign compileLawText(const std::string& name, const std::string& text,
                          .delayBits = proven.stats.delayBits,
                          .asapDelayBits = proven.stats.asapDelayBits,
                          .worstBoxes = &proven.worstBoxes});
+  d.report["certificate"] =
+      d.gappa.empty() ? nlohmann::ordered_json{{"gappa", nullptr}, {"skipped", d.gappaSkipped}}
+                      : nlohmann::ordered_json{{"gappa", d.top + ".g"}};
   warnIfTablesOverflow(d, law, target, o);
   warnIfCordicUnused(d, law, o);
   d.dspMultiplies = d.report["ops"]["dsp_mults"].get<int>();
@@ -347,6 +353,7 @@ void writeDesign(const CompiledDesign& d, const std::string& dir) {
   writeFileAtomic(path(d.top + ".ir"), d.irText);
   writeFileAtomic(path("model.json"), runtime::tapeToJson(d.tape));
   writeFileAtomic(path("law_impl.json"), runtime::lawImplToJson(d.law));
+  if (!d.gappa.empty()) writeFileAtomic(path(d.top + ".g"), d.gappa);
   // report.json last: its presence marks a complete design directory.
   writeFileAtomic(path("report.json"), reportText(d));
 }

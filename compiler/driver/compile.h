@@ -63,6 +63,8 @@ struct CompiledDesign {
   std::string top;
   ir::Module module;
   std::string verilog, cHeader, cSource, irText;
+  std::string gappa;             ///< <top>.g: the bound as a claim for Gappa ("" when not modelled)
+  std::string gappaSkipped;      ///< why there is no <top>.g
   runtime::Tape tape;            ///< model.json: the bit-exact model
   runtime::ExpandedLaw law;      ///< law_impl.json: L and L_impl, exact
   nlohmann::ordered_json report; ///< report.json (DESIGN 1.3)

@@ -344,6 +344,17 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
       return result;
     }
   }
+  if (o.certificate) {
+    if (o.log) *o.log << "verify: proving the bound with gappa\n";
+    result.certificate =
+        checkGappaCertificate(design.dir / (design.top + ".g"), design.dir / ".verify" / "gappa");
+    const GappaCheck& g = *result.certificate;
+    if (!g.mirrorMismatch.empty()) {
+      result.failure = fmt::format("gappa: the datapath's exact mirror in {}.g is not L_impl:\n{}",
+                                   design.top, g.mirrorMismatch);
+      return result;
+    }
+  }
   result.passed = true;
   return result;
 }

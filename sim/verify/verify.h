@@ -10,7 +10,11 @@
 // ones; its witness goes through RTL and C as well, and must be within the bound too. With
 // --netlist, the same vectors and the witness go through the netlist yosys synthesises for the
 // target, flattened through its own cell models (sim/verify/netlist.h), with the same checks.
+// Where the design has a Gappa script (<top>.g) and gappa is installed, Gappa proves the bound
+// independently of the compiler's analysis (sim/verify/certificate.h).
 #pragma once
+
+#include "sim/verify/certificate.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -34,6 +38,8 @@ struct VerifyOptions {
   /// A netlist in the target's cells to check in place of yosys's synthesis of the core (one a
   /// board designer's own flow made, or edited): its path; empty: synthesise.
   std::string netlistFile;
+  /// Also Gappa on the design's <top>.g (sim/verify/certificate.h), where both exist.
+  bool certificate = true;
   std::ostream* log = nullptr; ///< progress and tool output summaries
 };
 
@@ -65,8 +71,9 @@ struct VerifyResult {
     double worst = std::max(maxObservedError, searchedError);
     return worst > 0 ? errorBound / worst : 0;
   }
-  std::string failure;                 ///< the first failing vector, fully described
-  std::optional<NetlistCheck> netlist; ///< with VerifyOptions::netlist
+  std::string failure;                   ///< the first failing vector, fully described
+  std::optional<NetlistCheck> netlist;   ///< with VerifyOptions::netlist
+  std::optional<GappaCheck> certificate; ///< with VerifyOptions::certificate
 };
 
 /// Throws UserError for a directory that is not a compiled design (exit 2); a failed check
