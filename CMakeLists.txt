@@ -129,16 +129,16 @@ target_link_libraries(shiftlaw_sim PUBLIC shiftlaw_support shiftlaw_runtime PkgC
 # builds (its runtime once per installation), the RTL controller and cosim, the SPI controller.
 add_library(shiftlaw_rtl sim/rtl/design_dir.cpp sim/rtl/rtl_template.cpp ${RTL_TEMPLATES_CPP}
   sim/rtl/verilator_harness.cpp sim/rtl/verilator_build.cpp sim/rtl/rtl_model.cpp sim/rtl/cosim.cpp
-  sim/rtl/spi_frame.cpp sim/rtl/spi_wrapper.cpp)
+  sim/rtl/spi_frame.cpp sim/rtl/spi_wrapper.cpp sim/rtl/netlist.cpp)
 target_include_directories(shiftlaw_rtl PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(shiftlaw_rtl PUBLIC shiftlaw_sim shiftlaw_support shiftlaw_runtime fmt::fmt
+target_link_libraries(shiftlaw_rtl PUBLIC shiftlaw_sim shiftlaw_targets shiftlaw_support shiftlaw_runtime fmt::fmt
   nlohmann_json::nlohmann_json)
 target_compile_definitions(shiftlaw_rtl PRIVATE SHIFTLAW_VERILATOR_ROOT="${VERILATOR_ROOT}")
 
 # sim/verify: `shiftlaw verify`: the exact reference (GMP, MPFR), the worst-input search, the
 # verilated harness against the C model and the interpreter.
 add_library(shiftlaw_verify sim/verify/verify.cpp sim/verify/worst_input.cpp
-  sim/verify/exact_reference.cpp sim/verify/netlist.cpp sim/verify/certificate.cpp)
+  sim/verify/exact_reference.cpp sim/verify/certificate.cpp)
 target_include_directories(shiftlaw_verify PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_verify PUBLIC shiftlaw_rtl shiftlaw_sim shiftlaw_targets shiftlaw_support
   shiftlaw_runtime PkgConfig::GMPXX PkgConfig::MPFR fmt::fmt nlohmann_json::nlohmann_json)

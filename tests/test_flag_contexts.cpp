@@ -200,6 +200,8 @@ std::map<std::string, Entry> table() {
       {"cosim --clock-mhz", always("both interfaces have a latency at a clock")},
       {"cosim --interface", always("every design has both interfaces")},
       {"cosim --threads", always("every co-simulation runs episodes on threads")},
+      {"cosim --netlist", always("every target's flow synthesises every design (a cell without "
+                                 "a model is E-limit)")},
       // synth
       {"synth --target", always("every design can be synthesised for every target")},
       {"synth --board",

@@ -110,3 +110,23 @@ TEST(Netlist, TheGenericFlowNeedsNoModels) {
   EXPECT_NE(r.out.find("verify: netlist PASSED (generic: yosys's gates only)"), std::string::npos)
       << r.out;
 }
+
+TEST(Netlist, TheSpiControllersNetlistFliesThePendulum) {
+  // The board's logic (the peripheral around the core) as yosys builds it, in the loop for 20
+  // episodes; cosim checks every step against the fixed-point model and fails on a difference.
+  fs::path dir = compiled("pendulum_student.law", "spi", "--target ice40up5k");
+  RunResult r = run(binary() + " cosim " + dir.string() +
+                    " --env pendulum --interface spi --netlist --seeds 0..19");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("over 20 episodes: the ice40up5k netlist == interpreter on every step"),
+            std::string::npos)
+      << r.out;
+}
+
+TEST(Netlist, CosimRefusesANetlistItCannotSimulate) {
+  fs::path dir = compiled("pendulum.law", "cosim-ecp5", "--target ecp5");
+  RunResult r = run(binary() + " cosim " + dir.string() + " --env pendulum --netlist --seeds 0..1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("yosys has no simulation model of MULT18X18D [E-limit]"), std::string::npos)
+      << r.out;
+}

@@ -184,7 +184,7 @@ TEST(Synth, TheStudentOnBothBoards) {
     EXPECT_EQ(j["utilization"]["ICESTORM_HFOSC"]["used"], 1);
     EXPECT_EQ(j["utilization"]["SB_IO"]["used"], 5); // sclk, cs_n, mosi, miso, rdy
     // Every predicted MAC is there behind the wrapper too (issue 32: yosys built 6 of 7 while
-    // the low partial product's register was taken twice, sim/verify/netlist.h found why).
+    // the low partial product's register was taken twice, sim/rtl/netlist.h found why).
     EXPECT_EQ(j["dsps"], j["predicted_dsps"]);
     EXPECT_GT(j["critical_path"]["delay_ns"].get<double>(), 0.0);
     // The bitstream a board designer flashes, its digest as sha256sum gives it, and read back:

@@ -23,6 +23,7 @@ Command registerCosim(CLI::App& app) {
     PlantFlags plant;
     double clockMhz = 12; ///< when not given: the design's target's (TargetCaps::clockMhz)
     std::string interface = "parallel";
+    bool netlist = false;
     size_t batch = 64;
     unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   };
@@ -44,6 +45,10 @@ Command registerCosim(CLI::App& app) {
             "parallel: the core's ports, a vector per cycle; spi: every step one SPI "
             "transaction through the controller synth --board places",
             {"parallel", "spi"});
+  app.add_flag("--netlist", f->netlist,
+               "run the netlist yosys synthesises for the design's target (with --interface "
+               "spi: the SPI controller's), through yosys's own cell models, in place of the "
+               "Verilog");
   addNumber(app, "--threads", f->threads, "worker threads", 1u, 256u);
   addPlantFlags(app, f->plant);
   return [f, clock]() -> int {
@@ -61,8 +66,10 @@ Command registerCosim(CLI::App& app) {
           spi ? 48
               : targetCaps(sim::readDesignDir(design.dir).report.value("target", "generic"))
                     .clockMhz;
+    std::string target = sim::readDesignDir(design.dir).report.value("target", "generic");
     auto lib = sim::RtlLibrary::load(design.dir, !f->vcd.empty(),
-                                     spi ? sim::RtlInterface::Spi : sim::RtlInterface::Parallel);
+                                     spi ? sim::RtlInterface::Spi : sim::RtlInterface::Parallel,
+                                     f->netlist ? target : "");
     int latency = lib->api().latency();
     std::optional<sim::SpiStep> step;
     if (spi) step = sim::measureSpiStep(*lib, design.tape, f->clockMhz);
@@ -106,11 +113,12 @@ Command registerCosim(CLI::App& app) {
                                           100 * us * 1e-6 / run.controlDt, run.controlDt * 1e3)
                             : "");
     }
-    std::cout << fmt::format("cosim {} over {}: RTL == interpreter on every step; RTL mean {:.3f} "
-                             "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); {}\n",
-                             sim::envName(env),
-                             plural(static_cast<long long>(co.seeds.size()), "episode"), sr.mean,
-                             sr.std, sf.mean, sf.std, latencyText);
+    std::string what = f->netlist ? fmt::format("the {} netlist", target) : "RTL";
+    std::cout << fmt::format(
+        "cosim {} over {}: {} == interpreter on every step; {} mean {:.3f} "
+        "(std {:.3f}) == fixed mean; float law mean {:.3f} (std {:.3f}); {}\n",
+        sim::envName(env), plural(static_cast<long long>(co.seeds.size()), "episode"), what,
+        f->netlist ? "its" : "RTL", sr.mean, sr.std, sf.mean, sf.std, latencyText);
     if (!f->json.empty())
       writeFileAtomic(f->json,
                       sim::cosimJson(env, run, latency, f->clockMhz, step ? &*step : nullptr));

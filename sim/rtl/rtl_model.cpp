@@ -2,7 +2,9 @@
 
 #include "sim/rtl/design_dir.h"
 
+#include "compiler/targets/targets.h"
 #include "sim/controllers.h"
+#include "sim/rtl/netlist.h"
 #include "sim/rtl/spi_frame.h"
 #include "sim/rtl/spi_wrapper.h"
 #include "sim/rtl/verilator_build.h"
@@ -30,7 +32,8 @@ std::mutex buildMutex;
 } // namespace
 
 std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool trace,
-                                             RtlInterface interface) {
+                                             RtlInterface interface,
+                                             const std::string& netlistTarget) {
   std::lock_guard<std::mutex> lock(buildMutex);
   fs::path dir(dirName);
   DesignFiles design = readDesignDir(dirName);
@@ -43,10 +46,28 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
     sources.push_back({"shiftlaw_spi.v", spiPeripheral()});
     sources.push_back({top + "_spi.v", spiWrapper(top, top, design)});
   }
+  std::string model = spi ? top + "_spi" : top;
+  if (!netlistTarget.empty()) {
+    // The whole model (with SPI, the controller around the core) as yosys builds it.
+    std::string all;
+    for (const auto& [name, text] : sources)
+      all += text + "\n";
+    const TargetCaps& target = targetCaps(netlistTarget);
+    SimulationNetlist net = synthesiseForSimulation(all, model, target, dir / ".cosim");
+    if (!net.simulatable()) {
+      std::vector<std::string> cells;
+      for (const auto& [type, n] : net.unmodelled)
+        cells.push_back(type);
+      userError(nullptr, {}, "E-limit",
+                fmt::format("the {} netlist of '{}' ({}) cannot be simulated: yosys has no "
+                            "simulation model of {}",
+                            target.name, dirName, net.describeCells(), fmt::join(cells, ", ")));
+    }
+    sources = {{model + "_netlist.v", net.verilog}};
+  }
   std::string verilog;
   for (const auto& [name, text] : sources)
     verilog += name + '\x01' + text + '\x01';
-  std::string model = spi ? top + "_spi" : top;
   std::vector<HarnessFile> harness =
       harnessFiles(design, spi ? HarnessFrontEnd::CosimSpi : HarnessFrontEnd::Cosim);
   // The trace flag changes how the library is built, not its sources.

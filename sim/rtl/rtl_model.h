@@ -37,9 +37,13 @@ enum class RtlInterface { Parallel, Spi };
 class RtlLibrary {
 public:
   /// Builds (or reuses) the library for design directory `dir`; `trace` adds VCD support.
-  /// Throws UserError when verilator or the compiler fails.
+  /// `netlistTarget` (not empty): the model is not the Verilog but its netlist as yosys
+  /// synthesises it for that target, through yosys's cell models (sim/rtl/netlist.h); a netlist
+  /// with a cell yosys has no model of is a UserError (E-limit). Throws UserError when
+  /// verilator, yosys or the compiler fails.
   static std::shared_ptr<RtlLibrary> load(const std::string& dir, bool trace = false,
-                                          RtlInterface interface = RtlInterface::Parallel);
+                                          RtlInterface interface = RtlInterface::Parallel,
+                                          const std::string& netlistTarget = "");
 
   struct Api {
     void* (*create)();

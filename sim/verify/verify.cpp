@@ -7,7 +7,7 @@
 #include "sim/rtl/verilator_build.h"
 #include "sim/rtl/verilator_harness.h"
 #include "sim/verify/exact_reference.h"
-#include "sim/verify/netlist.h"
+#include "sim/rtl/netlist.h"
 #include "sim/verify/worst_input.h"
 #include "support/diagnostics.h"
 #include "support/shared_object.h"

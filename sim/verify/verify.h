@@ -9,7 +9,7 @@
 // search (sim/verify/worst_input.h) hunts the input with the largest error from the worst random
 // ones; its witness goes through RTL and C as well, and must be within the bound too. With
 // --netlist, the same vectors and the witness go through the netlist yosys synthesises for the
-// target, flattened through its own cell models (sim/verify/netlist.h), with the same checks.
+// target, flattened through its own cell models (sim/rtl/netlist.h), with the same checks.
 // Where the design has a Gappa script (<top>.g) and gappa is installed, Gappa proves the bound
 // independently of the compiler's analysis (sim/verify/certificate.h).
 #pragma once
@@ -31,7 +31,7 @@ struct VerifyOptions {
   /// Error evaluations for the targeted search of the worst input (sim/verify/worst_input.h), which
   /// starts from the worst random vectors; 0: random vectors only.
   uint64_t search = 2000000;
-  /// Also the synthesised netlist (sim/verify/netlist.h) on the same vectors, for
+  /// Also the synthesised netlist (sim/rtl/netlist.h) on the same vectors, for
   /// `netlistTarget` (empty: the target the design was compiled for).
   bool netlist = false;
   std::string netlistTarget;

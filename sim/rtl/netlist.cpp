@@ -1,4 +1,4 @@
-#include "sim/verify/netlist.h"
+#include "sim/rtl/netlist.h"
 
 #include "support/diagnostics.h"
 #include "support/shared_object.h"
