@@ -470,13 +470,12 @@ SynthResult synthesize(const std::string& dirName, const SynthOptions& o) {
     if (!bitstream.empty()) {
       r.bitstream = bitstreamName;
       r.bitstreamSha256 = sha256(dir / bitstreamName, work);
-    }
-    if (!bitstream.empty())
       out["bitstream"] = {{"file", bitstreamName},
                           {"bytes", bitstream.size()},
                           {"sha256", r.bitstreamSha256},
                           {"seed", ours.medianSeed},
                           {"flash", fmt::format("iceprog {}", bitstreamName)}};
+    }
   }
   nlohmann::ordered_json mine = describe(ours);
   for (auto& [k, v] : mine.items())

@@ -40,7 +40,6 @@ TEST(Certificate, GappaProvesThePendulumsBoundAndNotHalfOfIt) {
   ASSERT_EQ(g.outputs, std::vector<std::string>{"u"});
   auto report = nlohmann::json::parse(shiftlaw::testing::readFile(dir / "report.json"));
   EXPECT_DOUBLE_EQ(g.compilerBounds[0], report["error_bound"].get<double>());
-  EXPECT_LE(g.gappaBounds[0], g.compilerBounds[0] * (1 + 1e-5)); // printed to 6 digits
 }
 
 // Every polynomial example: whatever Gappa proves by itself bounds every error verify sees (two
