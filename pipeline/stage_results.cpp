@@ -164,8 +164,13 @@ VerifyRecord VerifyRecord::read(const Json& j) {
   }
   if (j.contains("gappa") && j["gappa"].is_object()) {
     const Json& g = j["gappa"];
-    v.certificate = Certificate{at<bool>(g, "proved"), at<bool>(g, "halved_rejected"),
-                                at<double>(g, "gappa_bound"), at<double>(g, "ratio")};
+    Certificate c;
+    c.proved = at<bool>(g, "proved");
+    if (g.contains("halved_rejected") && g["halved_rejected"].is_boolean())
+      c.halvedRejected = g["halved_rejected"].get<bool>();
+    c.gappaBound = at<double>(g, "gappa_bound");
+    c.ratio = at<double>(g, "ratio");
+    v.certificate = c;
   }
   return v;
 }
@@ -213,7 +218,9 @@ Json VerifyRecord::json() const {
                     {"seconds", netlist->seconds}};
   if (certificate)
     j["gappa"] = {{"proved", certificate->proved},
-                  {"halved_rejected", certificate->halvedRejected},
+                  {"halved_rejected", certificate->halvedRejected
+                                          ? Json(*certificate->halvedRejected)
+                                          : Json(nullptr)},
                   {"gappa_bound", certificate->gappaBound},
                   {"ratio", certificate->ratio}};
   return j;

@@ -111,7 +111,9 @@ struct VerifyRecord {
   std::optional<Netlist> netlist;
   /// Gappa on the design's <top>.g (sim/verify/certificate.h), when it ran.
   struct Certificate {
-    bool proved = false, halvedRejected = false;
+    bool proved = false;
+    std::optional<bool> halvedRejected; ///< when the halved claim was run
+
     double gappaBound = 0, ratio = 0; ///< Gappa's own bound (worst output) over error_bound
   };
   std::optional<Certificate> certificate;

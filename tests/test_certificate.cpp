@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <regex>
 
@@ -32,10 +33,11 @@ fs::path compiled(const std::string& law, const std::string& name, const std::st
 TEST(Certificate, GappaProvesThePendulumsBoundAndNotHalfOfIt) {
   fs::path dir = compiled("pendulum.law", "pendulum", "ice40up5k");
   ASSERT_TRUE(fs::exists(dir / "pendulum.g"));
-  sim::GappaCheck g = sim::checkGappaCertificate(dir / "pendulum.g", dir.parent_path() / "g");
+  sim::GappaCheck g =
+      sim::checkGappaCertificate(dir / "pendulum.g", dir.parent_path() / "g", {.halved = true});
   ASSERT_TRUE(g.ran()) << g.skipped;
   EXPECT_TRUE(g.proved);
-  EXPECT_TRUE(g.halvedRejected);
+  EXPECT_EQ(g.halvedRejected, true);
   EXPECT_TRUE(g.mirrorMismatch.empty()) << g.mirrorMismatch;
   ASSERT_EQ(g.outputs, std::vector<std::string>{"u"});
   auto report = nlohmann::json::parse(shiftlaw::testing::readFile(dir / "report.json"));
@@ -51,16 +53,39 @@ TEST(Certificate, GappasOwnBoundCoversEveryObservedError) {
     sim::VerifyOptions o;
     o.vectors = 20000;
     o.search = 200000;
+    o.certificateHalved = true;
     sim::VerifyResult r = sim::verifyDesign(dir.string(), o);
     ASSERT_TRUE(r.passed) << r.failure;
     ASSERT_TRUE(r.certificate && r.certificate->ran());
     const sim::GappaCheck& g = *r.certificate;
-    EXPECT_TRUE(g.halvedRejected);
+    EXPECT_EQ(g.halvedRejected, true);
     EXPECT_TRUE(g.mirrorMismatch.empty());
     ASSERT_EQ(g.gappaBounds.size(), 1u);
     EXPECT_GE(g.gappaBounds[0], std::max(r.maxObservedError, r.searchedError));
     EXPECT_LT(g.worstRatio(), 4.0); // the same order as the compiler's; docs say how close
   }
+}
+
+// The claim is decided by comparing Gappa's enclosure with the stated bound exactly: the
+// pendulum's enclosure is its bound to the last bit, so one unit less in the mantissa is not
+// proved, and verify, not being asked for the halved claim, runs gappa once.
+TEST(Certificate, TheClaimIsComparedToTheLastBit) {
+  fs::path dir = compiled("pendulum.law", "last-bit", "ice40up5k");
+  std::string script = shiftlaw::testing::readFile(dir / "pendulum.g");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(script, m, std::regex(R"(L_u\| <= ([0-9]+)b(-?[0-9]+))")));
+  sim::GappaCheck stated = sim::checkGappaCertificate(dir / "pendulum.g", dir.parent_path() / "g");
+  ASSERT_TRUE(stated.proved);
+  EXPECT_FALSE(stated.halvedRejected.has_value());
+  long long mantissa = std::stoll(m[1].str());
+  EXPECT_DOUBLE_EQ(stated.gappaBounds[0], std::ldexp(double(mantissa), std::stoi(m[2].str())));
+  std::string less = script;
+  less.replace(static_cast<size_t>(m.position(1)), m.length(1), std::to_string(mantissa - 1));
+  std::ofstream(dir / "pendulum.g") << less;
+  sim::GappaCheck tighter = sim::checkGappaCertificate(dir / "pendulum.g", dir.parent_path() / "g");
+  EXPECT_FALSE(tighter.proved);
+  EXPECT_EQ(tighter.gappaBounds, stated.gappaBounds);
+  EXPECT_GT(tighter.worstRatio(), 1.0);
 }
 
 TEST(Certificate, AMirrorThatIsNotTheLawIsRefused) {

@@ -70,13 +70,17 @@ Command registerVerify(CLI::App& app) {
                                r.searchEvaluations, r.searchedError, r.witness, r.boundOverWorst());
     if (r.certificate && r.certificate->ran()) {
       const sim::GappaCheck& g = *r.certificate;
-      std::string halved = g.halvedRejected ? "every bound halved, it is not proved"
-                                            : "yet it also proves every bound halved (suspect)";
+      std::string halved = !g.halvedRejected ? ""
+                           : *g.halvedRejected
+                               ? "; every bound halved, it is not proved"
+                               : "; yet it also proves every bound halved (suspect)";
       if (g.proved)
         std::cout << fmt::format(
             "verify: gappa PROVED |output - L_impl| <= error_bound for {} "
-            "(the design's .g, independent of the compiler's analysis); {} ({:.1f} s)\n",
-            plural(static_cast<long long>(g.outputs.size()), "output"), halved, g.seconds);
+            "(the design's .g, independent of the compiler's analysis; its own bound {:.2f}x)"
+            "{} ({:.1f} s)\n",
+            plural(static_cast<long long>(g.outputs.size()), "output"), g.worstRatio(), halved,
+            g.seconds);
       else
         std::cout << fmt::format(
             "verify: gappa proves |output - L_impl| <= {:.6g}, {:.2f}x error_bound: its interval "

@@ -4,10 +4,10 @@
 
 #include "compiler/targets/targets.h"
 #include "runtime/tape.h"
+#include "sim/rtl/netlist.h"
 #include "sim/rtl/verilator_build.h"
 #include "sim/rtl/verilator_harness.h"
 #include "sim/verify/exact_reference.h"
-#include "sim/rtl/netlist.h"
 #include "sim/verify/worst_input.h"
 #include "support/diagnostics.h"
 #include "support/shared_object.h"
@@ -347,7 +347,8 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
   if (o.certificate) {
     if (o.log) *o.log << "verify: proving the bound with gappa\n";
     result.certificate =
-        checkGappaCertificate(design.dir / (design.top + ".g"), design.dir / ".verify" / "gappa");
+        checkGappaCertificate(design.dir / (design.top + ".g"), design.dir / ".verify" / "gappa",
+                              {.halved = o.certificateHalved});
     const GappaCheck& g = *result.certificate;
     if (!g.mirrorMismatch.empty()) {
       result.failure = fmt::format("gappa: the datapath's exact mirror in {}.g is not L_impl:\n{}",

@@ -40,6 +40,8 @@ struct VerifyOptions {
   std::string netlistFile;
   /// Also Gappa on the design's <top>.g (sim/verify/certificate.h), where both exist.
   bool certificate = true;
+  /// And the same claim with every bound halved, which must not be proved (a second gappa run).
+  bool certificateHalved = false;
   std::ostream* log = nullptr; ///< progress and tool output summaries
 };
 
