@@ -81,13 +81,17 @@ std::shared_ptr<RtlLibrary> RtlLibrary::load(const std::string& dirName, bool tr
           files.push_back(site.dir / name);
         }
         std::string log = (site.dir / "build.log").string();
-        std::optional<VerilatedModel> vm = verilateModel(files, model, site.dir, log, trace);
-        if (!vm)
-          userError(nullptr, {}, "E-build",
-                    fmt::format("verilator failed on '{}' (see {})", dirName, log));
-        if (runCommand(harnessLinkCommand(*vm, trace, site.dir / harness.back().name,
-                                          {site.dir.string()}, {"-shared", "-fPIC"}, site.output),
-                       log) != 0)
+        HarnessBuild b;
+        b.sources = files;
+        b.top = model;
+        b.buildDir = site.dir;
+        b.log = log;
+        b.trace = trace;
+        b.harnessSource = site.dir / harness.back().name;
+        b.includeDirs = {site.dir.string()};
+        b.extra = {"-shared", "-fPIC"};
+        b.output = site.output;
+        if (!buildHarnessBinary(b))
           userError(nullptr, {}, "E-build",
                     fmt::format("building the RTL model of '{}' failed (see {})", dirName, log));
       });

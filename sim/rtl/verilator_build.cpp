@@ -7,9 +7,12 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <future>
 #include <sstream>
+#include <thread>
 
 namespace shiftlaw::sim {
 
@@ -105,12 +108,19 @@ fs::path verilatorRuntime(bool trace) {
       });
 }
 
-std::optional<VerilatedModel> verilateModel(const std::vector<fs::path>& sources,
-                                            const std::string& top, const fs::path& buildDir,
-                                            const std::string& log, bool trace,
-                                            const std::vector<std::string>& lintFlags) {
+namespace {
+
+/// Verilator's C++ for `sources`, in buildDir/obj (nothing compiled yet).
+std::optional<VerilatedModel> verilateOnly(const std::vector<fs::path>& sources,
+                                           const std::string& top, const fs::path& buildDir,
+                                           const std::string& log, bool trace,
+                                           const std::vector<std::string>& lintFlags) {
   VerilatedModel m{buildDir / "obj" / ("V" + top + "__ALL.a"), buildDir / "obj"};
-  std::vector<std::string> vl = {"verilator", "--cc", "-O3", "-Wno-fatal"};
+  // A large model (a netlist flattened through its cell models: 1.4 MB of Verilog for the thesis
+  // law) is split into files the make below compiles side by side: 11.7 s became 6.5 s on 2
+  // cores. A design's own RTL stays one file.
+  std::vector<std::string> vl = {"verilator",  "--cc",           "-O3",
+                                 "-Wno-fatal", "--output-split", "5000"};
   vl.insert(vl.end(), lintFlags.begin(), lintFlags.end());
   for (const auto& a : {"--top-module", top.c_str()})
     vl.push_back(a);
@@ -122,13 +132,66 @@ std::optional<VerilatedModel> verilateModel(const std::vector<fs::path>& sources
   for (const auto& s : sources)
     vl.push_back(s.string());
   if (runCommand(vl, log) != 0) return std::nullopt;
-  // Only the model's own archive: the runtime comes from verilatorRuntime().
-  if (runCommand({"make", "-s", "-C", m.objDir.string(), "-f", "V" + top + ".mk",
-                  m.archive.filename().string(), "OPT_FAST=-O2", "OPT_SLOW=-O1"},
-                 log) != 0 ||
-      !fs::exists(m.archive))
-    return std::nullopt;
   return m;
+}
+
+/// The model's own archive (the runtime comes from verilatorRuntime()). The code that runs once
+/// (constructors, initial values) is compiled without optimisation.
+bool compileModel(const VerilatedModel& m, const std::string& top, const std::string& log) {
+  unsigned jobs = std::clamp(std::thread::hardware_concurrency(), 1u, 8u);
+  return runCommand({"make", "-s", "-j" + std::to_string(jobs), "-C", m.objDir.string(), "-f",
+                     "V" + top + ".mk", m.archive.filename().string(), "OPT_FAST=-O2",
+                     "OPT_SLOW=-O0"},
+                    log) == 0 &&
+         fs::exists(m.archive);
+}
+
+/// c++ with Verilator's defines and include paths, -c `source` -o `object`.
+std::vector<std::string> harnessCompileCommand(const VerilatedModel& model, bool trace,
+                                               const fs::path& source,
+                                               const std::vector<std::string>& includeDirs,
+                                               const fs::path& object) {
+  std::string include = verilatorInclude();
+  std::vector<std::string> cc = {kCxx, "-std=gnu++17", "-O2", "-fPIC"};
+  for (const auto& d : verilatorDefines(trace))
+    cc.push_back(d);
+  for (const auto& d : includeDirs)
+    cc.push_back("-I" + d);
+  for (const auto& d : {model.objDir.string(), include, include + "/vltstd"})
+    cc.push_back("-I" + d);
+  for (const auto& a : {std::string("-c"), source.string(), std::string("-o"), object.string()})
+    cc.push_back(a);
+  return cc;
+}
+
+} // namespace
+
+std::optional<VerilatedModel> verilateModel(const std::vector<fs::path>& sources,
+                                            const std::string& top, const fs::path& buildDir,
+                                            const std::string& log, bool trace,
+                                            const std::vector<std::string>& lintFlags) {
+  std::optional<VerilatedModel> m = verilateOnly(sources, top, buildDir, log, trace, lintFlags);
+  if (!m || !compileModel(*m, top, log)) return std::nullopt;
+  return m;
+}
+
+bool buildHarnessBinary(const HarnessBuild& b) {
+  std::optional<VerilatedModel> model =
+      verilateOnly(b.sources, b.top, b.buildDir, b.log, b.trace, b.lintFlags);
+  if (!model) return false;
+  auto modelBuilt =
+      std::async(std::launch::async, [&] { return compileModel(*model, b.top, b.log); });
+  fs::path object = b.buildDir / "harness_main.o";
+  bool harnessBuilt =
+      runCommand(harnessCompileCommand(*model, b.trace, b.harnessSource, b.includeDirs, object),
+                 b.log) == 0;
+  if (!modelBuilt.get() || !harnessBuilt) return false;
+  std::vector<std::string> extra = b.extra;
+  extra.insert(extra.begin(), object.string());
+  // The harness's object as the "source": the link compiles nothing.
+  std::vector<std::string> link = harnessLinkCommand(*model, b.trace, extra.front(), {},
+                                                     {extra.begin() + 1, extra.end()}, b.output);
+  return runCommand(link, b.log) == 0;
 }
 
 std::vector<std::string> harnessLinkCommand(const VerilatedModel& model, bool trace,

@@ -43,4 +43,24 @@ std::vector<std::string> harnessLinkCommand(const VerilatedModel& model, bool tr
                                             const std::vector<std::string>& extra,
                                             const std::filesystem::path& output);
 
+/// A harness executable or shared object: Verilog, the harness's own source (which includes
+/// V<top>.h) and what else links into it.
+struct HarnessBuild {
+  std::vector<std::filesystem::path> sources; ///< the Verilog
+  std::string top;
+  std::filesystem::path buildDir;
+  std::string log;
+  bool trace = false;
+  std::vector<std::string> lintFlags;
+  std::filesystem::path harnessSource;
+  std::vector<std::string> includeDirs;
+  std::vector<std::string> extra; ///< objects and flags for the link (model.o, -shared, -fPIC)
+  std::filesystem::path output;
+};
+
+/// Verilates, then compiles the model's classes and the harness's source side by side (the two
+/// long compiles of a new design: 1.5 s and 0.9 s for the thesis law), then links. Returns false
+/// on failure (the log says why).
+bool buildHarnessBinary(const HarnessBuild& build);
+
 } // namespace shiftlaw::sim

@@ -19,6 +19,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <optional>
 #include <ostream>
 #include <random>
@@ -144,12 +145,17 @@ std::variant<fs::path, std::string> buildHarness(const DesignFiles& design,
                          log) != 0)
             throw BuildFailed{
                 fmt::format("the C model does not compile as strict C99 (see {})", log)};
-          std::optional<VerilatedModel> model =
-              verilateModel({build / (top + ".v")}, top, build, log, false, lint);
-          if (!model || runCommand(harnessLinkCommand(*model, false, build / harness.back().name,
-                                                      {build.string()},
-                                                      {(build / "model.o").string()}, site.output),
-                                   log) != 0)
+          HarnessBuild b;
+          b.sources = {build / (top + ".v")};
+          b.top = top;
+          b.buildDir = build;
+          b.log = log;
+          b.lintFlags = lint;
+          b.harnessSource = build / harness.back().name;
+          b.includeDirs = {build.string()};
+          b.extra = {(build / "model.o").string()};
+          b.output = site.output;
+          if (!buildHarnessBinary(b))
             throw BuildFailed{fmt::format("verilator failed to build the {} harness (see {})",
                                           netlist ? "netlist's" : "RTL's", log)};
         });
@@ -271,6 +277,52 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
   };
 
   std::string rtl = readFile(design.dir / (design.top + ".v"));
+
+  // The netlist's synthesis and model, and gappa, need only the design: they start now and run
+  // beside the RTL's check (yosys and the RTL harness's compile overlap on two cores).
+  struct PreparedNetlist {
+    NetlistCheck check;
+    SimulationNetlist net;
+    std::variant<fs::path, std::string> exe;
+    double seconds = 0;
+  };
+  std::future<PreparedNetlist> netlistJob;
+  if (o.netlist) {
+    const TargetCaps& target =
+        targetCaps(o.netlistTarget.empty() ? report.value("target", "generic") : o.netlistTarget);
+    if (o.log && o.netlistFile.empty())
+      *o.log << fmt::format("verify: synthesising the netlist ({})\n", target.yosysSynth);
+    netlistJob = std::async(std::launch::async, [&design, &rtl, &o, &target] {
+      PreparedNetlist p;
+      auto start = std::chrono::steady_clock::now();
+      if (o.netlistFile.empty()) {
+        p.net = synthesiseForSimulation(rtl, design.top, target, design.dir / ".verify");
+        p.check.source = target.yosysSynth;
+      } else {
+        fs::path work = design.dir / ".verify" / fmt::format("netlist-file-{}", ::getpid());
+        p.net = modelNetlist(readFile(o.netlistFile), design.top, target, work);
+        fs::remove_all(work);
+        p.check.source = o.netlistFile;
+      }
+      p.check.target = target.name;
+      p.check.cells = p.net.describeCells();
+      for (const auto& [type, n] : p.net.unmodelled)
+        p.check.unmodelled.push_back(type);
+      if (p.net.simulatable()) p.exe = buildHarness(design, p.net.verilog, true, nullptr);
+      p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return p;
+    });
+  }
+  std::future<GappaCheck> gappaJob;
+  if (o.certificate) {
+    if (o.log) *o.log << "verify: proving the bound with gappa\n";
+    gappaJob = std::async(std::launch::async, [&design, &o] {
+      return checkGappaCertificate(design.dir / (design.top + ".g"),
+                                   design.dir / ".verify" / "gappa",
+                                   {.halved = o.certificateHalved});
+    });
+  }
+
   std::vector<int64_t> vectors =
       makeVectors(tape, o.vectors, o.seed, worstBoxes(report, tape), result.corners);
   std::optional<std::vector<double>> errors = simulateAndCheck(rtl, false, vectors, result.failure);
@@ -310,45 +362,34 @@ VerifyResult verifyDesign(const std::string& dirName, const VerifyOptions& o) {
 
   if (o.netlist) {
     // The same vectors (and the search's witness) through the synthesised netlist.
-    NetlistCheck& nc = result.netlist.emplace();
+    PreparedNetlist p = netlistJob.get();
+    NetlistCheck& nc = result.netlist.emplace(std::move(p.check));
     auto start = std::chrono::steady_clock::now();
-    std::string targetName =
-        o.netlistTarget.empty() ? report.value("target", "generic") : o.netlistTarget;
-    const TargetCaps& target = targetCaps(targetName);
-    SimulationNetlist net;
-    if (o.netlistFile.empty()) {
-      if (o.log)
-        *o.log << fmt::format("verify: synthesising the netlist ({})\n", target.yosysSynth);
-      net = synthesiseForSimulation(rtl, design.top, target, design.dir / ".verify");
-      nc.source = target.yosysSynth;
-    } else {
-      fs::path work = design.dir / ".verify" / fmt::format("netlist-file-{}", ::getpid());
-      net = modelNetlist(readFile(o.netlistFile), design.top, target, work);
-      fs::remove_all(work);
-      nc.source = o.netlistFile;
-    }
-    nc.target = target.name;
-    nc.cells = net.describeCells();
-    for (const auto& [type, n] : net.unmodelled)
-      nc.unmodelled.push_back(type);
-    if (net.simulatable()) {
-      std::optional<std::vector<double>> nerr =
-          simulateAndCheck(net.verilog, true, vectors, nc.failure);
+    if (p.net.simulatable()) {
       nc.simulated = true;
-      nc.passed = nerr.has_value();
-      if (nerr) nc.vectors = nerr->size();
+      if (auto* f = std::get_if<std::string>(&p.exe)) {
+        nc.failure = *f;
+      } else {
+        std::variant<std::string, std::string> raw =
+            runHarness(std::get<fs::path>(p.exe), vectors, ni, no, "netlist");
+        std::optional<std::vector<double>> nerr;
+        if (raw.index() == 1)
+          nc.failure = std::get<1>(raw);
+        else
+          nerr = check(vectors, std::get<0>(raw), "netlist", nc.failure);
+        nc.passed = nerr.has_value();
+        if (nerr) nc.vectors = nerr->size();
+      }
     }
-    nc.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    nc.seconds =
+        p.seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (nc.simulated && !nc.passed) {
       result.failure = "the netlist: " + nc.failure;
       return result;
     }
   }
   if (o.certificate) {
-    if (o.log) *o.log << "verify: proving the bound with gappa\n";
-    result.certificate =
-        checkGappaCertificate(design.dir / (design.top + ".g"), design.dir / ".verify" / "gappa",
-                              {.halved = o.certificateHalved});
+    result.certificate = gappaJob.get();
     const GappaCheck& g = *result.certificate;
     if (!g.mirrorMismatch.empty()) {
       result.failure = fmt::format("gappa: the datapath's exact mirror in {}.g is not L_impl:\n{}",
