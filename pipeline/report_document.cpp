@@ -258,6 +258,13 @@ void hardwareSection(Document& doc, const ReportInputs& in, const RunSummary& s,
   t.rows.push_back({"error_bound (proven)", scientific(s.errorBound), "-"});
   t.rows.push_back({"worst error found by verify", scientific(s.maxObservedError), "-"});
   t.rows.push_back({"coeff_error (proven)", scientific(in.design.coeffError), "-"});
+  // Gappa's bound: a proof of the bound that shares no code with the compiler's analysis.
+  if (const auto& g = in.verify.certificate)
+    t.rows.push_back(
+        {"error bound Gappa proves (independent)",
+         g->proved ? fmt::format("{} (error_bound proved)", scientific(g->gappaBound))
+                   : fmt::format("{} ({:.2f}x error_bound)", scientific(g->gappaBound), g->ratio),
+         "-"});
   std::string netlist;
   if (const auto& n = in.verify.netlist; n && n->simulated)
     netlist = fmt::format(" The netlist yosys synthesises for the {} ({}), simulated with "
