@@ -146,11 +146,9 @@ bool compileModel(const VerilatedModel& m, const std::string& top, const std::st
          fs::exists(m.archive);
 }
 
-/// c++ with Verilator's defines and include paths, -c `source` -o `object`.
-std::vector<std::string> harnessCompileCommand(const VerilatedModel& model, bool trace,
-                                               const fs::path& source,
-                                               const std::vector<std::string>& includeDirs,
-                                               const fs::path& object) {
+/// c++ with Verilator's defines and include paths: what the harness's compile and its link share.
+std::vector<std::string> harnessCompiler(const VerilatedModel& model, bool trace,
+                                         const std::vector<std::string>& includeDirs) {
   std::string include = verilatorInclude();
   std::vector<std::string> cc = {kCxx, "-std=gnu++17", "-O2", "-fPIC"};
   for (const auto& d : verilatorDefines(trace))
@@ -159,21 +157,10 @@ std::vector<std::string> harnessCompileCommand(const VerilatedModel& model, bool
     cc.push_back("-I" + d);
   for (const auto& d : {model.objDir.string(), include, include + "/vltstd"})
     cc.push_back("-I" + d);
-  for (const auto& a : {std::string("-c"), source.string(), std::string("-o"), object.string()})
-    cc.push_back(a);
   return cc;
 }
 
 } // namespace
-
-std::optional<VerilatedModel> verilateModel(const std::vector<fs::path>& sources,
-                                            const std::string& top, const fs::path& buildDir,
-                                            const std::string& log, bool trace,
-                                            const std::vector<std::string>& lintFlags) {
-  std::optional<VerilatedModel> m = verilateOnly(sources, top, buildDir, log, trace, lintFlags);
-  if (!m || !compileModel(*m, top, log)) return std::nullopt;
-  return m;
-}
 
 bool buildHarnessBinary(const HarnessBuild& b) {
   std::optional<VerilatedModel> model =
@@ -182,39 +169,21 @@ bool buildHarnessBinary(const HarnessBuild& b) {
   auto modelBuilt =
       std::async(std::launch::async, [&] { return compileModel(*model, b.top, b.log); });
   fs::path object = b.buildDir / "harness_main.o";
-  bool harnessBuilt =
-      runCommand(harnessCompileCommand(*model, b.trace, b.harnessSource, b.includeDirs, object),
-                 b.log) == 0;
+  std::vector<std::string> compile = harnessCompiler(*model, b.trace, b.includeDirs);
+  for (const auto& arg :
+       {std::string("-c"), b.harnessSource.string(), std::string("-o"), object.string()})
+    compile.push_back(arg);
+  bool harnessBuilt = runCommand(compile, b.log) == 0;
   if (!modelBuilt.get() || !harnessBuilt) return false;
-  std::vector<std::string> extra = b.extra;
-  extra.insert(extra.begin(), object.string());
-  // The harness's object as the "source": the link compiles nothing.
-  std::vector<std::string> link = harnessLinkCommand(*model, b.trace, extra.front(), {},
-                                                     {extra.begin() + 1, extra.end()}, b.output);
+  // The link: the harness's object, the extras, the model's archive, the runtime.
+  std::vector<std::string> link = harnessCompiler(*model, b.trace, {});
+  link.push_back(object.string());
+  link.insert(link.end(), b.extra.begin(), b.extra.end());
+  for (const auto& arg :
+       {model->archive.string(), verilatorRuntime(b.trace).string(), std::string("-pthread"),
+        std::string("-latomic"), std::string("-o"), b.output.string()})
+    link.push_back(arg);
   return runCommand(link, b.log) == 0;
-}
-
-std::vector<std::string> harnessLinkCommand(const VerilatedModel& model, bool trace,
-                                            const fs::path& source,
-                                            const std::vector<std::string>& includeDirs,
-                                            const std::vector<std::string>& extra,
-                                            const fs::path& output) {
-  std::string include = verilatorInclude();
-  std::vector<std::string> cc = {kCxx, "-std=gnu++17", "-O2"};
-  for (const auto& d : verilatorDefines(trace))
-    cc.push_back(d);
-  for (const auto& d : includeDirs)
-    cc.push_back("-I" + d);
-  for (const auto& d : {model.objDir.string(), include, include + "/vltstd"})
-    cc.push_back("-I" + d);
-  cc.push_back(source.string());
-  cc.insert(cc.end(), extra.begin(), extra.end());
-  cc.push_back(model.archive.string());
-  cc.push_back(verilatorRuntime(trace).string());
-  for (const char* lib : {"-pthread", "-latomic", "-o"})
-    cc.push_back(lib);
-  cc.push_back(output.string());
-  return cc;
 }
 
 } // namespace shiftlaw::sim

@@ -25,24 +25,6 @@ struct VerilatedModel {
   std::filesystem::path objDir;  ///< where Verilator wrote them (V<top>.h is there)
 };
 
-/// Verilates `sources` (Verilog files) with `top` as the top module into `buildDir`/obj and
-/// compiles the model's classes (-O2, position independent). Output goes to `log`. Returns
-/// nothing on failure (the log says why).
-std::optional<VerilatedModel> verilateModel(const std::vector<std::filesystem::path>& sources,
-                                            const std::string& top,
-                                            const std::filesystem::path& buildDir,
-                                            const std::string& log, bool trace,
-                                            const std::vector<std::string>& lintFlags = {});
-
-/// The compiler command that builds a harness source against a verilated model and the
-/// runtime: c++ with Verilator's defines and include paths, the source, `extra` (objects,
-/// -shared, ...), the model's archive, the runtime and its libraries, -o `output`.
-std::vector<std::string> harnessLinkCommand(const VerilatedModel& model, bool trace,
-                                            const std::filesystem::path& source,
-                                            const std::vector<std::string>& includeDirs,
-                                            const std::vector<std::string>& extra,
-                                            const std::filesystem::path& output);
-
 /// A harness executable or shared object: Verilog, the harness's own source (which includes
 /// V<top>.h) and what else links into it.
 struct HarnessBuild {
