@@ -180,7 +180,7 @@ target_compile_options(shiftlaw_trainer PUBLIC ${SHIFTLAW_EIGEN_OPTIONS})
 # margins, the rounding bound's effect). On Eigen like the trainer, so compiled as the trainer
 # is: every translation unit that instantiates Eigen's templates must see one vector width.
 add_library(shiftlaw_analysis sim/analysis/closed_loop.cpp sim/analysis/loop_analysis.cpp
-  sim/analysis/stability_gate.cpp)
+  sim/analysis/stability_gate.cpp sim/analysis/population_stability.cpp)
 target_include_directories(shiftlaw_analysis PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shiftlaw_analysis PUBLIC shiftlaw_sim shiftlaw_runtime shiftlaw_support
   Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)

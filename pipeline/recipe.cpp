@@ -68,6 +68,12 @@ void fastFor(Recipe& r) {
     // The delays are 5 ms and 15 ms at every control rate (1 and 3 steps at 200 Hz).
     r.learningScenario = Recipe::LearningScenario{sim::DelFly::Task::C, {0.3, 1.0, 0}, 0.005};
     r.marginScenarios = {{sim::DelFly::Task::B, {0.4, 1.0, 0}, 0.015}};
+    // 500 perturbed vehicles, 10 ms late, judged by linear stability at hover: the students
+    // that lose B-perturbed episodes lose those whose own loop is unstable, and 50 simulated
+    // seeds hold about one of them (sim/analysis/population_stability.h). Not holding one
+    // costs what a fall does.
+    r.populationScenario = Recipe::LearningScenario{sim::DelFly::Task::B, {0.3, 0.0, 0}, 0.010};
+    r.populationCost = 100;
     // The acceptance table; task C nominal also gets success against the start.
     r.scenarios = {
         {"task B", sim::DelFly::Task::B, {}, false},
@@ -149,6 +155,11 @@ sim::PlantSetup onScenario(const sim::PlantSetup& plant, const Recipe::LearningS
 
 sim::PlantSetup Recipe::learningPlant() const {
   return learningScenario ? onScenario(plant, *learningScenario) : plant;
+}
+
+sim::StabilityPopulation Recipe::population() const {
+  if (!populationScenario) return {};
+  return {onScenario(plant, *populationScenario), populationSeeds.seeds(), populationCost};
 }
 
 std::vector<sim::PlantSetup> Recipe::marginPlants() const {

@@ -9,6 +9,7 @@
 // setting redoes the stages that read it and those after them, nothing before.
 #pragma once
 
+#include "sim/analysis/population_stability.h"
 #include "sim/analysis/stability_gate.h"
 #include "sim/plant_setup.h"
 #include "sim/plants/registry.h"
@@ -93,6 +94,13 @@ struct Recipe {
   /// rejects, and the refinement never tries, a law outside these. Off (0) where the plant has
   /// no operating point.
   sim::StabilityLimit stability;
+  /// Vehicles the ranking and the refinement also judge by linear stability, one a seed
+  /// (sim::StabilityPopulation): this scenario's perturbation and delay, each vehicle not held
+  /// costing populationCost. None where the plant has no perturbed vehicles.
+  std::optional<LearningScenario> populationScenario;
+  SeedRange populationSeeds{3000, 3499};
+  double populationCost = 0;
+  sim::StabilityPopulation population() const;
   /// The candidates' score less this x the hold window's mean |du| a step (sim::searchScore).
   double chatterWeight = 0;
 

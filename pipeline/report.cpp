@@ -123,6 +123,10 @@ RunSummary buildSummary(const ReportInputs& in) {
     if (in.loop.teacher) l.teacherSpectralRadius = in.loop.teacher->spectralRadius;
     l.gainMarginDown = fixed.gainMarginDown, l.gainMarginUp = fixed.gainMarginUp;
     l.delayMarginSteps = fixed.delayMarginSteps, l.delayMarginMs = fixed.delayMarginMs;
+    if (const auto& p = in.loop.population) {
+      l.populationVehicles = p->vehicles, l.populationUnstable = p->unstable;
+      l.baselinePopulationUnstable = p->baselineUnstable;
+    }
     s.loop = l;
   }
   auto hold = [](const EpisodesResult& e) -> std::optional<RunSummary::Hold> {

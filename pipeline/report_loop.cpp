@@ -77,6 +77,21 @@ void loopTable(Document& doc, const ReportInputs& in) {
         "rests (the l1 norm of its impulse response times the bound).",
         moves));
   }
+  if (const std::optional<LoopResult::Population>& p = r.population) {
+    std::string baseline =
+        p->baselineUnstable ? fmt::format(" ({}: {}, worst radius {:.4f})", in.recipe.baselineName,
+                                          *p->baselineUnstable, p->baselineWorstRadius.value_or(0))
+                            : "";
+    doc.paragraph(fmt::format(
+        "Beyond the nominal vehicle: each of the {} vehicles of seeds {} perturbed by {:g} "
+        "(every physical parameter its own U(1 - {:g}, 1 + {:g})), with {} steps ({:g} ms) of "
+        "command delay, linearised at its own {}. The fixed-point student's loop is not stable "
+        "on {} of them, worst spectral radius {:.4f}{}. Such a vehicle is one a perturbed "
+        "scenario's episode loses to a limit cycle or a fall; the search scores each as a fall "
+        "(docs/analysis.md, \"Perturbed vehicles\").",
+        p->vehicles, p->seeds, p->perturb, p->perturb, p->perturb, p->delaySteps, p->delayMs,
+        r.point, p->unstable, p->worstRadius, baseline));
+  }
 }
 
 void holdTable(Document& doc, const ReportInputs& in) {

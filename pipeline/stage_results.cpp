@@ -80,6 +80,7 @@ CandidatesResult CandidatesResult::read(const Json& j) {
     x.ret = number(k, "return");
     x.spectralRadius = number(k, "spectral_radius");
     x.fixedSpectralRadius = number(k, "fixed_spectral_radius");
+    x.unstableVehicles = count(k, "unstable_vehicles");
     x.ok = at<bool>(k, "ok");
     x.error = at<std::string>(k, "error");
     x.law = at<std::string>(k, "law");
@@ -104,6 +105,7 @@ Json CandidatesResult::json() const {
     j["return"] = numberJson(k.ret);
     j["spectral_radius"] = numberJson(k.spectralRadius);
     j["fixed_spectral_radius"] = numberJson(k.fixedSpectralRadius);
+    j["unstable_vehicles"] = countJson(k.unstableVehicles);
     j["ok"] = k.ok;
     j["error"] = k.error;
     j["law"] = k.law;
@@ -350,6 +352,20 @@ LoopResult LoopResult::read(const Json& j) {
   r.written = loopRecord(j.at("written"), point, r.states, r.actions);
   r.implemented = loopRecord(j.at("implemented"), point, r.states, r.actions);
   if (j.contains("teacher")) r.teacher = loopRecord(j.at("teacher"), point, r.states, r.actions);
+  if (j.contains("population")) {
+    const Json& p = j.at("population");
+    LoopResult::Population q;
+    q.seeds = at<std::string>(p, "seeds");
+    q.perturb = at<double>(p, "perturb");
+    q.delaySteps = at<int>(p, "delay_steps");
+    q.delayMs = at<double>(p, "delay_ms");
+    q.vehicles = at<long>(p, "vehicles");
+    q.unstable = at<long>(p, "unstable");
+    q.worstRadius = at<double>(p, "worst_spectral_radius");
+    q.baselineUnstable = count(p, "baseline_unstable");
+    q.baselineWorstRadius = number(p, "baseline_worst_spectral_radius");
+    r.population = q;
+  }
   return r;
 }
 

@@ -64,6 +64,9 @@ struct CandidatesResult {
     /// The linearised loop's spectral radius as written and in fixed point; null where the
     /// plant has no linear analysis or the law did not compile.
     Number spectralRadius, fixedSpectralRadius;
+    /// The recipe's population vehicles the fixed-point law's linear loop does not hold; null
+    /// without a population (sindy::Candidate::unstableVehicles).
+    Count unstableVehicles;
     bool ok = false; ///< ran and passed the recipe's stability limits (error says why not)
     std::string error, law;
   };
@@ -193,6 +196,19 @@ struct LoopResult {
   double controlPeriod = 0;
   int commandDelay = 0;
   std::optional<Loop> written, implemented, teacher;
+  /// Linear stability over perturbed vehicles (sim::populationStability), when the recipe has
+  /// a population: on the report seeds' vehicles, the fixed-point student and the baseline.
+  struct Population {
+    std::string seeds;
+    double perturb = 0;
+    int delaySteps = 0;
+    double delayMs = 0;
+    long vehicles = 0, unstable = 0;
+    double worstRadius = 0;
+    Count baselineUnstable;
+    Number baselineWorstRadius;
+  };
+  std::optional<Population> population;
   static LoopResult read(const Json& j);
 };
 
@@ -348,6 +364,9 @@ struct RunSummary {
     double spectralRadius = 0, fixedSpectralRadius = 0;
     Number teacherSpectralRadius, gainMarginDown, gainMarginUp, delayMarginMs;
     int delayMarginSteps = -1;
+    /// Of the perturbed vehicles (LoopResult::Population), those the student's and the
+    /// baseline's linear loops do not hold; none without a population.
+    Count populationVehicles, populationUnstable, baselinePopulationUnstable;
   };
   std::optional<Loop> loop;
   /// Hold quality (sim/hold.h) of the RTL student and of the teacher, for a plant with one.

@@ -183,7 +183,10 @@ Json RunSummary::json() const {
                  {"gain_margin_down", numberJson(loop->gainMarginDown)},
                  {"gain_margin_up", numberJson(loop->gainMarginUp)},
                  {"delay_margin_steps", loop->delayMarginSteps},
-                 {"delay_margin_ms", numberJson(loop->delayMarginMs)}};
+                 {"delay_margin_ms", numberJson(loop->delayMarginMs)},
+                 {"population_vehicles", countJson(loop->populationVehicles)},
+                 {"population_unstable", countJson(loop->populationUnstable)},
+                 {"baseline_population_unstable", countJson(loop->baselinePopulationUnstable)}};
   auto hold = [](const Hold& h) {
     return Json{{"fraction", h.fraction},
                 {"limit_cycles", h.limitCycles},

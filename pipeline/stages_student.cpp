@@ -51,6 +51,7 @@ sindy::DistillOptions baseOptions(const StageContext& c) {
   d.refineSeeds = r.refineSeeds.seeds();
   d.refineEvaluations = r.refineEvaluations;
   d.stability = r.stability;
+  d.population = r.population();
   d.chatterWeight = r.chatterWeight;
   d.localTarget = teacherTarget(c);
   d.threads = c.threads;
@@ -65,6 +66,7 @@ CandidatesResult::Candidate candidateRecord(const sindy::Candidate& k) {
   c.terms = k.terms, c.multiplies = k.multiplies, c.mse = k.mse;
   if (ran) c.ret = k.ret;
   if (analysed) c.spectralRadius = k.spectralRadius, c.fixedSpectralRadius = k.fixedSpectralRadius;
+  if (ran && k.unstableVehicles >= 0) c.unstableVehicles = k.unstableVehicles;
   c.ok = k.ok, c.error = k.error, c.law = k.law;
   return c;
 }
@@ -222,6 +224,13 @@ Facts runSweep(const StageContext& c) {
 
 namespace {
 
+/// The recipe's population as the student's stages key on it (nothing without one).
+void addPopulation(const Recipe& r, Json& j) {
+  if (sim::StabilityPopulation p = r.population(); p.enabled())
+    j["population"] = {
+        {"plant", plantJson(p.setup)}, {"seeds", r.populationSeeds.text()}, {"cost", p.cost}};
+}
+
 Json distillOptions(const Recipe& r) {
   Json j = plantOptions(r, {.learning = true, .margins = true});
   j["grid"] = r.grid;
@@ -237,6 +246,7 @@ Json distillOptions(const Recipe& r) {
   j["max_spectral_radius"] = r.stability.maxSpectralRadius;
   j["min_delay_steps"] = r.stability.minDelaySteps;
   j["chatter_weight"] = r.chatterWeight;
+  addPopulation(r, j);
   return j;
 }
 
@@ -255,6 +265,7 @@ Json sweepOptions(const Recipe& r) {
   j["refine_seeds"] = r.refineSeeds.text();
   j["refine_evaluations"] = r.refineEvaluations;
   j["refines"] = r.sweepRefines;
+  addPopulation(r, j);
   j["report_seeds"] = r.reportSeeds.text();
   return j;
 }

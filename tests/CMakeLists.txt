@@ -142,6 +142,8 @@ shiftlaw_test(test_local_gains unit)
 target_link_libraries(test_local_gains PRIVATE shiftlaw_trainer)
 shiftlaw_test(test_loop_analysis unit)
 target_link_libraries(test_loop_analysis PRIVATE shiftlaw_analysis)
+shiftlaw_test(test_population_stability unit)
+target_link_libraries(test_population_stability PRIVATE shiftlaw_analysis)
 # A plant of the test's own through train, eval, distill and cosim (verilator: tools).
 shiftlaw_test(test_toy_plant tools)
 target_link_libraries(test_toy_plant PRIVATE shiftlaw_trainer)

@@ -9,7 +9,7 @@
 // `run` with the default recipe starts from run.fresh's finished run (so it redoes only what its
 // flags change). Other runs (`run --env mountaincar`) run whole.
 //
-// Not run here: `run --preset thesis` (half an hour) and `run --env delfly` (6 minutes; both
+// Not run here: `run --preset thesis` (half an hour) and `run --env delfly` (5 minutes; both
 // have their numbers in docs/tutorial.md, and their stages are tested one by one), the
 // commands another test runs exactly (kRunElsewhere names the test),
 // benchmarks, fuzzers and scripts with their own time budgets (reproduce.md says
@@ -64,7 +64,7 @@ const std::vector<std::pair<std::string, std::string>> kRunElsewhere{
     {"run --out out/pendulum --target xc7", "RunCached, ChangingTheTargetRedoesTheStudentOnward"}};
 
 /// False for the commands the file comment leaves out: the thesis preset takes half an hour,
-/// the DelFly's run 6 minutes.
+/// the DelFly's run 5 minutes.
 bool runsHere(const std::string& command) {
   for (const auto& [text, test] : kRunElsewhere)
     if (command.find(text) != std::string::npos) return false;

@@ -203,6 +203,29 @@ TEST(Recipe, TheDelFlysMarginScenarioKeysOnlyTheStudentsStages) {
   EXPECT_TRUE(recipeFor(sim::EnvId::Pendulum, "fast").marginPlants().empty());
 }
 
+// The DelFly's population of perturbed vehicles keys the student's stages and the analysis
+// (which counts them on the report seeds), nothing upstream; its delay is 10 ms at every rate.
+TEST(Recipe, TheDelFlysPopulationKeysTheStudentsStagesAndTheAnalysis) {
+  Recipe a = recipeFor(sim::EnvId::DelFly, "fast"), b = a;
+  sim::StabilityPopulation p = a.population();
+  ASSERT_TRUE(p.enabled());
+  EXPECT_EQ(p.seeds.size(), 500u);
+  EXPECT_EQ(p.setup.delflyScenario.delay, 2);
+  EXPECT_EQ(p.setup.delflyScenario.obsNoiseScale, 0); // a linearisation has no noise
+  for (uint64_t s : p.seeds) // apart from the report's and the training seeds
+    EXPECT_TRUE(s > a.reportSeeds.last && (s < a.refineSeeds.first || s > a.refineSeeds.last) &&
+                (s < a.rankSeeds.first || s > a.rankSeeds.last))
+        << s;
+  b.populationScenario.reset();
+  for (const std::string& stage : stageNames()) {
+    bool differs = stageOptions(a, stage) != stageOptions(b, stage);
+    EXPECT_EQ(differs, stage == "distill" || stage == "sweep" || stage == "analyze") << stage;
+  }
+  a.plant.delflyControlHz = 500;
+  EXPECT_EQ(a.population().setup.delflyScenario.delay, 5);
+  EXPECT_FALSE(recipeFor(sim::EnvId::Pendulum, "fast").population().enabled());
+}
+
 // The learning and margin scenarios' delays are physical: 5 ms and 15 ms are 1 and 3 control
 // steps at 200 Hz, and at 500 Hz (2.5 and 7.5 steps) rounded up to 3 and 8, never fewer.
 TEST(Recipe, TheDelFlysScenarioDelaysAreSecondsAtEveryControlRate) {

@@ -24,22 +24,22 @@ TEST(StageResults, VerifyReadsItsKeysAndWritesThemBack) {
                            "searched_error": 0.000106, "search_evaluations": 2000000,
                            "witness": "x=3 (0.1) (output u)", "failure": ""})j");
   VerifyRecord v = VerifyRecord::read(j);
-EXPECT_TRUE(v.passed);
-EXPECT_EQ(v.vectors, 100008u);
-EXPECT_EQ(v.corners, 8u);
-EXPECT_DOUBLE_EQ(v.errorBound, 0.000117);
-EXPECT_DOUBLE_EQ(v.maxObservedError, 9.2e-05);
-// The worst error is the search's where it found more than the random vectors (issue 32: the
-// report quoted the random vectors' alone).
-EXPECT_DOUBLE_EQ(v.worstError(), 0.000106);
-EXPECT_EQ(v.searchEvaluations, 2000000u);
-EXPECT_EQ(v.json(), j) << "the same keys, in the same order";
-// A record written before the search was kept reads as no search.
-for (const char* key : {"searched_error", "search_evaluations", "witness"})
-  j.erase(key);
-VerifyRecord old = VerifyRecord::read(j);
-EXPECT_DOUBLE_EQ(old.worstError(), 9.2e-05);
-EXPECT_EQ(old.searchEvaluations, 0u);
+  EXPECT_TRUE(v.passed);
+  EXPECT_EQ(v.vectors, 100008u);
+  EXPECT_EQ(v.corners, 8u);
+  EXPECT_DOUBLE_EQ(v.errorBound, 0.000117);
+  EXPECT_DOUBLE_EQ(v.maxObservedError, 9.2e-05);
+  // The worst error is the search's where it found more than the random vectors (issue 32: the
+  // report quoted the random vectors' alone).
+  EXPECT_DOUBLE_EQ(v.worstError(), 0.000106);
+  EXPECT_EQ(v.searchEvaluations, 2000000u);
+  EXPECT_EQ(v.json(), j) << "the same keys, in the same order";
+  // A record written before the search was kept reads as no search.
+  for (const char* key : {"searched_error", "search_evaluations", "witness"})
+    j.erase(key);
+  VerifyRecord old = VerifyRecord::read(j);
+  EXPECT_DOUBLE_EQ(old.worstError(), 9.2e-05);
+  EXPECT_EQ(old.searchEvaluations, 0u);
 }
 
 TEST(StageResults, SweepKeepsItsGapsAsNulls) {
@@ -69,10 +69,10 @@ TEST(StageResults, SweepKeepsItsGapsAsNulls) {
 
 TEST(StageResults, CandidatesRoundTripWithAFailedOne) {
   CandidatesResult c{"2000..2199", "sbq:-6:7", {}};
-  c.candidates.push_back(
-      {"poly2", 0.05, 0.0, true, false, true, 7, 5, 0.01, -145.2, 0.9, 0.91, true, "", "u = s\n"});
+  c.candidates.push_back({"poly2", 0.05, 0.0, true, false, true, 7, 5, 0.01, -145.2, 0.9, 0.91, 3,
+                          true, "", "u = s\n"});
   c.candidates.push_back({"poly3", 0.01, 0.0, false, true, false, 21, 0, 0.02, std::nullopt,
-                          std::nullopt, std::nullopt, false, "too many", ""});
+                          std::nullopt, std::nullopt, std::nullopt, false, "too many", ""});
   Json j = c.json();
   EXPECT_TRUE(j["candidates"][1]["return"].is_null());
   CandidatesResult back = CandidatesResult::read(j);
@@ -81,6 +81,8 @@ TEST(StageResults, CandidatesRoundTripWithAFailedOne) {
   EXPECT_FALSE(back.candidates[1].ret.has_value());
   EXPECT_FALSE(back.candidates[1].spectralRadius.has_value());
   EXPECT_DOUBLE_EQ(*back.candidates[0].fixedSpectralRadius, 0.91);
+  EXPECT_EQ(*back.candidates[0].unstableVehicles, 3);
+  EXPECT_FALSE(back.candidates[1].unstableVehicles.has_value());
   EXPECT_EQ(back.json(), j);
 }
 

@@ -74,6 +74,16 @@ inline auto lawController(const FloatLaw& law) {
   return [&law](const double* obs, double* action) { law.evaluate(obs, action); };
 }
 
+/// d controller(observe(x)) / d x at op, on every plant state (linearize's L before the
+/// neutral states are set apart).
+template <typename Plant, typename Controller>
+Eigen::MatrixXd fullGain(const Plant& prototype, const OperatingPoint& op,
+                         Controller&& controller) {
+  return jacobian(op.state, Plant::kAct, [&](const std::vector<double>& x, double* out) {
+    controllerAt(prototype, x, controller, out);
+  });
+}
+
 /// `loop` on the states not in `neutral`: a neutral state must be one nothing else reads (its
 /// column in A a unit vector, in L zero), so dropping it leaves the other modes as they are.
 template <size_t N>
@@ -123,7 +133,7 @@ concept ObservationController = requires(C c, const double* obs, double* action)
 /// its states without the neutral ones, with the plant's command delay and control period.
 template <Linearizable Plant, ObservationController Controller>
 LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, Controller&& controller) {
-  constexpr long n = static_cast<long>(Plant::kStateSignals.size()), m = Plant::kAct;
+  constexpr long n = static_cast<long>(Plant::kStateSignals.size());
   auto next = [&](const std::vector<double>& x, const std::vector<double>& u, double* out) {
     Plant p = prototype;
     p.setState(x.data());
@@ -135,9 +145,7 @@ LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, Controlle
       op.state, n, [&](const std::vector<double>& x, double* out) { next(x, op.action, out); });
   loop.B = detail::jacobian(
       op.action, n, [&](const std::vector<double>& u, double* out) { next(op.state, u, out); });
-  loop.L = detail::jacobian(op.state, m, [&](const std::vector<double>& x, double* out) {
-    detail::controllerAt(prototype, x, controller, out);
-  });
+  loop.L = detail::fullGain(prototype, op, controller);
   std::vector<int> neutral;
   if constexpr (requires { prototype.neutralStates(); }) neutral = prototype.neutralStates();
   if constexpr (requires { prototype.commandDelay(); }) loop.delay = prototype.commandDelay();
@@ -148,6 +156,22 @@ LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, Controlle
 template <Linearizable Plant>
 LinearLoop linearize(const Plant& prototype, const OperatingPoint& op, const FloatLaw& law) {
   return linearize(prototype, op, detail::lawController(law));
+}
+
+/// linearize's L alone, the same numbers: the one part of the loop that differs between two
+/// laws on one plant (sim/analysis/population_stability.h keeps A and B).
+template <Linearizable Plant>
+Eigen::MatrixXd linearGain(const Plant& prototype, const OperatingPoint& op, const FloatLaw& law) {
+  Eigen::MatrixXd full = detail::fullGain(prototype, op, detail::lawController(law));
+  std::vector<int> neutral;
+  if constexpr (requires { prototype.neutralStates(); }) neutral = prototype.neutralStates();
+  std::vector<long> kept;
+  for (long j = 0; j < full.cols(); ++j)
+    if (std::find(neutral.begin(), neutral.end(), j) == neutral.end()) kept.push_back(j);
+  Eigen::MatrixXd L(full.rows(), static_cast<long>(kept.size()));
+  for (size_t c = 0; c < kept.size(); ++c)
+    L.col(static_cast<long>(c)) = full.col(kept[c]);
+  return L;
 }
 
 /// loopEquilibrium's budget: control steps of the loop run from the point, Newton steps after,

@@ -417,6 +417,10 @@ void refine(const DistillOptions& o, DistillResult& r) {
   ro.plants = o.scoredPlants();
   ro.seeds = o.refineSeeds;
   ro.stability = o.stability;
+  if (o.population.enabled()) {
+    ro.population = std::make_shared<const sim::PopulationModel>(*o.env, o.population);
+    ro.populationCost = o.population.cost;
+  }
   ro.chatterWeight = o.chatterWeight;
   ro.globalEvaluations = o.refineEvaluations;
   ro.quant = o.quant;

@@ -64,6 +64,9 @@ struct DistillOptions {
   /// The refinement keeps every law it tries within these (RefineOptions::stability), on
   /// `plant`; the student search also rejects candidates outside them.
   sim::StabilityLimit stability;
+  /// Vehicles the search's ranking and the refinement judge by linear stability beside the
+  /// simulated score (RefineOptions::population).
+  sim::StabilityPopulation population;
   /// The search's and the refinement's chatter term (sim::searchScore).
   double chatterWeight = 0;
   /// The teacher's output and gain at the plant's operating point: the fitted coefficients are

@@ -60,6 +60,23 @@ double featureScale(const Feature& f, const std::vector<std::pair<double, double
   return s > 0 ? s : 1;
 }
 
+namespace {
+
+/// The score of a law the gate let through: simulated, less the population's penalty.
+double populationScore(const Library& library, const MatrixXd& coef,
+                       const std::vector<std::pair<double, double>>& inputRanges,
+                       const std::vector<std::pair<double, double>>& targetRanges,
+                       const RefineOptions& o) {
+  double score = polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds,
+                                 o.threads, o.plants, o.chatterWeight);
+  if (!o.population) return score;
+  return score -
+         o.population->judge(studentLaw(library, coef, inputRanges, targetRanges), o.threads)
+             .penalty(o.populationCost);
+}
+
+} // namespace
+
 double gatedScore(const Library& library, const MatrixXd& coef,
                   const std::vector<std::pair<double, double>>& inputRanges,
                   const std::vector<std::pair<double, double>>& targetRanges,
@@ -69,8 +86,7 @@ double gatedScore(const Library& library, const MatrixXd& coef,
         o.env, o.plants.front(), studentLaw(library, coef, inputRanges, targetRanges), o.stability);
     if (!v.pass) return kUnstableScore - 1000 * v.excess;
   }
-  return polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
-                         o.plants, o.chatterWeight);
+  return populationScore(library, coef, inputRanges, targetRanges, o);
 }
 
 namespace {
@@ -172,8 +188,7 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
   double reach = o.bound > 0 ? o.bound : 128.0;
   if (o.quant.enabled()) reach = o.bound > 0 ? std::min(o.bound, o.quant(1e12)) : o.quant(1e12);
   Objective obj{library, coef, free, inputRanges, targetRanges, o, reach};
-  r.before = polynomialScore(o.env, library, coef, inputRanges, targetRanges, o.seeds, o.threads,
-                             o.plants, o.chatterWeight);
+  r.before = populationScore(library, coef, inputRanges, targetRanges, o);
   // An unstable start must not stand as the best so far: let tune() score it through the gate.
   std::optional<double> known;
   if (!o.stability.enabled()) known = r.before;
@@ -181,8 +196,7 @@ RefineResult refineClosedLoop(const Library& library, const MatrixXd& coef,
   r.after = r.afterFloat;
   if (o.quant.enabled() && !o.qat) { // post-training: round the refined coefficients
     obj.coef = quantizeAll(obj.coef, o.quant);
-    r.after = polynomialScore(o.env, library, obj.coef, inputRanges, targetRanges, o.seeds,
-                              o.threads, o.plants, o.chatterWeight);
+    r.after = populationScore(library, obj.coef, inputRanges, targetRanges, o);
   } else if (o.quant.enabled()) {
     // Closed-loop QAT: freeze the largest (scaled) coefficient at its quantised value, retune
     // the rest, repeat.

@@ -11,6 +11,7 @@
 // coefficient is quantised and frozen, the others are tuned again, until all are quantised.
 #pragma once
 
+#include "sim/analysis/population_stability.h"
 #include "sim/analysis/stability_gate.h"
 #include "sim/controllers.h"
 #include "sim/plant_setup.h"
@@ -19,6 +20,7 @@
 #include "trainer/sindy/quantize.h"
 
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -39,14 +41,20 @@ struct RefineOptions {
   /// Every coefficient set tried must pass this on plants.front() (sim::checkStability), else it
   /// scores kUnstableScore less its excess: the tuning never trades damping for return.
   sim::StabilityLimit stability;
+  /// The score less populationCost for each of these vehicles the law's linear loop does not
+  /// hold (sim::PopulationModel), so the tuning keeps the margin hundreds of perturbed vehicles
+  /// need, which a few dozen simulated ones would not show. Null: none.
+  std::shared_ptr<const sim::PopulationModel> population;
+  double populationCost = 0;
   double chatterWeight = 0; ///< sim::searchScore's: the hold window's mean |du| a step costs this
   unsigned threads = 1;
 };
 
 struct RefineResult {
   Eigen::MatrixXd coef; ///< targets x features, quantised when a quantiser is given
-  /// The search score (sim::searchScore, with the chatter term) of the starting coefficients
-  /// (float law), after the float tuning, and after the quantised refinement.
+  /// The search score (sim::searchScore, with the chatter term, less the population's
+  /// penalty) of the starting coefficients (float law), after the float tuning, and after the
+  /// quantised refinement.
   double before = 0;
   double afterFloat = 0, after = 0;
   int evaluations = 0;
@@ -76,7 +84,8 @@ double featureScale(const Feature& feature, const std::vector<std::pair<double, 
 /// below any return a plant pays, so any stable law beats it.
 inline constexpr double kUnstableScore = -1e7;
 
-/// polynomialScore, or kUnstableScore - 1000 x excess where the law fails `o.stability`.
+/// polynomialScore less the population's penalty, or kUnstableScore - 1000 x excess where the
+/// law fails `o.stability`.
 double gatedScore(const Library& library, const Eigen::MatrixXd& coef,
                   const std::vector<std::pair<double, double>>& inputRanges,
                   const std::vector<std::pair<double, double>>& targetRanges,

@@ -84,6 +84,9 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
   Dataset data = readCsv(o.base.data); // once for every candidate
   // Bad columns fail every candidate alike: say so once, before the grid.
   checkColumns(data, o.base.data, o.base.inputs, o.base.targets, o.base.env);
+  // The population's vehicles are linearised once for every candidate.
+  std::optional<sim::PopulationModel> population;
+  if (o.base.population.enabled()) population.emplace(*o.base.env, o.base.population);
   auto evaluate = [&](Candidate& c, bool refine) {
     DistillOptions d = o.base;
     d.dataset = &data;
@@ -117,6 +120,12 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
       }
       c.ret = closedLoop(*o.base.env, o.base.scoredPlants(), design.tape, o.evalSeeds, o.threads,
                          d.chatterWeight);
+      if (population) {
+        sim::PopulationStability p =
+            population->judge(sim::FloatLaw::fromLawImpl(design.law, true), o.threads);
+        c.unstableVehicles = p.unstable;
+        c.ret -= p.penalty(d.population.cost);
+      }
       c.ok = std::isfinite(c.ret);
       c.compiled = true;
       sim::StabilityVerdict written = sim::checkStability(
@@ -193,8 +202,9 @@ std::vector<Candidate> searchStudents(const SearchOptions& o) {
 
 std::string candidateTable(const std::vector<Candidate>& cs, size_t rows) {
   std::string t = "| rank | library | threshold | alpha | normalised | QAT | refined | terms | "
-                  "multiplies | quantised MSE | spectral radius (float, fixed) | closed-loop "
-                  "score (fixed point) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+                  "multiplies | quantised MSE | spectral radius (float, fixed) | unstable "
+                  "vehicles | closed-loop score (fixed point) "
+                  "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (size_t i = 0; i < cs.size() && i < rows; ++i) {
     const Candidate& c = cs[i];
     std::string radius =
@@ -205,10 +215,12 @@ std::string candidateTable(const std::vector<Candidate>& cs, size_t rows) {
                       : c.compiled && std::isfinite(c.ret)
                           ? fmt::format("{:.1f}; {}", c.ret, c.error.substr(0, 80))
                           : c.error.substr(0, 60);
-    t += fmt::format("| {} | {} | {:.3g} | {:.3g} | {} | {} | {} | {} | {} | {:.4g} | {} | {} |\n",
+    std::string unstable = c.unstableVehicles >= 0 ? std::to_string(c.unstableVehicles) : "-";
+    t += fmt::format("| {} | {} | {:.3g} | {:.3g} | {} | {} | {} | {} | {} | {:.4g} | {} | {} | {} "
+                     "|\n",
                      i + 1, c.library, c.threshold, c.alpha, c.normalizeColumns ? "yes" : "no",
                      c.qat ? "yes" : "no", c.refined ? "yes" : "no", c.terms,
-                     c.compiled ? std::to_string(c.multiplies) : "-", c.mse, radius, ret);
+                     c.compiled ? std::to_string(c.multiplies) : "-", c.mse, radius, unstable, ret);
   }
   return t;
 }

@@ -25,6 +25,9 @@ struct Candidate {
   /// The loop's spectral radius where the law holds the plant (sim::checkStability), as written
   /// and as the hardware implements it; 0 where the plant has no linear analysis.
   double spectralRadius = 0, fixedSpectralRadius = 0;
+  /// Of base.population's vehicles, those the fixed-point law's linear loop does not hold
+  /// (sim::populationStability); `ret` is already less their penalty. -1: no population.
+  int unstableVehicles = -1;
   bool compiled = false; ///< compiled and ran in closed loop (`ret` is its score)
   bool ok = false;       ///< compiled, ran, and passed the stability check
   std::string error;     ///< why it could not be compiled or evaluated, or was rejected
