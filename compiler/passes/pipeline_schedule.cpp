@@ -14,8 +14,9 @@
 // compares are registered beside that operand, early-compares), an approx at its implementation.
 #include "compiler/passes/pipeline_schedule.h"
 
+#include "support/diagnostics.h"
+
 #include <algorithm>
-#include <optional>
 
 namespace shiftlaw::passes {
 
@@ -139,26 +140,38 @@ private:
     return op.kind == OpKind::Shift && l[op.a.index] != kConstant;
   }
 
-  // The ops that move with op `start` by `delta` cycles, or nothing if a fixed op would.
-  std::optional<std::vector<uint32_t>> closure(uint32_t start, int delta,
-                                               const std::vector<int>& l) const {
-    std::vector<char> in(n_, 0);
-    std::vector<uint32_t> moved, work{start};
+  // The ops that move with op `start` by `delta` cycles (into `moved`), or false if a fixed op
+  // would. `in` is all zero on entry and on return: the descent tries every op, so a fresh
+  // array a try would make the schedule quadratic in the module.
+  bool closure(uint32_t start, int delta, const std::vector<int>& l, std::vector<char>& in,
+               std::vector<uint32_t>& moved, std::vector<uint32_t>& work) const {
+    moved.clear();
+    work.assign(1, start);
     in[start] = 1;
     auto add = [&](uint32_t x) {
       if (!in[x]) in[x] = 1, work.push_back(x);
     };
+    auto done = [&](bool ok) {
+      for (uint32_t x : moved)
+        in[x] = 0;
+      for (uint32_t x : work)
+        in[x] = 0;
+      return ok;
+    };
     while (!work.empty()) {
       uint32_t x = work.back();
       work.pop_back();
-      if (!movable(x, l)) return std::nullopt;
+      if (!movable(x, l)) {
+        in[x] = 0;
+        return done(false);
+      }
       moved.push_back(x);
       const Op& op = m_.ops[x];
       if (glued(op) && l[glueOperand(op).index] != kConstant) add(glueOperand(op).index);
       for (uint32_t r : readers_[x]) {
         const Op& reader = m_.ops[r];
         if (reader.kind == OpKind::Output) {
-          if (l[x] + delta > latency_) return std::nullopt;
+          if (l[x] + delta > latency_) return done(false);
         } else if (glued(reader) && glueOperand(reader).index == x) {
           add(r);
         } else if (delta > 0 && l[r] - cost_[r] < l[x] + delta) {
@@ -169,31 +182,122 @@ private:
         for (ValueId v : timingOperands(op))
           if (l[v.index] != kConstant && l[x] + delta - cost_[x] < l[v.index]) add(v.index);
     }
-    return moved;
+    return done(true);
+  }
+
+  // The descent's trial moves are judged by what they change, not by recounting every op
+  // (which made the 18,564-term expansion spend 13 s here): a move changes the levels of its
+  // group, so the demand of the group, its operands and, through shifts, theirs. Ledger holds
+  // each op's demand and cost under the current schedule; try() prices a move against it and
+  // keeps or undoes it, with bits() as the definition it agrees with to the bit.
+  struct Ledger {
+    std::vector<int> need;
+    std::vector<long> cost;
+    long total = 0;
+  };
+
+  // Op i's demand: its own level, what its readers need, and what a shift that delays as it
+  // does demands (bits()'s need, ops read only by later ops).
+  int demand(uint32_t i, const std::vector<int>& l, const std::vector<int>& need) const {
+    int d = l[i];
+    for (uint32_t r : readers_[i]) {
+      const Op& reader = m_.ops[r];
+      d = std::max(d, reader.kind == OpKind::Output ? latency_ : l[r] - cost_[r]);
+      if (reader.kind != OpKind::Output && l[r] != kConstant && delaysAsOperand(reader, l) &&
+          reader.a.index == i)
+        d = std::max(d, need[r]);
+    }
+    return d;
+  }
+  long costOf(uint32_t i, const std::vector<int>& l, int need) const {
+    const Op& op = m_.ops[i];
+    if (l[i] == kConstant || op.kind == OpKind::Output || delaysAsOperand(op, l)) return 0;
+    return static_cast<long>(op.type.width) * (need - l[i]);
+  }
+  Ledger ledger(const std::vector<int>& l) const {
+    Ledger g{std::vector<int>(n_), std::vector<long>(n_), 0};
+    for (uint32_t i = n_; i-- > 0;) {
+      g.need[i] = demand(i, l, g.need);
+      g.cost[i] = costOf(i, l, g.need[i]);
+      g.total += g.cost[i];
+    }
+    return g;
+  }
+
+  // Moves `group` by delta in l; keeps it (updating g) when the total falls, else undoes it.
+  struct Update {
+    uint32_t op;
+    int oldNeed;
+    long cost;
+  };
+  bool tryMove(const std::vector<uint32_t>& group, int delta, std::vector<int>& l, Ledger& g,
+               std::vector<char>& mark, std::vector<uint32_t>& touched,
+               std::vector<Update>& updates) const {
+    for (uint32_t x : group)
+      l[x] += delta;
+    // What can change: the group, its operands, the shifts reading it (whether they delay as
+    // their operand), and through shifts their operands in turn: processed latest first, so a
+    // shift's demand is new before its operand reads it.
+    touched.clear();
+    auto touch = [&](uint32_t i) {
+      if (!mark[i]) mark[i] = 1, touched.push_back(i);
+    };
+    for (uint32_t x : group) {
+      touch(x);
+      for (ValueId v : timingOperands(m_.ops[x]))
+        touch(v.index);
+      for (uint32_t r : readers_[x])
+        if (m_.ops[r].kind == OpKind::Shift) touch(r);
+    }
+    std::make_heap(touched.begin(), touched.end());
+    updates.clear();
+    long change = 0;
+    while (!touched.empty()) {
+      std::pop_heap(touched.begin(), touched.end());
+      uint32_t i = touched.back();
+      touched.pop_back();
+      mark[i] = 0;
+      int oldNeed = g.need[i];
+      g.need[i] = demand(i, l, g.need); // tentatively, for the operands below it
+      long c = costOf(i, l, g.need[i]);
+      change += c - g.cost[i];
+      updates.push_back({i, oldNeed, c});
+      const Op& op = m_.ops[i];
+      if (op.kind == OpKind::Shift && op.a.valid() && !mark[op.a.index]) {
+        mark[op.a.index] = 1;
+        touched.push_back(op.a.index);
+        std::push_heap(touched.begin(), touched.end());
+      }
+    }
+    if (change < 0) {
+      for (const Update& u : updates)
+        g.cost[u.op] = u.cost;
+      g.total += change;
+      return true;
+    }
+    for (const Update& u : updates)
+      g.need[u.op] = u.oldNeed;
+    for (uint32_t x : group)
+      l[x] -= delta;
+    return false;
   }
 
   std::vector<int> descend(std::vector<int> l) const {
-    long current = bits(l);
+    Ledger g = ledger(l);
+    std::vector<char> mark(n_, 0), in(n_, 0);
+    std::vector<uint32_t> touched, group, work;
+    std::vector<Update> updates;
     for (int sweep = 0; sweep < (quick_ ? 0 : 200); ++sweep) {
       bool improved = false;
       for (uint32_t i = 0; i < n_; ++i)
         for (int delta : {+1, -1}) {
           if (!movable(i, l)) continue;
-          auto group = closure(i, delta, l);
-          if (!group) continue;
-          for (uint32_t x : *group)
-            l[x] += delta;
-          long candidate = bits(l);
-          if (candidate < current) {
-            current = candidate;
-            improved = true;
-          } else {
-            for (uint32_t x : *group)
-              l[x] -= delta;
-          }
+          if (!closure(i, delta, l, in, group, work)) continue;
+          improved |= tryMove(group, delta, l, g, mark, touched, updates);
         }
       if (!improved) break;
     }
+    SHIFTLAW_ASSERT(g.total == bits(l), "the schedule's ledger drifted from its bit count");
     return l;
   }
 
