@@ -7,22 +7,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <map>
 #include <optional>
 
 namespace shiftlaw {
-
-namespace {
-
-/// How far the worst output is from its target (<= 1 meets every target).
-double boundRatio(const ir::Module& m, const std::vector<double>& targets) {
-  std::vector<double> bound = passes::subdividedBound(m);
-  double worst = 0;
-  for (size_t k = 0; k < targets.size(); ++k)
-    worst = std::max(worst, bound[k] / targets[k]);
-  return worst;
-}
-
-} // namespace
 
 PrecisionChoice searchPrecision(const passes::PassOptions& passOptions, const PortPlan& plan,
                                 const TargetCaps& target, const CompileOptions& o) {
@@ -35,7 +23,17 @@ PrecisionChoice searchPrecision(const passes::PassOptions& passOptions, const Po
   // value would not fit 64 bits.
   // Operands wider than the DSP ports are narrowed (floored) when that meets the target, else
   // the products are split into port-sized partial products (exact, more DSPs).
-  auto candidate = [&](int g) -> std::optional<ir::Module> {
+  // Each precision is built, and its bound proven, once per set of options: the searches below
+  // revisit some (the widest, the bisection's last), and on a large law (18,564 terms) a build
+  // takes a few tens of milliseconds and its bound a hundred.
+  struct Built {
+    std::optional<ir::Module> module;
+    std::optional<std::vector<double>> bound;
+  };
+  std::map<int, Built> built;
+  auto build = [&](int g) -> Built& {
+    if (auto it = built.find(g); it != built.end()) return it->second;
+    Built& b = built[g];
     po.build.internalFrac = g;
     try {
       passes::PassStats unused;
@@ -43,18 +41,32 @@ PrecisionChoice searchPrecision(const passes::PassOptions& passOptions, const Po
       quiet.verify = false; // the final compile verifies; a candidate is only measured
       ir::Module m =
           passes::runPasses(passes::passRegistry(), passes::Phase::Lower, {}, po, unused, quiet);
-      passes::rangeAnalysis(m);
-      return m;
+      passes::rangeAnalysis(m); // may find a value past 64 bits too (E-width)
+      b.module = std::move(m);
     } catch (const UserError& e) {
       if (e.code() != "E-width") throw;
-      return std::nullopt;
     }
+    return b;
+  };
+  auto fits = [&](int g) { return build(g).module.has_value(); };
+  auto boundAt = [&](int g) -> const std::vector<double>& {
+    Built& b = build(g);
+    if (!b.bound) b.bound = passes::subdividedBound(*b.module);
+    return *b.bound;
+  };
+  // How far the worst output is from its target (<= 1 meets every target).
+  auto ratioAt = [&](int g) {
+    const std::vector<double>& bound = boundAt(g);
+    double worst = 0;
+    for (size_t k = 0; k < choice.targets.size(); ++k)
+      worst = std::max(worst, bound[k] / choice.targets[k]);
+    return worst;
   };
   auto widestCandidate = [&] {
     int lo = -8, hi = 60;
     while (lo < hi) {
       int mid = lo + (hi - lo + 1) / 2;
-      if (candidate(mid))
+      if (fits(mid))
         lo = mid;
       else
         hi = mid - 1;
@@ -62,21 +74,20 @@ PrecisionChoice searchPrecision(const passes::PassOptions& passOptions, const Po
     return lo;
   };
   int widest = widestCandidate();
-  std::optional<ir::Module> best = candidate(widest);
-  if (best && boundRatio(*best, choice.targets) > 1 && !o.dsp && po.narrowMulOperands.widthA < 64) {
+  if (fits(widest) && ratioAt(widest) > 1 && !o.dsp && po.narrowMulOperands.widthA < 64) {
     choice.splitWide = true;
     po.narrowMulOperands.widthA = po.narrowMulOperands.widthB = 64;
     po.splitWideProducts.portA = target.mulWidthA;
     po.splitWideProducts.portB = target.mulWidthB;
+    built.clear(); // other options: other modules
     widest = widestCandidate();
-    best = candidate(widest);
   }
-  if (!best)
+  if (!fits(widest))
     userError(nullptr, {}, "E-width",
               "some intermediate value needs more than 64 bits at every internal precision: the "
               "input ranges are too wide for the law's degree (narrow the ranges or the formats)");
   int fallback = widest; // a precision known to meet the targets
-  if (double ratio = boundRatio(*best, choice.targets); ratio > 1) {
+  if (double ratio = ratioAt(widest); ratio > 1) {
     // The target is out of reach: operands narrowed to the DSP ports floor more than any
     // internal precision recovers (with --dsp the products cannot split). Name the bound that
     // is reachable, and the flag that reaches it; the default target (an output ulp) gives
@@ -85,13 +96,12 @@ PrecisionChoice searchPrecision(const passes::PassOptions& passOptions, const Po
     // bits at the ports), so the best is searched over all of them, not taken at the widest.
     int bestG = widest;
     for (int g = -8; g < widest; ++g)
-      if (std::optional<ir::Module> m = candidate(g); m && boundRatio(*m, choice.targets) < ratio) {
-        ratio = boundRatio(*m, choice.targets);
+      if (fits(g) && ratioAt(g) < ratio) {
+        ratio = ratioAt(g);
         bestG = g;
-        best = std::move(m);
       }
     fallback = bestG;
-    std::vector<double> bestBound = passes::subdividedBound(*best);
+    const std::vector<double> bestBound = boundAt(bestG);
     double reachable = *std::max_element(bestBound.begin(), bestBound.end());
     std::string why =
         o.dsp ? fmt::format("with --dsp {} the products are narrowed to the {}x{} DSP ports "
@@ -123,16 +133,14 @@ PrecisionChoice searchPrecision(const passes::PassOptions& passOptions, const Po
   int lo = -8, hi = widest;
   while (lo < hi) {
     int mid = lo + (hi - lo) / 2;
-    std::optional<ir::Module> m = candidate(mid);
-    if (m && boundRatio(*m, choice.targets) <= 1)
+    if (fits(mid) && ratioAt(mid) <= 1)
       hi = mid;
     else
       lo = mid + 1;
   }
   // The bisection assumes the bound falls as the precision grows; narrowing can break that.
   if (hi != fallback)
-    if (std::optional<ir::Module> m = candidate(hi); !m || boundRatio(*m, choice.targets) > 1)
-      hi = fallback;
+    if (!fits(hi) || ratioAt(hi) > 1) hi = fallback;
   choice.internalFrac = hi;
   return choice;
 }
