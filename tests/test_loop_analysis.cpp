@@ -10,6 +10,7 @@
 #include "sim/baselines.h"
 #include "sim/plants/delfly.h"
 #include "sim/plants/gym.h"
+#include "tests/support/pendulum_by_hand.h"
 
 #include <gtest/gtest.h>
 
@@ -19,16 +20,12 @@
 #include <random>
 
 using namespace shiftlaw::sim;
+using shiftlaw::testing::pendulumPd;
+using shiftlaw::testing::pendulumRoots;
 
 namespace {
 
 constexpr double kDt = Pendulum::kControlDt;
-
-/// torque = a sin_th + b thdot over Pendulum-v1's observation [cos th, sin th, thdot].
-FloatLaw pendulumPd(double a, double b) {
-  FloatPolynomial torque{{{a, {0, 1, 0}}, {b, {0, 0, 1}}}, -2, 2};
-  return FloatLaw({torque}, {{-1, 1}, {-1, 1}, {-8, 8}});
-}
 
 /// Pendulum-v1 about upright (th, thdot), by hand: thdot+ = thdot + (15 sin th + 3 u) dt and
 /// th+ = th + thdot+ dt (semi-implicit Euler), so A = [[1 + 15 dt^2, dt], [15 dt, 1]] and
@@ -42,14 +39,6 @@ LinearLoop pendulumByHand(double a, double b) {
   l.L.resize(1, 2);
   l.L << a, b;
   return l;
-}
-
-/// The roots of z^2 - T z + D for the hand loop: T = 2 + dt^2 P + dt Q and D = 1 + dt Q with
-/// P = 15 + 3a, Q = 3b (the trace and determinant of A + B L, expanded).
-std::pair<std::complex<double>, std::complex<double>> pendulumRoots(double a, double b) {
-  double P = 15 + 3 * a, Q = 3 * b, T = 2 + kDt * kDt * P + kDt * Q, D = 1 + kDt * Q;
-  std::complex<double> s = std::sqrt(std::complex<double>(T * T / 4 - D));
-  return {T / 2 + s, T / 2 - s};
 }
 
 TEST(LoopAnalysis, PendulumAboutUprightMatchesTheHandLinearisation) {

@@ -12,6 +12,7 @@
 #include "sim/baselines.h"
 #include "sim/plants/delfly.h"
 #include "sim/plants/gym.h"
+#include "tests/support/pendulum_by_hand.h"
 
 #include <gtest/gtest.h>
 
@@ -22,24 +23,15 @@
 #include <deque>
 
 using namespace shiftlaw::sim;
+using shiftlaw::testing::pendulumPd;
+using shiftlaw::testing::pendulumRoots;
 
 namespace {
 
-constexpr double kDt = Pendulum::kControlDt;
-
-/// torque = a sin_th + b thdot over Pendulum-v1's observation [cos th, sin th, thdot].
-FloatLaw pendulumPd(double a, double b) {
-  FloatPolynomial torque{{{a, {0, 1, 0}}, {b, {0, 0, 1}}}, -2, 2};
-  return FloatLaw({torque}, {{-1, 1}, {-1, 1}, {-8, 8}});
-}
-
-/// The larger root modulus of z^2 - T z + D, Pendulum-v1's loop about upright by hand (the
-/// trace and determinant of A + B L with A = [[1 + 15 dt^2, dt], [15 dt, 1]], B = [3 dt^2,
-/// 3 dt]', L = [a, b]).
+/// The larger of the hand loop's root moduli.
 double pendulumRadius(double a, double b) {
-  double P = 15 + 3 * a, Q = 3 * b, T = 2 + kDt * kDt * P + kDt * Q, D = 1 + kDt * Q;
-  std::complex<double> s = std::sqrt(std::complex<double>(T * T / 4 - D));
-  return std::max(std::abs(T / 2 + s), std::abs(T / 2 - s));
+  auto [z1, z2] = pendulumRoots(a, b);
+  return std::max(std::abs(z1), std::abs(z2));
 }
 
 StabilityPopulation seeds(PlantSetup setup, uint64_t n) {
